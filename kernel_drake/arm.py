@@ -9,6 +9,7 @@ Everything the default model needs ships in `models/` (no remote `package://` do
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -224,6 +225,17 @@ def _finish(plant, instance, path: Path, base: Frame, tool_frame: str, scene_gra
     if sensor is not None and sensor.num_velocities() != 0:
         raise ArmModelError(f"{path}: joint {SENSOR_JOINT!r} must be a weld (fixed) joint")
     return Arm(plant, instance, path, chain, base, tool, sensor, scene_graph, plant.CreateDefaultContext())
+
+
+class _ContinuousJointLimitFilter(logging.Filter):
+    """Drops Drake's warning that a continuous plant ignores joint limits: the kernel source
+    keeps the desired trajectory inside them instead (see kernel_drake.kernel_source)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "does not handle joint limits for continuous models" not in record.getMessage()
+
+
+logging.getLogger("drake").addFilter(_ContinuousJointLimitFilter())
 
 
 def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | None = None) -> Arm:

@@ -1,0 +1,96 @@
+"""ForceSensorModel: the 6-axis force/torque sensor between the 6th and the 7th body.
+
+The reading comes from the plant's physics — the reaction wrench of the `ft_sensor` weld
+(`MultibodyPlant.get_reaction_forces_output_port`) — never from the push source. It is the
+wrench that the world applies to the bodies beyond the sensor (the push), about the origin of
+the sensor frame S and expressed in S, ordered (torque N·m, force N):
+
+    F_ext_S = −F_C_S − G_S
+
+with F_C_S the weld's reaction on its child (tool side) and G_S the weight of the bodies beyond
+the sensor (subtracted when `tare` is on). In static equilibrium of those bodies this equals
+the push exactly; their inertial forces (m·a, small at kernel speeds) remain in the reading,
+as in a real sensor. The reading starts at zero (the arm starts at rest, unpushed, tared) and
+is sampled every `period_s` from t = 0, then bias, seeded Gaussian noise (from a Drake
+`RandomSource` wired to the `noise` input), a first-order low-pass and range saturation.
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.systems.framework import LeafSystem
+
+
+def _cross(a, b):
+    # np.cross costs ~10 µs on 3-vectors; this is called at the sensor rate.
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+class ForceSensorModel(LeafSystem):
+    """Inputs `reaction_forces`, `body_poses` (from the plant) and, with noise, `noise` (6, unit
+    Gaussian); output `wrench_sensor` (6: torque N·m, force N, in S)."""
+
+    def __init__(self, arm, *, period_s: float, cutoff_hz: float = 0.0, tare: bool = True,
+                 bias=(), noise_std=(), range_=()):
+        super().__init__()
+        if arm.sensor_joint is None:
+            raise ValueError(f"{arm.model_path}: the model has no 'ft_sensor' weld for the force sensor")
+        plant = arm.plant
+        self._joint_index = int(arm.sensor_joint.index())  # the port is indexed by JointIndex
+        frame_S = arm.sensor_frame
+        self._carrier = int(frame_S.body().index())
+        self._X_BS = frame_S.GetFixedPoseInBodyFrame()
+        context = plant.CreateDefaultContext()
+        self._outboard = []
+        for body in arm.bodies_outboard_of_sensor():
+            M = body.CalcSpatialInertiaInBodyFrame(context)
+            self._outboard.append((int(body.index()), M.get_mass(), M.get_com()))
+        self._g_W = plant.gravity_field().gravity_vector()
+        self._tare = tare
+        self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
+        self._noise_std = np.asarray(noise_std, float) if len(noise_std) else None
+        self._range = np.asarray(range_, float) if len(range_) else None
+        self._alpha = 1.0 - np.exp(-2.0 * np.pi * cutoff_hz * period_s) if cutoff_hz > 0 else 1.0
+
+        self._reaction_port = self.DeclareAbstractInputPort(
+            "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints()))
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()] * plant.num_bodies()))
+        self._noise_port = self.DeclareVectorInputPort("noise", 6) if self._noise_std is not None else None
+        self._state = self.DeclareDiscreteState(6)
+        self.DeclareStateOutputPort("wrench_sensor", self._state)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+
+    def true_wrench(self, context) -> np.ndarray:
+        """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
+        F = self._reaction_port.Eval(context)[self._joint_index]
+        torque_S, force_S = -F.rotational(), -F.translational()
+        if self._tare:
+            poses = self._poses_port.Eval(context)
+            X_WS = poses[self._carrier].multiply(self._X_BS)
+            p_WS = X_WS.translation()
+            # Weight of the bodies beyond the sensor: total force M·g at their common centre of mass.
+            mass = 0.0
+            moment_arm = np.zeros(3)
+            for index, m, p_BoBcm in self._outboard:
+                moment_arm += m * (poses[index].multiply(p_BoBcm) - p_WS)
+                mass += m
+            R_SW = X_WS.rotation().inverse().matrix()
+            torque_S -= R_SW @ _cross(moment_arm, self._g_W)
+            force_S -= R_SW @ (mass * self._g_W)
+        return np.concatenate([torque_S, force_S])
+
+    def _measure(self, context) -> np.ndarray:
+        reading = self.true_wrench(context) + self._bias
+        if self._noise_std is not None:
+            reading = reading + self._noise_std * self._noise_port.Eval(context)
+        return reading
+
+    def _saturate(self, reading):
+        return reading if self._range is None else np.clip(reading, -self._range, self._range)
+
+    def _sample(self, context, discrete_state):
+        previous = context.get_discrete_state(self._state).get_value()
+        filtered = previous + self._alpha * (self._measure(context) - previous)
+        discrete_state.set_value(self._state, self._saturate(filtered))

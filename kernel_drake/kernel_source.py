@@ -1,0 +1,171 @@
+"""KernelTrajectorySource: the paper's kernel trajectories (section 3), re-anchored periodically.
+
+Between anchors the desired motion is a straight line in joint space along the SF_0 direction D
+computed at the anchor configuration q_a (time t_a), scaled so the independent joints follow
+the paper's linear law at rates ω (rad/s):
+
+    q_d(t) = q_a + s(t)·D·ω,   q̇_d = D·ω while moving,   q̈_d = 0,   s(t) = min(t − t_a, t_stop).
+
+The first anchor is the start configuration q0 (the plant starts there). Each further anchor
+"updates A and L": a periodic unrestricted-update event (every `period_s`; none if 0, which
+gives one kernel trajectory for the whole run) takes a new anchor q_a and recomputes D there.
+The anchor source:
+
+* ``planned``: q_a = q_d(t) — trajectories generated in advance from the theoretical joints
+  (the paper's experiments); q_d is continuous across anchors.
+* ``measured``: q_a = q_measured(t) — the paper's proposed online generation; q_d restarts at
+  the measured configuration (it jumps by the tracking error at that instant).
+* ``projected``: q_a = q_d(t) + P·(q_measured − q_d(t)), P the orthogonal projector on SF_0 at
+  q_d(t): the part of a push's deflection that preserves the tool pose is accepted (absorbed by
+  hidden motion), the rest is resisted by the servo; q_d jumps only along the kernel.
+
+Safety (a continuous plant ignores joint limits, so the desired trajectory must respect them):
+at every anchor the source computes the smallest singular value σ_min of the 6×n Jacobian; it
+holds still (q̇_d = 0, and stays held) when σ_min < `min_singular_value`, when the kernel cannot
+be computed, when D would point against the previous direction (a turning point of the linear
+law: continuity), or when D·ω exceeds a joint's velocity limit. Within a segment it stops short
+of the first joint position limit by `limit_margin_rad` (t_stop).
+
+State (discrete, written only by the events): the anchor [q_a (n), t_a, count, status, t_stop,
+σ_min] and the direction D (n×m, column-major).
+"""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from kernel_drake.sensibility import (
+    SingularConfigurationError,
+    continue_direction,
+    jacobian,
+    kernel_direction_from_jacobian,
+)
+
+MOVING, HELD_SINGULAR, HELD_TURNING_POINT, HELD_VELOCITY_LIMIT, STOPPED_AT_LIMIT = 0, 1, 2, 3, 4
+STATUS_TEXT = {
+    MOVING: "moving",
+    HELD_SINGULAR: "held: near a singular configuration",
+    HELD_TURNING_POINT: "held: turning point of the independent joints",
+    HELD_VELOCITY_LIMIT: "held: the kernel direction exceeds a joint velocity limit",
+    STOPPED_AT_LIMIT: "stopped short of a joint position limit",
+}
+# Offsets after q_a in the anchor state vector.
+T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN = range(5)
+
+
+def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
+    """Time (s) until q_a + t·qdot first comes within `margin` of a position limit (inf if never)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_up = np.where(qdot > 0, (upper - margin - q_a) / qdot, np.inf)
+        t_lo = np.where(qdot < 0, (lower + margin - q_a) / qdot, np.inf)
+    return float(max(0.0, min(t_up.min(), t_lo.min())))
+
+
+class KernelTrajectorySource(LeafSystem):
+    """Input `q_measured` (n, rad; read by measured/projected anchors only); outputs
+    `x_desired` (2n: q_d rad, q̇_d rad/s), `a_desired` (n, rad/s², zero), `kernel_direction`
+    (n·m), `anchor` (n + 5: q_a rad, t_a s, count, status, t_stop s, σ_min)."""
+
+    def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
+                 min_singular_value: float = 0.0, limit_margin_rad: float = 0.0):
+        super().__init__()
+        n = arm.n
+        self._n = n
+        self._arm = arm
+        self._independent = list(independent)
+        self._m = len(self._independent)
+        self._omega = np.asarray(rate_rad_per_s, float)
+        self._mode = anchor
+        self._min_sigma = min_singular_value
+        self._margin = limit_margin_rad
+        self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
+        self._v_limit = arm.v_limit_rad_per_s
+        q0 = np.asarray(q0, float)
+        D0, status, sigma = self._direction(q0, None)
+        if status == HELD_SINGULAR:
+            raise SingularConfigurationError(
+                f"singular start configuration (smallest singular value of the Jacobian {sigma:.3g})")
+
+        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, 0.0, 1, status, D0, sigma))
+        self._D = self.DeclareDiscreteState(D0.ravel(order="F"))
+        self._q_port = self.DeclareVectorInputPort("q_measured", n)
+
+        state = {self.time_ticket(), self.xd_ticket()}
+        self.DeclareVectorOutputPort("x_desired", 2 * n, self._calc_x_desired, prerequisites_of_calc=state)
+        self.DeclareVectorOutputPort("a_desired", n, lambda context, out: out.SetZero(),
+                                     prerequisites_of_calc={self.nothing_ticket()})
+        self.DeclareStateOutputPort("kernel_direction", self._D)
+        self.DeclareStateOutputPort("anchor", self._anchor)
+        if period_s > 0:
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=period_s, update=self._reanchor)
+
+    @property
+    def independent(self) -> list[int]:
+        return list(self._independent)
+
+    def _direction(self, q, D_previous):
+        """(D, status, σ_min) at q; D is D_previous (or zeros) when the source must hold."""
+        J = jacobian(self._arm, q)
+        sigma = float(np.linalg.svd(J, compute_uv=False)[min(6, self._n) - 1])
+        hold = D_previous if D_previous is not None else np.zeros((self._n, self._m))
+        if sigma < self._min_sigma:
+            return hold, HELD_SINGULAR, sigma
+        try:
+            D = kernel_direction_from_jacobian(J, self._independent)
+        except SingularConfigurationError:
+            return hold, HELD_SINGULAR, sigma
+        try:
+            D = continue_direction(D, D_previous)
+        except SingularConfigurationError:
+            return hold, HELD_TURNING_POINT, sigma
+        if np.any(np.abs(D @ self._omega) > self._v_limit):
+            return hold, HELD_VELOCITY_LIMIT, sigma
+        return D, MOVING, sigma
+
+    def _anchor_vector(self, q_a, t_a, count, status, D, sigma):
+        t_stop = (time_to_limit(q_a, D @ self._omega, self._lower, self._upper, self._margin)
+                  if status == MOVING else 0.0)
+        return np.concatenate([q_a, [t_a, count, status, t_stop, sigma]])
+
+    def _unpack(self, context):
+        a = context.get_discrete_state(self._anchor).get_value()
+        D = context.get_discrete_state(self._D).get_value().reshape((self._n, self._m), order="F")
+        return a[: self._n], a[self._n:], D
+
+    def desired(self, context):
+        """(q_d, q̇_d) at the context's time."""
+        q_a, a, D = self._unpack(context)
+        if a[STATUS] != MOVING:
+            return q_a.copy(), np.zeros(self._n)
+        elapsed = context.get_time() - a[T_ANCHOR]
+        qdot = D @ self._omega
+        if elapsed >= a[T_STOP]:
+            return q_a + a[T_STOP] * qdot, np.zeros(self._n)
+        return q_a + elapsed * qdot, qdot
+
+    def _calc_x_desired(self, context, output: BasicVector):
+        q_d, qdot_d = self.desired(context)
+        output.SetFromVector(np.concatenate([q_d, qdot_d]))
+
+    def _reanchor(self, context, state):
+        _, a, D = self._unpack(context)
+        if a[STATUS] != MOVING:
+            return  # held: stay at the hold configuration
+        t = context.get_time()
+        q_d, _ = self.desired(context)
+        if t - a[T_ANCHOR] >= a[T_STOP]:
+            new = self._anchor_vector(q_d, t, a[COUNT], STOPPED_AT_LIMIT, D, a[SIGMA_MIN])
+            state.get_mutable_discrete_state(self._anchor).set_value(new)
+            return
+        q_new = q_d
+        if self._mode == "measured":
+            q_new = np.array(self._q_port.Eval(context))
+        elif self._mode == "projected":
+            # Orthogonal projector on span(D) = SF_0 at q_d.
+            P = D @ np.linalg.solve(D.T @ D, D.T)
+            q_new = q_d + P @ (self._q_port.Eval(context) - q_d)
+        D_new, status, sigma = self._direction(q_new, D)
+        if status != MOVING:
+            q_new = q_d
+        new = self._anchor_vector(q_new, t, a[COUNT] + (status == MOVING), status, D_new, sigma)
+        state.get_mutable_discrete_state(self._anchor).set_value(new)
+        state.get_mutable_discrete_state(self._D).set_value(D_new.ravel(order="F"))

@@ -1,0 +1,76 @@
+"""Pushes on the last link: trapezoidal force profiles as `ExternallyAppliedSpatialForce`.
+
+A push is a force of fixed direction in the world frame W, applied at a point fixed in the last
+link (the body of the tool frame), with magnitude
+
+    0 before start_s, rising linearly over rise_s to peak_N, held for hold_s, falling over fall_s.
+
+Named directions (W: x forward from the base, y to the arm's left, z up), the push's sense:
+
+* ``frontal``: from in front of the tool towards the base, (−1, 0, 0);
+* ``below``: from under the tool, upwards, (0, 0, +1);
+* ``left``: from the arm's left side (+y) towards its right, (0, −1, 0);
+* ``vector``: any direction given as `vector` (normalised).
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+DIRECTIONS_W = {"frontal": (-1.0, 0.0, 0.0), "below": (0.0, 0.0, 1.0), "left": (0.0, -1.0, 0.0)}
+
+
+def push_direction_W(push) -> np.ndarray:
+    """Unit direction of a `PushConfig` in the world frame."""
+    v = np.asarray(push.vector if push.direction == "vector" else DIRECTIONS_W[push.direction], float)
+    return v / np.linalg.norm(v)
+
+
+def push_magnitude_N(push, t: float) -> float:
+    """Magnitude (N) of a push at time t (s): the trapezoid of the module docstring."""
+    s = t - push.start_s
+    if s <= 0.0:
+        return 0.0
+    if s < push.rise_s:
+        return push.peak_N * s / push.rise_s
+    s -= push.rise_s
+    if s <= push.hold_s:
+        return push.peak_N
+    s -= push.hold_s
+    if s < push.fall_s:
+        return push.peak_N * (1.0 - s / push.fall_s)
+    return 0.0
+
+
+class PushSource(LeafSystem):
+    """Outputs `spatial_forces` (list of ExternallyAppliedSpatialForce for the plant's
+    applied-spatial-force port) and `force_W` (3, N: the total push force in W, for logs)."""
+
+    def __init__(self, arm, pushes):
+        super().__init__()
+        self._body_index = arm.last_body.index()
+        self._pushes = [(p, push_direction_W(p), np.asarray(p.point_m, float)) for p in pushes]
+        time_only = {self.time_ticket()}
+        self.DeclareAbstractOutputPort(
+            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_spatial_forces, prerequisites_of_calc=time_only)
+        self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W, prerequisites_of_calc=time_only)
+
+    def forces_W(self, t: float) -> list[np.ndarray]:
+        """Each push's force vector in W (N) at time t."""
+        return [push_magnitude_N(p, t) * u for p, u, _ in self._pushes]
+
+    def _calc_spatial_forces(self, context, output):
+        forces = []
+        for (_, _, point), f_W in zip(self._pushes, self.forces_W(context.get_time())):
+            force = ExternallyAppliedSpatialForce()
+            force.body_index = self._body_index
+            force.p_BoBq_B = point
+            force.F_Bq_W = SpatialForce(np.zeros(3), f_W)
+            forces.append(force)
+        output.set_value(forces)
+
+    def _calc_force_W(self, context, output: BasicVector):
+        output.SetFromVector(np.sum(self.forces_W(context.get_time()), axis=0) if self._pushes else np.zeros(3))

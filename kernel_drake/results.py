@@ -1,0 +1,200 @@
+"""The logged signals of one run, their summary, and writing them to disk (atomically)."""
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from kernel_drake.kernel_source import MOVING, STATUS_TEXT, STOPPED_AT_LIMIT
+
+
+@dataclass
+class Run:
+    """Logged signals of one simulation; arrays have one row per log sample (time `t_s`).
+
+    Angles rad, angular rates rad/s, torques N·m, forces N, positions m (world frame W unless
+    named otherwise); `wrench_sensor` is (torque, force) in the sensor frame.
+    """
+
+    name: str
+    joint_names: tuple
+    t_s: np.ndarray
+    q_rad: np.ndarray
+    v_rad_per_s: np.ndarray
+    q_d_rad: np.ndarray
+    v_d_rad_per_s: np.ndarray
+    tau_Nm: np.ndarray
+    z_rad: np.ndarray
+    zdot_rad_per_s: np.ndarray
+    saturated: np.ndarray
+    wrench_sensor: np.ndarray
+    push_W_N: np.ndarray
+    kernel_direction: np.ndarray
+    anchor_q_rad: np.ndarray
+    anchor_time_s: np.ndarray
+    anchor_count: np.ndarray
+    anchor_status: np.ndarray
+    anchor_stop_s: np.ndarray
+    sigma_min: np.ndarray
+    orientation_error_rad: dict
+    euler_parameters: dict
+    position_error_m: dict
+    tool_position_m: dict
+    stats: dict = field(default_factory=dict)
+
+    @staticmethod
+    def from_simulation(scenario, diagram, handles, simulator, stats=None) -> "Run":
+        context = simulator.get_context()
+        logs = {}
+        for name, logger in handles.loggers.items():
+            log = logger.FindLog(context)
+            logs[name] = (log.sample_times().copy(), log.data().T.copy())
+        t = logs["x"][0]
+        n = handles.arm.n
+
+        def data(name):
+            return logs[name][1]
+
+        x, xd, anchor = data("x"), data("x_desired"), data("anchor")
+        p_ref = handles.X_ref.translation()
+        integrator = simulator.get_integrator()
+        run_stats = {
+            "steps": int(integrator.get_num_steps_taken()),
+            "derivative_evaluations": int(integrator.get_num_derivative_evaluations()),
+        }
+        run_stats.update(stats or {})
+        return Run(
+            name=scenario.name, joint_names=handles.arm.joint_names, t_s=t,
+            q_rad=x[:, :n], v_rad_per_s=x[:, n:], q_d_rad=xd[:, :n], v_d_rad_per_s=xd[:, n:],
+            tau_Nm=data("tau"), z_rad=data("z")[:, :n], zdot_rad_per_s=data("z")[:, n:],
+            saturated=data("saturated"), wrench_sensor=data("wrench_sensor"), push_W_N=data("push_W"),
+            kernel_direction=data("kernel_direction"),
+            anchor_q_rad=anchor[:, :n], anchor_time_s=anchor[:, n], anchor_count=anchor[:, n + 1],
+            anchor_status=anchor[:, n + 2], anchor_stop_s=anchor[:, n + 3], sigma_min=anchor[:, n + 4],
+            orientation_error_rad={k: data(f"{k}.orientation_error")[:, 0] for k in ("measured", "theoretical")},
+            euler_parameters={k: data(f"{k}.euler_parameters") for k in ("measured", "theoretical")},
+            position_error_m={k: data(f"{k}.position_error") for k in ("measured", "theoretical")},
+            tool_position_m={k: data(f"{k}.position_error") + p_ref for k in ("measured", "theoretical")},
+            stats=run_stats,
+        )
+
+    @property
+    def anchor_times(self) -> list[float]:
+        """Times (s) at which a kernel trajectory began (the first at 0)."""
+        times, seen = [], set()
+        for t_a, count in zip(self.anchor_time_s, self.anchor_count):
+            if count not in seen:
+                seen.add(count)
+                times.append(float(t_a))
+        return times
+
+    def deviation(self):
+        """Measured against theoretical tool pose: (angle of R_theoᵀR_meas (rad), p_meas − p_theo (m, W))."""
+        angles = np.empty(self.t_s.size)
+        for i, (em, et) in enumerate(zip(self.euler_parameters["measured"], self.euler_parameters["theoretical"])):
+            # Both are rotations from the reference pose; their relative rotation is conj(et)·em.
+            w = abs(float(np.dot(em, et)))
+            angles[i] = 2.0 * np.arccos(min(1.0, w))
+        return angles, self.position_error_m["measured"] - self.position_error_m["theoretical"]
+
+    @property
+    def tracking_error_rad(self) -> np.ndarray:
+        return self.q_rad - self.q_d_rad
+
+    def summary(self) -> dict:
+        """Max and final errors (measured and theoretical), torques, pushes, anchors; units in names."""
+        def pose_block(kind):
+            angle = self.orientation_error_rad[kind]
+            dp = self.position_error_m[kind]
+            return {
+                "orientation_error_rad": {"max": float(angle.max()), "final": float(angle[-1])},
+                "position_error_mm": {
+                    "max_abs_xyz": (np.abs(dp).max(axis=0) * 1e3).tolist(),
+                    "final_xyz": (dp[-1] * 1e3).tolist(),
+                    "max_norm": float(np.linalg.norm(dp, axis=1).max() * 1e3),
+                },
+            }
+
+        status = int(self.anchor_status[-1])
+        held = np.flatnonzero(self.anchor_status != MOVING)
+        held_from = float(self.t_s[held[0]]) if held.size else None
+        stop_at = float(self.anchor_time_s[-1] + self.anchor_stop_s[-1])
+        if status == MOVING and stop_at < self.t_s[-1]:
+            status, held_from = STOPPED_AT_LIMIT, stop_at
+        peak_push = float(np.linalg.norm(self.push_W_N, axis=1).max()) if self.push_W_N.size else 0.0
+        dev_angle, dev_p = self.deviation()
+        return {
+            "scenario": self.name,
+            "duration_s": float(self.t_s[-1]),
+            "measured": pose_block("measured"),
+            "theoretical": pose_block("theoretical"),
+            "deviation": {  # measured against theoretical
+                "orientation_rad": {"max": float(dev_angle.max()), "final": float(dev_angle[-1])},
+                "position_mm": {"max_abs_xyz": (np.abs(dev_p).max(axis=0) * 1e3).tolist(),
+                                "final_xyz": (dev_p[-1] * 1e3).tolist()},
+            },
+            "tracking_error_rad": {
+                "rms": float(np.sqrt(np.mean(self.tracking_error_rad**2))),
+                "max_abs": np.abs(self.tracking_error_rad).max(axis=0).tolist(),
+            },
+            "kernel": {
+                "anchors": len(self.anchor_times),
+                "anchor_times_s": self.anchor_times,
+                "independent_joint_travel_rad": np.abs(self.q_d_rad[-1] - self.q_d_rad[0]).tolist(),
+                "status": STATUS_TEXT.get(status, str(status)),
+                "held_from_s": held_from,
+                "min_singular_value": float(self.sigma_min.min()),
+            },
+            "torque_Nm": {"peak_abs": np.abs(self.tau_Nm).max(axis=0).tolist(),
+                          "saturated": bool(self.saturated.any())},
+            "push": {"peak_N": peak_push},
+            "sensor": {"peak_force_N": float(np.linalg.norm(self.wrench_sensor[:, 3:], axis=1).max())},
+            "stats": self.stats,
+        }
+
+    def arrays(self) -> dict:
+        """Every logged array by name (for np.savez)."""
+        out = {"t_s": self.t_s}
+        for key, value in vars(self).items():
+            if isinstance(value, np.ndarray) and key != "t_s":
+                out[key] = value
+            elif isinstance(value, dict) and key != "stats":
+                for kind, array in value.items():
+                    out[f"{key}.{kind}"] = array
+        out["joint_names"] = np.array(self.joint_names)
+        return out
+
+
+def write_atomically(path, write) -> Path:
+    """Write a file through `write(tmp_path)` into a temporary file beside `path`, then rename.
+
+    A reader never sees a half-written file, and a failed write leaves the old file in place.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_json(path, obj) -> Path:
+    return write_atomically(path, lambda p: p.write_text(json.dumps(obj, indent=2) + "\n"))
+
+
+def write_npz(path, run: Run) -> Path:
+    def write(p):
+        with open(p, "wb") as f:
+            np.savez_compressed(f, **run.arrays())
+    return write_atomically(path, write)

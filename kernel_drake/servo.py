@@ -1,0 +1,211 @@
+"""ServoWithCorrections: the paper's servo control with standard corrections, eqs. (6)-(8).
+
+The reading we implement (all vectors per joint, rad, s; Ī = diag of the mass matrix M(q0),
+kg·m², rotor inertia included; Δq = q − q_d, Δq̇ = q̇ − q̇_d):
+
+    τ = g(q) + N(q, F_ext) + Ī·[q̈_d − K2(Δq̇ − ż) − K1(Δq − z)]          (eq. 8, gains in Ī units)
+    z̈ + K2 ż + K1 z = K·V(t_i),   V = M1 Δq + M2 Δq̇ + M3 Δq̈              (eq. 7)
+
+**Why Ī.** Eq. (7) is an ODE in z, so K1 (1/s²) and K2 (1/s) are rates; eq. (8) uses the same
+K1, K2 as torque gains (N·m/rad, N·m·s/rad). The units agree only if the torque gains are
+normalised by an inertia: eq. (6) is a computed-torque law, τ = A(q)[...] + B, whose error
+e = Δq − z obeys ë + K2 ė + K1 e = 0. We take A ≈ Ī, constant and diagonal (the paper's eq. 8
+drops the coupling and the Coriolis terms), so K1 = ω², K2 = 2ζω are a per-joint bandwidth ω
+and damping ζ (`servo.bandwidth_rad_per_s`, `servo.damping_ratio`), the same in both equations,
+and the stiffness of joint j is Ī_j·ω². The z̈ term of eq. (6) is left out, as in eq. (8).
+
+**Corrections.** K (dimensionless) and M1 (1/s²), M2 (1/s), M3 (–) are scalars for all joints.
+With the paper's sign of V (q − q_d), K < 0 makes the corrections act against the error: at
+steady state z = K·M1/(K1 − K·M1)·Δq and the static stiffness grows by (K1 − K M1)/K1 (×2 for
+the defaults K = −1, M1 = K1). The correction dynamics, s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1),
+must be stable: `kernel_drake.scenario.validate` rejects gains that are not.
+
+**Sampling.** With `period_s` > 0 the servo is a digital controller: every period it samples
+its inputs, computes τ (held, zero-order) and V (held over [t_i, t_i+1], as eq. 7 is written),
+and Δq̈ is the backward difference of the sampled Δq̇. With `period_s` = 0 it is continuous
+(τ and V computed from the inputs at every evaluation; M3 must be 0), for `Linearize`.
+
+**Force feedforward.** N(q, F_ext) = −J_Fᵀ F_W, with F_W the measured wrench (sensor frame,
+rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian, in W, of
+(`force_feedforward`):
+
+* ``sensor_frame`` (default, the paper's eq. 8): the sensor frame S itself. S is fixed to the
+  body between joints 6 and 7, so joint 7's column is zero: the push's torque about joint 7 is
+  not fed forward and joint 7 deflects under it, as the paper observed.
+* ``last_link``: the point of the last link at the sensor origin, taking the wrench to act on
+  the last link; joint 7 is fed forward too and a push F on the tool gets −Jᵀ F.
+* ``none``: N = 0.
+
+Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """Per-joint gains (arrays of n): K1 (1/s²), K2 (1/s), inertia Ī (kg·m²); scalars K, M1-M3."""
+
+    K1: np.ndarray
+    K2: np.ndarray
+    inertia: np.ndarray
+    K: float
+    M1: float
+    M2: float
+    M3: float
+
+    @staticmethod
+    def from_rule(arm, q0, *, bandwidth_rad_per_s, damping_ratio, correction_gain, m1_per_s2, m2_per_s, m3):
+        """K1 = ω², K2 = 2ζω for every joint; Ī = diag M(q0) of the plant (rotor inertia included)."""
+        arm.plant.SetPositions(arm.context, q0)
+        inertia = arm.plant.CalcMassMatrix(arm.context).diagonal().copy()
+        n = arm.n
+        return ServoGains(
+            K1=np.full(n, bandwidth_rad_per_s**2),
+            K2=np.full(n, 2.0 * damping_ratio * bandwidth_rad_per_s),
+            inertia=inertia,
+            K=correction_gain, M1=m1_per_s2, M2=m2_per_s, M3=m3,
+        )
+
+
+@TemplateSystem.define("ServoWithCorrections_", T_list=[float, AutoDiffXd])
+def ServoWithCorrections_(T):
+    class Impl(LeafSystem_[T]):
+        """Inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired` (n), `wrench_sensor` (6:
+        torque N·m, force N, sensor frame); outputs `tau` (n, N·m), `z` (2n: z rad, ż rad/s),
+        `saturated` (n, 0/1). Continuous state [z, ż]. Scalar-convertible to AutoDiffXd (for
+        `Linearize` of the continuous-time servo)."""
+
+        def _construct(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
+                       force_feedforward: str = "sensor_frame", converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (arm, gains, dict(period_s=period_s, gravity_compensation=gravity_compensation,
+                                            force_feedforward=force_feedforward))
+            n = arm.n
+            self._n = n
+            plant = arm.plant if T == float else arm.plant.ToAutoDiffXd()
+            self._plant = plant
+            self._context = plant.CreateDefaultContext()  # scratch for kinematics
+            self._sensor_frame = plant.get_frame(arm.sensor_frame.index()) if arm.sensor_frame else None
+            # J_F is the Jacobian of a frame fixed to this body, at the sensor origin.
+            ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
+            self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
+            self._g = gains
+            self._period_s = period_s
+            self._gravity = gravity_compensation
+            self._feedforward = force_feedforward != "none" and arm.sensor_joint is not None
+            self._effort = arm.effort_limit_Nm
+
+            self._x_port = self.DeclareVectorInputPort("x_measured", 2 * n)
+            self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
+            self._ad_port = self.DeclareVectorInputPort("a_desired", n)
+            self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
+            self.DeclareContinuousState(2 * n)
+            self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
+
+            if period_s > 0:
+                self._tau = self.DeclareDiscreteState(n)
+                self._V = self.DeclareDiscreteState(n)
+                self._dqdot_prev = self.DeclareDiscreteState(n)
+                self._saturated = self.DeclareDiscreteState(n)
+                self.DeclareStateOutputPort("tau", self._tau)
+                self.DeclareStateOutputPort("saturated", self._saturated)
+                self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+                self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+            else:
+                inputs = {self.all_input_ports_ticket(), self.xc_ticket()}
+                self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=inputs)
+                self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=inputs)
+
+        def _construct_copy(self, other, converter=None):
+            arm, gains, kwargs = other._args
+            Impl._construct(self, arm, gains, converter=converter, **kwargs)
+
+        # -- the control law ------------------------------------------------------------------
+        def _errors(self, context):
+            n = self._n
+            x = self._x_port.Eval(context)
+            xd = self._xd_port.Eval(context)
+            return x[:n], x[:n] - xd[:n], x[n:] - xd[n:]
+
+        def _torque(self, context, q, dq, dqdot):
+            """Eq. (8) before saturation, N·m."""
+            n, g = self._n, self._g
+            zeta = context.get_continuous_state_vector().CopyToVector()
+            z, zdot = zeta[:n], zeta[n:]
+            tau = g.inertia * (self._ad_port.Eval(context) - g.K2 * (dqdot - zdot) - g.K1 * (dq - z))
+            if self._gravity or self._feedforward:
+                self._plant.SetPositions(self._context, q)
+            if self._gravity:
+                tau = tau - self._plant.CalcGravityGeneralizedForces(self._context)
+            if self._feedforward:
+                tau = tau - self._force_jacobian().T @ self._wrench_in_world(self._wrench_port.Eval(context))
+            return tau
+
+        def _wrench_in_world(self, F_S):
+            R_WS = self._sensor_frame.CalcRotationMatrixInWorld(self._context).matrix()
+            return np.concatenate([R_WS @ F_S[:3], R_WS @ F_S[3:]])
+
+        def _force_jacobian(self):
+            """J_F: 6×n Jacobian, in W, of the feedforward frame's point at the sensor origin."""
+            W = self._plant.world_frame()
+            frame = self._feedforward_frame
+            p_FS = self._sensor_frame.CalcPose(self._context, frame).translation()
+            return self._plant.CalcJacobianSpatialVelocity(self._context, JacobianWrtVariable.kV, frame, p_FS, W, W)
+
+        def _saturate(self, tau):
+            if T != float:
+                return tau, np.zeros(self._n)  # Linearize: a small signal never saturates
+            clipped = np.clip(tau, -self._effort, self._effort)
+            return clipped, (clipped != tau).astype(float)
+
+        # -- sampled servo ----------------------------------------------------------------------
+        def _initialize(self, context, discrete_state):
+            q, dq, dqdot = self._errors(context)
+            tau, saturated = self._saturate(self._torque(context, q, dq, dqdot))
+            discrete_state.set_value(self._tau, tau)
+            discrete_state.set_value(self._saturated, saturated)
+            discrete_state.set_value(self._V, self._g.M1 * dq + self._g.M2 * dqdot)
+            discrete_state.set_value(self._dqdot_prev, dqdot)
+
+        def _sample(self, context, discrete_state):
+            q, dq, dqdot = self._errors(context)
+            ddq = (dqdot - context.get_discrete_state(self._dqdot_prev).get_value()) / self._period_s
+            tau, saturated = self._saturate(self._torque(context, q, dq, dqdot))
+            discrete_state.set_value(self._tau, tau)
+            discrete_state.set_value(self._saturated, saturated)
+            discrete_state.set_value(self._V, self._g.M1 * dq + self._g.M2 * dqdot + self._g.M3 * ddq)
+            discrete_state.set_value(self._dqdot_prev, dqdot)
+
+        # -- continuous servo -------------------------------------------------------------------
+        def _calc_tau(self, context, output):
+            q, dq, dqdot = self._errors(context)
+            output.SetFromVector(self._saturate(self._torque(context, q, dq, dqdot))[0])
+
+        def _calc_saturated(self, context, output):
+            q, dq, dqdot = self._errors(context)
+            output.SetFromVector(self._saturate(self._torque(context, q, dq, dqdot))[1])
+
+        # -- eq. (7) ------------------------------------------------------------------------------
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            n, g = self._n, self._g
+            zeta = context.get_continuous_state_vector().CopyToVector()
+            z, zdot = zeta[:n], zeta[n:]
+            if self._period_s > 0:
+                V = context.get_discrete_state(self._V).get_value()
+            else:
+                _, dq, dqdot = self._errors(context)
+                V = g.M1 * dq + g.M2 * dqdot
+            derivatives.get_mutable_vector().SetFromVector(
+                np.concatenate([zdot, g.K * V - g.K2 * zdot - g.K1 * z]))
+
+    return Impl
+
+
+ServoWithCorrections = ServoWithCorrections_[None]

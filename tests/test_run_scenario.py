@@ -1,0 +1,84 @@
+"""scripts/run_scenario.py end to end, in a subprocess: outputs, and bad input."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRIPT = ROOT / "scripts" / "run_scenario.py"
+
+
+def run_script(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_writes_logs_summary_and_graphviz(tmp_path):
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text((ROOT / "diagrams" / "paper_frontal_push.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.8"))
+    out = tmp_path / "out"
+    result = run_script(scenario, "--out", out, "--graphviz")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scenario"] == "paper_frontal_push"
+    assert summary["duration_s"] == pytest.approx(0.8)
+    for kind in ("measured", "theoretical"):
+        block = summary[kind]
+        assert block["orientation_error_rad"]["max"] >= block["orientation_error_rad"]["final"] >= 0
+        assert len(block["position_error_mm"]["max_abs_xyz"]) == 3
+    assert summary["push"]["peak_N"] == pytest.approx(10.0)
+    logs = np.load(out / "logs.npz")
+    assert logs["q_rad"].shape == (logs["t_s"].size, 7)
+    assert "servo" in (out / "diagram.dot").read_text()
+    assert json.loads(result.stdout[: result.stdout.rindex("}") + 1])["scenario"] == "paper_frontal_push"
+
+
+BAD = {
+    "unknown_field.yaml": ("duration_s: 1.0\nfoo: 2\n", "foo: unknown field"),
+    "unknown_push.yaml": ("pushes: [{direction: sideways}]\n", "pushes[0].direction: unknown push 'sideways'"),
+    "negative_period.yaml": ("kernel: {period_s: -1.0}\n", "kernel.period_s: must not be negative"),
+    "zero_gain.yaml": ("servo: {bandwidth_rad_per_s: 0.0}\n", "servo.bandwidth_rad_per_s: must be positive"),
+    "unstable_corrections.yaml": ("servo: {correction_gain: 3.0}\n", "servo.correction_gain: unstable corrections"),
+    "malformed.yaml": ("duration_s: [1, 2\n", "not valid YAML"),
+    "wrong_type.yaml": ("duration_s: soon\n", "duration_s: expected float"),
+    "singular_start.yaml": ("arm: {q0_rad: [0.0, 0.35, 0.7, 0.0, 0.0, 0.0, 0.3]}\n", "arm.q0_rad: singular start"),
+    "outside_limits.yaml": ("arm: {q0_rad: [0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 3.0]}\n", "arm.q0_rad[6]"),
+    "wrong_joint.yaml": ("kernel: {independent_joints: [joint9]}\n", "kernel.independent_joints: no joint 'joint9'"),
+    "missing_model.yaml": ("arm: {model: nowhere.urdf}\n", "arm.model:"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, name):
+    text, expected = BAD[name]
+    scenario = tmp_path / name
+    scenario.write_text(text)
+    out = tmp_path / "out"
+    result = run_script(scenario, "--out", out)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert str(scenario) in lines[0] and expected in lines[0], lines[0]
+    assert "Traceback" not in result.stderr
+    assert not out.exists()
+
+
+def test_missing_file(tmp_path):
+    result = run_script(tmp_path / "absent.yaml", "--out", tmp_path / "out")
+    assert result.returncode == 2
+    assert "absent.yaml: file not found" in result.stderr
+
+
+def test_a_failed_run_keeps_earlier_outputs_intact(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text('{"earlier": true}\n')
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("pushes: [{direction: nowhere}]\n")
+    assert run_script(bad, "--out", out).returncode == 2
+    assert json.loads((out / "summary.json").read_text()) == {"earlier": True}
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
