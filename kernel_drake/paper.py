@@ -1,0 +1,226 @@
+"""The paper's section 5: its experiments, its figures and its numbers, and ours beside them."""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from kernel_drake import plots
+from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
+
+DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
+EXPERIMENTS = ("paper_single_kernel", "paper_three_kernels", "paper_frontal_push", "paper_push_below", "paper_push_left")
+RATIO_TOLERANCE = 0.25  # beyond ±25 % the summary says why we think ours differs
+
+
+def scenario_path(name: str) -> Path:
+    return DIAGRAMS_DIR / f"{name}.yaml"
+
+
+def _get(*keys):
+    def pick(summary):
+        value = summary
+        for key in keys:
+            value = value[key]
+        return float(value)
+    return pick
+
+
+@dataclass(frozen=True)
+class PaperNumber:
+    """One number of the paper's section 5 and how we compute ours from a run's summary."""
+
+    experiment: str
+    quantity: str
+    paper: float
+    unit: str
+    ours: Callable[[dict], float]
+    kind: str  # "calibrated" or "predicted"
+    paper_text: str = ""  # the paper's wording when it gives a range or an approximation
+    why: str = ""  # why we think ours differs, shown when the ratio is off by more than 25 %
+
+
+PUSH_NOT_GIVEN = "The paper gives neither the push's magnitude nor its timing (ours: 10 N, 0.5-2.6 s), and the deviation scales with it."
+IDEAL_SERVO = ("Our sensor is ideal and the servo's model is the plant, so the sensor-frame feedforward cancels the "
+               "push on joints 1-6 exactly; only joint 7, beyond the sensor, deflects (by its torque over its "
+               "stiffness 2·Ī7·ω²). The paper's hardware adds sensor error, joint flexibility and friction we do not model.")
+START_NOT_GIVEN = ("The paper gives no start configuration; the size and the direction of the drift depend on it "
+                   "(ours: arm.PAPER_START_Q_RAD, chosen by scripts/choose_start.py before comparing).")
+
+PAPER_NUMBERS = (
+    PaperNumber("paper_single_kernel", "theoretical orientation error at 3 s (Fig. 5, 1 kernel traj.)", 0.1846, "rad",
+                _get("theoretical", "orientation_error_rad", "final"), "calibrated",
+                why="It is the calibration point: the q7 rate is chosen to match it."),
+    *(PaperNumber("paper_single_kernel", f"theoretical position error {axis}, max abs (Fig. 6)", value, "mm",
+                  lambda s, i=i: s["theoretical"]["position_error_mm"]["max_abs_xyz"][i], "predicted",
+                  why=START_NOT_GIVEN)
+      for i, (axis, value) in enumerate(zip("XYZ", (7.263, 4.43, 4.21)))),
+    PaperNumber("paper_three_kernels", "theoretical orientation error at 3 s (Fig. 5, 3 kernel traj.)", 0.0454, "rad",
+                _get("theoretical", "orientation_error_rad", "final"), "predicted", why=START_NOT_GIVEN),
+    PaperNumber("paper_frontal_push", "orientation deviation, measured vs theoretical, max (Fig. 8)", 0.0171, "rad",
+                _get("deviation", "orientation_rad", "max"), "predicted",
+                why=IDEAL_SERVO + " A frontal push acts along the tool axis here and has almost no moment about joint 7."),
+    *(PaperNumber("paper_frontal_push", f"position deviation {axis}, measured vs theoretical, max abs (Fig. 9)",
+                  value, "mm", lambda s, i=i: s["deviation"]["position_mm"]["max_abs_xyz"][i], "predicted",
+                  paper_text=text, why=IDEAL_SERVO)
+      for i, (axis, value, text) in enumerate(zip("XYZ", (1.5, 4.0, 1.5), ("1-2", "about 4", "1-2")))),
+    PaperNumber("paper_push_below", "measured orientation error, max (Fig. 11, not re-anchored)", 0.087, "rad",
+                _get("measured", "orientation_error_rad", "max"), "predicted",
+                why=("Never re-anchored, our measured error is the single kernel trajectory's theoretical drift "
+                     "(0.1846 rad, the calibration point) plus the push's few mrad. The paper's own theoretical "
+                     "error for one kernel trajectory is 0.1846 rad, so its below-push run must have moved less "
+                     "along the kernel than its Fig. 5 run; the text does not say how much.")),
+    PaperNumber("paper_push_below", "measured position error Z, max abs (not re-anchored)", 20.0, "mm",
+                lambda s: s["measured"]["position_error_mm"]["max_abs_xyz"][2], "predicted",
+                paper_text="up to 20", why=START_NOT_GIVEN),
+    PaperNumber("paper_push_below", "measured position error Y, max abs (not re-anchored)", 11.0, "mm",
+                lambda s: s["measured"]["position_error_mm"]["max_abs_xyz"][1], "predicted",
+                paper_text="11", why=START_NOT_GIVEN),
+    PaperNumber("paper_push_left", "orientation deviation, measured vs theoretical, max (Fig. 14)", 0.0045, "rad",
+                _get("deviation", "orientation_rad", "max"), "predicted", why=IDEAL_SERVO + " " + PUSH_NOT_GIVEN),
+)
+
+READINGS = """How we read the paper's numbers: "deviation" (frontal push: "the deviation is 0.0171 rad"; "about 4 mm
+difference from the theoretically estimated error"; push from the left: "very small, 0.0045 rad ... close to the
+theoretically estimated values", which only fits the 0.0454 rad theoretical error as a difference) is the angle
+between the measured and the theoretical tool orientation and the difference of their positions; "error" (push
+from below: "the end-effector orientation could not be maintained ... the error is 0.087 rad"; "errors on the
+end-effector position reaching 20 mm in Z and 11 mm in Y") is the measured pose against the start pose."""
+
+
+def compare(summaries: dict) -> list[dict]:
+    """One row per paper number: the paper's value, ours, their ratio, calibrated/predicted, and why if off."""
+    rows = []
+    for number in PAPER_NUMBERS:
+        ours = number.ours(summaries[number.experiment])
+        ratio = ours / number.paper
+        off = abs(ratio - 1.0) > RATIO_TOLERANCE
+        rows.append({
+            "experiment": number.experiment,
+            "quantity": number.quantity,
+            "unit": number.unit,
+            "paper": number.paper,
+            "paper_text": number.paper_text or f"{number.paper:g}",
+            "ours": ours,
+            "ratio": ratio,
+            "kind": number.kind,
+            "within_25_percent": not off,
+            "why": number.why if off else "",
+        })
+    return rows
+
+
+def _fmt(value: float, unit: str) -> str:
+    return f"{value:.4f}" if unit == "rad" else f"{value:.2f}"
+
+
+def markdown_table(rows: list[dict]) -> str:
+    lines = ["| experiment | quantity | unit | paper | ours | ours / paper | calibrated or predicted |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['experiment']} | {r['quantity']} | {r['unit']} | {r['paper_text']} | "
+                     f"{_fmt(r['ours'], r['unit'])} | {r['ratio']:.2f} | {r['kind']} |")
+    return "\n".join(lines)
+
+
+def markdown_summary(rows: list[dict], summaries: dict, *, extra: str = "") -> str:
+    whys = [r for r in rows if r["why"]]
+    parts = [
+        "# The paper's section 5, reproduced",
+        "",
+        f"Start configuration: `kernel_drake.arm.PAPER_START_Q_RAD`; q7 rate {CALIBRATED_Q7_RATE_RAD_PER_S} rad/s, "
+        "calibrated so that the single kernel trajectory's theoretical orientation error at 3 s is the paper's "
+        "0.1846 rad. Every other number is a prediction.",
+        "",
+        markdown_table(rows),
+        "",
+        READINGS,
+        "",
+        "## Where ours differs by more than 25 %",
+        "",
+        *[f"* **{r['experiment']}, {r['quantity']}** (ours / paper = {r['ratio']:.2f}): {r['why']}" for r in whys],
+        "",
+        "## Every experiment (max over the run; mm for positions)",
+        "",
+        "| experiment | anchors | theoretical orientation [rad] | measured orientation [rad] | deviation [rad] | "
+        "theoretical position XYZ | measured position XYZ | deviation XYZ | peak push [N] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, s in summaries.items():
+        xyz = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
+        parts.append(
+            f"| {name} | {s['kernel']['anchors']} | {s['theoretical']['orientation_error_rad']['max']:.4f} | "
+            f"{s['measured']['orientation_error_rad']['max']:.4f} | {s['deviation']['orientation_rad']['max']:.4f} | "
+            f"{xyz(s['theoretical']['position_error_mm']['max_abs_xyz'])} | "
+            f"{xyz(s['measured']['position_error_mm']['max_abs_xyz'])} | "
+            f"{xyz(s['deviation']['position_mm']['max_abs_xyz'])} | {s['push']['peak_N']:.1f} |")
+    if extra:
+        parts += ["", extra]
+    return "\n".join(parts) + "\n"
+
+
+DIFFERS = ("Simulated: reconstructed VS6354B+1 model, start configuration and push (10 N) ours, "
+           "q7 rate calibrated on Fig. 5 (1 kernel traj.).")
+
+
+def write_figures(runs: dict, out_dir: Path) -> list[Path]:
+    """The paper's Figs. 3-15 that the simulation produces, as PNG files in `out_dir`."""
+    out_dir = Path(out_dir)
+    single, three = runs["paper_single_kernel"], runs["paper_three_kernels"]
+    frontal, below, left = runs["paper_frontal_push"], runs["paper_push_below"], runs["paper_push_left"]
+    note = DIFFERS
+    paths = [
+        plots.joint_trajectories(out_dir / "fig03_desired_kernel_trajectories_1.png", single, desired=True,
+                                 title="Paper Fig. 3 — desired kernel trajectories (1 kernel trajectory)", note=note),
+        plots.joint_trajectories(out_dir / "fig04_desired_kernel_trajectories_3.png", three, desired=True,
+                                 title="Paper Fig. 4 — desired kernel trajectories (3 kernel trajectories, 1 s)",
+                                 note=note + " Dotted lines: anchors."),
+        plots.orientation_errors(out_dir / "fig05_theoretical_orientation_error.png",
+                                 [("1 kernel trajectory", single, "theoretical", "-"),
+                                  ("3 kernel trajectories", three, "theoretical", "-")],
+                                 title="Paper Fig. 5 — theoretical orientation error without force", note=note),
+        plots.position_errors(out_dir / "fig06_theoretical_position_error.png", single, kind="theoretical",
+                              title="Paper Fig. 6 — theoretical position error without force (1 kernel traj.)",
+                              note=note),
+        plots.joint_trajectories(out_dir / "fig07_measured_joints_frontal.png", frontal, desired=False,
+                                 title="Paper Fig. 7 — measured joint kernel trajectories, frontal push", note=note),
+        plots.orientation_errors(out_dir / "fig08_orientation_frontal.png",
+                                 [("measured", frontal, "measured", "-"), ("theoretical", frontal, "theoretical", "--")],
+                                 title="Paper Fig. 8 — measured and theoretical orientation error, frontal push",
+                                 note=note, deviation_of=frontal),
+        plots.tool_position(out_dir / "fig09_tool_position_frontal.png", frontal,
+                            title="Paper Fig. 9 — measured tool position, frontal push", note=note),
+        plots.sensor_wrench(out_dir / "fig10_force_frontal.png", frontal,
+                            title="Paper Fig. 10 — measured external force (sensor frame), frontal push", note=note),
+        plots.orientation_errors(out_dir / "fig11_orientation_below.png",
+                                 [("measured", below, "measured", "-"), ("theoretical", below, "theoretical", "--")],
+                                 title="Paper Fig. 11 — orientation error, push from below (not re-anchored)",
+                                 note=note, deviation_of=below),
+        plots.sensor_wrench(out_dir / "fig12_force_below.png", below,
+                            title="Paper Fig. 12 — measured external force (sensor frame), push from below", note=note),
+        plots.joint_trajectories(out_dir / "fig13_measured_joints_below.png", below, desired=False,
+                                 title="Paper Fig. 13 — measured kernel trajectories, push from below", note=note),
+        plots.orientation_errors(out_dir / "fig14_orientation_left.png",
+                                 [("measured", left, "measured", "-"), ("theoretical", left, "theoretical", "--")],
+                                 title="Paper Fig. 14 — measured and theoretical orientation error, push from the left",
+                                 note=note, deviation_of=left),
+        plots.sensor_wrench(out_dir / "fig15_force_left.png", left,
+                            title="Paper Fig. 15 — measured external force (sensor frame), push from the left",
+                            note=note),
+    ]
+    return paths
+
+
+def ordering_checks(summaries: dict) -> dict:
+    """The orderings the paper found, in our numbers."""
+    s = summaries
+    return {
+        "three kernel trajectories give a smaller theoretical orientation error than one":
+            s["paper_three_kernels"]["theoretical"]["orientation_error_rad"]["final"]
+            < s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"],
+        "the below push without re-anchoring deviates more than the frontal one with":
+            s["paper_push_below"]["measured"]["orientation_error_rad"]["max"]
+            > s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
+            and s["paper_push_below"]["deviation"]["orientation_rad"]["max"]
+            > s["paper_frontal_push"]["deviation"]["orientation_rad"]["max"],
+    }
+
