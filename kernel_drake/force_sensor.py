@@ -41,11 +41,20 @@ class ForceSensorModel(LeafSystem):
         frame_S = arm.sensor_frame
         self._carrier = int(frame_S.body().index())
         self._X_BS = frame_S.GetFixedPoseInBodyFrame()
+        # The bodies beyond the sensor: those welded to the sensor's own body keep a fixed centre
+        # of mass in S (summed once); the others (beyond joint 7) are looked up every sample.
         context = plant.CreateDefaultContext()
-        self._outboard = []
+        self._fixed_mass, fixed_moment, self._moving = 0.0, np.zeros(3), []
+        X_SB_carrier = self._X_BS.inverse()
         for body in arm.bodies_outboard_of_sensor():
             M = body.CalcSpatialInertiaInBodyFrame(context)
-            self._outboard.append((int(body.index()), M.get_mass(), M.get_com()))
+            if int(body.index()) == self._carrier:
+                self._fixed_mass += M.get_mass()
+                fixed_moment += M.get_mass() * X_SB_carrier.multiply(M.get_com())
+            else:
+                self._moving.append((int(body.index()), M.get_mass(), M.get_com()))
+        self._fixed_moment_S = fixed_moment
+        self._mass = self._fixed_mass + sum(m for _, m, _ in self._moving)
         self._g_W = plant.gravity_field().gravity_vector()
         self._tare = tare
         self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
@@ -65,21 +74,18 @@ class ForceSensorModel(LeafSystem):
     def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
         F = self._reaction_port.Eval(context)[self._joint_index]
-        torque_S, force_S = -F.rotational(), -F.translational()
+        wrench = -np.concatenate([F.rotational(), F.translational()])
         if self._tare:
             poses = self._poses_port.Eval(context)
-            X_WS = poses[self._carrier].multiply(self._X_BS)
-            p_WS = X_WS.translation()
-            # Weight of the bodies beyond the sensor: total force M·g at their common centre of mass.
-            mass = 0.0
-            moment_arm = np.zeros(3)
-            for index, m, p_BoBcm in self._outboard:
-                moment_arm += m * (poses[index].multiply(p_BoBcm) - p_WS)
-                mass += m
-            R_SW = X_WS.rotation().inverse().matrix()
-            torque_S -= R_SW @ _cross(moment_arm, self._g_W)
-            force_S -= R_SW @ (mass * self._g_W)
-        return np.concatenate([torque_S, force_S])
+            X_SW = poses[self._carrier].multiply(self._X_BS).inverse()
+            # Weight of the bodies beyond the sensor, in S: M·g at their common centre of mass c.
+            g_S = X_SW.rotation().multiply(self._g_W)
+            moment = self._fixed_moment_S.copy()
+            for index, m, p_BoBcm in self._moving:
+                moment += m * X_SW.multiply(poses[index].multiply(p_BoBcm))
+            wrench[:3] -= _cross(moment, g_S)
+            wrench[3:] -= self._mass * g_S
+        return wrench
 
     def _measure(self, context) -> np.ndarray:
         reading = self.true_wrench(context) + self._bias

@@ -26,8 +26,8 @@ be computed, when D would point against the previous direction (a turning point 
 law: continuity), or when D·ω exceeds a joint's velocity limit. Within a segment it stops short
 of the first joint position limit by `limit_margin_rad` (t_stop).
 
-State (discrete, written only by the events): the anchor [q_a (n), t_a, count, status, t_stop,
-σ_min] and the direction D (n×m, column-major).
+State (discrete, written only by the events): the anchor [q_a (n), q̇_a = D·ω (n; 0 when held),
+t_a, count, status, t_stop, σ_min] and the direction D (n×m, column-major).
 """
 
 import numpy as np
@@ -48,7 +48,7 @@ STATUS_TEXT = {
     HELD_VELOCITY_LIMIT: "held: the kernel direction exceeds a joint velocity limit",
     STOPPED_AT_LIMIT: "stopped short of a joint position limit",
 }
-# Offsets after q_a in the anchor state vector.
+# Offsets after [q_a, q̇_a] in the anchor state vector.
 T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN = range(5)
 
 
@@ -63,7 +63,7 @@ def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
 class KernelTrajectorySource(LeafSystem):
     """Input `q_measured` (n, rad; read by measured/projected anchors only); outputs
     `x_desired` (2n: q_d rad, q̇_d rad/s), `a_desired` (n, rad/s², zero), `kernel_direction`
-    (n·m), `anchor` (n + 5: q_a rad, t_a s, count, status, t_stop s, σ_min)."""
+    (n·m), `anchor` (2n + 5: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min)."""
 
     def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
                  min_singular_value: float = 0.0, limit_margin_rad: float = 0.0):
@@ -122,29 +122,32 @@ class KernelTrajectorySource(LeafSystem):
         return D, MOVING, sigma
 
     def _anchor_vector(self, q_a, t_a, count, status, D, sigma):
-        t_stop = (time_to_limit(q_a, D @ self._omega, self._lower, self._upper, self._margin)
-                  if status == MOVING else 0.0)
-        return np.concatenate([q_a, [t_a, count, status, t_stop, sigma]])
+        qdot = D @ self._omega if status == MOVING else np.zeros(self._n)
+        t_stop = time_to_limit(q_a, qdot, self._lower, self._upper, self._margin) if status == MOVING else 0.0
+        return np.concatenate([q_a, qdot, [t_a, count, status, t_stop, sigma]])
 
     def _unpack(self, context):
         a = context.get_discrete_state(self._anchor).get_value()
         D = context.get_discrete_state(self._D).get_value().reshape((self._n, self._m), order="F")
-        return a[: self._n], a[self._n:], D
+        return a[: self._n], a[2 * self._n:], D
 
     def desired(self, context):
         """(q_d, q̇_d) at the context's time."""
-        q_a, a, D = self._unpack(context)
-        if a[STATUS] != MOVING:
-            return q_a.copy(), np.zeros(self._n)
-        elapsed = context.get_time() - a[T_ANCHOR]
-        qdot = D @ self._omega
-        if elapsed >= a[T_STOP]:
-            return q_a + a[T_STOP] * qdot, np.zeros(self._n)
-        return q_a + elapsed * qdot, qdot
+        n = self._n
+        a = context.get_discrete_state(self._anchor).get_value()
+        elapsed = context.get_time() - a[2 * n + T_ANCHOR]
+        t_stop = a[2 * n + T_STOP]
+        qdot = a[n:2 * n]
+        if elapsed >= t_stop:
+            return a[:n] + t_stop * qdot, np.zeros(n)
+        return a[:n] + elapsed * qdot, qdot
 
     def _calc_x_desired(self, context, output: BasicVector):
+        n = self._n
         q_d, qdot_d = self.desired(context)
-        output.SetFromVector(np.concatenate([q_d, qdot_d]))
+        value = output.get_mutable_value()
+        value[:n] = q_d
+        value[n:] = qdot_d
 
     def _reanchor(self, context, state):
         _, a, D = self._unpack(context)

@@ -52,6 +52,7 @@ class PushSource(LeafSystem):
         super().__init__()
         self._body_index = arm.last_body.index()
         self._pushes = [(p, push_direction_W(p), np.asarray(p.point_m, float)) for p in pushes]
+        self._zero = np.zeros(3)
         time_only = {self.time_ticket()}
         self.DeclareAbstractOutputPort(
             "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
@@ -63,12 +64,13 @@ class PushSource(LeafSystem):
         return [push_magnitude_N(p, t) * u for p, u, _ in self._pushes]
 
     def _calc_spatial_forces(self, context, output):
+        t = context.get_time()
         forces = []
-        for (_, _, point), f_W in zip(self._pushes, self.forces_W(context.get_time())):
+        for push, u, point in self._pushes:
             force = ExternallyAppliedSpatialForce()
             force.body_index = self._body_index
             force.p_BoBq_B = point
-            force.F_Bq_W = SpatialForce(np.zeros(3), f_W)
+            force.F_Bq_W = SpatialForce(self._zero, push_magnitude_N(push, t) * u)
             forces.append(force)
         output.set_value(forces)
 

@@ -127,7 +127,7 @@ class Scenario:
     sensor: SensorConfig = field(default_factory=SensorConfig)
     pushes: list[PushConfig] = field(default_factory=list)
     simulator: SimulatorConfig = field(default_factory=_default_simulator)
-    log_period_s: float = 0.002
+    log_period_s: float = 0.005
     random_seed: int = 0
 
 

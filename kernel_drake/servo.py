@@ -100,7 +100,14 @@ def ServoWithCorrections_(T):
             self._period_s = period_s
             self._gravity = gravity_compensation
             self._feedforward = force_feedforward != "none" and arm.sensor_joint is not None
+            self._feedforward_at_sensor = force_feedforward != "last_link"
             self._effort = arm.effort_limit_Nm
+            # Precomputed for the hot paths: the PD gains in N·m units, and eq. (7) as
+            # d/dt [z; ż] = A_z [z; ż] + [0; K·V].
+            self._Ik1 = gains.inertia * gains.K1
+            self._Ik2 = gains.inertia * gains.K2
+            self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
+            self._none_saturated = np.zeros(n)
 
             self._x_port = self.DeclareVectorInputPort("x_measured", 2 * n)
             self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
@@ -111,9 +118,9 @@ def ServoWithCorrections_(T):
 
             if period_s > 0:
                 self._tau = self.DeclareDiscreteState(n)
-                self._V = self.DeclareDiscreteState(n)
-                self._dqdot_prev = self.DeclareDiscreteState(n)
                 self._saturated = self.DeclareDiscreteState(n)
+                # [0, K·V] (V held over the sample period, eq. 7) and the last sampled Δq̇ (for Δq̈).
+                self._memory = self.DeclareDiscreteState(3 * n)
                 self.DeclareStateOutputPort("tau", self._tau)
                 self.DeclareStateOutputPort("saturated", self._saturated)
                 self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -128,82 +135,80 @@ def ServoWithCorrections_(T):
             Impl._construct(self, arm, gains, converter=converter, **kwargs)
 
         # -- the control law ------------------------------------------------------------------
-        def _errors(self, context):
+        def _law(self, context):
+            """(τ before saturation (N·m), x − x_d) at the context: eq. (8)."""
             n = self._n
             x = self._x_port.Eval(context)
-            xd = self._xd_port.Eval(context)
-            return x[:n], x[:n] - xd[:n], x[n:] - xd[n:]
-
-        def _torque(self, context, q, dq, dqdot):
-            """Eq. (8) before saturation, N·m."""
-            n, g = self._n, self._g
-            zeta = context.get_continuous_state_vector().CopyToVector()
-            z, zdot = zeta[:n], zeta[n:]
-            tau = g.inertia * (self._ad_port.Eval(context) - g.K2 * (dqdot - zdot) - g.K1 * (dq - z))
+            e = x - self._xd_port.Eval(context)
+            w = context.get_continuous_state_vector().CopyToVector() - e  # [z − Δq, ż − Δq̇]
+            tau = self._Ik1 * w[:n] + self._Ik2 * w[n:] + self._g.inertia * self._ad_port.Eval(context)
             if self._gravity or self._feedforward:
-                self._plant.SetPositions(self._context, q)
+                self._plant.SetPositions(self._context, x[:n])
             if self._gravity:
-                tau = tau - self._plant.CalcGravityGeneralizedForces(self._context)
+                tau -= self._plant.CalcGravityGeneralizedForces(self._context)
             if self._feedforward:
-                tau = tau - self._force_jacobian().T @ self._wrench_in_world(self._wrench_port.Eval(context))
-            return tau
+                tau -= self._force_jacobian_in_S().T @ self._wrench_port.Eval(context)
+            return tau, e
 
-        def _wrench_in_world(self, F_S):
-            R_WS = self._sensor_frame.CalcRotationMatrixInWorld(self._context).matrix()
-            return np.concatenate([R_WS @ F_S[:3], R_WS @ F_S[3:]])
-
-        def _force_jacobian(self):
-            """J_F: 6×n Jacobian, in W, of the feedforward frame's point at the sensor origin."""
-            W = self._plant.world_frame()
-            frame = self._feedforward_frame
-            p_FS = self._sensor_frame.CalcPose(self._context, frame).translation()
-            return self._plant.CalcJacobianSpatialVelocity(self._context, JacobianWrtVariable.kV, frame, p_FS, W, W)
+        def _force_jacobian_in_S(self):
+            """J_F: 6×n spatial Jacobian of the feedforward frame's point at the sensor origin,
+            expressed in the sensor frame S (so that N = −J_Fᵀ F_S takes the reading as it is)."""
+            S = self._sensor_frame
+            if self._feedforward_at_sensor:
+                frame, p = S, np.zeros(3)
+            else:
+                frame = self._feedforward_frame
+                p = S.CalcPose(self._context, frame).translation()
+            return self._plant.CalcJacobianSpatialVelocity(
+                self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S)
 
         def _saturate(self, tau):
-            if T != float:
-                return tau, np.zeros(self._n)  # Linearize: a small signal never saturates
+            if T != float or (np.abs(tau) <= self._effort).all():
+                return tau, self._none_saturated  # (Linearize: a small signal never saturates)
             clipped = np.clip(tau, -self._effort, self._effort)
             return clipped, (clipped != tau).astype(float)
 
+        def _V(self, e, ddq=None):
+            g, n = self._g, self._n
+            V = g.M1 * e[:n] + g.M2 * e[n:]
+            return V if ddq is None else V + g.M3 * ddq
+
+        def _memory_value(self, e, ddq=None):
+            return np.concatenate([self._none_saturated, self._g.K * self._V(e, ddq), e[self._n:]])
+
         # -- sampled servo ----------------------------------------------------------------------
         def _initialize(self, context, discrete_state):
-            q, dq, dqdot = self._errors(context)
-            tau, saturated = self._saturate(self._torque(context, q, dq, dqdot))
+            tau, e = self._law(context)
+            tau, saturated = self._saturate(tau)
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
-            discrete_state.set_value(self._V, self._g.M1 * dq + self._g.M2 * dqdot)
-            discrete_state.set_value(self._dqdot_prev, dqdot)
+            discrete_state.set_value(self._memory, self._memory_value(e))
 
         def _sample(self, context, discrete_state):
-            q, dq, dqdot = self._errors(context)
-            ddq = (dqdot - context.get_discrete_state(self._dqdot_prev).get_value()) / self._period_s
-            tau, saturated = self._saturate(self._torque(context, q, dq, dqdot))
+            n = self._n
+            tau, e = self._law(context)
+            tau, saturated = self._saturate(tau)
+            dqdot_previous = context.get_discrete_state(self._memory).get_value()[2 * n:]
+            ddq = (e[n:] - dqdot_previous) / self._period_s
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
-            discrete_state.set_value(self._V, self._g.M1 * dq + self._g.M2 * dqdot + self._g.M3 * ddq)
-            discrete_state.set_value(self._dqdot_prev, dqdot)
+            discrete_state.set_value(self._memory, self._memory_value(e, ddq))
 
         # -- continuous servo -------------------------------------------------------------------
         def _calc_tau(self, context, output):
-            q, dq, dqdot = self._errors(context)
-            output.SetFromVector(self._saturate(self._torque(context, q, dq, dqdot))[0])
+            output.SetFromVector(self._saturate(self._law(context)[0])[0])
 
         def _calc_saturated(self, context, output):
-            q, dq, dqdot = self._errors(context)
-            output.SetFromVector(self._saturate(self._torque(context, q, dq, dqdot))[1])
+            output.SetFromVector(self._saturate(self._law(context)[0])[1])
 
         # -- eq. (7) ------------------------------------------------------------------------------
         def DoCalcTimeDerivatives(self, context, derivatives):
-            n, g = self._n, self._g
-            zeta = context.get_continuous_state_vector().CopyToVector()
-            z, zdot = zeta[:n], zeta[n:]
+            zeta_dot = self._A_z @ context.get_continuous_state_vector().CopyToVector()
             if self._period_s > 0:
-                V = context.get_discrete_state(self._V).get_value()
+                zeta_dot += context.get_discrete_state(self._memory).get_value()[: 2 * self._n]
             else:
-                _, dq, dqdot = self._errors(context)
-                V = g.M1 * dq + g.M2 * dqdot
-            derivatives.get_mutable_vector().SetFromVector(
-                np.concatenate([zdot, g.K * V - g.K2 * zdot - g.K1 * z]))
+                zeta_dot[self._n:] += self._g.K * self._V(self._x_port.Eval(context) - self._xd_port.Eval(context))
+            derivatives.get_mutable_vector().SetFromVector(zeta_dot)
 
     return Impl
 
