@@ -20,6 +20,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import ArmModelError, add_arm
+from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.kernel_source import KernelTrajectorySource
 from kernel_drake.monitor import OrientationErrorMonitor
@@ -96,9 +97,17 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
 
     k = scenario.kernel
     try:
-        kernel = KernelTrajectorySource(arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s,
-                                        period_s=k.period_s, anchor=k.anchor,
-                                        min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
+        if k.method == "pseudoinverse":
+            kernel = PseudoInverseNullSpaceSource(
+                arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s,
+                period_s=scenario.servo.period_s, task_gain_per_s=k.task_gain_per_s, feedback=k.feedback,
+                X_ref=X_ref, min_singular_value=k.min_singular_value)
+        else:
+            kernel = KernelTrajectorySource(
+                arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s, period_s=k.period_s,
+                anchor=k.anchor, min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad,
+                manifold_iterations=k.manifold_iterations, X_ref=X_ref, integration=k.integration,
+                pose_feedback_gain_per_s=k.pose_feedback_gain_per_s)
     except SingularConfigurationError as error:
         raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
     kernel.set_name("kernel_source")
@@ -109,7 +118,8 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
                                  correction_gain=v.correction_gain, m1_per_s2=v.m1_per_s2, m2_per_s=v.m2_per_s, m3=v.m3)
     servo = builder.AddNamedSystem("servo", ServoWithCorrections(
         arm, gains, period_s=v.period_s, gravity_compensation=v.gravity_compensation,
-        force_feedforward=v.force_feedforward))
+        force_feedforward=v.force_feedforward, null_space_stiffness_ratio=v.null_space_stiffness_ratio,
+        independent=independent))
 
     state = plant.get_state_output_port()
     builder.Connect(state, servo.GetInputPort("x_measured"))

@@ -19,6 +19,22 @@ The anchor source:
   q_d(t): the part of a push's deflection that preserves the tool pose is accepted (absorbed by
   hidden motion), the rest is resisted by the servo; q_d jumps only along the kernel.
 
+With `pose_feedback_gain_per_s` = K > 0 (online anchors only) each anchor also moves by
+−K·period·J⁺(q_m)·e(q_m), e the measured tool pose error: a discrete integral action that shifts
+the desired configuration until the *measured* pose is the reference one, so that a joint a push
+deflects is compensated by the others (its pair joint first), as the paper's conclusion hopes.
+The kernel law still generates the self-motion; J⁺ only corrects.
+
+With `integration="midpoint"` each segment follows the kernel direction at its predicted midpoint
+q_a + (period/2)·D(q_a)·ω instead of at q_a (two Jacobians per anchor): the drift per segment
+falls from O(Δs²) to O(Δs³), so the accumulated drift is ∝ period² instead of ∝ period.
+
+Optionally (`manifold_iterations` > 0) each new anchor is first pulled back onto the
+configurations with the reference tool pose X_ref (`kernel_drake.manifold.correct_to_pose`), so
+the self-motion has no integration drift however long it runs; q_d then jumps by the drift
+removed (the docstring of kernel_drake.manifold says what it costs and how it relates to the
+pseudo-inverse the paper avoids).
+
 Safety (a continuous plant ignores joint limits, so the desired trajectory must respect them):
 at every anchor the source computes the smallest singular value σ_min of the 6×n Jacobian; it
 holds still (q̇_d = 0, and stays held) when σ_min < `min_singular_value`, when the kernel cannot
@@ -33,6 +49,7 @@ t_a, count, status, t_stop, σ_min] and the direction D (n×m, column-major).
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from kernel_drake.manifold import correct_to_pose, pose_error_vector, pseudo_inverse_step
 from kernel_drake.sensibility import (
     SingularConfigurationError,
     continue_direction,
@@ -66,7 +83,8 @@ class KernelTrajectorySource(LeafSystem):
     (n·m), `anchor` (2n + 5: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min)."""
 
     def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
-                 min_singular_value: float = 0.0, limit_margin_rad: float = 0.0):
+                 min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
+                 X_ref=None, integration: str = "euler", pose_feedback_gain_per_s: float = 0.0):
         super().__init__()
         n = arm.n
         self._n = n
@@ -77,10 +95,14 @@ class KernelTrajectorySource(LeafSystem):
         self._mode = anchor
         self._min_sigma = min_singular_value
         self._margin = limit_margin_rad
+        self._iterations = manifold_iterations
+        self._midpoint_step_s = period_s if integration == "midpoint" and period_s > 0 else 0.0
+        self._pose_feedback = pose_feedback_gain_per_s * period_s  # per-anchor fraction of the correction
+        self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
         self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
         self._v_limit = arm.v_limit_rad_per_s
         q0 = np.asarray(q0, float)
-        D0, status, sigma = self._direction(q0, None)
+        D0, status, sigma = self._segment_direction(q0, None)
         if status == HELD_SINGULAR:
             raise SingularConfigurationError(
                 f"singular start configuration (smallest singular value of the Jacobian {sigma:.3g})")
@@ -120,6 +142,16 @@ class KernelTrajectorySource(LeafSystem):
         if np.any(np.abs(D @ self._omega) > self._v_limit):
             return hold, HELD_VELOCITY_LIMIT, sigma
         return D, MOVING, sigma
+
+    def _segment_direction(self, q, D_previous):
+        """The direction of the segment that starts at q: the kernel direction at q (Euler, the
+        paper's rule) or, with `integration="midpoint"`, at the segment's predicted midpoint."""
+        D, status, sigma = self._direction(q, D_previous)
+        if self._midpoint_step_s and status == MOVING:
+            D_mid, status_mid, _ = self._direction(q + 0.5 * self._midpoint_step_s * (D @ self._omega), D)
+            if status_mid == MOVING:
+                D = D_mid
+        return D, status, sigma
 
     def _anchor_vector(self, q_a, t_a, count, status, D, sigma):
         qdot = D @ self._omega if status == MOVING else np.zeros(self._n)
@@ -166,7 +198,16 @@ class KernelTrajectorySource(LeafSystem):
             # Orthogonal projector on span(D) = SF_0 at q_d.
             P = D @ np.linalg.solve(D.T @ D, D.T)
             q_new = q_d + P @ (self._q_port.Eval(context) - q_d)
-        D_new, status, sigma = self._direction(q_new, D)
+        try:
+            if self._iterations:
+                q_new, _ = correct_to_pose(self._arm, q_new, self._X_ref, iterations=self._iterations)
+            if self._pose_feedback:
+                q_m = np.array(self._q_port.Eval(context))
+                e_m = pose_error_vector(self._X_ref, self._arm.tool_pose(q_m))
+                q_new = q_new - self._pose_feedback * pseudo_inverse_step(jacobian(self._arm, q_m), e_m)
+        except SingularConfigurationError:
+            pass  # the direction below finds the singularity and holds
+        D_new, status, sigma = self._segment_direction(q_new, D)
         if status != MOVING:
             q_new = q_d
         new = self._anchor_vector(q_new, t, a[COUNT] + (status == MOVING), status, D_new, sigma)

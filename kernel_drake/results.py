@@ -104,6 +104,16 @@ class Run:
     def tracking_error_rad(self) -> np.ndarray:
         return self.q_rad - self.q_d_rad
 
+    def oscillation_rad(self, t0_s: float, t1_s: float, width_s: float = 0.2) -> float:
+        """Max |tracking error − its moving average over width_s| in [t0_s, t1_s) (rad): the
+        oscillating part, without the slow drift of a steady deflection (keep the window away
+        from the ends of the run, where the average is cut short)."""
+        e = self.tracking_error_rad
+        k = int(round(width_s / np.diff(self.t_s).mean())) | 1
+        smooth = np.stack([np.convolve(e[:, j], np.ones(k) / k, mode="same") for j in range(e.shape[1])], axis=1)
+        window = (self.t_s >= t0_s) & (self.t_s < t1_s)
+        return float(np.abs(e - smooth)[window].max())
+
     def summary(self) -> dict:
         """Max and final errors (measured and theoretical), torques, pushes, anchors; units in names."""
         def pose_block(kind):

@@ -60,6 +60,17 @@ class KernelConfig:
     min_singular_value: float = 0.01
     # Stop the self-motion this far short of a joint position limit.
     limit_margin_rad: float = 0.05
+    # Gauss-Newton steps pulling each new anchor back onto the reference tool pose (0 = off).
+    manifold_iterations: int = 0
+    # Direction of each segment: at its anchor (euler: the paper's rule) or at its predicted midpoint.
+    integration: str = "euler"
+    # Online anchors only: integral feedback of the measured tool pose error into the anchors (1/s).
+    pose_feedback_gain_per_s: float = 0.0
+    # kernel: the paper's kernel trajectories; pseudoinverse: the conventional method (J⁺ task
+    # feedback plus null-space self-motion, every servo sample; see kernel_drake.baselines).
+    method: str = "kernel"
+    task_gain_per_s: float = 20.0  # pseudoinverse only: K_task
+    feedback: str = "desired"  # pseudoinverse only: pose error of the desired or the measured joints
 
 
 @dataclass
@@ -77,6 +88,9 @@ class ServoConfig:
     # N(q, F_ext) of eq. (8) from the sensor, through the Jacobian of: sensor_frame (the paper;
     # joint 7, beyond the sensor, gets none), last_link (joint 7 too), or none.
     force_feedforward: str = "sensor_frame"
+    # Stiffness (and damping, by its square root) along SF_0 relative to across it: 1 = uniform,
+    # below 1 the servo yields along the kernel, where a deflection does not move the tool.
+    null_space_stiffness_ratio: float = 1.0
 
 
 @dataclass
@@ -140,14 +154,15 @@ def load_scenario(path) -> Scenario:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as error:
         raise ScenarioError(f"{path}: cannot read: {error}") from None
-    scenario = loads_scenario(text, source=str(path))
-    if scenario.arm.model and not Path(scenario.arm.model).is_absolute():
-        scenario.arm.model = str((path.resolve().parent / scenario.arm.model).resolve())
-    return scenario
+    return loads_scenario(text, source=str(path))
 
 
 def loads_scenario(text: str, *, source: str = "<string>") -> Scenario:
-    """Parse and validate scenario YAML text; `source` names it in errors."""
+    """Parse and validate scenario YAML text; `source` names it in errors.
+
+    When `source` is the path of an existing file, a relative `arm.model` resolves against that
+    file's folder (as `load_scenario` does); otherwise against the working directory.
+    """
     try:
         tree = yaml.safe_load(text)
     except yaml.YAMLError as error:
@@ -159,6 +174,8 @@ def loads_scenario(text: str, *, source: str = "<string>") -> Scenario:
     _check_shape(tree, Scenario, "", source)
     scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario()) if tree else Scenario()
     validate(scenario, source=source)
+    if scenario.arm.model and not Path(scenario.arm.model).is_absolute() and Path(source).is_file():
+        scenario.arm.model = str((Path(source).resolve().parent / scenario.arm.model).resolve())
     return scenario
 
 
@@ -253,6 +270,29 @@ def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
     _check_number(source, "kernel.period_s", k.period_s, non_negative=True)
     _check_number(source, "kernel.min_singular_value", k.min_singular_value, non_negative=True)
     _check_number(source, "kernel.limit_margin_rad", k.limit_margin_rad, non_negative=True)
+    if k.method not in ("kernel", "pseudoinverse"):
+        raise _field_error(source, "kernel.method", f"unknown {k.method!r}; one of kernel, pseudoinverse")
+    if k.feedback not in ("desired", "measured"):
+        raise _field_error(source, "kernel.feedback", f"unknown {k.feedback!r}; one of desired, measured")
+    _check_number(source, "kernel.task_gain_per_s", k.task_gain_per_s, non_negative=True)
+    _check_number(source, "kernel.pose_feedback_gain_per_s", k.pose_feedback_gain_per_s, non_negative=True)
+    if k.pose_feedback_gain_per_s and (k.anchor == "planned" or k.period_s == 0):
+        raise _field_error(source, "kernel.pose_feedback_gain_per_s", "needs online anchors (measured or projected, period_s > 0)")
+    if k.pose_feedback_gain_per_s * k.period_s >= 1.0:
+        raise _field_error(source, "kernel.pose_feedback_gain_per_s", "gain × period must be below 1 for a stable correction")
+    if k.method == "pseudoinverse":
+        if k.period_s != 0:
+            raise _field_error(source, "kernel.period_s", "not used by method pseudoinverse (it steps every servo sample); leave it 0")
+        if s.servo.period_s == 0:
+            raise _field_error(source, "kernel.method", "pseudoinverse steps at the servo period: servo.period_s must be positive")
+        if k.task_gain_per_s * s.servo.period_s >= 1.0:
+            raise _field_error(source, "kernel.task_gain_per_s", "K_task × servo period must be below 1 for a stable step")
+    if k.integration not in ("euler", "midpoint"):
+        raise _field_error(source, "kernel.integration", f"unknown {k.integration!r}; one of euler, midpoint")
+    if k.integration == "midpoint" and k.period_s == 0:
+        raise _field_error(source, "kernel.integration", "midpoint needs re-anchoring (kernel.period_s > 0)")
+    if not 0 <= k.manifold_iterations <= 10:
+        raise _field_error(source, "kernel.manifold_iterations", f"must be 0 to 10, got {k.manifold_iterations}")
 
     v = s.servo
     if v.force_feedforward not in FEEDFORWARD_FRAMES:
@@ -263,6 +303,9 @@ def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
     _check_number(source, "servo.damping_ratio", v.damping_ratio, positive=True)
     for name in ("correction_gain", "m1_per_s2", "m2_per_s", "m3"):
         _check_number(source, f"servo.{name}", getattr(v, name))
+    _check_number(source, "servo.null_space_stiffness_ratio", v.null_space_stiffness_ratio, positive=True)
+    if v.null_space_stiffness_ratio > 1:
+        raise _field_error(source, "servo.null_space_stiffness_ratio", "must be in (0, 1]")
     K1, K2 = v.bandwidth_rad_per_s**2, 2.0 * v.damping_ratio * v.bandwidth_rad_per_s
     K = v.correction_gain
     # The correction dynamics (eq. 7 with V fed back) is s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1).

@@ -36,6 +36,14 @@ rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian
   the last link; joint 7 is fed forward too and a push F on the tool gets −Jᵀ F.
 * ``none``: N = 0.
 
+**Null-space compliance** (`null_space_stiffness_ratio` r < 1, the way modern impedance
+controllers treat the null space): the PD stiffness S1 = Ī·K1 becomes
+K_s = S1 − (1 − r)·S1 D (Dᵀ S1 D)⁻¹ Dᵀ S1, with D the kernel directions at the measured q (one
+Jacobian and one 6×6 solve per sample): stiffness r·S1 along SF_0 and S1 on what is S1-orthogonal
+to it (symmetric, positive definite). The damping S2 = Ī·K2 is treated alike with √r, keeping
+the damping ratio. A push then deflects the arm mostly along the kernel, where the tool does
+not move. r = 1 is the plain diagonal servo.
+
 Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
 """
 
@@ -83,10 +91,13 @@ def ServoWithCorrections_(T):
         `Linearize` of the continuous-time servo)."""
 
         def _construct(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
-                       force_feedforward: str = "sensor_frame", converter=None):
+                       force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
+                       independent=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._args = (arm, gains, dict(period_s=period_s, gravity_compensation=gravity_compensation,
-                                            force_feedforward=force_feedforward))
+                                            force_feedforward=force_feedforward,
+                                            null_space_stiffness_ratio=null_space_stiffness_ratio,
+                                            independent=independent))
             n = arm.n
             self._n = n
             plant = arm.plant if T == float else arm.plant.ToAutoDiffXd()
@@ -108,6 +119,9 @@ def ServoWithCorrections_(T):
             self._Ik2 = gains.inertia * gains.K2
             self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
             self._none_saturated = np.zeros(n)
+            self._ns_ratio = null_space_stiffness_ratio
+            self._independent = list(independent) if independent is not None else list(range(6, n))
+            self._tool_frame = plant.get_frame(arm.tool_frame.index())
 
             self._x_port = self.DeclareVectorInputPort("x_measured", 2 * n)
             self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
@@ -141,14 +155,34 @@ def ServoWithCorrections_(T):
             x = self._x_port.Eval(context)
             e = x - self._xd_port.Eval(context)
             w = context.get_continuous_state_vector().CopyToVector() - e  # [z − Δq, ż − Δq̇]
-            tau = self._Ik1 * w[:n] + self._Ik2 * w[n:] + self._g.inertia * self._ad_port.Eval(context)
-            if self._gravity or self._feedforward:
+            if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
+            if self._ns_ratio < 1:
+                tau = self._null_space_compliant_pd(w) + self._g.inertia * self._ad_port.Eval(context)
+            else:
+                tau = self._Ik1 * w[:n] + self._Ik2 * w[n:] + self._g.inertia * self._ad_port.Eval(context)
             if self._gravity:
                 tau -= self._plant.CalcGravityGeneralizedForces(self._context)
             if self._feedforward:
                 tau -= self._force_jacobian_in_S().T @ self._wrench_port.Eval(context)
             return tau, e
+
+        def _null_space_compliant_pd(self, w):
+            """K_s (z − Δq) + C_s (ż − Δq̇) with the stiffness and damping softened along SF_0."""
+            n = self._n
+            W = self._plant.world_frame()
+            J = self._plant.CalcJacobianSpatialVelocity(
+                self._context, JacobianWrtVariable.kV, self._tool_frame, np.zeros(3), W, W)
+            J_dep = J[:, [j for j in range(n) if j not in self._independent]]
+            D_dep = np.linalg.solve(J_dep, -J[:, self._independent])
+            D = np.zeros((n, len(self._independent)), dtype=D_dep.dtype)
+            D[[j for j in range(n) if j not in self._independent]] = D_dep
+            D[self._independent] = np.eye(len(self._independent))
+            tau = 0
+            for S, r, e in ((self._Ik1, self._ns_ratio, w[:n]), (self._Ik2, np.sqrt(self._ns_ratio), w[n:])):
+                SD = S[:, None] * D
+                tau = tau + S * e - (1.0 - r) * SD @ np.linalg.solve(D.T @ SD, SD.T @ e)
+            return tau
 
         def _force_jacobian_in_S(self):
             """J_F: 6×n spatial Jacobian of the feedforward frame's point at the sensor origin,

@@ -1,0 +1,98 @@
+"""The conventional method, in the same diagram and servo as the paper's: pseudo-inverse
+redundancy resolution with a null-space self-motion and task-space feedback.
+
+Every control step T (the servo's period), at the configuration q_f (the desired one, or with
+`feedback="measured"` the measured one — closed-loop differential inverse kinematics, the
+setting where Drake users have seen redundant joints oscillate, Drake issue 9773):
+
+    q̇_d = −K_task·J⁺(q_f)·e(q_f) + (I − J⁺J)(q_f)·q̇₀,       q_d ← q_d + T·q̇_d,
+
+with e the tool pose error against the reference (`kernel_drake.manifold.pose_error_vector`),
+J⁺ = Jᵀ(J Jᵀ)⁻¹ and q̇₀ driving the independent joints, scaled so that after the projection
+they move at the same rates ω as the kernel law. (I − J⁺J) is the orthogonal projector on
+SF_0 = Ker A ∩ Ker L, so the self-motion term is exactly the paper's kernel direction D·ω: the
+two methods differ by the task-space feedback term, which costs a pseudo-inverse every step and
+removes the drift the open-loop kernel law accumulates.
+
+Outputs match `KernelTrajectorySource` (so the diagram logs them the same way): `x_desired`,
+`a_desired` (zero), `kernel_direction` (the projected q̇₀/ω), and `anchor`, where every control
+step counts as an anchor (it re-linearizes).
+"""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from kernel_drake.kernel_source import HELD_SINGULAR, MOVING, STATUS, T_ANCHOR
+from kernel_drake.manifold import pose_error_vector
+from kernel_drake.sensibility import jacobian
+
+
+class PseudoInverseNullSpaceSource(LeafSystem):
+    """Input `q_measured` (n, rad; read with feedback="measured"); outputs as
+    KernelTrajectorySource: `x_desired` (2n), `a_desired` (n), `kernel_direction` (n·m),
+    `anchor` (2n + 5)."""
+
+    def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float, task_gain_per_s: float,
+                 feedback: str = "desired", X_ref=None, min_singular_value: float = 0.0):
+        super().__init__()
+        n = arm.n
+        self._n = n
+        self._arm = arm
+        self._independent = list(independent)
+        self._m = len(self._independent)
+        self._omega = np.asarray(rate_rad_per_s, float)
+        self._period_s = period_s
+        self._K = task_gain_per_s
+        self._measured = feedback == "measured"
+        self._min_sigma = min_singular_value
+        self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
+        q0 = np.asarray(q0, float)
+        qdot, D, sigma, status = self._rates(q0)
+        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, qdot, 0.0, 1, status, sigma))
+        self._D = self.DeclareDiscreteState(D.ravel(order="F"))
+        self._q_port = self.DeclareVectorInputPort("q_measured", n)
+        state = {self.time_ticket(), self.xd_ticket()}
+        self.DeclareVectorOutputPort("x_desired", 2 * n, self._calc_x_desired, prerequisites_of_calc=state)
+        self.DeclareVectorOutputPort("a_desired", n, lambda context, out: out.SetZero(),
+                                     prerequisites_of_calc={self.nothing_ticket()})
+        self.DeclareStateOutputPort("kernel_direction", self._D)
+        self.DeclareStateOutputPort("anchor", self._anchor)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=period_s, update=self._step)
+
+    def _anchor_vector(self, q, qdot, t, count, status, sigma):
+        return np.concatenate([q, qdot, [t, count, status, np.inf, sigma]])
+
+    def _rates(self, q_f):
+        """(q̇_d, D, σ_min, status) at the feedback configuration q_f."""
+        J = jacobian(self._arm, q_f)
+        sigma = float(np.linalg.svd(J, compute_uv=False)[5])
+        if sigma < self._min_sigma:
+            return np.zeros(self._n), np.zeros((self._n, self._m)), sigma, HELD_SINGULAR
+        JJt_inv_J = np.linalg.solve(J @ J.T, J)  # (J Jᵀ)⁻¹ J
+        N = np.eye(self._n) - J.T @ JJt_inv_J  # I − J⁺J
+        NI = N[:, self._independent]
+        D = NI @ np.linalg.inv(NI[self._independent])  # projected drive with D[independent] = I
+        e = pose_error_vector(self._X_ref, self._arm.tool_pose(q_f))
+        return -self._K * (JJt_inv_J.T @ e) + D @ self._omega, D, sigma, MOVING
+
+    def _calc_x_desired(self, context, output: BasicVector):
+        n = self._n
+        a = context.get_discrete_state(self._anchor).get_value()
+        value = output.get_mutable_value()
+        value[:n] = a[:n] + (context.get_time() - a[2 * n + T_ANCHOR]) * a[n:2 * n]
+        value[n:] = a[n:2 * n]
+
+    def _step(self, context, discrete_state):
+        n = self._n
+        a = context.get_discrete_state(self._anchor).get_value()
+        if a[2 * n + STATUS] != MOVING:
+            return
+        t = context.get_time()
+        q_d = a[:n] + (t - a[2 * n + T_ANCHOR]) * a[n:2 * n]
+        q_f = np.array(self._q_port.Eval(context)) if self._measured else q_d
+        qdot, D, sigma, status = self._rates(q_f)
+        if status != MOVING:
+            qdot, D = np.zeros(n), context.get_discrete_state(self._D).get_value().reshape((n, self._m), order="F")
+        discrete_state.set_value(self._anchor, self._anchor_vector(q_d, qdot, t, a[2 * n + 1] + 1, status, sigma))
+        discrete_state.set_value(self._D, D.ravel(order="F"))
+

@@ -1,0 +1,139 @@
+"""Beyond the paper: online kernel trajectories, drift-free self-motion, the conventional methods."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kernel_drake.diagram import simulate
+from kernel_drake.manifold import correct_to_pose, pose_error_vector
+from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
+from kernel_drake.scenario import ScenarioError, loads_scenario
+from kernel_drake.sensibility import jacobian
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def theoretical_drift(text):
+    s = simulate(loads_scenario(text)).summary()["theoretical"]
+    return s["orientation_error_rad"]["max"], max(s["position_error_mm"]["max_abs_xyz"])
+
+
+def test_drift_is_first_order_in_the_anchor_period_and_second_order_with_midpoints():
+    euler = {T: theoretical_drift(f"kernel: {{period_s: {T}}}")[0] for T in (0.1, 0.01)}
+    midpoint = {T: theoretical_drift(f"kernel: {{period_s: {T}, integration: midpoint}}")[0] for T in (0.1, 0.01)}
+    assert euler[0.1] / euler[0.01] == pytest.approx(10.0, rel=0.1), euler
+    assert midpoint[0.1] / midpoint[0.01] == pytest.approx(100.0, rel=0.2), midpoint
+    assert midpoint[0.01] < 1e-2 * euler[0.01]
+
+
+def test_online_anchors_every_3_ms_drift_at_most_1e_4_rad_and_0_05_mm_over_3_s():
+    for anchor in ("projected", "measured"):
+        angle, mm = theoretical_drift(f"kernel: {{period_s: 0.003, anchor: {anchor}, integration: midpoint}}")
+        if anchor == "projected":
+            assert angle <= 1e-4 and mm <= 0.05, (anchor, angle, mm)
+        else:
+            # Measured anchors restart at the measured joints and inherit the servo's lag off the
+            # kernel: bounded, but above the projected anchors' drift.
+            assert angle < 2e-3, (anchor, angle)
+
+
+def test_manifold_correction_removes_the_drift_over_a_30_s_self_motion():
+    # −0.05 rad/s: 30 s of self-motion stay inside joint 7's and joint 5's ranges.
+    text = ("duration_s: 30.0\nlog_period_s: 0.02\n"
+            "kernel: {rate_rad_per_s: [-0.05], period_s: 0.003, anchor: projected, manifold_iterations: 1}")
+    run = simulate(loads_scenario(text))
+    s = run.summary()
+    assert s["kernel"]["status"] == "moving"
+    assert abs(run.q_d_rad[-1, 6] - run.q_d_rad[0, 6]) > 1.4, "it really moved for 30 s"
+    assert s["theoretical"]["orientation_error_rad"]["max"] <= 1e-7
+    assert max(s["theoretical"]["position_error_mm"]["max_abs_xyz"]) <= 1e-3  # 1e-6 m
+
+
+def test_correct_to_pose_is_a_newton_step_orthogonal_to_the_kernel():
+    arm = load_arm()
+    q0 = np.asarray(PAPER_START_Q_RAD)
+    X_ref = arm.tool_pose(q0)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        q = q0 + 1e-3 * rng.normal(size=7)
+        e_before = np.linalg.norm(pose_error_vector(X_ref, arm.tool_pose(q)))
+        q_new, e_after = correct_to_pose(arm, q, X_ref)
+        assert e_after <= e_before**2, "Newton: the error after is quadratic in the error before"
+        # The step lies in the row space of J: no motion along SF_0.
+        step = q_new - q
+        J = jacobian(arm, q)
+        _, _, vt = np.linalg.svd(J)
+        assert abs(vt[-1] @ step) < 1e-6 * np.linalg.norm(step)
+
+
+@pytest.mark.parametrize("anchor", ["measured", "projected"])
+def test_online_anchors_do_not_grow_oscillations_under_a_push(anchor):
+    """Drake issue 9773: closed-loop use of measured joints made redundant joints oscillate."""
+    for samples in (1, 3, 10, 100, 1000):
+        # −0.1 rad/s keeps the 10 s self-motion inside the joint limits (the regime stays the same).
+        text = (f"duration_s: 10.0\nlog_period_s: 0.01\n"
+                f"kernel: {{rate_rad_per_s: [-0.1], period_s: {samples * 0.001}, anchor: {anchor}}}\n"
+                "pushes: [{direction: left, peak_N: 10.0, start_s: 0.5, rise_s: 0.3, hold_s: 9.0, fall_s: 0.0}]")
+        run = simulate(loads_scenario(text))
+        assert run.summary()["kernel"]["status"] == "moving"
+        early, late = run.oscillation_rad(2.0, 5.0), run.oscillation_rad(6.5, 9.5)
+        assert np.isfinite(run.q_rad).all()
+        assert late <= 1.25 * early + 2e-5, (anchor, samples, early, late)
+        assert np.abs(run.tracking_error_rad).max() < 0.02, (anchor, samples)
+
+
+def test_pose_feedback_compensates_a_push_through_the_other_joints():
+    push = "\npushes: [{direction: left}]"
+    plain = simulate(loads_scenario("kernel: {period_s: 0.003, anchor: projected}" + push))
+    fed_back = simulate(loads_scenario(
+        "kernel: {period_s: 0.003, anchor: projected, pose_feedback_gain_per_s: 20.0}" + push))
+    e_plain = plain.orientation_error_rad["measured"].max()
+    e_fb = fed_back.orientation_error_rad["measured"].max()
+    assert e_fb < 0.3 * e_plain, (e_fb, e_plain)
+    # The desired configuration moved to pre-compensate: its own (theoretical) pose is off.
+    assert fed_back.orientation_error_rad["theoretical"].max() > 10 * plain.orientation_error_rad["theoretical"].max()
+
+
+def test_pseudoinverse_self_motion_is_the_kernel_direction():
+    run = simulate(loads_scenario("duration_s: 0.5\nkernel: {method: pseudoinverse, task_gain_per_s: 0.0}"))
+    arm = load_arm()
+    for i in range(5, run.t_s.size, 20):
+        J = jacobian(arm, run.anchor_q_rad[i])  # the configuration of the last control step
+        assert np.linalg.norm(J @ run.v_d_rad_per_s[i]) < 1e-9
+        assert run.v_d_rad_per_s[i, 6] == pytest.approx(0.25876)
+
+
+def test_online_options_are_validated():
+    for text, field in [("kernel: {anchor: planned, pose_feedback_gain_per_s: 5.0, period_s: 0.003}",
+                         "kernel.pose_feedback_gain_per_s"),
+                        ("kernel: {integration: midpoint}", "kernel.integration"),
+                        ("kernel: {method: pseudoinverse, period_s: 0.01}", "kernel.period_s"),
+                        ("kernel: {method: inverse}", "kernel.method"),
+                        ("kernel: {anchor: measured, period_s: 0.0025}", "kernel.period_s"),
+                        ("servo: {null_space_stiffness_ratio: 2.0}", "servo.null_space_stiffness_ratio")]:
+        with pytest.raises(ScenarioError, match=field.replace(".", r"\.")):
+            loads_scenario(text)
+
+
+def test_compare_methods_has_every_row_and_the_ordering_holds(tmp_path):
+    script = ROOT / "scripts" / "compare_methods.py"
+    quick = subprocess.run([sys.executable, str(script), "--out", str(tmp_path / "all"), "--duration", "0.3"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert quick.returncode == 0, quick.stderr[-2000:]
+    table = json.loads((tmp_path / "all" / "compare.json").read_text())
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import compare_methods
+
+    assert {(r["method"], r["push"]) for r in table["rows"]} == {
+        (m, p) for m in compare_methods.METHODS for p in compare_methods.PUSHES}
+    assert all(len(list((tmp_path / "all").glob(f"orientation_{p}.png"))) == 1 for p in compare_methods.PUSHES)
+    subset = ["paper_planned_1s", "online_projected_3ms_pose_feedback", "pseudoinverse_measured"]
+    full = subprocess.run([sys.executable, str(script), "--out", str(tmp_path / "full"), "--methods", *subset],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert full.returncode == 0, full.stderr[-2000:]
+    result = json.loads((tmp_path / "full" / "compare.json").read_text())
+    assert result["goals"] and all(goal["holds"] for goal in result["goals"].values()), result["goals"]
