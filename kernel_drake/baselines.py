@@ -22,7 +22,7 @@ step counts as an anchor (it re-linearizes).
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from kernel_drake.kernel_source import HELD_SINGULAR, MOVING, STATUS, T_ANCHOR
+from kernel_drake.kernel_source import HELD_SINGULAR, MOVING, STATUS, T_ANCHOR, jacobian_metrics
 from kernel_drake.manifold import pose_error_vector
 from kernel_drake.sensibility import jacobian
 
@@ -47,8 +47,8 @@ class PseudoInverseNullSpaceSource(LeafSystem):
         self._min_sigma = min_singular_value
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
         q0 = np.asarray(q0, float)
-        qdot, D, sigma, status = self._rates(q0)
-        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, qdot, 0.0, 1, status, sigma))
+        qdot, D, metrics, status = self._rates(q0)
+        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, qdot, 0.0, 1, status, metrics))
         self._D = self.DeclareDiscreteState(D.ravel(order="F"))
         self._q_port = self.DeclareVectorInputPort("q_measured", n)
         state = {self.time_ticket(), self.xd_ticket()}
@@ -59,21 +59,21 @@ class PseudoInverseNullSpaceSource(LeafSystem):
         self.DeclareStateOutputPort("anchor", self._anchor)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=period_s, update=self._step)
 
-    def _anchor_vector(self, q, qdot, t, count, status, sigma):
-        return np.concatenate([q, qdot, [t, count, status, np.inf, sigma]])
+    def _anchor_vector(self, q, qdot, t, count, status, metrics):
+        return np.concatenate([q, qdot, [t, count, status, np.inf, *metrics]])
 
     def _rates(self, q_f):
-        """(q̇_d, D, σ_min, status) at the feedback configuration q_f."""
+        """(q̇_d, D, (σ_min, dim SF_0), status) at the feedback configuration q_f."""
         J = jacobian(self._arm, q_f)
-        sigma = float(np.linalg.svd(J, compute_uv=False)[5])
-        if sigma < self._min_sigma:
-            return np.zeros(self._n), np.zeros((self._n, self._m)), sigma, HELD_SINGULAR
+        metrics = jacobian_metrics(J)
+        if metrics[0] < self._min_sigma or metrics[1] != self._n - 6:
+            return np.zeros(self._n), np.zeros((self._n, self._m)), metrics, HELD_SINGULAR
         JJt_inv_J = np.linalg.solve(J @ J.T, J)  # (J Jᵀ)⁻¹ J
         N = np.eye(self._n) - J.T @ JJt_inv_J  # I − J⁺J
         NI = N[:, self._independent]
         D = NI @ np.linalg.inv(NI[self._independent])  # projected drive with D[independent] = I
         e = pose_error_vector(self._X_ref, self._arm.tool_pose(q_f))
-        return -self._K * (JJt_inv_J.T @ e) + D @ self._omega, D, sigma, MOVING
+        return -self._K * (JJt_inv_J.T @ e) + D @ self._omega, D, metrics, MOVING
 
     def _calc_x_desired(self, context, output: BasicVector):
         n = self._n
@@ -90,9 +90,9 @@ class PseudoInverseNullSpaceSource(LeafSystem):
         t = context.get_time()
         q_d = a[:n] + (t - a[2 * n + T_ANCHOR]) * a[n:2 * n]
         q_f = np.array(self._q_port.Eval(context)) if self._measured else q_d
-        qdot, D, sigma, status = self._rates(q_f)
+        qdot, D, metrics, status = self._rates(q_f)
         if status != MOVING:
             qdot, D = np.zeros(n), context.get_discrete_state(self._D).get_value().reshape((n, self._m), order="F")
-        discrete_state.set_value(self._anchor, self._anchor_vector(q_d, qdot, t, a[2 * n + 1] + 1, status, sigma))
+        discrete_state.set_value(self._anchor, self._anchor_vector(q_d, qdot, t, a[2 * n + 1] + 1, status, metrics))
         discrete_state.set_value(self._D, D.ravel(order="F"))
 

@@ -10,6 +10,7 @@ from kernel_drake.sensibility import SingularConfigurationError
 # Errors that mean "the input cannot be run", each with a message naming file, field and reason.
 INPUT_ERRORS = (ScenarioError, ArmModelError, SingularConfigurationError)
 EXIT_BAD_INPUT = 2
+EXIT_RUN_FAILED = 3  # the run started but blew up or failed; its logs up to then are kept
 
 
 def run_guarded(prog: str, body: Callable[[], int]) -> int:

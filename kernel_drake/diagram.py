@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import ArmModelError, add_arm
@@ -135,7 +135,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     if arm.sensor_joint is not None:
         sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel(
             arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias,
-            noise_std=c.noise_std, range_=c.range))
+            noise_std=c.noise_std, range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s))
         builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
         builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
         if c.noise_std:
@@ -204,16 +204,50 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     return simulator
 
 
+# A state entry (rad, rad/s) beyond this, or a non-finite one, means the simulation blew up.
+BLOW_UP_LIMIT = 1e3
+
+
+def _watchdog(diagram, handles, stop: dict):
+    """Simulator monitor: stop (keeping the logs) at a non-finite or exploding state."""
+    plant = handles.plant
+
+    def monitor(root_context):
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        if np.isfinite(x).all() and np.abs(x).max() < BLOW_UP_LIMIT:
+            return EventStatus.Succeeded()
+        v = plant.GetVelocities(plant.GetMyContextFromRoot(root_context))
+        what = ("a non-finite state" if not np.isfinite(x).all() else
+                f"a state entry of {np.abs(x).max():.3g} (joint rates up to {np.abs(v).max():.3g} rad/s)")
+        stop["at_s"] = root_context.get_time()
+        stop["reason"] = (f"the simulation blew up at t = {stop['at_s']:.4g} s ({what}): the closed loop is "
+                          "unstable for these gains, pushes and integrator step")
+        return EventStatus.ReachedTermination(diagram, stop["reason"])
+
+    return monitor
+
+
 def run_built(scenario: Scenario, diagram: Diagram, handles: Handles):
-    """Run a built diagram for the scenario's duration; returns a `Run` of the logged signals."""
+    """Run a built diagram for the scenario's duration; returns a `Run` of the logged signals.
+
+    A blow-up (non-finite or exploding state) or a failure inside Drake stops the run early;
+    the Run keeps the logs up to that moment and says why in `stats["stopped_early"]`.
+    """
     from kernel_drake.results import Run
 
     simulator = make_simulator(scenario, diagram, handles)
+    stop = {}
+    simulator.set_monitor(_watchdog(diagram, handles, stop))
     start = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(scenario.duration_s)
-    return Run.from_simulation(scenario, diagram, handles, simulator,
-                               stats={"simulation_wall_time_s": time.perf_counter() - start})
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.duration_s)
+    except RuntimeError as error:
+        stop["at_s"] = simulator.get_context().get_time()
+        first = (str(error).strip().splitlines() or ["unknown error"])[0]
+        stop["reason"] = f"the simulation failed at t = {stop['at_s']:.4g} s: {first}"
+    stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop or None}
+    return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
 
 
 def simulate(scenario: Scenario, *, meshcat=None, source: str = "<scenario>"):

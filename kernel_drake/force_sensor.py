@@ -13,6 +13,17 @@ the push exactly; their inertial forces (m·a, small at kernel speeds) remain in
 as in a real sensor. The reading starts at zero (the arm starts at rest, unpushed, tared) and
 is sampled every `period_s` from t = 0, then bias, seeded Gaussian noise (from a Drake
 `RandomSource` wired to the `noise` input), a first-order low-pass and range saturation.
+
+Faults (`fault`, active for `fault_window_s` = [start, end) s), and what the servo then feeds
+forward:
+
+* ``stuck``: the reading freezes at its last value before the window — a push that ends during
+  the window keeps being "compensated", so the arm is pushed by its own feedforward;
+* ``dropout``: the reading is zero — the feedforward vanishes and the servo alone holds the push;
+* out of range (``range``): each component saturates at ±range — a larger push is under-
+  compensated by the excess;
+* ``bias`` and ``noise_std``: a constant offset (fed forward as a phantom push) and white noise
+  (filtered by the low-pass).
 """
 
 import numpy as np
@@ -32,7 +43,7 @@ class ForceSensorModel(LeafSystem):
     Gaussian); output `wrench_sensor` (6: torque N·m, force N, in S)."""
 
     def __init__(self, arm, *, period_s: float, cutoff_hz: float = 0.0, tare: bool = True,
-                 bias=(), noise_std=(), range_=()):
+                 bias=(), noise_std=(), range_=(), fault: str = "", fault_window_s=()):
         super().__init__()
         if arm.sensor_joint is None:
             raise ValueError(f"{arm.model_path}: the model has no 'ft_sensor' weld for the force sensor")
@@ -60,6 +71,8 @@ class ForceSensorModel(LeafSystem):
         self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
         self._noise_std = np.asarray(noise_std, float) if len(noise_std) else None
         self._range = np.asarray(range_, float) if len(range_) else None
+        self._fault = fault
+        self._fault_window = tuple(fault_window_s) if fault else (np.inf, np.inf)
         self._alpha = 1.0 - np.exp(-2.0 * np.pi * cutoff_hz * period_s) if cutoff_hz > 0 else 1.0
 
         self._reaction_port = self.DeclareAbstractInputPort(
@@ -97,6 +110,11 @@ class ForceSensorModel(LeafSystem):
         return reading if self._range is None else np.clip(reading, -self._range, self._range)
 
     def _sample(self, context, discrete_state):
+        start, end = self._fault_window
+        if start <= context.get_time() < end:
+            if self._fault == "dropout":
+                discrete_state.set_value(self._state, np.zeros(6))
+            return  # stuck: the reading keeps its last value
         previous = context.get_discrete_state(self._state).get_value()
         filtered = previous + self._alpha * (self._measure(context) - previous)
         discrete_state.set_value(self._state, self._saturate(filtered))

@@ -43,7 +43,9 @@ law: continuity), or when D·ω exceeds a joint's velocity limit. Within a segme
 of the first joint position limit by `limit_margin_rad` (t_stop).
 
 State (discrete, written only by the events): the anchor [q_a (n), q̇_a = D·ω (n; 0 when held),
-t_a, count, status, t_stop, σ_min] and the direction D (n×m, column-major).
+t_a, count, status, t_stop, σ_min, dim SF_0] and the direction D (n×m, column-major). The
+kernel dimension is n − rank J (rank tolerance of kernel_drake.sensibility); when it is not
+n − 6 the source holds, as it does below `min_singular_value`.
 """
 
 import numpy as np
@@ -51,6 +53,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from kernel_drake.manifold import correct_to_pose, pose_error_vector, pseudo_inverse_step
 from kernel_drake.sensibility import (
+    DEFAULT_RTOL,
     SingularConfigurationError,
     continue_direction,
     jacobian,
@@ -66,7 +69,14 @@ STATUS_TEXT = {
     STOPPED_AT_LIMIT: "stopped short of a joint position limit",
 }
 # Offsets after [q_a, q̇_a] in the anchor state vector.
-T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN = range(5)
+T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN, KERNEL_DIM = range(6)
+
+
+def jacobian_metrics(J: np.ndarray, rtol: float = DEFAULT_RTOL):
+    """(σ_min of the 6×n Jacobian, dim SF_0 = n − rank J) from one SVD."""
+    s = np.linalg.svd(J, compute_uv=False)
+    n = J.shape[1]
+    return float(s[min(6, n) - 1]), n - int(np.count_nonzero(s > rtol * s[0]))
 
 
 def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
@@ -80,7 +90,7 @@ def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
 class KernelTrajectorySource(LeafSystem):
     """Input `q_measured` (n, rad; read by measured/projected anchors only); outputs
     `x_desired` (2n: q_d rad, q̇_d rad/s), `a_desired` (n, rad/s², zero), `kernel_direction`
-    (n·m), `anchor` (2n + 5: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min)."""
+    (n·m), `anchor` (2n + 6: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min, dim SF_0)."""
 
     def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
                  min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
@@ -102,12 +112,13 @@ class KernelTrajectorySource(LeafSystem):
         self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
         self._v_limit = arm.v_limit_rad_per_s
         q0 = np.asarray(q0, float)
-        D0, status, sigma = self._segment_direction(q0, None)
+        D0, status, metrics = self._segment_direction(q0, None)
         if status == HELD_SINGULAR:
             raise SingularConfigurationError(
-                f"singular start configuration (smallest singular value of the Jacobian {sigma:.3g})")
+                f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
+                f"kernel dimension {metrics[1]})")
 
-        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, 0.0, 1, status, D0, sigma))
+        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, 0.0, 1, status, D0, metrics))
         self._D = self.DeclareDiscreteState(D0.ravel(order="F"))
         self._q_port = self.DeclareVectorInputPort("q_measured", n)
 
@@ -125,38 +136,38 @@ class KernelTrajectorySource(LeafSystem):
         return list(self._independent)
 
     def _direction(self, q, D_previous):
-        """(D, status, σ_min) at q; D is D_previous (or zeros) when the source must hold."""
+        """(D, status, (σ_min, dim SF_0)) at q; D is D_previous (or zeros) when the source must hold."""
         J = jacobian(self._arm, q)
-        sigma = float(np.linalg.svd(J, compute_uv=False)[min(6, self._n) - 1])
+        metrics = jacobian_metrics(J)
         hold = D_previous if D_previous is not None else np.zeros((self._n, self._m))
-        if sigma < self._min_sigma:
-            return hold, HELD_SINGULAR, sigma
+        if metrics[0] < self._min_sigma or metrics[1] != self._n - 6:
+            return hold, HELD_SINGULAR, metrics
         try:
             D = kernel_direction_from_jacobian(J, self._independent)
         except SingularConfigurationError:
-            return hold, HELD_SINGULAR, sigma
+            return hold, HELD_SINGULAR, metrics
         try:
             D = continue_direction(D, D_previous)
         except SingularConfigurationError:
-            return hold, HELD_TURNING_POINT, sigma
+            return hold, HELD_TURNING_POINT, metrics
         if np.any(np.abs(D @ self._omega) > self._v_limit):
-            return hold, HELD_VELOCITY_LIMIT, sigma
-        return D, MOVING, sigma
+            return hold, HELD_VELOCITY_LIMIT, metrics
+        return D, MOVING, metrics
 
     def _segment_direction(self, q, D_previous):
         """The direction of the segment that starts at q: the kernel direction at q (Euler, the
         paper's rule) or, with `integration="midpoint"`, at the segment's predicted midpoint."""
-        D, status, sigma = self._direction(q, D_previous)
+        D, status, metrics = self._direction(q, D_previous)
         if self._midpoint_step_s and status == MOVING:
             D_mid, status_mid, _ = self._direction(q + 0.5 * self._midpoint_step_s * (D @ self._omega), D)
             if status_mid == MOVING:
                 D = D_mid
-        return D, status, sigma
+        return D, status, metrics
 
-    def _anchor_vector(self, q_a, t_a, count, status, D, sigma):
+    def _anchor_vector(self, q_a, t_a, count, status, D, metrics):
         qdot = D @ self._omega if status == MOVING else np.zeros(self._n)
         t_stop = time_to_limit(q_a, qdot, self._lower, self._upper, self._margin) if status == MOVING else 0.0
-        return np.concatenate([q_a, qdot, [t_a, count, status, t_stop, sigma]])
+        return np.concatenate([q_a, qdot, [t_a, count, status, t_stop, *metrics]])
 
     def _unpack(self, context):
         a = context.get_discrete_state(self._anchor).get_value()
@@ -188,7 +199,7 @@ class KernelTrajectorySource(LeafSystem):
         t = context.get_time()
         q_d, _ = self.desired(context)
         if t - a[T_ANCHOR] >= a[T_STOP]:
-            new = self._anchor_vector(q_d, t, a[COUNT], STOPPED_AT_LIMIT, D, a[SIGMA_MIN])
+            new = self._anchor_vector(q_d, t, a[COUNT], STOPPED_AT_LIMIT, D, (a[SIGMA_MIN], a[KERNEL_DIM]))
             state.get_mutable_discrete_state(self._anchor).set_value(new)
             return
         q_new = q_d
@@ -207,9 +218,9 @@ class KernelTrajectorySource(LeafSystem):
                 q_new = q_new - self._pose_feedback * pseudo_inverse_step(jacobian(self._arm, q_m), e_m)
         except SingularConfigurationError:
             pass  # the direction below finds the singularity and holds
-        D_new, status, sigma = self._segment_direction(q_new, D)
+        D_new, status, metrics = self._segment_direction(q_new, D)
         if status != MOVING:
             q_new = q_d
-        new = self._anchor_vector(q_new, t, a[COUNT] + (status == MOVING), status, D_new, sigma)
+        new = self._anchor_vector(q_new, t, a[COUNT] + (status == MOVING), status, D_new, metrics)
         state.get_mutable_discrete_state(self._anchor).set_value(new)
         state.get_mutable_discrete_state(self._D).set_value(D_new.ravel(order="F"))

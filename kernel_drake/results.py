@@ -39,6 +39,7 @@ class Run:
     anchor_status: np.ndarray
     anchor_stop_s: np.ndarray
     sigma_min: np.ndarray
+    kernel_dimension: np.ndarray
     orientation_error_rad: dict
     euler_parameters: dict
     position_error_m: dict
@@ -74,6 +75,7 @@ class Run:
             kernel_direction=data("kernel_direction"),
             anchor_q_rad=anchor[:, :n], anchor_time_s=anchor[:, 2 * n], anchor_count=anchor[:, 2 * n + 1],
             anchor_status=anchor[:, 2 * n + 2], anchor_stop_s=anchor[:, 2 * n + 3], sigma_min=anchor[:, 2 * n + 4],
+            kernel_dimension=anchor[:, 2 * n + 5],
             orientation_error_rad={k: data(f"{k}.orientation_error")[:, 0] for k in ("measured", "theoretical")},
             euler_parameters={k: data(f"{k}.euler_parameters") for k in ("measured", "theoretical")},
             position_error_m={k: data(f"{k}.position_error") for k in ("measured", "theoretical")},
@@ -157,6 +159,7 @@ class Run:
                 "status": STATUS_TEXT.get(status, str(status)),
                 "held_from_s": held_from,
                 "min_singular_value": float(self.sigma_min.min()),
+                "kernel_dimensions": sorted({int(d) for d in self.kernel_dimension}),
             },
             "torque_Nm": {"peak_abs": np.abs(self.tau_Nm).max(axis=0).tolist(),
                           "saturated": bool(self.saturated.any())},

@@ -104,6 +104,9 @@ class SensorConfig:
     bias: list[float] = field(default_factory=list)
     noise_std: list[float] = field(default_factory=list)
     range: list[float] = field(default_factory=list)
+    # "" (none), "stuck" (the reading freezes) or "dropout" (it reads zero), over [start, end) s.
+    fault: str = ""
+    fault_window_s: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -148,8 +151,10 @@ class Scenario:
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file. Raises ScenarioError("<file>: <field>: <reason>")."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ScenarioError(f"{path}: file not found")
+    if not path.is_file():
+        raise ScenarioError(f"{path}: not a file")
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as error:
@@ -248,6 +253,11 @@ def _check_list(source, name, values, *, length=None, allow_empty=False):
         _check_number(source, f"{name}[{i}]", v)
 
 
+# Bounds that keep every accepted scenario finite in time and memory (use the API beyond them).
+MAX_SAMPLES = 1_000_000  # servo, sensor and log samples per run
+MIN_PERIOD_S = 1e-5
+
+
 def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
     """Check every field that does not need the arm model (that is checked when building)."""
     s = scenario
@@ -255,6 +265,14 @@ def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
     _check_number(source, "log_period_s", s.log_period_s, positive=True)
     if s.log_period_s > s.duration_s:
         raise _field_error(source, "log_period_s", "longer than duration_s")
+    for name, period in (("log_period_s", s.log_period_s), ("servo.period_s", s.servo.period_s),
+                         ("sensor.period_s", s.sensor.period_s), ("kernel.period_s", s.kernel.period_s)):
+        if isinstance(period, (int, float)) and math.isfinite(period) and period > 0:
+            if period < MIN_PERIOD_S:
+                raise _field_error(source, name, f"{period:g} s is below {MIN_PERIOD_S:g} s")
+            if math.isfinite(s.duration_s) and s.duration_s / period > MAX_SAMPLES:
+                raise _field_error(source, name, f"duration_s / {name} = {s.duration_s / period:.3g} samples "
+                                   f"exceeds {MAX_SAMPLES:,} (a shorter run or a longer period)")
     _check_list(source, "arm.q0_rad", s.arm.q0_rad)
     if not s.arm.tool_frame:
         raise _field_error(source, "arm.tool_frame", "must not be empty")
@@ -333,6 +351,14 @@ def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
         raise _field_error(source, "sensor.noise_std", "must not be negative")
     if any(x <= 0 for x in c.range):
         raise _field_error(source, "sensor.range", "must be positive")
+    if c.fault not in ("", "stuck", "dropout"):
+        raise _field_error(source, "sensor.fault", f"unknown fault {c.fault!r}; one of stuck, dropout")
+    if c.fault:
+        _check_list(source, "sensor.fault_window_s", c.fault_window_s, length=2)
+        if not 0 <= c.fault_window_s[0] < c.fault_window_s[1]:
+            raise _field_error(source, "sensor.fault_window_s", "needs 0 <= start < end")
+    elif c.fault_window_s:
+        raise _field_error(source, "sensor.fault_window_s", "only with a sensor.fault")
 
     for i, p in enumerate(s.pushes):
         name = f"pushes[{i}]"
@@ -351,6 +377,18 @@ def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
 
     sim = s.simulator
     _check_number(source, "simulator.max_step_size", sim.max_step_size, positive=True)
+    if sim.max_step_size < 1e-6:
+        raise _field_error(source, "simulator.max_step_size", f"{sim.max_step_size:g} s is below 1e-6 s")
+    if not sim.use_error_control and s.duration_s / sim.max_step_size > 10 * MAX_SAMPLES:
+        raise _field_error(source, "simulator.max_step_size", "too many fixed steps for duration_s")
+    if not 1e-12 <= sim.accuracy <= 1.0:
+        raise _field_error(source, "simulator.accuracy", f"must be in [1e-12, 1], got {sim.accuracy:g}")
+    _check_number(source, "simulator.start_time", sim.start_time)
+    if sim.start_time != 0.0:
+        raise _field_error(source, "simulator.start_time", "runs start at 0 s")
+    _check_number(source, "simulator.target_realtime_rate", sim.target_realtime_rate, non_negative=True)
+    if sim.target_realtime_rate and not 0.1 <= sim.target_realtime_rate <= 1000:
+        raise _field_error(source, "simulator.target_realtime_rate", "0 (as fast as possible) or 0.1 to 1000")
     _check_number(source, "simulator.accuracy", sim.accuracy, positive=True)
     if sim.integration_scheme not in ("runge_kutta2", "runge_kutta3", "runge_kutta5", "radau3",
                                       "implicit_euler", "semi_explicit_euler", "explicit_euler",

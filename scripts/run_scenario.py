@@ -2,7 +2,9 @@
 
 Bad input (a malformed file, an unknown field or push, a non-positive gain or period, a start
 the arm cannot take) prints one line naming the file, the field and the reason, and exits 2
-with nothing written.
+with nothing written. A run that blows up (a non-finite or exploding state) or fails inside
+Drake stops there: its logs and summary up to that moment are written, one line says why,
+and the exit code is 3.
 """
 
 import argparse
@@ -10,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import EXIT_RUN_FAILED, run_guarded
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.results import write_atomically, write_json, write_npz
 from kernel_drake.scenario import load_scenario
@@ -44,6 +46,10 @@ def main(argv=None) -> int:
         print(json.dumps(summary, indent=2))
         written = ["logs.npz", "summary.json"] + (["diagram.dot"] if args.graphviz else [])
         print("wrote " + ", ".join(str(out / name) for name in written))
+        stopped = summary["stats"].get("stopped_early")
+        if stopped:
+            print(f"run_scenario: {args.scenario}: {stopped['reason']} (logs kept up to then)", file=sys.stderr)
+            return EXIT_RUN_FAILED
         return 0
 
     return run_guarded("run_scenario", body)
