@@ -5,19 +5,46 @@
 Both weld the base to the world and return an `Arm`: the plant, the revolute chain from
 base to tool in the plant's position order, the tool frame and the force/torque sensor weld.
 Everything the default model needs ships in `models/` (no remote `package://` downloads).
+
+**Third-party models** (URDF or SDFormat; both functions treat them alike, see `_prepare`):
+
+* *Collision geometry is not loaded.* The simulation has no contact, and Drake cannot use
+  `.stl`/`.dae` meshes for collision once a SceneGraph is attached. Every `<collision>` element
+  is dropped from the XML before parsing, as are the ROS-only `<safety_controller>` and
+  `<calibration>` tags (Drake ignores them with a warning); the rewritten text is parsed from a
+  string, with every relative mesh path made absolute against the model file's folder so that
+  visuals still resolve. A file that needs none of this is parsed as it is.
+* *`package://NAME/…` URIs* resolve through Drake's package map, extended by `package_paths`
+  ({NAME: folder}) and by the model's own ancestor folders: one called NAME, or one whose
+  `package.xml` declares NAME (the ROS layout: the model lives inside its package).
+* *Side joints* (gripper fingers, anything movable off the base-to-tool path) are welded at
+  their default position, clamped into their limits, so `Arm.joints` is the base-to-tool
+  revolute chain and the plant's positions are exactly those. Their actuators and the model's
+  coupler constraints (URDF `<mimic>`, which would only couple side joints once they are
+  welded; a continuous plant supports none) are removed. `Arm.welded_joints` names them.
+* *Actuators*: a chain joint without one (a URDF without `<transmission>`) gets a
+  `JointActuator` whose effort limit is the joint's `<limit effort>` (SDFormat
+  `<axis><limit><effort>`); with no positive effort limit in the file, `default_effort_limit_Nm`
+  is used, and if that is None too, loading fails naming the joint. Actuators are kept in chain
+  order (the servo's torque vector is in joint order). `Arm.added_actuators` names the new ones.
+* *Missing inertias* stay an error: every link moved by a chain joint must have mass.
 """
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
-from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex, RevoluteJoint
+from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex, PrismaticJoint, RevoluteJoint
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 DEFAULT_MODEL = MODELS_DIR / "vs6354b_7dof.urdf"
@@ -50,6 +77,8 @@ class Arm:
     sensor_joint: Joint | None
     scene_graph: object | None = None
     context: object | None = None  # a plant context of its own, for kinematics queries
+    welded_joints: tuple[str, ...] = ()  # side joints welded at their default position
+    added_actuators: tuple[str, ...] = ()  # chain joints that had no actuator in the model
 
     def tool_pose(self, q) -> RigidTransform:
         """X_WT: the tool frame's pose in the world at configuration q (rad)."""
@@ -138,16 +167,140 @@ def _resolve_model(model_path) -> Path:
     return path
 
 
-def _parse(plant: MultibodyPlant, path: Path) -> ModelInstanceIndex:
+# -- reading the model file --------------------------------------------------------------------
+
+DRAKE_XML_NAMESPACE = "http://drake.mit.edu"
+ET.register_namespace("drake", DRAKE_XML_NAMESPACE)  # keep `drake:` tags as Drake's parser reads them
+# Tags of URDF joints that only ROS uses; Drake warns that it ignores them.
+_ROS_ONLY_JOINT_TAGS = ("safety_controller", "calibration")
+
+
+@dataclass
+class _Model:
+    """What `_prepare` learned from the model file."""
+
+    file_type: str  # "urdf", "sdf" or "" (another format: parsed from the file, untouched)
+    text: str | None = None  # the rewritten XML, or None to parse the file itself
+    effort_limits: dict = field(default_factory=dict)  # joint name -> effort limit (N·m), > 0 only
+    packages: set = field(default_factory=set)  # package names that package:// URIs refer to
+
+
+def _positive_float(text) -> float | None:
     try:
-        instances = Parser(plant).AddModels(str(path))
+        value = float(text)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) and value > 0 else None
+
+
+def _absolute(uri: str, folder: Path) -> str:
+    """A file path as a file:// URI, relative ones against `folder` (Drake takes no bare paths
+    in a model parsed from a string); other URIs (package://, file://) as they are."""
+    if not uri or "://" in uri:
+        return uri
+    return "file://" + str((folder / uri).resolve())
+
+
+def _package_name(uri: str) -> str | None:
+    return uri[len("package://"):].split("/", 1)[0] if uri.startswith("package://") else None
+
+
+def _prepare(path: Path) -> _Model:
+    """Read the model's XML: effort limits, package names, and (if needed) the rewritten text
+    without collision geometry and ROS-only joint tags, relative mesh paths made absolute."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError, UnicodeDecodeError):
+        return _Model("")  # let Drake's parser report it (or read a format we do not rewrite)
+    folder = path.parent
+    changed = False
+    model = _Model({"robot": "urdf", "sdf": "sdf"}.get(root.tag, ""))
+    if not model.file_type:
+        return model
+    if model.file_type == "urdf":
+        for joint in root.iter("joint"):
+            limit = joint.find("limit")
+            effort = _positive_float(limit.get("effort")) if limit is not None else None
+            if effort is not None:
+                model.effort_limits[joint.get("name")] = effort
+            for tag in _ROS_ONLY_JOINT_TAGS:
+                for element in joint.findall(tag):
+                    joint.remove(element)
+                    changed = True
+        for link in root.iter("link"):
+            for element in link.findall("collision"):
+                link.remove(element)
+                changed = True
+        for mesh in root.iter("mesh"):
+            uri = mesh.get("filename", "")
+            model.packages.add(_package_name(uri))
+            mesh.set("filename", _absolute(uri, folder))
+    else:
+        for joint in root.iter("joint"):
+            effort = _positive_float(joint.findtext("axis/limit/effort"))
+            if effort is not None:
+                model.effort_limits[joint.get("name")] = effort
+        for link in root.iter("link"):
+            for element in link.findall("collision"):
+                link.remove(element)
+                changed = True
+        for uri_element in [*root.iter("uri")]:
+            uri = (uri_element.text or "").strip()
+            model.packages.add(_package_name(uri))
+            uri_element.text = _absolute(uri, folder)
+    model.packages.discard(None)
+    if changed:
+        model.text = ET.tostring(root, encoding="unicode")
+    return model
+
+
+def _register_packages(parser: Parser, path: Path, model: _Model, package_paths) -> None:
+    """`package_paths` first, then, for each package the model names and the map lacks, the
+    nearest ancestor folder of the model called so or whose package.xml declares that name."""
+    package_map = parser.package_map()
+    for name, folder in (package_paths or {}).items():
+        folder = Path(folder)
+        if not folder.is_dir():
+            raise ArmModelError(f"{path}: package {name!r}: no folder {folder}")
+        if package_map.Contains(name):
+            package_map.Remove(name)
+        package_map.Add(name, str(folder.resolve()))
+    for name in sorted(model.packages):
+        if package_map.Contains(name):
+            continue
+        for folder in path.resolve().parents:
+            declared = None
+            manifest = folder / "package.xml"
+            if manifest.is_file():
+                try:
+                    declared = (ET.parse(manifest).getroot().findtext("name") or "").strip()
+                except ET.ParseError:
+                    declared = None
+            if folder.name == name or declared == name:
+                package_map.Add(name, str(folder))
+                break
+
+
+def _parse(plant: MultibodyPlant, path: Path, model: _Model, package_paths) -> ModelInstanceIndex:
+    parser = Parser(plant)
+    _register_packages(parser, path, model, package_paths)
+    try:
+        if model.text is None:
+            instances = parser.AddModels(str(path))
+        else:
+            instances = parser.AddModelsFromString(model.text, model.file_type)
     except RuntimeError as error:
-        first_line = str(error).strip().splitlines()[0] if str(error).strip() else "parse error"
+        message = str(error).strip()
+        first_line = message.splitlines()[0] if message else "parse error"
+        # A rewritten model is parsed from a string: name the file it came from instead.
+        first_line = first_line.replace(f"<literal-string>.{model.file_type}", f"{path.name} (without collisions)")
         raise ArmModelError(f"{path}: {first_line}") from None
     if len(instances) != 1:
         raise ArmModelError(f"{path}: expected one model, found {len(instances)}")
     return instances[0]
 
+
+# -- building the arm (before Finalize) ----------------------------------------------------------
 
 def _weld_base(plant: MultibodyPlant, instance, path: Path, base_frame: str | None) -> Frame:
     if base_frame is not None:
@@ -171,18 +324,117 @@ def _weld_base(plant: MultibodyPlant, instance, path: Path, base_frame: str | No
     return frame
 
 
-def _chain(plant: MultibodyPlant, path: Path, tool: Frame) -> tuple[RevoluteJoint, ...]:
-    """Revolute joints from the world to the tool body, base first."""
+def _tool(plant: MultibodyPlant, instance, path: Path, tool_frame: str) -> Frame:
+    if not plant.HasFrameNamed(tool_frame, instance):
+        raise ArmModelError(f"{path}: no frame {tool_frame!r} for the tool")
+    return plant.GetFrameByName(tool_frame, instance)
+
+
+def _path_to_world(plant: MultibodyPlant, path: Path, tool: Frame) -> list:
+    """The joints from the tool body to the world (tool first): the base-to-tool path."""
     joint_by_child = {}
     for j in plant.GetJointIndices():
         joint = plant.get_joint(j)
         joint_by_child[joint.child_body().index()] = joint
-    chain = []
-    body = tool.body().index()
+    joints, body = [], tool.body().index()
     while body != plant.world_body().index():
         joint = joint_by_child.get(body)
         if joint is None:
             raise ArmModelError(f"{path}: the tool body is not connected to the world")
+        joints.append(joint)
+        body = joint.parent_body().index()
+    return joints
+
+
+def _default_pose(joint) -> RigidTransform | None:
+    """X_FM of a one-degree-of-freedom joint at its default position, clamped into its limits."""
+    q = float(np.clip(joint.default_positions()[0], joint.position_lower_limits()[0],
+                      joint.position_upper_limits()[0]))
+    if isinstance(joint, RevoluteJoint):
+        return RigidTransform(AngleAxis(q, joint.revolute_axis()), np.zeros(3))
+    if isinstance(joint, PrismaticJoint):
+        return RigidTransform(q * joint.translation_axis())
+    return None
+
+
+def _weld_side_joints(plant: MultibodyPlant, instance, path: Path, on_path: set) -> tuple[str, ...]:
+    """Weld every movable joint of the model that is not on the base-to-tool path."""
+    side = [plant.get_joint(j) for j in plant.GetJointIndices(instance)
+            if plant.get_joint(j).num_velocities() > 0 and j not in on_path]
+    if not side:
+        return ()
+    for joint in side:
+        if _default_pose(joint) is None:
+            raise ArmModelError(
+                f"{path}: joint {joint.name()!r} ({joint.type_name()}) is off the base-to-tool chain; "
+                f"only revolute and prismatic side joints can be welded"
+            )
+    # Couplers (URDF <mimic>) tie side joints together; a welded joint cannot keep one.
+    for constraint in plant.GetConstraintIds():
+        plant.RemoveConstraint(constraint)
+    side_indices = {joint.index() for joint in side}
+    for actuator in _actuators(plant, instance):
+        if actuator.joint().index() in side_indices:
+            plant.RemoveJointActuator(actuator)
+    welded = []
+    for joint in side:
+        name, X_FM = joint.name(), _default_pose(joint)
+        frame_F, frame_M = joint.frame_on_parent().index(), joint.frame_on_child().index()
+        plant.RemoveJoint(joint)
+        plant.WeldFrames(plant.get_frame(frame_F), plant.get_frame(frame_M), X_FM)
+        welded.append(name)
+    return tuple(welded)
+
+
+def _actuators(plant: MultibodyPlant, instance) -> list:
+    """The model's actuators, in index order (before Finalize, where the per-instance query is empty)."""
+    actuators = [plant.get_joint_actuator(a) for a in plant.GetJointActuatorIndices()]
+    return [a for a in actuators if a.model_instance() == instance]
+
+
+def _ensure_actuators(plant: MultibodyPlant, instance, path: Path, chain, model: _Model,
+                      default_effort_limit_Nm: float | None) -> tuple[str, ...]:
+    """One actuator per chain joint, in chain order (the plant's actuation input order)."""
+    by_joint = {actuator.joint().index(): actuator for actuator in _actuators(plant, instance)}
+    present = [by_joint[j.index()].index() for j in chain if j.index() in by_joint]
+    if len(present) == len(chain) and present == sorted(present):
+        return ()
+    # Record the existing chain actuators, remove them, add all back in chain order.
+    kept = {}
+    for joint in chain:
+        actuator = by_joint.get(joint.index())
+        if actuator is not None:
+            gains = actuator.get_controller_gains() if actuator.has_controller() else None
+            kept[joint.index()] = (actuator.name(), actuator.effort_limit(), actuator.default_rotor_inertia(),
+                                   actuator.default_gear_ratio(), gains)
+            plant.RemoveJointActuator(actuator)
+    added = []
+    for joint in chain:
+        if joint.index() in kept:
+            name, effort, rotor, ratio, gains = kept[joint.index()]
+        else:
+            effort = model.effort_limits.get(joint.name(), default_effort_limit_Nm)
+            if effort is None:
+                raise ArmModelError(
+                    f"{path}: joint {joint.name()!r} has no actuator and no effort limit (give it "
+                    f"<limit effort=...> or a <transmission>, or pass default_effort_limit_Nm)"
+                )
+            name, rotor, ratio, gains = f"{joint.name()}_actuator", 0.0, 1.0, None
+            added.append(joint.name())
+        actuator = plant.AddJointActuator(name, joint, effort)
+        actuator.set_default_rotor_inertia(rotor)
+        actuator.set_default_gear_ratio(ratio)
+        if gains is not None:
+            actuator.set_controller_gains(gains)
+    return tuple(added)
+
+
+# -- checks (after Finalize) ---------------------------------------------------------------------
+
+def _chain(plant: MultibodyPlant, path: Path, tool: Frame) -> tuple[RevoluteJoint, ...]:
+    """Revolute joints from the world to the tool body, base first."""
+    chain = []
+    for joint in _path_to_world(plant, path, tool):
         if joint.num_velocities() == 1:
             if not isinstance(joint, RevoluteJoint):
                 raise ArmModelError(
@@ -193,7 +445,6 @@ def _chain(plant: MultibodyPlant, path: Path, tool: Frame) -> tuple[RevoluteJoin
             raise ArmModelError(
                 f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute and fixed joints are supported"
             )
-        body = joint.parent_body().index()
     chain.reverse()
     if len(chain) != plant.num_positions():
         raise ArmModelError(
@@ -215,16 +466,42 @@ def _check_inertias(plant: MultibodyPlant, path: Path, chain) -> None:
             raise ArmModelError(f"{path}: the link moved by {joint.name()!r} ({names}) has no mass/inertia")
 
 
-def _finish(plant, instance, path: Path, base: Frame, tool_frame: str, scene_graph=None) -> Arm:
-    if not plant.HasFrameNamed(tool_frame, instance):
-        raise ArmModelError(f"{path}: no frame {tool_frame!r} for the tool")
-    tool = plant.GetFrameByName(tool_frame, instance)
+def _check_actuators(plant: MultibodyPlant, path: Path, chain) -> None:
+    joints = [plant.get_joint_actuator(a).joint().index() for a in plant.GetJointActuatorIndices()]
+    if joints != [j.index() for j in chain]:
+        raise ArmModelError(f"{path}: the actuators are not one per chain joint in chain order")
+
+
+def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=None, *,
+            welded=(), added=()) -> Arm:
     chain = _chain(plant, path, tool)
     _check_inertias(plant, path, chain)
+    _check_actuators(plant, path, chain)
     sensor = plant.GetJointByName(SENSOR_JOINT, instance) if plant.HasJointNamed(SENSOR_JOINT, instance) else None
     if sensor is not None and sensor.num_velocities() != 0:
         raise ArmModelError(f"{path}: joint {SENSOR_JOINT!r} must be a weld (fixed) joint")
-    return Arm(plant, instance, path, chain, base, tool, sensor, scene_graph, plant.CreateDefaultContext())
+    return Arm(plant, instance, path, chain, base, tool, sensor, scene_graph, plant.CreateDefaultContext(),
+               welded_joints=tuple(welded), added_actuators=tuple(added))
+
+
+def _build(plant: MultibodyPlant, path: Path, *, tool_frame: str, base_frame: str | None, package_paths,
+           default_effort_limit_Nm: float | None, scene_graph=None) -> Arm:
+    """Parse, weld the base and the side joints, complete the actuators, finalize, check."""
+    model = _prepare(path)
+    instance = _parse(plant, path, model, package_paths)
+    base = _weld_base(plant, instance, path, base_frame)
+    tool = _tool(plant, instance, path, tool_frame)
+    on_path = _path_to_world(plant, path, tool)
+    welded = _weld_side_joints(plant, instance, path, {j.index() for j in on_path})
+    chain = [j for j in reversed(_path_to_world(plant, path, tool)) if j.num_velocities() > 0]
+    for joint in chain:
+        if not isinstance(joint, RevoluteJoint):
+            raise ArmModelError(
+                f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute joints are supported"
+            )
+    added = _ensure_actuators(plant, instance, path, chain, model, default_effort_limit_Nm)
+    plant.Finalize()
+    return _finish(plant, instance, path, base, tool, scene_graph, welded=welded, added=added)
 
 
 class _ContinuousJointLimitFilter(logging.Filter):
@@ -238,23 +515,25 @@ class _ContinuousJointLimitFilter(logging.Filter):
 logging.getLogger("drake").addFilter(_ContinuousJointLimitFilter())
 
 
-def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | None = None) -> Arm:
+def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | None = None,
+             package_paths: Mapping | None = None, default_effort_limit_Nm: float | None = None) -> Arm:
     """Load a serial revolute arm (default: the paper's 7-DOF arm) into a finalized plant.
 
     `model_path`: URDF or SDFormat file (None: `models/vs6354b_7dof.urdf`); `tool_frame`:
     the frame whose pose the kernel keeps; `base_frame`: the frame welded to the world
-    (None: the model's root body). Raises ArmModelError naming the file and the reason.
+    (None: the model's root body); `package_paths`: {package name: folder} for `package://`
+    URIs the model's own folders do not provide; `default_effort_limit_Nm`: the effort limit of
+    an actuator added to a joint whose model gives none. Third-party models: see the module
+    docstring. Raises ArmModelError naming the file and the reason.
     """
     path = _resolve_model(model_path)
-    plant = MultibodyPlant(time_step=0.0)
-    instance = _parse(plant, path)
-    base = _weld_base(plant, instance, path, base_frame)
-    plant.Finalize()
-    return _finish(plant, instance, path, base, tool_frame)
+    return _build(MultibodyPlant(time_step=0.0), path, tool_frame=tool_frame, base_frame=base_frame,
+                  package_paths=package_paths, default_effort_limit_Nm=default_effort_limit_Nm)
 
 
 def add_arm(*, builder, model_path=None, tool_frame: str = "tool", base_frame: str | None = None,
-            time_step_s: float = 0.0) -> Arm:
+            time_step_s: float = 0.0, package_paths: Mapping | None = None,
+            default_effort_limit_Nm: float | None = None) -> Arm:
     """Add the arm, with a SceneGraph, to `builder`; the plant is named "arm.plant".
 
     Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant.
@@ -263,7 +542,5 @@ def add_arm(*, builder, model_path=None, tool_frame: str = "tool", base_frame: s
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=time_step_s), builder)
     plant.set_name("arm.plant")
     scene_graph.set_name("scene_graph")
-    instance = _parse(plant, path)
-    base = _weld_base(plant, instance, path, base_frame)
-    plant.Finalize()
-    return _finish(plant, instance, path, base, tool_frame, scene_graph)
+    return _build(plant, path, tool_frame=tool_frame, base_frame=base_frame, package_paths=package_paths,
+                  default_effort_limit_Nm=default_effort_limit_Nm, scene_graph=scene_graph)
