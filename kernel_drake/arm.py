@@ -79,6 +79,7 @@ class Arm:
     context: object | None = None  # a plant context of its own, for kinematics queries
     welded_joints: tuple[str, ...] = ()  # side joints welded at their default position
     added_actuators: tuple[str, ...] = ()  # chain joints that had no actuator in the model
+    world_frame: Frame | None = None  # plant.world_frame(), kept for the kinematics hot paths
 
     def tool_pose(self, q) -> RigidTransform:
         """X_WT: the tool frame's pose in the world at configuration q (rad)."""
@@ -481,7 +482,7 @@ def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=N
     if sensor is not None and sensor.num_velocities() != 0:
         raise ArmModelError(f"{path}: joint {SENSOR_JOINT!r} must be a weld (fixed) joint")
     return Arm(plant, instance, path, chain, base, tool, sensor, scene_graph, plant.CreateDefaultContext(),
-               welded_joints=tuple(welded), added_actuators=tuple(added))
+               welded_joints=tuple(welded), added_actuators=tuple(added), world_frame=plant.world_frame())
 
 
 def _build(plant: MultibodyPlant, path: Path, *, tool_frame: str, base_frame: str | None, package_paths,

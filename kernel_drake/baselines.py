@@ -57,7 +57,7 @@ class PseudoInverseNullSpaceSource(LeafSystem):
                                      prerequisites_of_calc={self.nothing_ticket()})
         self.DeclareStateOutputPort("kernel_direction", self._D)
         self.DeclareStateOutputPort("anchor", self._anchor)
-        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=period_s, update=self._step)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._step)
 
     def _anchor_vector(self, q, qdot, t, count, status, metrics):
         return np.concatenate([q, qdot, [t, count, status, np.inf, *metrics]])
@@ -85,9 +85,9 @@ class PseudoInverseNullSpaceSource(LeafSystem):
     def _step(self, context, discrete_state):
         n = self._n
         a = context.get_discrete_state(self._anchor).get_value()
-        if a[2 * n + STATUS] != MOVING:
-            return
         t = context.get_time()
+        if a[2 * n + STATUS] != MOVING or t <= a[2 * n + T_ANCHOR]:
+            return
         q_d = a[:n] + (t - a[2 * n + T_ANCHOR]) * a[n:2 * n]
         q_f = np.array(self._q_port.Eval(context)) if self._measured else q_d
         qdot, D, metrics, status = self._rates(q_f)

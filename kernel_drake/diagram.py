@@ -38,7 +38,7 @@ class Handles:
     source: KernelTrajectorySource
     servo: ServoWithCorrections
     sensor: ForceSensorModel | None
-    push: PushSource
+    push: PushSource | None
     monitors: dict
     loggers: dict
     gains: ServoGains
@@ -149,8 +149,13 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         wrench = builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
     builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
 
-    push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
-    builder.Connect(push.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+    if scenario.pushes:
+        push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
+        builder.Connect(push.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+        push_W = push.GetOutputPort("force_W")
+    else:  # nothing to apply: no Python call at every derivative evaluation
+        push = None
+        push_W = builder.AddNamedSystem("no_push", ConstantVectorSource(np.zeros(3))).get_output_port()
 
     monitors = {}
     for name, port in (("measured", state), ("theoretical", kernel.GetOutputPort("x_desired"))):
@@ -168,11 +173,10 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         "z": servo.GetOutputPort("z"),
         "saturated": servo.GetOutputPort("saturated"),
         "wrench_sensor": wrench,
-        "push_W": push.GetOutputPort("force_W"),
+        "push_W": push_W,
     }
     for name, monitor in monitors.items():
-        for port in ("orientation_error", "euler_parameters", "position_error"):
-            logged[f"{name}.{port}"] = monitor.GetOutputPort(port)
+        logged[f"{name}.pose_error"] = monitor.GetOutputPort("pose_error")
     loggers = {}
     for name, port in logged.items():
         logger = LogVectorOutput(port, builder, publish_period=period)
@@ -182,7 +186,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     if meshcat is not None:
         from kernel_drake.recording import add_visualization
 
-        extra = add_visualization(builder=builder, arm=arm, meshcat=meshcat, push=push, X_ref=X_ref,
+        extra = add_visualization(builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref,
                                   scenario=scenario)
     else:
         extra = {}

@@ -52,6 +52,7 @@ class ForceSensorModel(LeafSystem):
         frame_S = arm.sensor_frame
         self._carrier = int(frame_S.body().index())
         self._X_BS = frame_S.GetFixedPoseInBodyFrame()
+        self._R_CS, self._p_CS = self._X_BS.rotation().matrix(), self._X_BS.translation()
         # The bodies beyond the sensor: those welded to the sensor's own body keep a fixed centre
         # of mass in S (summed once); the others (beyond joint 7) are looked up every sample.
         context = plant.CreateDefaultContext()
@@ -89,13 +90,18 @@ class ForceSensorModel(LeafSystem):
         F = self._reaction_port.Eval(context)[self._joint_index]
         wrench = -np.concatenate([F.rotational(), F.translational()])
         if self._tare:
+            # Plain numpy on the poses' matrices: pydrake's transform products cost ~2 µs a call.
             poses = self._poses_port.Eval(context)
-            X_SW = poses[self._carrier].multiply(self._X_BS).inverse()
-            # Weight of the bodies beyond the sensor, in S: M·g at their common centre of mass c.
-            g_S = X_SW.rotation().multiply(self._g_W)
+            X_WC = poses[self._carrier]
+            R_WC = X_WC.rotation().matrix()
+            R_SW = (R_WC @ self._R_CS).T
+            p_WS = X_WC.translation() + R_WC @ self._p_CS
+            # Weight of the bodies beyond the sensor, in S: M·g at their common centre of mass.
+            g_S = R_SW @ self._g_W
             moment = self._fixed_moment_S.copy()
             for index, m, p_BoBcm in self._moving:
-                moment += m * X_SW.multiply(poses[index].multiply(p_BoBcm))
+                X_WB = poses[index]
+                moment += m * (R_SW @ (X_WB.rotation().matrix() @ p_BoBcm + X_WB.translation() - p_WS))
             wrench[:3] -= _cross(moment, g_S)
             wrench[3:] -= self._mass * g_S
         return wrench

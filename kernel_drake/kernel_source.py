@@ -49,6 +49,7 @@ n − 6 the source holds, as it does below `min_singular_value`.
 """
 
 import numpy as np
+from scipy.linalg.lapack import dgesdd
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from kernel_drake.manifold import correct_to_pose, pose_error_vector, pseudo_inverse_step
@@ -57,7 +58,7 @@ from kernel_drake.sensibility import (
     SingularConfigurationError,
     continue_direction,
     jacobian,
-    kernel_direction_from_jacobian,
+    KernelSolver,
 )
 
 MOVING, HELD_SINGULAR, HELD_TURNING_POINT, HELD_VELOCITY_LIMIT, STOPPED_AT_LIMIT = 0, 1, 2, 3, 4
@@ -74,7 +75,7 @@ T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN, KERNEL_DIM = range(6)
 
 def jacobian_metrics(J: np.ndarray, rtol: float = DEFAULT_RTOL):
     """(σ_min of the 6×n Jacobian, dim SF_0 = n − rank J) from one SVD."""
-    s = np.linalg.svd(J, compute_uv=False)
+    s = dgesdd(J, compute_uv=0)[1]  # LAPACK directly: ~5 µs against ~8 µs for numpy.linalg.svd
     n = J.shape[1]
     return float(s[min(6, n) - 1]), n - int(np.count_nonzero(s > rtol * s[0]))
 
@@ -111,6 +112,7 @@ class KernelTrajectorySource(LeafSystem):
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
         self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
         self._v_limit = arm.v_limit_rad_per_s
+        self._solve = KernelSolver(n, self._independent)
         q0 = np.asarray(q0, float)
         D0, status, metrics = self._segment_direction(q0, None)
         if status == HELD_SINGULAR:
@@ -129,7 +131,10 @@ class KernelTrajectorySource(LeafSystem):
         self.DeclareStateOutputPort("kernel_direction", self._D)
         self.DeclareStateOutputPort("anchor", self._anchor)
         if period_s > 0:
-            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=period_s, update=self._reanchor)
+            # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
+            # bit-identical and the integrator takes no extra sliver steps between them; the event
+            # at t = 0 finds the start anchor there already and does nothing.
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._reanchor)
 
     @property
     def independent(self) -> list[int]:
@@ -143,8 +148,12 @@ class KernelTrajectorySource(LeafSystem):
         if metrics[0] < self._min_sigma or metrics[1] != self._n - 6:
             return hold, HELD_SINGULAR, metrics
         try:
-            D = kernel_direction_from_jacobian(J, self._independent)
+            # σ_min and the rank are checked above, so the direction needs no check of its own;
+            # an independent joint that barely moves along SF_0 shows up as a too-fast D below.
+            D = self._solve(J)
         except SingularConfigurationError:
+            return hold, HELD_SINGULAR, metrics
+        if not np.all(np.isfinite(D)):
             return hold, HELD_SINGULAR, metrics
         try:
             D = continue_direction(D, D_previous)
@@ -194,9 +203,9 @@ class KernelTrajectorySource(LeafSystem):
 
     def _reanchor(self, context, state):
         _, a, D = self._unpack(context)
-        if a[STATUS] != MOVING:
-            return  # held: stay at the hold configuration
         t = context.get_time()
+        if a[STATUS] != MOVING or t <= a[T_ANCHOR]:
+            return  # held (stay at the hold configuration), or anchored at this instant already
         q_d, _ = self.desired(context)
         if t - a[T_ANCHOR] >= a[T_STOP]:
             new = self._anchor_vector(q_d, t, a[COUNT], STOPPED_AT_LIMIT, D, (a[SIGMA_MIN], a[KERNEL_DIM]))

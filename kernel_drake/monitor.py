@@ -8,7 +8,9 @@ reference pose:
   R_refᵀ·R_WT (the rotation from the reference to the current tool frame, in the reference
   frame), with e0 ≥ 0;
 * `orientation_error` (1, rad): θ = 2·atan2(|e|·sin(θ/2), e0), the angle of that rotation;
-* `position_error` (3, m, world): p_WT − p_W,ref.
+* `position_error` (3, m, world): p_WT − p_W,ref;
+* `pose_error` (8): the three above in one vector [θ, e0, e1, e2, e3, Δx, Δy, Δz], for logging
+  (one Python call per sample instead of three).
 """
 
 import numpy as np
@@ -28,7 +30,7 @@ def pose_error(X_ref, X):
 
 class OrientationErrorMonitor(LeafSystem):
     """Input `x` (2n: q rad, then velocities, which are ignored); outputs `orientation_error`
-    (1, rad), `euler_parameters` (4), `position_error` (3, m, W)."""
+    (1, rad), `euler_parameters` (4), `position_error` (3, m, W), `pose_error` (8: all three)."""
 
     def __init__(self, arm, X_ref):
         super().__init__()
@@ -45,6 +47,8 @@ class OrientationErrorMonitor(LeafSystem):
         self.DeclareVectorOutputPort("orientation_error", 1, self._out(lambda e: [e[0]]), prerequisites_of_calc=on_cache)
         self.DeclareVectorOutputPort("euler_parameters", 4, self._out(lambda e: e[1]), prerequisites_of_calc=on_cache)
         self.DeclareVectorOutputPort("position_error", 3, self._out(lambda e: e[2]), prerequisites_of_calc=on_cache)
+        self.DeclareVectorOutputPort("pose_error", 8, self._out(lambda e: np.concatenate([[e[0]], e[1], e[2]])),
+                                     prerequisites_of_calc=on_cache)
 
     def _calc_error(self, context, value):
         q = self._x_port.Eval(context)[: self._arm.n]

@@ -92,13 +92,14 @@ class PushArrowVisualizer(LeafSystem):
         _set_arrow(self._meshcat, "push", p_W, self._force_port.Eval(context))
 
 
-def add_visualization(*, builder, arm, meshcat: Meshcat, push, X_ref, scenario) -> dict:
-    """Live visualization of a diagram being built: the arm, the push arrow, the reference triad."""
+def add_visualization(*, builder, arm, meshcat: Meshcat, push_W, X_ref, scenario) -> dict:
+    """Live visualization of a diagram being built: the arm, the push arrow (from the output port
+    `push_W`, the total push force in W), the reference triad."""
     visualizer = MeshcatVisualizer.AddToBuilder(builder, arm.scene_graph, meshcat,
                                                 MeshcatVisualizerParams(role=Role.kIllustration))
     point = scenario.pushes[0].point_m if scenario.pushes else [0.0, 0.0, 0.0]
     arrow = builder.AddNamedSystem("push_arrow", PushArrowVisualizer(meshcat, arm, point))
-    builder.Connect(push.GetOutputPort("force_W"), arrow.GetInputPort("force_W"))
+    builder.Connect(push_W, arrow.GetInputPort("force_W"))
     builder.Connect(arm.plant.get_body_poses_output_port(), arrow.GetInputPort("body_poses"))
     _create_triad(meshcat, "reference_pose", X_ref)
     return {"visualizer": visualizer, "push_arrow": arrow}

@@ -76,10 +76,10 @@ class Run:
             anchor_q_rad=anchor[:, :n], anchor_time_s=anchor[:, 2 * n], anchor_count=anchor[:, 2 * n + 1],
             anchor_status=anchor[:, 2 * n + 2], anchor_stop_s=anchor[:, 2 * n + 3], sigma_min=anchor[:, 2 * n + 4],
             kernel_dimension=anchor[:, 2 * n + 5],
-            orientation_error_rad={k: data(f"{k}.orientation_error")[:, 0] for k in ("measured", "theoretical")},
-            euler_parameters={k: data(f"{k}.euler_parameters") for k in ("measured", "theoretical")},
-            position_error_m={k: data(f"{k}.position_error") for k in ("measured", "theoretical")},
-            tool_position_m={k: data(f"{k}.position_error") + p_ref for k in ("measured", "theoretical")},
+            orientation_error_rad={k: data(f"{k}.pose_error")[:, 0] for k in ("measured", "theoretical")},
+            euler_parameters={k: data(f"{k}.pose_error")[:, 1:5] for k in ("measured", "theoretical")},
+            position_error_m={k: data(f"{k}.pose_error")[:, 5:8] for k in ("measured", "theoretical")},
+            tool_position_m={k: data(f"{k}.pose_error")[:, 5:8] + p_ref for k in ("measured", "theoretical")},
             stats=run_stats,
         )
 

@@ -21,11 +21,13 @@ below the smallest singular value of any configuration the paper's experiments v
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 import scipy.linalg
+from scipy.linalg.lapack import dgesv
 from pydrake.multibody.tree import JacobianWrtVariable
 
 DEFAULT_RTOL = 1e-6
@@ -186,14 +188,17 @@ def sensibility(arm, q, *, rtol: float = DEFAULT_RTOL) -> Sensibility:
     return Sensibility(q, A, L, eig_A, eig_L, sf0, sf_p0, sf_r0, sf_pr, sv, rtol)
 
 
+_ORIGIN = np.zeros(3)
+
+
+_KV = JacobianWrtVariable.kV
+
+
 def jacobian(arm, q) -> np.ndarray:
     """The tool's 6×n spatial-velocity Jacobian [L; A] in the world frame, at q (rad)."""
-    plant, context = arm.plant, arm.context
+    plant, context, W = arm.plant, arm.context, arm.world_frame
     plant.SetPositions(context, q)
-    W = plant.world_frame()
-    return plant.CalcJacobianSpatialVelocity(
-        context, JacobianWrtVariable.kV, arm.tool_frame, np.zeros(3), W, W
-    )
+    return plant.CalcJacobianSpatialVelocity(context, _KV, arm.tool_frame, _ORIGIN, W, W)
 
 
 def kernel_svd(J: np.ndarray, rtol: float = DEFAULT_RTOL) -> np.ndarray:
@@ -206,27 +211,51 @@ def kernel_svd(J: np.ndarray, rtol: float = DEFAULT_RTOL) -> np.ndarray:
 def kernel_direction_from_jacobian(J: np.ndarray, independent: Sequence[int]) -> np.ndarray:
     """D (n×m), D[independent] = I, J·D = 0, for a 6×n Jacobian J of full row rank.
 
-    The fast route for re-anchoring: one 6×6 solve J_dep·D_dep = −J_ind (no SVD, no eigen).
-    Raises SingularConfigurationError when J_dep is singular (J has rank < 6, or the chosen
-    joints cannot drive the kernel).
+    The fast route for re-anchoring: one LU solve J_dep·D_dep = −J_ind (LAPACK dgesv: no SVD,
+    no eigen-decomposition). Raises SingularConfigurationError when J has rank < 6 or the chosen
+    joints cannot drive the kernel.
     """
-    n = J.shape[1]
-    independent = list(independent)
-    dependent = [j for j in range(n) if j not in independent]
-    J_dep = J[:, dependent]
-    # |det| against the product of column norms (Hadamard's bound) is scale-free: 1 for
-    # orthogonal columns, 0 when J_dep is singular. LU pivots alone miss the rank-5 case,
-    # where J_ind stays in the range of J_dep and solve() returns a finite, wrong answer.
-    if abs(np.linalg.det(J_dep)) <= HADAMARD_RTOL * np.prod(np.linalg.norm(J_dep, axis=0)):
-        raise SingularConfigurationError(
-            "the dependent joints' 6×6 Jacobian is singular: the configuration is singular or "
-            "the independent joints do not move along the kernel"
-        )
-    D_dep = np.linalg.solve(J_dep, -J[:, independent])
-    D = np.empty((n, len(independent)))
-    D[dependent] = D_dep
-    D[independent] = np.eye(len(independent))
-    return D
+    return _solver(J.shape[1], tuple(independent))(J, check=True)
+
+
+@functools.lru_cache(maxsize=64)
+def _solver(n: int, independent: tuple) -> "KernelSolver":
+    return KernelSolver(n, independent)
+
+
+class KernelSolver:
+    """The kernel direction D (n×m, D[independent] = I) of 6×n Jacobians by one LU solve
+    (LAPACK dgesv, ~1 µs for 6×6 against ~4 µs for numpy.linalg.solve), with the index
+    bookkeeping done once: the hot path of re-anchoring.
+
+    With `check` (the default of `kernel_direction_from_jacobian`) it also refuses a nearly
+    singular J_dep: |det J_dep|, from the LU factors, against the product of its column norms
+    (Hadamard's bound) is scale-free, 1 for orthogonal columns and 0 when J_dep is singular;
+    LU pivots alone miss the rank-5 case, where J_ind stays in the range of J_dep and the solve
+    returns a finite, wrong answer. Without it only an exactly singular J_dep raises: for
+    callers that check J's smallest singular value themselves (the kernel source).
+    """
+
+    def __init__(self, n: int, independent: Sequence[int]):
+        independent = list(independent)
+        dependent = [j for j in range(n) if j not in independent]
+        trailing = independent == list(range(n - len(independent), n))
+        # Trailing independent joints (the usual choice) are plain slices, cheaper than gathers.
+        self._dependent = slice(0, n - len(independent)) if trailing else np.asarray(dependent)
+        self._independent = slice(n - len(independent), n) if trailing else np.asarray(independent)
+        self._D = np.zeros((n, len(independent)))
+        self._D[independent, np.arange(len(independent))] = 1.0
+
+    def __call__(self, J: np.ndarray, *, check: bool = False) -> np.ndarray:
+        J_dep = J[:, self._dependent]
+        lu, _, D_dep, info = dgesv(J_dep, -J[:, self._independent])
+        if info != 0 or (check and abs(lu.diagonal().prod()) <= HADAMARD_RTOL * np.sqrt((J_dep * J_dep).sum(0).prod())):
+            raise SingularConfigurationError(
+                "the dependent joints' 6×6 Jacobian is singular: the configuration is singular or "
+                "the independent joints do not move along the kernel")
+        D = self._D.copy()
+        D[self._dependent] = D_dep
+        return D
 
 
 def _normalize(basis: np.ndarray, independent: list[int], q) -> np.ndarray:

@@ -59,7 +59,7 @@ from kernel_drake.pushes import PushSource
 from kernel_drake.results import write_atomically, write_json
 from kernel_drake.scenario import (ArmConfig, KernelConfig, PushConfig, Scenario, load_scenario,
                                    validate)
-from kernel_drake.sensibility import (SingularConfigurationError, jacobian, kernel_direction_from_jacobian,
+from kernel_drake.sensibility import (KernelSolver, SingularConfigurationError, jacobian, kernel_direction_from_jacobian,
                                       sensibility)
 from kernel_drake.servo import ServoGains
 
@@ -348,7 +348,15 @@ def random_configurations(arm, count, rng, *, fraction=0.9):
     return mid + half * rng.uniform(-1.0, 1.0, size=(count, arm.n))
 
 
-def _safe_kernel_update(arm, q, independent):
+def _safe_kernel_update(arm, q, solver):
+    """One kernel update as KernelTrajectorySource does it: the Jacobian and one LU solve."""
+    try:
+        return solver(jacobian(arm, q))
+    except SingularConfigurationError:
+        return None
+
+
+def _safe_checked_update(arm, q, independent):
     try:
         return kernel_direction_from_jacobian(jacobian(arm, q), independent)
     except SingularConfigurationError:
@@ -359,9 +367,10 @@ def kernel_update_costs(arm, independent, *, count, seed=0, with_contrast=True) 
     """µs per call over `count` random configurations: the kernel update and its parts."""
     rng = np.random.default_rng(seed)
     qs = random_configurations(arm, count, rng)
-    args = [(arm, q, independent) for q in qs]
+    solver = KernelSolver(arm.n, independent)
     out = {"configurations": count, "n": arm.n,
-           "kernel_update": _per_call_us(_safe_kernel_update, args)}
+           "kernel_update": _per_call_us(_safe_kernel_update, [(arm, q, solver) for q in qs]),
+           "checked_kernel_update": _per_call_us(_safe_checked_update, [(arm, q, independent) for q in qs])}
     if with_contrast:
         Js = [(jacobian(arm, q), independent) for q in qs]
         out["jacobian"] = _per_call_us(jacobian, [(arm, q) for q in qs])
@@ -386,7 +395,7 @@ def _safe_solve(J, independent):
 
 def _first_regular(arm, qs, independent):
     for i, q in enumerate(qs):
-        if _safe_kernel_update(arm, q, independent) is not None and sensibility(arm, q).sigma_min > 0.05:
+        if _safe_checked_update(arm, q, independent) is not None and sensibility(arm, q).sigma_min > 0.05:
             return i
     raise RuntimeError("no regular configuration among the samples")
 
@@ -743,7 +752,8 @@ def markdown(result: dict) -> str:
     lines += ["", "## 3. One kernel update from Python (paper arm, random configurations)", "",
               f"{k['configurations']} configurations uniform in 90 % of the joint ranges; one call each.", "",
               "| what | median (µs) | p25–p75 (µs) |", "|---|---|---|"]
-    for key, label in (("kernel_update", "kernel update: `kernel_direction_from_jacobian(jacobian(arm, q), [6])`"),
+    for key, label in (("kernel_update", "kernel update as the source does it: `KernelSolver(7, [6])(jacobian(arm, q))`"),
+                       ("checked_kernel_update", "checked one-shot call: `kernel_direction_from_jacobian(jacobian(arm, q), [6])`"),
                        ("jacobian", "`jacobian(arm, q)` alone"),
                        ("solve_given_jacobian", "`kernel_direction_from_jacobian(J, [6])` alone"),
                        ("source_direction", "`KernelTrajectorySource._direction` (one re-anchoring: + SVD σ_min, checks)"),
