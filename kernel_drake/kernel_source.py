@@ -82,10 +82,9 @@ def jacobian_metrics(J: np.ndarray, rtol: float = DEFAULT_RTOL):
 
 def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
     """Time (s) until q_a + t·qdot first comes within `margin` of a position limit (inf if never)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_up = np.where(qdot > 0, (upper - margin - q_a) / qdot, np.inf)
-        t_lo = np.where(qdot < 0, (lower + margin - q_a) / qdot, np.inf)
-    return float(max(0.0, min(t_up.min(), t_lo.min())))
+    room = np.where(qdot > 0, upper - margin - q_a, lower + margin - q_a)
+    t = np.divide(room, qdot, out=np.full(q_a.shape, np.inf), where=qdot != 0)
+    return float(max(0.0, t.min()))
 
 
 class KernelTrajectorySource(LeafSystem):
@@ -153,13 +152,11 @@ class KernelTrajectorySource(LeafSystem):
             D = self._solve(J)
         except SingularConfigurationError:
             return hold, HELD_SINGULAR, metrics
-        if not np.all(np.isfinite(D)):
-            return hold, HELD_SINGULAR, metrics
         try:
             D = continue_direction(D, D_previous)
         except SingularConfigurationError:
             return hold, HELD_TURNING_POINT, metrics
-        if np.any(np.abs(D @ self._omega) > self._v_limit):
+        if not (np.abs(D @ self._omega) <= self._v_limit).all():  # (a NaN fails it too)
             return hold, HELD_VELOCITY_LIMIT, metrics
         return D, MOVING, metrics
 
@@ -168,8 +165,12 @@ class KernelTrajectorySource(LeafSystem):
         paper's rule) or, with `integration="midpoint"`, at the segment's predicted midpoint."""
         D, status, metrics = self._direction(q, D_previous)
         if self._midpoint_step_s and status == MOVING:
-            D_mid, status_mid, _ = self._direction(q + 0.5 * self._midpoint_step_s * (D @ self._omega), D)
-            if status_mid == MOVING:
+            # Only the direction at the midpoint (its σ_min and limits were just checked nearby).
+            try:
+                D_mid = self._solve(jacobian(self._arm, q + 0.5 * self._midpoint_step_s * (D @ self._omega)))
+            except SingularConfigurationError:
+                return D, status, metrics
+            if (np.abs(D_mid @ self._omega) <= self._v_limit).all() and float((D_mid * D).sum()) > 0:
                 D = D_mid
         return D, status, metrics
 
@@ -215,9 +216,9 @@ class KernelTrajectorySource(LeafSystem):
         if self._mode == "measured":
             q_new = np.array(self._q_port.Eval(context))
         elif self._mode == "projected":
-            # Orthogonal projector on span(D) = SF_0 at q_d.
-            P = D @ np.linalg.solve(D.T @ D, D.T)
-            q_new = q_d + P @ (self._q_port.Eval(context) - q_d)
+            # The orthogonal projection of the deflection on span(D) = SF_0 at q_d.
+            deflection = self._q_port.Eval(context) - q_d
+            q_new = q_d + D @ np.linalg.solve(D.T @ D, D.T @ deflection)
         try:
             if self._iterations:
                 q_new, _ = correct_to_pose(self._arm, q_new, self._X_ref, iterations=self._iterations)

@@ -67,8 +67,15 @@ def cost_per_control_step_us(scenario, repeats: int = 300) -> float:
         scratch = source.AllocateDiscreteVariables()
         update, update_period = (lambda: source._step(context, scratch)), servo_period
     elif scenario.kernel.period_s > 0:
-        # Re-anchors in place: every call starts a new segment from the last one, as in a run.
-        update, update_period = (lambda: source._reanchor(context, context.get_mutable_state())), scenario.kernel.period_s
+        period = scenario.kernel.period_s
+
+        def update():
+            # Re-anchors in place, one period later each time: every call starts a new segment
+            # from the last one, as in a run.
+            context.SetTime(context.get_time() + period)
+            source._reanchor(context, context.get_mutable_state())
+
+        update_period = period
     else:
         update, update_period = None, np.inf
     port = source.GetOutputPort("x_desired")

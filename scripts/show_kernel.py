@@ -15,7 +15,7 @@ def run(*, model=None, q=None, independent=None, tool_frame="tool") -> str:
     q = np.asarray(PAPER_START_Q_RAD if q is None and model is None else (q if q is not None else np.zeros(arm.n)), float)
     if q.size != arm.n:
         raise ValueError(f"--q: expected {arm.n} joint angles, got {q.size}")
-    independent = [arm.n - 1] if independent is None else [arm.joint_index(name) for name in independent]
+    independent = list(range(6, arm.n)) if independent is None else [arm.joint_index(name) for name in independent]
     s = sensibility(arm, q)
     np.set_printoptions(precision=4, suppress=True, linewidth=110)
     lines = [
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--model", help="URDF/SDFormat of the arm (default: the paper's 7-DOF arm)")
     parser.add_argument("--q", type=float, nargs="+", help="configuration, rad (default: the paper's start)")
-    parser.add_argument("--independent", nargs="+", help="independent joint names (default: the last joint)")
+    parser.add_argument("--independent", nargs="+", help="independent joint names (default: the last n - 6 joints)")
     args = parser.parse_args(argv)
     try:
         print(run(model=args.model, q=args.q, independent=args.independent))

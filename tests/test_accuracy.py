@@ -17,7 +17,6 @@ bounds still tell integrators apart: explicit Euler at the same 1 ms step errs b
 scripts/benchmark.py prints the same comparison over the full 3 s.
 """
 
-import copy
 
 import numpy as np
 import pytest

@@ -134,3 +134,31 @@ def test_a_recording_renders_the_arm_in_headless_chromium(reproduction, tmp_path
     changed = np.abs(arm - blank).max(axis=2) > 0.1
     fraction = changed.mean()
     assert fraction > 0.01, f"only {fraction:.2%} of the pixels differ from an empty scene"
+
+
+def test_record_script_writes_a_standalone_recording_of_any_scenario(tmp_path):
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text((ROOT / "diagrams" / "arm8_push_left.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.5")
+                        .replace("../models/", str(ROOT / "models") + "/"))
+    out = tmp_path / "x.html"
+    result = subprocess.run([sys.executable, str(ROOT / "scripts" / "record.py"), str(scenario), "--out", str(out)],
+                            cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    animations = [c for c in decoded_commands(out.read_text()) if b"set_animation" in c[:40]]
+    assert len(animations) == 1 and b"link8" in animations[0]
+
+
+def test_live_meshcat_visualization_of_a_running_diagram():
+    from pydrake.geometry import Meshcat
+
+    from kernel_drake.diagram import build_diagram, run_built
+    from kernel_drake.scenario import load_scenario
+
+    meshcat = Meshcat()
+    scenario = load_scenario(ROOT / "diagrams" / "paper_frontal_push.yaml")
+    scenario.duration_s = 0.7
+    diagram, handles = build_diagram(scenario, meshcat)
+    run = run_built(scenario, diagram, handles)
+    assert run.stats["stopped_early"] is None
+    assert {"visualizer", "push_arrow"} <= set(handles.extra)
+    assert meshcat.HasPath("/drake/visualizer") and meshcat.HasPath("push") and meshcat.HasPath("reference_pose")
