@@ -43,8 +43,11 @@ PUSH_NOT_GIVEN = "The paper gives neither the push's magnitude nor its timing (o
 IDEAL_SERVO = ("Our sensor is ideal and the servo's model is the plant, so the sensor-frame feedforward cancels the "
                "push on joints 1-6 exactly; only joint 7, beyond the sensor, deflects (by its torque over its "
                "stiffness 2·Ī7·ω²). The paper's hardware adds sensor error, joint flexibility and friction we do not model.")
-START_NOT_GIVEN = ("The paper gives no start configuration; the size and the direction of the drift depend on it "
-                   "(ours: arm.PAPER_START_Q_RAD, chosen by scripts/choose_start.py before comparing).")
+START_NOT_GIVEN = ("The paper gives no start configuration, and the drift depends on it: over 200 postures of the kind "
+                   "ours was chosen from, each calibrated like ours (scripts/start_sensitivity.py), the single "
+                   "trajectory's position error spans 1.1-10.8 mm in X, 1.0-11.3 mm in Y and 1.4-17.1 mm in Z, and the "
+                   "three trajectories' orientation error 0.042-0.131 rad (5th-95th percentiles); the paper's values lie "
+                   "inside, ours (arm.PAPER_START_Q_RAD, chosen by scripts/choose_start.py before comparing) too.")
 
 PAPER_NUMBERS = (
     PaperNumber("paper_single_kernel", "theoretical orientation error at 3 s (Fig. 5, 1 kernel traj.)", 0.1846, "rad",

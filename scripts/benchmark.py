@@ -779,8 +779,9 @@ def markdown(result: dict) -> str:
                      f"{r['final_status']} | {r['wall_s_median']:.3f} ({r['wall_s_min']:.3f}) | {r['steps']} | "
                      f"{r['extra_steps']} |")
     lines += ["", "Extra steps: beyond duration / servo period. They are zero-length steps (~1e-18 s) between a "
-              "re-anchoring event (offset = its period) and the servo/sensor samples (offset 0) that should coincide "
-              "but differ in the last bits of their floating-point times; each costs derivative evaluations.", ""]
+              "re-anchoring event and a servo/sensor sample that should coincide but whose times k·period and "
+              "m·servo_period differ in the last bits (all events have offset 0); each costs derivative evaluations.",
+              ""]
     for anchor, fit in sc["fits"].items():
         lines.append(f"* {anchor}: wall = {fit['intercept']:.3f} s + {fit['us_per_reanchoring']:.1f} µs × events, "
                      f"R² = {fit['r2']:.4f}, max relative residual {fit['max_relative_residual'] * 100:.1f} % → "

@@ -96,7 +96,9 @@ def test_closed_loop_linearized_at_rest_is_stable(arm):
                        output_port_index=OutputPortSelection.kNoOutput, equilibrium_check_tolerance=1e-6)
     eigenvalues = np.linalg.eigvals(linear.A())
     assert eigenvalues.size == 28  # 14 plant states + z, ż
-    assert eigenvalues.real.max() < -1.0, f"slowest mode {eigenvalues.real.max():.3f} 1/s"
+    # The slowest mode is the corrections' s² + 2K2 s + 2K1 = 0 root, −23.4 1/s for an ideal
+    # decoupled joint (K2 = 80, K1 = 1600); coupling and friction move it a little.
+    assert eigenvalues.real.max() < -15.0, f"slowest mode {eigenvalues.real.max():.3f} 1/s"
 
 
 def test_corrections_reduce_the_tracking_error_of_the_frontal_push():
