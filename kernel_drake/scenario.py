@@ -233,11 +233,17 @@ def _field_error(source: str, name: str, reason: str) -> ScenarioError:
     return ScenarioError(f"{source}: {name}: {reason}")
 
 
+# No field means anything beyond this magnitude; it also keeps products of gains finite.
+MAX_MAGNITUDE = 1e12
+
+
 def _check_number(source, name, value, *, positive=False, non_negative=False):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _field_error(source, name, f"expected a number, got {value!r}")
     if not math.isfinite(value):
         raise _field_error(source, name, f"must be finite, got {value!r}")
+    if abs(value) > MAX_MAGNITUDE:
+        raise _field_error(source, name, f"{value:g} is beyond ±{MAX_MAGNITUDE:g}")
     if positive and value <= 0:
         raise _field_error(source, name, f"must be positive, got {value!r}")
     if non_negative and value < 0:
@@ -262,6 +268,8 @@ def validate(scenario: Scenario, *, source: str = "<scenario>") -> None:
     """Check every field that does not need the arm model (that is checked when building)."""
     s = scenario
     _check_number(source, "duration_s", s.duration_s, positive=True)
+    if not 0 <= s.random_seed < 2**32:
+        raise _field_error(source, "random_seed", f"must be in [0, 2^32), got {s.random_seed}")
     _check_number(source, "log_period_s", s.log_period_s, positive=True)
     if s.log_period_s > s.duration_s:
         raise _field_error(source, "log_period_s", "longer than duration_s")

@@ -27,6 +27,8 @@ from kernel_drake.sensibility import (
     sensibility,
 )
 
+from helpers import projector, random_configurations
+
 ROOT = Path(__file__).resolve().parent.parent
 KERNEL_TOL = 1e-10
 
@@ -75,22 +77,6 @@ def case(request, arm8):
         return arm8, [arm8.joint_index(name) for name in ARM8_INDEPENDENT]
     arm = request.getfixturevalue("panda")
     return arm, [arm.joint_index(name) for name in PANDA_INDEPENDENT]
-
-
-def random_configurations(arm, count, seed):
-    """Seeded configurations inside the joint limits whose stacked Jacobian is well away from rank 5."""
-    rng = np.random.default_rng(seed)
-    lo, hi = arm.q_lower_rad, arm.q_upper_rad
-    found = []
-    while len(found) < count:
-        q = lo + (hi - lo) * rng.random(arm.n)
-        if sensibility(arm, q).sigma_min > 1e-3:
-            found.append(q)
-    return found
-
-
-def projector(basis):
-    return basis @ basis.T
 
 
 # -- the sensibility library on n = 8 and on a third-party arm --------------------------------

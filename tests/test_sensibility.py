@@ -15,28 +15,14 @@ from kernel_drake.sensibility import (
     sensibility,
 )
 
+from helpers import projector, random_configurations
+
 KERNEL_TOL = 1e-10
 
 
 @pytest.fixture(scope="module")
 def arm():
     return load_arm()
-
-
-def random_configurations(arm, count, seed):
-    """Seeded configurations inside the joint limits whose stacked Jacobian is well away from rank 5."""
-    rng = np.random.default_rng(seed)
-    lo, hi = arm.q_lower_rad, arm.q_upper_rad
-    found = []
-    while len(found) < count:
-        q = lo + (hi - lo) * rng.random(arm.n)
-        if sensibility(arm, q).sigma_min > 1e-3:
-            found.append(q)
-    return found
-
-
-def projector(basis):
-    return basis @ basis.T
 
 
 def test_kernel_of_system_3_at_200_random_configurations(arm):
