@@ -30,7 +30,7 @@ from kernel_drake.sensibility import jacobian
 class PseudoInverseNullSpaceSource(LeafSystem):
     """Input `q_measured` (n, rad; read with feedback="measured"); outputs as
     KernelTrajectorySource: `x_desired` (2n), `a_desired` (n), `kernel_direction` (n·m),
-    `anchor` (2n + 5)."""
+    `anchor` (2n + 6: q at the last step, q̇_d, t, step count, status, inf, σ_min, dim SF_0)."""
 
     def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float, task_gain_per_s: float,
                  feedback: str = "desired", X_ref=None, min_singular_value: float = 0.0):
