@@ -20,14 +20,13 @@ step counts as an anchor (it re-linearizes).
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
 
-from kernel_drake.kernel_source import HELD_SINGULAR, MOVING, STATUS, T_ANCHOR, jacobian_metrics
+from kernel_drake.kernel_source import COUNT, HELD_SINGULAR, MOVING, STATUS, T_ANCHOR, AnchoredTrajectorySource
 from kernel_drake.manifold import pose_error_vector
-from kernel_drake.sensibility import jacobian
+from kernel_drake.sensibility import jacobian, jacobian_metrics
 
 
-class PseudoInverseNullSpaceSource(LeafSystem):
+class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
     """Input `q_measured` (n, rad; read with feedback="measured"); outputs as
     KernelTrajectorySource: `x_desired` (2n), `a_desired` (n), `kernel_direction` (n·m),
     `anchor` (2n + 6: q at the last step, q̇_d, t, step count, status, inf, σ_min, dim SF_0)."""
@@ -36,10 +35,9 @@ class PseudoInverseNullSpaceSource(LeafSystem):
                  feedback: str = "desired", X_ref=None, min_singular_value: float = 0.0):
         super().__init__()
         n = arm.n
-        self._n = n
         self._arm = arm
         self._independent = list(independent)
-        self._m = len(self._independent)
+        self._n, self._m = n, len(self._independent)
         self._omega = np.asarray(rate_rad_per_s, float)
         self._period_s = period_s
         self._K = task_gain_per_s
@@ -48,18 +46,11 @@ class PseudoInverseNullSpaceSource(LeafSystem):
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
         q0 = np.asarray(q0, float)
         qdot, D, metrics, status = self._rates(q0)
-        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, qdot, 0.0, 1, status, metrics))
-        self._D = self.DeclareDiscreteState(D.ravel(order="F"))
-        self._q_port = self.DeclareVectorInputPort("q_measured", n)
-        state = {self.time_ticket(), self.xd_ticket()}
-        self.DeclareVectorOutputPort("x_desired", 2 * n, self._calc_x_desired, prerequisites_of_calc=state)
-        self.DeclareVectorOutputPort("a_desired", n, lambda context, out: out.SetZero(),
-                                     prerequisites_of_calc={self.nothing_ticket()})
-        self.DeclareStateOutputPort("kernel_direction", self._D)
-        self.DeclareStateOutputPort("anchor", self._anchor)
+        self._declare_anchor_ports(n, self._m, self._anchor_vector(q0, qdot, 0.0, 1, status, metrics), D)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._step)
 
     def _anchor_vector(self, q, qdot, t, count, status, metrics):
+        # t_stop = inf: the step's q̇_d holds until the next step.
         return np.concatenate([q, qdot, [t, count, status, np.inf, *metrics]])
 
     def _rates(self, q_f):
@@ -75,24 +66,17 @@ class PseudoInverseNullSpaceSource(LeafSystem):
         e = pose_error_vector(self._X_ref, self._arm.tool_pose(q_f))
         return -self._K * (JJt_inv_J.T @ e) + D @ self._omega, D, metrics, MOVING
 
-    def _calc_x_desired(self, context, output: BasicVector):
-        n = self._n
-        a = context.get_discrete_state(self._anchor).get_value()
-        value = output.get_mutable_value()
-        value[:n] = a[:n] + (context.get_time() - a[2 * n + T_ANCHOR]) * a[n:2 * n]
-        value[n:] = a[n:2 * n]
-
     def _step(self, context, discrete_state):
         n = self._n
-        a = context.get_discrete_state(self._anchor).get_value()
+        _, a, D_held = self._unpack(context)
         t = context.get_time()
-        if a[2 * n + STATUS] != MOVING or t <= a[2 * n + T_ANCHOR]:
+        if a[STATUS] != MOVING or t <= a[T_ANCHOR]:
             return
-        q_d = a[:n] + (t - a[2 * n + T_ANCHOR]) * a[n:2 * n]
+        q_d, _ = self.desired(context)
         q_f = np.array(self._q_port.Eval(context)) if self._measured else q_d
         qdot, D, metrics, status = self._rates(q_f)
         if status != MOVING:
-            qdot, D = np.zeros(n), context.get_discrete_state(self._D).get_value().reshape((n, self._m), order="F")
-        discrete_state.set_value(self._anchor, self._anchor_vector(q_d, qdot, t, a[2 * n + 1] + 1, status, metrics))
+            qdot, D = np.zeros(n), D_held
+        discrete_state.set_value(self._anchor, self._anchor_vector(q_d, qdot, t, a[COUNT] + 1, status, metrics))
         discrete_state.set_value(self._D, D.ravel(order="F"))
 

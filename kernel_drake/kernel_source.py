@@ -49,16 +49,15 @@ n − 6 the source holds, as it does below `min_singular_value`.
 """
 
 import numpy as np
-from scipy.linalg.lapack import dgesdd
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from kernel_drake.manifold import correct_to_pose, pose_error_vector, pseudo_inverse_step
 from kernel_drake.sensibility import (
-    DEFAULT_RTOL,
     SingularConfigurationError,
     continue_direction,
-    jacobian,
     KernelSolver,
+    jacobian,
+    jacobian_metrics,
 )
 
 MOVING, HELD_SINGULAR, HELD_TURNING_POINT, HELD_VELOCITY_LIMIT, STOPPED_AT_LIMIT = 0, 1, 2, 3, 4
@@ -73,13 +72,6 @@ STATUS_TEXT = {
 T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN, KERNEL_DIM = range(6)
 
 
-def jacobian_metrics(J: np.ndarray, rtol: float = DEFAULT_RTOL):
-    """(σ_min of the 6×n Jacobian, dim SF_0 = n − rank J) from one SVD."""
-    s = dgesdd(J, compute_uv=0)[1]  # LAPACK directly: ~5 µs against ~8 µs for numpy.linalg.svd
-    n = J.shape[1]
-    return float(s[min(6, n) - 1]), n - int(np.count_nonzero(s > rtol * s[0]))
-
-
 def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
     """Time (s) until q_a + t·qdot first comes within `margin` of a position limit (inf if never)."""
     room = np.where(qdot > 0, upper - margin - q_a, lower + margin - q_a)
@@ -87,97 +79,23 @@ def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
     return float(max(0.0, t.min()))
 
 
-class KernelTrajectorySource(LeafSystem):
-    """Input `q_measured` (n, rad; read by measured/projected anchors only); outputs
-    `x_desired` (2n: q_d rad, q̇_d rad/s), `a_desired` (n, rad/s², zero), `kernel_direction`
-    (n·m), `anchor` (2n + 6: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min, dim SF_0)."""
+class AnchoredTrajectorySource(LeafSystem):
+    """What the trajectory sources share: an anchor state [q_a, q̇_a, t_a, count, status, t_stop,
+    σ_min, dim SF_0] and a direction state D, the input `q_measured` and the outputs
+    `x_desired` = [q_a + min(t − t_a, t_stop)·q̇_a, q̇_a (0 from t_stop on)], `a_desired` (zero),
+    `kernel_direction` and `anchor`. Subclasses write the states in their events."""
 
-    def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
-                 min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
-                 X_ref=None, integration: str = "euler", pose_feedback_gain_per_s: float = 0.0):
-        super().__init__()
-        n = arm.n
-        self._n = n
-        self._arm = arm
-        self._independent = list(independent)
-        self._m = len(self._independent)
-        self._omega = np.asarray(rate_rad_per_s, float)
-        self._mode = anchor
-        self._min_sigma = min_singular_value
-        self._margin = limit_margin_rad
-        self._iterations = manifold_iterations
-        self._midpoint_step_s = period_s if integration == "midpoint" and period_s > 0 else 0.0
-        self._pose_feedback = pose_feedback_gain_per_s * period_s  # per-anchor fraction of the correction
-        self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
-        self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
-        self._v_limit = arm.v_limit_rad_per_s
-        self._solve = KernelSolver(n, self._independent)
-        q0 = np.asarray(q0, float)
-        D0, status, metrics = self._segment_direction(q0, None)
-        if status == HELD_SINGULAR:
-            raise SingularConfigurationError(
-                f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
-                f"kernel dimension {metrics[1]})")
-
-        self._anchor = self.DeclareDiscreteState(self._anchor_vector(q0, 0.0, 1, status, D0, metrics))
+    def _declare_anchor_ports(self, n: int, m: int, anchor0, D0) -> None:
+        self._n, self._m = n, m
+        self._anchor = self.DeclareDiscreteState(anchor0)
         self._D = self.DeclareDiscreteState(D0.ravel(order="F"))
         self._q_port = self.DeclareVectorInputPort("q_measured", n)
-
         state = {self.time_ticket(), self.xd_ticket()}
         self.DeclareVectorOutputPort("x_desired", 2 * n, self._calc_x_desired, prerequisites_of_calc=state)
         self.DeclareVectorOutputPort("a_desired", n, lambda context, out: out.SetZero(),
                                      prerequisites_of_calc={self.nothing_ticket()})
         self.DeclareStateOutputPort("kernel_direction", self._D)
         self.DeclareStateOutputPort("anchor", self._anchor)
-        if period_s > 0:
-            # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
-            # bit-identical and the integrator takes no extra sliver steps between them; the event
-            # at t = 0 finds the start anchor there already and does nothing.
-            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._reanchor)
-
-    @property
-    def independent(self) -> list[int]:
-        return list(self._independent)
-
-    def _direction(self, q, D_previous):
-        """(D, status, (σ_min, dim SF_0)) at q; D is D_previous (or zeros) when the source must hold."""
-        J = jacobian(self._arm, q)
-        metrics = jacobian_metrics(J)
-        hold = D_previous if D_previous is not None else np.zeros((self._n, self._m))
-        if metrics[0] < self._min_sigma or metrics[1] != self._n - 6:
-            return hold, HELD_SINGULAR, metrics
-        try:
-            # σ_min and the rank are checked above, so the direction needs no check of its own;
-            # an independent joint that barely moves along SF_0 shows up as a too-fast D below.
-            D = self._solve(J)
-        except SingularConfigurationError:
-            return hold, HELD_SINGULAR, metrics
-        try:
-            D = continue_direction(D, D_previous)
-        except SingularConfigurationError:
-            return hold, HELD_TURNING_POINT, metrics
-        if not (np.abs(D @ self._omega) <= self._v_limit).all():  # (a NaN fails it too)
-            return hold, HELD_VELOCITY_LIMIT, metrics
-        return D, MOVING, metrics
-
-    def _segment_direction(self, q, D_previous):
-        """The direction of the segment that starts at q: the kernel direction at q (Euler, the
-        paper's rule) or, with `integration="midpoint"`, at the segment's predicted midpoint."""
-        D, status, metrics = self._direction(q, D_previous)
-        if self._midpoint_step_s and status == MOVING:
-            # Only the direction at the midpoint (its σ_min and limits were just checked nearby).
-            try:
-                D_mid = self._solve(jacobian(self._arm, q + 0.5 * self._midpoint_step_s * (D @ self._omega)))
-            except SingularConfigurationError:
-                return D, status, metrics
-            if (np.abs(D_mid @ self._omega) <= self._v_limit).all() and float((D_mid * D).sum()) > 0:
-                D = D_mid
-        return D, status, metrics
-
-    def _anchor_vector(self, q_a, t_a, count, status, D, metrics):
-        qdot = D @ self._omega if status == MOVING else np.zeros(self._n)
-        t_stop = time_to_limit(q_a, qdot, self._lower, self._upper, self._margin) if status == MOVING else 0.0
-        return np.concatenate([q_a, qdot, [t_a, count, status, t_stop, *metrics]])
 
     def _unpack(self, context):
         a = context.get_discrete_state(self._anchor).get_value()
@@ -201,6 +119,88 @@ class KernelTrajectorySource(LeafSystem):
         value = output.get_mutable_value()
         value[:n] = q_d
         value[n:] = qdot_d
+
+
+class KernelTrajectorySource(AnchoredTrajectorySource):
+    """Input `q_measured` (n, rad; read by measured/projected anchors only); outputs
+    `x_desired` (2n: q_d rad, q̇_d rad/s), `a_desired` (n, rad/s², zero), `kernel_direction`
+    (n·m), `anchor` (2n + 6: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min, dim SF_0)."""
+
+    def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
+                 min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
+                 X_ref=None, integration: str = "euler", pose_feedback_gain_per_s: float = 0.0):
+        super().__init__()
+        n = arm.n
+        self._arm = arm
+        self._independent = list(independent)
+        self._n, self._m = n, len(self._independent)
+        self._omega = np.asarray(rate_rad_per_s, float)
+        self._mode = anchor
+        self._min_sigma = min_singular_value
+        self._margin = limit_margin_rad
+        self._iterations = manifold_iterations
+        self._midpoint_step_s = period_s if integration == "midpoint" and period_s > 0 else 0.0
+        self._pose_feedback = pose_feedback_gain_per_s * period_s  # per-anchor fraction of the correction
+        self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
+        self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
+        self._v_limit = arm.v_limit_rad_per_s
+        self._solve = KernelSolver(n, self._independent)
+        q0 = np.asarray(q0, float)
+        D0, status, metrics = self._segment_direction(q0, None)
+        if status == HELD_SINGULAR:
+            raise SingularConfigurationError(
+                f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
+                f"kernel dimension {metrics[1]})")
+
+        self._declare_anchor_ports(n, self._m, self._anchor_vector(q0, 0.0, 1, status, D0, metrics), D0)
+        if period_s > 0:
+            # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
+            # bit-identical and the integrator takes no extra sliver steps between them; the event
+            # at t = 0 finds the start anchor there already and does nothing.
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._reanchor)
+
+    def _direction(self, q, D_previous):
+        """(D, status, (σ_min, dim SF_0)) at q; D is D_previous (or zeros) when the source must hold."""
+        J = jacobian(self._arm, q)
+        metrics = jacobian_metrics(J)
+        hold = D_previous if D_previous is not None else np.zeros((self._n, self._m))
+        if metrics[0] < self._min_sigma or metrics[1] != self._n - 6:
+            return hold, HELD_SINGULAR, metrics
+        try:
+            # σ_min and the rank are checked above, so the direction needs no check of its own;
+            # an independent joint that barely moves along SF_0 shows up as a too-fast D below.
+            D = self._solve(J)
+        except SingularConfigurationError:
+            return hold, HELD_SINGULAR, metrics
+        try:
+            D = continue_direction(D, D_previous)
+        except SingularConfigurationError:
+            return hold, HELD_TURNING_POINT, metrics
+        if not self._within_velocity_limits(D):
+            return hold, HELD_VELOCITY_LIMIT, metrics
+        return D, MOVING, metrics
+
+    def _within_velocity_limits(self, D) -> bool:
+        return bool((np.abs(D @ self._omega) <= self._v_limit).all())  # (a NaN fails it too)
+
+    def _segment_direction(self, q, D_previous):
+        """The direction of the segment that starts at q: the kernel direction at q (Euler, the
+        paper's rule) or, with `integration="midpoint"`, at the segment's predicted midpoint."""
+        D, status, metrics = self._direction(q, D_previous)
+        if self._midpoint_step_s and status == MOVING:
+            # Only the direction at the midpoint (its σ_min and limits were just checked nearby).
+            try:
+                D_mid = self._solve(jacobian(self._arm, q + 0.5 * self._midpoint_step_s * (D @ self._omega)))
+            except SingularConfigurationError:
+                return D, status, metrics
+            if self._within_velocity_limits(D_mid) and float((D_mid * D).sum()) > 0:
+                D = D_mid
+        return D, status, metrics
+
+    def _anchor_vector(self, q_a, t_a, count, status, D, metrics):
+        qdot = D @ self._omega if status == MOVING else np.zeros(self._n)
+        t_stop = time_to_limit(q_a, qdot, self._lower, self._upper, self._margin) if status == MOVING else 0.0
+        return np.concatenate([q_a, qdot, [t_a, count, status, t_stop, *metrics]])
 
     def _reanchor(self, context, state):
         _, a, D = self._unpack(context)

@@ -18,6 +18,7 @@ viewer's JavaScript, so the file plays offline.
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
@@ -76,8 +77,6 @@ class PushArrowVisualizer(LeafSystem):
 
     def __init__(self, meshcat: Meshcat, arm, point_L, period_s: float = 1 / 32):
         super().__init__()
-        from pydrake.common.value import AbstractValue
-
         self._meshcat = meshcat
         self._body = int(arm.last_body.index())
         self._point = np.asarray(point_L, float)

@@ -95,11 +95,10 @@ class Run:
 
     def deviation(self):
         """Measured against theoretical tool pose: (angle of R_theoᵀR_meas (rad), p_meas − p_theo (m, W))."""
-        angles = np.empty(self.t_s.size)
-        for i, (em, et) in enumerate(zip(self.euler_parameters["measured"], self.euler_parameters["theoretical"])):
-            # Both are rotations from the reference pose; their relative rotation is conj(et)·em.
-            w = abs(float(np.dot(em, et)))
-            angles[i] = 2.0 * np.arccos(min(1.0, w))
+        # Both are rotations from the reference pose; their relative rotation is conj(e_t)·e_m,
+        # whose scalar part is the dot product of the two unit quaternions.
+        w = np.abs(np.sum(self.euler_parameters["measured"] * self.euler_parameters["theoretical"], axis=1))
+        angles = 2.0 * np.arccos(np.minimum(1.0, w))
         return angles, self.position_error_m["measured"] - self.position_error_m["theoretical"]
 
     @property

@@ -27,7 +27,7 @@ from typing import Sequence
 
 import numpy as np
 import scipy.linalg
-from scipy.linalg.lapack import dgesv
+from scipy.linalg.lapack import dgesdd, dgesv
 from pydrake.multibody.tree import JacobianWrtVariable
 
 DEFAULT_RTOL = 1e-6
@@ -199,6 +199,14 @@ def jacobian(arm, q) -> np.ndarray:
     plant, context, W = arm.plant, arm.context, arm.world_frame
     plant.SetPositions(context, q)
     return plant.CalcJacobianSpatialVelocity(context, _KV, arm.tool_frame, _ORIGIN, W, W)
+
+
+def jacobian_metrics(J: np.ndarray, rtol: float = DEFAULT_RTOL):
+    """(σ_min of the 6×n Jacobian, dim SF_0 = n − rank J) from one SVD (LAPACK dgesdd directly:
+    ~5 µs against ~8 µs for numpy.linalg.svd)."""
+    s = dgesdd(J, compute_uv=0)[1]
+    n = J.shape[1]
+    return float(s[min(6, n) - 1]), n - int(np.count_nonzero(s > rtol * s[0]))
 
 
 def kernel_svd(J: np.ndarray, rtol: float = DEFAULT_RTOL) -> np.ndarray:

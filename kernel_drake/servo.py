@@ -55,6 +55,8 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from kernel_drake.sensibility import KernelSolver
+
 
 @dataclass(frozen=True)
 class ServoGains:
@@ -120,7 +122,7 @@ def ServoWithCorrections_(T):
             self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
             self._none_saturated = np.zeros(n)
             self._ns_ratio = null_space_stiffness_ratio
-            self._independent = list(independent) if independent is not None else list(range(6, n))
+            self._kernel = KernelSolver(n, list(independent) if independent is not None else list(range(6, n)))
             self._tool_frame = plant.get_frame(arm.tool_frame.index())
 
             self._x_port = self.DeclareVectorInputPort("x_measured", 2 * n)
@@ -173,11 +175,7 @@ def ServoWithCorrections_(T):
             W = self._plant.world_frame()
             J = self._plant.CalcJacobianSpatialVelocity(
                 self._context, JacobianWrtVariable.kV, self._tool_frame, np.zeros(3), W, W)
-            J_dep = J[:, [j for j in range(n) if j not in self._independent]]
-            D_dep = np.linalg.solve(J_dep, -J[:, self._independent])
-            D = np.zeros((n, len(self._independent)), dtype=D_dep.dtype)
-            D[[j for j in range(n) if j not in self._independent]] = D_dep
-            D[self._independent] = np.eye(len(self._independent))
+            D = self._kernel(J)
             tau = 0
             for S, r, e in ((self._Ik1, self._ns_ratio, w[:n]), (self._Ik2, np.sqrt(self._ns_ratio), w[n:])):
                 SD = S[:, None] * D

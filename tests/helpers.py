@@ -1,8 +1,10 @@
-"""Shared by the tests: seeded configurations and subspace projectors."""
+"""Shared by the tests: seeded configurations, subspace projectors, the kernel checks."""
 
 import numpy as np
 
-from kernel_drake.sensibility import sensibility
+from kernel_drake.sensibility import kernel_svd, sensibility
+
+KERNEL_TOL = 1e-10
 
 
 def random_configurations(arm, count, seed):
@@ -20,3 +22,14 @@ def random_configurations(arm, count, seed):
 def projector(basis):
     """Orthogonal projector on the span of an orthonormal basis (columns)."""
     return basis @ basis.T
+
+
+def assert_kernel_of_system_3(s, q):
+    """Every SF_0 column is in Ker A ∩ Ker L (≤ 1e-10) and the eigenvector route (AᵀA, LᵀL)
+    spans the same subspace as the SVD of the stacked Jacobian."""
+    for k in s.sf0.T:
+        assert np.linalg.norm(s.A @ k) <= KERNEL_TOL, f"|A k| at q = {q}"
+        assert np.linalg.norm(s.L @ k) <= KERNEL_TOL, f"|L k| at q = {q}"
+    by_svd = kernel_svd(s.jacobian)
+    assert by_svd.shape == s.sf0.shape
+    assert np.linalg.norm(projector(by_svd) - projector(s.sf0)) <= 1e-8, f"routes differ at q = {q}"

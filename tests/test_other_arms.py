@@ -23,14 +23,12 @@ from kernel_drake.sensibility import (
     SingularConfigurationError,
     jacobian,
     kernel_direction_from_jacobian,
-    kernel_svd,
     sensibility,
 )
 
-from helpers import projector, random_configurations
+from helpers import assert_kernel_of_system_3, random_configurations
 
 ROOT = Path(__file__).resolve().parent.parent
-KERNEL_TOL = 1e-10
 
 ARM8 = MODELS_DIR / "arm8_8dof.urdf"
 ARM8_Q0 = np.array([0.0, 0.3, -0.3, 0.55, -0.05, -1.1, 0.3, -0.6])  # scripts/choose_start_arm8.py
@@ -87,13 +85,7 @@ def test_kernel_and_fibrations_at_200_random_configurations(case):
     for q in random_configurations(arm, 200, seed=11):
         s = sensibility(arm, q)
         assert s.dim_sf0 == n - 6 and not s.is_singular, f"dim SF_0 = {s.dim_sf0} at q = {q}"
-        for k in s.sf0.T:
-            assert np.linalg.norm(s.A @ k) <= KERNEL_TOL, f"|A k| at q = {q}"
-            assert np.linalg.norm(s.L @ k) <= KERNEL_TOL, f"|L k| at q = {q}"
-        # The eigenvector route (AᵀA, LᵀL) and the SVD of the stacked Jacobian: the same subspace.
-        by_svd = kernel_svd(s.jacobian)
-        assert by_svd.shape == s.sf0.shape
-        assert np.linalg.norm(projector(by_svd) - projector(s.sf0)) <= 1e-8, f"routes differ at q = {q}"
+        assert_kernel_of_system_3(s, q)
 
         # The four fibrations: dimensions by the docstring's formulas, then their properties.
         ker_A, ker_L = s.eig_A.kernel.shape[1], s.eig_L.kernel.shape[1]

@@ -15,9 +15,7 @@ from kernel_drake.sensibility import (
     sensibility,
 )
 
-from helpers import projector, random_configurations
-
-KERNEL_TOL = 1e-10
+from helpers import KERNEL_TOL, assert_kernel_of_system_3, random_configurations
 
 
 @pytest.fixture(scope="module")
@@ -30,13 +28,7 @@ def test_kernel_of_system_3_at_200_random_configurations(arm):
         s = sensibility(arm, q)
         assert s.dim_sf0 == arm.n - 6, f"dim SF_0 = {s.dim_sf0} at q = {q}"
         assert not s.is_singular
-        for k in s.sf0.T:
-            assert np.linalg.norm(s.A @ k) <= KERNEL_TOL, f"|A k| at q = {q}"
-            assert np.linalg.norm(s.L @ k) <= KERNEL_TOL, f"|L k| at q = {q}"
-        # The paper's eigenvector route (A^T A, L^T L) and the SVD of the stacked Jacobian agree.
-        by_svd = kernel_svd(s.jacobian)
-        assert by_svd.shape == s.sf0.shape
-        assert np.linalg.norm(projector(by_svd) - projector(s.sf0)) <= 1e-8, f"routes differ at q = {q}"
+        assert_kernel_of_system_3(s, q)
         D = s.kernel_direction([arm.n - 1])
         assert np.allclose(D, kernel_direction_from_jacobian(s.jacobian, [arm.n - 1]), atol=1e-8)
 
