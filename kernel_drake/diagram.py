@@ -3,7 +3,7 @@
     KernelTrajectorySource --x_desired, a_desired--> ServoWithCorrections --tau--> MultibodyPlant
        ^ q_measured (online anchors)                  ^ x_measured   ^ wrench_sensor   |    ^ pushes
        '---------------------- plant state ------------'              |                 |    '-- PushSource
-    plant reaction forces, body poses --> ForceSensorModel ------------'                 |
+    plant reaction forces, state --> ForceSensorModel ------------'                 |
     plant state / x_desired --> OrientationErrorMonitor (measured / theoretical) --> loggers
 
 `build_diagram(scenario)` returns the diagram and `Handles` to its named systems and loggers;
@@ -137,7 +137,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
             arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias,
             noise_std=c.noise_std, range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s))
         builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-        builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+        builder.Connect(state, sensor.GetInputPort("x_measured"))
         if c.noise_std:
             noise = builder.AddNamedSystem("force_sensor.noise", RandomSource(
                 RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s))

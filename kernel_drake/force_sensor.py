@@ -28,19 +28,14 @@ forward:
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 
-def _cross(a, b):
-    # np.cross costs ~10 µs on 3-vectors; this is called at the sensor rate.
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
 class ForceSensorModel(LeafSystem):
-    """Inputs `reaction_forces`, `body_poses` (from the plant) and, with noise, `noise` (6, unit
-    Gaussian); output `wrench_sensor` (6: torque N·m, force N, in S)."""
+    """Inputs `reaction_forces` (from the plant), `x_measured` (2n: the plant state, for the
+    tare's weight in S) and, with noise, `noise` (6, unit Gaussian); output `wrench_sensor`
+    (6: torque N·m, force N, in S)."""
 
     def __init__(self, arm, *, period_s: float, cutoff_hz: float = 0.0, tare: bool = True,
                  bias=(), noise_std=(), range_=(), fault: str = "", fault_window_s=()):
@@ -48,25 +43,14 @@ class ForceSensorModel(LeafSystem):
         if arm.sensor_joint is None:
             raise ValueError(f"{arm.model_path}: the model has no 'ft_sensor' weld for the force sensor")
         plant = arm.plant
+        self._plant = plant
+        self._n = arm.n
+        self._context = plant.CreateDefaultContext()  # scratch for the tare's kinematics
         self._joint_index = int(arm.sensor_joint.index())  # the port is indexed by JointIndex
-        frame_S = arm.sensor_frame
-        self._carrier = int(frame_S.body().index())
-        self._X_BS = frame_S.GetFixedPoseInBodyFrame()
-        self._R_CS, self._p_CS = self._X_BS.rotation().matrix(), self._X_BS.translation()
-        # The bodies beyond the sensor: those welded to the sensor's own body keep a fixed centre
-        # of mass in S (summed once); the others (beyond joint 7) are looked up every sample.
-        context = plant.CreateDefaultContext()
-        self._fixed_mass, fixed_moment, self._moving = 0.0, np.zeros(3), []
-        X_SB_carrier = self._X_BS.inverse()
-        for body in arm.bodies_outboard_of_sensor():
-            M = body.CalcSpatialInertiaInBodyFrame(context)
-            if int(body.index()) == self._carrier:
-                self._fixed_mass += M.get_mass()
-                fixed_moment += M.get_mass() * X_SB_carrier.multiply(M.get_com())
-            else:
-                self._moving.append((int(body.index()), M.get_mass(), M.get_com()))
-        self._fixed_moment_S = fixed_moment
-        self._mass = self._fixed_mass + sum(m for _, m, _ in self._moving)
+        self._frame_S = arm.sensor_frame
+        # The bodies beyond the sensor, whose weight the tare removes; their composite centre of
+        # mass in S moves with the joints beyond the weld, so it is computed at every sample.
+        self._outboard = [body.index() for body in arm.bodies_outboard_of_sensor()]
         self._g_W = plant.gravity_field().gravity_vector()
         self._tare = tare
         self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
@@ -78,42 +62,38 @@ class ForceSensorModel(LeafSystem):
 
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints()))
-        self._poses_port = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()] * plant.num_bodies()))
+        self._x_port = self.DeclareVectorInputPort("x_measured", 2 * arm.n)
         self._noise_port = self.DeclareVectorInputPort("noise", 6) if self._noise_std is not None else None
         self._state = self.DeclareDiscreteState(6)
         self.DeclareStateOutputPort("wrench_sensor", self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
+    def weight_S(self, q) -> np.ndarray:
+        """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
+        configuration q (rad), about the origin of S and expressed in S."""
+        plant, context = self._plant, self._context
+        plant.SetPositions(context, q)
+        g_S = self._g_W @ self._frame_S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
+        M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
+        m = M.get_mass()
+        c0, c1, c2 = M.get_com().tolist()  # p_SoScm_S
+        f0, f1, f2 = (m * g_S).tolist()
+        # c × f in plain floats: numpy costs ~1 µs per call on 3-vectors, and this runs at the
+        # sensor rate.
+        return np.array([c1 * f2 - c2 * f1, c2 * f0 - c0 * f2, c0 * f1 - c1 * f0, f0, f1, f2])
+
     def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
-        F = self._reaction_port.Eval(context)[self._joint_index]
-        wrench = -np.concatenate([F.rotational(), F.translational()])
+        wrench = -self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if self._tare:
-            # Plain numpy on the poses' matrices: pydrake's transform products cost ~2 µs a call.
-            poses = self._poses_port.Eval(context)
-            X_WC = poses[self._carrier]
-            R_WC = X_WC.rotation().matrix()
-            R_SW = (R_WC @ self._R_CS).T
-            p_WS = X_WC.translation() + R_WC @ self._p_CS
-            # Weight of the bodies beyond the sensor, in S: M·g at their common centre of mass.
-            g_S = R_SW @ self._g_W
-            moment = self._fixed_moment_S.copy()
-            for index, m, p_BoBcm in self._moving:
-                X_WB = poses[index]
-                moment += m * (R_SW @ (X_WB.rotation().matrix() @ p_BoBcm + X_WB.translation() - p_WS))
-            wrench[:3] -= _cross(moment, g_S)
-            wrench[3:] -= self._mass * g_S
+            wrench -= self.weight_S(self._x_port.Eval(context)[: self._n])
         return wrench
 
     def _measure(self, context) -> np.ndarray:
         reading = self.true_wrench(context) + self._bias
         if self._noise_std is not None:
-            reading = reading + self._noise_std * self._noise_port.Eval(context)
+            reading += self._noise_std * self._noise_port.Eval(context)
         return reading
-
-    def _saturate(self, reading):
-        return reading if self._range is None else np.clip(reading, -self._range, self._range)
 
     def _sample(self, context, discrete_state):
         start, end = self._fault_window
@@ -121,6 +101,10 @@ class ForceSensorModel(LeafSystem):
             if self._fault == "dropout":
                 discrete_state.set_value(self._state, np.zeros(6))
             return  # stuck: the reading keeps its last value
-        previous = context.get_discrete_state(self._state).get_value()
-        filtered = previous + self._alpha * (self._measure(context) - previous)
-        discrete_state.set_value(self._state, self._saturate(filtered))
+        reading = self._measure(context)
+        if self._alpha != 1.0:
+            previous = context.get_discrete_state(self._state).get_value()
+            reading = previous + self._alpha * (reading - previous)
+        if self._range is not None:
+            reading = np.clip(reading, -self._range, self._range)
+        discrete_state.set_value(self._state, reading)

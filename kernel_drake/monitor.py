@@ -13,18 +13,18 @@ reference pose:
   (one Python call per sample instead of three).
 """
 
+import math
+
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 
 def pose_error(X_ref, X):
     """(angle rad, Euler parameters (4), position error (3) in W) of pose X against X_ref."""
-    quaternion = X_ref.rotation().inverse().multiply(X.rotation()).ToQuaternion()
-    e = np.array([quaternion.w(), quaternion.x(), quaternion.y(), quaternion.z()])
+    e = X_ref.rotation().inverse().multiply(X.rotation()).ToQuaternion().wxyz()
     if e[0] < 0:
         e = -e
-    angle = 2.0 * np.arctan2(np.linalg.norm(e[1:]), e[0])
+    angle = 2.0 * math.atan2(math.hypot(e[1], e[2], e[3]), e[0])
     return angle, e, X.translation() - X_ref.translation()
 
 
@@ -38,25 +38,23 @@ class OrientationErrorMonitor(LeafSystem):
         self._context = arm.plant.CreateDefaultContext()  # scratch for forward kinematics
         self._X_ref = X_ref
         self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
-        on_input = {self._x_port.ticket()}
-        self._cache = self.DeclareCacheEntry(
-            "pose_error",
-            ValueProducer(allocate=lambda: AbstractValue.Make((0.0, np.zeros(4), np.zeros(3))), calc=self._calc_error),
-            prerequisites_of_calc=on_input)
-        on_cache = {self._cache.ticket()}
-        self.DeclareVectorOutputPort("orientation_error", 1, self._out(lambda e: [e[0]]), prerequisites_of_calc=on_cache)
-        self.DeclareVectorOutputPort("euler_parameters", 4, self._out(lambda e: e[1]), prerequisites_of_calc=on_cache)
-        self.DeclareVectorOutputPort("position_error", 3, self._out(lambda e: e[2]), prerequisites_of_calc=on_cache)
-        self.DeclareVectorOutputPort("pose_error", 8, self._out(lambda e: np.concatenate([[e[0]], e[1], e[2]])),
-                                     prerequisites_of_calc=on_cache)
+        # `pose_error` computes; the others are slices of it (output ports are cached).
+        self._pose_port = self.DeclareVectorOutputPort("pose_error", 8, self._calc_pose_error,
+                                                       prerequisites_of_calc={self._x_port.ticket()})
+        on_pose = {self._pose_port.cache_entry().ticket()}
+        for name, part in (("orientation_error", slice(0, 1)), ("euler_parameters", slice(1, 5)),
+                           ("position_error", slice(5, 8))):
+            self.DeclareVectorOutputPort(name, part.stop - part.start, self._slice(part), prerequisites_of_calc=on_pose)
 
-    def _calc_error(self, context, value):
-        q = self._x_port.Eval(context)[: self._arm.n]
-        self._arm.plant.SetPositions(self._context, q)
-        X = self._arm.tool_frame.CalcPoseInWorld(self._context)
-        value.set_value(pose_error(self._X_ref, X))
+    def _calc_pose_error(self, context, output: BasicVector):
+        self._arm.plant.SetPositions(self._context, self._x_port.Eval(context)[: self._arm.n])
+        angle, e, dp = pose_error(self._X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
+        value = output.get_mutable_value()
+        value[0] = angle
+        value[1:5] = e
+        value[5:] = dp
 
-    def _out(self, pick):
+    def _slice(self, part):
         def calc(context, output: BasicVector):
-            output.SetFromVector(pick(self._cache.Eval(context)))
+            output.SetFromVector(self._pose_port.Eval(context)[part])
         return calc

@@ -50,9 +50,15 @@ class PushSource(LeafSystem):
 
     def __init__(self, arm, pushes):
         super().__init__()
-        self._body_index = arm.last_body.index()
-        self._pushes = [(p, push_direction_W(p), np.asarray(p.point_m, float)) for p in pushes]
+        self._pushes = [(p, push_direction_W(p)) for p in pushes]
         self._zero = np.zeros(3)
+        # One force object per push, reused: the calc below overwrites its F_Bq_W every time.
+        self._forces = []
+        for push in pushes:
+            force = ExternallyAppliedSpatialForce()
+            force.body_index = arm.last_body.index()
+            force.p_BoBq_B = np.asarray(push.point_m, float)
+            self._forces.append(force)
         time_only = {self.time_ticket()}
         self.DeclareAbstractOutputPort(
             "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
@@ -61,18 +67,12 @@ class PushSource(LeafSystem):
 
     def forces_W(self, t: float) -> list[np.ndarray]:
         """Each push's force vector in W (N) at time t."""
-        return [push_magnitude_N(p, t) * u for p, u, _ in self._pushes]
+        return [push_magnitude_N(p, t) * u for p, u in self._pushes]
 
     def _calc_spatial_forces(self, context, output):
-        t = context.get_time()
-        forces = []
-        for push, u, point in self._pushes:
-            force = ExternallyAppliedSpatialForce()
-            force.body_index = self._body_index
-            force.p_BoBq_B = point
-            force.F_Bq_W = SpatialForce(self._zero, push_magnitude_N(push, t) * u)
-            forces.append(force)
-        output.set_value(forces)
+        for force, f_W in zip(self._forces, self.forces_W(context.get_time())):
+            force.F_Bq_W = SpatialForce(self._zero, f_W)
+        output.set_value(self._forces)
 
     def _calc_force_W(self, context, output: BasicVector):
-        output.SetFromVector(np.sum(self.forces_W(context.get_time()), axis=0) if self._pushes else np.zeros(3))
+        output.SetFromVector(sum(self.forces_W(context.get_time()), self._zero))

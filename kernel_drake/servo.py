@@ -119,7 +119,11 @@ def ServoWithCorrections_(T):
             # d/dt [z; ż] = A_z [z; ż] + [0; K·V].
             self._Ik1 = gains.inertia * gains.K1
             self._Ik2 = gains.inertia * gains.K2
+            self._PD = np.hstack([np.diag(self._Ik1), np.diag(self._Ik2)])  # τ_PD = PD·[z − Δq; ż − Δq̇]
             self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
+            # [0; K·V] = KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈] when M3 ≠ 0), eq. (7)'s forcing.
+            self._KV = np.vstack([np.zeros((n, 2 * n)), gains.K * np.hstack([gains.M1 * np.eye(n), gains.M2 * np.eye(n)])])
+            self._KM3 = gains.K * gains.M3
             self._none_saturated = np.zeros(n)
             self._ns_ratio = null_space_stiffness_ratio
             self._kernel = KernelSolver(n, list(independent) if independent is not None else list(range(6, n)))
@@ -136,7 +140,8 @@ def ServoWithCorrections_(T):
                 self._tau = self.DeclareDiscreteState(n)
                 self._saturated = self.DeclareDiscreteState(n)
                 # [0, K·V] (V held over the sample period, eq. 7) and the last sampled Δq̇ (for Δq̈).
-                self._memory = self.DeclareDiscreteState(3 * n)
+                self._forcing = self.DeclareDiscreteState(2 * n)
+                self._dqdot_previous = self.DeclareDiscreteState(n)
                 self.DeclareStateOutputPort("tau", self._tau)
                 self.DeclareStateOutputPort("saturated", self._saturated)
                 self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -160,13 +165,14 @@ def ServoWithCorrections_(T):
             if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
             if self._ns_ratio < 1:
-                tau = self._null_space_compliant_pd(w) + self._g.inertia * self._ad_port.Eval(context)
+                tau = self._null_space_compliant_pd(w)
             else:
-                tau = self._Ik1 * w[:n] + self._Ik2 * w[n:] + self._g.inertia * self._ad_port.Eval(context)
+                tau = self._PD @ w
+            tau += self._g.inertia * self._ad_port.Eval(context)
             if self._gravity:
                 tau -= self._plant.CalcGravityGeneralizedForces(self._context)
             if self._feedforward:
-                tau -= self._force_jacobian_in_S().T @ self._wrench_port.Eval(context)
+                tau -= self._wrench_port.Eval(context) @ self._force_jacobian_in_S()
             return tau, e
 
         def _null_space_compliant_pd(self, w):
@@ -195,36 +201,34 @@ def ServoWithCorrections_(T):
                 self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S)
 
         def _saturate(self, tau):
-            if T != float or (np.abs(tau) <= self._effort).all():
+            if T != float or np.abs(tau).__le__(self._effort).all():
                 return tau, self._none_saturated  # (Linearize: a small signal never saturates)
             clipped = np.clip(tau, -self._effort, self._effort)
             return clipped, (clipped != tau).astype(float)
 
-        def _V(self, e, ddq=None):
+        def _V(self, e):
             g, n = self._g, self._n
-            V = g.M1 * e[:n] + g.M2 * e[n:]
-            return V if ddq is None else V + g.M3 * ddq
-
-        def _memory_value(self, e, ddq=None):
-            return np.concatenate([self._none_saturated, self._g.K * self._V(e, ddq), e[self._n:]])
+            return g.M1 * e[:n] + g.M2 * e[n:]
 
         # -- sampled servo ----------------------------------------------------------------------
-        def _initialize(self, context, discrete_state):
+        def _update(self, context, discrete_state, with_ddq):
             tau, e = self._law(context)
             tau, saturated = self._saturate(tau)
+            forcing = self._KV @ e
+            dqdot = e[self._n:]
+            if self._KM3 and with_ddq:
+                previous = context.get_discrete_state(self._dqdot_previous).get_value()
+                forcing[self._n:] += (self._KM3 / self._period_s) * (dqdot - previous)
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
-            discrete_state.set_value(self._memory, self._memory_value(e))
+            discrete_state.set_value(self._forcing, forcing)
+            discrete_state.set_value(self._dqdot_previous, dqdot)
+
+        def _initialize(self, context, discrete_state):
+            self._update(context, discrete_state, with_ddq=False)
 
         def _sample(self, context, discrete_state):
-            n = self._n
-            tau, e = self._law(context)
-            tau, saturated = self._saturate(tau)
-            dqdot_previous = context.get_discrete_state(self._memory).get_value()[2 * n:]
-            ddq = (e[n:] - dqdot_previous) / self._period_s
-            discrete_state.set_value(self._tau, tau)
-            discrete_state.set_value(self._saturated, saturated)
-            discrete_state.set_value(self._memory, self._memory_value(e, ddq))
+            self._update(context, discrete_state, with_ddq=True)
 
         # -- continuous servo -------------------------------------------------------------------
         def _calc_tau(self, context, output):
@@ -235,12 +239,13 @@ def ServoWithCorrections_(T):
 
         # -- eq. (7) ------------------------------------------------------------------------------
         def DoCalcTimeDerivatives(self, context, derivatives):
-            zeta_dot = self._A_z @ context.get_continuous_state_vector().CopyToVector()
+            zeta = context.get_continuous_state_vector().CopyToVector()
             if self._period_s > 0:
-                zeta_dot += context.get_discrete_state(self._memory).get_value()[: 2 * self._n]
+                derivatives.SetFromVector(self._A_z @ zeta + context.get_discrete_state(self._forcing).get_value())
             else:
+                zeta_dot = self._A_z @ zeta
                 zeta_dot[self._n:] += self._g.K * self._V(self._x_port.Eval(context) - self._xd_port.Eval(context))
-            derivatives.get_mutable_vector().SetFromVector(zeta_dot)
+                derivatives.SetFromVector(zeta_dot)
 
     return Impl
 
