@@ -54,6 +54,7 @@ class ForceSensorModel(LeafSystem):
         self._g_W = plant.gravity_field().gravity_vector()
         self._tare = tare
         self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
+        self._has_bias = bool(np.any(self._bias))
         self._noise_std = np.asarray(noise_std, float) if len(noise_std) else None
         self._range = np.asarray(range_, float) if len(range_) else None
         self._fault = fault
@@ -90,17 +91,20 @@ class ForceSensorModel(LeafSystem):
         return wrench
 
     def _measure(self, context) -> np.ndarray:
-        reading = self.true_wrench(context) + self._bias
+        reading = self.true_wrench(context)
+        if self._has_bias:
+            reading += self._bias
         if self._noise_std is not None:
             reading += self._noise_std * self._noise_port.Eval(context)
         return reading
 
     def _sample(self, context, discrete_state):
-        start, end = self._fault_window
-        if start <= context.get_time() < end:
-            if self._fault == "dropout":
-                discrete_state.set_value(self._state, np.zeros(6))
-            return  # stuck: the reading keeps its last value
+        if self._fault:
+            start, end = self._fault_window
+            if start <= context.get_time() < end:
+                if self._fault == "dropout":
+                    discrete_state.set_value(self._state, np.zeros(6))
+                return  # stuck: the reading keeps its last value
         reading = self._measure(context)
         if self._alpha != 1.0:
             previous = context.get_discrete_state(self._state).get_value()

@@ -104,21 +104,25 @@ class AnchoredTrajectorySource(LeafSystem):
 
     def desired(self, context):
         """(q_d, q̇_d) at the context's time."""
+        value = np.empty(2 * self._n)
+        self._write_desired(context, value)
+        return value[: self._n], value[self._n:]
+
+    def _write_desired(self, context, value) -> None:
+        """value[:] = [q_d, q̇_d] at the context's time (runs at every servo sample)."""
         n = self._n
         a = context.get_discrete_state(self._anchor).get_value()
         elapsed = context.get_time() - a[2 * n + T_ANCHOR]
         t_stop = a[2 * n + T_STOP]
-        qdot = a[n:2 * n]
         if elapsed >= t_stop:
-            return a[:n] + t_stop * qdot, np.zeros(n)
-        return a[:n] + elapsed * qdot, qdot
+            value[:n] = a[:n] + t_stop * a[n:2 * n]
+            value[n:] = 0.0
+        else:
+            value[:n] = a[:n] + elapsed * a[n:2 * n]
+            value[n:] = a[n:2 * n]
 
     def _calc_x_desired(self, context, output: BasicVector):
-        n = self._n
-        q_d, qdot_d = self.desired(context)
-        value = output.get_mutable_value()
-        value[:n] = q_d
-        value[n:] = qdot_d
+        self._write_desired(context, output.get_mutable_value())
 
 
 class KernelTrajectorySource(AnchoredTrajectorySource):

@@ -165,10 +165,9 @@ def ServoWithCorrections_(T):
             if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
             if self._ns_ratio < 1:
-                tau = self._null_space_compliant_pd(w)
+                tau = self._null_space_compliant_pd(w) + self._g.inertia * self._ad_port.Eval(context)
             else:
-                tau = self._PD @ w
-            tau += self._g.inertia * self._ad_port.Eval(context)
+                tau = self._PD @ w + self._g.inertia * self._ad_port.Eval(context)
             if self._gravity:
                 tau -= self._plant.CalcGravityGeneralizedForces(self._context)
             if self._feedforward:
@@ -201,7 +200,9 @@ def ServoWithCorrections_(T):
                 self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S)
 
         def _saturate(self, tau):
-            if T != float or np.abs(tau).__le__(self._effort).all():
+            # ufunc reduce rather than ndarray.all(): the latter is a Python-level wrapper, and this
+            # runs at every sample.
+            if T != float or np.logical_and.reduce(np.abs(tau) <= self._effort):
                 return tau, self._none_saturated  # (Linearize: a small signal never saturates)
             clipped = np.clip(tau, -self._effort, self._effort)
             return clipped, (clipped != tau).astype(float)

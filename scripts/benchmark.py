@@ -44,6 +44,8 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.controllers import InverseDynamics, PidController
 from pydrake.systems.framework import DiagramBuilder
@@ -223,7 +225,8 @@ def desired_trajectory(run) -> PiecewisePolynomial:
     return PiecewisePolynomial.FirstOrderHold(run.t_s, samples)
 
 
-def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push: bool = True):
+def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push: bool = True,
+                    sensor: bool = False):
     """The same physical job as build_diagram(scenario), from Drake's C++ systems (and PushSource).
 
         TrajectorySource(x_d) --> PidController --+
@@ -234,7 +237,11 @@ def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push
     compensation is our servo's law without eq. (7)'s corrections and without the sensor's force
     feedforward, for which Drake has no C++ system. InverseDynamicsController would compute
     M(q)(q̈_d + kp e + kd ė) + C(q, v)v − τ_g: a full inverse dynamics every evaluation, a
-    different (coupled, state-dependent) gain, so not the same job. Returns (diagram, info).
+    different (coupled, state-dependent) gain, so not the same job.
+
+    With `sensor`, a ZeroOrderHold of the plant's reaction forces at the sensor period (an
+    abstract-valued C++ hold) also samples the physics our ForceSensorModel reads: one forward and
+    inverse dynamics pass per sample, what a sensor costs without Python. Returns (diagram, info).
     """
     builder = DiagramBuilder()
     arm = add_arm(builder=builder, model_path=scenario.arm.model or None, tool_frame=scenario.arm.tool_frame,
@@ -268,6 +275,10 @@ def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push
     if push and scenario.pushes:
         pushes = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
         builder.Connect(pushes.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+    if sensor:
+        reactions = AbstractValue.Make([SpatialForce()] * plant.num_joints())
+        hold = builder.AddNamedSystem("reference.sensor", ZeroOrderHold(scenario.sensor.period_s, reactions))
+        builder.Connect(plant.get_reaction_forces_output_port(), hold.get_input_port())
     logger = LogVectorOutput(state, builder, publish_period=scenario.log_period_s)
     diagram = builder.Build()
     diagram.set_name("reference")
@@ -299,8 +310,10 @@ def bench_paper_scenarios(*, reps, log) -> list:
 
         trajectory = desired_trajectory(run)
         reference = {}
-        for label, push in (("reference_push", True), ("reference_no_push", False)):
-            (ref_diagram, info), ref_build = _median_build(lambda: build_reference(scenario, trajectory, push=push))
+        for label, push, sensor in (("reference_push", True, False), ("reference_no_push", False, False),
+                                    ("reference_sensor", True, True)):
+            (ref_diagram, info), ref_build = _median_build(
+                lambda: build_reference(scenario, trajectory, push=push, sensor=sensor))
             make_ref = lambda: make_reference_simulator(scenario, ref_diagram, info)  # noqa: E731
             timing = _timed_runs(make_ref, T, reps)
             simulator = make_ref()
@@ -308,13 +321,13 @@ def bench_paper_scenarios(*, reps, log) -> list:
             q_ref = info["logger"].FindLog(simulator.get_context()).data()[: info["arm"].n].T
             timing.update(ref_build)
             timing["max_abs_q_minus_ours_rad"] = float(np.abs(q_ref - run.q_rad).max())
-            if push:
+            if label == "reference_push":
                 ref_profile = _profile_calls(make_ref, T)
                 ref_profile.pop("_entry_keys")
                 timing["python_calls_per_sim_s"] = {s: b["calls_per_sim_s"] for s, b in ref_profile["systems"].items()}
             reference[label] = timing
         row = {
-            "scenario": name, "duration_s": T, "pushes": len(scenario.pushes),
+            "scenario": name, "duration_s": T, "pushes": len(scenario.pushes), "loggers": len(handles.loggers),
             "kernel_period_s": scenario.kernel.period_s, "anchor": scenario.kernel.anchor,
             "integrator": _integrator_text(scenario.simulator),
             "build": build, "ours": ours,
@@ -323,13 +336,17 @@ def bench_paper_scenarios(*, reps, log) -> list:
             "ours_over_reference_push": ours["wall_s_median"] / reference["reference_push"]["wall_s_median"],
             "ours_over_reference_no_push": ours["wall_s_median"] / reference["reference_no_push"]["wall_s_median"],
             "ours_over_reference_push_min": ours["wall_s_min"] / reference["reference_push"]["wall_s_min"],
+            "ours_over_reference_sensor": ours["wall_s_median"] / reference["reference_sensor"]["wall_s_median"],
+            "ours_over_reference_sensor_min": ours["wall_s_min"] / reference["reference_sensor"]["wall_s_min"],
             "ours_over_reference_no_push_min": ours["wall_s_min"] / reference["reference_no_push"]["wall_s_min"],
         }
         rows.append(row)
         log(f"  {name}: ours {ours['wall_s_median']:.3f} s (RTF {ours['real_time_factor']:.1f}), "
             f"reference {reference['reference_push']['wall_s_median']:.3f} s with the push, "
-            f"{reference['reference_no_push']['wall_s_median']:.3f} s without; "
-            f"ours/ref {row['ours_over_reference_push']:.1f}× / {row['ours_over_reference_no_push']:.1f}×")
+            f"{reference['reference_no_push']['wall_s_median']:.3f} s without, "
+            f"{reference['reference_sensor']['wall_s_median']:.3f} s with the push and sampled reaction forces; "
+            f"ours/ref {row['ours_over_reference_push']:.1f}× / {row['ours_over_reference_no_push']:.1f}× / "
+            f"{row['ours_over_reference_sensor']:.1f}×")
     return rows
 
 
@@ -706,24 +723,31 @@ def markdown(result: dict) -> str:
              "logged x_desired, same integrator and start. **The push in the reference comes from our Python "
              "`PushSource`** (no C++ system makes a time-varying ExternallyAppliedSpatialForce); the “ref, no push” "
              "column is pure C++. The reference has no eq. (7) corrections, no force sensor or feedforward, no "
-             "monitors and one logger (ours: 17 loggers); max |Δq| says how close it tracks to ours. "
+             "monitors and one logger (ours: "
+             f"{max(r['loggers'] for r in result['paper_scenarios'])} loggers); max |Δq| says how close it tracks to ours. "
              "PidController + InverseDynamics rather than InverseDynamicsController: the latter is a computed-torque "
              "law, M(q)(q̈_d + kp·e + kd·ė) + C(q, v)v − τ_g, a full inverse dynamics per evaluation with coupled, "
              "state-dependent gains; ours (eq. 8) is a diagonal, constant-Ī PD plus gravity, which is exactly "
              "PidController(Ī·ω², 0, Ī·2ζω) + gravity compensation.", "",
              "Times: median (fastest) of the timed runs; ratios: of the medians (of the fastest runs).", "",
+             "The third reference adds what only our diagram computes and no Python is needed for: a C++ "
+             "ZeroOrderHold of the plant's reaction forces at the sensor period (“ref + sensor physics”), i.e. the "
+             "forward and inverse dynamics pass per sample that a physics-based force sensor needs. It separates the "
+             "cost of the sensor's physics from the cost of doing the rest in Python.", "",
              "| scenario | build (ms) | ours (s) | RTF | steps / deriv. evals | ref, PushSource (s) | ref, no push (s) "
-             "| ref steps / evals | ours / ref (push) | ours / ref (no push) | max \\|q_ours − q_ref\\| (rad) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| ref + sensor physics (s) | ref steps / evals | ours / ref (push) | ours / ref (no push) "
+             "| ours / ref + sensor physics | max \\|q_ours − q_ref\\| (rad) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["paper_scenarios"]:
-        o, rp, rn = r["ours"], r["reference_push"], r["reference_no_push"]
+        o, rp, rn, rs = r["ours"], r["reference_push"], r["reference_no_push"], r["reference_sensor"]
         t = lambda x: f"{x['wall_s_median']:.3f} ({x['wall_s_min']:.3f})"  # noqa: E731
         push_col = t(rp) if r["pushes"] else f"{t(rp)}, no push in scenario"
         lines.append(f"| {r['scenario']} | {r['build']['build_s_median'] * 1e3:.1f} | {t(o)} | "
                      f"{o['real_time_factor']:.1f} | {o['steps']} / {o['derivative_evaluations']} | {push_col} | "
-                     f"{t(rn)} | {rp['steps']} / {rp['derivative_evaluations']} | "
+                     f"{t(rn)} | {t(rs)} | {rp['steps']} / {rp['derivative_evaluations']} | "
                      f"{r['ours_over_reference_push']:.1f}× ({r['ours_over_reference_push_min']:.1f}×) | "
                      f"{r['ours_over_reference_no_push']:.1f}× ({r['ours_over_reference_no_push_min']:.1f}×) | "
+                     f"{r['ours_over_reference_sensor']:.1f}× ({r['ours_over_reference_sensor_min']:.1f}×) | "
                      f"{rp['max_abs_q_minus_ours_rad']:.1e} |")
     lines += ["", f"Integrator (all): {result['paper_scenarios'][0]['integrator']}; reference build "
               f"{result['paper_scenarios'][0]['reference_push']['build_s_median'] * 1e3:.1f} ms.", "",
