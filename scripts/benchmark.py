@@ -11,7 +11,9 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
    compensation summed by an Adder, a ZeroOrderHold at the servo period on the torque, tracking our
    run's logged x_desired from a TrajectorySource (first-order hold), same integrator, same start;
    the push comes from our Python PushSource (Drake has no C++ time-varying spatial-force source),
-   so the reference is also timed without the push (pure C++); ours / reference per scenario;
+   so the reference is also timed without the push (pure C++), and a third time with a C++
+   ZeroOrderHold sampling the plant's reaction forces at the sensor period (the physics a force
+   sensor needs, without Python); ours / reference per scenario;
 3. the cost of one kernel update from Python (Jacobian + 6×6 solve), the Jacobian alone, and the
    SVD/eigen-based sensibility() for contrast, in µs over random configurations;
 4. the end-to-end wall time of `python scripts/reproduce_paper.py --out <tmp>` (a subprocess);
