@@ -15,7 +15,6 @@ reference pose:
 
 import math
 
-import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 

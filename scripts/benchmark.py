@@ -58,14 +58,16 @@ from kernel_drake import paper
 from kernel_drake.arm import add_arm, load_arm
 from kernel_drake.cli import run_guarded
 from kernel_drake.diagram import build_diagram, make_simulator, run_built
+from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.kernel_source import KernelTrajectorySource
+from kernel_drake.monitor import OrientationErrorMonitor
 from kernel_drake.pushes import PushSource
 from kernel_drake.results import write_atomically, write_json
 from kernel_drake.scenario import (ArmConfig, KernelConfig, PushConfig, Scenario, load_scenario,
                                    validate)
 from kernel_drake.sensibility import (KernelSolver, SingularConfigurationError, jacobian, kernel_direction_from_jacobian,
                                       sensibility)
-from kernel_drake.servo import ServoGains
+from kernel_drake.servo import ServoGains, ServoWithCorrections_
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_DIR = ROOT / "kernel_drake"
@@ -78,6 +80,7 @@ SYSTEM_MODULES = {
     "monitor": "monitor.py",
 }
 PERIODS_S = (1.0, 0.1, 0.01, 0.001)
+WHERE_TIME_GOES = ("paper_single_kernel", "paper_frontal_push")  # scenarios with an entry-point breakdown
 ANCHORS = ("planned", "measured")
 JOINT_COUNTS = (7, 8, 9, 12)
 REFERENCE_INTEGRATOR = SimulatorConfig(integration_scheme="runge_kutta5", max_step_size=0.001, accuracy=1e-10)
@@ -296,6 +299,71 @@ def make_reference_simulator(scenario, diagram, info):
 
 
 # --------------------------------------------------------------------------------------------
+# Where our wall time goes: timers around the entry points Drake calls
+# --------------------------------------------------------------------------------------------
+def _entry_points() -> dict:
+    """Each of our systems: its class and the methods Drake calls (events, derivatives, outputs)."""
+    return {"servo": (ServoWithCorrections_[float], ("_sample", "DoCalcTimeDerivatives")),
+            "force_sensor": (ForceSensorModel, ("_sample",)),
+            "kernel_source": (KernelTrajectorySource, ("_calc_x_desired", "_reanchor")),
+            "monitor": (OrientationErrorMonitor, ("_calc_pose_error",)),
+            "pushes": (PushSource, ("_calc_spatial_forces", "_calc_force_W"))}
+
+
+def entry_point_wall_times(scenario: Scenario) -> dict:
+    """One run (after a warm-up) with a wall-clock timer around every entry point Drake calls.
+
+    Times are exclusive: an entry point nested in another (the servo's Eval of x_desired runs the
+    source's calc) is counted once, in its own row; C++ work an entry point triggers (the
+    reaction forces the sensor reads, the kinematics of a scratch context) is in its row. The rest
+    of the wall time is Drake's C++ (plant, integrator, events, loggers). The timers add ~0.3 µs
+    per call. The classes are patched for this run only, before the diagram is built (events bind
+    their methods at construction).
+    """
+    clock = time.perf_counter_ns
+    totals, stack, patched = {}, [], []
+
+    def timed(function, label):
+        def wrapper(*args, **kwargs):
+            start = clock()
+            stack.append(0)
+            try:
+                return function(*args, **kwargs)
+            finally:
+                inner = stack.pop()
+                elapsed = clock() - start
+                entry = totals.setdefault(label, [0, 0])
+                entry[0] += elapsed - inner
+                entry[1] += 1
+                if stack:
+                    stack[-1] += elapsed
+        return wrapper
+
+    for system, (cls, methods) in _entry_points().items():
+        for name in methods:
+            patched.append((cls, name, cls.__dict__.get(name)))
+            setattr(cls, name, timed(getattr(cls, name), f"{system}.{name}"))
+    try:
+        diagram, handles = build_diagram(scenario)
+        _advance(make_simulator(scenario, diagram, handles), scenario.duration_s)  # warm-up
+        totals.clear()
+        wall = _advance(make_simulator(scenario, diagram, handles), scenario.duration_s)
+    finally:
+        for cls, name, original in reversed(patched):
+            if original is None:
+                delattr(cls, name)
+            else:
+                setattr(cls, name, original)
+    T = scenario.duration_s
+    rows = [{"entry_point": label, "calls_per_sim_s": calls / T, "us_per_call": ns / calls * 1e-3,
+             "s_per_run": ns * 1e-9, "fraction_of_wall": ns * 1e-9 / wall}
+            for label, (ns, calls) in sorted(totals.items(), key=lambda kv: -kv[1][0])]
+    python_s = sum(r["s_per_run"] for r in rows)
+    return {"scenario": scenario.name, "duration_s": T, "wall_s": wall, "rows": rows,
+            "in_entry_points_s": python_s, "rest_s": wall - python_s}
+
+
+# --------------------------------------------------------------------------------------------
 # 1 + 2: the paper scenarios, ours and the reference
 # --------------------------------------------------------------------------------------------
 def bench_paper_scenarios(*, reps, log) -> list:
@@ -310,6 +378,7 @@ def bench_paper_scenarios(*, reps, log) -> list:
         profile = _profile_calls(make, T)
         per_instance = _count_per_instance(make, T, handles, profile.pop("_entry_keys"))
 
+        where = entry_point_wall_times(scenario) if name in WHERE_TIME_GOES else None
         trajectory = desired_trajectory(run)
         reference = {}
         for label, push, sensor in (("reference_push", True, False), ("reference_no_push", False, False),
@@ -332,7 +401,7 @@ def bench_paper_scenarios(*, reps, log) -> list:
             "scenario": name, "duration_s": T, "pushes": len(scenario.pushes), "loggers": len(handles.loggers),
             "kernel_period_s": scenario.kernel.period_s, "anchor": scenario.kernel.anchor,
             "integrator": _integrator_text(scenario.simulator),
-            "build": build, "ours": ours,
+            "build": build, "ours": ours, "where_time_goes": where,
             "python_calls": {**profile, "per_instance_calls_per_sim_s": per_instance},
             **reference,
             "ours_over_reference_push": ours["wall_s_median"] / reference["reference_push"]["wall_s_median"],
@@ -773,6 +842,19 @@ def markdown(result: dict) -> str:
               "| function | ncalls | tottime (s) | cumtime (s) |", "|---|---|---|---|"]
     for h in frontal["python_calls"]["hot_functions"][:8]:
         lines.append(f"| `{h['function']}` | {h['ncalls']} | {h['tottime_s']:.3f} | {h['cumtime_s']:.3f} |")
+    for r in result["paper_scenarios"]:
+        w = r.get("where_time_goes")
+        if not w:
+            continue
+        lines += ["", f"Where the wall time goes ({w['scenario']}, one run of {w['wall_s']:.3f} s with a timer around "
+                  "every entry point Drake calls; exclusive times, C++ work an entry point triggers included in it; "
+                  "see `entry_point_wall_times`):", "",
+                  "| entry point | calls / sim s | µs per call | s per run | share of the run |", "|---|---|---|---|---|"]
+        for e in w["rows"]:
+            lines.append(f"| `{e['entry_point']}` | {e['calls_per_sim_s']:.0f} | {e['us_per_call']:.1f} | "
+                         f"{e['s_per_run']:.3f} | {100 * e['fraction_of_wall']:.0f} % |")
+        lines.append(f"| rest: Drake's C++ (plant, integrator, events, loggers) | | | {w['rest_s']:.3f} | "
+                     f"{100 * w['rest_s'] / w['wall_s']:.0f} % |")
 
     k = result["kernel_update"]
     lines += ["", "## 3. One kernel update from Python (paper arm, random configurations)", "",
