@@ -52,7 +52,8 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.autodiffutils import AutoDiffXd
-from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from kernel_drake.sensibility import KernelSolver
@@ -147,9 +148,14 @@ def ServoWithCorrections_(T):
                 self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
                 self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
             else:
+                # The law once per change of its inputs or of z, for both outputs.
                 inputs = {self.all_input_ports_ticket(), self.xc_ticket()}
-                self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=inputs)
-                self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=inputs)
+                self._saturated_law = self.DeclareCacheEntry(
+                    "saturated_law", ValueProducer(allocate=lambda: AbstractValue.Make((None, None)),
+                                                   calc=self._calc_saturated_law), prerequisites_of_calc=inputs)
+                on_law = {self._saturated_law.ticket()}
+                self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=on_law)
+                self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=on_law)
 
         def _construct_copy(self, other, converter=None):
             arm, gains, kwargs = other._args
@@ -232,11 +238,14 @@ def ServoWithCorrections_(T):
             self._update(context, discrete_state, with_ddq=True)
 
         # -- continuous servo -------------------------------------------------------------------
+        def _calc_saturated_law(self, context, value):
+            value.set_value(self._saturate(self._law(context)[0]))
+
         def _calc_tau(self, context, output):
-            output.SetFromVector(self._saturate(self._law(context)[0])[0])
+            output.SetFromVector(self._saturated_law.Eval(context)[0])
 
         def _calc_saturated(self, context, output):
-            output.SetFromVector(self._saturate(self._law(context)[0])[1])
+            output.SetFromVector(self._saturated_law.Eval(context)[1])
 
         # -- eq. (7) ------------------------------------------------------------------------------
         def DoCalcTimeDerivatives(self, context, derivatives):

@@ -216,3 +216,26 @@ def test_continuous_and_sampled_servo_agree(arm):
     sampled = simulate(scenario("duration_s: 0.5\nsensor: {cutoff_hz: 0.0}"))
     continuous = simulate(scenario("duration_s: 0.5\nservo: {period_s: 0.0}"))
     assert np.abs(sampled.q_rad - continuous.q_rad).max() < 1e-3
+
+
+def test_continuous_servo_computes_its_law_once_for_both_outputs():
+    from kernel_drake.diagram import build_diagram
+
+    diagram, handles = build_diagram(scenario("servo: {period_s: 0.0}"))
+    servo = handles.servo
+    calls = []
+    law = servo._law
+    servo._law = lambda context: calls.append(1) or law(context)
+    context = diagram.CreateDefaultContext()
+    handles.plant.SetPositions(handles.plant.GetMyMutableContextFromRoot(context), handles.q0)
+    servo_context = servo.GetMyMutableContextFromRoot(context)
+    # z far from the error: the PD torque Ī·K1·z saturates some joints but not all.
+    servo_context.SetContinuousState(np.concatenate([np.full(7, 0.1), np.zeros(7)]))
+    tau = servo.GetOutputPort("tau").Eval(servo_context)
+    saturated = servo.GetOutputPort("saturated").Eval(servo_context)
+    assert len(calls) == 1, f"law evaluated {len(calls)} times for tau and saturated"
+    raw, _ = law(servo_context)
+    effort = handles.arm.effort_limit_Nm
+    assert 0 < saturated.sum() < 7, saturated
+    assert np.array_equal(saturated, (np.abs(raw) > effort).astype(float))
+    assert np.allclose(tau, np.clip(raw, -effort, effort))
