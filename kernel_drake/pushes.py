@@ -50,15 +50,10 @@ class PushSource(LeafSystem):
 
     def __init__(self, arm, pushes):
         super().__init__()
+        self._body_index = arm.last_body.index()
         self._pushes = [(p, push_direction_W(p)) for p in pushes]
+        self._points = [np.asarray(p.point_m, float) for p in pushes]
         self._zero = np.zeros(3)
-        # One force object per push, reused: the calc below overwrites its F_Bq_W every time.
-        self._forces = []
-        for push in pushes:
-            force = ExternallyAppliedSpatialForce()
-            force.body_index = arm.last_body.index()
-            force.p_BoBq_B = np.asarray(push.point_m, float)
-            self._forces.append(force)
         time_only = {self.time_ticket()}
         self.DeclareAbstractOutputPort(
             "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
@@ -70,9 +65,14 @@ class PushSource(LeafSystem):
         return [push_magnitude_N(p, t) * u for p, u in self._pushes]
 
     def _calc_spatial_forces(self, context, output):
-        for force, f_W in zip(self._forces, self.forces_W(context.get_time())):
+        forces = []
+        for point, f_W in zip(self._points, self.forces_W(context.get_time())):
+            force = ExternallyAppliedSpatialForce()
+            force.body_index = self._body_index
+            force.p_BoBq_B = point
             force.F_Bq_W = SpatialForce(self._zero, f_W)
-        output.set_value(self._forces)
+            forces.append(force)
+        output.set_value(forces)
 
     def _calc_force_W(self, context, output: BasicVector):
         output.SetFromVector(sum(self.forces_W(context.get_time()), self._zero))
