@@ -213,10 +213,6 @@ def ServoWithCorrections_(T):
             clipped = np.clip(tau, -self._effort, self._effort)
             return clipped, (clipped != tau).astype(float)
 
-        def _V(self, e):
-            g, n = self._g, self._n
-            return g.M1 * e[:n] + g.M2 * e[n:]
-
         # -- sampled servo ----------------------------------------------------------------------
         def _update(self, context, discrete_state, with_ddq):
             tau, e = self._law(context)
@@ -253,9 +249,8 @@ def ServoWithCorrections_(T):
             if self._period_s > 0:
                 derivatives.SetFromVector(self._A_z @ zeta + context.get_discrete_state(self._forcing).get_value())
             else:
-                zeta_dot = self._A_z @ zeta
-                zeta_dot[self._n:] += self._g.K * self._V(self._x_port.Eval(context) - self._xd_port.Eval(context))
-                derivatives.SetFromVector(zeta_dot)
+                e = self._x_port.Eval(context) - self._xd_port.Eval(context)
+                derivatives.SetFromVector(self._A_z @ zeta + self._KV @ e)
 
     return Impl
 
