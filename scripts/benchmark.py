@@ -231,7 +231,7 @@ def desired_trajectory(run) -> PiecewisePolynomial:
 
 
 def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push: bool = True,
-                    sensor: bool = False):
+                    sensor: str | None = None):
     """The same physical job as build_diagram(scenario), from Drake's C++ systems (and PushSource).
 
         TrajectorySource(x_d) --> PidController --+
@@ -244,9 +244,11 @@ def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push
     M(q)(q̈_d + kp e + kd ė) + C(q, v)v − τ_g: a full inverse dynamics every evaluation, a
     different (coupled, state-dependent) gain, so not the same job.
 
-    With `sensor`, a ZeroOrderHold of the plant's reaction forces at the sensor period (an
+    With `sensor="cpp"`, a ZeroOrderHold of the plant's reaction forces at the sensor period (an
     abstract-valued C++ hold) also samples the physics our ForceSensorModel reads: one forward and
-    inverse dynamics pass per sample, what a sensor costs without Python. Returns (diagram, info).
+    inverse dynamics pass per sample, what a sensor costs without Python. With `sensor="python"`,
+    our ForceSensorModel itself reads them (its reading feeds nothing): the least any diagram with
+    our Python sensor costs. Returns (diagram, info).
     """
     builder = DiagramBuilder()
     arm = add_arm(builder=builder, model_path=scenario.arm.model or None, tool_frame=scenario.arm.tool_frame,
@@ -280,10 +282,16 @@ def build_reference(scenario: Scenario, trajectory: PiecewisePolynomial, *, push
     if push and scenario.pushes:
         pushes = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
         builder.Connect(pushes.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
-    if sensor:
+    if sensor == "cpp":
         reactions = AbstractValue.Make([SpatialForce()] * plant.num_joints())
         hold = builder.AddNamedSystem("reference.sensor", ZeroOrderHold(scenario.sensor.period_s, reactions))
         builder.Connect(plant.get_reaction_forces_output_port(), hold.get_input_port())
+    elif sensor == "python":
+        c = scenario.sensor
+        model = builder.AddNamedSystem("force_sensor", ForceSensorModel(
+            arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias, range_=c.range))
+        builder.Connect(plant.get_reaction_forces_output_port(), model.GetInputPort("reaction_forces"))
+        builder.Connect(state, model.GetInputPort("x_measured"))
     logger = LogVectorOutput(state, builder, publish_period=scenario.log_period_s)
     diagram = builder.Build()
     diagram.set_name("reference")
@@ -381,8 +389,8 @@ def bench_paper_scenarios(*, reps, log) -> list:
         where = entry_point_wall_times(scenario) if name in WHERE_TIME_GOES else None
         trajectory = desired_trajectory(run)
         reference = {}
-        for label, push, sensor in (("reference_push", True, False), ("reference_no_push", False, False),
-                                    ("reference_sensor", True, True)):
+        for label, push, sensor in (("reference_push", True, None), ("reference_no_push", False, None),
+                                    ("reference_sensor", True, "cpp"), ("reference_python_sensor", True, "python")):
             (ref_diagram, info), ref_build = _median_build(
                 lambda: build_reference(scenario, trajectory, push=push, sensor=sensor))
             make_ref = lambda: make_reference_simulator(scenario, ref_diagram, info)  # noqa: E731
@@ -409,13 +417,16 @@ def bench_paper_scenarios(*, reps, log) -> list:
             "ours_over_reference_push_min": ours["wall_s_min"] / reference["reference_push"]["wall_s_min"],
             "ours_over_reference_sensor": ours["wall_s_median"] / reference["reference_sensor"]["wall_s_median"],
             "ours_over_reference_sensor_min": ours["wall_s_min"] / reference["reference_sensor"]["wall_s_min"],
+            "python_sensor_over_reference_push": (reference["reference_python_sensor"]["wall_s_median"]
+                                                  / reference["reference_push"]["wall_s_median"]),
             "ours_over_reference_no_push_min": ours["wall_s_min"] / reference["reference_no_push"]["wall_s_min"],
         }
         rows.append(row)
         log(f"  {name}: ours {ours['wall_s_median']:.3f} s (RTF {ours['real_time_factor']:.1f}), "
             f"reference {reference['reference_push']['wall_s_median']:.3f} s with the push, "
             f"{reference['reference_no_push']['wall_s_median']:.3f} s without, "
-            f"{reference['reference_sensor']['wall_s_median']:.3f} s with the push and sampled reaction forces; "
+            f"{reference['reference_sensor']['wall_s_median']:.3f} s with the push and sampled reaction forces, "
+            f"{reference['reference_python_sensor']['wall_s_median']:.3f} s with the push and our Python sensor; "
             f"ours/ref {row['ours_over_reference_push']:.1f}× / {row['ours_over_reference_no_push']:.1f}× / "
             f"{row['ours_over_reference_sensor']:.1f}×")
     return rows
@@ -804,21 +815,26 @@ def markdown(result: dict) -> str:
              "The third reference adds what only our diagram computes and no Python is needed for: a C++ "
              "ZeroOrderHold of the plant's reaction forces at the sensor period (“ref + sensor physics”), i.e. the "
              "forward and inverse dynamics pass per sample that a physics-based force sensor needs. It separates the "
-             "cost of the sensor's physics from the cost of doing the rest in Python.", "",
+             "cost of the sensor's physics from the cost of doing the rest in Python. The fourth puts our Python "
+             "ForceSensorModel itself into the reference (“ref + our sensor”, its reading feeding nothing): the least "
+             "that any diagram keeping our sensor can cost, whatever the servo, source and monitors are made of.", "",
              "| scenario | build (ms) | ours (s) | RTF | steps / deriv. evals | ref, PushSource (s) | ref, no push (s) "
-             "| ref + sensor physics (s) | ref steps / evals | ours / ref (push) | ours / ref (no push) "
-             "| ours / ref + sensor physics | max \\|q_ours − q_ref\\| (rad) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| ref + sensor physics (s) | ref + our sensor (s) | ref steps / evals | ours / ref (push) "
+             "| ours / ref (no push) | ours / ref + sensor physics | ref + our sensor / ref (push) "
+             "| max \\|q_ours − q_ref\\| (rad) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["paper_scenarios"]:
         o, rp, rn, rs = r["ours"], r["reference_push"], r["reference_no_push"], r["reference_sensor"]
+        ry = r["reference_python_sensor"]
         t = lambda x: f"{x['wall_s_median']:.3f} ({x['wall_s_min']:.3f})"  # noqa: E731
         push_col = t(rp) if r["pushes"] else f"{t(rp)}, no push in scenario"
         lines.append(f"| {r['scenario']} | {r['build']['build_s_median'] * 1e3:.1f} | {t(o)} | "
                      f"{o['real_time_factor']:.1f} | {o['steps']} / {o['derivative_evaluations']} | {push_col} | "
-                     f"{t(rn)} | {t(rs)} | {rp['steps']} / {rp['derivative_evaluations']} | "
+                     f"{t(rn)} | {t(rs)} | {t(ry)} | {rp['steps']} / {rp['derivative_evaluations']} | "
                      f"{r['ours_over_reference_push']:.1f}× ({r['ours_over_reference_push_min']:.1f}×) | "
                      f"{r['ours_over_reference_no_push']:.1f}× ({r['ours_over_reference_no_push_min']:.1f}×) | "
                      f"{r['ours_over_reference_sensor']:.1f}× ({r['ours_over_reference_sensor_min']:.1f}×) | "
+                     f"{r['python_sensor_over_reference_push']:.1f}× | "
                      f"{rp['max_abs_q_minus_ours_rad']:.1e} |")
     lines += ["", f"Integrator (all): {result['paper_scenarios'][0]['integrator']}; reference build "
               f"{result['paper_scenarios'][0]['reference_push']['build_s_median'] * 1e3:.1f} ms.", "",
