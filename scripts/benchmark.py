@@ -11,9 +11,11 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
    compensation summed by an Adder, a ZeroOrderHold at the servo period on the torque, tracking our
    run's logged x_desired from a TrajectorySource (first-order hold), same integrator, same start;
    the push comes from our Python PushSource (Drake has no C++ time-varying spatial-force source),
-   so the reference is also timed without the push (pure C++), and a third time with a C++
+   so the reference is also timed without the push (pure C++), a third time with a C++
    ZeroOrderHold sampling the plant's reaction forces at the sensor period (the physics a force
-   sensor needs, without Python); ours / reference per scenario;
+   sensor needs, without Python) and a fourth time with our Python ForceSensorModel in it (the
+   least a diagram keeping that sensor costs); ours / reference per scenario; and, for two
+   scenarios, where our wall time goes, by entry point (entry_point_wall_times);
 3. the cost of one kernel update from Python (Jacobian + 6×6 solve), the Jacobian alone, and the
    SVD/eigen-based sensibility() for contrast, in µs over random configurations;
 4. the end-to-end wall time of `python scripts/reproduce_paper.py --out <tmp>` (a subprocess);
