@@ -34,19 +34,14 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
     def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float, task_gain_per_s: float,
                  feedback: str = "desired", X_ref=None, min_singular_value: float = 0.0):
         super().__init__()
-        n = arm.n
-        self._arm = arm
-        self._independent = list(independent)
-        self._n, self._m = n, len(self._independent)
-        self._omega = np.asarray(rate_rad_per_s, float)
+        self._set_kernel_law(arm, independent, rate_rad_per_s, min_singular_value)
         self._period_s = period_s
         self._K = task_gain_per_s
         self._measured = feedback == "measured"
-        self._min_sigma = min_singular_value
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
         q0 = np.asarray(q0, float)
         qdot, D, metrics, status = self._rates(q0)
-        self._declare_anchor_ports(n, self._m, self._anchor_vector(q0, qdot, 0.0, 1, status, metrics), D)
+        self._declare_anchor_ports(self._anchor_vector(q0, qdot, 0.0, 1, status, metrics), D)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._step)
 
     def _anchor_vector(self, q, qdot, t, count, status, metrics):

@@ -85,8 +85,17 @@ class AnchoredTrajectorySource(LeafSystem):
     `x_desired` = [q_a + min(t − t_a, t_stop)·q̇_a, q̇_a (0 from t_stop on)], `a_desired` (zero),
     `kernel_direction` and `anchor`. Subclasses write the states in their events."""
 
-    def _declare_anchor_ports(self, n: int, m: int, anchor0, D0) -> None:
-        self._n, self._m = n, m
+    def _set_kernel_law(self, arm, independent, rate_rad_per_s, min_singular_value: float) -> None:
+        """What both laws are given: the arm, its independent joints with their rates ω (rad/s),
+        and the smallest singular value of the Jacobian below which they hold."""
+        self._arm = arm
+        self._independent = list(independent)
+        self._n, self._m = arm.n, len(self._independent)
+        self._omega = np.asarray(rate_rad_per_s, float)
+        self._min_sigma = min_singular_value
+
+    def _declare_anchor_ports(self, anchor0, D0) -> None:
+        n = self._n
         self._anchor = self.DeclareDiscreteState(anchor0)
         self._D = self.DeclareDiscreteState(D0.ravel(order="F"))
         self._q_port = self.DeclareVectorInputPort("q_measured", n)
@@ -134,13 +143,9 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
                  min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
                  X_ref=None, integration: str = "euler", pose_feedback_gain_per_s: float = 0.0):
         super().__init__()
+        self._set_kernel_law(arm, independent, rate_rad_per_s, min_singular_value)
         n = arm.n
-        self._arm = arm
-        self._independent = list(independent)
-        self._n, self._m = n, len(self._independent)
-        self._omega = np.asarray(rate_rad_per_s, float)
         self._mode = anchor
-        self._min_sigma = min_singular_value
         self._margin = limit_margin_rad
         self._iterations = manifold_iterations
         self._midpoint_step_s = period_s if integration == "midpoint" and period_s > 0 else 0.0
@@ -156,7 +161,7 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
                 f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
                 f"kernel dimension {metrics[1]})")
 
-        self._declare_anchor_ports(n, self._m, self._anchor_vector(q0, 0.0, 1, status, D0, metrics), D0)
+        self._declare_anchor_ports(self._anchor_vector(q0, 0.0, 1, status, D0, metrics), D0)
         if period_s > 0:
             # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
             # bit-identical and the integrator takes no extra sliver steps between them; the event

@@ -170,10 +170,8 @@ def ServoWithCorrections_(T):
             w = context.get_continuous_state_vector().CopyToVector() - e  # [z − Δq, ż − Δq̇]
             if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
-            if self._ns_ratio < 1:
-                tau = self._null_space_compliant_pd(w) + self._g.inertia * self._ad_port.Eval(context)
-            else:
-                tau = self._PD @ w + self._g.inertia * self._ad_port.Eval(context)
+            pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._PD @ w
+            tau = pd + self._g.inertia * self._ad_port.Eval(context)
             if self._gravity:
                 tau -= self._plant.CalcGravityGeneralizedForces(self._context)
             if self._feedforward:
