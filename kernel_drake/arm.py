@@ -22,20 +22,28 @@ Everything the default model needs ships in `models/` (no remote `package://` do
 * *Missing inertias* stay an error: every link moved by a chain joint must have mass.
 """
 
-from __future__ import annotations
-
 import logging
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
-from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex, PrismaticJoint, RevoluteJoint
+from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex, RevoluteJoint
 
-from kernel_drake.model_file import ArmModelError, ModelFile, parse, prepare
+from kernel_drake.chain import (
+    check_actuators,
+    check_inertias,
+    ensure_actuators,
+    outboard_bodies,
+    path_to_world,
+    revolute_chain,
+    weld_side_joints,
+)
+from kernel_drake.config import scenario_error, scenario_numbers
+from kernel_drake.model_file import ArmModelError, parse, prepare
+from kernel_drake.sensibility import sensibility
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 DEFAULT_MODEL = MODELS_DIR / "vs6354b_7dof.urdf"
@@ -45,6 +53,39 @@ SENSOR_JOINT = "ft_sensor"
 # `scripts/choose_start.py` reproduces the choice (tool in front at working height, the kernel
 # pairing the paper reports, the best-conditioned such posture). See models/README.md.
 PAPER_START_Q_RAD = (0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 0.3)
+
+
+@dataclass
+class ArmConfig:
+    """The arm and where it starts."""
+
+    model: str = ""  # URDF/SDFormat path, relative to the scenario file; "" = the paper's arm
+    tool_frame: str = "tool"
+    base_frame: str = ""  # "" = the model's root body
+    q0_rad: list[float] = field(default_factory=lambda: list(PAPER_START_Q_RAD))
+
+    def validate(self, source: str) -> None:
+        scenario_numbers(source, "arm.q0_rad", self.q0_rad)
+        if not self.tool_frame:
+            raise scenario_error(source, "arm.tool_frame", "must not be empty")
+
+    def start(self, arm, source: str) -> np.ndarray:
+        """q0 checked against the model: its size, the joint limits, a non-singular start."""
+        q0 = np.asarray(self.q0_rad, float)
+        if q0.size != arm.n:
+            raise scenario_error(source, "arm.q0_rad", f"expected {arm.n} joint angles for {arm.model_path.name}, got {q0.size}")
+        lo, hi = arm.q_lower_rad, arm.q_upper_rad
+        outside = np.flatnonzero((q0 < lo) | (q0 > hi))
+        if outside.size:
+            j = outside[0]
+            raise scenario_error(source, f"arm.q0_rad[{j}]", f"{q0[j]:.4g} rad is outside the limits "
+                         f"[{lo[j]:.4g}, {hi[j]:.4g}] of {arm.joint_names[j]}")
+        s = sensibility(arm, q0)
+        if s.is_singular:
+            raise scenario_error(source, "arm.q0_rad", f"singular start configuration (kernel dimension {s.dim_sf0}, "
+                         f"smallest singular value of the Jacobian {s.sigma_min:.2e})")
+        return q0
+
 
 
 @dataclass(frozen=True)
@@ -127,23 +168,8 @@ class Arm:
         """Bodies whose weight and push the sensor carries (the subtree beyond the weld)."""
         if self.sensor_joint is None:
             return []
-        indices = _outboard_bodies(self.plant, self.sensor_joint.child_body().index())
+        indices = outboard_bodies(self.plant, self.sensor_joint.child_body().index())
         return [self.plant.get_body(i) for i in sorted(indices)]
-
-
-def _outboard_bodies(plant: MultibodyPlant, body_index) -> set:
-    """`body_index` and every body beyond it in the tree (away from the world)."""
-    children = {}
-    for j in plant.GetJointIndices():
-        joint = plant.get_joint(j)
-        children.setdefault(joint.parent_body().index(), []).append(joint.child_body().index())
-    found, stack = set(), [body_index]
-    while stack:
-        b = stack.pop()
-        if b not in found:
-            found.add(b)
-            stack.extend(children.get(b, []))
-    return found
 
 
 def _resolve_model(model_path) -> Path:
@@ -185,153 +211,11 @@ def _tool(plant: MultibodyPlant, instance, path: Path, tool_frame: str) -> Frame
     return plant.GetFrameByName(tool_frame, instance)
 
 
-def _path_to_world(plant: MultibodyPlant, path: Path, tool: Frame) -> list:
-    """The joints from the tool body to the world (tool first): the base-to-tool path."""
-    joint_by_child = {}
-    for j in plant.GetJointIndices():
-        joint = plant.get_joint(j)
-        joint_by_child[joint.child_body().index()] = joint
-    joints, body = [], tool.body().index()
-    while body != plant.world_body().index():
-        joint = joint_by_child.get(body)
-        if joint is None:
-            raise ArmModelError(f"{path}: the tool body is not connected to the world")
-        joints.append(joint)
-        body = joint.parent_body().index()
-    return joints
-
-
-def _default_pose(joint) -> RigidTransform | None:
-    """X_FM of a one-degree-of-freedom joint at its default position, clamped into its limits."""
-    q = float(np.clip(joint.default_positions()[0], joint.position_lower_limits()[0],
-                      joint.position_upper_limits()[0]))
-    if isinstance(joint, RevoluteJoint):
-        return RigidTransform(AngleAxis(q, joint.revolute_axis()), np.zeros(3))
-    if isinstance(joint, PrismaticJoint):
-        return RigidTransform(q * joint.translation_axis())
-    return None
-
-
-def _weld_side_joints(plant: MultibodyPlant, instance, path: Path, on_path: set) -> tuple[str, ...]:
-    """Weld every movable joint of the model that is not on the base-to-tool path."""
-    side = [plant.get_joint(j) for j in plant.GetJointIndices(instance)
-            if plant.get_joint(j).num_velocities() > 0 and j not in on_path]
-    if not side:
-        return ()
-    for joint in side:
-        if _default_pose(joint) is None:
-            raise ArmModelError(
-                f"{path}: joint {joint.name()!r} ({joint.type_name()}) is off the base-to-tool chain; "
-                f"only revolute and prismatic side joints can be welded"
-            )
-    # Couplers (URDF <mimic>) tie side joints together; a welded joint cannot keep one.
-    for constraint in plant.GetConstraintIds():
-        plant.RemoveConstraint(constraint)
-    side_indices = {joint.index() for joint in side}
-    for actuator in _actuators(plant, instance):
-        if actuator.joint().index() in side_indices:
-            plant.RemoveJointActuator(actuator)
-    welded = []
-    for joint in side:
-        name, X_FM = joint.name(), _default_pose(joint)
-        frame_F, frame_M = joint.frame_on_parent().index(), joint.frame_on_child().index()
-        plant.RemoveJoint(joint)
-        plant.WeldFrames(plant.get_frame(frame_F), plant.get_frame(frame_M), X_FM)
-        welded.append(name)
-    return tuple(welded)
-
-
-def _actuators(plant: MultibodyPlant, instance) -> list:
-    """The model's actuators, in index order (before Finalize, where the per-instance query is empty)."""
-    actuators = [plant.get_joint_actuator(a) for a in plant.GetJointActuatorIndices()]
-    return [a for a in actuators if a.model_instance() == instance]
-
-
-def _ensure_actuators(plant: MultibodyPlant, instance, path: Path, chain, model: ModelFile,
-                      default_effort_limit_Nm: float | None) -> tuple[str, ...]:
-    """One actuator per chain joint, in chain order (the plant's actuation input order)."""
-    by_joint = {actuator.joint().index(): actuator for actuator in _actuators(plant, instance)}
-    present = [by_joint[j.index()].index() for j in chain if j.index() in by_joint]
-    if len(present) == len(chain) and present == sorted(present):
-        return ()
-    # Record the existing chain actuators, remove them, add all back in chain order.
-    kept = {}
-    for joint in chain:
-        actuator = by_joint.get(joint.index())
-        if actuator is not None:
-            gains = actuator.get_controller_gains() if actuator.has_controller() else None
-            kept[joint.index()] = (actuator.name(), actuator.effort_limit(), actuator.default_rotor_inertia(),
-                                   actuator.default_gear_ratio(), gains)
-            plant.RemoveJointActuator(actuator)
-    added = []
-    for joint in chain:
-        if joint.index() in kept:
-            name, effort, rotor, ratio, gains = kept[joint.index()]
-        else:
-            effort = model.effort_limits.get(joint.name(), default_effort_limit_Nm)
-            if effort is None:
-                raise ArmModelError(
-                    f"{path}: joint {joint.name()!r} has no actuator and no effort limit (give it "
-                    f"<limit effort=...> or a <transmission>, or pass default_effort_limit_Nm)"
-                )
-            name, rotor, ratio, gains = f"{joint.name()}_actuator", 0.0, 1.0, None
-            added.append(joint.name())
-        actuator = plant.AddJointActuator(name, joint, effort)
-        actuator.set_default_rotor_inertia(rotor)
-        actuator.set_default_gear_ratio(ratio)
-        if gains is not None:
-            actuator.set_controller_gains(gains)
-    return tuple(added)
-
-
-# -- checks (after Finalize) ---------------------------------------------------------------------
-
-def _chain(plant: MultibodyPlant, path: Path, tool: Frame) -> tuple[RevoluteJoint, ...]:
-    """Revolute joints from the world to the tool body, base first."""
-    chain = []
-    for joint in _path_to_world(plant, path, tool):
-        if joint.num_velocities() == 1:
-            if not isinstance(joint, RevoluteJoint):
-                raise ArmModelError(
-                    f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute joints are supported"
-                )
-            chain.append(joint)
-        elif joint.num_velocities() != 0:
-            raise ArmModelError(
-                f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute and fixed joints are supported"
-            )
-    chain.reverse()
-    if len(chain) != plant.num_positions():
-        raise ArmModelError(
-            f"{path}: the model has {plant.num_positions()} degrees of freedom but the base-to-tool "
-            f"chain has {len(chain)}: only serial arms are supported"
-        )
-    if [j.position_start() for j in chain] != list(range(len(chain))):
-        raise ArmModelError(f"{path}: the plant's position order is not the chain order")
-    return tuple(chain)
-
-
-def _check_inertias(plant: MultibodyPlant, path: Path, chain) -> None:
-    """Each link moved by a joint (its bodies up to the next joint) must have mass."""
-    outboard = [_outboard_bodies(plant, j.child_body().index()) for j in chain]
-    for k, joint in enumerate(chain):
-        link = outboard[k] - (outboard[k + 1] if k + 1 < len(chain) else set())
-        if sum(plant.get_body(b).default_mass() for b in link) <= 0.0:
-            names = ", ".join(sorted(plant.get_body(b).name() for b in link))
-            raise ArmModelError(f"{path}: the link moved by {joint.name()!r} ({names}) has no mass/inertia")
-
-
-def _check_actuators(plant: MultibodyPlant, path: Path, chain) -> None:
-    joints = [plant.get_joint_actuator(a).joint().index() for a in plant.GetJointActuatorIndices()]
-    if joints != [j.index() for j in chain]:
-        raise ArmModelError(f"{path}: the actuators are not one per chain joint in chain order")
-
-
 def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=None, *,
             welded=(), added=()) -> Arm:
-    chain = _chain(plant, path, tool)
-    _check_inertias(plant, path, chain)
-    _check_actuators(plant, path, chain)
+    chain = revolute_chain(plant, path, tool)
+    check_inertias(plant, path, chain)
+    check_actuators(plant, path, chain)
     sensor = plant.GetJointByName(SENSOR_JOINT, instance) if plant.HasJointNamed(SENSOR_JOINT, instance) else None
     if sensor is not None and sensor.num_velocities() != 0:
         raise ArmModelError(f"{path}: joint {SENSOR_JOINT!r} must be a weld (fixed) joint")
@@ -346,16 +230,16 @@ def _build(plant: MultibodyPlant, path: Path, *, tool_frame: str, base_frame: st
     instance = parse(plant, path, model, package_paths)
     base = _weld_base(plant, instance, path, base_frame)
     tool = _tool(plant, instance, path, tool_frame)
-    on_path = _path_to_world(plant, path, tool)
-    welded = _weld_side_joints(plant, instance, path, {j.index() for j in on_path})
-    chain = [j for j in reversed(_path_to_world(plant, path, tool)) if j.num_velocities() > 0]
+    on_path = path_to_world(plant, path, tool)
+    welded = weld_side_joints(plant, instance, path, {j.index() for j in on_path})
+    chain = [j for j in reversed(path_to_world(plant, path, tool)) if j.num_velocities() > 0]
     for joint in chain:
         if not isinstance(joint, RevoluteJoint):
             raise ArmModelError(
                 f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute joints are supported"
             )
-    added = _ensure_actuators(plant, instance, path, chain, model, default_effort_limit_Nm)
-    plant.Finalize()
+    added = ensure_actuators(plant, instance, path, chain, model, default_effort_limit_Nm)
+    _finalize(plant)
     return _finish(plant, instance, path, base, tool, scene_graph, welded=welded, added=added)
 
 
@@ -367,7 +251,14 @@ class _ContinuousJointLimitFilter(logging.Filter):
         return "does not handle joint limits for continuous models" not in record.getMessage()
 
 
-logging.getLogger("drake").addFilter(_ContinuousJointLimitFilter())
+def _finalize(plant: MultibodyPlant) -> None:
+    """plant.Finalize(), without Drake's continuous-plant joint-limit warning (and only there)."""
+    drake_log, quiet = logging.getLogger("drake"), _ContinuousJointLimitFilter()
+    drake_log.addFilter(quiet)
+    try:
+        plant.Finalize()
+    finally:
+        drake_log.removeFilter(quiet)
 
 
 def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | None = None,

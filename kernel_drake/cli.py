@@ -1,7 +1,7 @@
 """What the scripts share: turning bad input into one clear line and exit code 2."""
 
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 from kernel_drake.arm import ArmModelError
 from kernel_drake.scenario import ScenarioError

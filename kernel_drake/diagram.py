@@ -10,32 +10,36 @@
 `simulate(scenario)` runs it and returns a `kernel_drake.results.Run` of the logged signals.
 """
 
+from __future__ import annotations
+
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
+from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
-from kernel_drake.arm import ArmModelError, add_arm
+from kernel_drake.arm import Arm, ArmModelError, add_arm
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_sensor import ForceSensorModel
-from kernel_drake.kernel_source import KernelTrajectorySource
+from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.monitor import OrientationErrorMonitor
 from kernel_drake.pushes import PushSource
+from kernel_drake.recording import add_visualization
+from kernel_drake.results import KINDS, Run
 from kernel_drake.scenario import Scenario, ScenarioError
-from kernel_drake.sensibility import SingularConfigurationError, sensibility
+from kernel_drake.sensibility import SingularConfigurationError
 from kernel_drake.servo import ServoGains, ServoWithCorrections
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Handles:
     """Named parts of a built diagram."""
 
-    arm: object
-    source: KernelTrajectorySource
+    arm: Arm
+    source: AnchoredTrajectorySource
     servo: ServoWithCorrections
     sensor: ForceSensorModel | None
     push: PushSource | None
@@ -51,149 +55,145 @@ class Handles:
         return self.arm.plant
 
 
-def _check_against_arm(scenario: Scenario, arm, source: str):
-    """Fields that need the model: sizes, joint names, limits, a non-singular start."""
-    n = arm.n
-    q0 = np.asarray(scenario.arm.q0_rad, float)
-    if q0.size != n:
-        raise ScenarioError(f"{source}: arm.q0_rad: expected {n} joint angles for {arm.model_path.name}, got {q0.size}")
-    lo, hi = arm.q_lower_rad, arm.q_upper_rad
-    outside = np.flatnonzero((q0 < lo) | (q0 > hi))
-    if outside.size:
-        j = outside[0]
-        raise ScenarioError(f"{source}: arm.q0_rad[{j}]: {q0[j]:.4g} rad is outside the limits "
-                            f"[{lo[j]:.4g}, {hi[j]:.4g}] of {arm.joint_names[j]}")
-    independent = []
-    for name in scenario.kernel.independent_joints:
-        if name not in arm.joint_names:
-            raise ScenarioError(f"{source}: kernel.independent_joints: no joint {name!r} in "
-                                f"{arm.model_path.name} (joints: {', '.join(arm.joint_names)})")
-        independent.append(arm.joint_names.index(name))
-    if len(independent) != n - 6:
-        raise ScenarioError(f"{source}: kernel.independent_joints: a {n}-joint arm has {n - 6} independent "
-                            f"kernel parameter(s), {len(independent)} named")
-    s = sensibility(arm, q0)
-    if s.is_singular:
-        raise ScenarioError(f"{source}: arm.q0_rad: singular start configuration (kernel dimension "
-                            f"{s.dim_sf0}, smallest singular value of the Jacobian {s.sigma_min:.2e})")
-    return q0, independent
-
-
-def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>"):
-    """Build the diagram of `scenario`; returns (diagram, Handles).
-
-    Raises ScenarioError (one line: source, field, reason) for what only the model can check.
-    """
-    builder = DiagramBuilder()
+def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str) -> Arm:
+    """The arm's plant (continuous) and SceneGraph; a model error names the `arm.model` field."""
+    a = scenario.arm
     try:
-        arm = add_arm(builder=builder, model_path=scenario.arm.model or None,
-                      tool_frame=scenario.arm.tool_frame, base_frame=scenario.arm.base_frame or None)
+        return add_arm(builder=builder, model_path=a.model or None, tool_frame=a.tool_frame,
+                       base_frame=a.base_frame or None)
     except ArmModelError as error:
         raise ScenarioError(f"{source}: arm.model: {error}") from None
-    plant = arm.plant
-    n = arm.n
-    q0, independent = _check_against_arm(scenario, arm, source)
-    X_ref = arm.tool_pose(q0)
 
+
+def _add_trajectory_source(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref,
+                           source: str) -> AnchoredTrajectorySource:
+    """The kernel source of the paper (or the pseudo-inverse baseline), named "kernel_source"."""
     k = scenario.kernel
+    law = dict(arm=arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s, X_ref=X_ref,
+               min_singular_value=k.min_singular_value)
     try:
         if k.method == "pseudoinverse":
-            kernel = PseudoInverseNullSpaceSource(
-                arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s,
-                period_s=scenario.servo.period_s, task_gain_per_s=k.task_gain_per_s, feedback=k.feedback,
-                X_ref=X_ref, min_singular_value=k.min_singular_value)
+            system = PseudoInverseNullSpaceSource(**law, period_s=scenario.servo.period_s,
+                                                  task_gain_per_s=k.task_gain_per_s, feedback=k.feedback)
         else:
-            kernel = KernelTrajectorySource(
-                arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s, period_s=k.period_s,
-                anchor=k.anchor, min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad,
-                manifold_iterations=k.manifold_iterations, X_ref=X_ref, integration=k.integration,
+            system = KernelTrajectorySource(
+                **law, period_s=k.period_s, anchor=k.anchor, limit_margin_rad=k.limit_margin_rad,
+                manifold_iterations=k.manifold_iterations, integration=k.integration,
                 pose_feedback_gain_per_s=k.pose_feedback_gain_per_s)
     except SingularConfigurationError as error:
         raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
-    kernel.set_name("kernel_source")
-    builder.AddSystem(kernel)
+    return builder.AddNamedSystem("kernel_source", system)
 
+
+def _add_servo(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0,
+               source_system: AnchoredTrajectorySource) -> tuple[ServoWithCorrections, ServoGains]:
+    """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0)."""
     v = scenario.servo
     gains = ServoGains.from_rule(arm, q0, bandwidth_rad_per_s=v.bandwidth_rad_per_s, damping_ratio=v.damping_ratio,
                                  correction_gain=v.correction_gain, m1_per_s2=v.m1_per_s2, m2_per_s=v.m2_per_s, m3=v.m3)
     servo = builder.AddNamedSystem("servo", ServoWithCorrections(
         arm, gains, period_s=v.period_s, gravity_compensation=v.gravity_compensation,
         force_feedforward=v.force_feedforward, null_space_stiffness_ratio=v.null_space_stiffness_ratio,
-        independent=independent))
+        kernel_basis=source_system.law.solve))
+    return servo, gains
 
+
+def _add_sensor(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm,
+                source: str) -> tuple[ForceSensorModel | None, OutputPort]:
+    """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one."""
+    c, plant = scenario.sensor, arm.plant
+    if arm.sensor_joint is None:
+        if scenario.servo.force_feedforward != "none":
+            raise ScenarioError(f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
+                                "(set servo.force_feedforward: none, or use a model with that weld)")
+        return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
+    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel(
+        arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias,
+        noise_std=c.noise_std, range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s))
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("x_measured"))
+    if c.noise_std:
+        noise = builder.AddNamedSystem("force_sensor.noise", RandomSource(
+            RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s))
+        builder.Connect(noise.get_output_port(), sensor.GetInputPort("noise"))
+    return sensor, sensor.GetOutputPort("wrench_sensor")
+
+
+def _add_pushes(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> tuple[PushSource | None, OutputPort]:
+    """The pushes on the last link (named "pushes") and the total push force in W (zeros without)."""
+    if not scenario.pushes:  # nothing to apply: no Python call at every derivative evaluation
+        return None, builder.AddNamedSystem("no_push", ConstantVectorSource(np.zeros(3))).get_output_port()
+    push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
+    builder.Connect(push.GetOutputPort("spatial_forces"), arm.plant.get_applied_spatial_force_input_port())
+    return push, push.GetOutputPort("force_W")
+
+
+def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort) -> None:
+    """source → servo → plant, the plant state back to both, the sensor's wrench to the servo."""
+    plant, n = arm.plant, arm.n
     state = plant.get_state_output_port()
     builder.Connect(state, servo.GetInputPort("x_measured"))
-    builder.Connect(kernel.GetOutputPort("x_desired"), servo.GetInputPort("x_desired"))
-    builder.Connect(kernel.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
+    builder.Connect(source_system.GetOutputPort("x_desired"), servo.GetInputPort("x_desired"))
+    builder.Connect(source_system.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
     builder.Connect(servo.GetOutputPort("tau"), plant.get_actuation_input_port())
+    builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(state, split.get_input_port())
-    builder.Connect(split.get_output_port(0), kernel.GetInputPort("q_measured"))
+    builder.Connect(split.get_output_port(0), source_system.GetInputPort("q_measured"))
 
-    c = scenario.sensor
-    sensor = None
-    if arm.sensor_joint is not None:
-        sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel(
-            arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias,
-            noise_std=c.noise_std, range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s))
-        builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-        builder.Connect(state, sensor.GetInputPort("x_measured"))
-        if c.noise_std:
-            noise = builder.AddNamedSystem("force_sensor.noise", RandomSource(
-                RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s))
-            builder.Connect(noise.get_output_port(), sensor.GetInputPort("noise"))
-        wrench = sensor.GetOutputPort("wrench_sensor")
-    else:
-        if v.force_feedforward != "none":
-            raise ScenarioError(f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld")
-        wrench = builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
-    builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
 
-    if scenario.pushes:
-        push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
-        builder.Connect(push.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
-        push_W = push.GetOutputPort("force_W")
-    else:  # nothing to apply: no Python call at every derivative evaluation
-        push = None
-        push_W = builder.AddNamedSystem("no_push", ConstantVectorSource(np.zeros(3))).get_output_port()
-
+def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) -> dict:
+    """The measured (plant state) and theoretical (x_desired) pose monitors, "monitor.<kind>"."""
+    inputs = {"measured": arm.plant.get_state_output_port(), "theoretical": source_system.GetOutputPort("x_desired")}
     monitors = {}
-    for name, port in (("measured", state), ("theoretical", kernel.GetOutputPort("x_desired"))):
-        monitor = builder.AddNamedSystem(f"monitor.{name}", OrientationErrorMonitor(arm, X_ref))
-        builder.Connect(port, monitor.get_input_port())
-        monitors[name] = monitor
+    for kind in KINDS:
+        monitors[kind] = builder.AddNamedSystem(f"monitor.{kind}", OrientationErrorMonitor(arm, X_ref))
+        builder.Connect(inputs[kind], monitors[kind].get_input_port())
+    return monitors
 
-    period = scenario.log_period_s
-    logged = {
-        "x": state,
-        "x_desired": kernel.GetOutputPort("x_desired"),
-        "anchor": kernel.GetOutputPort("anchor"),
-        "kernel_direction": kernel.GetOutputPort("kernel_direction"),
-        "tau": servo.GetOutputPort("tau"),
-        "z": servo.GetOutputPort("z"),
-        "saturated": servo.GetOutputPort("saturated"),
-        "wrench_sensor": wrench,
-        "push_W": push_W,
-    }
-    for name, monitor in monitors.items():
-        logged[f"{name}.pose_error"] = monitor.GetOutputPort("pose_error")
+
+def _add_loggers(*, builder: DiagramBuilder, ports: dict, period_s: float) -> dict:
+    """A `LogVectorOutput` per port, named "log.<name>", every `period_s`."""
     loggers = {}
-    for name, port in logged.items():
-        logger = LogVectorOutput(port, builder, publish_period=period)
-        logger.set_name(f"log.{name}")
-        loggers[name] = logger
+    for name, port in ports.items():
+        loggers[name] = LogVectorOutput(port, builder, publish_period=period_s)
+        loggers[name].set_name(f"log.{name}")
+    return loggers
 
+
+def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>"):
+    """Build the diagram of `scenario`; returns (diagram, Handles).
+
+    Validates the scenario first (as the scripts do) and raises ScenarioError (one line: source,
+    field, reason), also for what only the model can check.
+    """
+    scenario.validate(source)
+    builder = DiagramBuilder()
+    arm = _add_arm(builder=builder, scenario=scenario, source=source)
+    q0 = scenario.arm.start(arm, source)
+    independent = scenario.kernel.independent_indices(arm, source)
+    X_ref = arm.tool_pose(q0)
+    kernel = _add_trajectory_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
+                                    X_ref=X_ref, source=source)
+    servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel)
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source)
+    push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
+    _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
+    monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
+    logged = {"x": arm.plant.get_state_output_port(), "x_desired": kernel.GetOutputPort("x_desired"),
+              "anchor": kernel.GetOutputPort("anchor"), "kernel_direction": kernel.GetOutputPort("kernel_direction"),
+              "tau": servo.GetOutputPort("tau"), "z": servo.GetOutputPort("z"),
+              "saturated": servo.GetOutputPort("saturated"), "wrench_sensor": wrench, "push_W": push_W,
+              **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS}}
+    loggers = _add_loggers(builder=builder, ports=logged, period_s=scenario.log_period_s)
+    extra = {}
     if meshcat is not None:
-        from kernel_drake.recording import add_visualization
-
         extra = add_visualization(builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref,
                                   scenario=scenario)
-    else:
-        extra = {}
-
     diagram = builder.Build()
     diagram.set_name("kernel_drake")
-    return diagram, Handles(arm, kernel, servo, sensor, push, monitors, loggers, gains, X_ref, q0, extra)
+    return diagram, Handles(arm=arm, source=kernel, servo=servo, sensor=sensor, push=push, monitors=monitors,
+                            loggers=loggers, gains=gains, X_ref=X_ref, q0=q0, extra=extra)
 
 
 def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Simulator:
@@ -237,8 +237,6 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles):
     A blow-up (non-finite or exploding state) or a failure inside Drake stops the run early;
     the Run keeps the logs up to that moment and says why in `stats["stopped_early"]`.
     """
-    from kernel_drake.results import Run
-
     simulator = make_simulator(scenario, diagram, handles)
     stop = {}
     simulator.set_monitor(_watchdog(diagram, handles, stop))

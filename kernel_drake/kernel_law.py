@@ -38,6 +38,11 @@ from kernel_drake.sensibility import (
     jacobian_metrics,
 )
 
+# The one calibrated number (issue: reproduce the paper): the q7 rate that makes the single
+# kernel trajectory's theoretical orientation error at 3 s equal the paper's 0.1846 rad.
+# `scripts/calibrate_rate.py` recomputes it.
+CALIBRATED_Q7_RATE_RAD_PER_S = 0.25876
+
 
 class HoldReason(IntEnum):
     """Why the self-motion of a trajectory source holds (MOVING: it does not)."""
@@ -181,7 +186,7 @@ class LinearKernelLaw:
         """Follow planned anchors from q for duration_s, re-anchored every period_s: the first hold
         reason met (MOVING if none), JOINT_LIMIT if a joint comes within the margin of a limit."""
         D_previous = None
-        for _ in range(int(round(duration_s / period_s)) + 1):
+        for _ in range(round(duration_s / period_s) + 1):
             D, reason, _ = self.direction(q, D_previous)
             if reason != HoldReason.MOVING:
                 return reason

@@ -36,67 +36,102 @@ removed (the docstring of kernel_drake.manifold says what it costs and how it re
 pseudo-inverse the paper avoids).
 
 Safety (a continuous plant ignores joint limits, so the desired trajectory must respect them):
-at every anchor the source computes the smallest singular value σ_min of the 6×n Jacobian; it
-holds still (q̇_d = 0, and stays held) when σ_min < `min_singular_value`, when the kernel cannot
-be computed, when D would point against the previous direction (a turning point of the linear
-law: continuity), or when D·ω exceeds a joint's velocity limit. Within a segment it stops short
-of the first joint position limit by `limit_margin_rad` (t_stop).
+every anchor applies the hold rule of `kernel_drake.kernel_law` (singular, turning point,
+velocity limit; once held, the source stays held) and each segment stops `limit_margin_rad`
+short of the first joint position limit.
 
-State (discrete, written only by the events): the anchor [q_a (n), q̇_a = D·ω (n; 0 when held),
-t_a, count, status, t_stop, σ_min, dim SF_0] and the direction D (n×m, column-major). The
-kernel dimension is n − rank J (rank tolerance of kernel_drake.sensibility); when it is not
-n − 6 the source holds, as it does below `min_singular_value`.
+State (discrete, written only by the anchor update, a periodic unrestricted-update event that
+is also declared as a forced one, so `CalcForcedUnrestrictedUpdate` takes one anchor by hand):
+the anchor (`kernel_drake.kernel_law.Anchor`, packed) and the direction D (n×m, column-major).
 """
+
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from kernel_drake.manifold import correct_to_pose, pose_error_vector, pseudo_inverse_step
-from kernel_drake.sensibility import (
-    SingularConfigurationError,
-    continue_direction,
-    KernelSolver,
-    jacobian,
-    jacobian_metrics,
-)
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
+from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S, Anchor, HoldReason, LinearKernelLaw
+from kernel_drake.manifold import correct_to_pose, pseudo_inverse_step
+from kernel_drake.pose import error_vector_W
+from kernel_drake.sensibility import SingularConfigurationError, jacobian
 
-MOVING, HELD_SINGULAR, HELD_TURNING_POINT, HELD_VELOCITY_LIMIT, STOPPED_AT_LIMIT = 0, 1, 2, 3, 4
-STATUS_TEXT = {
-    MOVING: "moving",
-    HELD_SINGULAR: "held: near a singular configuration",
-    HELD_TURNING_POINT: "held: turning point of the independent joints",
-    HELD_VELOCITY_LIMIT: "held: the kernel direction exceeds a joint velocity limit",
-    STOPPED_AT_LIMIT: "stopped short of a joint position limit",
-}
-# Offsets after [q_a, q̇_a] in the anchor state vector.
-T_ANCHOR, COUNT, STATUS, T_STOP, SIGMA_MIN, KERNEL_DIM = range(6)
+_T, _T_STOP = Anchor.T, Anchor.T_STOP
+ANCHOR_SOURCES = ("planned", "measured", "projected")
 
 
-def time_to_limit(q_a, qdot, lower, upper, margin) -> float:
-    """Time (s) until q_a + t·qdot first comes within `margin` of a position limit (inf if never)."""
-    room = np.where(qdot > 0, upper - margin - q_a, lower + margin - q_a)
-    t = np.divide(room, qdot, out=np.full(q_a.shape, np.inf), where=qdot != 0)
-    return float(max(0.0, t.min()))
+@dataclass
+class KernelConfig:
+    """The kernel trajectory (paper section 3): a linear law on the independent joints."""
+
+    independent_joints: list[str] = field(default_factory=lambda: ["joint7"])
+    rate_rad_per_s: list[float] = field(default_factory=lambda: [CALIBRATED_Q7_RATE_RAD_PER_S])
+    period_s: float = 0.0  # re-anchoring ("updating A and L"); 0 = one kernel trajectory
+    # planned: the new anchor is q_d (trajectories generated in advance); measured: the measured
+    # configuration; projected: q_d plus the part of the measured deflection that lies in SF_0.
+    anchor: str = "planned"
+    min_singular_value: float = 0.01  # hold the self-motion below this σ_min of the Jacobian
+    limit_margin_rad: float = 0.05  # stop the self-motion this far short of a joint limit
+    manifold_iterations: int = 0  # Gauss-Newton steps pulling each anchor onto the reference pose
+    integration: str = "euler"  # each segment's direction at its anchor (euler) or its midpoint
+    pose_feedback_gain_per_s: float = 0.0  # online anchors: integral feedback of the measured pose
+    # kernel: the paper's kernel trajectories; pseudoinverse: the conventional method (J⁺ task
+    # feedback plus null-space self-motion, every servo sample; see kernel_drake.baselines).
+    method: str = "kernel"
+    task_gain_per_s: float = 20.0  # pseudoinverse only: K_task
+    feedback: str = "desired"  # pseudoinverse only: pose error of the desired or the measured joints
+
+    def validate(self, source: str) -> None:
+        scenario_choice(source, "kernel.anchor", self.anchor, ANCHOR_SOURCES)
+        if not self.independent_joints:
+            raise scenario_error(source, "kernel.independent_joints", "name at least one joint")
+        if len(set(self.independent_joints)) != len(self.independent_joints):
+            raise scenario_error(source, "kernel.independent_joints", "a joint is named twice")
+        scenario_numbers(source, "kernel.rate_rad_per_s", self.rate_rad_per_s, length=len(self.independent_joints))
+        for name in ("period_s", "min_singular_value", "limit_margin_rad", "task_gain_per_s",
+                     "pose_feedback_gain_per_s"):
+            scenario_number(source, f"kernel.{name}", getattr(self, name), non_negative=True)
+        scenario_choice(source, "kernel.method", self.method, ("kernel", "pseudoinverse"))
+        scenario_choice(source, "kernel.feedback", self.feedback, ("desired", "measured"))
+        scenario_choice(source, "kernel.integration", self.integration, ("euler", "midpoint"))
+        if self.pose_feedback_gain_per_s and (self.anchor == "planned" or self.period_s == 0):
+            raise scenario_error(source, "kernel.pose_feedback_gain_per_s",
+                         "needs online anchors (measured or projected, period_s > 0)")
+        if self.pose_feedback_gain_per_s * self.period_s >= 1.0:
+            raise scenario_error(source, "kernel.pose_feedback_gain_per_s", "gain × period must be below 1 for a stable correction")
+        if self.integration == "midpoint" and self.period_s == 0:
+            raise scenario_error(source, "kernel.integration", "midpoint needs re-anchoring (kernel.period_s > 0)")
+        if not 0 <= self.manifold_iterations <= 10:
+            raise scenario_error(source, "kernel.manifold_iterations", f"must be 0 to 10, got {self.manifold_iterations}")
+
+    def independent_indices(self, arm, source: str) -> list[int]:
+        """Position indices of the independent joints in `arm`, n − 6 of them."""
+        for name in self.independent_joints:
+            if name not in arm.joint_names:
+                raise scenario_error(source, "kernel.independent_joints", f"no joint {name!r} in {arm.model_path.name} "
+                             f"(joints: {', '.join(arm.joint_names)})")
+        if len(self.independent_joints) != arm.n - 6:
+            raise scenario_error(source, "kernel.independent_joints", f"a {arm.n}-joint arm has {arm.n - 6} independent "
+                         f"kernel parameter(s), {len(self.independent_joints)} named")
+        return [arm.joint_names.index(name) for name in self.independent_joints]
+
 
 
 class AnchoredTrajectorySource(LeafSystem):
-    """What the trajectory sources share: an anchor state [q_a, q̇_a, t_a, count, status, t_stop,
-    σ_min, dim SF_0] and a direction state D, the input `q_measured` and the outputs
-    `x_desired` = [q_a + min(t − t_a, t_stop)·q̇_a, q̇_a (0 from t_stop on)], `a_desired` (zero),
-    `kernel_direction` and `anchor`. Subclasses write the states in their events."""
+    """What the trajectory sources share: the law, the anchor and direction states, the input
+    `q_measured` (n, rad) and the outputs `x_desired` (2n: q_d = q_a + min(t − t_a, t_stop)·q̇_a
+    rad, q̇_d = q̇_a rad/s, 0 from t_stop on), `a_desired` (n, rad/s², zero), `kernel_direction`
+    (n·m, D column-major) and `anchor` (`Anchor.size(n)`, the packed `Anchor`).
 
-    def _set_kernel_law(self, arm, independent, rate_rad_per_s, min_singular_value: float) -> None:
-        """What both laws are given: the arm, its independent joints with their rates ω (rad/s),
-        and the smallest singular value of the Jacobian below which they hold."""
-        self._arm = arm
-        self._independent = list(independent)
-        self._n, self._m = arm.n, len(self._independent)
-        self._omega = np.asarray(rate_rad_per_s, float)
-        self._min_sigma = min_singular_value
+    Subclasses give the next anchor in `_next_anchor(context)`; the base declares the update event.
+    """
 
-    def _declare_anchor_ports(self, anchor0, D0) -> None:
+    def __init__(self, law: LinearKernelLaw, anchor0: Anchor, D0: np.ndarray, *, update_period_s: float):
+        super().__init__()
+        self._law = law
+        self._n, self._m = law.n, law.m
         n = self._n
-        self._anchor = self.DeclareDiscreteState(anchor0)
+        self._anchor = self.DeclareDiscreteState(anchor0.to_vector())
         self._D = self.DeclareDiscreteState(D0.ravel(order="F"))
         self._q_port = self.DeclareVectorInputPort("q_measured", n)
         state = {self.time_ticket(), self.xd_ticket()}
@@ -105,11 +140,25 @@ class AnchoredTrajectorySource(LeafSystem):
                                      prerequisites_of_calc={self.nothing_ticket()})
         self.DeclareStateOutputPort("kernel_direction", self._D)
         self.DeclareStateOutputPort("anchor", self._anchor)
+        if update_period_s > 0:
+            # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
+            # bit-identical and the integrator takes no extra sliver steps between them; the update
+            # at t = 0 finds the start anchor there already and does nothing.
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=update_period_s, offset_sec=0.0,
+                                                        update=self._update_anchor)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update_anchor)
 
-    def _unpack(self, context):
-        a = context.get_discrete_state(self._anchor).get_value()
-        D = context.get_discrete_state(self._D).get_value().reshape((self._n, self._m), order="F")
-        return a[: self._n], a[2 * self._n:], D
+    @property
+    def law(self) -> LinearKernelLaw:
+        return self._law
+
+    def anchor(self, context) -> Anchor:
+        """The current anchor."""
+        return Anchor.from_vector(context.get_discrete_state(self._anchor).get_value(), self._n)
+
+    def direction(self, context) -> np.ndarray:
+        """The current direction D (n×m)."""
+        return context.get_discrete_state(self._D).get_value().reshape((self._n, self._m), order="F")
 
     def desired(self, context):
         """(q_d, q̇_d) at the context's time."""
@@ -121,8 +170,8 @@ class AnchoredTrajectorySource(LeafSystem):
         """value[:] = [q_d, q̇_d] at the context's time (runs at every servo sample)."""
         n = self._n
         a = context.get_discrete_state(self._anchor).get_value()
-        elapsed = context.get_time() - a[2 * n + T_ANCHOR]
-        t_stop = a[2 * n + T_STOP]
+        elapsed = context.get_time() - a[2 * n + _T]
+        t_stop = a[2 * n + _T_STOP]
         if elapsed >= t_stop:
             value[:n] = a[:n] + t_stop * a[n:2 * n]
             value[n:] = 0.0
@@ -133,99 +182,65 @@ class AnchoredTrajectorySource(LeafSystem):
     def _calc_x_desired(self, context, output: BasicVector):
         self._write_desired(context, output.get_mutable_value())
 
+    def _update_anchor(self, context, state):
+        """The anchor update: write the next anchor (and its direction), if any."""
+        update = self._next_anchor(context)
+        if update is not None:
+            anchor, D = update
+            state.get_mutable_discrete_state(self._anchor).set_value(anchor.to_vector())
+            if D is not None:
+                state.get_mutable_discrete_state(self._D).set_value(D.ravel(order="F"))
+
+    def _next_anchor(self, context) -> tuple[Anchor, np.ndarray | None] | None:
+        raise NotImplementedError
+
 
 class KernelTrajectorySource(AnchoredTrajectorySource):
-    """Input `q_measured` (n, rad; read by measured/projected anchors only); outputs
-    `x_desired` (2n: q_d rad, q̇_d rad/s), `a_desired` (n, rad/s², zero), `kernel_direction`
-    (n·m), `anchor` (2n + 6: q_a rad, q̇_a rad/s, t_a s, count, status, t_stop s, σ_min, dim SF_0)."""
+    """The paper's kernel trajectories; ports of `AnchoredTrajectorySource` (`q_measured` is read
+    by measured and projected anchors and by pose feedback only)."""
 
     def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
                  min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
                  X_ref=None, integration: str = "euler", pose_feedback_gain_per_s: float = 0.0):
-        super().__init__()
-        self._set_kernel_law(arm, independent, rate_rad_per_s, min_singular_value)
-        n = arm.n
+        law = LinearKernelLaw(arm, independent, rate_rad_per_s, min_singular_value=min_singular_value,
+                              limit_margin_rad=limit_margin_rad)
         self._mode = anchor
-        self._margin = limit_margin_rad
         self._iterations = manifold_iterations
         self._midpoint_step_s = period_s if integration == "midpoint" and period_s > 0 else 0.0
         self._pose_feedback = pose_feedback_gain_per_s * period_s  # per-anchor fraction of the correction
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
-        self._lower, self._upper = arm.q_lower_rad, arm.q_upper_rad
-        self._v_limit = arm.v_limit_rad_per_s
-        self._solve = KernelSolver(n, self._independent)
+        self._arm = arm
+        self._law = law
         q0 = np.asarray(q0, float)
         D0, status, metrics = self._segment_direction(q0, None)
-        if status == HELD_SINGULAR:
+        if status == HoldReason.SINGULAR:
             raise SingularConfigurationError(
                 f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
                 f"kernel dimension {metrics[1]})")
-
-        self._declare_anchor_ports(self._anchor_vector(q0, 0.0, 1, status, D0, metrics), D0)
-        if period_s > 0:
-            # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
-            # bit-identical and the integrator takes no extra sliver steps between them; the event
-            # at t = 0 finds the start anchor there already and does nothing.
-            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._reanchor)
-
-    def _direction(self, q, D_previous):
-        """(D, status, (σ_min, dim SF_0)) at q; D is D_previous (or zeros) when the source must hold."""
-        J = jacobian(self._arm, q)
-        metrics = jacobian_metrics(J)
-        hold = D_previous if D_previous is not None else np.zeros((self._n, self._m))
-        if metrics[0] < self._min_sigma or metrics[1] != self._n - 6:
-            return hold, HELD_SINGULAR, metrics
-        try:
-            # σ_min and the rank are checked above, so the direction needs no check of its own;
-            # an independent joint that barely moves along SF_0 shows up as a too-fast D below.
-            D = self._solve(J)
-        except SingularConfigurationError:
-            return hold, HELD_SINGULAR, metrics
-        try:
-            D = continue_direction(D, D_previous)
-        except SingularConfigurationError:
-            return hold, HELD_TURNING_POINT, metrics
-        if not self._within_velocity_limits(D):
-            return hold, HELD_VELOCITY_LIMIT, metrics
-        return D, MOVING, metrics
-
-    def _within_velocity_limits(self, D) -> bool:
-        return bool((np.abs(D @ self._omega) <= self._v_limit).all())  # (a NaN fails it too)
+        super().__init__(law, law.anchor(q0, 0.0, 1, status, D0, metrics), D0, update_period_s=period_s)
 
     def _segment_direction(self, q, D_previous):
         """The direction of the segment that starts at q: the kernel direction at q (Euler, the
         paper's rule) or, with `integration="midpoint"`, at the segment's predicted midpoint."""
-        D, status, metrics = self._direction(q, D_previous)
-        if self._midpoint_step_s and status == MOVING:
+        law = self._law
+        D, status, metrics = law.direction(q, D_previous)
+        if self._midpoint_step_s and status == HoldReason.MOVING:
             # Only the direction at the midpoint (its σ_min and limits were just checked nearby).
             try:
-                D_mid = self._solve(jacobian(self._arm, q + 0.5 * self._midpoint_step_s * (D @ self._omega)))
+                D_mid = law.solve(jacobian(self._arm, q + 0.5 * self._midpoint_step_s * (D @ law.omega)))
             except SingularConfigurationError:
                 return D, status, metrics
-            if self._within_velocity_limits(D_mid) and float((D_mid * D).sum()) > 0:
+            if law.within_velocity_limits(D_mid) and float((D_mid * D).sum()) > 0:
                 D = D_mid
         return D, status, metrics
 
-    def _anchor_vector(self, q_a, t_a, count, status, D, metrics):
-        qdot = D @ self._omega if status == MOVING else np.zeros(self._n)
-        t_stop = time_to_limit(q_a, qdot, self._lower, self._upper, self._margin) if status == MOVING else 0.0
-        return np.concatenate([q_a, qdot, [t_a, count, status, t_stop, *metrics]])
-
-    def _reanchor(self, context, state):
-        _, a, D = self._unpack(context)
-        t = context.get_time()
-        if a[STATUS] != MOVING or t <= a[T_ANCHOR]:
-            return  # held (stay at the hold configuration), or anchored at this instant already
-        q_d, _ = self.desired(context)
-        if t - a[T_ANCHOR] >= a[T_STOP]:
-            new = self._anchor_vector(q_d, t, a[COUNT], STOPPED_AT_LIMIT, D, (a[SIGMA_MIN], a[KERNEL_DIM]))
-            state.get_mutable_discrete_state(self._anchor).set_value(new)
-            return
+    def _anchor_configuration(self, context, q_d, D):
+        """The new anchor's configuration: q_d (planned), q_measured (measured) or q_d plus the
+        deflection's projection on span(D) = SF_0 (projected); then the optional corrections."""
         q_new = q_d
         if self._mode == "measured":
             q_new = np.array(self._q_port.Eval(context))
         elif self._mode == "projected":
-            # The orthogonal projection of the deflection on span(D) = SF_0 at q_d.
             deflection = self._q_port.Eval(context) - q_d
             q_new = q_d + D @ np.linalg.solve(D.T @ D, D.T @ deflection)
         try:
@@ -233,13 +248,23 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
                 q_new, _ = correct_to_pose(self._arm, q_new, self._X_ref, iterations=self._iterations)
             if self._pose_feedback:
                 q_m = np.array(self._q_port.Eval(context))
-                e_m = pose_error_vector(self._X_ref, self._arm.tool_pose(q_m))
+                e_m = error_vector_W(self._X_ref, self._arm.tool_pose(q_m))
                 q_new = q_new - self._pose_feedback * pseudo_inverse_step(jacobian(self._arm, q_m), e_m)
         except SingularConfigurationError:
-            pass  # the direction below finds the singularity and holds
+            pass  # the direction at q_new finds the singularity and holds
+        return q_new
+
+    def _next_anchor(self, context):
+        a, D = self.anchor(context), self.direction(context)
+        t = context.get_time()
+        if a.status != HoldReason.MOVING or t <= a.t_s:
+            return None  # held (stay at the hold configuration), or anchored at this instant already
+        q_d, _ = self.desired(context)
+        if t - a.t_s >= a.t_stop_s:
+            metrics = (a.sigma_min, a.kernel_dimension)
+            return self._law.anchor(q_d, t, a.count, HoldReason.JOINT_LIMIT, D, metrics), None
+        q_new = self._anchor_configuration(context, q_d, D)
         D_new, status, metrics = self._segment_direction(q_new, D)
-        if status != MOVING:
+        if status != HoldReason.MOVING:
             q_new = q_d
-        new = self._anchor_vector(q_new, t, a[COUNT] + (status == MOVING), status, D_new, metrics)
-        state.get_mutable_discrete_state(self._anchor).set_value(new)
-        state.get_mutable_discrete_state(self._D).set_value(D_new.ravel(order="F"))
+        return self._law.anchor(q_new, t, a.count + (status == HoldReason.MOVING), status, D_new, metrics), D_new

@@ -4,7 +4,7 @@ Gauss-Newton step that pulls a configuration back onto it.
 A kernel trajectory moves along a straight line tangent to this manifold, so it drifts off it by
 O(Δs²) per segment of length Δs; re-anchoring makes the drift first order in the anchor period,
 and this correction removes it: at an anchor q, with e(q) the tool pose error against the
-reference (rotation vector and position, world frame),
+reference (rotation vector and position, world frame: `kernel_drake.pose.error_vector_W`),
 
     q ← q − J⁺(q)·e(q),    J⁺ = Jᵀ(J Jᵀ)⁻¹  (6×n Jacobian [L; A] at q, full row rank).
 
@@ -20,13 +20,8 @@ drift to cancel (e = 0) it is the identity.
 
 import numpy as np
 
+from kernel_drake.pose import error_vector_W
 from kernel_drake.sensibility import SingularConfigurationError, jacobian
-
-
-def pose_error_vector(X_ref, X) -> np.ndarray:
-    """e (6): [rotation vector of R_WT·R_W,refᵀ (rad, world); p_WT − p_W,ref (m)]."""
-    angle_axis = X.rotation().multiply(X_ref.rotation().inverse()).ToAngleAxis()
-    return np.concatenate([angle_axis.axis() * angle_axis.angle(), X.translation() - X_ref.translation()])
 
 
 def pseudo_inverse_step(J: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -41,5 +36,5 @@ def correct_to_pose(arm, q, X_ref, *, iterations: int = 1):
     """Pull q onto the configurations with tool pose X_ref; returns (q, |e| after)."""
     q = np.array(q, dtype=float)
     for _ in range(iterations):
-        q = q - pseudo_inverse_step(jacobian(arm, q), pose_error_vector(X_ref, arm.tool_pose(q)))
-    return q, float(np.linalg.norm(pose_error_vector(X_ref, arm.tool_pose(q))))
+        q = q - pseudo_inverse_step(jacobian(arm, q), error_vector_W(X_ref, arm.tool_pose(q)))
+    return q, float(np.linalg.norm(error_vector_W(X_ref, arm.tool_pose(q))))

@@ -2,29 +2,20 @@
 
 For a configuration q (from the plant state: "measured"; from q_d through the model's forward
 kinematics: "theoretical", as in the paper's figures), with X_WT(q) the tool pose and X_ref the
-reference pose:
+reference pose, the error of `kernel_drake.pose.pose_error`:
 
 * `euler_parameters` (4: e0 = cos(θ/2), then e·sin(θ/2)): the unit quaternion of
   R_refᵀ·R_WT (the rotation from the reference to the current tool frame, in the reference
   frame), with e0 ≥ 0;
-* `orientation_error` (1, rad): θ = 2·atan2(|e|·sin(θ/2), e0), the angle of that rotation;
+* `orientation_error` (1, rad): θ, the angle of that rotation;
 * `position_error` (3, m, world): p_WT − p_W,ref;
 * `pose_error` (8): the three above in one vector [θ, e0, e1, e2, e3, Δx, Δy, Δz], for logging
   (one Python call per sample instead of three).
 """
 
-import math
-
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-
-def pose_error(X_ref, X):
-    """(angle rad, Euler parameters (4), position error (3) in W) of pose X against X_ref."""
-    e = X_ref.rotation().inverse().multiply(X.rotation()).ToQuaternion().wxyz()
-    if e[0] < 0:
-        e = -e
-    angle = 2.0 * math.atan2(math.hypot(e[1], e[2], e[3]), e[0])
-    return angle, e, X.translation() - X_ref.translation()
+from kernel_drake.pose import pose_error
 
 
 class OrientationErrorMonitor(LeafSystem):
@@ -47,11 +38,11 @@ class OrientationErrorMonitor(LeafSystem):
 
     def _calc_pose_error(self, context, output: BasicVector):
         self._arm.plant.SetPositions(self._context, self._x_port.Eval(context)[: self._arm.n])
-        angle, e, dp = pose_error(self._X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
+        error = pose_error(self._X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
         value = output.get_mutable_value()
-        value[0] = angle
-        value[1:5] = e
-        value[5:] = dp
+        value[0] = error.angle_rad
+        value[1:5] = error.euler_parameters
+        value[5:] = error.position_m
 
     def _slice(self, part):
         def calc(context, output: BasicVector):

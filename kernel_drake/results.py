@@ -1,5 +1,7 @@
 """The logged signals of one run, their summary, and writing them to disk (atomically)."""
 
+from __future__ import annotations
+
 import json
 import os
 import tempfile
@@ -8,7 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from kernel_drake.kernel_source import MOVING, STATUS_TEXT, STOPPED_AT_LIMIT
+from kernel_drake.kernel_law import Anchor, HoldReason
+from kernel_drake.pose import angle_between
+
+KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
 
 
 @dataclass
@@ -47,39 +52,31 @@ class Run:
     stats: dict = field(default_factory=dict)
 
     @staticmethod
-    def from_simulation(scenario, diagram, handles, simulator, stats=None) -> "Run":
+    def from_simulation(scenario, diagram, handles, simulator, stats=None) -> Run:
+        """The logs of a finished (or stopped) simulation of `build_diagram(scenario)`."""
         context = simulator.get_context()
-        logs = {}
-        for name, logger in handles.loggers.items():
-            log = logger.FindLog(context)
-            logs[name] = (log.sample_times().copy(), log.data().T.copy())
-        t = logs["x"][0]
+        logs = {name: logger.FindLog(context) for name, logger in handles.loggers.items()}
+        data = {name: log.data().T.copy() for name, log in logs.items()}
         n = handles.arm.n
-
-        def data(name):
-            return logs[name][1]
-
-        x, xd, anchor = data("x"), data("x_desired"), data("anchor")
+        x, xd, z = data["x"], data["x_desired"], data["z"]
         p_ref = handles.X_ref.translation()
+        pose = {kind: data[f"{kind}.pose_error"] for kind in KINDS}
         integrator = simulator.get_integrator()
         run_stats = {
             "steps": int(integrator.get_num_steps_taken()),
             "derivative_evaluations": int(integrator.get_num_derivative_evaluations()),
+            **(stats or {}),
         }
-        run_stats.update(stats or {})
         return Run(
-            name=scenario.name, joint_names=handles.arm.joint_names, t_s=t,
+            name=scenario.name, joint_names=handles.arm.joint_names, t_s=logs["x"].sample_times().copy(),
             q_rad=x[:, :n], v_rad_per_s=x[:, n:], q_d_rad=xd[:, :n], v_d_rad_per_s=xd[:, n:],
-            tau_Nm=data("tau"), z_rad=data("z")[:, :n], zdot_rad_per_s=data("z")[:, n:],
-            saturated=data("saturated"), wrench_sensor=data("wrench_sensor"), push_W_N=data("push_W"),
-            kernel_direction=data("kernel_direction"),
-            anchor_q_rad=anchor[:, :n], anchor_time_s=anchor[:, 2 * n], anchor_count=anchor[:, 2 * n + 1],
-            anchor_status=anchor[:, 2 * n + 2], anchor_stop_s=anchor[:, 2 * n + 3], sigma_min=anchor[:, 2 * n + 4],
-            kernel_dimension=anchor[:, 2 * n + 5],
-            orientation_error_rad={k: data(f"{k}.pose_error")[:, 0] for k in ("measured", "theoretical")},
-            euler_parameters={k: data(f"{k}.pose_error")[:, 1:5] for k in ("measured", "theoretical")},
-            position_error_m={k: data(f"{k}.pose_error")[:, 5:8] for k in ("measured", "theoretical")},
-            tool_position_m={k: data(f"{k}.pose_error")[:, 5:8] + p_ref for k in ("measured", "theoretical")},
+            tau_Nm=data["tau"], z_rad=z[:, :n], zdot_rad_per_s=z[:, n:],
+            saturated=data["saturated"], wrench_sensor=data["wrench_sensor"], push_W_N=data["push_W"],
+            kernel_direction=data["kernel_direction"], **Anchor.columns(data["anchor"], n),
+            orientation_error_rad={k: pose[k][:, 0] for k in KINDS},
+            euler_parameters={k: pose[k][:, 1:5] for k in KINDS},
+            position_error_m={k: pose[k][:, 5:8] for k in KINDS},
+            tool_position_m={k: pose[k][:, 5:8] + p_ref for k in KINDS},
             stats=run_stats,
         )
 
@@ -95,10 +92,7 @@ class Run:
 
     def deviation(self):
         """Measured against theoretical tool pose: (angle of R_theoᵀR_meas (rad), p_meas − p_theo (m, W))."""
-        # Both are rotations from the reference pose; their relative rotation is conj(e_t)·e_m,
-        # whose scalar part is the dot product of the two unit quaternions.
-        w = np.abs(np.sum(self.euler_parameters["measured"] * self.euler_parameters["theoretical"], axis=1))
-        angles = 2.0 * np.arccos(np.minimum(1.0, w))
+        angles = angle_between(self.euler_parameters["theoretical"], self.euler_parameters["measured"])
         return angles, self.position_error_m["measured"] - self.position_error_m["theoretical"]
 
     @property
@@ -110,38 +104,53 @@ class Run:
         oscillating part, without the slow drift of a steady deflection (keep the window away
         from the ends of the run, where the average is cut short)."""
         e = self.tracking_error_rad
-        k = int(round(width_s / np.diff(self.t_s).mean())) | 1
+        k = round(float(width_s / np.diff(self.t_s).mean())) | 1
         smooth = np.stack([np.convolve(e[:, j], np.ones(k) / k, mode="same") for j in range(e.shape[1])], axis=1)
         window = (self.t_s >= t0_s) & (self.t_s < t1_s)
         return float(np.abs(e - smooth)[window].max())
 
+    def last_anchor(self) -> Anchor:
+        """The anchor in force at the last log sample."""
+        i = -1
+        return Anchor(self.anchor_q_rad[i], np.zeros(len(self.joint_names)), float(self.anchor_time_s[i]),
+                      int(self.anchor_count[i]), HoldReason(int(self.anchor_status[i])), float(self.anchor_stop_s[i]),
+                      float(self.sigma_min[i]), int(self.kernel_dimension[i]))
+
+    def _pose_summary(self, kind: str) -> dict:
+        angle, dp = self.orientation_error_rad[kind], self.position_error_m[kind]
+        return {
+            "orientation_error_rad": {"max": float(angle.max()), "final": float(angle[-1])},
+            "position_error_mm": {
+                "max_abs_xyz": (np.abs(dp).max(axis=0) * 1e3).tolist(),
+                "final_xyz": (dp[-1] * 1e3).tolist(),
+                "max_norm": float(np.linalg.norm(dp, axis=1).max() * 1e3),
+            },
+        }
+
+    def _kernel_summary(self) -> dict:
+        last = self.last_anchor()
+        status = last.status_at(float(self.t_s[-1]))
+        held = np.flatnonzero(self.anchor_status != HoldReason.MOVING)
+        held_from = float(self.t_s[held[0]]) if held.size else None
+        if status != last.status:  # a moving segment reached its joint-limit stop
+            held_from = last.t_s + last.t_stop_s
+        return {
+            "anchors": len(self.anchor_times),
+            "anchor_times_s": self.anchor_times,
+            "independent_joint_travel_rad": np.abs(self.q_d_rad[-1] - self.q_d_rad[0]).tolist(),
+            "status": status.text,
+            "held_from_s": held_from,
+            "min_singular_value": float(self.sigma_min.min()),
+            "kernel_dimensions": sorted({int(d) for d in self.kernel_dimension}),
+        }
+
     def summary(self) -> dict:
         """Max and final errors (measured and theoretical), torques, pushes, anchors; units in names."""
-        def pose_block(kind):
-            angle = self.orientation_error_rad[kind]
-            dp = self.position_error_m[kind]
-            return {
-                "orientation_error_rad": {"max": float(angle.max()), "final": float(angle[-1])},
-                "position_error_mm": {
-                    "max_abs_xyz": (np.abs(dp).max(axis=0) * 1e3).tolist(),
-                    "final_xyz": (dp[-1] * 1e3).tolist(),
-                    "max_norm": float(np.linalg.norm(dp, axis=1).max() * 1e3),
-                },
-            }
-
-        status = int(self.anchor_status[-1])
-        held = np.flatnonzero(self.anchor_status != MOVING)
-        held_from = float(self.t_s[held[0]]) if held.size else None
-        stop_at = float(self.anchor_time_s[-1] + self.anchor_stop_s[-1])
-        if status == MOVING and stop_at < self.t_s[-1]:
-            status, held_from = STOPPED_AT_LIMIT, stop_at
-        peak_push = float(np.linalg.norm(self.push_W_N, axis=1).max()) if self.push_W_N.size else 0.0
         dev_angle, dev_p = self.deviation()
         return {
             "scenario": self.name,
             "duration_s": float(self.t_s[-1]),
-            "measured": pose_block("measured"),
-            "theoretical": pose_block("theoretical"),
+            **{kind: self._pose_summary(kind) for kind in KINDS},
             "deviation": {  # measured against theoretical
                 "orientation_rad": {"max": float(dev_angle.max()), "final": float(dev_angle[-1])},
                 "position_mm": {"max_abs_xyz": (np.abs(dev_p).max(axis=0) * 1e3).tolist(),
@@ -151,18 +160,10 @@ class Run:
                 "rms": float(np.sqrt(np.mean(self.tracking_error_rad**2))),
                 "max_abs": np.abs(self.tracking_error_rad).max(axis=0).tolist(),
             },
-            "kernel": {
-                "anchors": len(self.anchor_times),
-                "anchor_times_s": self.anchor_times,
-                "independent_joint_travel_rad": np.abs(self.q_d_rad[-1] - self.q_d_rad[0]).tolist(),
-                "status": STATUS_TEXT.get(status, str(status)),
-                "held_from_s": held_from,
-                "min_singular_value": float(self.sigma_min.min()),
-                "kernel_dimensions": sorted({int(d) for d in self.kernel_dimension}),
-            },
+            "kernel": self._kernel_summary(),
             "torque_Nm": {"peak_abs": np.abs(self.tau_Nm).max(axis=0).tolist(),
                           "saturated": bool(self.saturated.any())},
-            "push": {"peak_N": peak_push},
+            "push": {"peak_N": float(np.linalg.norm(self.push_W_N, axis=1).max()) if self.push_W_N.size else 0.0},
             "sensor": {"peak_force_N": float(np.linalg.norm(self.wrench_sensor[:, 3:], axis=1).max())},
             "stats": self.stats,
         }

@@ -22,13 +22,13 @@ below the smallest singular value of any configuration the paper's experiments v
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import scipy.linalg
-from scipy.linalg.lapack import dgesdd, dgesv
 from pydrake.multibody.tree import JacobianWrtVariable
+from scipy.linalg.lapack import dgesdd, dgesv
 
 DEFAULT_RTOL = 1e-6
 HADAMARD_RTOL = 1e-10
@@ -227,7 +227,7 @@ def kernel_direction_from_jacobian(J: np.ndarray, independent: Sequence[int]) ->
 
 
 @functools.lru_cache(maxsize=64)
-def _solver(n: int, independent: tuple) -> "KernelSolver":
+def _solver(n: int, independent: tuple) -> KernelSolver:
     return KernelSolver(n, independent)
 
 
@@ -274,18 +274,6 @@ def _normalize(basis: np.ndarray, independent: list[int], q) -> np.ndarray:
             f"q = {np.round(q, 4).tolist()}"
         )
     return basis @ np.linalg.inv(sub)
-
-
-def align_basis(basis: np.ndarray, previous: np.ndarray) -> np.ndarray:
-    """The basis of span(basis) closest to `previous` (orthogonal Procrustes; for one column, the sign).
-
-    The continuity rule of re-anchoring: a new kernel basis never flips or rotates away from the
-    last one more than the subspace itself turned.
-    """
-    if previous is None or basis.shape != previous.shape:
-        return basis
-    U, _, Vt = np.linalg.svd(basis.T @ previous)
-    return basis @ (U @ Vt)
 
 
 def continue_direction(D_new: np.ndarray, D_previous: np.ndarray | None) -> np.ndarray:

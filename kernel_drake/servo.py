@@ -38,25 +38,76 @@ rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian
 
 **Null-space compliance** (`null_space_stiffness_ratio` r < 1, the way modern impedance
 controllers treat the null space): the PD stiffness S1 = Ī·K1 becomes
-K_s = S1 − (1 − r)·S1 D (Dᵀ S1 D)⁻¹ Dᵀ S1, with D the kernel directions at the measured q (one
-Jacobian and one 6×6 solve per sample): stiffness r·S1 along SF_0 and S1 on what is S1-orthogonal
-to it (symmetric, positive definite). The damping S2 = Ī·K2 is treated alike with √r, keeping
+K_s = S1 − (1 − r)·S1 D (Dᵀ S1 D)⁻¹ Dᵀ S1, with D any basis of SF_0 at the measured q (the
+formula does not depend on which): stiffness r·S1 along SF_0 and S1 on what is S1-orthogonal to
+it (symmetric, positive definite). `kernel_basis` provides D from the 6×n Jacobian (one Jacobian
+per sample; default `kernel_drake.sensibility.kernel_svd`; the diagram passes the kernel law's
+6×6 solve, cheaper). The damping S2 = Ī·K2 is treated alike with √r, keeping
 the damping ratio. A push then deflects the arm mostly along the kernel, where the tool does
 not move. r = 1 is the plain diagonal servo.
 
 Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from kernel_drake.sensibility import KernelSolver
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number
+from kernel_drake.sensibility import kernel_svd
+
+FEEDFORWARD_FRAMES = ("sensor_frame", "last_link", "none")
+
+
+@dataclass
+class ServoConfig:
+    """Servo control with standard corrections, eqs. (6)-(8); see `kernel_drake.servo`."""
+
+    period_s: float = 0.001  # sample period of the servo; 0 = continuous-time servo
+    bandwidth_rad_per_s: float = 40.0  # K1 = ω², K2 = 2ζω (1/s², 1/s)
+    damping_ratio: float = 1.0
+    correction_gain: float = -1.0  # K of eq. (7), dimensionless; 0 switches the corrections off
+    m1_per_s2: float = 1600.0  # M1 of V = M1 Δq + M2 Δq̇ + M3 Δq̈
+    m2_per_s: float = 80.0
+    m3: float = 0.0
+    gravity_compensation: bool = True
+    # N(q, F_ext) of eq. (8) from the sensor, through the Jacobian of: sensor_frame (the paper;
+    # joint 7, beyond the sensor, gets none), last_link (joint 7 too), or none.
+    force_feedforward: str = "sensor_frame"
+    # Stiffness (and damping, by its square root) along SF_0 relative to across it: 1 = uniform,
+    # below 1 the servo yields along the kernel, where a deflection does not move the tool.
+    null_space_stiffness_ratio: float = 1.0
+
+    def validate(self, source: str) -> None:
+        scenario_choice(source, "servo.force_feedforward", self.force_feedforward, FEEDFORWARD_FRAMES)
+        scenario_number(source, "servo.period_s", self.period_s, non_negative=True)
+        scenario_number(source, "servo.bandwidth_rad_per_s", self.bandwidth_rad_per_s, positive=True)
+        scenario_number(source, "servo.damping_ratio", self.damping_ratio, positive=True)
+        for name in ("correction_gain", "m1_per_s2", "m2_per_s", "m3"):
+            scenario_number(source, f"servo.{name}", getattr(self, name))
+        scenario_number(source, "servo.null_space_stiffness_ratio", self.null_space_stiffness_ratio, positive=True)
+        if self.null_space_stiffness_ratio > 1:
+            raise scenario_error(source, "servo.null_space_stiffness_ratio", "must be in (0, 1]")
+        K1, K2 = self.bandwidth_rad_per_s**2, 2.0 * self.damping_ratio * self.bandwidth_rad_per_s
+        K = self.correction_gain
+        # The correction dynamics (eq. 7 with V fed back) is s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1).
+        for coef, what in ((1 - K * self.m3, "1 - K*M3"), (K2 - K * self.m2_per_s, "K2 - K*M2"),
+                           (K1 - K * self.m1_per_s2, "K1 - K*M1")):
+            if coef <= 0:
+                raise scenario_error(source, "servo.correction_gain",
+                             f"unstable corrections: {what} = {coef:.4g} must be positive (K = {K}, eq. 7)")
+        if self.period_s > 0 and self.bandwidth_rad_per_s * self.period_s > 0.5:
+            raise scenario_error(source, "servo.bandwidth_rad_per_s", f"bandwidth × period = "
+                         f"{self.bandwidth_rad_per_s * self.period_s:.3g} > 0.5: too fast for the sample rate")
+        if self.period_s == 0 and self.m3 != 0:
+            raise scenario_error(source, "servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0")
+
 
 
 @dataclass(frozen=True)
@@ -95,40 +146,32 @@ def ServoWithCorrections_(T):
 
         def _construct(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
                        force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
-                       independent=None, converter=None):
+                       kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._args = (arm, gains, dict(period_s=period_s, gravity_compensation=gravity_compensation,
                                             force_feedforward=force_feedforward,
                                             null_space_stiffness_ratio=null_space_stiffness_ratio,
-                                            independent=independent))
+                                            kernel_basis=kernel_basis))
             n = arm.n
             self._n = n
-            plant = arm.plant if T == float else arm.plant.ToAutoDiffXd()
+            plant = arm.plant if T is float else arm.plant.ToAutoDiffXd()
             self._plant = plant
             self._context = plant.CreateDefaultContext()  # scratch for kinematics
             self._sensor_frame = plant.get_frame(arm.sensor_frame.index()) if arm.sensor_frame else None
             # J_F is the Jacobian of a frame fixed to this body, at the sensor origin.
             ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
             self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
+            self._tool_frame = plant.get_frame(arm.tool_frame.index())
             self._g = gains
             self._period_s = period_s
             self._gravity = gravity_compensation
             self._feedforward = force_feedforward != "none" and arm.sensor_joint is not None
             self._feedforward_at_sensor = force_feedforward != "last_link"
             self._effort = arm.effort_limit_Nm
-            # Precomputed for the hot paths: the PD gains in N·m units, and eq. (7) as
-            # d/dt [z; ż] = A_z [z; ż] + [0; K·V].
-            self._Ik1 = gains.inertia * gains.K1
-            self._Ik2 = gains.inertia * gains.K2
-            self._PD = np.hstack([np.diag(self._Ik1), np.diag(self._Ik2)])  # τ_PD = PD·[z − Δq; ż − Δq̇]
-            self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
-            # [0; K·V] = KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈] when M3 ≠ 0), eq. (7)'s forcing.
-            self._KV = np.vstack([np.zeros((n, 2 * n)), gains.K * np.hstack([gains.M1 * np.eye(n), gains.M2 * np.eye(n)])])
-            self._KM3 = gains.K * gains.M3
             self._none_saturated = np.zeros(n)
             self._ns_ratio = null_space_stiffness_ratio
-            self._kernel = KernelSolver(n, list(independent) if independent is not None else list(range(6, n)))
-            self._tool_frame = plant.get_frame(arm.tool_frame.index())
+            self._kernel_basis = kernel_basis if kernel_basis is not None else kernel_svd
+            self._precompute(gains)
 
             self._x_port = self.DeclareVectorInputPort("x_measured", 2 * n)
             self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
@@ -136,26 +179,46 @@ def ServoWithCorrections_(T):
             self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
             self.DeclareContinuousState(2 * n)
             self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
-
             if period_s > 0:
-                self._tau = self.DeclareDiscreteState(n)
-                self._saturated = self.DeclareDiscreteState(n)
-                # [0, K·V] (V held over the sample period, eq. 7) and the last sampled Δq̇ (for Δq̈).
-                self._forcing = self.DeclareDiscreteState(2 * n)
-                self._dqdot_previous = self.DeclareDiscreteState(n)
-                self.DeclareStateOutputPort("tau", self._tau)
-                self.DeclareStateOutputPort("saturated", self._saturated)
-                self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-                self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+                self._declare_sampled(period_s)
             else:
-                # The law once per change of its inputs or of z, for both outputs.
-                inputs = {self.all_input_ports_ticket(), self.xc_ticket()}
-                self._saturated_law = self.DeclareCacheEntry(
-                    "saturated_law", ValueProducer(allocate=lambda: AbstractValue.Make((None, None)),
-                                                   calc=self._calc_saturated_law), prerequisites_of_calc=inputs)
-                on_law = {self._saturated_law.ticket()}
-                self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=on_law)
-                self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=on_law)
+                self._declare_continuous()
+
+        def _precompute(self, gains: ServoGains):
+            """For the hot paths: the PD gains in N·m units, and eq. (7) as
+            d/dt [z; ż] = A_z [z; ż] + [0; K·V]."""
+            n = self._n
+            self._Ik1 = gains.inertia * gains.K1
+            self._Ik2 = gains.inertia * gains.K2
+            self._PD = np.hstack([np.diag(self._Ik1), np.diag(self._Ik2)])  # τ_PD = PD·[z − Δq; ż − Δq̇]
+            self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
+            # [0; K·V] = KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈] when M3 ≠ 0), eq. (7)'s forcing.
+            V = np.hstack([gains.M1 * np.eye(n), gains.M2 * np.eye(n)])
+            self._KV = np.vstack([np.zeros((n, 2 * n)), gains.K * V])
+            self._KM3 = gains.K * gains.M3
+
+        def _declare_sampled(self, period_s: float):
+            n = self._n
+            self._tau = self.DeclareDiscreteState(n)
+            self._saturated = self.DeclareDiscreteState(n)
+            # [0, K·V] (V held over the sample period, eq. 7) and the last sampled Δq̇ (for Δq̈).
+            self._forcing = self.DeclareDiscreteState(2 * n)
+            self._dqdot_previous = self.DeclareDiscreteState(n)
+            self.DeclareStateOutputPort("tau", self._tau)
+            self.DeclareStateOutputPort("saturated", self._saturated)
+            self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+            self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+
+        def _declare_continuous(self):
+            # The law once per change of its inputs or of z, for both outputs.
+            n = self._n
+            inputs = {self.all_input_ports_ticket(), self.xc_ticket()}
+            self._saturated_law = self.DeclareCacheEntry(
+                "saturated_law", ValueProducer(allocate=lambda: AbstractValue.Make((None, None)),
+                                               calc=self._calc_saturated_law), prerequisites_of_calc=inputs)
+            on_law = {self._saturated_law.ticket()}
+            self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=on_law)
+            self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=on_law)
 
         def _construct_copy(self, other, converter=None):
             arm, gains, kwargs = other._args
@@ -184,7 +247,7 @@ def ServoWithCorrections_(T):
             W = self._plant.world_frame()
             J = self._plant.CalcJacobianSpatialVelocity(
                 self._context, JacobianWrtVariable.kV, self._tool_frame, np.zeros(3), W, W)
-            D = self._kernel(J)
+            D = self._kernel_basis(J)
             tau = 0
             for S, r, e in ((self._Ik1, self._ns_ratio, w[:n]), (self._Ik2, np.sqrt(self._ns_ratio), w[n:])):
                 SD = S[:, None] * D
@@ -206,7 +269,7 @@ def ServoWithCorrections_(T):
         def _saturate(self, tau):
             # ufunc reduce rather than ndarray.all(): the latter is a Python-level wrapper, and this
             # runs at every sample.
-            if T != float or np.logical_and.reduce(np.abs(tau) <= self._effort):
+            if T is not float or np.logical_and.reduce(np.abs(tau) <= self._effort):
                 return tau, self._none_saturated  # (Linearize: a small signal never saturates)
             clipped = np.clip(tau, -self._effort, self._effort)
             return clipped, (clipped != tau).astype(float)

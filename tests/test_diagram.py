@@ -4,6 +4,7 @@ import copy
 
 import numpy as np
 import pytest
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder, InputPortSelection, OutputPortSelection
@@ -11,7 +12,8 @@ from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
 from kernel_drake.arm import PAPER_START_Q_RAD, add_arm, load_arm
 from kernel_drake.diagram import simulate
-from kernel_drake.monitor import OrientationErrorMonitor, pose_error
+from kernel_drake.monitor import OrientationErrorMonitor
+from kernel_drake.pose import angle_between, error_vector_W, pose_error
 from kernel_drake.scenario import loads_scenario
 from kernel_drake.sensibility import jacobian
 from kernel_drake.servo import ServoGains, ServoWithCorrections
@@ -193,9 +195,28 @@ def test_monitor_is_zero_at_the_start_and_exact_for_a_known_rotation(arm):
         assert np.linalg.norm(e) == pytest.approx(1.0)
         assert e[0] == pytest.approx(np.cos(delta / 2), abs=1e-12)
     X = RigidTransform(RollPitchYaw(0.1, -0.2, 0.3), [0.01, 0.02, -0.03])
-    angle, e, dp = pose_error(RigidTransform(), X)
+    angle, e, dp, _ = pose_error(RigidTransform(), X)
     assert angle == pytest.approx(RotationMatrix(RollPitchYaw(0.1, -0.2, 0.3)).ToAngleAxis().angle(), abs=1e-12)
     assert np.allclose(dp, [0.01, 0.02, -0.03])
+
+
+def test_pose_error_is_one_computation_accurate_at_small_angles():
+    R_ref = RotationMatrix(RollPitchYaw(0.3, -0.4, 1.1))
+    X_ref = RigidTransform(R_ref, [0.4, 0.1, 0.3])
+    axis = np.array([0.2, -0.6, 0.77]) / np.linalg.norm([0.2, -0.6, 0.77])  # in the reference frame
+    for angle in (1e-10, 1e-7, 1e-4, 0.3, 3.0):
+        R = R_ref.multiply(RotationMatrix(AngleAxis(angle, axis)))
+        error = pose_error(X_ref, RigidTransform(R, X_ref.translation()))
+        # The angle is exact to the rounding of the rotation matrices it comes from (~1e-16 rad)
+        # at every size; arccos of the quaternion's scalar part returns 0 below ~1e-8 rad.
+        assert abs(error.angle_rad - angle) <= 1e-14, angle
+        assert 2.0 * np.arccos(min(1.0, error.euler_parameters[0])) == 0.0 or angle > 1e-8
+        # The rotation vector, in W, is R_ref·(angle·axis), the error J maps joint steps to.
+        assert np.abs(error.rotation_W - R_ref.matrix() @ (angle * axis)).max() <= 1e-14
+        assert np.allclose(error_vector_W(X_ref, RigidTransform(R, X_ref.translation()))[:3], error.rotation_W)
+        # The angle between two orientations from their Euler parameters agrees.
+        e_ref = np.array([1.0, 0.0, 0.0, 0.0])
+        assert abs(angle_between(e_ref[None], error.euler_parameters[None])[0] - angle) <= 1e-14
 
 
 def test_every_scenario_file_loads_and_runs_and_two_runs_are_identical():

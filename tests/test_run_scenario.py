@@ -39,12 +39,16 @@ def test_writes_logs_summary_and_graphviz(tmp_path):
 
 BAD = {
     "unknown_field.yaml": ("duration_s: 1.0\nfoo: 2\n", "foo: unknown field"),
-    "unknown_push.yaml": ("pushes: [{direction: sideways}]\n", "pushes[0].direction: unknown push 'sideways'"),
+    "unknown_push.yaml": ("pushes: [{direction: sideways}]\n", "pushes[0].direction: unknown 'sideways'"),
     "negative_period.yaml": ("kernel: {period_s: -1.0}\n", "kernel.period_s: must not be negative"),
     "zero_gain.yaml": ("servo: {bandwidth_rad_per_s: 0.0}\n", "servo.bandwidth_rad_per_s: must be positive"),
     "unstable_corrections.yaml": ("servo: {correction_gain: 3.0}\n", "servo.correction_gain: unstable corrections"),
     "malformed.yaml": ("duration_s: [1, 2\n", "not valid YAML"),
-    "wrong_type.yaml": ("duration_s: soon\n", "duration_s: expected float"),
+    "wrong_type.yaml": ("duration_s: soon\n", "duration_s: expected a float, got 'soon'"),
+    "wrong_type_in_section.yaml": ("kernel: {period_s: [1]}\n", "kernel.period_s: expected float, got"),
+    "did_you_mean.yaml": ("pushes: [{peak_n: 20}]\n", "pushes[0].peak_n: unknown field (did you mean 'peak_N'?)"),
+    "did_you_mean_top.yaml": ("duration: 2\n", "duration: unknown field (did you mean 'duration_s'?)"),
+    "duplicate_key.yaml": ("pushes: [{}]\npushes: []\n", "duplicate key 'pushes'"),
     "singular_start.yaml": ("arm: {q0_rad: [0.0, 0.35, 0.7, 0.0, 0.0, 0.0, 0.3]}\n", "arm.q0_rad: singular start"),
     "outside_limits.yaml": ("arm: {q0_rad: [0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 3.0]}\n", "arm.q0_rad[6]"),
     "wrong_joint.yaml": ("kernel: {independent_joints: [joint9]}\n", "kernel.independent_joints: no joint 'joint9'"),

@@ -8,7 +8,6 @@ from hypothesis import strategies as st
 from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
 from kernel_drake.sensibility import (
     SingularConfigurationError,
-    align_basis,
     continue_direction,
     kernel_direction_from_jacobian,
     kernel_svd,
@@ -141,17 +140,12 @@ def test_sensibility_ellipsoid_bounds_the_image_of_the_epsilon_ball(arm):
 
 def test_continuity_rule_never_flips_along_a_re_anchored_path(arm):
     q = np.asarray(PAPER_START_Q_RAD, float)
-    previous_D, previous_basis = None, None
+    previous_D = None
     for _ in range(60):
-        s = sensibility(arm, q)
-        basis = align_basis(s.sf0, previous_basis)
-        D = continue_direction(s.kernel_direction([6]), previous_D)
-        if previous_basis is not None:
-            assert float(basis[:, 0] @ previous_basis[:, 0]) > 0.9
+        D = continue_direction(sensibility(arm, q).kernel_direction([6]), previous_D)
+        if previous_D is not None:
             assert float(D[:, 0] @ previous_D[:, 0]) > 0.0
-        # A raw basis with the opposite sign is put back.
-        assert np.allclose(align_basis(-basis, basis), basis)
-        previous_D, previous_basis = D, basis
+        previous_D = D
         q = q + 0.02 * D[:, 0]
 
 
@@ -173,7 +167,3 @@ def test_two_independent_parameters_for_n_minus_6_equal_2():
         # Same subspace as the SVD route.
         Q, _ = np.linalg.qr(D)
         assert np.linalg.norm(Q @ Q.T - basis @ basis.T) <= 1e-8
-        # Procrustes alignment keeps the subspace and is closest to the previous basis.
-        R, _ = np.linalg.qr(rng.normal(size=(2, 2)))
-        aligned = align_basis(basis @ R, basis)
-        assert np.allclose(aligned, basis, atol=1e-9)

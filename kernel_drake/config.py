@@ -1,0 +1,237 @@
+"""Reading typed configuration files (scenarios, and whatever else is a dataclass loaded from YAML).
+
+* `read_text`: a regular file of bounded size, as UTF-8 text.
+* `parse_yaml`: the YAML tree, bounded: no duplicate keys (YAML says they are an error; PyYAML
+  keeps the last silently), a bounded nesting depth and node count (aliases counted each time
+  they are used, so an alias bomb is refused before anything expands it).
+* `load_typed`: Drake's `yaml_load_typed` on one mapping of that tree, for one dataclass (or
+  Drake config type), its errors turned into one line naming the field, with the closest valid
+  name for an unknown one.
+* `check_number`, `check_list`: field checks shared by the config dataclasses' `validate`.
+
+Every error is a `ConfigError` (or the subclass a caller passes) whose message is one line,
+``<source>: <field>: <reason>``, quoting at most a short excerpt of any value.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+MAX_FILE_BYTES = 1_000_000  # a scenario is a few kB
+MAX_DEPTH = 20  # mappings and lists nested in each other
+MAX_NODES = 100_000  # values in the tree, aliases counted each time they are used
+MAX_MAGNITUDE = 1e12  # no field means anything beyond this; it also keeps products of gains finite
+EXCERPT_CHARS = 60
+
+
+class ConfigError(ValueError):
+    """A configuration that cannot be used; the message is ``<source>: <field>: <reason>``."""
+
+
+class ScenarioError(ConfigError):
+    """A scenario that cannot be run; the message names the file, the field and the reason."""
+
+
+def excerpt(value) -> str:
+    """repr(value), cut to a short excerpt."""
+    text = repr(value)
+    return text if len(text) <= EXCERPT_CHARS else text[: EXCERPT_CHARS - 5] + " …" + text[-3:]
+
+
+def field_error(source: str, name: str, reason: str, error: type[ConfigError] = ConfigError) -> ConfigError:
+    return error(f"{source}: {name or '<root>'}: {reason}")
+
+
+def read_text(path, *, error: type[ConfigError] = ConfigError, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """The text of the regular file at `path` (at most `max_bytes`)."""
+    path = Path(path)
+    if not path.exists():
+        raise error(f"{path}: file not found")
+    if not path.is_file():
+        raise error(f"{path}: not a regular file")
+    size = path.stat().st_size
+    if size > max_bytes:
+        raise error(f"{path}: {size:,} bytes, more than the {max_bytes:,} a configuration file may have")
+    try:
+        with open(path, "rb") as f:
+            data = f.read(max_bytes + 1)
+        if len(data) > max_bytes:  # a file that grew, or a special file reporting size 0
+            raise error(f"{path}: more than the {max_bytes:,} bytes a configuration file may have")
+        return data.decode("utf-8")
+    except (OSError, UnicodeDecodeError) as failure:
+        raise error(f"{path}: cannot read: {' '.join(str(failure).split())[:200]}") from None
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if not isinstance(key, (str, int, float, bool)):
+                continue  # an unhashable key: SafeLoader itself refuses it
+            if key in seen:
+                mark = key_node.start_mark
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {excerpt(key)} (line {mark.line + 1})", mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _check_size(node, source: str, error) -> None:
+    """Depth ≤ MAX_DEPTH and ≤ MAX_NODES values, aliases counted at each use (iterative)."""
+    count, stack = 0, [(node, 0)]
+    while stack:
+        value, depth = stack.pop()
+        count += 1
+        if count > MAX_NODES:
+            raise error(f"{source}: more than {MAX_NODES:,} values (aliases counted at each use)")
+        if isinstance(value, (dict, list)):
+            if depth >= MAX_DEPTH:
+                raise error(f"{source}: nested deeper than {MAX_DEPTH} levels")
+            items = value.values() if isinstance(value, dict) else value
+            stack.extend((child, depth + 1) for child in items)
+
+
+def parse_yaml(text: str, *, source: str, error: type[ConfigError] = ConfigError):
+    """The YAML tree of `text` (None for an empty document), bounded as the module docstring says."""
+    if len(text) > MAX_FILE_BYTES:
+        raise error(f"{source}: {len(text):,} characters, more than the {MAX_FILE_BYTES:,} allowed")
+    try:
+        tree = yaml.load(text, Loader=_StrictLoader)
+    except yaml.YAMLError as failure:
+        mark = getattr(failure, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        problem = getattr(failure, "problem", None) or str(failure)
+        raise error(f"{source}: {where}not valid YAML ({' '.join(str(problem).split())[:200]})") from None
+    except RecursionError:
+        raise error(f"{source}: nested deeper than {MAX_DEPTH} levels") from None
+    except ValueError as failure:  # e.g. an integer of more digits than Python converts
+        raise error(f"{source}: not valid YAML ({' '.join(str(failure).split())[:200]})") from None
+    _check_size(tree, source, error)
+    return tree
+
+
+def _drake_field(message: str) -> str | None:
+    """The field that a `yaml_load_typed` message names ("... value for 'period_s' ..."), if any."""
+    marker = " value for '"
+    if marker in message:
+        return message.split(marker, 1)[1].split("'", 1)[0]
+    return None
+
+
+def _reason(failure: Exception) -> str:
+    message = " ".join(str(failure).split())
+    for prefix, expected in (("could not convert string to float: ", "a float"),
+                             ("invalid literal for int() with base 10: ", "an int")):
+        if message.startswith(prefix):
+            return f"expected {expected}, got {message[len(prefix):][:EXCERPT_CHARS]}"
+    if " value for '" in message:  # "Expected a <class 'float'> value for 'x' but instead got ... (v)"
+        expected = message.split("<class '", 1)[-1].split("'", 1)[0]
+        got = message.split("but instead got", 1)[-1].strip()
+        return f"expected {expected}, got {got[:EXCERPT_CHARS]}"
+    return message[:120] if message else type(failure).__name__
+
+
+def _unknown_fields(message: str) -> list[str] | None:
+    if "were unknown to the schema" not in message:
+        return None
+    inside = message.split("[", 1)[-1].rsplit("]", 1)[0]
+    return [name.strip().strip("'\"") for name in inside.split(",")]
+
+
+def field_names(schema) -> list[str]:
+    """The field names of a dataclass or a Drake config type."""
+    fields = getattr(schema, "__dataclass_fields__", None)
+    return list(fields) if fields is not None else [f.name for f in schema.__fields__]
+
+
+def _unknown(source, where, names, schema, error) -> ConfigError:
+    name = names[0]
+    close = difflib.get_close_matches(name, field_names(schema), n=1, cutoff=0.6)
+    close = close or [f for f in field_names(schema) if f.lower() == name.lower()]
+    hint = f" (did you mean {close[0]!r}?)" if close else f"; fields: {', '.join(field_names(schema))}"
+    return field_error(source, f"{where}.{name}" if where else name, f"unknown field{hint}", error)
+
+
+def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError] = ConfigError):
+    """`schema` loaded from the mapping `node` (a field path `where` in `source`) by Drake's
+    `yaml_load_typed`, over the schema's defaults; errors as one line naming the field."""
+    if not isinstance(node, dict):
+        raise field_error(source, where, f"expected a mapping, got {excerpt(node)}", error)
+    try:
+        return yaml_load_typed(schema=schema, data=yaml.safe_dump(node), defaults=schema())
+    except (RuntimeError, ValueError, TypeError, AssertionError, OverflowError, KeyError) as failure:
+        message = " ".join(str(failure).split())
+        names = _unknown_fields(message)
+        if names:
+            raise _unknown(source, where, names, schema, error) from None
+        leaf = _drake_field(message) or _failing_key(schema, node)
+        name = f"{where}.{leaf}" if where and leaf else (leaf or where)
+        raise field_error(source, name, _reason(failure), error) from None
+
+
+def _failing_key(schema, node) -> str | None:
+    """The key of `node` that `yaml_load_typed` fails on when loaded alone (for its errors that
+    name no field, e.g. a float field given "soon")."""
+    for key, value in node.items():
+        try:
+            yaml_load_typed(schema=schema, data=yaml.safe_dump({key: value}), defaults=schema())
+        except Exception:
+            return str(key)
+    return None
+
+
+def check_number(source, name, value, *, positive=False, non_negative=False, error=ConfigError) -> None:
+    """A finite number within ±MAX_MAGNITUDE (and > 0 or ≥ 0 if asked)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise field_error(source, name, f"expected a number, got {excerpt(value)}", error)
+    if not math.isfinite(value):
+        raise field_error(source, name, f"must be finite, got {value!r}", error)
+    if abs(value) > MAX_MAGNITUDE:
+        raise field_error(source, name, f"{value:g} is beyond ±{MAX_MAGNITUDE:g}", error)
+    if positive and value <= 0:
+        raise field_error(source, name, f"must be positive, got {value!r}", error)
+    if non_negative and value < 0:
+        raise field_error(source, name, f"must not be negative, got {value!r}", error)
+
+
+def check_list(source, name, values, *, length=None, allow_empty=False, error=ConfigError) -> None:
+    """A list of numbers (of `length`, or empty if allowed), each as `check_number` wants."""
+    if allow_empty and len(values) == 0:
+        return
+    if length is not None and len(values) != length:
+        raise field_error(source, name, f"expected {length} values, got {len(values)}", error)
+    for i, v in enumerate(values):
+        check_number(source, f"{name}[{i}]", v, error=error)
+
+
+def check_choice(source, name, value, choices, error=ConfigError) -> None:
+    """`value` is one of `choices`; otherwise say which ones, and the closest."""
+    if value not in choices:
+        close = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise field_error(source, name, f"unknown {excerpt(value)}{hint}; one of {', '.join(map(str, choices))}", error)
+
+
+# The checks the scenario's config dataclasses use (each in the module of the system it configures).
+def scenario_error(source: str, name: str, reason: str) -> ScenarioError:
+    return field_error(source, name, reason, ScenarioError)
+
+
+def scenario_number(source, name, value, **kwargs) -> None:
+    check_number(source, name, value, error=ScenarioError, **kwargs)
+
+
+def scenario_numbers(source, name, values, **kwargs) -> None:
+    check_list(source, name, values, error=ScenarioError, **kwargs)
+
+
+def scenario_choice(source, name, value, choices) -> None:
+    check_choice(source, name, value, choices, error=ScenarioError)
