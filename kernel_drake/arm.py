@@ -22,6 +22,7 @@ Everything the default model needs ships in `models/` (no remote `package://` do
 * *Missing inertias* stay an error: every link moved by a chain joint must have mass.
 """
 
+import contextlib
 import logging
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -251,14 +252,21 @@ class _ContinuousJointLimitFilter(logging.Filter):
         return "does not handle joint limits for continuous models" not in record.getMessage()
 
 
-def _finalize(plant: MultibodyPlant) -> None:
-    """plant.Finalize(), without Drake's continuous-plant joint-limit warning (and only there)."""
+@contextlib.contextmanager
+def quiet_continuous_joint_limits():
+    """Within the block, Drake's warning that a continuous plant ignores joint limits is dropped
+    (Drake logs it at Finalize and at the first step of a simulation); nothing else is."""
     drake_log, quiet = logging.getLogger("drake"), _ContinuousJointLimitFilter()
     drake_log.addFilter(quiet)
     try:
-        plant.Finalize()
+        yield
     finally:
         drake_log.removeFilter(quiet)
+
+
+def _finalize(plant: MultibodyPlant) -> None:
+    with quiet_continuous_joint_limits():
+        plant.Finalize()
 
 
 def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | None = None,

@@ -21,7 +21,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
-from kernel_drake.arm import Arm, ArmModelError, add_arm
+from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
@@ -242,8 +242,9 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles):
     simulator.set_monitor(_watchdog(diagram, handles, stop))
     start = time.perf_counter()
     try:
-        simulator.Initialize()
-        simulator.AdvanceTo(scenario.duration_s)
+        with quiet_continuous_joint_limits():
+            simulator.Initialize()
+            simulator.AdvanceTo(scenario.duration_s)
     except RuntimeError as error:
         stop["at_s"] = simulator.get_context().get_time()
         first = (str(error).strip().splitlines() or ["unknown error"])[0]

@@ -1,10 +1,10 @@
 """The paper's section 5: its experiments, its figures and its numbers, and ours beside them."""
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
-from kernel_drake import plots
+from kernel_drake import plots, report
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
 
 DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
@@ -117,12 +117,24 @@ def _fmt(value: float, unit: str) -> str:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    lines = ["| experiment | quantity | unit | paper | ours | ours / paper | calibrated or predicted |",
-             "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r['experiment']} | {r['quantity']} | {r['unit']} | {r['paper_text']} | "
-                     f"{_fmt(r['ours'], r['unit'])} | {r['ratio']:.2f} | {r['kind']} |")
-    return "\n".join(lines)
+    """The comparison rows as the summary's table: paper, ours, ratio, calibrated or predicted."""
+    return report.markdown_table(
+        ("experiment", "quantity", "unit", "paper", "ours", "ours / paper", "calibrated or predicted"),
+        [(r["experiment"], r["quantity"], r["unit"], r["paper_text"], _fmt(r["ours"], r["unit"]), f"{r['ratio']:.2f}",
+          r["kind"]) for r in rows])
+
+
+def _experiments_table(summaries: dict) -> str:
+    def xyz(values):
+        return ", ".join(f"{x:.2f}" for x in values)
+
+    return report.markdown_table(
+        ("experiment", "anchors", "theoretical orientation [rad]", "measured orientation [rad]", "deviation [rad]",
+         "theoretical position XYZ", "measured position XYZ", "deviation XYZ", "peak push [N]"),
+        [(name, s["kernel"]["anchors"], f"{s['theoretical']['orientation_error_rad']['max']:.4f}",
+          f"{s['measured']['orientation_error_rad']['max']:.4f}", f"{s['deviation']['orientation_rad']['max']:.4f}",
+          xyz(s["theoretical"]["position_error_mm"]["max_abs_xyz"]), xyz(s["measured"]["position_error_mm"]["max_abs_xyz"]),
+          xyz(s["deviation"]["position_mm"]["max_abs_xyz"]), f"{s['push']['peak_N']:.1f}") for name, s in summaries.items()])
 
 
 def markdown_summary(rows: list[dict], summaries: dict, *, extra: str = "") -> str:
@@ -144,18 +156,8 @@ def markdown_summary(rows: list[dict], summaries: dict, *, extra: str = "") -> s
         "",
         "## Every experiment (max over the run; mm for positions)",
         "",
-        "| experiment | anchors | theoretical orientation [rad] | measured orientation [rad] | deviation [rad] | "
-        "theoretical position XYZ | measured position XYZ | deviation XYZ | peak push [N] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        _experiments_table(summaries),
     ]
-    for name, s in summaries.items():
-        xyz = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
-        parts.append(
-            f"| {name} | {s['kernel']['anchors']} | {s['theoretical']['orientation_error_rad']['max']:.4f} | "
-            f"{s['measured']['orientation_error_rad']['max']:.4f} | {s['deviation']['orientation_rad']['max']:.4f} | "
-            f"{xyz(s['theoretical']['position_error_mm']['max_abs_xyz'])} | "
-            f"{xyz(s['measured']['position_error_mm']['max_abs_xyz'])} | "
-            f"{xyz(s['deviation']['position_mm']['max_abs_xyz'])} | {s['push']['peak_N']:.1f} |")
     if extra:
         parts += ["", extra]
     return "\n".join(parts) + "\n"
@@ -165,51 +167,62 @@ DIFFERS = ("Simulated: reconstructed VS6354B+1 model, start configuration and pu
            "q7 rate calibrated on Fig. 5 (1 kernel traj.).")
 
 
+# The paper's figures: (file, plot function, experiment, keyword arguments besides title and note, title).
+_PUSHES = {"frontal": ("paper_frontal_push", "frontal push", (7, 8, 10)),
+           "below": ("paper_push_below", "push from below", (13, 11, 12)),
+           "left": ("paper_push_left", "push from the left", (None, 14, 15))}
+
+
+def _push_figures(key: str) -> list[tuple]:
+    """Joints (Figs. 7, 13), orientation (8, 11, 14) and sensor (10, 12, 15) of one push experiment."""
+    name, what, (joints, orientation, force) = _PUSHES[key]
+    figures = [] if joints is None else [
+        (f"fig{joints:02d}_measured_joints_{key}.png", plots.joint_trajectories, name, {"desired": False},
+         f"Paper Fig. {joints} — measured joint kernel trajectories, {what}")]
+    figures += [
+        (f"fig{orientation:02d}_orientation_{key}.png", _orientation_of, name, {},
+         f"Paper Fig. {orientation} — measured and theoretical orientation error, {what}"
+         + (" (not re-anchored)" if key == "below" else "")),
+        (f"fig{force:02d}_force_{key}.png", plots.sensor_wrench, name, {},
+         f"Paper Fig. {force} — measured external force (sensor frame), {what}"),
+    ]
+    return figures
+
+
+def _orientation_of(path, run, *, title, note):
+    curves = [("measured", run, "measured", "-"), ("theoretical", run, "theoretical", "--")]
+    return plots.orientation_errors(path, curves, title=title, note=note, deviation_of=run)
+
+
+def _drift_figures(runs: dict) -> list[tuple]:
+    """Figs. 3-6: the kernel trajectories and their theoretical drift, without force."""
+    curves = [("1 kernel trajectory", runs["paper_single_kernel"], "theoretical", "-"),
+              ("3 kernel trajectories", runs["paper_three_kernels"], "theoretical", "-")]
+    return [
+        ("fig03_desired_kernel_trajectories_1.png", plots.joint_trajectories, "paper_single_kernel",
+         {"desired": True}, "Paper Fig. 3 — desired kernel trajectories (1 kernel trajectory)"),
+        ("fig04_desired_kernel_trajectories_3.png", plots.joint_trajectories, "paper_three_kernels",
+         {"desired": True, "note_extra": " Dotted lines: anchors."},
+         "Paper Fig. 4 — desired kernel trajectories (3 kernel trajectories, 1 s)"),
+        ("fig05_theoretical_orientation_error.png", plots.orientation_errors, None, {"curves": curves},
+         "Paper Fig. 5 — theoretical orientation error without force"),
+        ("fig06_theoretical_position_error.png", plots.position_errors, "paper_single_kernel",
+         {"kind": "theoretical"}, "Paper Fig. 6 — theoretical position error without force (1 kernel traj.)"),
+    ]
+
+
 def write_figures(runs: dict, out_dir: Path) -> list[Path]:
     """The paper's Figs. 3-15 that the simulation produces, as PNG files in `out_dir`."""
     out_dir = Path(out_dir)
-    single, three = runs["paper_single_kernel"], runs["paper_three_kernels"]
-    frontal, below, left = runs["paper_frontal_push"], runs["paper_push_below"], runs["paper_push_left"]
-    note = DIFFERS
-    paths = [
-        plots.joint_trajectories(out_dir / "fig03_desired_kernel_trajectories_1.png", single, desired=True,
-                                 title="Paper Fig. 3 — desired kernel trajectories (1 kernel trajectory)", note=note),
-        plots.joint_trajectories(out_dir / "fig04_desired_kernel_trajectories_3.png", three, desired=True,
-                                 title="Paper Fig. 4 — desired kernel trajectories (3 kernel trajectories, 1 s)",
-                                 note=note + " Dotted lines: anchors."),
-        plots.orientation_errors(out_dir / "fig05_theoretical_orientation_error.png",
-                                 [("1 kernel trajectory", single, "theoretical", "-"),
-                                  ("3 kernel trajectories", three, "theoretical", "-")],
-                                 title="Paper Fig. 5 — theoretical orientation error without force", note=note),
-        plots.position_errors(out_dir / "fig06_theoretical_position_error.png", single, kind="theoretical",
-                              title="Paper Fig. 6 — theoretical position error without force (1 kernel traj.)",
-                              note=note),
-        plots.joint_trajectories(out_dir / "fig07_measured_joints_frontal.png", frontal, desired=False,
-                                 title="Paper Fig. 7 — measured joint kernel trajectories, frontal push", note=note),
-        plots.orientation_errors(out_dir / "fig08_orientation_frontal.png",
-                                 [("measured", frontal, "measured", "-"), ("theoretical", frontal, "theoretical", "--")],
-                                 title="Paper Fig. 8 — measured and theoretical orientation error, frontal push",
-                                 note=note, deviation_of=frontal),
-        plots.tool_position(out_dir / "fig09_tool_position_frontal.png", frontal,
-                            title="Paper Fig. 9 — measured tool position, frontal push", note=note),
-        plots.sensor_wrench(out_dir / "fig10_force_frontal.png", frontal,
-                            title="Paper Fig. 10 — measured external force (sensor frame), frontal push", note=note),
-        plots.orientation_errors(out_dir / "fig11_orientation_below.png",
-                                 [("measured", below, "measured", "-"), ("theoretical", below, "theoretical", "--")],
-                                 title="Paper Fig. 11 — orientation error, push from below (not re-anchored)",
-                                 note=note, deviation_of=below),
-        plots.sensor_wrench(out_dir / "fig12_force_below.png", below,
-                            title="Paper Fig. 12 — measured external force (sensor frame), push from below", note=note),
-        plots.joint_trajectories(out_dir / "fig13_measured_joints_below.png", below, desired=False,
-                                 title="Paper Fig. 13 — measured kernel trajectories, push from below", note=note),
-        plots.orientation_errors(out_dir / "fig14_orientation_left.png",
-                                 [("measured", left, "measured", "-"), ("theoretical", left, "theoretical", "--")],
-                                 title="Paper Fig. 14 — measured and theoretical orientation error, push from the left",
-                                 note=note, deviation_of=left),
-        plots.sensor_wrench(out_dir / "fig15_force_left.png", left,
-                            title="Paper Fig. 15 — measured external force (sensor frame), push from the left",
-                            note=note),
-    ]
+    figures = [*_drift_figures(runs), *_push_figures("frontal"), *_push_figures("below"), *_push_figures("left")]
+    figures.insert(6, ("fig09_tool_position_frontal.png", plots.tool_position, "paper_frontal_push", {},
+                       "Paper Fig. 9 — measured tool position, frontal push"))
+    paths = []
+    for file, plot, experiment, kwargs, title in sorted(figures):
+        kwargs = dict(kwargs)
+        note = DIFFERS + kwargs.pop("note_extra", "")
+        target = (runs[experiment],) if experiment else (kwargs.pop("curves"),)
+        paths.append(plot(out_dir / file, *target, title=title, note=note, **kwargs))
     return paths
 
 

@@ -7,16 +7,15 @@ import argparse
 import sys
 from pathlib import Path
 
+from pydrake.geometry import Meshcat
+
 from kernel_drake.cli import run_guarded
 from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.recording import write_recording
 from kernel_drake.scenario import load_scenario
 
 
 def run(*, scenario_path, out_path) -> Path:
-    from pydrake.geometry import Meshcat
-
-    from kernel_drake.recording import write_recording
-
     scenario = load_scenario(scenario_path)
     result = run_built(scenario, *build_diagram(scenario, source=str(scenario_path)))
     path = write_recording(out_path, result, scenario, Meshcat())
@@ -32,7 +31,12 @@ def main(argv=None) -> int:
     parser.add_argument("--out", help="HTML file to write (default: out/<scenario file name>.html)")
     args = parser.parse_args(argv)
     out = Path(args.out or Path("out") / f"{Path(args.scenario).stem}.html")
-    return run_guarded("record", lambda: run(scenario_path=args.scenario, out_path=out) and 0)
+
+    def body() -> int:
+        run(scenario_path=args.scenario, out_path=out)
+        return 0
+
+    return run_guarded("record", body)
 
 
 if __name__ == "__main__":

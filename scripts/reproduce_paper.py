@@ -11,9 +11,12 @@ import sys
 import time
 from pathlib import Path
 
+from pydrake.geometry import Meshcat
+
 from kernel_drake import paper
 from kernel_drake.cli import run_guarded
 from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.recording import write_recording
 from kernel_drake.results import write_atomically, write_json, write_npz
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
 
@@ -22,12 +25,7 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
     """Run the five experiments and write everything; returns the summary (also in summary.json)."""
     start = time.perf_counter()
     out = Path(out_dir)
-    meshcat = None
-    if record:
-        from pydrake.geometry import Meshcat
-
-        from kernel_drake.recording import write_recording
-        meshcat = Meshcat()
+    meshcat = Meshcat() if record else None
     runs, summaries, files = {}, {}, {"recordings": [], "logs": []}
     for i, name in enumerate(paper.EXPERIMENTS, 1):
         path = paper.scenario_path(name)
@@ -82,8 +80,12 @@ def main(argv=None) -> int:
     if args.duration is not None and not args.duration > 0:
         print(f"reproduce_paper: --duration: must be positive, got {args.duration}", file=sys.stderr)
         return 2
-    return run_guarded("reproduce_paper", lambda: run(out_dir=args.out, duration_s=args.duration,
-                                                     record=not args.no_record) and 0)
+
+    def body() -> int:
+        run(out_dir=args.out, duration_s=args.duration, record=not args.no_record)
+        return 0
+
+    return run_guarded("reproduce_paper", body)
 
 
 if __name__ == "__main__":

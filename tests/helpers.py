@@ -1,22 +1,15 @@
-"""Shared by the tests: seeded configurations, subspace projectors, the kernel checks."""
+"""Shared by the tests: file locations, subspace projectors, the kernel checks."""
+
+from pathlib import Path
 
 import numpy as np
 
-from kernel_drake.sensibility import kernel_svd, sensibility
+from kernel_drake.sensibility import kernel_svd
 
 KERNEL_TOL = 1e-10
-
-
-def random_configurations(arm, count, seed):
-    """Seeded configurations inside the joint limits whose stacked Jacobian is well away from rank 5."""
-    rng = np.random.default_rng(seed)
-    lo, hi = arm.q_lower_rad, arm.q_upper_rad
-    found = []
-    while len(found) < count:
-        q = lo + (hi - lo) * rng.random(arm.n)
-        if sensibility(arm, q).sigma_min > 1e-3:
-            found.append(q)
-    return found
+ROOT = Path(__file__).resolve().parent.parent  # the checkout: tests run from any directory
+DIAGRAMS = ROOT / "diagrams"
+SCRIPTS = ROOT / "scripts"
 
 
 def projector(basis):

@@ -18,6 +18,8 @@ from kernel_drake.scenario import loads_scenario
 from kernel_drake.sensibility import jacobian
 from kernel_drake.servo import ServoGains, ServoWithCorrections
 
+from helpers import DIAGRAMS
+
 Q0 = np.asarray(PAPER_START_Q_RAD)
 
 
@@ -104,7 +106,7 @@ def test_closed_loop_linearized_at_rest_is_stable(arm):
 
 
 def test_corrections_reduce_the_tracking_error_of_the_frontal_push():
-    text = open("diagrams/paper_frontal_push.yaml").read()
+    text = (DIAGRAMS / "paper_frontal_push.yaml").read_text()
     with_corrections = simulate(loads_scenario(text))
     without = loads_scenario(text)
     without.servo.correction_gain = 0.0
@@ -220,9 +222,7 @@ def test_pose_error_is_one_computation_accurate_at_small_angles():
 
 
 def test_every_scenario_file_loads_and_runs_and_two_runs_are_identical():
-    from pathlib import Path
-
-    files = sorted(Path("diagrams").glob("*.yaml"))
+    files = sorted(DIAGRAMS.glob("*.yaml"))
     assert len(files) >= 5
     for path in files:
         s = loads_scenario(path.read_text(), source=str(path))

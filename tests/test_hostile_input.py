@@ -90,9 +90,7 @@ def set_path(tree, path, value):
         else:
             return
     last = path[-1]
-    if isinstance(node, dict):
-        node[last] = value
-    elif isinstance(node, list) and isinstance(last, int) and len(node) > last:
+    if isinstance(node, dict) or (isinstance(node, list) and isinstance(last, int) and len(node) > last):
         node[last] = value
 
 

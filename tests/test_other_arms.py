@@ -18,6 +18,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from kernel_drake.arm import MODELS_DIR, ArmModelError, add_arm, load_arm
 from kernel_drake.diagram import simulate
+from kernel_drake.postures import regular
 from kernel_drake.scenario import load_scenario, loads_scenario
 from kernel_drake.sensibility import (
     SingularConfigurationError,
@@ -26,7 +27,7 @@ from kernel_drake.sensibility import (
     sensibility,
 )
 
-from helpers import assert_kernel_of_system_3, random_configurations
+from helpers import assert_kernel_of_system_3
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -82,7 +83,7 @@ def case(request, arm8):
 def test_kernel_and_fibrations_at_200_random_configurations(case):
     arm, independent = case
     n, driven = arm.n, 0
-    for q in random_configurations(arm, 200, seed=11):
+    for q in regular(arm, 200, seed=11):
         s = sensibility(arm, q)
         assert s.dim_sf0 == n - 6 and not s.is_singular, f"dim SF_0 = {s.dim_sf0} at q = {q}"
         assert_kernel_of_system_3(s, q)
@@ -428,7 +429,7 @@ def test_gripper_joints_off_the_chain_are_welded_at_their_default_position(tmp_p
         assert arm.plant.num_actuators() == 8 and arm.plant.num_constraints() == 0
     # Kinematics are the 8-joint arm's; the fingers sit at 0.01 m (0 is outside their limits).
     plant, context = arm.plant, arm.plant.CreateDefaultContext()
-    for q in random_configurations(arm8, 5, seed=1):
+    for q in regular(arm8, 5, seed=1):
         assert np.allclose(arm.tool_pose(q).GetAsMatrix4(), arm8.tool_pose(q).GetAsMatrix4(), atol=1e-12)
         plant.SetPositions(context, q)
         X_8F = plant.CalcRelativeTransform(context, plant.GetFrameByName("link8"), plant.GetFrameByName("finger_left"))

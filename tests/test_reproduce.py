@@ -14,8 +14,11 @@ import matplotlib.image
 import numpy as np
 import pytest
 
+from kernel_drake import paper
+
 ROOT = Path(__file__).resolve().parent.parent
-EXPERIMENTS = ("paper_single_kernel", "paper_three_kernels", "paper_frontal_push", "paper_push_below", "paper_push_left")
+EXPERIMENTS = paper.EXPERIMENTS
+pytestmark = pytest.mark.slow  # one full reproduction (with recordings) shared by the module
 FIGURES = (3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 
 
@@ -60,7 +63,7 @@ def test_summary_json_has_the_documented_fields(reproduction):
             assert row["why"], row["quantity"]
     calibrated = [r for r in summary["comparison"] if r["kind"] == "calibrated"]
     assert len(calibrated) == 1 and calibrated[0]["ratio"] == pytest.approx(1.0, abs=1e-3)
-    for name, s in summary["experiments"].items():
+    for s in summary["experiments"].values():
         for kind in ("measured", "theoretical"):
             assert s[kind]["orientation_error_rad"]["max"] >= 0
             assert len(s[kind]["position_error_mm"]["max_abs_xyz"]) == 3

@@ -3,7 +3,6 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +11,8 @@ from kernel_drake.diagram import simulate
 from kernel_drake.results import write_atomically
 from kernel_drake.scenario import load_scenario, loads_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
+from helpers import ROOT
+
 HOLD_PUSH = "pushes: [{direction: left, peak_N: 10.0, start_s: 0.2, rise_s: 0.2, hold_s: 1.0, fall_s: 0.2}]\n"
 STILL = "duration_s: 2.5\nkernel: {rate_rad_per_s: [0.0]}\nservo: {force_feedforward: last_link}\n"
 
@@ -64,7 +64,8 @@ def test_bias_is_fed_forward_as_a_phantom_push():
 
 
 def test_noise_is_seeded_and_filtered():
-    text = STILL + "duration_s: 0.5\nsensor: {noise_std: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1], cutoff_hz: 200.0}\n"
+    text = STILL.replace("duration_s: 2.5", "duration_s: 0.5") + (
+        "sensor: {noise_std: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1], cutoff_hz: 200.0}\n")
     a = simulate(loads_scenario(text + "random_seed: 1"))
     b = simulate(loads_scenario(text + "random_seed: 1"))
     c = simulate(loads_scenario(text + "random_seed: 2"))

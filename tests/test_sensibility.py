@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
+from kernel_drake.postures import regular
 from kernel_drake.sensibility import (
     SingularConfigurationError,
     continue_direction,
@@ -14,7 +15,7 @@ from kernel_drake.sensibility import (
     sensibility,
 )
 
-from helpers import KERNEL_TOL, assert_kernel_of_system_3, random_configurations
+from helpers import KERNEL_TOL, assert_kernel_of_system_3
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +24,7 @@ def arm():
 
 
 def test_kernel_of_system_3_at_200_random_configurations(arm):
-    for q in random_configurations(arm, 250, seed=7):
+    for q in regular(arm, 250, seed=7):
         s = sensibility(arm, q)
         assert s.dim_sf0 == arm.n - 6, f"dim SF_0 = {s.dim_sf0} at q = {q}"
         assert not s.is_singular
@@ -81,7 +82,7 @@ def test_joints_4_and_6_coaxial_alone_keep_rank_6(arm):
 
 def test_A_and_L_match_finite_differences_of_forward_kinematics(arm):
     h = 1e-6
-    for q in random_configurations(arm, 20, seed=3):
+    for q in regular(arm, 20, seed=3):
         s = sensibility(arm, q)
         X0 = arm.tool_pose(q)
         for j in range(arm.n):

@@ -1,0 +1,62 @@
+"""The code stays small and side-effect free: short functions, short modules, thin scripts, and
+importing the package changes nothing about the user's matplotlib or logging."""
+
+import ast
+import subprocess
+import sys
+
+from helpers import ROOT, SCRIPTS
+
+MAX_FUNCTION_LINES = 60
+MAX_MODULE_LINES = 400
+MAX_SCRIPT_LINES = 200
+PACKAGE = ROOT / "kernel_drake"
+
+
+def function_lengths(path):
+    """(name, lines) of every function in a file; a function that defines a class (a
+    `TemplateSystem` factory) counts by the methods of that class, not as a whole."""
+    found = []
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                factory = any(isinstance(inner, ast.ClassDef) for inner in child.body)
+                if not factory:
+                    found.append((f"{path.name}:{child.lineno}:{prefix}{child.name}",
+                                  child.end_lineno - child.lineno + 1))
+                visit(child, f"{prefix}{child.name}.")
+            elif isinstance(child, ast.ClassDef):
+                visit(child, f"{prefix}{child.name}.")
+
+    visit(ast.parse(path.read_text()), "")
+    return found
+
+
+def test_no_function_in_the_package_is_longer_than_60_lines():
+    long = [(name, n) for path in sorted(PACKAGE.glob("*.py")) for name, n in function_lengths(path)
+            if n > MAX_FUNCTION_LINES]
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
+
+
+def test_modules_and_scripts_stay_short():
+    modules = {p.name: len(p.read_text().splitlines()) for p in PACKAGE.glob("*.py")}
+    scripts = {p.name: len(p.read_text().splitlines()) for p in SCRIPTS.glob("*.py")}
+    assert max(modules.values()) <= MAX_MODULE_LINES, {k: v for k, v in modules.items() if v > MAX_MODULE_LINES}
+    assert max(scripts.values()) <= MAX_SCRIPT_LINES, {k: v for k, v in scripts.items() if v > MAX_SCRIPT_LINES}
+
+
+def test_importing_the_package_has_no_side_effects():
+    modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__")
+    code = "\n".join([
+        "import logging, sys, matplotlib",
+        "def backend(): return dict.__getitem__(matplotlib.rcParams, 'backend')",  # raw: no auto-resolution
+        "before = (list(logging.getLogger('drake').filters), list(logging.root.handlers), backend())",
+        *[f"import kernel_drake.{m}" for m in modules],
+        "after = (list(logging.getLogger('drake').filters), list(logging.root.handlers), backend())",
+        "assert before == after, ('importing kernel_drake changed logging or the matplotlib backend', before, after)",
+        "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported (it picks a backend)'",
+    ])
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd="/")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert len(modules) >= 20, modules
