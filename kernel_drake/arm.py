@@ -70,23 +70,35 @@ class ArmConfig:
         if not self.tool_frame:
             raise scenario_error(source, "arm.tool_frame", "must not be empty")
 
+    def model_arguments(self) -> dict:
+        """The keyword arguments of `add_arm` / `load_arm` for this model."""
+        return {"model_path": self.model or None, "tool_frame": self.tool_frame, "base_frame": self.base_frame or None}
+
     def start(self, arm, source: str) -> np.ndarray:
         """q0 checked against the model: its size, the joint limits, a non-singular start."""
         q0 = np.asarray(self.q0_rad, float)
         if q0.size != arm.n:
-            raise scenario_error(source, "arm.q0_rad", f"expected {arm.n} joint angles for {arm.model_path.name}, got {q0.size}")
+            raise scenario_error(
+                source, "arm.q0_rad", f"expected {arm.n} joint angles for {arm.model_path.name}, got {q0.size}"
+            )
         lo, hi = arm.q_lower_rad, arm.q_upper_rad
         outside = np.flatnonzero((q0 < lo) | (q0 > hi))
         if outside.size:
             j = outside[0]
-            raise scenario_error(source, f"arm.q0_rad[{j}]", f"{q0[j]:.4g} rad is outside the limits "
-                         f"[{lo[j]:.4g}, {hi[j]:.4g}] of {arm.joint_names[j]}")
+            raise scenario_error(
+                source,
+                f"arm.q0_rad[{j}]",
+                f"{q0[j]:.4g} rad is outside the limits [{lo[j]:.4g}, {hi[j]:.4g}] of {arm.joint_names[j]}",
+            )
         s = sensibility(arm, q0)
         if s.is_singular:
-            raise scenario_error(source, "arm.q0_rad", f"singular start configuration (kernel dimension {s.dim_sf0}, "
-                         f"smallest singular value of the Jacobian {s.sigma_min:.2e})")
+            raise scenario_error(
+                source,
+                "arm.q0_rad",
+                f"singular start configuration (kernel dimension {s.dim_sf0}, "
+                f"smallest singular value of the Jacobian {s.sigma_min:.2e})",
+            )
         return q0
-
 
 
 @dataclass(frozen=True)
@@ -161,8 +173,7 @@ class Arm:
             return self.joint_names.index(name)
         except ValueError:
             raise ArmModelError(
-                f"{self.model_path}: no joint {name!r} in the chain; joints are "
-                f"{', '.join(self.joint_names)}"
+                f"{self.model_path}: no joint {name!r} in the chain; joints are {', '.join(self.joint_names)}"
             ) from None
 
     def bodies_outboard_of_sensor(self) -> list:
@@ -184,6 +195,7 @@ def _resolve_model(model_path) -> Path:
 
 # -- building the arm (before Finalize) ----------------------------------------------------------
 
+
 def _weld_base(plant: MultibodyPlant, instance, path: Path, base_frame: str | None) -> Frame:
     if base_frame is not None:
         if not plant.HasFrameNamed(base_frame, instance):
@@ -198,8 +210,7 @@ def _weld_base(plant: MultibodyPlant, instance, path: Path, base_frame: str | No
         frame = plant.get_body(roots[0]).body_frame()
     if frame.body().index() != plant.world_body().index():
         already_welded = any(
-            plant.get_joint(j).child_body().index() == frame.body().index()
-            for j in plant.GetJointIndices()
+            plant.get_joint(j).child_body().index() == frame.body().index() for j in plant.GetJointIndices()
         )
         if not already_welded:
             plant.WeldFrames(plant.world_frame(), frame)
@@ -212,20 +223,39 @@ def _tool(plant: MultibodyPlant, instance, path: Path, tool_frame: str) -> Frame
     return plant.GetFrameByName(tool_frame, instance)
 
 
-def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=None, *,
-            welded=(), added=()) -> Arm:
+def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=None, *, welded=(), added=()) -> Arm:
     chain = revolute_chain(plant, path, tool)
     check_inertias(plant, path, chain)
     check_actuators(plant, path, chain)
     sensor = plant.GetJointByName(SENSOR_JOINT, instance) if plant.HasJointNamed(SENSOR_JOINT, instance) else None
     if sensor is not None and sensor.num_velocities() != 0:
         raise ArmModelError(f"{path}: joint {SENSOR_JOINT!r} must be a weld (fixed) joint")
-    return Arm(plant, instance, path, chain, base, tool, sensor, scene_graph, plant.CreateDefaultContext(),
-               welded_joints=tuple(welded), added_actuators=tuple(added), world_frame=plant.world_frame())
+    return Arm(
+        plant,
+        instance,
+        path,
+        chain,
+        base,
+        tool,
+        sensor,
+        scene_graph,
+        plant.CreateDefaultContext(),
+        welded_joints=tuple(welded),
+        added_actuators=tuple(added),
+        world_frame=plant.world_frame(),
+    )
 
 
-def _build(plant: MultibodyPlant, path: Path, *, tool_frame: str, base_frame: str | None, package_paths,
-           default_effort_limit_Nm: float | None, scene_graph=None) -> Arm:
+def _build(
+    plant: MultibodyPlant,
+    path: Path,
+    *,
+    tool_frame: str,
+    base_frame: str | None,
+    package_paths,
+    default_effort_limit_Nm: float | None,
+    scene_graph=None,
+) -> Arm:
     """Parse, weld the base and the side joints, complete the actuators, finalize, check."""
     model = prepare(path)
     instance = parse(plant, path, model, package_paths)
@@ -269,8 +299,14 @@ def _finalize(plant: MultibodyPlant) -> None:
         plant.Finalize()
 
 
-def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | None = None,
-             package_paths: Mapping | None = None, default_effort_limit_Nm: float | None = None) -> Arm:
+def load_arm(
+    model_path=None,
+    *,
+    tool_frame: str = "tool",
+    base_frame: str | None = None,
+    package_paths: Mapping | None = None,
+    default_effort_limit_Nm: float | None = None,
+) -> Arm:
     """Load a serial revolute arm (default: the paper's 7-DOF arm) into a finalized plant.
 
     `model_path`: URDF or SDFormat file (None: `models/vs6354b_7dof.urdf`); `tool_frame`:
@@ -281,13 +317,26 @@ def load_arm(model_path=None, *, tool_frame: str = "tool", base_frame: str | Non
     docstring. Raises ArmModelError naming the file and the reason.
     """
     path = _resolve_model(model_path)
-    return _build(MultibodyPlant(time_step=0.0), path, tool_frame=tool_frame, base_frame=base_frame,
-                  package_paths=package_paths, default_effort_limit_Nm=default_effort_limit_Nm)
+    return _build(
+        MultibodyPlant(time_step=0.0),
+        path,
+        tool_frame=tool_frame,
+        base_frame=base_frame,
+        package_paths=package_paths,
+        default_effort_limit_Nm=default_effort_limit_Nm,
+    )
 
 
-def add_arm(*, builder, model_path=None, tool_frame: str = "tool", base_frame: str | None = None,
-            time_step_s: float = 0.0, package_paths: Mapping | None = None,
-            default_effort_limit_Nm: float | None = None) -> Arm:
+def add_arm(
+    *,
+    builder,
+    model_path=None,
+    tool_frame: str = "tool",
+    base_frame: str | None = None,
+    time_step_s: float = 0.0,
+    package_paths: Mapping | None = None,
+    default_effort_limit_Nm: float | None = None,
+) -> Arm:
     """Add the arm, with a SceneGraph, to `builder`; the plant is named "arm.plant".
 
     Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant.
@@ -296,5 +345,12 @@ def add_arm(*, builder, model_path=None, tool_frame: str = "tool", base_frame: s
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=time_step_s), builder)
     plant.set_name("arm.plant")
     scene_graph.set_name("scene_graph")
-    return _build(plant, path, tool_frame=tool_frame, base_frame=base_frame, package_paths=package_paths,
-                  default_effort_limit_Nm=default_effort_limit_Nm, scene_graph=scene_graph)
+    return _build(
+        plant,
+        path,
+        tool_frame=tool_frame,
+        base_frame=base_frame,
+        package_paths=package_paths,
+        default_effort_limit_Nm=default_effort_limit_Nm,
+        scene_graph=scene_graph,
+    )

@@ -35,10 +35,21 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
     feedback="measured"). Its anchor is the desired configuration at the last step, its rate q̇_d
     the step's, held until the next step (t_stop = inf)."""
 
-    def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float, task_gain_per_s: float,
-                 feedback: str = "desired", X_ref=None, min_singular_value: float = 0.0):
-        self._arm = arm
-        self._law = LinearKernelLaw(arm, independent, rate_rad_per_s, min_singular_value=min_singular_value)
+    def __init__(
+        self,
+        law: LinearKernelLaw,
+        *,
+        q0,
+        period_s: float,
+        task_gain_per_s: float,
+        feedback: str = "desired",
+        X_ref=None,
+    ):
+        """`law`: the self-motion's law (its Jacobian hold rule applies at every step); `period_s`:
+        the control step; `task_gain_per_s`: K_task; `feedback`: pose error of the desired or the
+        measured configuration; `X_ref`: the reference tool pose (default: at q0)."""
+        arm = law.arm
+        self._arm, self._law = arm, law
         self._K = task_gain_per_s
         self._measured = feedback == "measured"
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)

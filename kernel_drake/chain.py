@@ -57,8 +57,7 @@ def path_to_world(plant: MultibodyPlant, path: Path, tool: Frame) -> list:
 
 def _default_pose(joint) -> RigidTransform | None:
     """X_FM of a one-degree-of-freedom joint at its default position, clamped into its limits."""
-    q = float(np.clip(joint.default_positions()[0], joint.position_lower_limits()[0],
-                      joint.position_upper_limits()[0]))
+    q = float(np.clip(joint.default_positions()[0], joint.position_lower_limits()[0], joint.position_upper_limits()[0]))
     if isinstance(joint, RevoluteJoint):
         return RigidTransform(AngleAxis(q, joint.revolute_axis()), np.zeros(3))
     if isinstance(joint, PrismaticJoint):
@@ -68,8 +67,11 @@ def _default_pose(joint) -> RigidTransform | None:
 
 def weld_side_joints(plant: MultibodyPlant, instance, path: Path, on_path: set) -> tuple[str, ...]:
     """Weld every movable joint of the model that is not on the base-to-tool path."""
-    side = [plant.get_joint(j) for j in plant.GetJointIndices(instance)
-            if plant.get_joint(j).num_velocities() > 0 and j not in on_path]
+    side = [
+        plant.get_joint(j)
+        for j in plant.GetJointIndices(instance)
+        if plant.get_joint(j).num_velocities() > 0 and j not in on_path
+    ]
     if not side:
         return ()
     for joint in side:
@@ -101,8 +103,9 @@ def _actuators(plant: MultibodyPlant, instance) -> list:
     return [a for a in actuators if a.model_instance() == instance]
 
 
-def ensure_actuators(plant: MultibodyPlant, instance, path: Path, chain, model: ModelFile,
-                      default_effort_limit_Nm: float | None) -> tuple[str, ...]:
+def ensure_actuators(
+    plant: MultibodyPlant, instance, path: Path, chain, model: ModelFile, default_effort_limit_Nm: float | None
+) -> tuple[str, ...]:
     """One actuator per chain joint, in chain order (the plant's actuation input order)."""
     by_joint = {actuator.joint().index(): actuator for actuator in _actuators(plant, instance)}
     present = [by_joint[j.index()].index() for j in chain if j.index() in by_joint]
@@ -114,8 +117,13 @@ def ensure_actuators(plant: MultibodyPlant, instance, path: Path, chain, model: 
         actuator = by_joint.get(joint.index())
         if actuator is not None:
             gains = actuator.get_controller_gains() if actuator.has_controller() else None
-            kept[joint.index()] = (actuator.name(), actuator.effort_limit(), actuator.default_rotor_inertia(),
-                                   actuator.default_gear_ratio(), gains)
+            kept[joint.index()] = (
+                actuator.name(),
+                actuator.effort_limit(),
+                actuator.default_rotor_inertia(),
+                actuator.default_gear_ratio(),
+                gains,
+            )
             plant.RemoveJointActuator(actuator)
     added = []
     for joint in chain:

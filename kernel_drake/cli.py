@@ -4,11 +4,12 @@ import sys
 from collections.abc import Callable
 
 from kernel_drake.arm import ArmModelError
-from kernel_drake.scenario import ScenarioError
+from kernel_drake.config import ConfigError
 from kernel_drake.sensibility import SingularConfigurationError
 
-# Errors that mean "the input cannot be run", each with a message naming file, field and reason.
-INPUT_ERRORS = (ScenarioError, ArmModelError, SingularConfigurationError)
+# Errors that mean "the input cannot be run", each with a message naming file, field and reason
+# (ConfigError covers ScenarioError).
+INPUT_ERRORS = (ConfigError, ArmModelError, SingularConfigurationError)
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3  # the run started but blew up or failed; its logs up to then are kept
 

@@ -79,7 +79,8 @@ class _StrictLoader(yaml.SafeLoader):
             if key in seen:
                 mark = key_node.start_mark
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {excerpt(key)} (line {mark.line + 1})", mark)
+                    None, None, f"duplicate key {excerpt(key)} (line {mark.line + 1})", mark
+                )
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
@@ -126,16 +127,20 @@ def _drake_field(message: str) -> str | None:
     return None
 
 
-def _reason(failure: Exception) -> str:
+def _reason(failure: Exception, value) -> str:
+    """One short line for a `yaml_load_typed` failure on `value` (the field's YAML value)."""
     message = " ".join(str(failure).split())
-    for prefix, expected in (("could not convert string to float: ", "a float"),
-                             ("invalid literal for int() with base 10: ", "an int")):
-        if message.startswith(prefix):
-            return f"expected {expected}, got {message[len(prefix):][:EXCERPT_CHARS]}"
-    if " value for '" in message:  # "Expected a <class 'float'> value for 'x' but instead got ... (v)"
+    if " value for '" in message:  # "Expected a <class 'float'> value for 'x' but instead got ... "
         expected = message.split("<class '", 1)[-1].split("'", 1)[0]
-        got = message.split("but instead got", 1)[-1].strip()
-        return f"expected {expected}, got {got[:EXCERPT_CHARS]}"
+        return f"expected {expected}, got {excerpt(value)}"
+    for prefix, expected in (
+        ("could not convert string to float: ", "a float"),
+        ("invalid literal for int() with base 10: ", "an int"),
+        ("int too large to convert to float", "a float"),
+        ("object is not iterable", "a list"),
+    ):
+        if prefix in message:
+            return f"expected {expected}, got {excerpt(value)}"
     return message[:120] if message else type(failure).__name__
 
 
@@ -173,8 +178,9 @@ def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError
         if names:
             raise _unknown(source, where, names, schema, error) from None
         leaf = _drake_field(message) or _failing_key(schema, node)
+        value = node.get(leaf, node) if leaf is not None else node
         name = f"{where}.{leaf}" if where and leaf else (leaf or where)
-        raise field_error(source, name, _reason(failure), error) from None
+        raise field_error(source, name, _reason(failure, value), error) from None
 
 
 def _failing_key(schema, node) -> str | None:

@@ -24,6 +24,7 @@ from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogV
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_sensor import ForceSensorModel
+from kernel_drake.kernel_law import LinearKernelLaw
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.monitor import OrientationErrorMonitor
 from kernel_drake.pushes import PushSource
@@ -59,62 +60,80 @@ def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str) -> Arm
     """The arm's plant (continuous) and SceneGraph; a model error names the `arm.model` field."""
     a = scenario.arm
     try:
-        return add_arm(builder=builder, model_path=a.model or None, tool_frame=a.tool_frame,
-                       base_frame=a.base_frame or None)
+        return add_arm(builder=builder, **a.model_arguments())
     except ArmModelError as error:
         raise ScenarioError(f"{source}: arm.model: {error}") from None
 
 
-def _add_trajectory_source(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref,
-                           source: str) -> AnchoredTrajectorySource:
+def _add_trajectory_source(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str
+) -> AnchoredTrajectorySource:
     """The kernel source of the paper (or the pseudo-inverse baseline), named "kernel_source"."""
     k = scenario.kernel
-    law = dict(arm=arm, q0=q0, independent=independent, rate_rad_per_s=k.rate_rad_per_s, X_ref=X_ref,
-               min_singular_value=k.min_singular_value)
+    law = LinearKernelLaw(
+        arm, independent, k.rate_rad_per_s, min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad
+    )
     try:
         if k.method == "pseudoinverse":
-            system = PseudoInverseNullSpaceSource(**law, period_s=scenario.servo.period_s,
-                                                  task_gain_per_s=k.task_gain_per_s, feedback=k.feedback)
+            system = PseudoInverseNullSpaceSource(
+                law,
+                q0=q0,
+                X_ref=X_ref,
+                period_s=scenario.servo.period_s,
+                task_gain_per_s=k.task_gain_per_s,
+                feedback=k.feedback,
+            )
         else:
             system = KernelTrajectorySource(
-                **law, period_s=k.period_s, anchor=k.anchor, limit_margin_rad=k.limit_margin_rad,
+                law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
                 manifold_iterations=k.manifold_iterations, integration=k.integration,
-                pose_feedback_gain_per_s=k.pose_feedback_gain_per_s)
+                pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
+            )  # fmt: skip
     except SingularConfigurationError as error:
         raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
     return builder.AddNamedSystem("kernel_source", system)
 
 
-def _add_servo(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0,
-               source_system: AnchoredTrajectorySource) -> tuple[ServoWithCorrections, ServoGains]:
+def _add_servo(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, source_system: AnchoredTrajectorySource
+) -> tuple[ServoWithCorrections, ServoGains]:
     """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0)."""
     v = scenario.servo
-    gains = ServoGains.from_rule(arm, q0, bandwidth_rad_per_s=v.bandwidth_rad_per_s, damping_ratio=v.damping_ratio,
-                                 correction_gain=v.correction_gain, m1_per_s2=v.m1_per_s2, m2_per_s=v.m2_per_s, m3=v.m3)
-    servo = builder.AddNamedSystem("servo", ServoWithCorrections(
-        arm, gains, period_s=v.period_s, gravity_compensation=v.gravity_compensation,
-        force_feedforward=v.force_feedforward, null_space_stiffness_ratio=v.null_space_stiffness_ratio,
-        kernel_basis=source_system.law.solve))
+    gains = ServoGains.from_config(arm, q0, v)
+    servo = builder.AddNamedSystem(
+        "servo",
+        ServoWithCorrections(
+            arm,
+            gains,
+            period_s=v.period_s,
+            gravity_compensation=v.gravity_compensation,
+            force_feedforward=v.force_feedforward,
+            null_space_stiffness_ratio=v.null_space_stiffness_ratio,
+            kernel_basis=source_system.law.solve,
+        ),
+    )
     return servo, gains
 
 
-def _add_sensor(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm,
-                source: str) -> tuple[ForceSensorModel | None, OutputPort]:
+def _add_sensor(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str
+) -> tuple[ForceSensorModel | None, OutputPort]:
     """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one."""
     c, plant = scenario.sensor, arm.plant
     if arm.sensor_joint is None:
         if scenario.servo.force_feedforward != "none":
-            raise ScenarioError(f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
-                                "(set servo.force_feedforward: none, or use a model with that weld)")
+            raise ScenarioError(
+                f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
+                "(set servo.force_feedforward: none, or use a model with that weld)"
+            )
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
-    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel(
-        arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias,
-        noise_std=c.noise_std, range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s))
+    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("x_measured"))
     if c.noise_std:
-        noise = builder.AddNamedSystem("force_sensor.noise", RandomSource(
-            RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s))
+        noise = builder.AddNamedSystem(
+            "force_sensor.noise", RandomSource(RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s)
+        )
         builder.Connect(noise.get_output_port(), sensor.GetInputPort("noise"))
     return sensor, sensor.GetOutputPort("wrench_sensor")
 
@@ -173,27 +192,47 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     q0 = scenario.arm.start(arm, source)
     independent = scenario.kernel.independent_indices(arm, source)
     X_ref = arm.tool_pose(q0)
-    kernel = _add_trajectory_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
-                                    X_ref=X_ref, source=source)
+    kernel = _add_trajectory_source(
+        builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
+    )
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel)
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
-    logged = {"x": arm.plant.get_state_output_port(), "x_desired": kernel.GetOutputPort("x_desired"),
-              "anchor": kernel.GetOutputPort("anchor"), "kernel_direction": kernel.GetOutputPort("kernel_direction"),
-              "tau": servo.GetOutputPort("tau"), "z": servo.GetOutputPort("z"),
-              "saturated": servo.GetOutputPort("saturated"), "wrench_sensor": wrench, "push_W": push_W,
-              **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS}}
+    logged = {
+        "x": arm.plant.get_state_output_port(),
+        "x_desired": kernel.GetOutputPort("x_desired"),
+        "anchor": kernel.GetOutputPort("anchor"),
+        "kernel_direction": kernel.GetOutputPort("kernel_direction"),
+        "tau": servo.GetOutputPort("tau"),
+        "z": servo.GetOutputPort("z"),
+        "saturated": servo.GetOutputPort("saturated"),
+        "wrench_sensor": wrench,
+        "push_W": push_W,
+        **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
+    }
     loggers = _add_loggers(builder=builder, ports=logged, period_s=scenario.log_period_s)
     extra = {}
     if meshcat is not None:
-        extra = add_visualization(builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref,
-                                  scenario=scenario)
+        extra = add_visualization(
+            builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref, scenario=scenario
+        )
     diagram = builder.Build()
     diagram.set_name("kernel_drake")
-    return diagram, Handles(arm=arm, source=kernel, servo=servo, sensor=sensor, push=push, monitors=monitors,
-                            loggers=loggers, gains=gains, X_ref=X_ref, q0=q0, extra=extra)
+    return diagram, Handles(
+        arm=arm,
+        source=kernel,
+        servo=servo,
+        sensor=sensor,
+        push=push,
+        monitors=monitors,
+        loggers=loggers,
+        gains=gains,
+        X_ref=X_ref,
+        q0=q0,
+        extra=extra,
+    )
 
 
 def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Simulator:
@@ -221,11 +260,16 @@ def _watchdog(diagram, handles, stop: dict):
         if np.isfinite(x).all() and np.abs(x).max() < BLOW_UP_LIMIT:
             return EventStatus.Succeeded()
         v = plant.GetVelocities(plant.GetMyContextFromRoot(root_context))
-        what = ("a non-finite state" if not np.isfinite(x).all() else
-                f"a state entry of {np.abs(x).max():.3g} (joint rates up to {np.abs(v).max():.3g} rad/s)")
+        what = (
+            "a non-finite state"
+            if not np.isfinite(x).all()
+            else f"a state entry of {np.abs(x).max():.3g} (joint rates up to {np.abs(v).max():.3g} rad/s)"
+        )
         stop["at_s"] = root_context.get_time()
-        stop["reason"] = (f"the simulation blew up at t = {stop['at_s']:.4g} s ({what}): the closed loop is "
-                          "unstable for these gains, pushes and integrator step")
+        stop["reason"] = (
+            f"the simulation blew up at t = {stop['at_s']:.4g} s ({what}): the closed loop is "
+            "unstable for these gains, pushes and integrator step"
+        )
         return EventStatus.ReachedTermination(diagram, stop["reason"])
 
     return monitor

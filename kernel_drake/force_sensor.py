@@ -68,14 +68,24 @@ class SensorConfig:
             raise scenario_error(source, "sensor.fault_window_s", "only with a sensor.fault")
 
 
-
 class ForceSensorModel(LeafSystem):
     """Inputs `reaction_forces` (from the plant), `x_measured` (2n: the plant state, for the
     tare's weight in S) and, with noise, `noise` (6, unit Gaussian); output `wrench_sensor`
     (6: torque N·m, force N, in S)."""
 
-    def __init__(self, arm, *, period_s: float, cutoff_hz: float = 0.0, tare: bool = True,
-                 bias=(), noise_std=(), range_=(), fault: str = "", fault_window_s=()):
+    def __init__(
+        self,
+        arm,
+        *,
+        period_s: float,
+        cutoff_hz: float = 0.0,
+        tare: bool = True,
+        bias=(),
+        noise_std=(),
+        range_=(),
+        fault: str = "",
+        fault_window_s=(),
+    ):
         super().__init__()
         if arm.sensor_joint is None:
             raise ValueError(f"{arm.model_path}: the model has no 'ft_sensor' weld for the force sensor")
@@ -99,12 +109,22 @@ class ForceSensorModel(LeafSystem):
         self._alpha = 1.0 - np.exp(-2.0 * np.pi * cutoff_hz * period_s) if cutoff_hz > 0 else 1.0
 
         self._reaction_port = self.DeclareAbstractInputPort(
-            "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints()))
+            "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints())
+        )
         self._x_port = self.DeclareVectorInputPort("x_measured", 2 * arm.n)
         self._noise_port = self.DeclareVectorInputPort("noise", 6) if self._noise_std is not None else None
         self._state = self.DeclareDiscreteState(6)
         self.DeclareStateOutputPort("wrench_sensor", self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+
+    @staticmethod
+    def from_config(arm, config: SensorConfig) -> "ForceSensorModel":
+        """The sensor of a scenario's `sensor` section."""
+        c = config
+        return ForceSensorModel(
+            arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias, noise_std=c.noise_std,
+            range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s,
+        )  # fmt: skip
 
     def weight_S(self, q) -> np.ndarray:
         """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at

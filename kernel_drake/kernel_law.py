@@ -99,22 +99,41 @@ class Anchor:
         return 2 * n + 6
 
     def to_vector(self) -> np.ndarray:
-        return np.concatenate([self.q_rad, self.qdot_rad_per_s, [
-            self.t_s, self.count, int(self.status), self.t_stop_s, self.sigma_min, self.kernel_dimension]])
+        return np.concatenate(
+            [
+                self.q_rad,
+                self.qdot_rad_per_s,
+                [self.t_s, self.count, int(self.status), self.t_stop_s, self.sigma_min, self.kernel_dimension],
+            ]
+        )
 
     @staticmethod
     def from_vector(v: np.ndarray, n: int) -> Anchor:
-        tail = v[2 * n:]
-        return Anchor(np.array(v[:n]), np.array(v[n:2 * n]), float(tail[0]), int(tail[1]), HoldReason(int(tail[2])),
-                      float(tail[3]), float(tail[4]), int(tail[5]))
+        tail = v[2 * n :]
+        return Anchor(
+            np.array(v[:n]),
+            np.array(v[n : 2 * n]),
+            float(tail[0]),
+            int(tail[1]),
+            HoldReason(int(tail[2])),
+            float(tail[3]),
+            float(tail[4]),
+            int(tail[5]),
+        )
 
     @staticmethod
     def columns(log: np.ndarray, n: int) -> dict:
         """The named columns of a log of packed anchors (one row per sample)."""
-        tail = log[:, 2 * n:]
-        return {"anchor_q_rad": log[:, :n], "anchor_time_s": tail[:, Anchor.T], "anchor_count": tail[:, Anchor.COUNT],
-                "anchor_status": tail[:, Anchor.STATUS], "anchor_stop_s": tail[:, Anchor.T_STOP],
-                "sigma_min": tail[:, Anchor.SIGMA_MIN], "kernel_dimension": tail[:, Anchor.KERNEL_DIMENSION]}
+        tail = log[:, 2 * n :]
+        return {
+            "anchor_q_rad": log[:, :n],
+            "anchor_time_s": tail[:, Anchor.T],
+            "anchor_count": tail[:, Anchor.COUNT],
+            "anchor_status": tail[:, Anchor.STATUS],
+            "anchor_stop_s": tail[:, Anchor.T_STOP],
+            "sigma_min": tail[:, Anchor.SIGMA_MIN],
+            "kernel_dimension": tail[:, Anchor.KERNEL_DIMENSION],
+        }
 
     def status_at(self, t_s: float) -> HoldReason:
         """The status at time t_s: JOINT_LIMIT once a moving segment has reached its stop."""
@@ -131,8 +150,16 @@ class LinearKernelLaw:
     the model's velocity limits).
     """
 
-    def __init__(self, arm, independent, rate_rad_per_s, *, min_singular_value: float = 0.0,
-                 limit_margin_rad: float = 0.0, v_limit_rad_per_s=None):
+    def __init__(
+        self,
+        arm,
+        independent,
+        rate_rad_per_s,
+        *,
+        min_singular_value: float = 0.0,
+        limit_margin_rad: float = 0.0,
+        v_limit_rad_per_s=None,
+    ):
         self.arm = arm
         self.independent = list(independent)
         self.n, self.m = arm.n, len(self.independent)

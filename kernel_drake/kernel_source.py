@@ -88,33 +88,49 @@ class KernelConfig:
         if len(set(self.independent_joints)) != len(self.independent_joints):
             raise scenario_error(source, "kernel.independent_joints", "a joint is named twice")
         scenario_numbers(source, "kernel.rate_rad_per_s", self.rate_rad_per_s, length=len(self.independent_joints))
-        for name in ("period_s", "min_singular_value", "limit_margin_rad", "task_gain_per_s",
-                     "pose_feedback_gain_per_s"):
+        for name in (
+            "period_s",
+            "min_singular_value",
+            "limit_margin_rad",
+            "task_gain_per_s",
+            "pose_feedback_gain_per_s",
+        ):
             scenario_number(source, f"kernel.{name}", getattr(self, name), non_negative=True)
         scenario_choice(source, "kernel.method", self.method, ("kernel", "pseudoinverse"))
         scenario_choice(source, "kernel.feedback", self.feedback, ("desired", "measured"))
         scenario_choice(source, "kernel.integration", self.integration, ("euler", "midpoint"))
         if self.pose_feedback_gain_per_s and (self.anchor == "planned" or self.period_s == 0):
-            raise scenario_error(source, "kernel.pose_feedback_gain_per_s",
-                         "needs online anchors (measured or projected, period_s > 0)")
+            raise scenario_error(
+                source, "kernel.pose_feedback_gain_per_s", "needs online anchors (measured or projected, period_s > 0)"
+            )
         if self.pose_feedback_gain_per_s * self.period_s >= 1.0:
-            raise scenario_error(source, "kernel.pose_feedback_gain_per_s", "gain × period must be below 1 for a stable correction")
+            raise scenario_error(
+                source, "kernel.pose_feedback_gain_per_s", "gain × period must be below 1 for a stable correction"
+            )
         if self.integration == "midpoint" and self.period_s == 0:
             raise scenario_error(source, "kernel.integration", "midpoint needs re-anchoring (kernel.period_s > 0)")
         if not 0 <= self.manifold_iterations <= 10:
-            raise scenario_error(source, "kernel.manifold_iterations", f"must be 0 to 10, got {self.manifold_iterations}")
+            raise scenario_error(
+                source, "kernel.manifold_iterations", f"must be 0 to 10, got {self.manifold_iterations}"
+            )
 
     def independent_indices(self, arm, source: str) -> list[int]:
         """Position indices of the independent joints in `arm`, n − 6 of them."""
         for name in self.independent_joints:
             if name not in arm.joint_names:
-                raise scenario_error(source, "kernel.independent_joints", f"no joint {name!r} in {arm.model_path.name} "
-                             f"(joints: {', '.join(arm.joint_names)})")
+                raise scenario_error(
+                    source,
+                    "kernel.independent_joints",
+                    f"no joint {name!r} in {arm.model_path.name} (joints: {', '.join(arm.joint_names)})",
+                )
         if len(self.independent_joints) != arm.n - 6:
-            raise scenario_error(source, "kernel.independent_joints", f"a {arm.n}-joint arm has {arm.n - 6} independent "
-                         f"kernel parameter(s), {len(self.independent_joints)} named")
+            raise scenario_error(
+                source,
+                "kernel.independent_joints",
+                f"a {arm.n}-joint arm has {arm.n - 6} independent "
+                f"kernel parameter(s), {len(self.independent_joints)} named",
+            )
         return [arm.joint_names.index(name) for name in self.independent_joints]
-
 
 
 class AnchoredTrajectorySource(LeafSystem):
@@ -136,16 +152,18 @@ class AnchoredTrajectorySource(LeafSystem):
         self._q_port = self.DeclareVectorInputPort("q_measured", n)
         state = {self.time_ticket(), self.xd_ticket()}
         self.DeclareVectorOutputPort("x_desired", 2 * n, self._calc_x_desired, prerequisites_of_calc=state)
-        self.DeclareVectorOutputPort("a_desired", n, lambda context, out: out.SetZero(),
-                                     prerequisites_of_calc={self.nothing_ticket()})
+        self.DeclareVectorOutputPort(
+            "a_desired", n, lambda context, out: out.SetZero(), prerequisites_of_calc={self.nothing_ticket()}
+        )
         self.DeclareStateOutputPort("kernel_direction", self._D)
         self.DeclareStateOutputPort("anchor", self._anchor)
         if update_period_s > 0:
             # Offset 0, like the servo's and the sensor's events, so that coinciding event times are
             # bit-identical and the integrator takes no extra sliver steps between them; the update
             # at t = 0 finds the start anchor there already and does nothing.
-            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=update_period_s, offset_sec=0.0,
-                                                        update=self._update_anchor)
+            self.DeclarePeriodicUnrestrictedUpdateEvent(
+                period_sec=update_period_s, offset_sec=0.0, update=self._update_anchor
+            )
         self.DeclareForcedUnrestrictedUpdateEvent(self._update_anchor)
 
     @property
@@ -164,7 +182,7 @@ class AnchoredTrajectorySource(LeafSystem):
         """(q_d, q̇_d) at the context's time."""
         value = np.empty(2 * self._n)
         self._write_desired(context, value)
-        return value[: self._n], value[self._n:]
+        return value[: self._n], value[self._n :]
 
     def _write_desired(self, context, value) -> None:
         """value[:] = [q_d, q̇_d] at the context's time (runs at every servo sample)."""
@@ -173,11 +191,11 @@ class AnchoredTrajectorySource(LeafSystem):
         elapsed = context.get_time() - a[2 * n + _T]
         t_stop = a[2 * n + _T_STOP]
         if elapsed >= t_stop:
-            value[:n] = a[:n] + t_stop * a[n:2 * n]
+            value[:n] = a[:n] + t_stop * a[n : 2 * n]
             value[n:] = 0.0
         else:
-            value[:n] = a[:n] + elapsed * a[n:2 * n]
-            value[n:] = a[n:2 * n]
+            value[:n] = a[:n] + elapsed * a[n : 2 * n]
+            value[n:] = a[n : 2 * n]
 
     def _calc_x_desired(self, context, output: BasicVector):
         self._write_desired(context, output.get_mutable_value())
@@ -199,24 +217,35 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
     """The paper's kernel trajectories; ports of `AnchoredTrajectorySource` (`q_measured` is read
     by measured and projected anchors and by pose feedback only)."""
 
-    def __init__(self, arm, *, q0, independent, rate_rad_per_s, period_s: float = 0.0, anchor: str = "planned",
-                 min_singular_value: float = 0.0, limit_margin_rad: float = 0.0, manifold_iterations: int = 0,
-                 X_ref=None, integration: str = "euler", pose_feedback_gain_per_s: float = 0.0):
-        law = LinearKernelLaw(arm, independent, rate_rad_per_s, min_singular_value=min_singular_value,
-                              limit_margin_rad=limit_margin_rad)
+    def __init__(
+        self,
+        law: LinearKernelLaw,
+        *,
+        q0,
+        period_s: float = 0.0,
+        anchor: str = "planned",
+        manifold_iterations: int = 0,
+        X_ref=None,
+        integration: str = "euler",
+        pose_feedback_gain_per_s: float = 0.0,
+    ):
+        """`law`: the kernel law (arm, independent joints, rates, hold thresholds); `q0`: the start
+        (rad); `period_s`: re-anchoring period (0: one kernel trajectory); the options of the
+        module docstring; `X_ref`: the reference tool pose (default: at q0)."""
+        arm = law.arm
         self._mode = anchor
         self._iterations = manifold_iterations
         self._midpoint_step_s = period_s if integration == "midpoint" and period_s > 0 else 0.0
         self._pose_feedback = pose_feedback_gain_per_s * period_s  # per-anchor fraction of the correction
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
-        self._arm = arm
-        self._law = law
+        self._arm, self._law = arm, law
         q0 = np.asarray(q0, float)
         D0, status, metrics = self._segment_direction(q0, None)
         if status == HoldReason.SINGULAR:
             raise SingularConfigurationError(
                 f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
-                f"kernel dimension {metrics[1]})")
+                f"kernel dimension {metrics[1]})"
+            )
         super().__init__(law, law.anchor(q0, 0.0, 1, status, D0, metrics), D0, update_period_s=period_s)
 
     def _segment_direction(self, q, D_previous):

@@ -62,7 +62,7 @@ def _absolute(uri: str, folder: Path) -> str:
 
 
 def _package_name(uri: str) -> str | None:
-    return uri[len("package://"):].split("/", 1)[0] if uri.startswith("package://") else None
+    return uri[len("package://") :].split("/", 1)[0] if uri.startswith("package://") else None
 
 
 def prepare(path: Path) -> ModelFile:

@@ -29,11 +29,15 @@ class OrientationErrorMonitor(LeafSystem):
         self._X_ref = X_ref
         self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
         # `pose_error` computes; the others are slices of it (output ports are cached).
-        self._pose_port = self.DeclareVectorOutputPort("pose_error", 8, self._calc_pose_error,
-                                                       prerequisites_of_calc={self._x_port.ticket()})
+        self._pose_port = self.DeclareVectorOutputPort(
+            "pose_error", 8, self._calc_pose_error, prerequisites_of_calc={self._x_port.ticket()}
+        )
         on_pose = {self._pose_port.cache_entry().ticket()}
-        for name, part in (("orientation_error", slice(0, 1)), ("euler_parameters", slice(1, 5)),
-                           ("position_error", slice(5, 8))):
+        for name, part in (
+            ("orientation_error", slice(0, 1)),
+            ("euler_parameters", slice(1, 5)),
+            ("position_error", slice(5, 8)),
+        ):
             self.DeclareVectorOutputPort(name, part.stop - part.start, self._slice(part), prerequisites_of_calc=on_pose)
 
     def _calc_pose_error(self, context, output: BasicVector):
@@ -47,4 +51,5 @@ class OrientationErrorMonitor(LeafSystem):
     def _slice(self, part):
         def calc(context, output: BasicVector):
             output.SetFromVector(self._pose_port.Eval(context)[part])
+
         return calc

@@ -1,14 +1,20 @@
-"""The paper's section 5: its experiments, its figures and its numbers, and ours beside them."""
+"""The paper's section 5: its experiments and its numbers, ours beside them, and the summary."""
 
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from kernel_drake import plots, report
+from kernel_drake import report
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
 
 DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
-EXPERIMENTS = ("paper_single_kernel", "paper_three_kernels", "paper_frontal_push", "paper_push_below", "paper_push_left")
+EXPERIMENTS = (
+    "paper_single_kernel",
+    "paper_three_kernels",
+    "paper_frontal_push",
+    "paper_push_below",
+    "paper_push_left",
+)
 RATIO_TOLERANCE = 0.25  # beyond ±25 % the summary says why we think ours differs
 
 
@@ -22,6 +28,7 @@ def _get(*keys):
         for key in keys:
             value = value[key]
         return float(value)
+
     return pick
 
 
@@ -40,47 +47,101 @@ class PaperNumber:
 
 
 PUSH_NOT_GIVEN = "The paper gives neither the push's magnitude nor its timing (ours: 10 N, 0.5-2.6 s), and the deviation scales with it."
-IDEAL_SERVO = ("Our sensor is ideal and the servo's model is the plant, so the sensor-frame feedforward cancels the "
-               "push on joints 1-6 exactly; only joint 7, beyond the sensor, deflects (by its torque over its "
-               "stiffness 2·Ī7·ω²). The paper's hardware adds sensor error, joint flexibility and friction we do not model.")
-START_NOT_GIVEN = ("The paper gives no start configuration, and the drift depends on it: over 200 postures of the kind "
-                   "ours was chosen from, each calibrated like ours (scripts/start_sensitivity.py), the single "
-                   "trajectory's position error spans 1.1-10.8 mm in X, 1.0-11.3 mm in Y and 1.4-17.1 mm in Z, and the "
-                   "three trajectories' orientation error 0.042-0.131 rad (5th-95th percentiles); the paper's values lie "
-                   "inside, ours (arm.PAPER_START_Q_RAD, chosen by scripts/choose_start.py before comparing) too.")
-
-PAPER_NUMBERS = (
-    PaperNumber("paper_single_kernel", "theoretical orientation error at 3 s (Fig. 5, 1 kernel traj.)", 0.1846, "rad",
-                _get("theoretical", "orientation_error_rad", "final"), "calibrated",
-                why="It is the calibration point: the q7 rate is chosen to match it."),
-    *(PaperNumber("paper_single_kernel", f"theoretical position error {axis}, max abs (Fig. 6)", value, "mm",
-                  lambda s, i=i: s["theoretical"]["position_error_mm"]["max_abs_xyz"][i], "predicted",
-                  why=START_NOT_GIVEN)
-      for i, (axis, value) in enumerate(zip("XYZ", (7.263, 4.43, 4.21)))),
-    PaperNumber("paper_three_kernels", "theoretical orientation error at 3 s (Fig. 5, 3 kernel traj.)", 0.0454, "rad",
-                _get("theoretical", "orientation_error_rad", "final"), "predicted", why=START_NOT_GIVEN),
-    PaperNumber("paper_frontal_push", "orientation deviation, measured vs theoretical, max (Fig. 8)", 0.0171, "rad",
-                _get("deviation", "orientation_rad", "max"), "predicted",
-                why=IDEAL_SERVO + " A frontal push acts along the tool axis here and has almost no moment about joint 7."),
-    *(PaperNumber("paper_frontal_push", f"position deviation {axis}, measured vs theoretical, max abs (Fig. 9)",
-                  value, "mm", lambda s, i=i: s["deviation"]["position_mm"]["max_abs_xyz"][i], "predicted",
-                  paper_text=text, why=IDEAL_SERVO)
-      for i, (axis, value, text) in enumerate(zip("XYZ", (1.5, 4.0, 1.5), ("1-2", "about 4", "1-2")))),
-    PaperNumber("paper_push_below", "measured orientation error, max (Fig. 11, not re-anchored)", 0.087, "rad",
-                _get("measured", "orientation_error_rad", "max"), "predicted",
-                why=("Never re-anchored, our measured error is the single kernel trajectory's theoretical drift "
-                     "(0.1846 rad, the calibration point) plus the push's few mrad. The paper's own theoretical "
-                     "error for one kernel trajectory is 0.1846 rad, so its below-push run must have moved less "
-                     "along the kernel than its Fig. 5 run; the text does not say how much.")),
-    PaperNumber("paper_push_below", "measured position error Z, max abs (not re-anchored)", 20.0, "mm",
-                lambda s: s["measured"]["position_error_mm"]["max_abs_xyz"][2], "predicted",
-                paper_text="up to 20", why=START_NOT_GIVEN),
-    PaperNumber("paper_push_below", "measured position error Y, max abs (not re-anchored)", 11.0, "mm",
-                lambda s: s["measured"]["position_error_mm"]["max_abs_xyz"][1], "predicted",
-                paper_text="11", why=START_NOT_GIVEN),
-    PaperNumber("paper_push_left", "orientation deviation, measured vs theoretical, max (Fig. 14)", 0.0045, "rad",
-                _get("deviation", "orientation_rad", "max"), "predicted", why=IDEAL_SERVO + " " + PUSH_NOT_GIVEN),
+IDEAL_SERVO = (
+    "Our sensor is ideal and the servo's model is the plant, so the sensor-frame feedforward cancels the "
+    "push on joints 1-6 exactly; only joint 7, beyond the sensor, deflects (by its torque over its "
+    "stiffness 2·Ī7·ω²). The paper's hardware adds sensor error, joint flexibility and friction we do not model."
 )
+START_NOT_GIVEN = (
+    "The paper gives no start configuration, and the drift depends on it: over 200 postures of the kind "
+    "ours was chosen from, each calibrated like ours (scripts/start_sensitivity.py), the single "
+    "trajectory's position error spans 1.1-10.8 mm in X, 1.0-11.3 mm in Y and 1.4-17.1 mm in Z, and the "
+    "three trajectories' orientation error 0.042-0.131 rad (5th-95th percentiles); the paper's values lie "
+    "inside, ours (arm.PAPER_START_Q_RAD, chosen by scripts/choose_start.py before comparing) too."
+)
+
+
+def _per_axis(experiment, quantity, block, values, *, why, texts=None) -> list[PaperNumber]:
+    """One predicted number per world axis: `quantity` with {axis}, ours the max abs of the summary's
+    `block` ("max_abs_xyz"), the paper's from `values` (and its wording from `texts`), by axis name."""
+    numbers = []
+    for axis, value in values.items():
+        i = "XYZ".index(axis)
+        numbers.append(PaperNumber(
+            experiment, quantity.format(axis=axis), value, "mm",
+            lambda s, i=i: s[block[0]][block[1]]["max_abs_xyz"][i], "predicted",
+            paper_text=(texts or {}).get(axis, ""), why=why,
+        ))  # fmt: skip
+    return numbers
+
+
+# fmt: off
+PAPER_NUMBERS = (
+    PaperNumber(
+        "paper_single_kernel",
+        "theoretical orientation error at 3 s (Fig. 5, 1 kernel traj.)",
+        0.1846,
+        "rad",
+        _get("theoretical", "orientation_error_rad", "final"),
+        "calibrated",
+        why="It is the calibration point: the q7 rate is chosen to match it.",
+    ),
+    *_per_axis(
+        "paper_single_kernel", "theoretical position error {axis}, max abs (Fig. 6)", ("theoretical", "position_error_mm"),
+        {"X": 7.263, "Y": 4.43, "Z": 4.21}, why=START_NOT_GIVEN,
+    ),
+    PaperNumber(
+        "paper_three_kernels",
+        "theoretical orientation error at 3 s (Fig. 5, 3 kernel traj.)",
+        0.0454,
+        "rad",
+        _get("theoretical", "orientation_error_rad", "final"),
+        "predicted",
+        why=START_NOT_GIVEN,
+    ),
+    PaperNumber(
+        "paper_frontal_push",
+        "orientation deviation, measured vs theoretical, max (Fig. 8)",
+        0.0171,
+        "rad",
+        _get("deviation", "orientation_rad", "max"),
+        "predicted",
+        why=IDEAL_SERVO + " A frontal push acts along the tool axis here and has almost no moment about joint 7.",
+    ),
+    *_per_axis(
+        "paper_frontal_push", "position deviation {axis}, measured vs theoretical, max abs (Fig. 9)",
+        ("deviation", "position_mm"), {"X": 1.5, "Y": 4.0, "Z": 1.5}, texts={"X": "1-2", "Y": "about 4", "Z": "1-2"},
+        why=IDEAL_SERVO,
+    ),
+    PaperNumber(
+        "paper_push_below",
+        "measured orientation error, max (Fig. 11, not re-anchored)",
+        0.087,
+        "rad",
+        _get("measured", "orientation_error_rad", "max"),
+        "predicted",
+        why=(
+            "Never re-anchored, our measured error is the single kernel trajectory's theoretical drift "
+            "(0.1846 rad, the calibration point) plus the push's few mrad. The paper's own theoretical "
+            "error for one kernel trajectory is 0.1846 rad, so its below-push run must have moved less "
+            "along the kernel than its Fig. 5 run; the text does not say how much."
+        ),
+    ),
+    *_per_axis(
+        "paper_push_below", "measured position error {axis}, max abs (not re-anchored)", ("measured", "position_error_mm"),
+        {"Z": 20.0, "Y": 11.0}, texts={"Z": "up to 20", "Y": "11"}, why=START_NOT_GIVEN,
+    ),
+    PaperNumber(
+        "paper_push_left",
+        "orientation deviation, measured vs theoretical, max (Fig. 14)",
+        0.0045,
+        "rad",
+        _get("deviation", "orientation_rad", "max"),
+        "predicted",
+        why=IDEAL_SERVO + " " + PUSH_NOT_GIVEN,
+    ),
+)
+# fmt: on
 
 READINGS = """How we read the paper's numbers: "deviation" (frontal push: "the deviation is 0.0171 rad"; "about 4 mm
 difference from the theoretically estimated error"; push from the left: "very small, 0.0045 rad ... close to the
@@ -97,18 +158,20 @@ def compare(summaries: dict) -> list[dict]:
         ours = number.ours(summaries[number.experiment])
         ratio = ours / number.paper
         off = abs(ratio - 1.0) > RATIO_TOLERANCE
-        rows.append({
-            "experiment": number.experiment,
-            "quantity": number.quantity,
-            "unit": number.unit,
-            "paper": number.paper,
-            "paper_text": number.paper_text or f"{number.paper:g}",
-            "ours": ours,
-            "ratio": ratio,
-            "kind": number.kind,
-            "within_25_percent": not off,
-            "why": number.why if off else "",
-        })
+        rows.append(
+            {
+                "experiment": number.experiment,
+                "quantity": number.quantity,
+                "unit": number.unit,
+                "paper": number.paper,
+                "paper_text": number.paper_text or f"{number.paper:g}",
+                "ours": ours,
+                "ratio": ratio,
+                "kind": number.kind,
+                "within_25_percent": not off,
+                "why": number.why if off else "",
+            }
+        )
     return rows
 
 
@@ -120,8 +183,19 @@ def markdown_table(rows: list[dict]) -> str:
     """The comparison rows as the summary's table: paper, ours, ratio, calibrated or predicted."""
     return report.markdown_table(
         ("experiment", "quantity", "unit", "paper", "ours", "ours / paper", "calibrated or predicted"),
-        [(r["experiment"], r["quantity"], r["unit"], r["paper_text"], _fmt(r["ours"], r["unit"]), f"{r['ratio']:.2f}",
-          r["kind"]) for r in rows])
+        [
+            (
+                r["experiment"],
+                r["quantity"],
+                r["unit"],
+                r["paper_text"],
+                _fmt(r["ours"], r["unit"]),
+                f"{r['ratio']:.2f}",
+                r["kind"],
+            )
+            for r in rows
+        ],
+    )
 
 
 def _experiments_table(summaries: dict) -> str:
@@ -129,12 +203,32 @@ def _experiments_table(summaries: dict) -> str:
         return ", ".join(f"{x:.2f}" for x in values)
 
     return report.markdown_table(
-        ("experiment", "anchors", "theoretical orientation [rad]", "measured orientation [rad]", "deviation [rad]",
-         "theoretical position XYZ", "measured position XYZ", "deviation XYZ", "peak push [N]"),
-        [(name, s["kernel"]["anchors"], f"{s['theoretical']['orientation_error_rad']['max']:.4f}",
-          f"{s['measured']['orientation_error_rad']['max']:.4f}", f"{s['deviation']['orientation_rad']['max']:.4f}",
-          xyz(s["theoretical"]["position_error_mm"]["max_abs_xyz"]), xyz(s["measured"]["position_error_mm"]["max_abs_xyz"]),
-          xyz(s["deviation"]["position_mm"]["max_abs_xyz"]), f"{s['push']['peak_N']:.1f}") for name, s in summaries.items()])
+        (
+            "experiment",
+            "anchors",
+            "theoretical orientation [rad]",
+            "measured orientation [rad]",
+            "deviation [rad]",
+            "theoretical position XYZ",
+            "measured position XYZ",
+            "deviation XYZ",
+            "peak push [N]",
+        ),
+        [
+            (
+                name,
+                s["kernel"]["anchors"],
+                f"{s['theoretical']['orientation_error_rad']['max']:.4f}",
+                f"{s['measured']['orientation_error_rad']['max']:.4f}",
+                f"{s['deviation']['orientation_rad']['max']:.4f}",
+                xyz(s["theoretical"]["position_error_mm"]["max_abs_xyz"]),
+                xyz(s["measured"]["position_error_mm"]["max_abs_xyz"]),
+                xyz(s["deviation"]["position_mm"]["max_abs_xyz"]),
+                f"{s['push']['peak_N']:.1f}",
+            )
+            for name, s in summaries.items()
+        ],
+    )
 
 
 def markdown_summary(rows: list[dict], summaries: dict, *, extra: str = "") -> str:
@@ -163,80 +257,18 @@ def markdown_summary(rows: list[dict], summaries: dict, *, extra: str = "") -> s
     return "\n".join(parts) + "\n"
 
 
-DIFFERS = ("Simulated: reconstructed VS6354B+1 model, start configuration and push (10 N) ours, "
-           "q7 rate calibrated on Fig. 5 (1 kernel traj.).")
-
-
-# The paper's figures: (file, plot function, experiment, keyword arguments besides title and note, title).
-_PUSHES = {"frontal": ("paper_frontal_push", "frontal push", (7, 8, 10)),
-           "below": ("paper_push_below", "push from below", (13, 11, 12)),
-           "left": ("paper_push_left", "push from the left", (None, 14, 15))}
-
-
-def _push_figures(key: str) -> list[tuple]:
-    """Joints (Figs. 7, 13), orientation (8, 11, 14) and sensor (10, 12, 15) of one push experiment."""
-    name, what, (joints, orientation, force) = _PUSHES[key]
-    figures = [] if joints is None else [
-        (f"fig{joints:02d}_measured_joints_{key}.png", plots.joint_trajectories, name, {"desired": False},
-         f"Paper Fig. {joints} — measured joint kernel trajectories, {what}")]
-    figures += [
-        (f"fig{orientation:02d}_orientation_{key}.png", _orientation_of, name, {},
-         f"Paper Fig. {orientation} — measured and theoretical orientation error, {what}"
-         + (" (not re-anchored)" if key == "below" else "")),
-        (f"fig{force:02d}_force_{key}.png", plots.sensor_wrench, name, {},
-         f"Paper Fig. {force} — measured external force (sensor frame), {what}"),
-    ]
-    return figures
-
-
-def _orientation_of(path, run, *, title, note):
-    curves = [("measured", run, "measured", "-"), ("theoretical", run, "theoretical", "--")]
-    return plots.orientation_errors(path, curves, title=title, note=note, deviation_of=run)
-
-
-def _drift_figures(runs: dict) -> list[tuple]:
-    """Figs. 3-6: the kernel trajectories and their theoretical drift, without force."""
-    curves = [("1 kernel trajectory", runs["paper_single_kernel"], "theoretical", "-"),
-              ("3 kernel trajectories", runs["paper_three_kernels"], "theoretical", "-")]
-    return [
-        ("fig03_desired_kernel_trajectories_1.png", plots.joint_trajectories, "paper_single_kernel",
-         {"desired": True}, "Paper Fig. 3 — desired kernel trajectories (1 kernel trajectory)"),
-        ("fig04_desired_kernel_trajectories_3.png", plots.joint_trajectories, "paper_three_kernels",
-         {"desired": True, "note_extra": " Dotted lines: anchors."},
-         "Paper Fig. 4 — desired kernel trajectories (3 kernel trajectories, 1 s)"),
-        ("fig05_theoretical_orientation_error.png", plots.orientation_errors, None, {"curves": curves},
-         "Paper Fig. 5 — theoretical orientation error without force"),
-        ("fig06_theoretical_position_error.png", plots.position_errors, "paper_single_kernel",
-         {"kind": "theoretical"}, "Paper Fig. 6 — theoretical position error without force (1 kernel traj.)"),
-    ]
-
-
-def write_figures(runs: dict, out_dir: Path) -> list[Path]:
-    """The paper's Figs. 3-15 that the simulation produces, as PNG files in `out_dir`."""
-    out_dir = Path(out_dir)
-    figures = [*_drift_figures(runs), *_push_figures("frontal"), *_push_figures("below"), *_push_figures("left")]
-    figures.insert(6, ("fig09_tool_position_frontal.png", plots.tool_position, "paper_frontal_push", {},
-                       "Paper Fig. 9 — measured tool position, frontal push"))
-    paths = []
-    for file, plot, experiment, kwargs, title in sorted(figures):
-        kwargs = dict(kwargs)
-        note = DIFFERS + kwargs.pop("note_extra", "")
-        target = (runs[experiment],) if experiment else (kwargs.pop("curves"),)
-        paths.append(plot(out_dir / file, *target, title=title, note=note, **kwargs))
-    return paths
-
-
 def ordering_checks(summaries: dict) -> dict:
     """The orderings the paper found, in our numbers."""
     s = summaries
     return {
-        "three kernel trajectories give a smaller theoretical orientation error than one":
-            s["paper_three_kernels"]["theoretical"]["orientation_error_rad"]["final"]
-            < s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"],
-        "the below push without re-anchoring deviates more than the frontal one with":
-            s["paper_push_below"]["measured"]["orientation_error_rad"]["max"]
-            > s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
-            and s["paper_push_below"]["deviation"]["orientation_rad"]["max"]
-            > s["paper_frontal_push"]["deviation"]["orientation_rad"]["max"],
+        "three kernel trajectories give a smaller theoretical orientation error than one": s["paper_three_kernels"][
+            "theoretical"
+        ]["orientation_error_rad"]["final"]
+        < s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"],
+        "the below push without re-anchoring deviates more than the frontal one with": s["paper_push_below"][
+            "measured"
+        ]["orientation_error_rad"]["max"]
+        > s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
+        and s["paper_push_below"]["deviation"]["orientation_rad"]["max"]
+        > s["paper_frontal_push"]["deviation"]["orientation_rad"]["max"],
     }
-

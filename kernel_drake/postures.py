@@ -35,8 +35,17 @@ def paper_style_candidate(rng: np.random.Generator) -> np.ndarray:
     """A posture of the paper arm of the kind its start was chosen from (q1 = 0, elbow up, the
     wrist pitched by either sign), before the criterion of `is_paper_style`."""
     sign = rng.choice([-1.0, 1.0], size=3)
-    return np.array([0.0, rng.uniform(0.2, 0.6), rng.uniform(0.2, 0.8), sign[0] * rng.uniform(0.3, 1.0),
-                     sign[1] * rng.uniform(0.4, 1.2), sign[2] * rng.uniform(0.3, 0.8), rng.uniform(0.3, 0.8)])
+    return np.array(
+        [
+            0.0,
+            rng.uniform(0.2, 0.6),
+            rng.uniform(0.2, 0.8),
+            sign[0] * rng.uniform(0.3, 1.0),
+            sign[1] * rng.uniform(0.4, 1.2),
+            sign[2] * rng.uniform(0.3, 0.8),
+            rng.uniform(0.3, 0.8),
+        ]
+    )
 
 
 def is_paper_style(arm, q) -> bool:
@@ -51,8 +60,13 @@ def is_paper_style(arm, q) -> bool:
         k = kernel_direction_from_jacobian(jacobian(arm, q), [6]).ravel()
     except SingularConfigurationError:
         return False
-    return bool(abs(k[0]) < 0.05 and k[1] * k[2] < 0 and min(abs(k[3]), abs(k[5])) > 0.2 and abs(k[4]) > 0.5
-                and np.abs(k).max() <= 1.5)
+    return bool(
+        abs(k[0]) < 0.05
+        and k[1] * k[2] < 0
+        and min(abs(k[3]), abs(k[5])) > 0.2
+        and abs(k[4]) > 0.5
+        and np.abs(k).max() <= 1.5
+    )
 
 
 def paper_style_postures(arm, rng: np.random.Generator, *, tries: int | None = None) -> Iterator[np.ndarray]:

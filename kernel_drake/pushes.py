@@ -49,12 +49,13 @@ class PushConfig:
             if math.hypot(*self.vector) < MIN_DIRECTION_NORM:
                 raise scenario_error(source, f"{name}.vector", f"a direction needs |vector| ≥ {MIN_DIRECTION_NORM:g}")
         elif self.vector:
-            raise scenario_error(source, f"{name}.vector", f"only with direction: vector (got direction: {self.direction})")
+            raise scenario_error(
+                source, f"{name}.vector", f"only with direction: vector (got direction: {self.direction})"
+            )
         scenario_number(source, f"{name}.peak_N", self.peak_N, non_negative=True)
         for t in ("start_s", "rise_s", "hold_s", "fall_s"):
             scenario_number(source, f"{name}.{t}", getattr(self, t), non_negative=True)
         scenario_numbers(source, f"{name}.point_m", self.point_m, length=3)
-
 
 
 def push_direction_W(push) -> np.ndarray:
@@ -91,8 +92,11 @@ class PushSource(LeafSystem):
         self._zero = np.zeros(3)
         time_only = {self.time_ticket()}
         self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc_spatial_forces, prerequisites_of_calc=time_only)
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_spatial_forces,
+            prerequisites_of_calc=time_only,
+        )
         self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W, prerequisites_of_calc=time_only)
 
     def forces_W(self, t: float) -> list[np.ndarray]:

@@ -71,8 +71,11 @@ def _set_arrow(meshcat: Meshcat, path: str, p_W, f_W, time=None) -> None:
 
 def _create_triad(meshcat: Meshcat, path: str, X_WF: RigidTransform, length=0.06, radius=0.003) -> None:
     for axis, rgba in enumerate((Rgba(1, 0, 0, 0.8), Rgba(0, 0.7, 0, 0.8), Rgba(0, 0, 1, 0.8))):
-        R = {0: RotationMatrix.MakeYRotation(np.pi / 2), 1: RotationMatrix.MakeXRotation(-np.pi / 2),
-             2: RotationMatrix()}[axis]
+        R = {
+            0: RotationMatrix.MakeYRotation(np.pi / 2),
+            1: RotationMatrix.MakeXRotation(-np.pi / 2),
+            2: RotationMatrix(),
+        }[axis]
         offset = np.zeros(3)
         offset[axis] = length / 2
         meshcat.SetObject(f"{path}/{'xyz'[axis]}", Cylinder(radius, length), rgba)
@@ -91,7 +94,8 @@ class PushArrowVisualizer(LeafSystem):
         self._point = np.asarray(point_L, float)
         self._force_port = self.DeclareVectorInputPort("force_W", 3)
         self._poses_port = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()] * arm.plant.num_bodies()))
+            "body_poses", AbstractValue.Make([RigidTransform()] * arm.plant.num_bodies())
+        )
         _create_arrow(meshcat, "push")
         self.DeclarePeriodicPublishEvent(period_sec=period_s, offset_sec=0.0, publish=self._draw)
 
@@ -103,8 +107,9 @@ class PushArrowVisualizer(LeafSystem):
 def add_visualization(*, builder, arm, meshcat: Meshcat, push_W, X_ref, scenario) -> dict:
     """Live visualization of a diagram being built: the arm, the push arrow (from the output port
     `push_W`, the total push force in W), the reference triad."""
-    visualizer = MeshcatVisualizer.AddToBuilder(builder, arm.scene_graph, meshcat,
-                                                MeshcatVisualizerParams(role=Role.kIllustration))
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, arm.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+    )
     point = scenario.pushes[0].point_m if scenario.pushes else [0.0, 0.0, 0.0]
     arrow = builder.AddNamedSystem("push_arrow", PushArrowVisualizer(meshcat, arm, point))
     builder.Connect(push_W, arrow.GetInputPort("force_W"))
@@ -129,10 +134,8 @@ def record_run(run, scenario, meshcat: Meshcat, *, fps: float = FRAMES_PER_SECON
     meshcat.Delete()
     meshcat.DeleteRecording()
     builder = DiagramBuilder()
-    arm = add_arm(builder=builder, model_path=scenario.arm.model or None, tool_frame=scenario.arm.tool_frame,
-                  base_frame=scenario.arm.base_frame or None)
-    MeshcatVisualizer.AddToBuilder(builder, arm.scene_graph, meshcat,
-                                   MeshcatVisualizerParams(role=Role.kIllustration))
+    arm = add_arm(builder=builder, **scenario.arm.model_arguments())
+    MeshcatVisualizer.AddToBuilder(builder, arm.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = arm.plant.GetMyMutableContextFromRoot(context)

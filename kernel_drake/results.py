@@ -68,11 +68,21 @@ class Run:
             **(stats or {}),
         }
         return Run(
-            name=scenario.name, joint_names=handles.arm.joint_names, t_s=logs["x"].sample_times().copy(),
-            q_rad=x[:, :n], v_rad_per_s=x[:, n:], q_d_rad=xd[:, :n], v_d_rad_per_s=xd[:, n:],
-            tau_Nm=data["tau"], z_rad=z[:, :n], zdot_rad_per_s=z[:, n:],
-            saturated=data["saturated"], wrench_sensor=data["wrench_sensor"], push_W_N=data["push_W"],
-            kernel_direction=data["kernel_direction"], **Anchor.columns(data["anchor"], n),
+            name=scenario.name,
+            joint_names=handles.arm.joint_names,
+            t_s=logs["x"].sample_times().copy(),
+            q_rad=x[:, :n],
+            v_rad_per_s=x[:, n:],
+            q_d_rad=xd[:, :n],
+            v_d_rad_per_s=xd[:, n:],
+            tau_Nm=data["tau"],
+            z_rad=z[:, :n],
+            zdot_rad_per_s=z[:, n:],
+            saturated=data["saturated"],
+            wrench_sensor=data["wrench_sensor"],
+            push_W_N=data["push_W"],
+            kernel_direction=data["kernel_direction"],
+            **Anchor.columns(data["anchor"], n),
             orientation_error_rad={k: pose[k][:, 0] for k in KINDS},
             euler_parameters={k: pose[k][:, 1:5] for k in KINDS},
             position_error_m={k: pose[k][:, 5:8] for k in KINDS},
@@ -112,9 +122,16 @@ class Run:
     def last_anchor(self) -> Anchor:
         """The anchor in force at the last log sample."""
         i = -1
-        return Anchor(self.anchor_q_rad[i], np.zeros(len(self.joint_names)), float(self.anchor_time_s[i]),
-                      int(self.anchor_count[i]), HoldReason(int(self.anchor_status[i])), float(self.anchor_stop_s[i]),
-                      float(self.sigma_min[i]), int(self.kernel_dimension[i]))
+        return Anchor(
+            self.anchor_q_rad[i],
+            np.zeros(len(self.joint_names)),
+            float(self.anchor_time_s[i]),
+            int(self.anchor_count[i]),
+            HoldReason(int(self.anchor_status[i])),
+            float(self.anchor_stop_s[i]),
+            float(self.sigma_min[i]),
+            int(self.kernel_dimension[i]),
+        )
 
     def _pose_summary(self, kind: str) -> dict:
         angle, dp = self.orientation_error_rad[kind], self.position_error_m[kind]
@@ -153,16 +170,20 @@ class Run:
             **{kind: self._pose_summary(kind) for kind in KINDS},
             "deviation": {  # measured against theoretical
                 "orientation_rad": {"max": float(dev_angle.max()), "final": float(dev_angle[-1])},
-                "position_mm": {"max_abs_xyz": (np.abs(dev_p).max(axis=0) * 1e3).tolist(),
-                                "final_xyz": (dev_p[-1] * 1e3).tolist()},
+                "position_mm": {
+                    "max_abs_xyz": (np.abs(dev_p).max(axis=0) * 1e3).tolist(),
+                    "final_xyz": (dev_p[-1] * 1e3).tolist(),
+                },
             },
             "tracking_error_rad": {
                 "rms": float(np.sqrt(np.mean(self.tracking_error_rad**2))),
                 "max_abs": np.abs(self.tracking_error_rad).max(axis=0).tolist(),
             },
             "kernel": self._kernel_summary(),
-            "torque_Nm": {"peak_abs": np.abs(self.tau_Nm).max(axis=0).tolist(),
-                          "saturated": bool(self.saturated.any())},
+            "torque_Nm": {
+                "peak_abs": np.abs(self.tau_Nm).max(axis=0).tolist(),
+                "saturated": bool(self.saturated.any()),
+            },
             "push": {"peak_N": float(np.linalg.norm(self.push_W_N, axis=1).max()) if self.push_W_N.size else 0.0},
             "sensor": {"peak_force_N": float(np.linalg.norm(self.wrench_sensor[:, 3:], axis=1).max())},
             "stats": self.stats,
@@ -210,4 +231,5 @@ def write_npz(path, run: Run) -> Path:
     def write(p):
         with open(p, "wb") as f:
             np.savez_compressed(f, **run.arrays())
+
     return write_atomically(path, write)

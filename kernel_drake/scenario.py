@@ -7,7 +7,6 @@ sections together. `load_scenario(path)` returns a validated `Scenario` or raise
 `ScenarioError`, whose message is one line: ``<file>: <field>: <reason>``.
 """
 
-
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,11 +28,32 @@ from kernel_drake.kernel_source import KernelConfig
 from kernel_drake.pushes import PushConfig
 from kernel_drake.servo import ServoConfig
 
-__all__ = ["CALIBRATED_Q7_RATE_RAD_PER_S", "ArmConfig", "KernelConfig", "PushConfig", "Scenario", "ScenarioError",
-           "SensorConfig", "ServoConfig", "as_dict", "load_scenario", "loads_scenario"]
+__all__ = [
+    "CALIBRATED_Q7_RATE_RAD_PER_S",
+    "ArmConfig",
+    "KernelConfig",
+    "PushConfig",
+    "Scenario",
+    "ScenarioError",
+    "SensorConfig",
+    "ServoConfig",
+    "as_dict",
+    "load_scenario",
+    "loads_scenario",
+]
 
-INTEGRATORS = ("runge_kutta2", "runge_kutta3", "runge_kutta5", "radau3", "implicit_euler", "semi_explicit_euler",
-               "explicit_euler", "bogacki_shampine3", "velocity_implicit_euler", "radau1")  # not CENIC: Drake #24061
+INTEGRATORS = (
+    "runge_kutta2",
+    "runge_kutta3",
+    "runge_kutta5",
+    "radau3",
+    "implicit_euler",
+    "semi_explicit_euler",
+    "explicit_euler",
+    "bogacki_shampine3",
+    "velocity_implicit_euler",
+    "radau1",
+)  # not CENIC: Drake #24061
 # Bounds that keep every accepted scenario finite in time and memory (use the API beyond them).
 MAX_SAMPLES = 1_000_000  # servo, sensor and log samples per run
 MIN_PERIOD_S = 1e-5
@@ -51,7 +71,9 @@ def _validate_simulator(sim: SimulatorConfig, duration_s: float, source: str) ->
     if sim.max_step_size < 1e-6:
         raise scenario_error(source, "simulator.max_step_size", f"{sim.max_step_size:g} s is below 1e-6 s")
     if not sim.use_error_control and duration_s / sim.max_step_size > 10 * MAX_SAMPLES:
-        raise scenario_error(source, "simulator.max_step_size", f"more than {10 * MAX_SAMPLES:,} fixed steps for duration_s")
+        raise scenario_error(
+            source, "simulator.max_step_size", f"more than {10 * MAX_SAMPLES:,} fixed steps for duration_s"
+        )
     scenario_number(source, "simulator.accuracy", sim.accuracy, positive=True)
     if not 1e-12 <= sim.accuracy <= 1.0:
         raise scenario_error(source, "simulator.accuracy", f"must be in [1e-12, 1], got {sim.accuracy:g}")
@@ -62,8 +84,11 @@ def _validate_simulator(sim: SimulatorConfig, duration_s: float, source: str) ->
     if sim.target_realtime_rate and not 0.1 <= sim.target_realtime_rate <= 1000:
         raise scenario_error(source, "simulator.target_realtime_rate", "0 (as fast as possible) or 0.1 to 1000")
     if sim.integration_scheme not in INTEGRATORS:
-        raise scenario_error(source, "simulator.integration_scheme",
-                     f"{sim.integration_scheme!r} is not supported here; one of {', '.join(INTEGRATORS)}")
+        raise scenario_error(
+            source,
+            "simulator.integration_scheme",
+            f"{sim.integration_scheme!r} is not supported here; one of {', '.join(INTEGRATORS)}",
+        )
 
 
 @dataclass
@@ -99,34 +124,56 @@ class Scenario:
         _validate_simulator(self.simulator, self.duration_s, source)
 
     def _validate_samples(self, source: str) -> None:
-        for name, period in (("log_period_s", self.log_period_s), ("servo.period_s", self.servo.period_s),
-                             ("sensor.period_s", self.sensor.period_s), ("kernel.period_s", self.kernel.period_s)):
+        for name, period in (
+            ("log_period_s", self.log_period_s),
+            ("servo.period_s", self.servo.period_s),
+            ("sensor.period_s", self.sensor.period_s),
+            ("kernel.period_s", self.kernel.period_s),
+        ):
             if period > 0 and period < MIN_PERIOD_S:
                 raise scenario_error(source, name, f"{period:g} s is below {MIN_PERIOD_S:g} s")
             if period > 0 and self.duration_s / period > MAX_SAMPLES:
-                raise scenario_error(source, name, f"duration_s / {name} = {self.duration_s / period:.3g} samples "
-                             f"exceeds {MAX_SAMPLES:,} (a shorter run or a longer period)")
+                raise scenario_error(
+                    source,
+                    name,
+                    f"duration_s / {name} = {self.duration_s / period:.3g} samples "
+                    f"exceeds {MAX_SAMPLES:,} (a shorter run or a longer period)",
+                )
 
     def _validate_across_sections(self, source: str) -> None:
         k, v = self.kernel, self.servo
         if k.method == "pseudoinverse":
             if k.period_s != 0:
-                raise scenario_error(source, "kernel.period_s",
-                             "not used by method pseudoinverse (it steps every servo sample); leave it 0")
+                raise scenario_error(
+                    source,
+                    "kernel.period_s",
+                    "not used by method pseudoinverse (it steps every servo sample); leave it 0",
+                )
             if v.period_s == 0:
-                raise scenario_error(source, "kernel.method",
-                             "pseudoinverse steps at the servo period: servo.period_s must be positive")
+                raise scenario_error(
+                    source, "kernel.method", "pseudoinverse steps at the servo period: servo.period_s must be positive"
+                )
             if k.task_gain_per_s * v.period_s >= 1.0:
-                raise scenario_error(source, "kernel.task_gain_per_s", "K_task × servo period must be below 1 for a stable step")
+                raise scenario_error(
+                    source, "kernel.task_gain_per_s", "K_task × servo period must be below 1 for a stable step"
+                )
         if k.anchor != "planned" and k.period_s > 0 and v.period_s > 0:
             ratio = k.period_s / v.period_s
             if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
-                raise scenario_error(source, "kernel.period_s", "online anchors need a whole number of servo samples "
-                             f"(period_s / servo.period_s = {ratio:.6g})")
+                raise scenario_error(
+                    source,
+                    "kernel.period_s",
+                    f"online anchors need a whole number of servo samples (period_s / servo.period_s = {ratio:.6g})",
+                )
 
 
-SECTIONS = {"arm": ArmConfig, "kernel": KernelConfig, "servo": ServoConfig, "sensor": SensorConfig,
-            "simulator": SimulatorConfig}
+SECTIONS = {
+    "arm": ArmConfig,
+    "kernel": KernelConfig,
+    "servo": ServoConfig,
+    "sensor": SensorConfig,
+    "simulator": SimulatorConfig,
+}
 
 
 def _typed(tree, source: str) -> Scenario:
@@ -146,8 +193,10 @@ def _typed(tree, source: str) -> Scenario:
         pushes = tree["pushes"]
         if not isinstance(pushes, list):
             raise scenario_error(source, "pushes", f"expected a list of pushes, got {type(pushes).__name__}")
-        scenario.pushes = [load_typed(PushConfig, push, where=f"pushes[{i}]", source=source, error=ScenarioError)
-                           for i, push in enumerate(pushes)]
+        scenario.pushes = [
+            load_typed(PushConfig, push, where=f"pushes[{i}]", source=source, error=ScenarioError)
+            for i, push in enumerate(pushes)
+        ]
     return scenario
 
 
@@ -172,6 +221,8 @@ def load_scenario(path) -> Scenario:
 def as_dict(scenario: Scenario) -> dict:
     """Plain dict of a scenario (for summaries)."""
     d = dataclasses.asdict(dataclasses.replace(scenario, simulator=None))
-    d["simulator"] = {k: getattr(scenario.simulator, k)
-                      for k in ("integration_scheme", "max_step_size", "accuracy", "use_error_control")}
+    d["simulator"] = {
+        k: getattr(scenario.simulator, k)
+        for k in ("integration_scheme", "max_step_size", "accuracy", "use_error_control")
+    }
     return d

@@ -260,7 +260,8 @@ class KernelSolver:
         if info != 0 or (check and abs(lu.diagonal().prod()) <= HADAMARD_RTOL * np.sqrt((J_dep * J_dep).sum(0).prod())):
             raise SingularConfigurationError(
                 "the dependent joints' 6×6 Jacobian is singular: the configuration is singular or "
-                "the independent joints do not move along the kernel")
+                "the independent joints do not move along the kernel"
+            )
         D = self._D.copy()
         D[self._dependent] = D_dep
         return D
@@ -270,8 +271,7 @@ def _normalize(basis: np.ndarray, independent: list[int], q) -> np.ndarray:
     sub = basis[independent]
     if np.linalg.cond(sub) > 1e8:
         raise SingularConfigurationError(
-            f"the independent joints {independent} do not move along the kernel at "
-            f"q = {np.round(q, 4).tolist()}"
+            f"the independent joints {independent} do not move along the kernel at q = {np.round(q, 4).tolist()}"
         )
     return basis @ np.linalg.inv(sub)
 

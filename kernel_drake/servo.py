@@ -97,17 +97,28 @@ class ServoConfig:
         K1, K2 = self.bandwidth_rad_per_s**2, 2.0 * self.damping_ratio * self.bandwidth_rad_per_s
         K = self.correction_gain
         # The correction dynamics (eq. 7 with V fed back) is s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1).
-        for coef, what in ((1 - K * self.m3, "1 - K*M3"), (K2 - K * self.m2_per_s, "K2 - K*M2"),
-                           (K1 - K * self.m1_per_s2, "K1 - K*M1")):
+        for coef, what in (
+            (1 - K * self.m3, "1 - K*M3"),
+            (K2 - K * self.m2_per_s, "K2 - K*M2"),
+            (K1 - K * self.m1_per_s2, "K1 - K*M1"),
+        ):
             if coef <= 0:
-                raise scenario_error(source, "servo.correction_gain",
-                             f"unstable corrections: {what} = {coef:.4g} must be positive (K = {K}, eq. 7)")
+                raise scenario_error(
+                    source,
+                    "servo.correction_gain",
+                    f"unstable corrections: {what} = {coef:.4g} must be positive (K = {K}, eq. 7)",
+                )
         if self.period_s > 0 and self.bandwidth_rad_per_s * self.period_s > 0.5:
-            raise scenario_error(source, "servo.bandwidth_rad_per_s", f"bandwidth × period = "
-                         f"{self.bandwidth_rad_per_s * self.period_s:.3g} > 0.5: too fast for the sample rate")
+            raise scenario_error(
+                source,
+                "servo.bandwidth_rad_per_s",
+                f"bandwidth × period = "
+                f"{self.bandwidth_rad_per_s * self.period_s:.3g} > 0.5: too fast for the sample rate",
+            )
         if self.period_s == 0 and self.m3 != 0:
-            raise scenario_error(source, "servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0")
-
+            raise scenario_error(
+                source, "servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0"
+            )
 
 
 @dataclass(frozen=True)
@@ -123,6 +134,15 @@ class ServoGains:
     M3: float
 
     @staticmethod
+    def from_config(arm, q0, config: ServoConfig) -> "ServoGains":
+        """The gains of a scenario's `servo` section, by `from_rule` at the start q0 (rad)."""
+        c = config
+        return ServoGains.from_rule(
+            arm, q0, bandwidth_rad_per_s=c.bandwidth_rad_per_s, damping_ratio=c.damping_ratio,
+            correction_gain=c.correction_gain, m1_per_s2=c.m1_per_s2, m2_per_s=c.m2_per_s, m3=c.m3,
+        )  # fmt: skip
+
+    @staticmethod
     def from_rule(arm, q0, *, bandwidth_rad_per_s, damping_ratio, correction_gain, m1_per_s2, m2_per_s, m3):
         """K1 = ω², K2 = 2ζω for every joint; Ī = diag M(q0) of the plant (rotor inertia included)."""
         arm.plant.SetPositions(arm.context, q0)
@@ -132,7 +152,10 @@ class ServoGains:
             K1=np.full(n, bandwidth_rad_per_s**2),
             K2=np.full(n, 2.0 * damping_ratio * bandwidth_rad_per_s),
             inertia=inertia,
-            K=correction_gain, M1=m1_per_s2, M2=m2_per_s, M3=m3,
+            K=correction_gain,
+            M1=m1_per_s2,
+            M2=m2_per_s,
+            M3=m3,
         )
 
 
@@ -144,14 +167,30 @@ def ServoWithCorrections_(T):
         `saturated` (n, 0/1). Continuous state [z, ż]. Scalar-convertible to AutoDiffXd (for
         `Linearize` of the continuous-time servo)."""
 
-        def _construct(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
-                       force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
-                       kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None, converter=None):
+        def _construct(
+            self,
+            arm,
+            gains: ServoGains,
+            *,
+            period_s: float,
+            gravity_compensation: bool = True,
+            force_feedforward: str = "sensor_frame",
+            null_space_stiffness_ratio: float = 1.0,
+            kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None,
+            converter=None,
+        ):
             LeafSystem_[T].__init__(self, converter)
-            self._args = (arm, gains, dict(period_s=period_s, gravity_compensation=gravity_compensation,
-                                            force_feedforward=force_feedforward,
-                                            null_space_stiffness_ratio=null_space_stiffness_ratio,
-                                            kernel_basis=kernel_basis))
+            self._args = (
+                arm,
+                gains,
+                dict(
+                    period_s=period_s,
+                    gravity_compensation=gravity_compensation,
+                    force_feedforward=force_feedforward,
+                    null_space_stiffness_ratio=null_space_stiffness_ratio,
+                    kernel_basis=kernel_basis,
+                ),
+            )
             n = arm.n
             self._n = n
             plant = arm.plant if T is float else arm.plant.ToAutoDiffXd()
@@ -214,8 +253,10 @@ def ServoWithCorrections_(T):
             n = self._n
             inputs = {self.all_input_ports_ticket(), self.xc_ticket()}
             self._saturated_law = self.DeclareCacheEntry(
-                "saturated_law", ValueProducer(allocate=lambda: AbstractValue.Make((None, None)),
-                                               calc=self._calc_saturated_law), prerequisites_of_calc=inputs)
+                "saturated_law",
+                ValueProducer(allocate=lambda: AbstractValue.Make((None, None)), calc=self._calc_saturated_law),
+                prerequisites_of_calc=inputs,
+            )
             on_law = {self._saturated_law.ticket()}
             self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=on_law)
             self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=on_law)
@@ -246,7 +287,8 @@ def ServoWithCorrections_(T):
             n = self._n
             W = self._plant.world_frame()
             J = self._plant.CalcJacobianSpatialVelocity(
-                self._context, JacobianWrtVariable.kV, self._tool_frame, np.zeros(3), W, W)
+                self._context, JacobianWrtVariable.kV, self._tool_frame, np.zeros(3), W, W
+            )
             D = self._kernel_basis(J)
             tau = 0
             for S, r, e in ((self._Ik1, self._ns_ratio, w[:n]), (self._Ik2, np.sqrt(self._ns_ratio), w[n:])):
@@ -264,7 +306,8 @@ def ServoWithCorrections_(T):
                 frame = self._feedforward_frame
                 p = S.CalcPose(self._context, frame).translation()
             return self._plant.CalcJacobianSpatialVelocity(
-                self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S)
+                self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S
+            )
 
         def _saturate(self, tau):
             # ufunc reduce rather than ndarray.all(): the latter is a Python-level wrapper, and this
@@ -279,10 +322,10 @@ def ServoWithCorrections_(T):
             tau, e = self._law(context)
             tau, saturated = self._saturate(tau)
             forcing = self._KV @ e
-            dqdot = e[self._n:]
+            dqdot = e[self._n :]
             if self._KM3 and with_ddq:
                 previous = context.get_discrete_state(self._dqdot_previous).get_value()
-                forcing[self._n:] += (self._KM3 / self._period_s) * (dqdot - previous)
+                forcing[self._n :] += (self._KM3 / self._period_s) * (dqdot - previous)
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
             discrete_state.set_value(self._forcing, forcing)

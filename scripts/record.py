@@ -20,8 +20,10 @@ def run(*, scenario_path, out_path) -> Path:
     result = run_built(scenario, *build_diagram(scenario, source=str(scenario_path)))
     path = write_recording(out_path, result, scenario, Meshcat())
     stopped = result.stats.get("stopped_early")
-    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, {result.t_s[-1]:.2f} s recorded)"
-          + (f"; {stopped['reason']}" if stopped else ""))
+    print(
+        f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, {result.t_s[-1]:.2f} s recorded)"
+        + (f"; {stopped['reason']}" if stopped else "")
+    )
     return path
 
 

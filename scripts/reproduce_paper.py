@@ -13,7 +13,7 @@ from pathlib import Path
 
 from pydrake.geometry import Meshcat
 
-from kernel_drake import paper
+from kernel_drake import paper, paper_figures
 from kernel_drake.cli import run_guarded
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.recording import write_recording
@@ -41,16 +41,20 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
         message = f"[{i}/{len(paper.EXPERIMENTS)}] {name}: simulated {scenario.duration_s:g} s in {time.perf_counter() - t0:.2f} s"
         if record:
             t1 = time.perf_counter()
-            files["recordings"].append(str(write_recording(out / "recordings" / f"{name}.html", result, scenario, meshcat)))
+            files["recordings"].append(
+                str(write_recording(out / "recordings" / f"{name}.html", result, scenario, meshcat))
+            )
             message += f", recorded in {time.perf_counter() - t1:.2f} s"
         log(message)
     t0 = time.perf_counter()
-    files["figures"] = [str(p) for p in paper.write_figures(runs, out / "figures")]
+    files["figures"] = [str(p) for p in paper_figures.write_figures(runs, out / "figures")]
     log(f"figures: {len(files['figures'])} PNG in {time.perf_counter() - t0:.2f} s")
     rows = paper.compare(summaries)
     summary = {
-        "calibration": {"q7_rate_rad_per_s": CALIBRATED_Q7_RATE_RAD_PER_S,
-                        "target": "theoretical orientation error of paper_single_kernel at 3 s = 0.1846 rad"},
+        "calibration": {
+            "q7_rate_rad_per_s": CALIBRATED_Q7_RATE_RAD_PER_S,
+            "target": "theoretical orientation error of paper_single_kernel at 3 s = 0.1846 rad",
+        },
         "comparison": rows,
         "orderings": paper.ordering_checks(summaries),
         "experiments": summaries,
@@ -66,8 +70,10 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
     log("")
     for check, holds in summary["orderings"].items():
         log(f"{'holds' if holds else 'FAILS'}: {check}")
-    log(f"\nwrote {out}/summary.md, {out}/summary.json, {out}/figures/ ({len(files['figures'])} PNG), "
-        f"{out}/recordings/ ({len(files['recordings'])} HTML), {out}/logs/ in {summary['wall_time_s']:.1f} s")
+    log(
+        f"\nwrote {out}/summary.md, {out}/summary.json, {out}/figures/ ({len(files['figures'])} PNG), "
+        f"{out}/recordings/ ({len(files['recordings'])} HTML), {out}/logs/ in {summary['wall_time_s']:.1f} s"
+    )
     return summary
 
 

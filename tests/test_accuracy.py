@@ -17,7 +17,6 @@ bounds still tell integrators apart: explicit Euler at the same 1 ms step errs b
 scripts/benchmark.py prints the same comparison over the full 3 s.
 """
 
-
 import numpy as np
 import pytest
 from pydrake.systems.analysis import SimulatorConfig
@@ -48,8 +47,9 @@ def max_differences(run, reference):
     assert np.array_equal(run.t_s, reference.t_s), "both runs log at the same instants"
     return {
         "q_rad": np.abs(run.q_rad - reference.q_rad).max(),
-        "orientation_error_rad": np.abs(run.orientation_error_rad["measured"]
-                                        - reference.orientation_error_rad["measured"]).max(),
+        "orientation_error_rad": np.abs(
+            run.orientation_error_rad["measured"] - reference.orientation_error_rad["measured"]
+        ).max(),
         "position_m": np.abs(run.tool_position_m["measured"] - reference.tool_position_m["measured"]).max(),
         "sensor_force_N": np.abs(run.wrench_sensor[:, 3:] - reference.wrench_sensor[:, 3:]).max(),
         "sensor_torque_Nm": np.abs(run.wrench_sensor[:, :3] - reference.wrench_sensor[:, :3]).max(),
@@ -82,8 +82,7 @@ def test_default_integrator_matches_rk5_at_1e_10(default_run, reference):
 
 
 def test_the_reference_is_converged(reference):
-    tighter = frontal_push_1s(SimulatorConfig(integration_scheme="runge_kutta5", max_step_size=0.0005,
-                                              accuracy=1e-12))
+    tighter = frontal_push_1s(SimulatorConfig(integration_scheme="runge_kutta5", max_step_size=0.0005, accuracy=1e-12))
     differences = max_differences(tighter, reference)
     # Ten times below every tolerance above: the reference's own error does not use up the margin.
     for name, tolerance in TOLERANCES.items():
@@ -91,7 +90,8 @@ def test_the_reference_is_converged(reference):
 
 
 def test_the_tolerances_tell_a_first_order_integrator_apart(reference):
-    euler = frontal_push_1s(SimulatorConfig(integration_scheme="explicit_euler", max_step_size=0.001,
-                                            use_error_control=False))
+    euler = frontal_push_1s(
+        SimulatorConfig(integration_scheme="explicit_euler", max_step_size=0.001, use_error_control=False)
+    )
     differences = max_differences(euler, reference)
     assert differences["q_rad"] > TOLERANCES["q_rad"], f"explicit Euler: max |Δq| {differences['q_rad']:.3g}"

@@ -23,8 +23,9 @@ def function_lengths(path):
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 factory = any(isinstance(inner, ast.ClassDef) for inner in child.body)
                 if not factory:
-                    found.append((f"{path.name}:{child.lineno}:{prefix}{child.name}",
-                                  child.end_lineno - child.lineno + 1))
+                    found.append(
+                        (f"{path.name}:{child.lineno}:{prefix}{child.name}", child.end_lineno - child.lineno + 1)
+                    )
                 visit(child, f"{prefix}{child.name}.")
             elif isinstance(child, ast.ClassDef):
                 visit(child, f"{prefix}{child.name}.")
@@ -34,8 +35,12 @@ def function_lengths(path):
 
 
 def test_no_function_in_the_package_is_longer_than_60_lines():
-    long = [(name, n) for path in sorted(PACKAGE.glob("*.py")) for name, n in function_lengths(path)
-            if n > MAX_FUNCTION_LINES]
+    long = [
+        (name, n)
+        for path in sorted(PACKAGE.glob("*.py"))
+        for name, n in function_lengths(path)
+        if n > MAX_FUNCTION_LINES
+    ]
     assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
 
 
@@ -48,15 +53,17 @@ def test_modules_and_scripts_stay_short():
 
 def test_importing_the_package_has_no_side_effects():
     modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__")
-    code = "\n".join([
-        "import logging, sys, matplotlib",
-        "def backend(): return dict.__getitem__(matplotlib.rcParams, 'backend')",  # raw: no auto-resolution
-        "before = (list(logging.getLogger('drake').filters), list(logging.root.handlers), backend())",
-        *[f"import kernel_drake.{m}" for m in modules],
-        "after = (list(logging.getLogger('drake').filters), list(logging.root.handlers), backend())",
-        "assert before == after, ('importing kernel_drake changed logging or the matplotlib backend', before, after)",
-        "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported (it picks a backend)'",
-    ])
+    code = "\n".join(
+        [
+            "import logging, sys, matplotlib",
+            "def backend(): return dict.__getitem__(matplotlib.rcParams, 'backend')",  # raw: no auto-resolution
+            "before = (list(logging.getLogger('drake').filters), list(logging.root.handlers), backend())",
+            *[f"import kernel_drake.{m}" for m in modules],
+            "after = (list(logging.getLogger('drake').filters), list(logging.root.handlers), backend())",
+            "assert before == after, ('importing kernel_drake changed logging or the matplotlib backend', before, after)",
+            "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported (it picks a backend)'",
+        ]
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd="/")
     assert result.returncode == 0, result.stderr[-2000:]
     assert len(modules) >= 20, modules

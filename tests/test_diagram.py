@@ -84,20 +84,36 @@ def test_servo_holds_a_still_desired_state_against_gravity():
 def test_closed_loop_linearized_at_rest_is_stable(arm):
     builder = DiagramBuilder()
     sim_arm = add_arm(builder=builder)
-    gains = ServoGains.from_rule(arm, Q0, bandwidth_rad_per_s=40.0, damping_ratio=1.0, correction_gain=-1.0,
-                                 m1_per_s2=1600.0, m2_per_s=80.0, m3=0.0)
+    gains = ServoGains.from_rule(
+        arm,
+        Q0,
+        bandwidth_rad_per_s=40.0,
+        damping_ratio=1.0,
+        correction_gain=-1.0,
+        m1_per_s2=1600.0,
+        m2_per_s=80.0,
+        m3=0.0,
+    )
     servo = builder.AddSystem(ServoWithCorrections(sim_arm, gains, period_s=0.0, force_feedforward="none"))
     builder.Connect(sim_arm.plant.get_state_output_port(), servo.GetInputPort("x_measured"))
     builder.Connect(servo.GetOutputPort("tau"), sim_arm.plant.get_actuation_input_port())
     # The desired state at rest, no desired acceleration, no measured push.
-    for port, value in (("x_desired", np.concatenate([Q0, np.zeros(7)])), ("a_desired", np.zeros(7)),
-                        ("wrench_sensor", np.zeros(6))):
+    for port, value in (
+        ("x_desired", np.concatenate([Q0, np.zeros(7)])),
+        ("a_desired", np.zeros(7)),
+        ("wrench_sensor", np.zeros(6)),
+    ):
         builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(), servo.GetInputPort(port))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     sim_arm.plant.SetPositions(sim_arm.plant.GetMyMutableContextFromRoot(context), Q0)
-    linear = Linearize(diagram, context, input_port_index=InputPortSelection.kNoInput,
-                       output_port_index=OutputPortSelection.kNoOutput, equilibrium_check_tolerance=1e-6)
+    linear = Linearize(
+        diagram,
+        context,
+        input_port_index=InputPortSelection.kNoInput,
+        output_port_index=OutputPortSelection.kNoOutput,
+        equilibrium_check_tolerance=1e-6,
+    )
     eigenvalues = np.linalg.eigvals(linear.A())
     assert eigenvalues.size == 28  # 14 plant states + z, ż
     # The slowest mode is the corrections' s² + 2K2 s + 2K1 = 0 root, −23.4 1/s for an ideal
@@ -118,12 +134,14 @@ def test_corrections_reduce_the_tracking_error_of_the_frontal_push():
 
 
 def constant_push_run(direction="below", feedforward="sensor_frame", peak=10.0):
-    return simulate(scenario(f"""
+    return simulate(
+        scenario(f"""
 duration_s: 1.5
 kernel: {{rate_rad_per_s: [0.0]}}
 servo: {{force_feedforward: {feedforward}}}
 pushes: [{{direction: {direction}, peak_N: {peak}, start_s: 0.1, rise_s: 0.2, hold_s: 5.0, fall_s: 0.0}}]
-"""))
+""")
+    )
 
 
 def applied_wrench_in_sensor_frame(arm, q, f_W, point_L):
@@ -173,8 +191,9 @@ def test_feedforward_sign_holds_the_push_with_minus_J_transpose_F(arm):
     plant, context = arm.plant, arm.context
     plant.SetPositions(context, q)
     W = plant.world_frame()
-    J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, arm.last_body.body_frame(),
-                                          np.array([0.1, 0.0, 0.0]), W, W)
+    J = plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kV, arm.last_body.body_frame(), np.array([0.1, 0.0, 0.0]), W, W
+    )
     F_W = np.concatenate([np.zeros(3), run.push_W_N[-1]])
     expected = -plant.CalcGravityGeneralizedForces(context) - J.T @ F_W
     assert np.allclose(run.tau_Nm[-1], expected, atol=0.02 * np.abs(J.T @ F_W).max())

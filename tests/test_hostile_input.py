@@ -35,47 +35,144 @@ BASE = {
 }
 
 FIELDS = [
-    ("log_period_s",), ("random_seed",), ("name",), ("description",),
-    ("arm", "model"), ("arm", "tool_frame"), ("arm", "base_frame"), ("arm", "q0_rad"),
-    ("kernel", "independent_joints"), ("kernel", "rate_rad_per_s"), ("kernel", "period_s"), ("kernel", "anchor"),
-    ("kernel", "min_singular_value"), ("kernel", "limit_margin_rad"), ("kernel", "manifold_iterations"),
-    ("kernel", "integration"), ("kernel", "method"), ("kernel", "task_gain_per_s"), ("kernel", "feedback"),
+    ("log_period_s",),
+    ("random_seed",),
+    ("name",),
+    ("description",),
+    ("arm", "model"),
+    ("arm", "tool_frame"),
+    ("arm", "base_frame"),
+    ("arm", "q0_rad"),
+    ("kernel", "independent_joints"),
+    ("kernel", "rate_rad_per_s"),
+    ("kernel", "period_s"),
+    ("kernel", "anchor"),
+    ("kernel", "min_singular_value"),
+    ("kernel", "limit_margin_rad"),
+    ("kernel", "manifold_iterations"),
+    ("kernel", "integration"),
+    ("kernel", "method"),
+    ("kernel", "task_gain_per_s"),
+    ("kernel", "feedback"),
     ("kernel", "pose_feedback_gain_per_s"),
-    ("servo", "period_s"), ("servo", "bandwidth_rad_per_s"), ("servo", "damping_ratio"), ("servo", "correction_gain"),
-    ("servo", "m1_per_s2"), ("servo", "m2_per_s"), ("servo", "m3"), ("servo", "gravity_compensation"),
-    ("servo", "force_feedforward"), ("servo", "null_space_stiffness_ratio"),
-    ("sensor", "period_s"), ("sensor", "cutoff_hz"), ("sensor", "tare"), ("sensor", "bias"), ("sensor", "noise_std"),
-    ("sensor", "range"), ("sensor", "fault"), ("sensor", "fault_window_s"),
-    ("pushes",), ("pushes", 0, "direction"), ("pushes", 0, "vector"), ("pushes", 0, "peak_N"),
-    ("pushes", 0, "start_s"), ("pushes", 0, "rise_s"), ("pushes", 0, "hold_s"), ("pushes", 0, "fall_s"),
+    ("servo", "period_s"),
+    ("servo", "bandwidth_rad_per_s"),
+    ("servo", "damping_ratio"),
+    ("servo", "correction_gain"),
+    ("servo", "m1_per_s2"),
+    ("servo", "m2_per_s"),
+    ("servo", "m3"),
+    ("servo", "gravity_compensation"),
+    ("servo", "force_feedforward"),
+    ("servo", "null_space_stiffness_ratio"),
+    ("sensor", "period_s"),
+    ("sensor", "cutoff_hz"),
+    ("sensor", "tare"),
+    ("sensor", "bias"),
+    ("sensor", "noise_std"),
+    ("sensor", "range"),
+    ("sensor", "fault"),
+    ("sensor", "fault_window_s"),
+    ("pushes",),
+    ("pushes", 0, "direction"),
+    ("pushes", 0, "vector"),
+    ("pushes", 0, "peak_N"),
+    ("pushes", 0, "start_s"),
+    ("pushes", 0, "rise_s"),
+    ("pushes", 0, "hold_s"),
+    ("pushes", 0, "fall_s"),
     ("pushes", 0, "point_m"),
-    ("simulator", "integration_scheme"), ("simulator", "max_step_size"), ("simulator", "accuracy"),
-    ("simulator", "use_error_control"), ("simulator", "target_realtime_rate"), ("simulator", "start_time"),
-    ("arm", "unknown_key"), ("kernel", "surprise"), ("bogus",),
+    ("simulator", "integration_scheme"),
+    ("simulator", "max_step_size"),
+    ("simulator", "accuracy"),
+    ("simulator", "use_error_control"),
+    ("simulator", "target_realtime_rate"),
+    ("simulator", "start_time"),
+    ("arm", "unknown_key"),
+    ("kernel", "surprise"),
+    ("bogus",),
 ]
 
 numbers = st.one_of(
-    st.sampled_from([0.0, -0.0, -1.0, 1e-300, 1e-12, 1e-5, 1e9, 1e308, -1e308, math.nan, math.inf, -math.inf, 0.5, 2.0]),
-    st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6))
-words = st.one_of(st.sampled_from(["", "sideways", "planned", "measured", "projected", "midpoint", "pseudoinverse",
-                                   "stuck", "dropout", "none", "last_link", "runge_kutta3", "cenic", "joint7",
-                                   "joint9", "nowhere.urdf", "../models/vs6354b_7dof.urdf", "/dev/null", "tool",
-                                   "base_link", "left", "below", "vector", "ⅹ", "a" * 300]),
-                  st.text(max_size=20))
+    st.sampled_from(
+        [0.0, -0.0, -1.0, 1e-300, 1e-12, 1e-5, 1e9, 1e308, -1e308, math.nan, math.inf, -math.inf, 0.5, 2.0]
+    ),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-(10**6), 10**6),
+)
+words = st.one_of(
+    st.sampled_from(
+        [
+            "",
+            "sideways",
+            "planned",
+            "measured",
+            "projected",
+            "midpoint",
+            "pseudoinverse",
+            "stuck",
+            "dropout",
+            "none",
+            "last_link",
+            "runge_kutta3",
+            "cenic",
+            "joint7",
+            "joint9",
+            "nowhere.urdf",
+            "../models/vs6354b_7dof.urdf",
+            "/dev/null",
+            "tool",
+            "base_link",
+            "left",
+            "below",
+            "vector",
+            "ⅹ",
+            "a" * 300,
+        ]
+    ),
+    st.text(max_size=20),
+)
 hostile = st.one_of(
-    st.none(), st.booleans(), numbers, words,
-    st.lists(numbers, max_size=9), st.lists(words, max_size=3),
+    st.none(),
+    st.booleans(),
+    numbers,
+    words,
+    st.lists(numbers, max_size=9),
+    st.lists(words, max_size=3),
     st.dictionaries(st.text(max_size=6), numbers, max_size=3),
-    st.lists(st.dictionaries(st.sampled_from(["direction", "peak_N", "vector", "oops"]), numbers | words, max_size=3),
-             max_size=2))
+    st.lists(
+        st.dictionaries(st.sampled_from(["direction", "peak_N", "vector", "oops"]), numbers | words, max_size=3),
+        max_size=2,
+    ),
+)
 
 
 # A valid long duration is a long run, not a hang (validation caps it at 1e6 servo samples):
 # durations are drawn from hostile values and short valid ones only, to keep the suite bounded.
 hostile_duration = st.one_of(
-    st.sampled_from([0.0, -1.0, math.nan, math.inf, -math.inf, 1e9, 1e6, 1001.0, 1e-300, 1e-6, 0.01, 0.05,
-                     "soon", [1.0], None, True, {"s": 1}]),
-    st.floats(min_value=-1e12, max_value=0.05))
+    st.sampled_from(
+        [
+            0.0,
+            -1.0,
+            math.nan,
+            math.inf,
+            -math.inf,
+            1e9,
+            1e6,
+            1001.0,
+            1e-300,
+            1e-6,
+            0.01,
+            0.05,
+            "soon",
+            [1.0],
+            None,
+            True,
+            {"s": 1},
+        ]
+    ),
+    st.floats(min_value=-1e12, max_value=0.05),
+)
 mutation = st.one_of(st.tuples(st.sampled_from(FIELDS), hostile), st.tuples(st.just(("duration_s",)), hostile_duration))
 
 
@@ -138,10 +235,26 @@ def test_hostile_field_values(tmp_path_factory, mutations):
 
 
 @settings(max_examples=120, deadline=None)
-@given(st.one_of(st.text(max_size=200), st.binary(max_size=200).map(lambda b: b.decode("latin-1")),
-                 st.sampled_from(["", "---", "- 1\n- 2", "duration_s: !!python/object:os.system ls",
-                                  "{duration_s: 1", "arm: {q0_rad: [.nan, .inf]}", "pushes: [[1, 2]]",
-                                  "kernel:\n  anchor: [measured]", "\x00\x01", "duration_s: 1e-6\nlog_period_s: 1e-6"])))
+@given(
+    st.one_of(
+        st.text(max_size=200),
+        st.binary(max_size=200).map(lambda b: b.decode("latin-1")),
+        st.sampled_from(
+            [
+                "",
+                "---",
+                "- 1\n- 2",
+                "duration_s: !!python/object:os.system ls",
+                "{duration_s: 1",
+                "arm: {q0_rad: [.nan, .inf]}",
+                "pushes: [[1, 2]]",
+                "kernel:\n  anchor: [measured]",
+                "\x00\x01",
+                "duration_s: 1e-6\nlog_period_s: 1e-6",
+            ]
+        ),
+    )
+)
 def test_hostile_raw_text(tmp_path_factory, text):
     folder = tmp_path_factory.mktemp("raw")
     path = folder / "scenario.yaml"

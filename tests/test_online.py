@@ -8,9 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kernel_drake.diagram import simulate
-from kernel_drake.manifold import correct_to_pose, pose_error_vector
+from kernel_drake import methods, online
 from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
+from kernel_drake.diagram import simulate
+from kernel_drake.kernel_law import Anchor, HoldReason
+from kernel_drake.manifold import correct_to_pose
+from kernel_drake.pose import error_vector_W
+from kernel_drake.postures import is_paper_style
 from kernel_drake.scenario import ScenarioError, loads_scenario
 from kernel_drake.sensibility import jacobian
 
@@ -43,8 +47,10 @@ def test_online_anchors_every_3_ms_drift_at_most_1e_4_rad_and_0_05_mm_over_3_s()
 
 def test_manifold_correction_removes_the_drift_over_a_30_s_self_motion():
     # −0.05 rad/s: 30 s of self-motion stay inside joint 7's and joint 5's ranges.
-    text = ("duration_s: 30.0\nlog_period_s: 0.02\n"
-            "kernel: {rate_rad_per_s: [-0.05], period_s: 0.003, anchor: projected, manifold_iterations: 1}")
+    text = (
+        "duration_s: 30.0\nlog_period_s: 0.02\n"
+        "kernel: {rate_rad_per_s: [-0.05], period_s: 0.003, anchor: projected, manifold_iterations: 1}"
+    )
     run = simulate(loads_scenario(text))
     s = run.summary()
     assert s["kernel"]["status"] == "moving"
@@ -60,7 +66,7 @@ def test_correct_to_pose_is_a_newton_step_orthogonal_to_the_kernel():
     rng = np.random.default_rng(0)
     for _ in range(10):
         q = q0 + 1e-3 * rng.normal(size=7)
-        e_before = np.linalg.norm(pose_error_vector(X_ref, arm.tool_pose(q)))
+        e_before = np.linalg.norm(error_vector_W(X_ref, arm.tool_pose(q)))
         q_new, e_after = correct_to_pose(arm, q, X_ref)
         assert e_after <= e_before**2, "Newton: the error after is quadratic in the error before"
         # The step lies in the row space of J: no motion along SF_0.
@@ -70,27 +76,38 @@ def test_correct_to_pose_is_a_newton_step_orthogonal_to_the_kernel():
         assert abs(vt[-1] @ step) < 1e-6 * np.linalg.norm(step)
 
 
-@pytest.mark.parametrize("anchor", ["measured", "projected"])
+@pytest.mark.parametrize("anchor", online.ANCHORS)
 def test_online_anchors_do_not_grow_oscillations_under_a_push(anchor):
     """Drake issue 9773: closed-loop use of measured joints made redundant joints oscillate."""
-    for samples in (1, 3, 10, 100, 1000):
-        # −0.1 rad/s keeps the 10 s self-motion inside the joint limits (the regime stays the same).
-        text = (f"duration_s: 10.0\nlog_period_s: 0.01\n"
-                f"kernel: {{rate_rad_per_s: [-0.1], period_s: {samples * 0.001}, anchor: {anchor}}}\n"
-                "pushes: [{direction: left, peak_N: 10.0, start_s: 0.5, rise_s: 0.3, hold_s: 9.0, fall_s: 0.0}]")
-        run = simulate(loads_scenario(text))
+    duration_s = 10.0
+    for samples in online.SAMPLES:
+        run = simulate(online.scenario(anchor, samples, duration_s))
         assert run.summary()["kernel"]["status"] == "moving"
-        early, late = run.oscillation_rad(2.0, 5.0), run.oscillation_rad(6.5, 9.5)
+        early, late = online.oscillations(run, duration_s)
         assert np.isfinite(run.q_rad).all()
-        assert late <= 1.25 * early + 2e-5, (anchor, samples, early, late)
+        assert not online.oscillation_grows(early, late), (anchor, samples, early, late)
         assert np.abs(run.tracking_error_rad).max() < 0.02, (anchor, samples)
+
+
+def test_the_oscillation_criterion():
+    assert not online.oscillation_grows(1e-3, 1e-3)
+    assert not online.oscillation_grows(0.0, online.GROWTH_FLOOR_RAD)
+    assert online.oscillation_grows(0.0, 2 * online.GROWTH_FLOOR_RAD)
+    assert online.oscillation_grows(1e-3, online.GROWTH_FACTOR * 1e-3 + 2 * online.GROWTH_FLOOR_RAD)
+
+
+def test_the_posture_criterion_accepts_the_paper_start():
+    arm = load_arm()
+    assert is_paper_style(arm, np.asarray(PAPER_START_Q_RAD))
+    assert not is_paper_style(arm, np.zeros(arm.n)), "the zero posture is singular and not in front"
 
 
 def test_pose_feedback_compensates_a_push_through_the_other_joints():
     push = "\npushes: [{direction: left}]"
     plain = simulate(loads_scenario("kernel: {period_s: 0.003, anchor: projected}" + push))
-    fed_back = simulate(loads_scenario(
-        "kernel: {period_s: 0.003, anchor: projected, pose_feedback_gain_per_s: 20.0}" + push))
+    fed_back = simulate(
+        loads_scenario("kernel: {period_s: 0.003, anchor: projected, pose_feedback_gain_per_s: 20.0}" + push)
+    )
     e_plain = plain.orientation_error_rad["measured"].max()
     e_fb = fed_back.orientation_error_rad["measured"].max()
     assert e_fb < 0.3 * e_plain, (e_fb, e_plain)
@@ -108,32 +125,62 @@ def test_pseudoinverse_self_motion_is_the_kernel_direction():
 
 
 def test_online_options_are_validated():
-    for text, field in [("kernel: {anchor: planned, pose_feedback_gain_per_s: 5.0, period_s: 0.003}",
-                         "kernel.pose_feedback_gain_per_s"),
-                        ("kernel: {integration: midpoint}", "kernel.integration"),
-                        ("kernel: {method: pseudoinverse, period_s: 0.01}", "kernel.period_s"),
-                        ("kernel: {method: inverse}", "kernel.method"),
-                        ("kernel: {anchor: measured, period_s: 0.0025}", "kernel.period_s"),
-                        ("servo: {null_space_stiffness_ratio: 2.0}", "servo.null_space_stiffness_ratio")]:
+    for text, field in [
+        (
+            "kernel: {anchor: planned, pose_feedback_gain_per_s: 5.0, period_s: 0.003}",
+            "kernel.pose_feedback_gain_per_s",
+        ),
+        ("kernel: {integration: midpoint}", "kernel.integration"),
+        ("kernel: {method: pseudoinverse, period_s: 0.01}", "kernel.period_s"),
+        ("kernel: {method: inverse}", "kernel.method"),
+        ("kernel: {anchor: measured, period_s: 0.0025}", "kernel.period_s"),
+        ("servo: {null_space_stiffness_ratio: 2.0}", "servo.null_space_stiffness_ratio"),
+    ]:
         with pytest.raises(ScenarioError, match=field.replace(".", r"\.")):
             loads_scenario(text)
 
 
-def test_compare_methods_has_every_row_and_the_ordering_holds(tmp_path):
+def run_compare_methods(*args):
     script = ROOT / "scripts" / "compare_methods.py"
-    quick = subprocess.run([sys.executable, str(script), "--out", str(tmp_path / "all"), "--duration", "0.3"],
-                           cwd=ROOT, capture_output=True, text=True, timeout=600)
+    return subprocess.run([sys.executable, str(script), *args], cwd=ROOT, capture_output=True, text=True, timeout=600)
+
+
+def test_compare_methods_has_every_row_and_the_goals_hold(tmp_path):
+    quick = run_compare_methods("--out", str(tmp_path / "all"), "--duration", "0.3")
     assert quick.returncode == 0, quick.stderr[-2000:]
     table = json.loads((tmp_path / "all" / "compare.json").read_text())
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import compare_methods
-
     assert {(r["method"], r["push"]) for r in table["rows"]} == {
-        (m, p) for m in compare_methods.METHODS for p in compare_methods.PUSHES}
-    assert all(len(list((tmp_path / "all").glob(f"orientation_{p}.png"))) == 1 for p in compare_methods.PUSHES)
-    subset = ["paper_planned_1s", "online_projected_3ms_pose_feedback", "pseudoinverse_measured"]
-    full = subprocess.run([sys.executable, str(script), "--out", str(tmp_path / "full"), "--methods", *subset],
-                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+        (m, p) for m in methods.METHODS for p in methods.PUSHES
+    }
+    assert all(len(list((tmp_path / "all").glob(f"orientation_{p}.png"))) == 1 for p in methods.PUSHES)
+    assert all(r["cost_per_control_step_us"] > 0 for r in table["rows"])
+    subset = [methods.PAPER_METHOD, methods.BEST_METHOD, methods.BASELINE_METHOD]
+    full = run_compare_methods("--out", str(tmp_path / "full"), "--methods", *subset)
     assert full.returncode == 0, full.stderr[-2000:]
     result = json.loads((tmp_path / "full" / "compare.json").read_text())
     assert result["goals"] and all(goal["holds"] for goal in result["goals"].values()), result["goals"]
+    (goal,) = result["goals"].values()
+    assert all(r <= methods.MAX_ERROR_RATIO_TO_PAPER for r in goal["ratios"].values())
+    # The pseudo-inverse baseline is a comparison (numbers, no verdict), not a goal.
+    (comparison,) = result["comparisons"].values()
+    assert set(comparison["ours_rad"]) == set(comparison["baseline_rad"]) == set(methods.PUSHES)
+    assert all("holds" not in c for c in result["comparisons"].values())
+
+
+@pytest.mark.parametrize("method", ["online_projected_3ms", "pseudoinverse_measured"])
+def test_the_timed_update_starts_each_segment_from_the_last(method):
+    """compare_methods times one anchor (or step) update through the sources' public forced
+    update: each call must move the anchor on, one update period later, as in a run."""
+    scenario = methods.scenario_for(method, "none", 0.3)
+    source, context = methods.source_context(scenario)
+    period = methods.update_period_s(scenario)
+    update = methods.anchor_update(source, context, period)
+    anchor = source.GetOutputPort("anchor")
+    n = load_arm().n
+    before = Anchor.from_vector(anchor.Eval(context), n)
+    for i in range(1, 4):
+        update()
+        after = Anchor.from_vector(anchor.Eval(context), n)
+        assert after.count == before.count + i and after.t_s == pytest.approx(i * period), (i, after)
+        assert after.status == HoldReason.MOVING
+    assert methods.cost_per_control_step_us(scenario, repeats=5) > 0

@@ -53,8 +53,9 @@ PANDA_TOOL = "panda_hand_tcp"
 PANDA_Q0 = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4])  # Franka's "ready" pose
 PANDA_INDEPENDENT = ("panda_joint7",)
 needs_panda = pytest.mark.skipif(
-    PANDA is None, reason="example-robot-data (the third-party Franka Panda URDF) is not installed: "
-                          "pip install -e '.[test]'")
+    PANDA is None,
+    reason="example-robot-data (the third-party Franka Panda URDF) is not installed: pip install -e '.[test]'",
+)
 
 
 @pytest.fixture(scope="module")
@@ -79,6 +80,7 @@ def case(request, arm8):
 
 
 # -- the sensibility library on n = 8 and on a third-party arm --------------------------------
+
 
 def test_kernel_and_fibrations_at_200_random_configurations(case):
     arm, independent = case
@@ -119,19 +121,24 @@ def test_kernel_and_fibrations_at_200_random_configurations(case):
 
 
 def test_print_the_kernel_dimension_of_each_arm(arm8):
-    arms = {"vs6354b_7dof (paper)": (load_arm(), [0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 0.3]),
-            "arm8_8dof (ours)": (arm8, ARM8_Q0)}
+    arms = {
+        "vs6354b_7dof (paper)": (load_arm(), [0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 0.3]),
+        "arm8_8dof (ours)": (arm8, ARM8_Q0),
+    }
     if PANDA is not None:
         arms["Franka Panda (example-robot-data)"] = (load_arm(PANDA, tool_frame=PANDA_TOOL), PANDA_Q0)
     for name, (arm, q0) in arms.items():
         s = sensibility(arm, q0)
         dims = [b.shape[1] for b in (s.sf0, s.sf_p0, s.sf_r0, s.sf_pr)]
-        print(f"{name}: n = {arm.n}, dim SF_0 = {s.dim_sf0} (n - 6 = {arm.n - 6}); "
-              f"SF_0, SF_p0, SF_r0, SF_pr = {dims}; sigma_min = {s.sigma_min:.3f} at the start")
+        print(
+            f"{name}: n = {arm.n}, dim SF_0 = {s.dim_sf0} (n - 6 = {arm.n - 6}); "
+            f"SF_0, SF_p0, SF_r0, SF_pr = {dims}; sigma_min = {s.sigma_min:.3f} at the start"
+        )
         assert s.dim_sf0 == arm.n - 6 and sum(dims) == arm.n
 
 
 # -- the 8-joint model ------------------------------------------------------------------------
+
 
 def test_arm8_model_has_limits_damping_drives_sensor_and_tool(arm8):
     plant = arm8.plant
@@ -218,8 +225,12 @@ def test_arm8_scenario_runs_with_the_run_scenario_script(tmp_path):
     text = text.replace("duration_s: 3.0", "duration_s: 0.3").replace("../models/arm8_8dof.urdf", str(ARM8))
     scenario = tmp_path / "arm8_short.yaml"
     scenario.write_text(text)
-    result = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario),
-                             "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["scenario"] == "arm8_frontal_push" and summary["kernel"]["anchors"] == 1
@@ -227,6 +238,7 @@ def test_arm8_scenario_runs_with_the_run_scenario_script(tmp_path):
 
 
 # -- the third-party Panda ---------------------------------------------------------------------
+
 
 @needs_panda
 def test_panda_loads_with_actuators_added_fingers_welded_and_visual_meshes_only(panda):
@@ -300,7 +312,9 @@ def test_a_model_without_transmissions_gets_one_actuator_per_joint(tmp_path):
     assert arm.added_actuators == arm.joint_names
     assert np.allclose(arm.effort_limit_Nm, load_arm(ARM8).effort_limit_Nm), "from each joint's <limit effort>"
     plant = arm.plant
-    assert [plant.get_joint_actuator(a).joint().name() for a in plant.GetJointActuatorIndices()] == list(arm.joint_names)
+    assert [plant.get_joint_actuator(a).joint().name() for a in plant.GetJointActuatorIndices()] == list(
+        arm.joint_names
+    )
     # It simulates: the servo drives the added actuators. Without the drives' reflected inertia the
     # gain rule (diag of the mass matrix) makes the light wrist joints softer: they lag more.
     errors = {}
@@ -318,8 +332,10 @@ kernel: {{independent_joints: [joint3, joint8], rate_rad_per_s: [0.25876, -0.258
 
 
 def test_a_joint_without_actuator_or_effort_limit_is_an_error_unless_a_default_is_given(tmp_path):
-    text = without_transmissions(ARM8_TEXT).replace('effort="20" velocity="3.1"/>\n    <dynamics damping="0.2"/>\n  </joint>\n  <joint name="joint6"',
-                                                    'velocity="3.1"/>\n    <dynamics damping="0.2"/>\n  </joint>\n  <joint name="joint6"')
+    text = without_transmissions(ARM8_TEXT).replace(
+        'effort="20" velocity="3.1"/>\n    <dynamics damping="0.2"/>\n  </joint>\n  <joint name="joint6"',
+        'velocity="3.1"/>\n    <dynamics damping="0.2"/>\n  </joint>\n  <joint name="joint6"',
+    )
     assert text.count('effort="') == 7
     path = variant(tmp_path, text)
     with pytest.raises(ArmModelError, match=r"joint 'joint5' has no actuator and no effort limit") as error:
@@ -334,7 +350,7 @@ def test_a_moving_link_without_mass_is_an_error_naming_the_link(tmp_path, how):
     link5 = re.search(r'<link name="link5">.*?</link>', ARM8_TEXT, flags=re.S).group(0)
     if how == "zero mass":
         broken = re.sub(r'<mass value="[^"]+"/>', '<mass value="0"/>', link5)
-        broken = re.sub(r'<inertia [^>]+/>', '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>', broken)
+        broken = re.sub(r"<inertia [^>]+/>", '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>', broken)
     else:
         broken = re.sub(r"\s*<inertial>.*?</inertial>", "", link5, flags=re.S)
     path = variant(tmp_path, ARM8_TEXT.replace(link5, broken))
@@ -349,13 +365,17 @@ def test_an_stl_collision_mesh_loads_with_add_arm_as_visual_only(tmp_path):
     (tmp_path / "meshes").mkdir()
     (tmp_path / "meshes" / "tet.stl").write_text(STL)
     (tmp_path / "meshes" / "tet.obj").write_text(OBJ)
-    text = add_to_link(ARM8_TEXT, "link5", """    <collision>
+    text = add_to_link(
+        ARM8_TEXT,
+        "link5",
+        """    <collision>
       <geometry><mesh filename="meshes/tet.stl"/></geometry>
     </collision>
     <visual name="relative_mesh">
       <geometry><mesh filename="meshes/tet.obj"/></geometry>
     </visual>
-""")
+""",
+    )
     path = variant(tmp_path, text)
     # Drake itself refuses the .stl collision mesh once a SceneGraph is attached ...
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), DiagramBuilder())
@@ -367,8 +387,11 @@ def test_an_stl_collision_mesh_loads_with_add_arm_as_visual_only(tmp_path):
     arm = add_arm(builder=DiagramBuilder(), model_path=path)
     inspector = arm.scene_graph.model_inspector()
     assert inspector.NumGeometriesWithRole(Role.kProximity) == 0
-    meshes = [inspector.GetShape(g) for g in inspector.GetAllGeometryIds(Role.kIllustration)
-              if isinstance(inspector.GetShape(g), Mesh)]
+    meshes = [
+        inspector.GetShape(g)
+        for g in inspector.GetAllGeometryIds(Role.kIllustration)
+        if isinstance(inspector.GetShape(g), Mesh)
+    ]
     assert [Path(m.source().path()) for m in meshes] == [(tmp_path / "meshes" / "tet.obj").resolve()]
     assert arm.n == 8 and load_arm(path).n == 8
 
@@ -441,8 +464,11 @@ def test_gripper_joints_off_the_chain_are_welded_at_their_default_position(tmp_p
 def test_errors_stay_one_line_naming_the_file(tmp_path):
     cases = {
         "not_a_tool.urdf": (ARM8_TEXT, dict(tool_frame="flange"), "no frame 'flange' for the tool"),
-        "prismatic.urdf": (ARM8_TEXT.replace('<joint name="joint4" type="revolute">', '<joint name="joint4" type="prismatic">'),
-                           {}, "joint 'joint4' is prismatic; only revolute joints are supported"),
+        "prismatic.urdf": (
+            ARM8_TEXT.replace('<joint name="joint4" type="revolute">', '<joint name="joint4" type="prismatic">'),
+            {},
+            "joint 'joint4' is prismatic; only revolute joints are supported",
+        ),
         "broken.urdf": (ARM8_TEXT.replace("</robot>", ""), {}, "XML_ERROR"),
     }
     for name, (text, kwargs, expected) in cases.items():

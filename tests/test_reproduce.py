@@ -25,8 +25,13 @@ FIGURES = (3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    result = subprocess.run([sys.executable, str(ROOT / "scripts" / "reproduce_paper.py"), "--out", str(out)],
-                            cwd=ROOT, capture_output=True, text=True, timeout=600)
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "reproduce_paper.py"), "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     return out, result.stdout
 
@@ -75,10 +80,14 @@ def test_the_orderings_the_paper_found_hold(reproduction):
     out, _ = reproduction
     summary = json.loads((out / "summary.json").read_text())
     s = summary["experiments"]
-    assert s["paper_three_kernels"]["theoretical"]["orientation_error_rad"]["final"] < \
-        s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"]
-    assert s["paper_push_below"]["measured"]["orientation_error_rad"]["max"] > \
-        s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
+    assert (
+        s["paper_three_kernels"]["theoretical"]["orientation_error_rad"]["final"]
+        < s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"]
+    )
+    assert (
+        s["paper_push_below"]["measured"]["orientation_error_rad"]["max"]
+        > s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
+    )
     assert all(summary["orderings"].values()), summary["orderings"]
 
 
@@ -113,17 +122,33 @@ def chromium():
 
 
 def screenshot(html: Path, png: Path, profile: Path) -> np.ndarray:
-    command = [chromium(), "--headless=new", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-               "--use-angle=swiftshader", "--run-all-compositor-stages-before-draw", "--virtual-time-budget=1500",
-               "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
-               f"--user-data-dir={profile}", "--window-size=800,600", f"--screenshot={png}", html.as_uri()]
+    command = [
+        chromium(),
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--enable-unsafe-swiftshader",
+        "--use-angle=swiftshader",
+        "--run-all-compositor-stages-before-draw",
+        "--virtual-time-budget=1500",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        f"--user-data-dir={profile}",
+        "--window-size=800,600",
+        f"--screenshot={png}",
+        html.as_uri(),
+    ]
     subprocess.run(command, capture_output=True, timeout=90)
     assert png.exists(), f"chromium wrote no screenshot of {html.name}"
     return matplotlib.image.imread(png)[..., :3]
 
 
-@pytest.mark.skipif(chromium() is None and not os.environ.get("CI"),
-                    reason="no Chromium here (Debian package `chromium`); .ci/run installs it")
+@pytest.mark.skipif(
+    chromium() is None and not os.environ.get("CI"),
+    reason="no Chromium here (Debian package `chromium`); .ci/run installs it",
+)
 def test_a_recording_renders_the_arm_in_headless_chromium(reproduction, tmp_path):
     from pydrake.geometry import Meshcat
 
@@ -141,11 +166,20 @@ def test_a_recording_renders_the_arm_in_headless_chromium(reproduction, tmp_path
 
 def test_record_script_writes_a_standalone_recording_of_any_scenario(tmp_path):
     scenario = tmp_path / "short.yaml"
-    scenario.write_text((ROOT / "diagrams" / "arm8_push_left.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.5")
-                        .replace("../models/", str(ROOT / "models") + "/"))
+    scenario.write_text(
+        (ROOT / "diagrams" / "arm8_push_left.yaml")
+        .read_text()
+        .replace("duration_s: 3.0", "duration_s: 0.5")
+        .replace("../models/", str(ROOT / "models") + "/")
+    )
     out = tmp_path / "x.html"
-    result = subprocess.run([sys.executable, str(ROOT / "scripts" / "record.py"), str(scenario), "--out", str(out)],
-                            cwd=ROOT, capture_output=True, text=True, timeout=300)
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "record.py"), str(scenario), "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert result.returncode == 0, result.stderr[-2000:]
     animations = [c for c in decoded_commands(out.read_text()) if b"set_animation" in c[:40]]
     assert len(animations) == 1 and b"link8" in animations[0]

@@ -44,7 +44,7 @@ def test_stuck_reading_keeps_compensating_a_push_that_has_ended(healthy):
 
 def test_dropout_removes_the_feedforward_while_it_lasts(healthy):
     run = simulate(loads_scenario(STILL + HOLD_PUSH + "sensor: {fault: dropout, fault_window_s: [0.6, 1.2]}"))
-    assert np.all(run.wrench_sensor[at(run, 0.61):at(run, 1.19)] == 0.0)
+    assert np.all(run.wrench_sensor[at(run, 0.61) : at(run, 1.19)] == 0.0)
     no_feedforward = simulate(loads_scenario(STILL.replace("last_link", "none") + HOLD_PUSH))
     # During the dropout the tool deflects as without feedforward; after it, it is held again.
     assert tool_offset_mm(run)[at(run, 1.0)] == pytest.approx(tool_offset_mm(no_feedforward)[at(run, 1.0)], rel=0.05)
@@ -65,7 +65,8 @@ def test_bias_is_fed_forward_as_a_phantom_push():
 
 def test_noise_is_seeded_and_filtered():
     text = STILL.replace("duration_s: 2.5", "duration_s: 0.5") + (
-        "sensor: {noise_std: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1], cutoff_hz: 200.0}\n")
+        "sensor: {noise_std: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1], cutoff_hz: 200.0}\n"
+    )
     a = simulate(loads_scenario(text + "random_seed: 1"))
     b = simulate(loads_scenario(text + "random_seed: 1"))
     c = simulate(loads_scenario(text + "random_seed: 2"))
@@ -126,8 +127,13 @@ def test_a_blow_up_stops_the_run_keeps_the_logs_and_exits_3(tmp_path):
     scenario = tmp_path / "unstable.yaml"
     scenario.write_text("duration_s: 1.0\nservo: {period_s: 0.0, bandwidth_rad_per_s: 5000.0}\n")
     out = tmp_path / "out"
-    result = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(out)],
-                            cwd=ROOT, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 3, result.stderr
     assert "blew up" in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1

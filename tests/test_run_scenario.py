@@ -13,13 +13,16 @@ SCRIPT = ROOT / "scripts" / "run_scenario.py"
 
 
 def run_script(*args, cwd=ROOT):
-    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], cwd=cwd,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, str(SCRIPT), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
 
 
 def test_writes_logs_summary_and_graphviz(tmp_path):
     scenario = tmp_path / "short.yaml"
-    scenario.write_text((ROOT / "diagrams" / "paper_frontal_push.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.8"))
+    scenario.write_text(
+        (ROOT / "diagrams" / "paper_frontal_push.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.8")
+    )
     out = tmp_path / "out"
     result = run_script(scenario, "--out", out, "--graphviz")
     assert result.returncode == 0, result.stderr

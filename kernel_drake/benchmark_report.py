@@ -1,0 +1,287 @@
+"""benchmark.md from the result of `kernel_drake.benchmark.run` (one function per section), and
+writing benchmark.json and benchmark.md."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kernel_drake.report import markdown_table
+from kernel_drake.results import write_atomically, write_json
+
+
+def _cells(text: str) -> list[str]:
+    """The cells of one table row written as "a | b | c" (no cell of these tables contains " | ")."""
+    return text.split(" | ")
+
+
+def _rows(template: str, records, **derived) -> list[list[str]]:
+    """One row per record: `template` ("{a:.1f} | {b}") formatted with the record's fields and the
+    `derived` ones (name: function of the record)."""
+    return [_cells(template.format(**r, **{name: f(r) for name, f in derived.items()})) for r in records]
+
+
+def _paragraphs(*parts: str) -> str:
+    """Markdown blocks (text, lists, tables) separated by blank lines."""
+    return "\n\n".join(part for part in parts if part)
+
+
+REFERENCE_TEXT = (
+    "Reference: the same plant, PidController (kp = Ī·ω², kd = Ī·2ζω) + InverseDynamics "
+    "(kGravityCompensation) through an Adder, ZeroOrderHold at the servo period, TrajectorySource of our "
+    "logged x_desired, same integrator and start (`kernel_drake.reference`). **The push in the reference comes "
+    "from our Python `PushSource`** (no C++ system makes a time-varying ExternallyAppliedSpatialForce); the "
+    "“ref, no push” column is pure C++. The reference has no eq. (7) corrections, no force sensor or feedforward, "
+    "no monitors and one logger (ours: {loggers} loggers); max |Δq| says how close it tracks to ours. "
+    "PidController + InverseDynamics rather than InverseDynamicsController: the latter is a computed-torque "
+    "law, M(q)(q̈_d + kp·e + kd·ė) + C(q, v)v − τ_g, a full inverse dynamics per evaluation with coupled, "
+    "state-dependent gains; ours (eq. 8) is a diagonal, constant-Ī PD plus gravity, which is exactly "
+    "PidController(Ī·ω², 0, Ī·2ζω) + gravity compensation."
+)
+SENSOR_REFERENCES_TEXT = (
+    "The third reference adds what only our diagram computes and no Python is needed for: a C++ "
+    "ZeroOrderHold of the plant's reaction forces at the sensor period (“ref + sensor physics”), i.e. the "
+    "forward and inverse dynamics pass per sample that a physics-based force sensor needs. It separates the "
+    "cost of the sensor's physics from the cost of doing the rest in Python. The fourth puts our Python "
+    "ForceSensorModel itself into the reference (“ref + our sensor”, its reading feeding nothing): the least "
+    "that any diagram keeping our sensor can cost, whatever the servo, source and monitors are made of."
+)
+KERNEL_UPDATE_LABELS = (
+    ("kernel_update", "kernel update as the source does it: `KernelSolver(7, [6])(jacobian(arm, q))`"),
+    ("checked_kernel_update", "checked one-shot call: `kernel_direction_from_jacobian(jacobian(arm, q), [6])`"),
+    ("jacobian", "`jacobian(arm, q)` alone"),
+    ("solve_given_jacobian", "`kernel_direction_from_jacobian(J, [6])` alone"),
+    ("law_direction", "`LinearKernelLaw.direction` (one re-anchoring's direction: + SVD σ_min, the checks)"),
+    ("sensibility_svd_eigen", "`sensibility(arm, q)` (SVD + eigen, contrast)"),
+)
+# The deviation columns of the accuracy table: of the motion, then of the sensor reading.
+MOTION_KEYS = ("max_abs_dq_rad", "max_abs_d_orientation_error_rad", "max_abs_d_position_m")
+SENSOR_KEYS = ("max_abs_d_sensor_torque_Nm", "max_abs_d_sensor_force_N")
+PAPER_HEADER = _cells(
+    "scenario | build (ms) | ours (s) | RTF | steps / deriv. evals | ref, PushSource (s) | ref, no push (s) | "
+    "ref + sensor physics (s) | ref + our sensor (s) | ref steps / evals | ours / ref (push) | "
+    "ours / ref (no push) | ours / ref + sensor physics | ref + our sensor / ref (push) | max |q_ours − q_ref| (rad)"
+)
+CALLS_HEADER = _cells(
+    "scenario | kernel_source | servo | force_sensor | pushes | monitor.measured | monitor.theoretical | "
+    "all Python calls / s | reference: PushSource"
+)
+HOT_HEADER = _cells("function | ncalls | tottime (s) | cumtime (s)")
+HOT_ROW = "`{function}` | {ncalls} | {tottime_s:.3f} | {cumtime_s:.3f}"
+ENTRY_POINTS_HEADER = _cells("entry point | calls / sim s | µs per call | s per run | share of the run")
+ENTRY_POINTS_ROW = "`{entry_point}` | {calls_per_sim_s:.0f} | {us_per_call:.1f} | {s_per_run:.3f} | {percent:.0f} %"
+KERNEL_UPDATE_HEADER = _cells("what | median (µs) | p25–p75 (µs)")
+REANCHORING_HEADER = _cells(
+    "anchor | period (s) | re-anchoring events | anchors | final status | wall (s) | steps | extra steps"
+)
+REANCHORING_ROW = (
+    "{anchor} | {period_s:g} | {reanchoring_events} | {anchors} | {final_status} | {wall} | {steps} | {extra_steps}"
+)
+JOINTS_HEADER = _cells(
+    "n | σ_min at start | kernel update (µs) | build (ms) | 1 s scenario (s) | RTF | steps | anchors | status"
+)
+JOINTS_ROW = (
+    "{n} | {start_sigma_min:.3f} | {kernel_update_us:.1f} | {build_ms:.1f} | {wall} | {real_time_factor:.1f} | "
+    "{steps} | {anchors} | {final_status}"
+)
+ACCURACY_HEADER = _cells(
+    "integrator | wall (s) | steps / evals | max |Δq| (rad) | max |Δ orientation error| (rad) | "
+    "max |Δ position| (m) | max |Δ sensor torque| (N·m) | max |Δ sensor force| (N)"
+)
+
+
+def _seconds(timing: dict) -> str:
+    """Median (fastest) wall time of timed runs."""
+    return f"{timing['wall_s_median']:.3f} ({timing['wall_s_min']:.3f})"
+
+
+def _ratio(row: dict, key: str) -> str:
+    return f"{row[key]:.1f}× ({row[key + '_min']:.1f}×)"
+
+
+def _header(meta: dict) -> str:
+    quick = " (--quick: fewer than the full run's 5)" if meta["quick"] else ""
+    return _paragraphs(
+        f"# Benchmark ({'quick' if meta['quick'] else 'full'} run)",
+        f"{meta['date']}, Drake {meta['drake']}, Python {meta['python']}, {meta['cpus']} CPU(s), "
+        f"commit {meta['commit']}, load average {meta['load_average_at_start'][0]:.2f} at the start and "
+        f"{meta['load_average_at_end'][0]:.2f} at the end (1 min; above ~0.1 something else shared the CPUs). "
+        f"Wall times: median of {meta['timed_runs']} timed run(s) after one warm-up{quick}; "
+        f"total {meta['wall_s']:.0f} s.",
+    )
+
+
+def _paper_row(r: dict) -> list[str]:
+    o, rp = r["ours"], r["reference_push"]
+    push = _seconds(rp) if r["pushes"] else f"{_seconds(rp)}, no push in scenario"
+    return _cells(
+        f"{r['scenario']} | {r['build']['build_s_median'] * 1e3:.1f} | {_seconds(o)} | {o['real_time_factor']:.1f} | "
+        f"{o['steps']} / {o['derivative_evaluations']} | {push} | {_seconds(r['reference_no_push'])} | "
+        f"{_seconds(r['reference_sensor'])} | {_seconds(r['reference_python_sensor'])} | "
+        f"{rp['steps']} / {rp['derivative_evaluations']} | {_ratio(r, 'ours_over_reference_push')} | "
+        f"{_ratio(r, 'ours_over_reference_no_push')} | {_ratio(r, 'ours_over_reference_sensor')} | "
+        f"{r['python_sensor_over_reference_push']:.1f}× | {rp['max_abs_q_minus_ours_rad']:.1e}"
+    )
+
+
+def _paper_section(scenarios: list) -> str:
+    first = scenarios[0]
+    return _paragraphs(
+        "## 1–2. Paper scenarios: ours against an all-C++ reference diagram",
+        REFERENCE_TEXT.format(loggers=max(r["loggers"] for r in scenarios)),
+        "Times: median (fastest) of the timed runs; ratios: of the medians (of the fastest runs).",
+        SENSOR_REFERENCES_TEXT,
+        markdown_table(PAPER_HEADER, [_paper_row(r) for r in scenarios]),
+        f"Integrator (all): {first['integrator']}; reference build "
+        f"{first['reference_push']['build_s_median'] * 1e3:.1f} ms.",
+    )
+
+
+def _calls_row(r: dict) -> list[str]:
+    pc = r["python_calls"]
+    systems, instances = pc["systems"], pc["per_instance_calls_per_sim_s"]
+    by_system = [
+        f"{systems[s]['calls_per_sim_s']:.0f}" if s in systems else "0"
+        for s in ("kernel_source", "servo", "force_sensor", "pushes")
+    ]
+    by_instance = [f"{instances.get(f'monitor.{kind}', 0):.0f}" for kind in ("measured", "theoretical")]
+    reference = r["reference_push"].get("python_calls_per_sim_s", {}).get("pushes", 0.0)
+    return [r["scenario"], *by_system, *by_instance, f"{pc['all_python_calls_per_sim_s']:.0f}", f"{reference:.0f}"]
+
+
+def _python_calls_section(scenarios: list) -> str:
+    frontal = next(r for r in scenarios if r["scenario"] == "paper_frontal_push")["python_calls"]
+    methods = [
+        f"* {system}: " + ", ".join(f"`{m}` {c:.0f}" for m, c in block["methods_per_sim_s"].items())
+        for system, block in frontal["systems"].items()
+    ]
+    return _paragraphs(
+        "### Python calls per simulated second (cProfile ncalls of the methods Drake calls, untimed run)",
+        markdown_table(CALLS_HEADER, [_calls_row(r) for r in scenarios]),
+        "Per method (paper_frontal_push, calls per simulated second):",
+        "\n".join(methods),
+        "Hottest of our functions by own time under cProfile (paper_frontal_push, profiled run):",
+        markdown_table(HOT_HEADER, _rows(HOT_ROW, frontal["hot_functions"][:8])),
+    )
+
+
+def _where_time_goes(w: dict) -> str:
+    rows = _rows(ENTRY_POINTS_ROW, w["rows"], percent=lambda e: 100 * e["fraction_of_wall"])
+    rest = f"{100 * w['rest_s'] / w['wall_s']:.0f} %"
+    rows.append(("rest: Drake's C++ (plant, integrator, events, loggers)", "", "", f"{w['rest_s']:.3f}", rest))
+    return _paragraphs(
+        f"Where the wall time goes ({w['scenario']}, one run of {w['wall_s']:.3f} s with a timer around "
+        "every entry point Drake calls; exclusive times, C++ work an entry point triggers included in it; "
+        "see `kernel_drake.profiling.entry_point_wall_times`):",
+        markdown_table(ENTRY_POINTS_HEADER, rows),
+    )
+
+
+def _where_time_goes_section(scenarios: list) -> str:
+    return _paragraphs(*(_where_time_goes(r["where_time_goes"]) for r in scenarios if r.get("where_time_goes")))
+
+
+def _kernel_update_section(k: dict) -> str:
+    rows = [
+        (label, f"{k[key]['median_us']:.1f}", f"{k[key]['p25_us']:.1f}–{k[key]['p75_us']:.1f}")
+        for key, label in KERNEL_UPDATE_LABELS
+        if key in k
+    ]
+    return _paragraphs(
+        "## 3. One kernel update from Python (paper arm, random configurations)",
+        f"{k['configurations']} configurations uniform in 90 % of the joint ranges; one call each.",
+        markdown_table(KERNEL_UPDATE_HEADER, rows),
+    )
+
+
+def _reproduce_section(rp: dict) -> str:
+    if rp["returncode"] is None:
+        outcome = "skipped (--no-reproduce)."
+    elif rp["script_reported_s"] is None:
+        outcome = f"{rp['wall_s']:.1f} s (exit {rp['returncode']}); the script itself reports nothing."
+    else:
+        outcome = (
+            f"{rp['wall_s']:.1f} s (exit {rp['returncode']}); the script itself reports "
+            f"{rp['script_reported_s']:.1f} s, so interpreter start-up and imports take "
+            f"{rp['startup_and_imports_s']:.1f} s."
+        )
+    return _paragraphs("## 4. `python scripts/reproduce_paper.py --out <tmp>` end to end", outcome)
+
+
+def _reanchoring_section(sc: dict) -> str:
+    fits = [
+        f"* {anchor}: wall = {fit['intercept']:.3f} s + {fit['us_per_reanchoring']:.1f} µs × events, "
+        f"R² = {fit['r2']:.4f}, max relative residual {fit['max_relative_residual'] * 100:.1f} % → "
+        + ("linear in the number of re-anchorings." if fit["linear"] else "NOT linear (R² < 0.99).")
+        for anchor, fit in sc["fits"].items()
+    ]
+    return _paragraphs(
+        "## 5. Scaling",
+        f"### With the re-anchoring rate ({sc['scenario']}, 3 s)",
+        "Wall: median (fastest) of the timed runs; the fits use the fastest.",
+        markdown_table(REANCHORING_HEADER, _rows(REANCHORING_ROW, sc["rows"], wall=_seconds)),
+        "Extra steps: beyond duration / servo period. They are zero-length steps (~1e-18 s) between a "
+        "re-anchoring event and a servo/sensor sample that should coincide but whose times k·period and "
+        "m·servo_period differ in the last bits (all events have offset 0); each costs derivative evaluations.",
+        "\n".join(fits),
+    )
+
+
+def _joints_section(sj: dict) -> str:
+    rows = _rows(JOINTS_ROW, sj["rows"], wall=_seconds, build_ms=lambda r: r["build_s"] * 1e3)
+    fits = [
+        f"* {what} ∝ n^{fit['exponent']:.2f} (log-log fit over n = 7…12) → "
+        + ("at most quadratic in n." if fit["at_most_quadratic"] else "MORE than quadratic in n.")
+        + " (Over a range this narrow the fixed per-call cost dominates; the exponent is an upper bound "
+        "of what n adds, not an asymptote.)"
+        for what, fit in sj["fits"].items()
+    ]
+    return _paragraphs(
+        f"### With the number of joints n ({sj['scenario']})",
+        "1 s scenario: median (fastest) wall time; the fit of the wall time uses the fastest.",
+        markdown_table(JOINTS_HEADER, rows),
+        "\n".join(fits),
+    )
+
+
+def _accuracy_section(acc: dict) -> str:
+    rows = [
+        (
+            r["integrator"],
+            f"{r['wall_s']:.3f}",
+            f"{r['steps']} / {r['derivative_evaluations']}",
+            *(f"{r[key]:.1e}" if key in r else "—" for key in MOTION_KEYS + SENSOR_KEYS),
+        )
+        for r in acc["rows"]
+    ]
+    return _paragraphs(
+        f"## 6. Accuracy beside speed ({acc['scenario']}, {acc['duration_s']:g} s, compared {acc['compared_at']})",
+        markdown_table(ACCURACY_HEADER, rows),
+    )
+
+
+def markdown(result: dict) -> str:
+    """benchmark.md: every section, in the order of the measurements."""
+    scenarios, scaling = result["paper_scenarios"], result["scaling"]
+    return (
+        _paragraphs(
+            _header(result["meta"]),
+            _paper_section(scenarios),
+            _python_calls_section(scenarios),
+            _where_time_goes_section(scenarios),
+            _kernel_update_section(result["kernel_update"]),
+            _reproduce_section(result["reproduce_paper"]),
+            _reanchoring_section(scaling["reanchoring"]),
+            _joints_section(scaling["joints"]),
+            _accuracy_section(result["accuracy"]),
+        )
+        + "\n"
+    )
+
+
+def write(result: dict, out_dir, text: str | None = None) -> tuple[Path, Path]:
+    """Write benchmark.json and benchmark.md (`text`, default markdown(result)) into out_dir; their paths."""
+    out = Path(out_dir)
+    text = markdown(result) if text is None else text
+    json_path = write_json(out / "benchmark.json", result)
+    md_path = write_atomically(out / "benchmark.md", lambda p: p.write_text(text))
+    return json_path, md_path
