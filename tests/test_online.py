@@ -45,6 +45,7 @@ def test_online_anchors_every_3_ms_drift_at_most_1e_4_rad_and_0_05_mm_over_3_s()
             assert angle < 2e-3, (anchor, angle)
 
 
+@pytest.mark.slow
 def test_manifold_correction_removes_the_drift_over_a_30_s_self_motion():
     # −0.05 rad/s: 30 s of self-motion stay inside joint 7's and joint 5's ranges.
     text = (
@@ -76,6 +77,7 @@ def test_correct_to_pose_is_a_newton_step_orthogonal_to_the_kernel():
         assert abs(vt[-1] @ step) < 1e-6 * np.linalg.norm(step)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("anchor", online.ANCHORS)
 def test_online_anchors_do_not_grow_oscillations_under_a_push(anchor):
     """Drake issue 9773: closed-loop use of measured joints made redundant joints oscillate."""
@@ -145,6 +147,7 @@ def run_compare_methods(*args):
     return subprocess.run([sys.executable, str(script), *args], cwd=ROOT, capture_output=True, text=True, timeout=600)
 
 
+@pytest.mark.slow
 def test_compare_methods_has_every_row_and_the_goals_hold(tmp_path):
     quick = run_compare_methods("--out", str(tmp_path / "all"), "--duration", "0.3")
     assert quick.returncode == 0, quick.stderr[-2000:]
