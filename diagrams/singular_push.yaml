@@ -13,6 +13,11 @@ description: Kernel trajectory into the wrist singularity under a push the arm c
 duration_s: 3.0
 arm:
   q0_rad: [0.0, 0.35, 0.7, 0.05, 0.3, 0.05, 0.3]
+# The push is one the arm cannot hold, on purpose: the run goes on while the arm is flung
+# (faster than its velocity limits, a little past a joint's range) to show where the source holds.
+stop:
+  velocity_limit_factor: 3.0
+  joint_range_margin_rad: 0.1
 kernel:
   period_s: 0.003
   anchor: measured

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.report import markdown_table
-from kernel_drake.results import write_atomically, write_json
 
 
 def _cells(text: str) -> list[str]:
@@ -282,6 +282,7 @@ def write(result: dict, out_dir, text: str | None = None) -> tuple[Path, Path]:
     """Write benchmark.json and benchmark.md (`text`, default markdown(result)) into out_dir; their paths."""
     out = Path(out_dir)
     text = markdown(result) if text is None else text
-    json_path = write_json(out / "benchmark.json", result)
-    md_path = write_atomically(out / "benchmark.md", lambda p: p.write_text(text))
-    return json_path, md_path
+    with OutputDirectory(out) as staging:
+        write_json(staging / "benchmark.json", result)
+        write_file(staging / "benchmark.md", lambda p: p.write_text(text))
+    return out / "benchmark.json", out / "benchmark.md"

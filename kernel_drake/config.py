@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import sys
 from pathlib import Path
 
 import yaml
@@ -26,6 +27,7 @@ MAX_FILE_BYTES = 1_000_000  # a scenario is a few kB
 MAX_DEPTH = 20  # mappings and lists nested in each other
 MAX_NODES = 100_000  # values in the tree, aliases counted each time they are used
 MAX_MAGNITUDE = 1e12  # no field means anything beyond this; it also keeps products of gains finite
+MAX_LIST = 1000  # values in one list field (a joint per entry, at most)
 EXCERPT_CHARS = 60
 
 
@@ -114,7 +116,10 @@ def parse_yaml(text: str, *, source: str, error: type[ConfigError] = ConfigError
     except RecursionError:
         raise error(f"{source}: nested deeper than {MAX_DEPTH} levels") from None
     except ValueError as failure:  # e.g. an integer of more digits than Python converts
-        raise error(f"{source}: not valid YAML ({' '.join(str(failure).split())[:200]})") from None
+        reason = " ".join(str(failure).split())
+        if "Exceeds the limit" in reason:
+            reason = f"a number has more than {sys.get_int_max_str_digits()} digits"
+        raise error(f"{source}: not valid YAML ({reason[:200]})") from None
     _check_size(tree, source, error)
     return tree
 
@@ -165,13 +170,15 @@ def _unknown(source, where, names, schema, error) -> ConfigError:
     return field_error(source, f"{where}.{name}" if where else name, f"unknown field{hint}", error)
 
 
-def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError] = ConfigError):
+def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError] = ConfigError, defaults=None):
     """`schema` loaded from the mapping `node` (a field path `where` in `source`) by Drake's
-    `yaml_load_typed`, over the schema's defaults; errors as one line naming the field."""
+    `yaml_load_typed`, over `defaults` (default: `schema()`); errors as one line naming the field."""
     if not isinstance(node, dict):
         raise field_error(source, where, f"expected a mapping, got {excerpt(node)}", error)
     try:
-        return yaml_load_typed(schema=schema, data=yaml.safe_dump(node), defaults=schema())
+        return yaml_load_typed(
+            schema=schema, data=yaml.safe_dump(node), defaults=schema() if defaults is None else defaults
+        )
     except (RuntimeError, ValueError, TypeError, AssertionError, OverflowError, KeyError) as failure:
         message = " ".join(str(failure).split())
         names = _unknown_fields(message)
@@ -212,6 +219,8 @@ def check_list(source, name, values, *, length=None, allow_empty=False, error=Co
     """A list of numbers (of `length`, or empty if allowed), each as `check_number` wants."""
     if allow_empty and len(values) == 0:
         return
+    if len(values) > MAX_LIST:
+        raise field_error(source, name, f"{len(values):,} values, more than {MAX_LIST}", error)
     if length is not None and len(values) != length:
         raise field_error(source, name, f"expected {length} values, got {len(values)}", error)
     for i, v in enumerate(values):

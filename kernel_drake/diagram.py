@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus, OutputPort
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
@@ -33,6 +33,7 @@ from kernel_drake.results import KINDS, Run
 from kernel_drake.scenario import Scenario, ScenarioError
 from kernel_drake.sensibility import SingularConfigurationError
 from kernel_drake.servo import ServoGains, ServoWithCorrections
+from kernel_drake.watchdog import Watchdog
 
 
 @dataclass(kw_only=True)
@@ -247,53 +248,29 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     return simulator
 
 
-# A state entry (rad, rad/s) beyond this, or a non-finite one, means the simulation blew up.
-BLOW_UP_LIMIT = 1e3
-
-
-def _watchdog(diagram, handles, stop: dict):
-    """Simulator monitor: stop (keeping the logs) at a non-finite or exploding state."""
-    plant = handles.plant
-
-    def monitor(root_context):
-        x = root_context.get_continuous_state_vector().CopyToVector()
-        if np.isfinite(x).all() and np.abs(x).max() < BLOW_UP_LIMIT:
-            return EventStatus.Succeeded()
-        v = plant.GetVelocities(plant.GetMyContextFromRoot(root_context))
-        what = (
-            "a non-finite state"
-            if not np.isfinite(x).all()
-            else f"a state entry of {np.abs(x).max():.3g} (joint rates up to {np.abs(v).max():.3g} rad/s)"
-        )
-        stop["at_s"] = root_context.get_time()
-        stop["reason"] = (
-            f"the simulation blew up at t = {stop['at_s']:.4g} s ({what}): the closed loop is "
-            "unstable for these gains, pushes and integrator step"
-        )
-        return EventStatus.ReachedTermination(diagram, stop["reason"])
-
-    return monitor
-
-
-def run_built(scenario: Scenario, diagram: Diagram, handles: Handles):
+def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     """Run a built diagram for the scenario's duration; returns a `Run` of the logged signals.
 
-    A blow-up (non-finite or exploding state) or a failure inside Drake stops the run early;
-    the Run keeps the logs up to that moment and says why in `stats["stopped_early"]`.
+    The `kernel_drake.watchdog` rules (a blow-up, a joint beyond its range or velocity limit, the
+    tool beyond the scenario's tolerance, the wall-time budget) or a failure inside Drake stop the
+    run early; the Run keeps the logs up to that moment and says why in `stats["stopped_early"]`.
     """
     simulator = make_simulator(scenario, diagram, handles)
-    stop = {}
-    simulator.set_monitor(_watchdog(diagram, handles, stop))
+    watchdog = Watchdog(diagram, handles, scenario.stop)
+    simulator.set_monitor(watchdog)
     start = time.perf_counter()
+    watchdog.start()
+    failure = None
     try:
         with quiet_continuous_joint_limits():
             simulator.Initialize()
             simulator.AdvanceTo(scenario.duration_s)
     except RuntimeError as error:
-        stop["at_s"] = simulator.get_context().get_time()
+        t = simulator.get_context().get_time()
         first = (str(error).strip().splitlines() or ["unknown error"])[0]
-        stop["reason"] = f"the simulation failed at t = {stop['at_s']:.4g} s: {first}"
-    stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop or None}
+        failure = {"at_s": t, "criterion": "drake_error", "reason": f"the simulation failed at t = {t:.4g} s: {first}"}
+    stop = failure or watchdog.stop or None
+    stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop}
     return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
 
 

@@ -21,8 +21,8 @@ import numpy as np
 
 from kernel_drake import plots
 from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.report import markdown_table
-from kernel_drake.results import write_atomically, write_json
 from kernel_drake.scenario import loads_scenario
 
 PUSHES = ("none", "frontal", "below", "left")
@@ -263,7 +263,7 @@ def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print) -> dic
     out = Path(out_dir)
     methods = list(methods or METHODS)
     rows, runs = run_rows(methods, duration_s, log)
-    figures = [str(plots.methods_orientation(out / f"orientation_{push}.png", push, runs, methods)) for push in PUSHES]
+    figures = [f"orientation_{push}.png" for push in PUSHES]
     result = {
         "methods": {m: METHODS[m].description for m in methods},
         "rows": rows,
@@ -272,9 +272,12 @@ def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print) -> dic
         "figures": figures,
         "duration_s": duration_s,
     }
-    write_json(out / "compare.json", result)
     text = markdown(rows, result["goals"], result["comparisons"])
-    write_atomically(out / "compare.md", lambda p: p.write_text(text))
+    with OutputDirectory(out) as staging:
+        for push, figure in zip(PUSHES, figures):
+            plots.methods_orientation(staging / figure, push, runs, methods)
+        write_json(staging / "compare.json", result)
+        write_file(staging / "compare.md", lambda p: p.write_text(text))
     log("\n" + text)
     log(f"wrote {out}/compare.md, {out}/compare.json, {len(figures)} figures")
     return result

@@ -15,7 +15,7 @@ import numpy as np
 
 from kernel_drake import plots
 from kernel_drake.diagram import simulate
-from kernel_drake.results import write_json
+from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.scenario import ServoConfig, loads_scenario
 
 ANCHORS = ("measured", "projected")
@@ -83,11 +83,12 @@ def stability(*, out_dir, duration_s: float = 10.0, log=print) -> dict:
     """Run the table; write online_stability.png and online_stability.json into out_dir."""
     out = Path(out_dir)
     rows, runs = run_table(duration_s, log)
-    plots.online_stability(out / "online_stability.png", runs)
     result = {
         "rows": rows,
         "grows": [r for r in rows if oscillation_grows(r["oscillation_early_rad"], r["oscillation_late_rad"])],
     }
-    write_json(out / "online_stability.json", result)
+    with OutputDirectory(out) as staging:
+        plots.online_stability(staging / "online_stability.png", runs)
+        write_json(staging / "online_stability.json", result)
     log(f"wrote {out}/online_stability.png, {out}/online_stability.json; growing: {len(result['grows'])}")
     return result

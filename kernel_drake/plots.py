@@ -14,7 +14,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from kernel_drake.results import write_atomically
+from kernel_drake.outputs import write_file
 
 TAB10 = matplotlib.colormaps["tab10"].colors
 AXES = ("x", "y", "z")
@@ -31,7 +31,7 @@ def _figure(title: str, note: str, rows: int = 1):
 
 
 def _write(fig, path):
-    write_atomically(path, lambda p: fig.savefig(p, format="png", dpi=DPI))
+    write_file(path, lambda p: fig.savefig(p, format="png", dpi=DPI))
     return path
 
 

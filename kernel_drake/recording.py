@@ -33,7 +33,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from kernel_drake.arm import add_arm
-from kernel_drake.results import write_atomically
+from kernel_drake.outputs import write_file
 
 FRAMES_PER_SECOND = 30.0
 ARROW_M_PER_N = 0.02
@@ -178,4 +178,4 @@ def write_recording(path, run, scenario, meshcat: Meshcat | None = None) -> Path
     """Record `run` and write the standalone HTML to `path` (atomically)."""
     meshcat = meshcat or Meshcat()
     html = record_run(run, scenario, meshcat)
-    return write_atomically(path, lambda p: p.write_text(html))
+    return write_file(path, lambda p: p.write_text(html))

@@ -1,16 +1,14 @@
-"""The logged signals of one run, their summary, and writing them to disk (atomically)."""
+"""The logged signals of one run, their summary, and its logs as one .npz file."""
 
 from __future__ import annotations
 
-import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from kernel_drake.kernel_law import Anchor, HoldReason
+from kernel_drake.outputs import write_file
 from kernel_drake.pose import angle_between
 
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
@@ -202,34 +200,11 @@ class Run:
         return out
 
 
-def write_atomically(path, write) -> Path:
-    """Write a file through `write(tmp_path)` into a temporary file beside `path`, then rename.
-
-    A reader never sees a half-written file, and a failed write leaves the old file in place.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def write_json(path, obj) -> Path:
-    return write_atomically(path, lambda p: p.write_text(json.dumps(obj, indent=2) + "\n"))
-
-
 def write_npz(path, run: Run) -> Path:
+    """Every logged array of `run`, compressed, written atomically (`kernel_drake.outputs.write_file`)."""
+
     def write(p):
         with open(p, "wb") as f:
             np.savez_compressed(f, **run.arrays())
 
-    return write_atomically(path, write)
+    return write_file(path, write)

@@ -27,6 +27,7 @@ from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.kernel_source import KernelConfig
 from kernel_drake.pushes import PushConfig
 from kernel_drake.servo import ServoConfig
+from kernel_drake.watchdog import StopConfig
 
 __all__ = [
     "CALIBRATED_Q7_RATE_RAD_PER_S",
@@ -54,8 +55,10 @@ INTEGRATORS = (
     "velocity_implicit_euler",
     "radau1",
 )  # not CENIC: Drake #24061
-# Bounds that keep every accepted scenario finite in time and memory (use the API beyond them).
-MAX_SAMPLES = 1_000_000  # servo, sensor and log samples per run
+# Bounds that keep every accepted scenario finite in time and memory.
+MAX_SAMPLES = 200_000  # servo, sensor, anchor and log samples per run (200 s at the default 1 kHz)
+MAX_STEPS = 400_000  # fixed integrator steps per run
+MAX_PUSHES = 100
 MIN_PERIOD_S = 1e-5
 
 
@@ -70,10 +73,9 @@ def _validate_simulator(sim: SimulatorConfig, duration_s: float, source: str) ->
     scenario_number(source, "simulator.max_step_size", sim.max_step_size, positive=True)
     if sim.max_step_size < 1e-6:
         raise scenario_error(source, "simulator.max_step_size", f"{sim.max_step_size:g} s is below 1e-6 s")
-    if not sim.use_error_control and duration_s / sim.max_step_size > 10 * MAX_SAMPLES:
-        raise scenario_error(
-            source, "simulator.max_step_size", f"more than {10 * MAX_SAMPLES:,} fixed steps for duration_s"
-        )
+    if duration_s / sim.max_step_size > MAX_STEPS:  # every step is at most max_step_size long
+        raise scenario_error(source, "simulator.max_step_size", f"duration_s / max_step_size = "
+                             f"{duration_s / sim.max_step_size:.3g} steps, more than {MAX_STEPS:,}")  # fmt: skip
     scenario_number(source, "simulator.accuracy", sim.accuracy, positive=True)
     if not 1e-12 <= sim.accuracy <= 1.0:
         raise scenario_error(source, "simulator.accuracy", f"must be in [1e-12, 1], got {sim.accuracy:g}")
@@ -103,6 +105,7 @@ class Scenario:
     servo: ServoConfig = field(default_factory=ServoConfig)
     sensor: SensorConfig = field(default_factory=SensorConfig)
     pushes: list[PushConfig] = field(default_factory=list)
+    stop: StopConfig = field(default_factory=StopConfig)
     simulator: SimulatorConfig = field(default_factory=_default_simulator)
     log_period_s: float = 0.005
     random_seed: int = 0
@@ -115,13 +118,19 @@ class Scenario:
         scenario_number(source, "log_period_s", self.log_period_s, positive=True)
         if self.log_period_s > self.duration_s:
             raise scenario_error(source, "log_period_s", "longer than duration_s")
-        for section in (self.arm, self.kernel, self.servo, self.sensor):
+        for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop):
             section.validate(source)
+        if len(self.pushes) > MAX_PUSHES:
+            raise scenario_error(source, "pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
         for i, push in enumerate(self.pushes):
             push.validate(source, f"pushes[{i}]")
         self._validate_samples(source)
         self._validate_across_sections(source)
         _validate_simulator(self.simulator, self.duration_s, source)
+        rate = self.simulator.target_realtime_rate
+        if rate and self.duration_s / rate > self.stop.max_wall_time_s:
+            raise scenario_error(source, "simulator.target_realtime_rate", f"duration_s / target_realtime_rate = "
+                                 f"{self.duration_s / rate:.3g} s of wall time, beyond stop.max_wall_time_s")  # fmt: skip
 
     def _validate_samples(self, source: str) -> None:
         for name, period in (
@@ -168,6 +177,7 @@ class Scenario:
 
 
 SECTIONS = {
+    "stop": StopConfig,
     "arm": ArmConfig,
     "kernel": KernelConfig,
     "servo": ServoConfig,
@@ -187,8 +197,10 @@ def _typed(tree, source: str) -> Scenario:
     top = {key: value for key, value in tree.items() if key not in nested}
     scenario = load_typed(Scenario, top, where="", source=source, error=ScenarioError)
     for key, schema in SECTIONS.items():
-        if key in tree:
-            setattr(scenario, key, load_typed(schema, tree[key], where=key, source=source, error=ScenarioError))
+        if key in tree:  # over the scenario's defaults (ours for the simulator, not Drake's)
+            defaults = getattr(Scenario(), key)
+            setattr(scenario, key, load_typed(schema, tree[key], where=key, source=source, error=ScenarioError,
+                                              defaults=defaults))  # fmt: skip
     if "pushes" in tree:
         pushes = tree["pushes"]
         if not isinstance(pushes, list):

@@ -32,15 +32,14 @@ else should run on the machine meanwhile: timings are wall times (benchmark.md g
 The measurements are kernel_drake.benchmark, the report kernel_drake.benchmark_report.
 """
 
-import argparse
 import sys
 
 from kernel_drake import benchmark, benchmark_report
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = ArgumentParser(prog="benchmark", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples: about a minute")
     parser.add_argument("--out", default="out/benchmark", help="output directory (default: out/benchmark)")
     parser.add_argument("--no-reproduce", action="store_true", help="skip timing scripts/reproduce_paper.py")

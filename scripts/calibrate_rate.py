@@ -6,15 +6,14 @@ The rate is chosen so that the single kernel trajectory's theoretical orientatio
 rate to put in `kernel_drake.scenario.CALIBRATED_Q7_RATE_RAD_PER_S`.
 """
 
-import argparse
 import sys
 
 from kernel_drake.calibration import CALIBRATION_TARGET_RAD, calibrate_q7_rate
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = ArgumentParser(prog="calibrate_rate", description=__doc__)
     parser.add_argument(
         "--target-rad",
         type=float,

@@ -8,17 +8,16 @@ whose 6×7 Jacobian [L; A] has the largest smallest singular value (seeded rando
 round it to 0.05 rad (`kernel_drake.starts.choose_paper_start`).
 """
 
-import argparse
 import sys
 
 import numpy as np
 
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded
 from kernel_drake.starts import add_search_arguments, choose_paper_start
 
 
 def main(argv=None) -> int:
-    parser = add_search_arguments(argparse.ArgumentParser(description=__doc__), samples=3000, seed=2)
+    parser = add_search_arguments(ArgumentParser(prog="choose_start", description=__doc__), samples=3000, seed=2)
     args = parser.parse_args(argv)
     return run_guarded("choose_start", lambda: report(args))
 

@@ -17,17 +17,16 @@ drift of a kernel trajectory) of at most 0.1 rad. Seeded random search; rounded 
 re-checked (`kernel_drake.starts.choose_arm8_start`).
 """
 
-import argparse
 import sys
 
 import numpy as np
 
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded
 from kernel_drake.starts import ARM8_INDEPENDENT, add_search_arguments, choose_arm8_start
 
 
 def main(argv=None) -> int:
-    parser = add_search_arguments(argparse.ArgumentParser(description=__doc__), samples=8000, seed=0)
+    parser = add_search_arguments(ArgumentParser(prog="choose_start_arm8", description=__doc__), samples=8000, seed=0)
     args = parser.parse_args(argv)
     return run_guarded("choose_start_arm8", lambda: report(args))
 

@@ -7,24 +7,16 @@ the trajectory generation; the goals, and the comparison with the pseudo-inverse
 orientation_<push>.png into --out (default out/compare/).
 """
 
-import argparse
 import sys
 
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.methods import METHODS, compare
 
 
-def positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
-    return value
-
-
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = ArgumentParser(prog="compare_methods", description=__doc__)
     parser.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
-    parser.add_argument("--duration", type=positive_float, default=3.0, help="duration of every run (s)")
+    parser.add_argument("--duration", type=positive_seconds, default=3.0, help="duration of every run (s)")
     parser.add_argument("--methods", nargs="+", choices=sorted(METHODS), help="a subset of the methods")
     args = parser.parse_args(argv)
     return run_guarded("compare_methods", lambda: report(args))

@@ -7,19 +7,19 @@ writes online_stability.png and online_stability.json into --out (default out/on
 import argparse
 import sys
 
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.online import MIN_DURATION_S, stability
 
 
 def duration(text: str) -> float:
-    value = float(text)
+    value = positive_seconds(text)
     if not value > MIN_DURATION_S:
         raise argparse.ArgumentTypeError(f"must be more than {MIN_DURATION_S:g} s (the early window), got {text}")
     return value
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = ArgumentParser(prog="online_stability", description=__doc__)
     parser.add_argument("--out", default="out/online_stability", help="output directory")
     parser.add_argument(
         "--duration", type=duration, default=10.0, help=f"duration of every run (s, more than {MIN_DURATION_S:g})"

@@ -7,34 +7,37 @@ Drake stops there: its logs and summary up to that moment are written, one line 
 and the exit code is 3.
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
-from kernel_drake.cli import EXIT_RUN_FAILED, run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.results import write_atomically, write_json, write_npz
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.results import write_npz
 from kernel_drake.scenario import load_scenario
+
+OUTPUTS = ("logs.npz", "summary.json")
 
 
 def run(*, scenario_path, out_dir, graphviz: bool = False) -> dict:
-    """Simulate the scenario at `scenario_path`; write logs.npz, summary.json (and diagram.dot)."""
+    """Simulate the scenario at `scenario_path`; write logs.npz, summary.json (and diagram.dot),
+    all together, into `out_dir`."""
     scenario = load_scenario(scenario_path)
     diagram, handles = build_diagram(scenario, source=str(scenario_path))
     run_ = run_built(scenario, diagram, handles)
     summary = run_.summary()
-    out_dir = Path(out_dir)
-    write_npz(out_dir / "logs.npz", run_)
-    write_json(out_dir / "summary.json", summary)
-    if graphviz:
-        dot = diagram.GetGraphvizString(max_depth=1)
-        write_atomically(out_dir / "diagram.dot", lambda p: p.write_text(dot))
+    with OutputDirectory(out_dir) as staging:
+        write_npz(staging / "logs.npz", run_)
+        write_json(staging / "summary.json", summary)
+        if graphviz:
+            dot = diagram.GetGraphvizString(max_depth=1)
+            write_file(staging / "diagram.dot", lambda p: p.write_text(dot))
     return summary
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = ArgumentParser(prog="run_scenario", description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file (see diagrams/)")
     parser.add_argument("--out", help="output directory (default: out/<scenario file name>)")
     parser.add_argument("--graphviz", action="store_true", help="also write the diagram as diagram.dot")
@@ -44,13 +47,9 @@ def main(argv=None) -> int:
     def body() -> int:
         summary = run(scenario_path=args.scenario, out_dir=out, graphviz=args.graphviz)
         print(json.dumps(summary, indent=2))
-        written = ["logs.npz", "summary.json"] + (["diagram.dot"] if args.graphviz else [])
+        written = [*OUTPUTS, *(["diagram.dot"] if args.graphviz else [])]
         print("wrote " + ", ".join(str(out / name) for name in written))
-        stopped = summary["stats"].get("stopped_early")
-        if stopped:
-            print(f"run_scenario: {args.scenario}: {stopped['reason']} (logs kept up to then)", file=sys.stderr)
-            return EXIT_RUN_FAILED
-        return 0
+        return run_status("run_scenario", args.scenario, summary)
 
     return run_guarded("run_scenario", body)
 

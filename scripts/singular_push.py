@@ -4,21 +4,20 @@ anchor, the joints, the desired joint rates against their limits, torque saturat
 push and the orientation error. Writes singular_push.png and summary.json into --out.
 """
 
-import argparse
 import sys
 from pathlib import Path
 
 from kernel_drake import plots
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.results import write_json
+from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.scenario import load_scenario
 
 DEFAULT = Path(__file__).resolve().parent.parent / "diagrams" / "singular_push.yaml"
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = ArgumentParser(prog="singular_push", description=__doc__)
     parser.add_argument("scenario", nargs="?", default=str(DEFAULT), help="scenario YAML (default: %(default)s)")
     parser.add_argument("--out", default="out/singular_push", help="output directory")
     args = parser.parse_args(argv)
@@ -33,15 +32,8 @@ def report(args) -> int:
     summary = result.summary()
     k = summary["kernel"]
     out = Path(args.out)
-    plots.singular_push(
-        out / "singular_push.png",
-        result,
-        name=scenario.name,
-        kernel=k,
-        min_singular_value=scenario.kernel.min_singular_value,
-        v_limit_rad_per_s=handles.arm.v_limit_rad_per_s,
-    )
-    write_json(out / "summary.json", summary)
+    with OutputDirectory(out) as staging:
+        _write(staging, result, scenario, handles, summary)
     held = k["held_from_s"]
     print(
         f"{scenario.name}: {k['status']}"
@@ -49,7 +41,20 @@ def report(args) -> int:
         + f"; smallest σ_min {k['min_singular_value']:.4f}, kernel dimensions {k['kernel_dimensions']}, "
         f"torque saturated: {summary['torque_Nm']['saturated']}; wrote {out}/singular_push.png"
     )
-    return 0
+    return run_status("singular_push", args.scenario, summary)
+
+
+def _write(staging, result, scenario, handles, summary) -> None:
+    k = summary["kernel"]
+    plots.singular_push(
+        staging / "singular_push.png",
+        result,
+        name=scenario.name,
+        kernel=k,
+        min_singular_value=scenario.kernel.min_singular_value,
+        v_limit_rad_per_s=handles.arm.v_limit_rad_per_s,
+    )
+    write_json(staging / "summary.json", summary)
 
 
 if __name__ == "__main__":

@@ -8,16 +8,15 @@ position error and the three-trajectory orientation error. Prints their spread (
 percentiles) beside the paper's numbers and ours (`kernel_drake.starts.start_sensitivity`).
 """
 
-import argparse
 import sys
 
 from kernel_drake import starts
-from kernel_drake.cli import run_guarded
+from kernel_drake.cli import ArgumentParser, run_guarded
 
 
 def main(argv=None) -> int:
     parser = starts.add_search_arguments(
-        argparse.ArgumentParser(description=__doc__),
+        ArgumentParser(prog="start_sensitivity", description=__doc__),
         samples=200,
         seed=5,
         samples_help="start configurations to calibrate",

@@ -1,5 +1,8 @@
 """Shared by the tests: file locations, subspace projectors, the kernel checks."""
 
+import contextlib
+import os
+import resource
 from pathlib import Path
 
 import numpy as np
@@ -26,3 +29,33 @@ def assert_kernel_of_system_3(s, q):
     by_svd = kernel_svd(s.jacobian)
     assert by_svd.shape == s.sf0.shape
     assert np.linalg.norm(projector(by_svd) - projector(s.sf0)) <= 1e-8, f"routes differ at q = {q}"
+
+
+MEMORY_BUDGET_BYTES = 2 * 1024**3
+
+
+@contextlib.contextmanager
+def memory_budget(extra_bytes: int = MEMORY_BUDGET_BYTES):
+    """Within the block, this process may grow its address space by at most `extra_bytes`
+    (RLIMIT_AS, soft limit; restored after): an input that makes us allocate more fails here with
+    a MemoryError instead of swapping the machine."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    with open("/proc/self/statm") as f:
+        in_use = int(f.read().split()[0]) * resource.getpagesize()
+    limit = in_use + extra_bytes if hard == resource.RLIM_INFINITY else min(hard, in_use + extra_bytes)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
+@contextlib.contextmanager
+def working_directory(path):
+    """Run the block in `path` (contextlib.chdir is Python 3.11+)."""
+    previous = os.getcwd()
+    os.chdir(path)
+    try:
+        yield
+    finally:
+        os.chdir(previous)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from kernel_drake.diagram import simulate
-from kernel_drake.results import write_atomically
+from kernel_drake.outputs import OutputError, write_file
 from kernel_drake.scenario import load_scenario, loads_scenario
 
 from helpers import ROOT
@@ -152,7 +152,7 @@ def test_files_are_written_atomically(tmp_path):
         path.write_text("half")
         raise OSError("disk full")
 
-    with pytest.raises(OSError):
-        write_atomically(target, failing)
+    with pytest.raises(OutputError, match="disk full"):
+        write_file(target, failing)
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["summary.json"], "no temporary file left behind"

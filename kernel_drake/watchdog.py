@@ -1,0 +1,137 @@
+"""What stops a run early (the scripts then exit 3, with the run's outputs up to that moment).
+
+Checked at every integrator step by a `Simulator` monitor (`Watchdog`), in this order:
+
+1. the state blew up: non-finite, or an entry beyond `BLOW_UP_LIMIT` (rad, rad/s);
+2. a joint left its position range by more than `stop.joint_range_margin_rad` (a continuous
+   MultibodyPlant does not enforce joint limits, so a push the servo cannot hold carries the arm
+   past them) — on by default;
+3. a joint moved faster than `stop.velocity_limit_factor` × its velocity limit — on by default;
+4. the measured tool pose left the tolerance the scenario states: orientation error above
+   `stop.max_orientation_error_rad` or position error above `stop.max_position_error_m`, against
+   the start pose (0: no tolerance, the default);
+5. the run took longer than `stop.max_wall_time_s` of wall time.
+
+The first met ends the run (`EventStatus.ReachedTermination`) with one line saying what, when and
+why; `Watchdog.stop` holds it ({"at_s", "reason", "criterion"}).
+"""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import EventStatus
+
+from kernel_drake.config import scenario_error, scenario_number
+
+BLOW_UP_LIMIT = 1e3  # a state entry (rad, rad/s) beyond this, or a non-finite one: the simulation blew up
+MAX_WALL_TIME_S = 3600.0  # no run may ask for more
+
+
+@dataclass
+class StopConfig:
+    """When a run stops before its duration (the scenario's `stop` section)."""
+
+    joint_ranges: bool = True  # stop when a joint leaves its position range ...
+    joint_range_margin_rad: float = 0.0  # ... by more than this
+    velocity_limits: bool = True  # stop when a joint rate exceeds its velocity limit ...
+    velocity_limit_factor: float = 1.0  # ... times this
+    max_orientation_error_rad: float = 0.0  # measured tool orientation error against the start; 0 = none
+    max_position_error_m: float = 0.0  # measured tool position error (norm) against the start; 0 = none
+    max_wall_time_s: float = 600.0  # the run's wall-time budget
+
+    def validate(self, source: str) -> None:
+        for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m"):
+            scenario_number(source, f"stop.{name}", getattr(self, name), non_negative=True)
+        scenario_number(source, "stop.velocity_limit_factor", self.velocity_limit_factor, positive=True)
+        scenario_number(source, "stop.max_wall_time_s", self.max_wall_time_s, positive=True)
+        if self.max_wall_time_s > MAX_WALL_TIME_S:
+            raise scenario_error(
+                source, "stop.max_wall_time_s", f"{self.max_wall_time_s:g} s is beyond {MAX_WALL_TIME_S:g} s"
+            )
+
+
+def _state_offset(diagram, plant) -> int:
+    """Where the plant's [q, v] starts in the diagram's continuous state (subsystems in order)."""
+    offset = 0
+    for system in diagram.GetSystems():
+        if system is plant:
+            return offset
+        offset += system.num_continuous_states()
+    raise ValueError("the plant is not in the diagram")
+
+
+class Watchdog:
+    """The simulator monitor of the module docstring, for a diagram built by `build_diagram`."""
+
+    def __init__(self, diagram, handles, config: StopConfig):
+        self._diagram, self._config = diagram, config
+        arm = handles.arm
+        self._arm, self._n, self._names = arm, arm.n, arm.joint_names
+        self._q = _state_offset(diagram, arm.plant)
+        margin = config.joint_range_margin_rad
+        self._lower, self._upper = arm.q_lower_rad - margin, arm.q_upper_rad + margin
+        self._v_max = config.velocity_limit_factor * arm.v_limit_rad_per_s
+        self._X_ref = handles.X_ref
+        self._pose = config.max_orientation_error_rad > 0 or config.max_position_error_m > 0
+        self._monitor = handles.monitors["measured"]
+        self._deadline = np.inf
+        self.stop: dict = {}
+
+    def start(self) -> None:
+        """Start the wall-time budget (call just before the simulation advances)."""
+        self._deadline = time.perf_counter() + self._config.max_wall_time_s
+
+    def __call__(self, root_context):
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        reason = self._blown_up(x) or self._limits(x) or self._tool(root_context) or self._wall_time()
+        if reason is None:
+            return EventStatus.Succeeded()
+        criterion, text = reason
+        t = root_context.get_time()
+        self.stop = {"at_s": t, "criterion": criterion, "reason": f"at t = {t:.4g} s {text}"}
+        return EventStatus.ReachedTermination(self._diagram, self.stop["reason"])
+
+    def _blown_up(self, x):
+        if np.isfinite(x).all() and np.abs(x).max() < BLOW_UP_LIMIT:
+            return None
+        what = "a non-finite state" if not np.isfinite(x).all() else f"a state entry of {np.abs(x).max():.3g}"
+        return "blew_up", (f"the simulation blew up ({what}): the closed loop is unstable for these gains, "
+                           "pushes and integrator step")  # fmt: skip
+
+    def _limits(self, x):
+        n, c = self._n, self._config
+        q, v = x[self._q : self._q + n], x[self._q + n : self._q + 2 * n]
+        if c.joint_ranges and ((q < self._lower) | (q > self._upper)).any():
+            j = int(np.argmax(np.maximum(self._lower - q, q - self._upper)))
+            return "joint_range", (f"{self._names[j]} left its position range ({q[j]:.4g} rad, range "
+                                   f"[{self._arm.q_lower_rad[j]:.4g}, {self._arm.q_upper_rad[j]:.4g}]): the arm was "
+                                   "pushed beyond what it can hold")  # fmt: skip
+        if c.velocity_limits and (np.abs(v) > self._v_max).any():
+            j = int(np.argmax(np.abs(v) / self._v_max))
+            return "velocity_limit", (f"{self._names[j]} moved at {abs(v[j]):.4g} rad/s, above "
+                                      f"{c.velocity_limit_factor:g} × its velocity limit "
+                                      f"{self._arm.v_limit_rad_per_s[j]:.4g} rad/s")  # fmt: skip
+        return None
+
+    def _tool(self, root_context):
+        if not self._pose:
+            return None
+        error = self._monitor.GetOutputPort("pose_error").Eval(self._monitor.GetMyContextFromRoot(root_context))
+        c = self._config
+        if c.max_orientation_error_rad and error[0] > c.max_orientation_error_rad:
+            return "orientation_tolerance", (f"the tool's orientation error reached {error[0]:.4g} rad, beyond "
+                                             f"stop.max_orientation_error_rad = {c.max_orientation_error_rad:g}")  # fmt: skip
+        distance = float(np.linalg.norm(error[5:8]))
+        if c.max_position_error_m and distance > c.max_position_error_m:
+            return "position_tolerance", (f"the tool's position error reached {distance:.4g} m, beyond "
+                                          f"stop.max_position_error_m = {c.max_position_error_m:g}")  # fmt: skip
+        return None
+
+    def _wall_time(self):
+        if time.perf_counter() <= self._deadline:
+            return None
+        return (
+            "wall_time",
+            f"the run exceeded its wall-time budget stop.max_wall_time_s = {self._config.max_wall_time_s:g} s",
+        )
