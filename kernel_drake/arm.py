@@ -7,7 +7,8 @@ base to tool in the plant's position order, the tool frame and the force/torque 
 Everything the default model needs ships in `models/` (no remote `package://` downloads).
 
 **Third-party models** (URDF or SDFormat; both functions treat them alike): the file is read by
-`kernel_drake.model_file` (collisions dropped, `package://` resolved), then
+`kernel_drake.model_file` (bounded, read once, checked by `kernel_drake.model_checks`; collisions
+dropped, `package://` resolved; Drake's log held back until the arm is built), then
 
 * *side joints* (gripper fingers, anything movable off the base-to-tool path) are welded at
   their default position, clamped into their limits, so `Arm.joints` is the base-to-tool
@@ -43,7 +44,7 @@ from kernel_drake.chain import (
     weld_side_joints,
 )
 from kernel_drake.config import scenario_error, scenario_numbers
-from kernel_drake.model_file import ArmModelError, parse, prepare
+from kernel_drake.model_file import ArmModelError, ModelFile, drake_log_held, named_source, parse, prepare
 from kernel_drake.sensibility import sensibility
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
@@ -186,7 +187,7 @@ class Arm:
 
 def _resolve_model(model_path) -> Path:
     path = DEFAULT_MODEL if model_path is None else Path(model_path)
-    if not path.is_file():
+    if not path.exists():  # a FIFO, device or directory: refused by name when it is read
         raise ArmModelError(f"{path}: model file not found")
     if path.suffix.lower() not in (".urdf", ".sdf", ".xml"):
         raise ArmModelError(f"{path}: expected a URDF (.urdf) or SDFormat (.sdf) file")
@@ -246,9 +247,24 @@ def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=N
     )
 
 
-def _build(
+def _build(plant: MultibodyPlant, path: Path, **kwargs) -> Arm:
+    """Read and check the model file, then `_assemble`, with Drake's log held back until it
+    succeeds (dropped if it fails: the one line of the error says what is wrong) and Drake's own
+    refusals of the model (a loop of joints at Finalize, ...) as one-line ArmModelErrors."""
+    with drake_log_held() as log:
+        model = prepare(path)
+        log.rename = lambda text: named_source(text, path, model)
+        try:
+            return _assemble(plant, path, model, **kwargs)
+        except RuntimeError as error:
+            first = (str(error).strip().splitlines() or ["Drake refused the model"])[0]
+            raise ArmModelError(f"{path}: {named_source(first, path, model)}") from None
+
+
+def _assemble(
     plant: MultibodyPlant,
     path: Path,
+    model: ModelFile,
     *,
     tool_frame: str,
     base_frame: str | None,
@@ -257,7 +273,6 @@ def _build(
     scene_graph=None,
 ) -> Arm:
     """Parse, weld the base and the side joints, complete the actuators, finalize, check."""
-    model = prepare(path)
     instance = parse(plant, path, model, package_paths)
     base = _weld_base(plant, instance, path, base_frame)
     tool = _tool(plant, instance, path, tool_frame)

@@ -27,7 +27,12 @@ import numpy as np
 from kernel_drake.kernel_law import Anchor, HoldReason, LinearKernelLaw
 from kernel_drake.kernel_source import AnchoredTrajectorySource
 from kernel_drake.pose import error_vector_W
-from kernel_drake.sensibility import jacobian
+from kernel_drake.sensibility import SingularConfigurationError, jacobian
+
+# The independent joints' block N_II of the null-space projector (I − J⁺J, eigenvalues 0 and 1) is
+# inverted to drive them at ω; below this smallest singular value σ they barely move along the
+# kernel (they cannot parametrise it: |D| is bounded only by 1/√σ), and the self-motion holds (SINGULAR).
+MIN_DRIVE_SINGULAR_VALUE = 1e-6
 
 
 class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
@@ -55,21 +60,31 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
         self._X_ref = X_ref if X_ref is not None else arm.tool_pose(q0)
         q0 = np.asarray(q0, float)
         qdot, D, metrics, status = self._rates(q0)
+        if status == HoldReason.SINGULAR and law.jacobian_hold(jacobian(arm, q0))[0] == HoldReason.MOVING:
+            names = ", ".join(arm.joint_names[j] for j in law.independent)
+            raise SingularConfigurationError(
+                f"the independent joints (kernel.independent_joints: {names}) cannot parametrise the kernel "
+                "at this start configuration (they barely move along it): choose others, or another start"
+            )
         super().__init__(self._law, Anchor(q0, qdot, 0.0, 1, status, math.inf, *metrics), D, update_period_s=period_s)
 
     def _rates(self, q_f):
-        """(q̇_d, D, (σ_min, dim SF_0), status) at the feedback configuration q_f."""
+        """(q̇_d, D, (σ_min, dim SF_0), status) at the feedback configuration q_f; held (SINGULAR)
+        where J Jᵀ or the independent joints' block N_II cannot be inverted."""
         law, n = self._law, self._law.n
         J = jacobian(self._arm, q_f)
         status, metrics = law.jacobian_hold(J)
-        if status != HoldReason.MOVING:
-            return np.zeros(n), np.zeros((n, law.m)), metrics, status
-        JJt_inv_J = np.linalg.solve(J @ J.T, J)  # (J Jᵀ)⁻¹ J
-        N = np.eye(n) - J.T @ JJt_inv_J  # I − J⁺J
-        NI = N[:, law.independent]
-        D = NI @ np.linalg.inv(NI[law.independent])  # projected drive with D[independent] = I
-        e = error_vector_W(self._X_ref, self._arm.tool_pose(q_f))
-        return -self._K * (JJt_inv_J.T @ e) + D @ law.omega, D, metrics, HoldReason.MOVING
+        if status == HoldReason.MOVING:
+            try:
+                JJt_inv_J = np.linalg.solve(J @ J.T, J)  # (J Jᵀ)⁻¹ J
+                D = _drive(np.eye(n) - J.T @ JJt_inv_J, law.independent)  # I − J⁺J
+            except np.linalg.LinAlgError:
+                D = None
+            if D is not None:
+                e = error_vector_W(self._X_ref, self._arm.tool_pose(q_f))
+                return -self._K * (JJt_inv_J.T @ e) + D @ law.omega, D, metrics, HoldReason.MOVING
+            status = HoldReason.SINGULAR
+        return np.zeros(n), np.zeros((n, law.m)), metrics, status
 
     def _next_anchor(self, context):
         a = self.anchor(context)
@@ -82,3 +97,12 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
         if status != HoldReason.MOVING:
             qdot, D = np.zeros(self._n), self.direction(context)
         return Anchor(q_d, qdot, t, a.count + 1, status, math.inf, *metrics), D
+
+
+def _drive(N: np.ndarray, independent) -> np.ndarray | None:
+    """The projected drive D = N_I·N_II⁻¹ (D[independent] = I), or None where N_II is (nearly) singular."""
+    NI = N[:, independent]
+    block = NI[independent]
+    if not np.linalg.svd(block, compute_uv=False)[-1] >= MIN_DRIVE_SINGULAR_VALUE:  # (a NaN fails it too)
+        return None
+    return NI @ np.linalg.inv(block)

@@ -45,11 +45,14 @@ def path_to_world(plant: MultibodyPlant, path: Path, tool: Frame) -> list:
     for j in plant.GetJointIndices():
         joint = plant.get_joint(j)
         joint_by_child[joint.child_body().index()] = joint
-    joints, body = [], tool.body().index()
+    joints, body, visited = [], tool.body().index(), set()
     while body != plant.world_body().index():
         joint = joint_by_child.get(body)
         if joint is None:
             raise ArmModelError(f"{path}: the tool body is not connected to the world")
+        if body in visited:  # a closed chain: the walk would never reach the world
+            raise ArmModelError(f"{path}: joint {joint.name()!r}: the joints form a loop, not a tree")
+        visited.add(body)
         joints.append(joint)
         body = joint.parent_body().index()
     return joints

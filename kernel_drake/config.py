@@ -175,11 +175,14 @@ def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError
     `yaml_load_typed`, over `defaults` (default: `schema()`); errors as one line naming the field."""
     if not isinstance(node, dict):
         raise field_error(source, where, f"expected a mapping, got {excerpt(node)}", error)
+    for key in node:
+        if not isinstance(key, str):
+            raise field_error(source, where, f"a key must be a field name, got {excerpt(key)}", error)
     try:
         return yaml_load_typed(
             schema=schema, data=yaml.safe_dump(node), defaults=schema() if defaults is None else defaults
         )
-    except (RuntimeError, ValueError, TypeError, AssertionError, OverflowError, KeyError) as failure:
+    except Exception as failure:
         message = " ".join(str(failure).split())
         names = _unknown_fields(message)
         if names:

@@ -213,6 +213,17 @@ class AnchoredTrajectorySource(LeafSystem):
         raise NotImplementedError
 
 
+def _start_error(law: LinearKernelLaw, metrics) -> str:
+    """Why the kernel law cannot start: a singular Jacobian, or independent joints that do not
+    parametrise its kernel (its rank is fine, the dependent joints' block is singular)."""
+    sigma, dimension = metrics
+    if sigma >= law.min_singular_value and dimension == law.n - 6:
+        names = ", ".join(law.arm.joint_names[j] for j in law.independent)
+        return (f"the independent joints (kernel.independent_joints: {names}) cannot parametrise the kernel at this "
+                "start configuration: choose others, or another start")  # fmt: skip
+    return f"singular start configuration (smallest singular value of the Jacobian {sigma:.3g}, kernel dimension {dimension})"
+
+
 class KernelTrajectorySource(AnchoredTrajectorySource):
     """The paper's kernel trajectories; ports of `AnchoredTrajectorySource` (`q_measured` is read
     by measured and projected anchors and by pose feedback only)."""
@@ -242,10 +253,7 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
         q0 = np.asarray(q0, float)
         D0, status, metrics = self._segment_direction(q0, None)
         if status == HoldReason.SINGULAR:
-            raise SingularConfigurationError(
-                f"singular start configuration (smallest singular value of the Jacobian {metrics[0]:.3g}, "
-                f"kernel dimension {metrics[1]})"
-            )
+            raise SingularConfigurationError(_start_error(law, metrics))
         super().__init__(law, law.anchor(q0, 0.0, 1, status, D0, metrics), D0, update_period_s=period_s)
 
     def _segment_direction(self, q, D_previous):

@@ -10,17 +10,21 @@ import copy
 import io
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
-import run_scenario  # noqa: E402
+from helpers import SCRIPTS, memory_budget
+
+sys.path.insert(0, str(SCRIPTS))
+import run_scenario
 
 BASE = {
     "name": "hostile",
@@ -192,9 +196,10 @@ def set_path(tree, path, value):
 
 
 def run_main(path: Path, out: Path):
+    """run_scenario's main in this process, within a 2 GiB memory budget."""
     stdout, stderr = io.StringIO(), io.StringIO()
     start = time.perf_counter()
-    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr), memory_budget():
         code = run_scenario.main([str(path), "--out", str(out)])
     return code, stdout.getvalue(), stderr.getvalue(), time.perf_counter() - start
 
@@ -203,21 +208,26 @@ def check_outcome(path, out, code, stderr, elapsed):
     assert elapsed < 60, f"took {elapsed:.1f} s"
     assert "Traceback" not in stderr
     assert code in (0, 2, 3), (code, stderr)
-    if code == 2:
+    if code in (2, 3):
         lines = stderr.strip().splitlines()
         assert len(lines) == 1, stderr
+        assert len(lines[0]) <= 500, f"an error line of {len(lines[0])} characters"
         assert str(path) in lines[0], lines[0]
+    if code == 2:
         # "<prog>: <file>: <field>: <reason>" — at least the file and a reason after it.
-        assert lines[0].count(": ") >= 2, lines[0]
+        assert stderr.count(": ") >= 2, stderr
         assert not out.exists(), "nothing written for bad input"
     elif code == 3:
         assert json.loads((out / "summary.json").read_text())["stats"]["stopped_early"]
         assert (out / "logs.npz").exists()
     else:
-        assert json.loads((out / "summary.json").read_text())["scenario"] is not None
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["scenario"] is not None
+        assert np.isfinite(np.load(out / "logs.npz")["q_rad"]).all(), "exit 0 means finite results"
+    assert "NaN" not in (out / "summary.json").read_text() if out.exists() else True
 
 
-@settings(max_examples=420, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=500, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(mutation, min_size=1, max_size=3))
 def test_hostile_field_values(tmp_path_factory, mutations):
     tree = copy.deepcopy(BASE)
@@ -234,7 +244,7 @@ def test_hostile_field_values(tmp_path_factory, mutations):
     check_outcome(path, out, code, stderr, elapsed)
 
 
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(
     st.one_of(
         st.text(max_size=200),
@@ -271,3 +281,55 @@ def test_a_missing_or_unreadable_file(tmp_path):
     for path in (tmp_path / "absent.yaml", tmp_path):
         code, _, stderr, _ = run_main(path, tmp_path / "out")
         assert code == 2 and str(path) in stderr and len(stderr.strip().splitlines()) == 1, stderr
+
+
+# One regression per class of the issue "Nothing hostile gets through" (scenario YAML), each through
+# run_scenario: exit 2 with one short line naming the file (and the field where there is one).
+ALIAS_BOMB = 'a0: &a0 ["x", "x", "x", "x", "x", "x", "x", "x", "x"]\n' + "".join(
+    f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]\n" for i in range(1, 9)
+)
+REGRESSIONS = {
+    "nested_3000_deep": ("arm: {q0_rad: " + "[" * 3000 + "]" * 3000 + "}", "nested deeper"),
+    "integer_401_digits": ("duration_s: " + "9" * 401, "duration_s: expected a float"),
+    "integer_5001_digits": ("duration_s: " + "9" * 5001, "digits"),
+    "duplicate_key": ("pushes: [{}]\npushes: []\n", "duplicate key 'pushes'"),
+    "alias_bomb_in_free_text": (ALIAS_BOMB + "description: *a8\n", "aliases counted at each use"),
+    "alias_bomb_in_a_list": (ALIAS_BOMB + "arm: {q0_rad: *a8}\n", "aliases counted at each use"),
+    "long_q0": ("arm: {q0_rad: [" + ", ".join(["0.1"] * 50_000) + "]}", "arm.q0_rad: 50,000 values"),
+    "tiny_push_vector": ("pushes: [{direction: vector, vector: [1.0e-300, 0, 0]}]", "pushes[0].vector"),
+    "a_push_of_nan": ("pushes: [{peak_N: .nan}]", "pushes[0].peak_N: must be finite"),
+    "unknown_with_a_close_name": ("kernel: {anchr: planned}", "did you mean 'anchor'"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REGRESSIONS))
+def test_each_class_of_hostile_yaml_is_one_short_line(tmp_path, name):
+    text, expected = REGRESSIONS[name]
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    code, _, stderr, elapsed = run_main(path, out)
+    check_outcome(path, out, code, stderr, elapsed)
+    assert code == 2 and expected in stderr, stderr
+    assert elapsed < 10, f"{elapsed:.1f} s"
+
+
+@pytest.mark.parametrize("size", ["100 MB", "6 GB sparse"])
+def test_an_oversized_scenario_is_refused_before_it_is_read(tmp_path, size):
+    path = tmp_path / "big.yaml"
+    with open(path, "wb") as f:
+        if size == "100 MB":
+            f.write(b"description: '" + b"x" * 100_000_000 + b"'\n")
+        else:
+            f.truncate(6 * 1024**3)
+    code, _, stderr, elapsed = run_main(path, tmp_path / "out")
+    check_outcome(path, tmp_path / "out", code, stderr, elapsed)
+    assert code == 2 and "bytes, more than" in stderr and elapsed < 5, (stderr, elapsed)
+
+
+def test_a_fifo_or_a_device_as_the_scenario_is_refused_without_reading_it(tmp_path):
+    fifo = tmp_path / "scenario.yaml"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero")):
+        code, _, stderr, elapsed = run_main(path, tmp_path / "out")
+        assert code == 2 and "not a regular file" in stderr and elapsed < 5, stderr
