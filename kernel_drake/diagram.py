@@ -172,6 +172,13 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) ->
     return monitors
 
 
+def _anchor_update_period_s(scenario: Scenario) -> float:
+    """How often the trajectory source updates its anchor (the duration if it never does)."""
+    if scenario.kernel.method == "pseudoinverse":
+        return scenario.servo.period_s
+    return scenario.kernel.period_s or scenario.duration_s
+
+
 def _add_loggers(*, builder: DiagramBuilder, ports: dict, period_s: float) -> dict:
     """A `LogVectorOutput` per port, named "log.<name>", every `period_s`."""
     loggers = {}
@@ -214,6 +221,10 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
     }
     loggers = _add_loggers(builder=builder, ports=logged, period_s=scenario.log_period_s)
+    # Every anchor, as the source took it: sampled right after each of its updates.
+    loggers["anchors"] = LogVectorOutput(kernel.GetOutputPort("anchor"), builder,
+                                         publish_period=_anchor_update_period_s(scenario))  # fmt: skip
+    loggers["anchors"].set_name("log.anchors")
     extra = {}
     if meshcat is not None:
         extra = add_visualization(

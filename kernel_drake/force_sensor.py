@@ -34,6 +34,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
+from kernel_drake.pushes import push_direction_W, push_magnitude_N
 
 
 @dataclass
@@ -169,3 +170,24 @@ class ForceSensorModel(LeafSystem):
         if self._range is not None:
             reading = np.clip(reading, -self._range, self._range)
         discrete_state.set_value(self._state, reading)
+
+
+def ideal_reading(arm, pushes, t_s: np.ndarray, q_rad: np.ndarray) -> np.ndarray:
+    """The applied pushes as an ideal, tared sensor in static equilibrium would read them: the
+    wrench (torque N·m, force N) about the sensor origin, in the sensor frame S, at each time of
+    `t_s` with the arm at the matching row of `q_rad` (zeros for a model without a sensor).
+    S turns with the wrist, so a push fixed in the world turns in S."""
+    wrench = np.zeros((len(t_s), 6))
+    if arm.sensor_frame is None or not pushes:
+        return wrench
+    plant, context, body = arm.plant, arm.context, arm.last_body.body_frame()
+    directions = [push_direction_W(p) for p in pushes]
+    for i, (t, q) in enumerate(zip(t_s, q_rad)):
+        plant.SetPositions(context, q)
+        X_WS, X_WB = arm.sensor_frame.CalcPoseInWorld(context), body.CalcPoseInWorld(context)
+        R_SW = X_WS.rotation().inverse().matrix()
+        for push, u in zip(pushes, directions):
+            f_W = push_magnitude_N(push, float(t)) * u
+            r_W = X_WB.multiply(np.asarray(push.point_m, float)) - X_WS.translation()
+            wrench[i] += np.concatenate([R_SW @ np.cross(r_W, f_W), R_SW @ f_W])
+    return wrench

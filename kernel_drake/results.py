@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from kernel_drake.force_sensor import ideal_reading
 from kernel_drake.kernel_law import Anchor, HoldReason
 from kernel_drake.outputs import write_file
 from kernel_drake.pose import angle_between
+
+
+def _anchor_times(log: np.ndarray, n: int) -> np.ndarray:
+    """The anchor times in a log of the anchor sampled right after each update: where the
+    anchor count went up (a hold re-anchors without counting)."""
+    columns = Anchor.columns(log, n)
+    count = columns["anchor_count"]
+    return columns["anchor_time_s"][np.r_[True, np.diff(count) != 0]] if count.size else np.zeros(0)
+
 
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
 
@@ -47,6 +58,8 @@ class Run:
     euler_parameters: dict
     position_error_m: dict
     tool_position_m: dict
+    anchor_times_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # every anchor, from the source
+    applied_wrench_S: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the push as S would read it
     stats: dict = field(default_factory=dict)
 
     @staticmethod
@@ -85,18 +98,15 @@ class Run:
             euler_parameters={k: pose[k][:, 1:5] for k in KINDS},
             position_error_m={k: pose[k][:, 5:8] for k in KINDS},
             tool_position_m={k: pose[k][:, 5:8] + p_ref for k in KINDS},
+            anchor_times_s=_anchor_times(data["anchors"], n),
+            applied_wrench_S=ideal_reading(handles.arm, scenario.pushes, logs["x"].sample_times(), x[:, :n]),
             stats=run_stats,
         )
 
     @property
     def anchor_times(self) -> list[float]:
-        """Times (s) at which a kernel trajectory began (the first at 0)."""
-        times, seen = [], set()
-        for t_a, count in zip(self.anchor_time_s, self.anchor_count):
-            if count not in seen:
-                seen.add(count)
-                times.append(float(t_a))
-        return times
+        """Times (s) at which a kernel trajectory began (the first at 0), as the source took them."""
+        return [float(t) for t in self.anchor_times_s]
 
     def deviation(self):
         """Measured against theoretical tool pose: (angle of R_theoᵀR_meas (rad), p_meas − p_theo (m, W))."""
@@ -152,7 +162,9 @@ class Run:
         return {
             "anchors": len(self.anchor_times),
             "anchor_times_s": self.anchor_times,
-            "independent_joint_travel_rad": np.abs(self.q_d_rad[-1] - self.q_d_rad[0]).tolist(),
+            "desired_joint_travel_rad": dict(
+                zip(self.joint_names, np.abs(self.q_d_rad[-1] - self.q_d_rad[0]).tolist())
+            ),
             "status": status.text,
             "held_from_s": held_from,
             "min_singular_value": float(self.sigma_min.min()),
@@ -197,7 +209,30 @@ class Run:
                 for kind, array in value.items():
                     out[f"{key}.{kind}"] = array
         out["joint_names"] = np.array(self.joint_names)
+        out["name"] = np.array(self.name)
         return out
+
+    @staticmethod
+    def load(path) -> Run:
+        """A run's logs back from its `logs.npz` (or the directory holding it), for one's own plots;
+        `stats` come from the `summary.json` beside it when there is one."""
+        path = Path(path)
+        npz = path / "logs.npz" if path.is_dir() else path
+        with np.load(npz, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+        fields, grouped = {}, {}
+        for key, value in arrays.items():
+            if "." in key:
+                group, kind = key.split(".", 1)
+                grouped.setdefault(group, {})[kind] = value
+            elif key not in ("joint_names", "name"):
+                fields[key] = value
+        summary = npz.with_name("summary.json")
+        stats = json.loads(summary.read_text()).get("stats", {}) if summary.is_file() else {}
+        name = str(arrays["name"]) if "name" in arrays else npz.parent.name
+        return Run(
+            name=name, joint_names=tuple(str(j) for j in arrays["joint_names"]), **fields, **grouped, stats=stats
+        )
 
 
 def write_npz(path, run: Run) -> Path:

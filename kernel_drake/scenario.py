@@ -25,6 +25,7 @@ from kernel_drake.config import (
 from kernel_drake.force_sensor import SensorConfig
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.kernel_source import KernelConfig
+from kernel_drake.overrides import apply as apply_overrides
 from kernel_drake.pushes import PushConfig
 from kernel_drake.servo import ServoConfig
 from kernel_drake.watchdog import StopConfig
@@ -212,22 +213,29 @@ def _typed(tree, source: str) -> Scenario:
     return scenario
 
 
-def loads_scenario(text: str, *, source: str = "<string>") -> Scenario:
-    """Parse and validate scenario YAML text; `source` names it in errors.
+def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scenario:
+    """Parse and validate scenario YAML text; `source` names it in errors; `overrides` are
+    ``PATH=VALUE`` strings applied first (`kernel_drake.overrides`).
 
     When `source` is the path of an existing file, a relative `arm.model` resolves against that
-    file's folder (as `load_scenario` does); otherwise against the working directory.
+    file's folder (as `load_scenario` does); otherwise against the working directory. A model
+    given as a URI (``package://…``) is left to the arm's loader.
     """
-    scenario = _typed(parse_yaml(text, source=source, error=ScenarioError), source)
+    tree = parse_yaml(text, source=source, error=ScenarioError)
+    if overrides:
+        tree = apply_overrides(tree, list(overrides), source=source)
+    scenario = _typed(tree, source)
     scenario.validate(source)
-    if scenario.arm.model and not Path(scenario.arm.model).is_absolute() and Path(source).is_file():
-        scenario.arm.model = str((Path(source).resolve().parent / scenario.arm.model).resolve())
+    model = scenario.arm.model
+    if model and "://" not in model and not Path(model).is_absolute() and Path(source).is_file():
+        scenario.arm.model = str((Path(source).resolve().parent / model).resolve())
     return scenario
 
 
-def load_scenario(path) -> Scenario:
-    """Read and validate a scenario file. Raises ScenarioError("<file>: <field>: <reason>")."""
-    return loads_scenario(read_text(path, error=ScenarioError), source=str(path))
+def load_scenario(path, *, overrides=()) -> Scenario:
+    """Read and validate a scenario file (with `overrides`, ``PATH=VALUE`` strings, applied).
+    Raises ScenarioError("<file>: <field>: <reason>")."""
+    return loads_scenario(read_text(path, error=ScenarioError), source=str(path), overrides=overrides)
 
 
 def as_dict(scenario: Scenario) -> dict:

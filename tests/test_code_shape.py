@@ -67,3 +67,26 @@ def test_importing_the_package_has_no_side_effects():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd="/")
     assert result.returncode == 0, result.stderr[-2000:]
     assert len(modules) >= 20, modules
+
+
+def test_the_readme_states_the_bounds_the_code_enforces():
+    """The README's "Bad input" paragraph says every bound; this keeps its numbers the code's."""
+    from kernel_drake import config, model_file, scenario, watchdog
+
+    readme = (ROOT / "README.md").read_text()
+    stated = [
+        f"at most {config.MAX_FILE_BYTES / 1e6:g} MB",
+        f"a model file at most {model_file.MAX_MODEL_BYTES / 1e6:g} MB",
+        f"a mesh {model_file.MAX_MESH_BYTES / 1e6:g} MB",
+        f"at most {config.MAX_DEPTH} deep",
+        f"{config.MAX_NODES:,} values",
+        f"at most {config.MAX_LIST} values",
+        f"at most {scenario.MAX_PUSHES} pushes",
+        f"{scenario.MAX_SAMPLES:,} samples",
+        f"{scenario.MAX_STEPS:,} integrator steps",
+        f"±{config.MAX_MAGNITUDE:.0e}".replace("e+", "e"),
+        "at most one hour" if watchdog.MAX_WALL_TIME_S == 3600 else f"{watchdog.MAX_WALL_TIME_S:g} s",
+    ]
+    flat = " ".join(readme.split())
+    missing = [text for text in stated if " ".join(text.split()) not in flat]
+    assert not missing, f"README.md does not state: {missing}"
