@@ -152,7 +152,7 @@ def bench_paper_scenarios(*, reps, log) -> list:
 # --------------------------------------------------------------------------------------------
 def bench_reproduce_paper(log) -> dict:
     with tempfile.TemporaryDirectory(prefix="bench_reproduce_") as tmp:
-        command = [sys.executable, str(ROOT / "scripts" / "reproduce_paper.py"), "--out", tmp]
+        command = [sys.executable, "-m", "kernel_drake.apps.reproduce_paper", "--out", tmp]
         start = time.perf_counter()
         result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=1800)
         wall = time.perf_counter() - start
@@ -161,7 +161,7 @@ def bench_reproduce_paper(log) -> dict:
     if result.returncode != 0:
         log(result.stderr[-2000:])
     return {
-        "command": "python scripts/reproduce_paper.py --out <tmp>",
+        "command": "python -m kernel_drake.apps.reproduce_paper --out <tmp>",
         "returncode": result.returncode,
         "wall_s": wall,
         "script_reported_s": inner,

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, TriggerType
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
@@ -172,13 +172,6 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) ->
     return monitors
 
 
-def _anchor_update_period_s(scenario: Scenario) -> float:
-    """How often the trajectory source updates its anchor (the duration if it never does)."""
-    if scenario.kernel.method == "pseudoinverse":
-        return scenario.servo.period_s
-    return scenario.kernel.period_s or scenario.duration_s
-
-
 def _add_loggers(*, builder: DiagramBuilder, ports: dict, period_s: float) -> dict:
     """A `LogVectorOutput` per port, named "log.<name>", every `period_s`."""
     loggers = {}
@@ -221,9 +214,12 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
     }
     loggers = _add_loggers(builder=builder, ports=logged, period_s=scenario.log_period_s)
-    # Every anchor, as the source took it: sampled right after each of its updates.
-    loggers["anchors"] = LogVectorOutput(kernel.GetOutputPort("anchor"), builder,
-                                         publish_period=_anchor_update_period_s(scenario))  # fmt: skip
+    # Every anchor, as the source took it: the anchor at the end of every integrator step (C++ only;
+    # a periodic sample at an update's own time would come before the update, which Drake makes
+    # at the start of the next step).
+    loggers["anchors"] = LogVectorOutput(
+        kernel.GetOutputPort("anchor"), builder, publish_triggers={TriggerType.kPerStep}
+    )
     loggers["anchors"].set_name("log.anchors")
     extra = {}
     if meshcat is not None:

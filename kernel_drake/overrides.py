@@ -9,6 +9,7 @@ index one past a list's end appends an item (``pushes[0].peak_N=20`` on a file w
 adds a default push with that peak).
 """
 
+import itertools
 import re
 
 from kernel_drake.config import ScenarioError, excerpt, parse_yaml
@@ -59,7 +60,7 @@ def apply(tree, overrides, *, source: str):
         steps = parse_path(path.strip(), source=source)
         value = parse_yaml(text, source=f"{source}: --set {path}", error=ScenarioError)
         node = tree
-        for step, following in zip(steps, steps[1:]):
+        for step, following in itertools.pairwise(steps):
             node = _child(node, step, path, source)
             if isinstance(step, str) and step not in node:
                 node[step] = [] if isinstance(following, int) else {}

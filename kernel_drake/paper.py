@@ -5,9 +5,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from kernel_drake import report
+from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
 
-DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
 EXPERIMENTS = (
     "paper_single_kernel",
     "paper_three_kernels",

@@ -1,34 +1,8 @@
-"""Calibrate the one number the paper does not give: the q7 rate of the kernel law.
-
-The rate is chosen so that the single kernel trajectory's theoretical orientation error at 3 s
-(the paper's Fig. 5, one kernel trajectory) equals the paper's 0.1846 rad
-(`kernel_drake.calibration`). Every other figure of the reproduction is a prediction. Prints the
-rate to put in `kernel_drake.scenario.CALIBRATED_Q7_RATE_RAD_PER_S`.
-"""
+"""Calibrate the one number the paper does not give: the q7 rate of the kernel law (`kernel-drake`'s `kernel_drake.apps.calibrate_rate`; `--help` says more)."""
 
 import sys
 
-from kernel_drake.calibration import CALIBRATION_TARGET_RAD, calibrate_q7_rate
-from kernel_drake.cli import ArgumentParser, run_guarded
-
-
-def main(argv=None) -> int:
-    parser = ArgumentParser(prog="calibrate_rate", description=__doc__)
-    parser.add_argument(
-        "--target-rad",
-        type=float,
-        default=CALIBRATION_TARGET_RAD,
-        help="theoretical orientation error at 3 s to match (default: the paper's %(default)s)",
-    )
-    args = parser.parse_args(argv)
-    return run_guarded("calibrate_rate", lambda: report(args))
-
-
-def report(args) -> int:
-    rate = calibrate_q7_rate(target_rad=args.target_rad)
-    print(f"q7 rate: {rate:.6f} rad/s (theoretical orientation error at 3 s: {args.target_rad} rad)")
-    return 0
-
+from kernel_drake.apps.calibrate_rate import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,37 +1,8 @@
-"""Do online anchors make the redundant joints oscillate? (Drake issue 9773 saw it with closed-loop
-differential IK.) Runs measured and projected anchors every N servo samples under a 9 s push
-from the left and plots the tracking error of the redundant joints (`kernel_drake.online`);
-writes online_stability.png and online_stability.json into --out (default out/online_stability/).
-"""
+"""Do online anchors make the redundant joints oscillate? (Drake issue 9773 saw it with closed-loop (`kernel-drake`'s `kernel_drake.apps.online_stability`; `--help` says more)."""
 
-import argparse
 import sys
 
-from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.online import MIN_DURATION_S, stability
-
-
-def duration(text: str) -> float:
-    value = positive_seconds(text)
-    if not value > MIN_DURATION_S:
-        raise argparse.ArgumentTypeError(f"must be more than {MIN_DURATION_S:g} s (the early window), got {text}")
-    return value
-
-
-def main(argv=None) -> int:
-    parser = ArgumentParser(prog="online_stability", description=__doc__)
-    parser.add_argument("--out", default="out/online_stability", help="output directory")
-    parser.add_argument(
-        "--duration", type=duration, default=10.0, help=f"duration of every run (s, more than {MIN_DURATION_S:g})"
-    )
-    args = parser.parse_args(argv)
-    return run_guarded("online_stability", lambda: report(args))
-
-
-def report(args) -> int:
-    stability(out_dir=args.out, duration_s=args.duration)
-    return 0
-
+from kernel_drake.apps.online_stability import main
 
 if __name__ == "__main__":
     sys.exit(main())

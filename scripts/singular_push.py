@@ -1,61 +1,8 @@
-"""Run a scenario that heads for a singular configuration (default diagrams/singular_push.yaml)
-and plot what happens: the Jacobian's smallest singular value and the kernel dimension at each
-anchor, the joints, the desired joint rates against their limits, torque saturation, the
-push and the orientation error. Writes singular_push.png and summary.json into --out.
-"""
+"""Run a scenario that heads for a singular configuration (default diagrams/singular_push.yaml) (`kernel-drake`'s `kernel_drake.apps.singular_push`; `--help` says more)."""
 
 import sys
-from pathlib import Path
 
-from kernel_drake import plots
-from kernel_drake.cli import ArgumentParser, run_guarded, run_status
-from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.outputs import OutputDirectory, write_json
-from kernel_drake.scenario import load_scenario
-
-DEFAULT = Path(__file__).resolve().parent.parent / "diagrams" / "singular_push.yaml"
-
-
-def main(argv=None) -> int:
-    parser = ArgumentParser(prog="singular_push", description=__doc__)
-    parser.add_argument("scenario", nargs="?", default=str(DEFAULT), help="scenario YAML (default: %(default)s)")
-    parser.add_argument("--out", default="out/singular_push", help="output directory")
-    args = parser.parse_args(argv)
-    return run_guarded("singular_push", lambda: report(args))
-
-
-def report(args) -> int:
-    """Simulate the scenario, plot it, write its summary and say what happened."""
-    scenario = load_scenario(args.scenario)
-    diagram, handles = build_diagram(scenario, source=str(args.scenario))
-    result = run_built(scenario, diagram, handles)
-    summary = result.summary()
-    k = summary["kernel"]
-    out = Path(args.out)
-    with OutputDirectory(out) as staging:
-        _write(staging, result, scenario, handles, summary)
-    held = k["held_from_s"]
-    print(
-        f"{scenario.name}: {k['status']}"
-        + (f" from t = {held:.3f} s" if held is not None else "")
-        + f"; smallest σ_min {k['min_singular_value']:.4f}, kernel dimensions {k['kernel_dimensions']}, "
-        f"torque saturated: {summary['torque_Nm']['saturated']}; wrote {out}/singular_push.png"
-    )
-    return run_status("singular_push", args.scenario, summary)
-
-
-def _write(staging, result, scenario, handles, summary) -> None:
-    k = summary["kernel"]
-    plots.singular_push(
-        staging / "singular_push.png",
-        result,
-        name=scenario.name,
-        kernel=k,
-        min_singular_value=scenario.kernel.min_singular_value,
-        v_limit_rad_per_s=handles.arm.v_limit_rad_per_s,
-    )
-    write_json(staging / "summary.json", summary)
-
+from kernel_drake.apps.singular_push import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -20,17 +20,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from kernel_drake import outputs
+from kernel_drake.apps import record, reproduce_paper, run_scenario
 from kernel_drake.cli import EXIT_OUTPUT_FAILED
 from kernel_drake.diagram import build_diagram, simulate
 from kernel_drake.pushes import PushConfig
 from kernel_drake.scenario import Scenario, ScenarioError
 
 from helpers import SCRIPTS, memory_budget, working_directory
-
-sys.path.insert(0, str(SCRIPTS))
-import record
-import reproduce_paper
-import run_scenario
 
 SHORT = "duration_s: 0.05\nlog_period_s: 0.01\npushes: [{start_s: 0.0, rise_s: 0.02, hold_s: 0.02}]\n"
 MAX_LINE_CHARS = 500

@@ -11,7 +11,6 @@ import io
 import json
 import math
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -21,10 +20,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from helpers import SCRIPTS, memory_budget
+from kernel_drake.apps import run_scenario
 
-sys.path.insert(0, str(SCRIPTS))
-import run_scenario
+from helpers import memory_budget
 
 BASE = {
     "name": "hostile",

@@ -24,7 +24,7 @@ def test_writes_logs_summary_and_graphviz(tmp_path):
         (ROOT / "diagrams" / "paper_frontal_push.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.8")
     )
     out = tmp_path / "out"
-    result = run_script(scenario, "--out", out, "--graphviz")
+    result = run_script(scenario, "--out", out, "--graphviz", "--json")
     assert result.returncode == 0, result.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "paper_frontal_push"

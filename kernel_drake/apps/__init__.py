@@ -1,0 +1,44 @@
+"""The `kernel-drake` command: one subcommand per application, each a module of this package
+(`scripts/` holds thin wrappers of the same modules). `kernel-drake CMD --help` says more."""
+
+import importlib
+import sys
+
+# subcommand -> (module of kernel_drake.apps, what it does)
+COMMANDS = {
+    "run": ("run_scenario", "simulate one scenario (a file or a shipped name): logs, summary, figures, recording"),
+    "record": ("record", "simulate a scenario and write a standalone 3-D recording (HTML)"),
+    "reproduce": (
+        "reproduce_paper",
+        "reproduce the paper's section 5: figures, numbers beside the paper's, recordings",
+    ),
+    "compare": ("compare_methods", "the paper's method, online anchors and the conventional methods under pushes"),
+    "online": ("online_stability", "do online anchors make the redundant joints oscillate?"),
+    "singular": ("singular_push", "a kernel trajectory into a singular configuration under a push, plotted"),
+    "kernel": ("show_kernel", "A, L, the fibrations and the kernel direction of an arm at a configuration"),
+    "benchmark": ("benchmark", "speed against an all-C++ Drake diagram, where the time goes, accuracy, scaling"),
+    "calibrate": ("calibrate_rate", "recompute the one calibrated number, the q7 rate"),
+    "choose-start": ("choose_start", "reproduce the choice of the paper arm's start configuration"),
+    "choose-start-arm8": ("choose_start_arm8", "reproduce the choice of the 8-joint arm's start configuration"),
+    "start-sensitivity": ("start_sensitivity", "how much the paper's predicted numbers depend on the start"),
+}
+
+
+def _usage() -> str:
+    width = max(map(len, COMMANDS))
+    lines = [f"  {name:{width}}  {what}" for name, (_, what) in COMMANDS.items()]
+    return "usage: kernel-drake COMMAND [ARGS ...]   (kernel-drake COMMAND --help)\n\ncommands:\n" + "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """Dispatch `kernel-drake COMMAND ARGS` to the command's module."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__.split("\n\n")[0].replace("\n", " ") + "\n\n" + _usage())
+        return 0 if argv else 2
+    command, *rest = argv
+    if command not in COMMANDS:
+        print(f"kernel-drake: unknown command {command[:40]!r}; one of {', '.join(COMMANDS)}", file=sys.stderr)
+        return 2
+    module = importlib.import_module(f"kernel_drake.apps.{COMMANDS[command][0]}")
+    return module.main(rest, prog=f"kernel-drake {command}")

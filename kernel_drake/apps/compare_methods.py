@@ -1,0 +1,31 @@
+"""Compare the paper's method, our online kernel trajectories and the conventional methods in
+the same diagram and servo, under no push and the paper's three pushes (`kernel_drake.methods`).
+
+Writes compare.md and compare.json (max measured and theoretical orientation error, max
+position error, peak torque and saturation, self-motion achieved, cost per control step of
+the trajectory generation; the goals, and the comparison with the pseudo-inverse baseline) and
+orientation_<push>.png into --out (default out/compare/).
+"""
+
+import sys
+
+from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.methods import METHODS, compare
+
+
+def main(argv=None, prog: str = "compare_methods") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
+    parser.add_argument("--duration", type=positive_seconds, default=3.0, help="duration of every run (s)")
+    parser.add_argument("--methods", nargs="+", choices=sorted(METHODS), help="a subset of the methods")
+    args = parser.parse_args(argv)
+    return run_guarded(prog, lambda: report(args))
+
+
+def report(args) -> int:
+    compare(out_dir=args.out, duration_s=args.duration, methods=args.methods)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

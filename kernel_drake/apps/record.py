@@ -1,0 +1,41 @@
+"""Record any scenario as a standalone 3-D HTML file (Drake's Meshcat, playable offline): the arm,
+the push as an arrow scaled by its force, the tool point's measured and theoretical paths and
+the reference pose. Open the file in a browser; the animation controls are under "Open Controls".
+A run that stops early is recorded up to then, and the exit code is 3.
+"""
+
+import sys
+from pathlib import Path
+
+from pydrake.geometry import Meshcat
+
+from kernel_drake.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.recording import write_recording
+from kernel_drake.scenario import load_scenario
+
+
+def run(*, scenario_path, out_path) -> dict:
+    """Simulate the scenario and write its recording; returns the run's summary."""
+    scenario = load_scenario(scenario_path)
+    result = run_built(scenario, *build_diagram(scenario, source=str(scenario_path)))
+    path = write_recording(out_path, result, scenario, Meshcat())
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, {result.t_s[-1]:.2f} s recorded)")
+    return result.summary()
+
+
+def main(argv=None, prog: str = "record") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("scenario", help="scenario YAML file (see diagrams/)")
+    parser.add_argument("--out", help="HTML file to write (default: out/<scenario file name>.html)")
+    args = parser.parse_args(argv)
+    out = Path(args.out or Path("out") / f"{Path(args.scenario).stem}.html")
+
+    def body() -> int:
+        return run_status(prog, args.scenario, run(scenario_path=args.scenario, out_path=out))
+
+    return run_guarded(prog, body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

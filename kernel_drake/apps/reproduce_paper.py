@@ -1,0 +1,113 @@
+"""Reproduce the paper's section 5: every experiment, its figures, its numbers beside ours, and a
+3-D recording of each, into --out (default out/paper/).
+
+Writes figures/fig*.png (the paper's Figs. 3-15), summary.md and summary.json (the paper's numbers,
+ours, their ratio, calibrated or predicted, and why where they differ by more than 25 %),
+recordings/<experiment>.html (standalone Meshcat recordings) and logs/<experiment>.npz.
+"""
+
+import sys
+import time
+from pathlib import Path
+
+from pydrake.geometry import Meshcat
+
+from kernel_drake import paper, paper_figures
+from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.recording import write_recording
+from kernel_drake.results import write_npz
+from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
+
+
+def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple[dict, dict, dict]:
+    """Simulate the five experiments; returns their runs, summaries and scenarios by name."""
+    runs, summaries, scenarios = {}, {}, {}
+    for i, name in enumerate(paper.EXPERIMENTS, 1):
+        path = paper.scenario_path(name)
+        scenario = load_scenario(path)
+        if duration_s is not None:
+            scenario.duration_s = duration_s
+        t0 = time.perf_counter()
+        result = run_built(scenario, *build_diagram(scenario, source=str(path)))
+        runs[name], summaries[name], scenarios[name] = result, result.summary(), scenario
+        summaries[name]["scenario_file"] = str(path.relative_to(paper.DIAGRAMS_DIR.parent))
+        summaries[name]["scenario_settings"] = as_dict(scenario)
+        log(
+            f"[{i}/{len(paper.EXPERIMENTS)}] {name}: simulated {scenario.duration_s:g} s in {time.perf_counter() - t0:.2f} s"
+        )
+    return runs, summaries, scenarios
+
+
+def write_outputs(staging: Path, runs: dict, scenarios: dict, *, record: bool, log=print) -> dict:
+    """Logs, recordings and figures into `staging`; the written files, relative to it, by kind."""
+    files = {"logs": [], "recordings": []}
+    meshcat = Meshcat() if record else None
+    for name, result in runs.items():
+        files["logs"].append(str(write_npz(staging / "logs" / f"{name}.npz", result).relative_to(staging)))
+        if record:
+            t0 = time.perf_counter()
+            path = write_recording(staging / "recordings" / f"{name}.html", result, scenarios[name], meshcat)
+            files["recordings"].append(str(path.relative_to(staging)))
+            log(f"{name}: recorded in {time.perf_counter() - t0:.2f} s")
+    t0 = time.perf_counter()
+    figures = paper_figures.write_figures(runs, staging / "figures")
+    files["figures"] = [str(p.relative_to(staging)) for p in figures]
+    log(f"figures: {len(figures)} PNG in {time.perf_counter() - t0:.2f} s")
+    return files
+
+
+def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=print) -> dict:
+    """Run the five experiments and write everything, all together, into `out_dir`; returns the
+    summary (also in summary.json)."""
+    start = time.perf_counter()
+    out = Path(out_dir)
+    runs, summaries, scenarios = simulate_experiments(duration_s=duration_s, log=log)
+    rows = paper.compare(summaries)
+    summary = {
+        "calibration": {
+            "q7_rate_rad_per_s": CALIBRATED_Q7_RATE_RAD_PER_S,
+            "target": "theoretical orientation error of paper_single_kernel at 3 s = 0.1846 rad",
+        },
+        "comparison": rows,
+        "orderings": paper.ordering_checks(summaries),
+        "experiments": summaries,
+    }
+    with OutputDirectory(out) as staging:
+        summary["files"] = write_outputs(staging, runs, scenarios, record=record, log=log)
+        summary["wall_time_s"] = time.perf_counter() - start
+        markdown = paper.markdown_summary(rows, summaries)
+        write_file(staging / "summary.md", lambda p: p.write_text(markdown))
+        write_json(staging / "summary.json", summary)
+    log("")
+    log(paper.markdown_table(rows))
+    log("")
+    for check, holds in summary["orderings"].items():
+        log(f"{'holds' if holds else 'FAILS'}: {check}")
+    files = summary["files"]
+    log(
+        f"\nwrote {out}/summary.md, {out}/summary.json, {out}/figures/ ({len(files['figures'])} PNG), "
+        f"{out}/recordings/ ({len(files['recordings'])} HTML), {out}/logs/ in {summary['wall_time_s']:.1f} s"
+    )
+    return summary
+
+
+def main(argv=None, prog: str = "reproduce_paper") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--out", default="out/paper", help="output directory (default: out/paper)")
+    parser.add_argument(
+        "--duration", type=positive_seconds, help="override every experiment's duration (s), for quick checks"
+    )
+    parser.add_argument("--no-record", action="store_true", help="skip the 3-D recordings")
+    args = parser.parse_args(argv)
+
+    def body() -> int:
+        run(out_dir=args.out, duration_s=args.duration, record=not args.no_record)
+        return 0
+
+    return run_guarded(prog, body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

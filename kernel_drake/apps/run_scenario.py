@@ -1,0 +1,93 @@
+"""Run one scenario — a file, or the name of a shipped one (`kernel-drake run paper_frontal_push`) —
+and write, all together, into --out: logs.npz and summary.json, with --graphviz diagram.dot,
+with --plots the figure set of the paper's Figs. 7-10 for this run (figures/), with --record a
+standalone 3-D recording (recording.html), all from the same simulation. --set PATH=VALUE
+overrides a field without editing the file (e.g. --set pushes[0].peak_N=20 --set
+kernel.anchor=projected); the overrides are named in the summary. Prints the headline numbers
+(--json: the whole summary).
+
+Bad input prints one line naming the file, the field and the reason, and exits 2 with nothing
+written. A run that stops early (it blew up, left the joint ranges, ...) writes its outputs up to
+that moment, says why in one line and exits 3; an output that cannot be written exits 4.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+from pydrake.geometry import Meshcat
+
+from kernel_drake import plots
+from kernel_drake.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.data import scenario_file
+from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.recording import write_recording
+from kernel_drake.report import markdown_table
+from kernel_drake.results import write_npz
+from kernel_drake.scenario import load_scenario
+
+
+def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, overrides=()) -> dict:
+    """Simulate the scenario once; write its outputs together into `out_dir`; returns the summary."""
+    path = scenario_file(scenario_path)
+    scenario = load_scenario(path, overrides=overrides)
+    diagram, handles = build_diagram(scenario, source=str(path))
+    result = run_built(scenario, diagram, handles)
+    summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}
+    with OutputDirectory(out_dir) as staging:
+        write_npz(staging / "logs.npz", result)
+        write_json(staging / "summary.json", summary)
+        if graphviz:
+            dot = diagram.GetGraphvizString(max_depth=1)
+            write_file(staging / "diagram.dot", lambda p: p.write_text(dot))
+        if plots_:
+            plots.figure_set(result, staging / "figures")
+        if record:
+            write_recording(staging / "recording.html", result, scenario, Meshcat())
+    return summary
+
+
+def headline(summary: dict) -> str:
+    """The numbers one looks at first, as a table."""
+    m, t, d, k = summary["measured"], summary["theoretical"], summary["deviation"], summary["kernel"]
+    stopped = summary["stats"].get("stopped_early")
+    rows = [
+        ("measured orientation error, max", f"{m['orientation_error_rad']['max']:.3e}", "rad"),
+        ("theoretical orientation error, max", f"{t['orientation_error_rad']['max']:.3e}", "rad"),
+        ("deviation (measured vs theoretical), max", f"{d['orientation_rad']['max']:.3e}", "rad"),
+        ("measured position error, max norm", f"{m['position_error_mm']['max_norm']:.3f}", "mm"),
+        ("anchors (kernel trajectories)", k["anchors"], ""),
+        ("self-motion", k["status"], ""),
+        ("peak push", f"{summary['push']['peak_N']:.1f}", "N"),
+        ("torque saturated", "yes" if summary["torque_Nm"]["saturated"] else "no", ""),
+        ("stopped early", stopped["reason"] if stopped else "no", ""),
+    ]
+    return markdown_table(("quantity", "value", "unit"), rows)
+
+
+def main(argv=None, prog: str = "run_scenario") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (see diagrams/)")
+    parser.add_argument("--out", help="output directory (default: out/<scenario name>)")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a field")
+    parser.add_argument("--plots", action="store_true", help="also write the figures of this run (figures/)")
+    parser.add_argument("--record", action="store_true", help="also write a 3-D recording (recording.html)")
+    parser.add_argument("--graphviz", action="store_true", help="also write the diagram as diagram.dot")
+    parser.add_argument("--json", action="store_true", help="print the whole summary as JSON")
+    args = parser.parse_args(argv)
+    out = Path(args.out or Path("out") / Path(args.scenario).stem)
+
+    def body() -> int:
+        summary = run(scenario_path=args.scenario, out_dir=out, graphviz=args.graphviz, plots_=args.plots,
+                      record=args.record, overrides=args.set)  # fmt: skip
+        print(json.dumps(summary, indent=2) if args.json else headline(summary))
+        print(f"wrote {out}/ (logs.npz, summary.json" + ", figures/" * args.plots + ", recording.html" * args.record
+              + ", diagram.dot" * args.graphviz + ")")  # fmt: skip
+        return run_status(prog, args.scenario, summary)
+
+    return run_guarded(prog, body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
