@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernel_drake import plots
+from kernel_drake import method_plots
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.report import markdown_table
@@ -275,7 +275,7 @@ def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print) -> dic
     text = markdown(rows, result["goals"], result["comparisons"])
     with OutputDirectory(out) as staging:
         for push, figure in zip(PUSHES, figures):
-            plots.methods_orientation(staging / figure, push, runs, methods)
+            method_plots.methods_orientation(staging / figure, push, runs, methods)
         write_json(staging / "compare.json", result)
         write_file(staging / "compare.md", lambda p: p.write_text(text))
     log("\n" + text)

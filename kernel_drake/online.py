@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kernel_drake import plots
+from kernel_drake import method_plots
 from kernel_drake.diagram import simulate
 from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.scenario import ServoConfig, loads_scenario
@@ -88,7 +88,7 @@ def stability(*, out_dir, duration_s: float = 10.0, log=print) -> dict:
         "grows": [r for r in rows if oscillation_grows(r["oscillation_early_rad"], r["oscillation_late_rad"])],
     }
     with OutputDirectory(out) as staging:
-        plots.online_stability(staging / "online_stability.png", runs)
+        method_plots.online_stability(staging / "online_stability.png", runs)
         write_json(staging / "online_stability.json", result)
     log(f"wrote {out}/online_stability.png, {out}/online_stability.json; growing: {len(result['grows'])}")
     return result

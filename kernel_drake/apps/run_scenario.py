@@ -17,7 +17,7 @@ from pathlib import Path
 
 from pydrake.geometry import Meshcat
 
-from kernel_drake import plots
+from kernel_drake import run_figures
 from kernel_drake.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import scenario_file
 from kernel_drake.diagram import build_diagram, run_built
@@ -42,7 +42,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
             dot = diagram.GetGraphvizString(max_depth=1)
             write_file(staging / "diagram.dot", lambda p: p.write_text(dot))
         if plots_:
-            plots.figure_set(result, staging / "figures")
+            run_figures.figure_set(result, staging / "figures")
         if record:
             write_recording(staging / "recording.html", result, scenario, Meshcat())
     return summary

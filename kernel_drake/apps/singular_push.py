@@ -7,7 +7,7 @@ push and the orientation error. Writes singular_push.png and summary.json into -
 import sys
 from pathlib import Path
 
-from kernel_drake import plots
+from kernel_drake import method_plots
 from kernel_drake.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.diagram import build_diagram, run_built
@@ -47,7 +47,7 @@ def report(args, prog: str = "singular_push") -> int:
 
 def _write(staging, result, scenario, handles, summary) -> None:
     k = summary["kernel"]
-    plots.singular_push(
+    method_plots.singular_push(
         staging / "singular_push.png",
         result,
         name=scenario.name,
