@@ -21,6 +21,9 @@ dropped, `package://` resolved; Drake's log held back until the arm is built), t
   Actuators are kept in chain order (the servo's torque vector is in joint order).
   `Arm.added_actuators` names the new ones.
 * *Missing inertias* stay an error: every link moved by a chain joint must have mass.
+* *A force/torque sensor* (`sensor_between=[PARENT, CHILD]`, the scenario's `arm.sensor_between`):
+  an `ft_sensor` weld and sensor body inserted between two links (`kernel_drake.sensor_weld`).
+* *Package paths*: `model_path` may be `package://NAME/PATH` (`kernel_drake.model_packages`).
 """
 
 import contextlib
@@ -44,12 +47,13 @@ from kernel_drake.chain import (
     weld_side_joints,
 )
 from kernel_drake.config import scenario_error, scenario_numbers
+from kernel_drake.data import MODELS_DIR  # the shipped models (package data)
 from kernel_drake.model_file import ArmModelError, ModelFile, drake_log_held, named_source, parse, prepare
+from kernel_drake.model_packages import package_uri, resolve_model
 from kernel_drake.sensibility import sensibility
+from kernel_drake.sensor_weld import SENSOR_JOINT, insert_sensor_weld
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 DEFAULT_MODEL = MODELS_DIR / "vs6354b_7dof.urdf"
-SENSOR_JOINT = "ft_sensor"
 
 # Start configuration of the paper's experiments on the default arm (rad). The paper gives none;
 # `scripts/choose_start.py` reproduces the choice (tool in front at working height, the kernel
@@ -61,19 +65,27 @@ PAPER_START_Q_RAD = (0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 0.3)
 class ArmConfig:
     """The arm and where it starts."""
 
-    model: str = ""  # URDF/SDFormat path, relative to the scenario file; "" = the paper's arm
+    # URDF/SDFormat path, relative to the scenario file, or package://NAME/PATH; "" = the paper's arm
+    model: str = ""
     tool_frame: str = "tool"
     base_frame: str = ""  # "" = the model's root body
     q0_rad: list[float] = field(default_factory=lambda: list(PAPER_START_Q_RAD))
+    sensor_between: list[str] = field(default_factory=list)  # [PARENT, CHILD] links: an ft_sensor weld; [] = none
 
     def validate(self, source: str) -> None:
         scenario_numbers(source, "arm.q0_rad", self.q0_rad)
         if not self.tool_frame:
             raise scenario_error(source, "arm.tool_frame", "must not be empty")
+        links = self.sensor_between
+        if links and (len(links) != 2 or not all(links) or links[0] == links[1]):
+            raise scenario_error(source, "arm.sensor_between", f"expected [] or two different link names, got {links}")
 
     def model_arguments(self) -> dict:
         """The keyword arguments of `add_arm` / `load_arm` for this model."""
-        return {"model_path": self.model or None, "tool_frame": self.tool_frame, "base_frame": self.base_frame or None}
+        model = (package_uri(self.model) or self.model) if self.model else None
+        base = self.base_frame or None
+        return {"model_path": model, "tool_frame": self.tool_frame, "base_frame": base,
+                "sensor_between": list(self.sensor_between)}  # fmt: skip
 
     def start(self, arm, source: str) -> np.ndarray:
         """q0 checked against the model: its size, the joint limits, a non-singular start."""
@@ -185,15 +197,6 @@ class Arm:
         return [self.plant.get_body(i) for i in sorted(indices)]
 
 
-def _resolve_model(model_path) -> Path:
-    path = DEFAULT_MODEL if model_path is None else Path(model_path)
-    if not path.exists():  # a FIFO, device or directory: refused by name when it is read
-        raise ArmModelError(f"{path}: model file not found")
-    if path.suffix.lower() not in (".urdf", ".sdf", ".xml"):
-        raise ArmModelError(f"{path}: expected a URDF (.urdf) or SDFormat (.sdf) file")
-    return path
-
-
 # -- building the arm (before Finalize) ----------------------------------------------------------
 
 
@@ -206,6 +209,9 @@ def _weld_base(plant: MultibodyPlant, instance, path: Path, base_frame: str | No
         # The root of the model: the body that is no joint's child.
         children = {plant.get_joint(j).child_body().index() for j in plant.GetJointIndices(instance)}
         roots = [b for b in plant.GetBodyIndices(instance) if b not in children]
+        if not roots:  # the file welds its base to the world itself (a URDF link named "world")
+            joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
+            roots = [j.child_body().index() for j in joints if j.parent_body().index() == plant.world_body().index()]
         if len(roots) != 1:
             raise ArmModelError(f"{path}: cannot tell the base body; name it with base_frame")
         frame = plant.get_body(roots[0]).body_frame()
@@ -270,14 +276,16 @@ def _assemble(
     base_frame: str | None,
     package_paths,
     default_effort_limit_Nm: float | None,
+    sensor_between=(),
     scene_graph=None,
 ) -> Arm:
-    """Parse, weld the base and the side joints, complete the actuators, finalize, check."""
+    """Parse, weld the base and the side joints, insert a sensor weld, complete the actuators, finalize, check."""
     instance = parse(plant, path, model, package_paths)
     base = _weld_base(plant, instance, path, base_frame)
     tool = _tool(plant, instance, path, tool_frame)
     on_path = path_to_world(plant, path, tool)
     welded = weld_side_joints(plant, instance, path, {j.index() for j in on_path})
+    insert_sensor_weld(plant, instance, path, sensor_between)
     chain = [j for j in reversed(path_to_world(plant, path, tool)) if j.num_velocities() > 0]
     for joint in chain:
         if not isinstance(joint, RevoluteJoint):
@@ -321,17 +329,19 @@ def load_arm(
     base_frame: str | None = None,
     package_paths: Mapping | None = None,
     default_effort_limit_Nm: float | None = None,
+    sensor_between=(),
 ) -> Arm:
     """Load a serial revolute arm (default: the paper's 7-DOF arm) into a finalized plant.
 
-    `model_path`: URDF or SDFormat file (None: `models/vs6354b_7dof.urdf`); `tool_frame`:
-    the frame whose pose the kernel keeps; `base_frame`: the frame welded to the world
+    `model_path`: URDF or SDFormat file, or `package://NAME/PATH` (None: `models/vs6354b_7dof.urdf`);
+    `tool_frame`: the frame whose pose the kernel keeps; `base_frame`: the frame welded to the world
     (None: the model's root body); `package_paths`: {package name: folder} for `package://`
     URIs the model's own folders do not provide; `default_effort_limit_Nm`: the effort limit of
-    an actuator added to a joint whose model gives none. Third-party models: see the module
-    docstring. Raises ArmModelError naming the file and the reason.
+    an actuator added to a joint whose model gives none; `sensor_between`: [PARENT, CHILD] links
+    to insert an `ft_sensor` weld between (`kernel_drake.sensor_weld`; () = none). Third-party
+    models: see the module docstring. Raises ArmModelError naming the file and the reason.
     """
-    path = _resolve_model(model_path)
+    path, package_paths = resolve_model(model_path, package_paths, DEFAULT_MODEL)
     return _build(
         MultibodyPlant(time_step=0.0),
         path,
@@ -339,6 +349,7 @@ def load_arm(
         base_frame=base_frame,
         package_paths=package_paths,
         default_effort_limit_Nm=default_effort_limit_Nm,
+        sensor_between=sensor_between,
     )
 
 
@@ -351,12 +362,13 @@ def add_arm(
     time_step_s: float = 0.0,
     package_paths: Mapping | None = None,
     default_effort_limit_Nm: float | None = None,
+    sensor_between=(),
 ) -> Arm:
     """Add the arm, with a SceneGraph, to `builder`; the plant is named "arm.plant".
 
     Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant.
     """
-    path = _resolve_model(model_path)
+    path, package_paths = resolve_model(model_path, package_paths, DEFAULT_MODEL)
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=time_step_s), builder)
     plant.set_name("arm.plant")
     scene_graph.set_name("scene_graph")
@@ -367,5 +379,6 @@ def add_arm(
         base_frame=base_frame,
         package_paths=package_paths,
         default_effort_limit_Nm=default_effort_limit_Nm,
+        sensor_between=sensor_between,
         scene_graph=scene_graph,
     )

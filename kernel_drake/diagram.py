@@ -125,7 +125,7 @@ def _add_sensor(
         if scenario.servo.force_feedforward != "none":
             raise ScenarioError(
                 f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
-                "(set servo.force_feedforward: none, or use a model with that weld)"
+                "(insert one with arm.sensor_between: [PARENT_LINK, CHILD_LINK], or set servo.force_feedforward: none)"
             )
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
     sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))

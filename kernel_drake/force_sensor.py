@@ -94,7 +94,8 @@ class ForceSensorModel(LeafSystem):
         self._plant = plant
         self._n = arm.n
         self._context = plant.CreateDefaultContext()  # scratch for the tare's kinematics
-        self._joint_index = int(arm.sensor_joint.index())  # the port is indexed by JointIndex
+        # The port lists the joints in JointIndex order without removed ones (Drake's joint ordinal).
+        self._joint_index = list(plant.GetJointIndices()).index(arm.sensor_joint.index())
         self._frame_S = arm.sensor_frame
         # The bodies beyond the sensor, whose weight the tare removes; their composite centre of
         # mass in S moves with the joints beyond the weld, so it is computed at every sample.
