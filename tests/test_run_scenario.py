@@ -89,3 +89,54 @@ def test_a_failed_run_keeps_earlier_outputs_intact(tmp_path):
     assert run_script(bad, "--out", out).returncode == 2
     assert json.loads((out / "summary.json").read_text()) == {"earlier": True}
     assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
+
+
+def test_run_with_plots_and_record_writes_both_from_one_simulation(tmp_path, monkeypatch):
+    from kernel_drake.apps import run_scenario
+
+    simulations = []
+    real = run_scenario.run_built
+    monkeypatch.setattr(run_scenario, "run_built", lambda *a: simulations.append(1) or real(*a))
+    out = tmp_path / "out"
+    argv = ["paper_push_left", "--out", str(out), "--plots", "--record", "--set", "duration_s=0.6",
+            "--set", "pushes[0].start_s=0.1", "--set", "pushes[0].peak_N=20"]  # fmt: skip
+    assert run_scenario.main(argv) == 0
+    assert len(simulations) == 1, "one simulation for the logs, the figures and the recording"
+    assert {p.name for p in (out / "figures").iterdir()} == {"joints.png", "orientation.png", "tool_position.png",
+                                                             "sensor_wrench.png"}  # fmt: skip
+    assert (out / "recording.html").stat().st_size > 100_000
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["overrides"] == argv[-5::2] and summary["push"]["peak_N"] == pytest.approx(20.0)
+    assert summary["duration_s"] == pytest.approx(0.6)
+
+
+def test_a_run_reloads_from_its_directory_with_every_array(tmp_path):
+    from kernel_drake.apps import run_scenario
+    from kernel_drake.results import Run
+
+    out = tmp_path / "out"
+    assert run_scenario.main(["paper_frontal_push", "--out", str(out), "--set", "duration_s=0.3"]) == 0
+    run = Run.load(out)
+    logs = np.load(out / "logs.npz")
+    for key, value in run.arrays().items():
+        assert np.array_equal(value, logs[key]), key
+    assert run.summary()["kernel"] == json.loads((out / "summary.json").read_text())["kernel"]
+
+
+def test_the_anchor_count_comes_from_the_source_even_between_log_samples(tmp_path):
+    scenario = tmp_path / "often.yaml"
+    scenario.write_text("duration_s: 3.0\nlog_period_s: 0.005\nkernel: {period_s: 0.003, anchor: projected}\n")
+    result = run_script(scenario, "--out", tmp_path / "out", "--json")
+    assert result.returncode == 0, result.stderr
+    kernel = json.loads((tmp_path / "out" / "summary.json").read_text())["kernel"]
+    assert kernel["anchors"] == 1000 and len(kernel["anchor_times_s"]) == 1000
+    assert np.allclose(np.diff(kernel["anchor_times_s"]), 0.003)
+
+
+def test_overrides_are_checked_like_the_file(tmp_path):
+    for override, expected in [("kernel.anchr=projected", "kernel.anchr: unknown field (did you mean 'anchor'?)"),
+                               ("pushes[0].peak_N=abc", "pushes[0].peak_N: expected a float"),
+                               ("kernel.anchor", "expected PATH=VALUE")]:  # fmt: skip
+        result = run_script("paper_frontal_push", "--out", tmp_path / "out", "--set", override)
+        assert result.returncode == 2 and expected in result.stderr, result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
