@@ -7,26 +7,26 @@ A run that stops early is recorded up to then, and the exit code is 3.
 import sys
 from pathlib import Path
 
-from pydrake.geometry import Meshcat
-
 from kernel_drake.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.data import scenario_file
 from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.recording import write_recording
+from kernel_drake.recording import quiet_meshcat, write_recording
 from kernel_drake.scenario import load_scenario
 
 
 def run(*, scenario_path, out_path) -> dict:
     """Simulate the scenario and write its recording; returns the run's summary."""
+    scenario_path = scenario_file(scenario_path)
     scenario = load_scenario(scenario_path)
     result = run_built(scenario, *build_diagram(scenario, source=str(scenario_path)))
-    path = write_recording(out_path, result, scenario, Meshcat())
+    path = write_recording(out_path, result, scenario, quiet_meshcat())
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, {result.t_s[-1]:.2f} s recorded)")
     return result.summary()
 
 
 def main(argv=None, prog: str = "record") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("scenario", help="scenario YAML file (see diagrams/)")
+    parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (see diagrams/)")
     parser.add_argument("--out", help="HTML file to write (default: out/<scenario file name>.html)")
     args = parser.parse_args(argv)
     out = Path(args.out or Path("out") / f"{Path(args.scenario).stem}.html")

@@ -10,13 +10,11 @@ import sys
 import time
 from pathlib import Path
 
-from pydrake.geometry import Meshcat
-
 from kernel_drake import paper, paper_figures
 from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.recording import write_recording
+from kernel_drake.recording import quiet_meshcat, write_recording
 from kernel_drake.results import write_npz
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
 
@@ -43,7 +41,7 @@ def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple
 def write_outputs(staging: Path, runs: dict, scenarios: dict, *, record: bool, log=print) -> dict:
     """Logs, recordings and figures into `staging`; the written files, relative to it, by kind."""
     files = {"logs": [], "recordings": []}
-    meshcat = Meshcat() if record else None
+    meshcat = quiet_meshcat() if record else None
     for name, result in runs.items():
         files["logs"].append(str(write_npz(staging / "logs" / f"{name}.npz", result).relative_to(staging)))
         if record:

@@ -15,14 +15,12 @@ import json
 import sys
 from pathlib import Path
 
-from pydrake.geometry import Meshcat
-
 from kernel_drake import run_figures
 from kernel_drake.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import scenario_file
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.recording import write_recording
+from kernel_drake.recording import quiet_meshcat, write_recording
 from kernel_drake.report import markdown_table
 from kernel_drake.results import write_npz
 from kernel_drake.scenario import load_scenario
@@ -44,7 +42,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
         if plots_:
             run_figures.figure_set(result, staging / "figures")
         if record:
-            write_recording(staging / "recording.html", result, scenario, Meshcat())
+            write_recording(staging / "recording.html", result, scenario, quiet_meshcat())
     return summary
 
 
