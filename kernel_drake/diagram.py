@@ -172,12 +172,27 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) ->
     return monitors
 
 
-def _add_loggers(*, builder: DiagramBuilder, ports: dict, period_s: float) -> dict:
-    """A `LogVectorOutput` per port, named "log.<name>", every `period_s`."""
-    loggers = {}
-    for name, port in ports.items():
-        loggers[name] = LogVectorOutput(port, builder, publish_period=period_s)
-        loggers[name].set_name(f"log.{name}")
+def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W, monitors,
+                 period_s: float) -> dict:  # fmt: skip
+    """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
+    the anchor at the end of every integrator step (C++ only: a periodic sample at an update's own
+    time would come before the update, which Drake makes at the start of the next step)."""
+    ports = {
+        "x": arm.plant.get_state_output_port(),
+        "x_desired": source_system.GetOutputPort("x_desired"),
+        "anchor": source_system.GetOutputPort("anchor"),
+        "kernel_direction": source_system.GetOutputPort("kernel_direction"),
+        "tau": servo.GetOutputPort("tau"),
+        "z": servo.GetOutputPort("z"),
+        "saturated": servo.GetOutputPort("saturated"),
+        "wrench_sensor": wrench,
+        "push_W": push_W,
+        **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
+    }
+    loggers = {name: LogVectorOutput(port, builder, publish_period=period_s) for name, port in ports.items()}
+    loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_triggers={TriggerType.kPerStep})
+    for name, logger in loggers.items():
+        logger.set_name(f"log.{name}")
     return loggers
 
 
@@ -201,26 +216,8 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
-    logged = {
-        "x": arm.plant.get_state_output_port(),
-        "x_desired": kernel.GetOutputPort("x_desired"),
-        "anchor": kernel.GetOutputPort("anchor"),
-        "kernel_direction": kernel.GetOutputPort("kernel_direction"),
-        "tau": servo.GetOutputPort("tau"),
-        "z": servo.GetOutputPort("z"),
-        "saturated": servo.GetOutputPort("saturated"),
-        "wrench_sensor": wrench,
-        "push_W": push_W,
-        **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
-    }
-    loggers = _add_loggers(builder=builder, ports=logged, period_s=scenario.log_period_s)
-    # Every anchor, as the source took it: the anchor at the end of every integrator step (C++ only;
-    # a periodic sample at an update's own time would come before the update, which Drake makes
-    # at the start of the next step).
-    loggers["anchors"] = LogVectorOutput(
-        kernel.GetOutputPort("anchor"), builder, publish_triggers={TriggerType.kPerStep}
-    )
-    loggers["anchors"].set_name("log.anchors")
+    loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
+                           push_W=push_W, monitors=monitors, period_s=scenario.log_period_s)  # fmt: skip
     extra = {}
     if meshcat is not None:
         extra = add_visualization(

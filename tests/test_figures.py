@@ -222,8 +222,10 @@ def test_the_methods_plot_gives_every_method_its_own_style_and_names_overlaps(tm
 
 
 def test_plots_documents_every_figure_function():
+    modules = {"figure_set": run_figures, "methods_orientation": method_plots, "online_stability": method_plots,
+               "singular_push": method_plots}  # fmt: skip
     names = ("joints_figure", "orientation_figure", "position_error_figure", "tool_position_figure", "sensor_figure",
              "figure_set", "methods_orientation", "online_stability", "singular_push", "save")  # fmt: skip
     for name in names:
-        assert callable(getattr(plots, name)), name
+        assert callable(getattr(modules.get(name, plots), name)), name
         assert f"`{name}(" in plots.__doc__ or f"`{name}`" in plots.__doc__, name
