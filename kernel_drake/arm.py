@@ -341,16 +341,15 @@ def load_arm(
     to insert an `ft_sensor` weld between (`kernel_drake.sensor_weld`; () = none). Third-party
     models: see the module docstring. Raises ArmModelError naming the file and the reason.
     """
+    options = dict(tool_frame=tool_frame, base_frame=base_frame, default_effort_limit_Nm=default_effort_limit_Nm,
+                   sensor_between=sensor_between)  # fmt: skip
+    return _load(MultibodyPlant(time_step=0.0), model_path, package_paths, options)
+
+
+def _load(plant: MultibodyPlant, model_path, package_paths, options: dict, scene_graph=None) -> Arm:
+    """Resolve the model's path (`package://` included) and build the arm in `plant`."""
     path, package_paths = resolve_model(model_path, package_paths, DEFAULT_MODEL)
-    return _build(
-        MultibodyPlant(time_step=0.0),
-        path,
-        tool_frame=tool_frame,
-        base_frame=base_frame,
-        package_paths=package_paths,
-        default_effort_limit_Nm=default_effort_limit_Nm,
-        sensor_between=sensor_between,
-    )
+    return _build(plant, path, package_paths=package_paths, scene_graph=scene_graph, **options)
 
 
 def add_arm(
@@ -368,17 +367,9 @@ def add_arm(
 
     Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant.
     """
-    path, package_paths = resolve_model(model_path, package_paths, DEFAULT_MODEL)
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=time_step_s), builder)
     plant.set_name("arm.plant")
     scene_graph.set_name("scene_graph")
-    return _build(
-        plant,
-        path,
-        tool_frame=tool_frame,
-        base_frame=base_frame,
-        package_paths=package_paths,
-        default_effort_limit_Nm=default_effort_limit_Nm,
-        sensor_between=sensor_between,
-        scene_graph=scene_graph,
-    )
+    options = dict(tool_frame=tool_frame, base_frame=base_frame, default_effort_limit_Nm=default_effort_limit_Nm,
+                   sensor_between=sensor_between)  # fmt: skip
+    return _load(plant, model_path, package_paths, options, scene_graph)
