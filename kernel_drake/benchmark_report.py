@@ -259,6 +259,45 @@ def _accuracy_section(acc: dict) -> str:
     )
 
 
+STUDY_HEADER = _cells("how | wall (s) | × serial | scaling efficiency")
+STUDY_GOALS = (0.6, 0.05)  # a study on 2 workers within 0.6× the serial time; overhead within 5 % of a point
+
+
+def _study_section(st: dict | None) -> str:
+    if not st:
+        return ""
+    n, w, serial = st["points"], st["workers"], st["serial_s"]
+    rows = [
+        ("serial: `run_point` one after another, in one process", f"{serial:.2f}", "1.00", "—"),
+        (f"{w} workers, a LocalCluster started and closed with the study", f"{st['cold_s']:.2f}",
+         f"{st['cold_over_serial']:.2f}", f"{100 * st['efficiency_cold']:.0f} %"),
+        (f"{w} workers, a cluster already running (warmed; the faster of two runs)", f"{st['warm_s']:.2f}",
+         f"{st['warm_over_serial']:.2f}",
+         f"{100 * st['efficiency_warm']:.0f} %"),
+    ]  # fmt: skip
+    met = lambda ok: "met" if ok else "NOT met"  # noqa: E731
+    ratio, fraction = STUDY_GOALS
+    return _paragraphs(
+        f"## 7. Studies on Dask ({n} points of {st['scenario']}, {w} workers)",
+        markdown_table(STUDY_HEADER, rows),
+        f"A point takes {st['point_wall_s_median']:.3f} s (median) alone, "
+        f"{st.get('point_wall_s_median_on_workers', float('nan')):.3f} s on a worker while the others run one too "
+        "(what the cores give at once bounds the efficiency); resolving a point in the client "
+        f"(overrides applied, validated, hashed) {st['expand_ms_per_point']:.1f} ms. Scaling efficiency = serial / "
+        f"(workers × wall). The per-point overhead — scheduling, serialisation, writing the point file, the client's "
+        f"resolution — measured on the {st['tiny_points']} kinematic points of the start-posture sensitivity "
+        f"({st['tiny_point_ms_median']:.1f} ms of work each) on the warm cluster, (workers × wall − Σ point times) / "
+        f"points: {st['overhead_ms_per_point']:.1f} ms, {100 * st['overhead_fraction_of_paper_scenario']:.1f} % of "
+        f"a 3 s paper scenario (on the {n} paper points it is {st['overhead_ms_per_point_warm']:.0f} ms, which also "
+        "counts the idle worker at the end of the study).",
+        f"Goals: ≤ {ratio}× serial on {w} workers: {met(st['cold_over_serial'] <= ratio)} with the cluster's start, "
+        f"{met(st['warm_over_serial'] <= ratio)} warm; overhead ≤ {100 * fraction:.0f} % of a paper scenario: "
+        f"{met(st['overhead_fraction_of_paper_scenario'] <= fraction)}. Starting a LocalCluster and importing "
+        f"Drake in its workers is a fixed {st['cold_s'] - st['warm_s']:.1f} s, whatever the number of points. "
+        f"Load average (1 min) at the end: {st['load_average'][0]:.2f}.",
+    )
+
+
 def markdown(result: dict) -> str:
     """benchmark.md: every section, in the order of the measurements."""
     scenarios, scaling = result["paper_scenarios"], result["scaling"]
@@ -273,6 +312,7 @@ def markdown(result: dict) -> str:
             _reanchoring_section(scaling["reanchoring"]),
             _joints_section(scaling["joints"]),
             _accuracy_section(result["accuracy"]),
+            _study_section(result.get("study")),
         )
         + "\n"
     )

@@ -9,7 +9,8 @@ paper's predicted numbers depend on the choice.
 * `start_sensitivity` (`scripts/start_sensitivity.py`): for seeded paper-style postures, each with
   its own kinematically calibrated q7 rate (`kernel_drake.calibration.kinematic_rate`), the single
   trajectory's position error and the three trajectories' orientation error, as percentiles
-  beside the paper's numbers and ours.
+  beside the paper's numbers and ours. The postures are the points of a study
+  (diagrams/studies/start_sensitivity.yaml, evaluated by `planned_summary`) run on Dask.
 """
 
 from __future__ import annotations
@@ -20,13 +21,15 @@ from typing import NamedTuple
 import numpy as np
 
 from kernel_drake.arm import MODELS_DIR, PAPER_START_Q_RAD, load_arm
-from kernel_drake.calibration import kinematic_rate, planned_errors
+from kernel_drake.calibration import KINEMATIC_RATE_BRACKET_RAD_PER_S, kinematic_rate, planned_errors
 from kernel_drake.config import ConfigError
 from kernel_drake.paper import PAPER_NUMBERS
 from kernel_drake.postures import paper_style_postures
 from kernel_drake.report import markdown_table
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.sensibility import SingularConfigurationError, kernel_direction_from_jacobian, sensibility
+from kernel_drake.study import STUDIES_DIR, load_study
+from kernel_drake.study_dask import run_study
 
 ROUND_RAD = 0.05  # a chosen start is rounded to this (and re-checked)
 ARM8_MODEL = MODELS_DIR / "arm8_8dof.urdf"
@@ -184,24 +187,50 @@ def predicted(arm, q0) -> np.ndarray | None:
     return np.array([*p1, a3])
 
 
-def start_sensitivity(*, samples: int = 200, seed: int = 5) -> dict:
-    """The predictions of `samples` seeded paper-style starts: their 5th, 50th and 95th
-    percentiles, ours (from PAPER_START_Q_RAD) and the paper's, per SENSITIVITY_QUANTITIES."""
-    arm = load_arm()
-    postures = paper_style_postures(arm, np.random.default_rng(seed))
-    rows = []
-    while len(rows) < samples:
-        row = predicted(arm, next(postures))
-        if row is not None:
-            rows.append(row)
-    lo, med, hi = np.percentile(np.array(rows), [5, 50, 95], axis=0)
+def planned_summary(scenario, *, source: str, logs: bool = False):
+    """The `planned_errors` evaluation of a study point (`kernel_drake.study`): `predicted` from the
+    scenario's arm and start, as ({"predicted": {"position_error_mm": [x, y, z] of one trajectory,
+    "orientation_error_3_trajectories_rad": ...}}, None). Raises ConfigError (the point is invalid)
+    when the start cannot be calibrated or meets a singularity."""
+    arm = load_arm(**scenario.arm.model_arguments())
+    row = predicted(arm, scenario.arm.start(arm, source))
+    if row is None:
+        low, high = KINEMATIC_RATE_BRACKET_RAD_PER_S
+        raise ConfigError(f"{source}: arm.q0_rad: no q7 rate in [{low:g}, {high:g}] rad/s calibrates this start "
+                          "(or its kernel trajectory meets a singular configuration)")  # fmt: skip
+    return {
+        "predicted": {"position_error_mm": row[:3].tolist(), "orientation_error_3_trajectories_rad": float(row[3])}
+    }, None
+
+
+def start_sensitivity(*, samples: int = 200, seed: int = 5, out_dir=None, workers=None, scheduler=None, client=None,
+                      log=print) -> dict:  # fmt: skip
+    """The predictions of the first `samples` seeded paper-style starts that can be calibrated,
+    through the study diagrams/studies/start_sensitivity.yaml (`kernel_drake.study`; on Dask:
+    `client`, or `scheduler`, or a LocalCluster of `workers`; its points kept in `out_dir`,
+    default out/studies/start_sensitivity/): their 5th, 50th and 95th percentiles, ours (from
+    PAPER_START_Q_RAD) and the paper's, per SENSITIVITY_QUANTITIES."""
+    study = load_study(STUDIES_DIR / "start_sensitivity.yaml")
+    postures = study.axes[0].postures
+    postures.seed, postures.count = seed, samples
+    metrics = study.metric_paths()
+    while True:  # the postures that cannot be calibrated are rows too: draw more until enough are
+        table = run_study(study, out_dir=out_dir, client=client, workers=workers, scheduler=scheduler, plots=False,
+                          log=log)  # fmt: skip
+        ok = table[table["status"] == "ok"]
+        if len(ok) >= samples:
+            break
+        postures.count += samples - len(ok)
+    rows = ok[metrics].to_numpy(float)[:samples]
+    lo, med, hi = np.percentile(rows, [5, 50, 95], axis=0)
     return {
         "samples": len(rows),
         "paper": PAPER_SENSITIVITY,
-        "ours": predicted(arm, np.array(PAPER_START_Q_RAD)),
+        "ours": predicted(load_arm(), np.array(PAPER_START_Q_RAD)),
         "p5": lo,
         "median": med,
         "p95": hi,
+        "out_dir": table.attrs["out_dir"],
     }
 
 

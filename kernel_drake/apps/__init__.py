@@ -21,6 +21,7 @@ COMMANDS = {
     "choose-start": ("choose_start", "reproduce the choice of the paper arm's start configuration"),
     "choose-start-arm8": ("choose_start_arm8", "reproduce the choice of the 8-joint arm's start configuration"),
     "start-sensitivity": ("start_sensitivity", "how much the paper's predicted numbers depend on the start"),
+    "study": ("run_study", "a sweep of scenarios (a study file) on Dask: results.csv, point files, plots"),
 }
 
 

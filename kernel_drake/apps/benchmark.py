@@ -24,7 +24,9 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
    planned and measured anchors) and with the number of joints n (procedural serial arms of 7, 8,
    9, 12 joints from kernel_drake.serial_arm: kernel update µs and a 1 s scenario), with fits;
 6. accuracy beside speed: the frontal push under our default integrator, explicit Euler and RK3
-   (fixed 1 ms) against RK5 at accuracy 1e-10.
+   (fixed 1 ms) against RK5 at accuracy 1e-10;
+7. studies (kernel_drake.study): a 40-point study on 2 Dask workers against the same points run
+   one after another (scaling efficiency), and the per-point overhead of the study machinery.
 
 --quick finishes in about a minute (2 timed runs instead of 5, one instead of 3 in the scaling
 runs, fewer random configurations); the full run takes about 1.5 minutes on two idle cores. Nothing

@@ -6,11 +6,17 @@ trajectory drifts 0.1846 rad in 3 s (as for our start), then compute, kinematica
 theoretical trajectories of `KernelTrajectorySource`, planned anchors), the single trajectory's
 position error and the three-trajectory orientation error. Prints their spread (5th-95th
 percentiles) beside the paper's numbers and ours (`kernel_drake.starts.start_sensitivity`).
+
+The postures are the points of the study diagrams/studies/start_sensitivity.yaml, run on Dask
+(`kernel-drake study`): a LocalCluster of --workers processes (default one per core), or the
+running cluster at --scheduler tcp://HOST:PORT. Each posture's result is kept in --out (default
+out/studies/start_sensitivity/), so a rerun, or one with more --samples, computes only new ones.
 """
 
 import sys
 
 from kernel_drake import starts
+from kernel_drake.apps.run_study import worker_count
 from kernel_drake.cli import ArgumentParser, run_guarded
 
 
@@ -21,12 +27,17 @@ def main(argv=None, prog: str = "start_sensitivity") -> int:
         seed=5,
         samples_help="start configurations to calibrate",
     )
+    parser.add_argument("--out", help="the study's output directory (default: out/studies/start_sensitivity)")
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
 
 
 def report(args) -> int:
-    result = starts.start_sensitivity(samples=args.samples, seed=args.seed)
+    result = starts.start_sensitivity(
+        samples=args.samples, seed=args.seed, out_dir=args.out, workers=args.workers, scheduler=args.scheduler
+    )
     print(f"{result['samples']} start configurations, each with its own calibrated q7 rate")
     print(starts.sensitivity_table(result))
     return 0

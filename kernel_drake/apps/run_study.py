@@ -1,0 +1,85 @@
+"""Run a study — a sweep of scenarios (a base scenario, axes of field values; diagrams/studies/) — on
+Dask, and write into --out (default out/studies/<name>/): points/<key>.json as each point finishes,
+results.csv (one row per point: its axis values, status, reason, metrics, wall time), study.json
+(the study and the environment) and plots/ at the end.
+
+Without --scheduler it starts a LocalCluster on this machine (worker processes, one thread each,
+--workers of them, default one per core) and closes it at the end. With --scheduler
+tcp://HOST:PORT it submits to a running cluster, for example one started on this machine with
+
+    dask scheduler --host 127.0.0.1 --port 8786
+    dask worker tcp://127.0.0.1:8786 --nthreads 1      (once per worker process)
+
+(every worker needs kernel_drake installed; DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=1 where
+the scheduler starts makes a point whose worker dies run again once, as on a LocalCluster).
+
+A rerun resumes: a point whose file is on disk is not run again (--fresh runs every point again).
+A point that is invalid, blows up, stops on a criterion of its scenario or raises is a row with its
+status and reason, not a failure of the study (exit 0). A bad study file or argument exits 2 with
+one line, an output that cannot be written 4, Ctrl-C 130 (the points finished so far kept).
+"""
+
+import argparse
+import sys
+
+from kernel_drake.cli import EXIT_INTERRUPTED, ArgumentParser, run_guarded
+from kernel_drake.report import markdown_table
+from kernel_drake.study import STATUSES, load_study
+from kernel_drake.study_dask import run_study
+from kernel_drake.study_store import status_counts
+
+
+def worker_count(text: str) -> int:
+    """An argparse type: a number of worker processes, 1 to 1024."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of workers, got {text[:40]!r}") from None
+    if not 1 <= value <= 1024:
+        raise argparse.ArgumentTypeError(f"between 1 and 1024, got {value}")
+    return value
+
+
+def report(table, study) -> str:
+    """The status counts and, per metric, the range over the points that ran to the end."""
+    counts = status_counts(table)
+    lines = [markdown_table(("status", "points"), [(s, counts[s]) for s in STATUSES])]
+    ok = table[table["status"] == "ok"]
+    missing = [m for m in study.metric_paths() if len(ok) and ok[m].isna().all()]
+    if missing:
+        lines.append(f"note: in no point's summary (a misspelt path?): {', '.join(missing)}")
+    return "\n".join(lines)
+
+
+def main(argv=None, prog: str = "run_study") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("study", help="study YAML file, or the name of a shipped study (diagrams/studies/)")
+    parser.add_argument("--out", help="output directory (default: out/studies/<name>)")
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
+    parser.add_argument("--fresh", action="store_true", help="run every point again, even those on disk")
+    parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
+    args = parser.parse_args(argv)
+    if args.scheduler and args.workers:
+        parser.error("--workers: a running cluster (--scheduler) has its own workers")
+
+    def body() -> int:
+        study = load_study(args.study)
+        try:
+            table = run_study(study, out_dir=args.out, workers=args.workers, scheduler=args.scheduler,
+                              fresh=args.fresh, plots=not args.no_plots)  # fmt: skip
+        except KeyboardInterrupt:
+            print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",
+                  file=sys.stderr)  # fmt: skip
+            return EXIT_INTERRUPTED
+        print(report(table, study))
+        out = table.attrs["out_dir"]
+        print(f"ran {table.attrs['ran']} points, reused {table.attrs['reused']}; wrote {out}/results.csv, "
+              f"{out}/study.json, {out}/points/" + (f", {out}/plots/" if not args.no_plots else ""))  # fmt: skip
+        return 0
+
+    return run_guarded(prog, body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
