@@ -9,7 +9,9 @@ Checked at every integrator step by a `Simulator` monitor (`Watchdog`), in this 
 3. a joint moved faster than `stop.velocity_limit_factor` × its velocity limit — on by default;
 4. the measured tool pose left the tolerance the scenario states: orientation error above
    `stop.max_orientation_error_rad` or position error above `stop.max_position_error_m`, against
-   the start pose (0: no tolerance, the default);
+   the start pose, or its deviation from the theoretical pose (q_d through the model) above
+   `stop.max_deviation_rad` / `stop.max_deviation_m` (0: no tolerance, the default; the
+   "held" criterion of a force envelope);
 5. the run took longer than `stop.max_wall_time_s` of wall time.
 
 The first met ends the run (`EventStatus.ReachedTermination`) with one line saying what, when and
@@ -23,6 +25,7 @@ import numpy as np
 from pydrake.systems.framework import EventStatus
 
 from kernel_drake.config import scenario_error, scenario_number
+from kernel_drake.pose import angle_between
 
 BLOW_UP_LIMIT = 1e3  # a state entry (rad, rad/s) beyond this, or a non-finite one: the simulation blew up
 MAX_WALL_TIME_S = 3600.0  # no run may ask for more
@@ -38,10 +41,13 @@ class StopConfig:
     velocity_limit_factor: float = 1.0  # ... times this
     max_orientation_error_rad: float = 0.0  # measured tool orientation error against the start; 0 = none
     max_position_error_m: float = 0.0  # measured tool position error (norm) against the start; 0 = none
+    max_deviation_rad: float = 0.0  # angle between the measured and the theoretical tool orientation; 0 = none
+    max_deviation_m: float = 0.0  # distance between the measured and the theoretical tool point; 0 = none
     max_wall_time_s: float = 600.0  # the run's wall-time budget
 
     def validate(self, source: str) -> None:
-        for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m"):
+        for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m",
+                     "max_deviation_rad", "max_deviation_m"):  # fmt: skip
             scenario_number(source, f"stop.{name}", getattr(self, name), non_negative=True)
         scenario_number(source, "stop.velocity_limit_factor", self.velocity_limit_factor, positive=True)
         scenario_number(source, "stop.max_wall_time_s", self.max_wall_time_s, positive=True)
@@ -75,6 +81,8 @@ class Watchdog:
         self._X_ref = handles.X_ref
         self._pose = config.max_orientation_error_rad > 0 or config.max_position_error_m > 0
         self._monitor = handles.monitors["measured"]
+        self._theoretical = handles.monitors["theoretical"]
+        self._deviation = config.max_deviation_rad > 0 or config.max_deviation_m > 0
         self._deadline = np.inf
         self.stop: dict = {}
 
@@ -84,7 +92,8 @@ class Watchdog:
 
     def __call__(self, root_context):
         x = root_context.get_continuous_state_vector().CopyToVector()
-        reason = self._blown_up(x) or self._limits(x) or self._tool(root_context) or self._wall_time()
+        reason = (self._blown_up(x) or self._limits(x) or self._tool(root_context) or self._deviated(root_context)
+                  or self._wall_time())  # fmt: skip
         if reason is None:
             return EventStatus.Succeeded()
         criterion, text = reason
@@ -126,6 +135,23 @@ class Watchdog:
         if c.max_position_error_m and distance > c.max_position_error_m:
             return "position_tolerance", (f"the tool's position error reached {distance:.4g} m, beyond "
                                           f"stop.max_position_error_m = {c.max_position_error_m:g}")  # fmt: skip
+        return None
+
+    def _deviated(self, root_context):
+        """The measured tool pose against the theoretical one (the deviation of the paper's figures)."""
+        if not self._deviation:
+            return None
+        m, t = (monitor.GetOutputPort("pose_error").Eval(monitor.GetMyContextFromRoot(root_context))
+                for monitor in (self._monitor, self._theoretical))  # fmt: skip
+        c = self._config
+        angle = float(angle_between(t[1:5], m[1:5]))
+        if c.max_deviation_rad and angle > c.max_deviation_rad:
+            return "orientation_deviation", (f"the tool's orientation deviated {angle:.4g} rad from the theoretical "
+                                             f"one, beyond stop.max_deviation_rad = {c.max_deviation_rad:g}")  # fmt: skip
+        distance = float(np.linalg.norm(m[5:8] - t[5:8]))
+        if c.max_deviation_m and distance > c.max_deviation_m:
+            return "position_deviation", (f"the tool point deviated {distance:.4g} m from the theoretical one, "
+                                          f"beyond stop.max_deviation_m = {c.max_deviation_m:g}")  # fmt: skip
         return None
 
     def _wall_time(self):

@@ -156,3 +156,16 @@ def test_files_are_written_atomically(tmp_path):
         write_file(target, failing)
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["summary.json"], "no temporary file left behind"
+
+
+def test_a_deviation_tolerance_stops_a_yielding_arm_but_not_the_kernel_drift():
+    """stop.max_deviation_*: measured against theoretical (the envelope's "held" criterion)."""
+    push = "pushes: [{direction: left, peak_N: 20.0, start_s: 0.1}]\n"
+    yielding = simulate(loads_scenario("duration_s: 2.0\nkernel: {rate_rad_per_s: [0.0]}\n"
+                                       "stop: {max_deviation_rad: 0.003}\n" + push))  # fmt: skip
+    stop = yielding.stats["stopped_early"]
+    assert stop["criterion"] == "orientation_deviation" and 0.1 < stop["at_s"] < 1.0
+    assert yielding.deviation()[0][-1] == pytest.approx(0.003, rel=0.1), "stopped as it crossed the tolerance"
+    drifting = simulate(loads_scenario("duration_s: 2.0\nstop: {max_deviation_rad: 0.003, max_deviation_m: 0.001}\n"))
+    assert drifting.stats["stopped_early"] is None
+    assert drifting.orientation_error_rad["theoretical"].max() > 0.05, "the drift itself is no deviation"
