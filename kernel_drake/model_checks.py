@@ -30,6 +30,8 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from kernel_drake.config import excerpt
+
 MAX_LINKS = 1000  # links, and joints, of one model
 MAX_MAGNITUDE = 1e9  # |number| of a length, angle, mass, inertia, size, gain (SI units)
 MIN_AXIS_NORM = 1e-6
@@ -43,11 +45,6 @@ _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
 class ModelProblem(ValueError):
     """One thing wrong with the model: `<owner>: <field>: <reason>` (without the file)."""
-
-
-def shown(text: str, limit: int = 40) -> str:
-    """`text` quoted for a one-line message, cut to `limit` characters."""
-    return repr(text if len(text) <= limit else text[:limit] + "…")
 
 
 # -- numbers --------------------------------------------------------------------------------------
@@ -96,20 +93,20 @@ def numbers(text: str, counts: tuple, rule=_any) -> list[float]:
     tokens = text.split()
     if len(tokens) not in counts:
         wanted = " or ".join(str(c) for c in counts if c)
-        raise ModelProblem(f"{shown(text)} is not {wanted} number{'' if counts == (1,) else 's'}")
+        raise ModelProblem(f"{excerpt(text)} is not {wanted} number{'' if counts == (1,) else 's'}")
     values = []
     for token in tokens:
         value = float(token) if _NUMBER.fullmatch(token) else math.nan
         if not math.isfinite(value):
-            raise ModelProblem(f"{shown(token)} is not a finite number")
+            raise ModelProblem(f"{excerpt(token)} is not a finite number")
         if rule not in _UNBOUNDED and abs(value) > MAX_MAGNITUDE:
-            raise ModelProblem(f"{shown(token)} is out of range (at most {MAX_MAGNITUDE:g} in magnitude)")
+            raise ModelProblem(f"{excerpt(token)} is out of range (at most {MAX_MAGNITUDE:g} in magnitude)")
         if 0 < abs(value) < sys.float_info.min:
-            raise ModelProblem(f"{shown(token)} is subnormal (below {sys.float_info.min:.3g} in magnitude)")
+            raise ModelProblem(f"{excerpt(token)} is subnormal (below {sys.float_info.min:.3g} in magnitude)")
         values.append(value)
     reason = rule(values) if values else None
     if reason:
-        raise ModelProblem(f"{shown(text)} {reason}")
+        raise ModelProblem(f"{excerpt(text)} {reason}")
     return values
 
 
@@ -119,7 +116,7 @@ def _name(tag: str) -> str:
 
 def owner_name(element: ET.Element) -> str:
     """`link 'link5'`, `joint 'joint3'`: the owner of a field as the messages name it."""
-    return f"{_name(element.tag)} {shown(element.get('name') or '')}"
+    return f"{_name(element.tag)} {excerpt(element.get('name') or '')}"
 
 
 def _check_fields(owner: ET.Element, fields, *, in_text: bool) -> dict:
@@ -290,7 +287,7 @@ def _check_tree(links, edges) -> None:
     for joint, parent, child in edges:
         if child in parent_of:
             raise ModelProblem(
-                f"{owner_name(joint)}: child: link {shown(child)} is already the child of "
+                f"{owner_name(joint)}: child: link {excerpt(child)} is already the child of "
                 f"{owner_name(parent_of[child][0])}: a closed chain (only trees are supported)"
             )
         parent_of[child] = (joint, parent)
@@ -299,7 +296,7 @@ def _check_tree(links, edges) -> None:
         walked, link = {}, start
         while link in parent_of and link not in reaches_root:
             if link in walked:
-                names = [shown(name) for name in walked]
+                names = [excerpt(name) for name in walked]
                 cycle = ", ".join(names[:5]) + (", …" if len(names) > 5 else "")
                 raise ModelProblem(
                     f"{owner_name(parent_of[link][0])}: child: the joints form a cycle through links {cycle}"
@@ -334,7 +331,7 @@ def _check_urdf(robot: ET.Element) -> None:
         parent, child = (_joint_end(joint, end, in_text=False) for end in ("parent", "child"))
         for end, name in (("parent", parent), ("child", child)):
             if name not in links and not (end == "parent" and name == "world"):
-                raise ModelProblem(f"{owner_name(joint)}: {end}: no link {shown(name)}")
+                raise ModelProblem(f"{owner_name(joint)}: {end}: no link {excerpt(name)}")
         edges.append((joint, parent, child))
     _check_tree(links, edges)
     for tag, fields in _URDF_OTHER.items():
@@ -364,7 +361,7 @@ def _check_sdf_model(model: ET.Element) -> None:
         parent, child = (_joint_end(joint, end, in_text=True) for end in ("parent", "child"))
         for end, name in (("parent", parent), ("child", child)):
             if name not in links and name not in frames and name != "world" and "::" not in name:
-                raise ModelProblem(f"{owner_name(joint)}: {end}: no link or frame {shown(name)}")
+                raise ModelProblem(f"{owner_name(joint)}: {end}: no link or frame {excerpt(name)}")
         if child in links:  # frames and nested models' links are Drake's to resolve
             edges.append((joint, parent if parent in links else "world", child))
     _check_tree(links, edges)

@@ -42,7 +42,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
-from kernel_drake.model_checks import DRAKE, ModelProblem, check_model, owner_name, shown
+from kernel_drake.config import excerpt
+from kernel_drake.model_checks import DRAKE, ModelProblem, check_model, owner_name
 
 MAX_MODEL_BYTES = 20_000_000  # a model file (20 MB)
 MAX_MESH_BYTES = 50_000_000  # one visual mesh, or one file it names (.mtl, texture, buffer)
@@ -119,7 +120,7 @@ def parse_xml(data: bytes) -> tuple[ET.Element, str]:
         raise ModelProblem(f"XML: not UTF-8 text (byte {error.start})") from None
     declared = re.match(r"\ufeff?\s*<\?xml[^>]*?encoding\s*=\s*[\"']([^\"']*)", text)
     if declared and declared.group(1).lower() not in ("utf-8", "utf8", "us-ascii", "ascii"):
-        raise ModelProblem(f"XML: encoding {shown(declared.group(1))}: only UTF-8 is accepted")
+        raise ModelProblem(f"XML: encoding {excerpt(declared.group(1))}: only UTF-8 is accepted")
     if re.search(r"<!\s*(DOCTYPE|ENTITY)", text, re.IGNORECASE):
         raise ModelProblem("XML: a <!DOCTYPE> or <!ENTITY> declaration is not accepted (entities are not expanded)")
     root = None
@@ -137,9 +138,9 @@ def parse_xml(data: bytes) -> tuple[ET.Element, str]:
 
 def _check_namespace(prefix: str, uri: str) -> None:
     if prefix == "" and uri:
-        raise ModelProblem(f"XML: a default namespace ({shown(uri)}) is not accepted")
+        raise ModelProblem(f"XML: a default namespace ({excerpt(uri)}) is not accepted")
     if (prefix == "drake") != (uri == DRAKE[1:-1]):
-        raise ModelProblem(f"XML: namespace prefix {prefix!r} bound to {shown(uri)}: use xmlns:drake={DRAKE[1:-1]!r}")
+        raise ModelProblem(f"XML: namespace prefix {prefix!r} bound to {excerpt(uri)}: use xmlns:drake={DRAKE[1:-1]!r}")
 
 
 # -- the model's XML ----------------------------------------------------------------------------
@@ -221,7 +222,7 @@ def prepare(path: Path) -> ModelFile:
         root, text = parse_xml(read_bounded(path, MAX_MODEL_BYTES))
         file_type = {"robot": "urdf", "sdf": "sdf"}.get(root.tag)
         if file_type is None:
-            raise ModelProblem(f"root element {shown(root.tag)}: must be <robot> (URDF) or <sdf> (SDFormat)")
+            raise ModelProblem(f"root element {excerpt(root.tag)}: must be <robot> (URDF) or <sdf> (SDFormat)")
         model = ModelFile(file_type)
         model.rewritten = (_rewrite_urdf if file_type == "urdf" else _rewrite_sdf)(root, path.parent, model)
         check_model(root, file_type)

@@ -199,9 +199,8 @@ def _typed(tree, source: str) -> Scenario:
     scenario = load_typed(Scenario, top, where="", source=source, error=ScenarioError)
     for key, schema in SECTIONS.items():
         if key in tree:  # over the scenario's defaults (ours for the simulator, not Drake's)
-            defaults = getattr(Scenario(), key)
             setattr(scenario, key, load_typed(schema, tree[key], where=key, source=source, error=ScenarioError,
-                                              defaults=defaults))  # fmt: skip
+                                              defaults=getattr(scenario, key)))  # fmt: skip
     if "pushes" in tree:
         pushes = tree["pushes"]
         if not isinstance(pushes, list):

@@ -1,10 +1,18 @@
-"""Shared by the tests: file locations, subspace projectors, the kernel checks."""
+"""Shared by the tests: file locations, subspace projectors, the kernel checks, running the
+scripts, the third-party Panda, reading and screenshotting recordings."""
 
+import base64
 import contextlib
+import importlib.metadata
 import os
+import re
 import resource
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
+import matplotlib.image
 import numpy as np
 
 from kernel_drake.sensibility import kernel_svd
@@ -59,3 +67,41 @@ def working_directory(path):
         yield
     finally:
         os.chdir(previous)
+
+
+def run_script(name: str, *args, timeout: float = 120, cwd=ROOT) -> subprocess.CompletedProcess:
+    """`python scripts/<name>.py ARGS` in a subprocess (text output captured)."""
+    command = [sys.executable, str(SCRIPTS / f"{name}.py"), *map(str, args)]
+    return subprocess.run(command, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def panda_urdf() -> Path | None:
+    """The Franka Panda URDF of the example-robot-data wheel (a test extra), or None."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    path = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"))
+    return path if path.is_file() else None
+
+
+def recording_blobs(html: str) -> list[bytes]:
+    """The Meshcat commands a standalone recording inlines (msgpack, base64 in the HTML)."""
+    return [base64.b64decode(b) for b in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)]
+
+
+def chromium() -> str | None:
+    return shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+
+
+def screenshot(html: Path, png: Path, profile: Path, budget_ms: int = 1500) -> np.ndarray:
+    """An 800×600 RGB screenshot of a page by headless Chromium (software GL)."""
+    command = [
+        chromium(), "--headless=new", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
+        "--use-angle=swiftshader", "--run-all-compositor-stages-before-draw", f"--virtual-time-budget={budget_ms}",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
+        f"--user-data-dir={profile}", "--window-size=800,600", f"--screenshot={png}", html.as_uri(),
+    ]  # fmt: skip
+    subprocess.run(command, capture_output=True, timeout=90)
+    assert png.exists(), f"chromium wrote no screenshot of {html.name}"
+    return matplotlib.image.imread(png)[..., :3]

@@ -1,9 +1,6 @@
 """Beyond the paper: online kernel trajectories, drift-free self-motion, the conventional methods."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +15,7 @@ from kernel_drake.postures import is_paper_style
 from kernel_drake.scenario import ScenarioError, loads_scenario
 from kernel_drake.sensibility import jacobian
 
-ROOT = Path(__file__).resolve().parent.parent
+from helpers import run_script
 
 
 def theoretical_drift(text):
@@ -143,8 +140,7 @@ def test_online_options_are_validated():
 
 
 def run_compare_methods(*args):
-    script = ROOT / "scripts" / "compare_methods.py"
-    return subprocess.run([sys.executable, str(script), *args], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    return run_script("compare_methods", *args, timeout=600)
 
 
 @pytest.mark.slow

@@ -3,11 +3,8 @@ Panda from PyPI (example-robot-data), and third-party model quirks (no transmiss
 inertias, collision meshes Drake cannot use, gripper joints, package:// URIs)."""
 
 import copy
-import importlib.metadata
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +24,7 @@ from kernel_drake.sensibility import (
     sensibility,
 )
 
-from helpers import assert_kernel_of_system_3
+from helpers import assert_kernel_of_system_3, panda_urdf, run_script
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -38,17 +35,7 @@ ARM8_RATES = np.array([0.25876, -0.25876])
 ARM8_SCENARIOS = sorted((ROOT / "diagrams").glob("arm8_*.yaml"))
 
 
-def _panda_urdf() -> Path | None:
-    """The Franka Panda URDF of the example-robot-data wheel (a test extra), or None."""
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return None
-    path = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"))
-    return path if path.is_file() else None
-
-
-PANDA = _panda_urdf()
+PANDA = panda_urdf()
 PANDA_TOOL = "panda_hand_tcp"
 PANDA_Q0 = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4])  # Franka's "ready" pose
 PANDA_INDEPENDENT = ("panda_joint7",)
@@ -225,12 +212,7 @@ def test_arm8_scenario_runs_with_the_run_scenario_script(tmp_path):
     text = text.replace("duration_s: 3.0", "duration_s: 0.3").replace("../models/arm8_8dof.urdf", str(ARM8))
     scenario = tmp_path / "arm8_short.yaml"
     scenario.write_text(text)
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    result = run_script("run_scenario", scenario, "--out", tmp_path / "out")
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["scenario"] == "arm8_frontal_push" and summary["kernel"]["anchors"] == 1

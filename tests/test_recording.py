@@ -3,18 +3,11 @@ joint readout, the tool paths magnified (×100 by default) in their own colours,
 magenta with its scale; Meshcat prints nothing; the Panda's recording stays within 5 MB; and a
 headless Chromium screenshot shows the ghost and the magnified paths."""
 
-import base64
 import html as html_text
-import importlib.metadata
 import logging
 import os
-import re
-import shutil
 import struct
-import subprocess
-from pathlib import Path
 
-import matplotlib.image
 import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
@@ -22,6 +15,8 @@ from pydrake.geometry import Meshcat
 from kernel_drake import paper, recording, recording_scene
 from kernel_drake.diagram import simulate
 from kernel_drake.scenario import load_scenario, loads_scenario
+
+from helpers import chromium, panda_urdf, recording_blobs, screenshot
 
 KINDS = ("theoretical", "measured")
 
@@ -75,8 +70,7 @@ def unpack(data: bytes):
 
 
 def commands(html: str) -> list[dict]:
-    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
-    return [unpack(base64.b64decode(b)) for b in blobs]
+    return [unpack(blob) for blob in recording_blobs(html)]
 
 
 def objects(html: str) -> dict:
@@ -220,16 +214,7 @@ def test_write_recording_prints_nothing(short_run, tmp_path, capfd, caplog):
 # -- size -------------------------------------------------------------------------------------
 
 
-def _panda_urdf() -> Path | None:
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return None
-    path = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"))
-    return path if path.is_file() else None
-
-
-PANDA = _panda_urdf()
+PANDA = panda_urdf()
 
 
 @pytest.mark.skipif(PANDA is None, reason="example-robot-data (the Franka Panda URDF) is not installed")
@@ -287,36 +272,6 @@ def test_stl_meshes_which_meshcat_cannot_show_are_read_as_triangles(tmp_path):
 
 
 # -- a real browser ---------------------------------------------------------------------------
-
-
-def chromium():
-    return shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
-
-
-def screenshot(html: Path, png: Path, profile: Path, budget_ms: int = 5000) -> np.ndarray:
-    """As tests/test_reproduce.py's `screenshot`, with a virtual-time budget past the end of a
-    1-s animation (it plays on load): the last frame."""
-    command = [
-        chromium(),
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--enable-unsafe-swiftshader",
-        "--use-angle=swiftshader",
-        "--run-all-compositor-stages-before-draw",
-        f"--virtual-time-budget={budget_ms}",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--no-first-run",
-        f"--user-data-dir={profile}",
-        "--window-size=800,600",
-        f"--screenshot={png}",
-        html.as_uri(),
-    ]
-    subprocess.run(command, capture_output=True, timeout=90)
-    assert png.exists(), f"chromium wrote no screenshot of {html.name}"
-    return matplotlib.image.imread(png)[..., :3]
 
 
 def colour_counts(image: np.ndarray) -> dict:

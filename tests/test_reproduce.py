@@ -1,14 +1,9 @@
 """scripts/reproduce_paper.py: every promised file, well-formed; the paper's orderings; the
 recordings render an arm in a real (headless) browser."""
 
-import base64
 import json
 import os
 import re
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import matplotlib.image
 import numpy as np
@@ -16,7 +11,8 @@ import pytest
 
 from kernel_drake import paper
 
-ROOT = Path(__file__).resolve().parent.parent
+from helpers import ROOT, chromium, recording_blobs, run_script, screenshot
+
 EXPERIMENTS = paper.EXPERIMENTS
 pytestmark = pytest.mark.slow  # one full reproduction (with recordings) shared by the module
 FIGURES = (3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
@@ -25,13 +21,7 @@ FIGURES = (3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "reproduce_paper.py"), "--out", str(out)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    result = run_script("reproduce_paper", "--out", out, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     return out, result.stdout
 
@@ -91,10 +81,6 @@ def test_the_orderings_the_paper_found_hold(reproduction):
     assert all(summary["orderings"].values()), summary["orderings"]
 
 
-def decoded_commands(html: str) -> list[bytes]:
-    return [base64.b64decode(b) for b in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)]
-
-
 def test_each_recording_is_standalone_with_the_animation(reproduction):
     out, _ = reproduction
     for name in EXPERIMENTS:
@@ -103,7 +89,7 @@ def test_each_recording_is_standalone_with_the_animation(reproduction):
         html = path.read_text()
         assert "<html" in html and "</html>" in html
         assert not re.search(r"<script[^>]+src=\"http", html), "the viewer's JavaScript is inlined"
-        commands = decoded_commands(html)
+        commands = recording_blobs(html)
         animations = [c for c in commands if b"set_animation" in c[:40]]
         assert len(animations) == 1, name
         for track in (b"link7", b"push", b"path/measured"):
@@ -115,34 +101,6 @@ def test_logs_are_saved_per_experiment(reproduction):
     for name in EXPERIMENTS:
         logs = np.load(out / "logs" / f"{name}.npz")
         assert logs["q_rad"].shape[1] == 7 and logs["t_s"][-1] == pytest.approx(3.0)
-
-
-def chromium():
-    return shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
-
-
-def screenshot(html: Path, png: Path, profile: Path) -> np.ndarray:
-    command = [
-        chromium(),
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--enable-unsafe-swiftshader",
-        "--use-angle=swiftshader",
-        "--run-all-compositor-stages-before-draw",
-        "--virtual-time-budget=1500",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--no-first-run",
-        f"--user-data-dir={profile}",
-        "--window-size=800,600",
-        f"--screenshot={png}",
-        html.as_uri(),
-    ]
-    subprocess.run(command, capture_output=True, timeout=90)
-    assert png.exists(), f"chromium wrote no screenshot of {html.name}"
-    return matplotlib.image.imread(png)[..., :3]
 
 
 @pytest.mark.skipif(
@@ -173,15 +131,9 @@ def test_record_script_writes_a_standalone_recording_of_any_scenario(tmp_path):
         .replace("../models/", str(ROOT / "models") + "/")
     )
     out = tmp_path / "x.html"
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "record.py"), str(scenario), "--out", str(out)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    result = run_script("record", scenario, "--out", out, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
-    animations = [c for c in decoded_commands(out.read_text()) if b"set_animation" in c[:40]]
+    animations = [c for c in recording_blobs(out.read_text()) if b"set_animation" in c[:40]]
     assert len(animations) == 1 and b"link8" in animations[0]
 
 

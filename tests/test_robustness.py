@@ -1,8 +1,6 @@
 """Singularities, limits, saturation, sensor faults, blow-ups: handled, tested, reported."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -11,7 +9,7 @@ from kernel_drake.diagram import simulate
 from kernel_drake.outputs import OutputError, write_file
 from kernel_drake.scenario import load_scenario, loads_scenario
 
-from helpers import ROOT
+from helpers import ROOT, run_script
 
 HOLD_PUSH = "pushes: [{direction: left, peak_N: 10.0, start_s: 0.2, rise_s: 0.2, hold_s: 1.0, fall_s: 0.2}]\n"
 STILL = "duration_s: 2.5\nkernel: {rate_rad_per_s: [0.0]}\nservo: {force_feedforward: last_link}\n"
@@ -127,13 +125,7 @@ def test_a_blow_up_stops_the_run_keeps_the_logs_and_exits_3(tmp_path):
     scenario = tmp_path / "unstable.yaml"
     scenario.write_text("duration_s: 1.0\nservo: {period_s: 0.0, bandwidth_rad_per_s: 5000.0}\n")
     out = tmp_path / "out"
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(out)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    result = run_script("run_scenario", scenario, "--out", out)
     assert result.returncode == 3, result.stderr
     assert "blew up" in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1

@@ -1,27 +1,23 @@
 """scripts/run_scenario.py end to end, in a subprocess: outputs, and bad input."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-SCRIPT = ROOT / "scripts" / "run_scenario.py"
+from helpers import DIAGRAMS, ROOT
+from helpers import run_script as run_named_script
 
 
 def run_script(*args, cwd=ROOT):
-    return subprocess.run(
-        [sys.executable, str(SCRIPT), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=120
-    )
+    """scripts/run_scenario.py ARGS in a subprocess."""
+    return run_named_script("run_scenario", *args, cwd=cwd)
 
 
 def test_writes_logs_summary_and_graphviz(tmp_path):
     scenario = tmp_path / "short.yaml"
     scenario.write_text(
-        (ROOT / "diagrams" / "paper_frontal_push.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.8")
+        (DIAGRAMS / "paper_frontal_push.yaml").read_text().replace("duration_s: 3.0", "duration_s: 0.8")
     )
     out = tmp_path / "out"
     result = run_script(scenario, "--out", out, "--graphviz", "--json")
