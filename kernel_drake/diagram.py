@@ -24,6 +24,7 @@ from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogV
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_sensor import ForceSensorModel
+from kernel_drake.hardware_diagram import HardwareParts, add_hardware, add_sensor_imperfections
 from kernel_drake.kernel_law import LinearKernelLaw
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.monitor import OrientationErrorMonitor
@@ -51,6 +52,7 @@ class Handles:
     X_ref: object
     q0: np.ndarray
     extra: dict = field(default_factory=dict)
+    hardware: HardwareParts | None = None
 
     @property
     def plant(self):
@@ -96,15 +98,23 @@ def _add_trajectory_source(
 
 
 def _add_servo(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, source_system: AnchoredTrajectorySource
+    *,
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    arm: Arm,
+    q0,
+    source_system: AnchoredTrajectorySource,
+    model: Arm | None = None,
 ) -> tuple[ServoWithCorrections, ServoGains]:
-    """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0)."""
+    """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
+    `model` is the servo's model of the arm (default: the arm itself, `kernel_drake.model_error`)."""
     v = scenario.servo
-    gains = ServoGains.from_config(arm, q0, v)
+    model = arm if model is None else model
+    gains = ServoGains.from_config(model, q0, v)
     servo = builder.AddNamedSystem(
         "servo",
         ServoWithCorrections(
-            arm,
+            model,
             gains,
             period_s=v.period_s,
             gravity_compensation=v.gravity_compensation,
@@ -117,7 +127,7 @@ def _add_servo(
 
 
 def _add_sensor(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str, x_measured: OutputPort | None = None
 ) -> tuple[ForceSensorModel | None, OutputPort]:
     """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one."""
     c, plant = scenario.sensor, arm.plant
@@ -130,7 +140,9 @@ def _add_sensor(
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
     sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("x_measured"))
+    builder.Connect(
+        plant.get_state_output_port() if x_measured is None else x_measured, sensor.GetInputPort("x_measured")
+    )
     if c.noise_std:
         noise = builder.AddNamedSystem(
             "force_sensor.noise", RandomSource(RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s)
@@ -148,14 +160,17 @@ def _add_pushes(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> tup
     return push, push.GetOutputPort("force_W")
 
 
-def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort) -> None:
-    """source → servo → plant, the plant state back to both, the sensor's wrench to the servo."""
+def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort,
+                          hardware: HardwareParts | None = None) -> None:  # fmt: skip
+    """source → servo → plant, the plant state back to both, the sensor's wrench to the servo
+    (with `hardware`: the state as the encoders read it, the torque through the drives)."""
     plant, n = arm.plant, arm.n
-    state = plant.get_state_output_port()
+    state = plant.get_state_output_port() if hardware is None else hardware.x_measured
     builder.Connect(state, servo.GetInputPort("x_measured"))
     builder.Connect(source_system.GetOutputPort("x_desired"), servo.GetInputPort("x_desired"))
     builder.Connect(source_system.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
-    builder.Connect(servo.GetOutputPort("tau"), plant.get_actuation_input_port())
+    builder.Connect(servo.GetOutputPort("tau"), plant.get_actuation_input_port() if hardware is None
+                    else hardware.actuation)  # fmt: skip
     builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(state, split.get_input_port())
@@ -211,10 +226,15 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     kernel = _add_trajectory_source(
         builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
     )
-    servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel)
-    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source)
+    hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0, source=source)
+    servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
+                              model=hardware.model)  # fmt: skip
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source,
+                                 x_measured=hardware.x_measured)  # fmt: skip
+    wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
-    _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
+    _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
+                          hardware=hardware)  # fmt: skip
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                            push_W=push_W, monitors=monitors, period_s=scenario.log_period_s)  # fmt: skip
@@ -237,6 +257,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         X_ref=X_ref,
         q0=q0,
         extra=extra,
+        hardware=hardware,
     )
 
 
@@ -249,6 +270,8 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
     plant = handles.plant
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.q0)
+    if handles.hardware is not None:  # the unmodelled payload, in the true plant only
+        handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
     return simulator
 
 

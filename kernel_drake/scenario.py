@@ -23,6 +23,7 @@ from kernel_drake.config import (
     scenario_number,
 )
 from kernel_drake.force_sensor import SensorConfig
+from kernel_drake.hardware import HardwareConfig
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.kernel_source import KernelConfig
 from kernel_drake.overrides import apply as apply_overrides
@@ -107,6 +108,7 @@ class Scenario:
     sensor: SensorConfig = field(default_factory=SensorConfig)
     pushes: list[PushConfig] = field(default_factory=list)
     stop: StopConfig = field(default_factory=StopConfig)
+    hardware: HardwareConfig = field(default_factory=HardwareConfig)  # kernel_drake.hardware; default: ideal
     simulator: SimulatorConfig = field(default_factory=_default_simulator)
     log_period_s: float = 0.005
     random_seed: int = 0
@@ -119,7 +121,7 @@ class Scenario:
         scenario_number(source, "log_period_s", self.log_period_s, positive=True)
         if self.log_period_s > self.duration_s:
             raise scenario_error(source, "log_period_s", "longer than duration_s")
-        for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop):
+        for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop, self.hardware):
             section.validate(source)
         if len(self.pushes) > MAX_PUSHES:
             raise scenario_error(source, "pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
@@ -183,6 +185,7 @@ SECTIONS = {
     "kernel": KernelConfig,
     "servo": ServoConfig,
     "sensor": SensorConfig,
+    "hardware": HardwareConfig,
     "simulator": SimulatorConfig,
 }
 
@@ -240,6 +243,8 @@ def load_scenario(path, *, overrides=()) -> Scenario:
 def as_dict(scenario: Scenario) -> dict:
     """Plain dict of a scenario (for summaries)."""
     d = dataclasses.asdict(dataclasses.replace(scenario, simulator=None))
+    if scenario.hardware.is_ideal():  # the ideal arm: as before the section existed (same study keys)
+        del d["hardware"]
     d["simulator"] = {
         k: getattr(scenario.simulator, k)
         for k in ("integration_scheme", "max_step_size", "accuracy", "use_error_control")

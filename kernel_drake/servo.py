@@ -195,7 +195,9 @@ def ServoWithCorrections_(T):
             self._n = n
             plant = arm.plant if T is float else arm.plant.ToAutoDiffXd()
             self._plant = plant
-            self._context = plant.CreateDefaultContext()  # scratch for kinematics
+            # Scratch for kinematics and dynamics; a copy of the arm's own context, whose parameters
+            # may be the servo's perturbed model (kernel_drake.model_error; AutoDiffXd: the defaults).
+            self._context = arm.context.Clone() if T is float else plant.CreateDefaultContext()
             self._sensor_frame = plant.get_frame(arm.sensor_frame.index()) if arm.sensor_frame else None
             # J_F is the Jacobian of a frame fixed to this body, at the sensor origin.
             ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame

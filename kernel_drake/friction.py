@@ -1,0 +1,57 @@
+"""JointFriction: Coulomb + Stribeck + viscous friction in the joints, as a generalized force.
+
+MultibodyPlant models no joint dry friction (Drake issue 18932), so this LeafSystem reads the
+plant state and its output is wired to the plant's applied generalized force input:
+
+    τ_f,j = −(F_c,j + F_s,j·exp(−(q̇_j/v_s)²))·tanh(q̇_j/ε_j) − b_j·q̇_j        (N·m, joint side)
+
+The tanh regularises the sign: near rest the friction is a damper of slope (F_c + F_s)/ε, so a
+joint under a steady torque τ below the breakaway level F_c + F_s creeps at ε·atanh(τ/(F_c+F_s))
+instead of sticking exactly, and above it accelerates. An explicit integrator with step h stays
+accurate while that slope is small against the joint's inertia: ε = 0 asks for the smallest ε
+with h·(F_c+F_s)/ε ≤ 0.5·λ_min(M) (M the mass matrix at the start), `smoothing_for` below; a
+given ε whose slope makes h·λ_max(M⁻¹·D) > 1 is refused (`check_step`).
+"""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+SLOPE_STEP_FRACTION = 0.5  # h · slope / inertia of the auto-chosen ε
+MAX_STEP_FRACTION = 1.0  # refused beyond (RK2's real-axis stability limit is 2)
+
+
+def smoothing_for(breakaway_Nm: np.ndarray, mass_matrix: np.ndarray, step_s: float) -> np.ndarray:
+    """ε per joint (rad/s): the smallest with h·(F_c+F_s)/ε ≤ SLOPE_STEP_FRACTION·λ_min(M)."""
+    inertia = float(np.linalg.eigvalsh(mass_matrix).min())
+    return np.maximum(breakaway_Nm * step_s / (SLOPE_STEP_FRACTION * inertia), 1e-9)
+
+
+def stiffness_ratio(breakaway_Nm, smoothing, viscous, mass_matrix, step_s: float) -> float:
+    """h·λ_max(M⁻¹·D), D = diag((F_c+F_s)/ε + b): the friction's damping against the integrator step."""
+    D = np.diag(np.asarray(breakaway_Nm) / np.asarray(smoothing) + np.asarray(viscous))
+    return float(step_s * np.max(np.abs(np.linalg.eigvals(np.linalg.solve(mass_matrix, D)))))
+
+
+class JointFriction(LeafSystem):
+    """Input `x` (2n: q rad, q̇ rad/s, the plant state); output `tau_friction` (n, N·m)."""
+
+    def __init__(self, *, coulomb_Nm, stribeck_Nm, stribeck_velocity_rad_per_s: float, viscous_Nm_s_per_rad,
+                 smoothing_rad_per_s):  # fmt: skip
+        super().__init__()
+        self._Fc = np.asarray(coulomb_Nm, float)
+        n = self._Fc.size
+        self._n = n
+        self._Fs = np.asarray(stribeck_Nm, float) if len(stribeck_Nm) else np.zeros(n)
+        self._b = np.asarray(viscous_Nm_s_per_rad, float) if len(viscous_Nm_s_per_rad) else np.zeros(n)
+        self._vs = float(stribeck_velocity_rad_per_s)
+        self._eps = np.asarray(smoothing_rad_per_s, float) * np.ones(n)
+        self._x_port = self.DeclareVectorInputPort("x", 2 * n)
+        self.DeclareVectorOutputPort("tau_friction", n, self._calc, prerequisites_of_calc={self._x_port.ticket()})
+
+    def torque(self, v: np.ndarray) -> np.ndarray:
+        """τ_f (N·m) at joint velocities v (rad/s)."""
+        level = self._Fc + self._Fs * np.exp(-((v / self._vs) ** 2))
+        return -level * np.tanh(v / self._eps) - self._b * v
+
+    def _calc(self, context, output):
+        output.SetFromVector(self.torque(self._x_port.Eval(context)[self._n :]))

@@ -1,0 +1,146 @@
+"""Wiring the `hardware:` imperfections into the diagram (`kernel_drake.diagram` calls `add_hardware`).
+
+    plant state --> JointEncoders --x_measured--> servo, kernel source, sensor tare
+    plant state --> JointFriction --> plant applied generalized force
+    servo tau --> DriveDynamics --> plant actuation
+    ForceSensorModel wrench --> SensorImperfections (+ RandomSource) --> servo
+    servo's model: the plant, or `kernel_drake.model_error.model_arm`; payload: in the plant's context
+
+With an ideal `hardware:` section nothing is added: the ports are the plant's own, the model is
+the arm, and the diagram is the one without hardware.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+from pydrake.systems.primitives import RandomSource
+
+from kernel_drake.actuators import DriveDynamics
+from kernel_drake.arm import Arm
+from kernel_drake.config import ScenarioError, scenario_error
+from kernel_drake.encoders import JointEncoders
+from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, smoothing_for, stiffness_ratio
+from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
+from kernel_drake.model_error import add_payload, model_arm, unknown_links
+from kernel_drake.sensor_imperfections import SensorImperfections
+
+
+@dataclass(kw_only=True)
+class HardwareParts:
+    """What `add_hardware` added: the explicit config, the servo's model, the controller's state
+    port, the servo torque's destination, the systems by name, the model errors drawn."""
+
+    config: HardwareConfig
+    model: Arm
+    x_measured: OutputPort
+    actuation: InputPort
+    systems: dict = field(default_factory=dict)
+    model_errors: dict = field(default_factory=dict)
+
+    def set_true_parameters(self, arm: Arm, plant_context) -> None:
+        """The unmodelled payload in the true plant's context (before a run)."""
+        add_payload(arm, plant_context, self.config.model_error)
+
+
+def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
+    """The part of the model error that changes the servo's model (not the payload)."""
+    return ModelErrorConfig(mass_error_bound=config.mass_error_bound, com_error_bound_m=config.com_error_bound_m,
+                            inertia_error_bound=config.inertia_error_bound, mass_error=dict(config.mass_error))  # fmt: skip
+
+
+def _add_friction(builder, scenario, arm: Arm, q0, config, source: str) -> JointFriction:
+    f, h = config.friction, scenario.simulator.max_step_size
+    n = arm.n
+    coulomb = np.asarray(f.coulomb_Nm or np.zeros(n), float)
+    breakaway = coulomb + np.asarray(f.stribeck_Nm or np.zeros(n), float)
+    viscous = np.asarray(f.viscous_Nm_s_per_rad or np.zeros(n), float)
+    arm.plant.SetPositions(arm.context, q0)
+    M = arm.plant.CalcMassMatrix(arm.context)
+    eps = f.smoothing_velocity_rad_per_s or smoothing_for(breakaway, M, h)
+    ratio = stiffness_ratio(breakaway, np.ones(n) * eps, viscous, M, h)
+    if ratio > MAX_STEP_FRACTION:
+        raise scenario_error(source, "hardware.friction.smoothing_velocity_rad_per_s", f"the friction's slope "
+                             f"is too stiff for the integrator step (h·λ_max(M⁻¹D) = {ratio:.3g} > "
+                             f"{MAX_STEP_FRACTION:g}): a larger ε, or 0 to choose it")  # fmt: skip
+    friction = builder.AddNamedSystem("hardware.friction", JointFriction(
+        coulomb_Nm=coulomb, stribeck_Nm=breakaway - coulomb, stribeck_velocity_rad_per_s=f.stribeck_velocity_rad_per_s,
+        viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=eps))  # fmt: skip
+    builder.Connect(arm.plant.get_state_output_port(), friction.get_input_port())
+    builder.Connect(friction.get_output_port(), arm.plant.get_applied_generalized_force_input_port())
+    return friction
+
+
+def _initial_torque(model: Arm, q0, gravity_compensation: bool) -> np.ndarray:
+    """The servo's torque at the start, at rest: its model's weight (N·m)."""
+    if not gravity_compensation:
+        return np.zeros(model.n)
+    model.plant.SetPositions(model.context, q0)
+    return -model.plant.CalcGravityGeneralizedForces(model.context)
+
+
+def _check(scenario, arm: Arm, config: HardwareConfig, source: str) -> None:
+    check_joint_lists(config, arm.n, source)
+    unknown = unknown_links(arm, config.model_error)
+    if unknown:
+        raise scenario_error(source, f"hardware.model_error.mass_error.{unknown[0]}", f"no moving link of that name "
+                             f"in {arm.model_path.name}")  # fmt: skip
+    sampled = [p for p in ("sensor", "actuators", "encoders") if not getattr(config, p).is_ideal()]
+    if sampled and scenario.servo.period_s <= 0:
+        raise scenario_error(source, f"hardware.{sampled[0]}", "needs a sampled servo (servo.period_s > 0)")
+
+
+def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str) -> HardwareParts:
+    """The encoders, friction and drives of `scenario.hardware` (profile expanded), and the
+    servo's model; raises ScenarioError for what only the model can check."""
+    config = scenario.hardware
+    if config.profile:
+        from kernel_drake.hardware_profile import explicit  # noqa: PLC0415 (the profile's own commit)
+
+        config = explicit(config, arm)
+    _check(scenario, arm, config, source)
+    plant, T = arm.plant, scenario.servo.period_s
+    parts = HardwareParts(config=config, model=arm, x_measured=plant.get_state_output_port(),
+                          actuation=plant.get_actuation_input_port())  # fmt: skip
+    if _model_only(config.model_error) != ModelErrorConfig():
+        try:
+            parts.model, parts.model_errors = model_arm(scenario.arm, _model_only(config.model_error), config.seed)
+        except RuntimeError as error:  # Drake refusing an inertia: cannot happen within the bounds
+            raise ScenarioError(f"{source}: hardware.model_error: {str(error).splitlines()[0]}") from None
+    if not config.encoders.is_ideal():
+        encoders = builder.AddNamedSystem("hardware.encoders", JointEncoders(
+            counts_per_revolution=config.encoders.counts_per_revolution, period_s=T, q0=q0))  # fmt: skip
+        builder.Connect(plant.get_state_output_port(), encoders.get_input_port())
+        parts.x_measured, parts.systems["encoders"] = encoders.get_output_port(), encoders
+    if not config.friction.is_ideal():
+        parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config, source)
+    a = config.actuators
+    if not a.is_ideal():
+        drives = builder.AddNamedSystem("hardware.drives", DriveDynamics(
+            n=arm.n, period_s=T, delay_samples=a.delay_samples, time_constant_s=a.time_constant_s,
+            torque_resolution_Nm=a.torque_resolution_Nm,
+            initial_torque_Nm=_initial_torque(parts.model, q0, scenario.servo.gravity_compensation)))  # fmt: skip
+        builder.Connect(drives.get_output_port(), plant.get_actuation_input_port())
+        parts.actuation, parts.systems["drives"] = drives.get_input_port(), drives
+    return parts
+
+
+def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: HardwareParts,
+                             wrench: OutputPort) -> OutputPort:  # fmt: skip
+    """The wrench the servo gets: `wrench` through `SensorImperfections` (unchanged when ideal)."""
+    s = parts.config.sensor
+    if s.is_ideal():
+        return wrench
+    period = scenario.sensor.period_s
+    system = builder.AddNamedSystem("hardware.sensor", SensorImperfections(
+        period_s=period, latency_samples=s.latency_samples, bias_drift_per_sqrt_s=s.bias_drift_per_sqrt_s,
+        noise_std=s.noise_std, resolution=s.resolution))  # fmt: skip
+    builder.Connect(wrench, system.GetInputPort("wrench"))
+    if any(s.bias_drift_per_sqrt_s) or any(s.noise_std):
+        noise = builder.AddNamedSystem(
+            "hardware.sensor.noise", RandomSource(RandomDistribution.kGaussian, 12, sampling_interval_sec=period)
+        )
+        builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
+    parts.systems["sensor"] = system
+    return system.GetOutputPort("wrench_sensor")
