@@ -23,6 +23,7 @@ from kernel_drake.config import ScenarioError, scenario_error
 from kernel_drake.encoders import JointEncoders
 from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, smoothing_for, stiffness_ratio
 from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
+from kernel_drake.hardware_profile import explicit
 from kernel_drake.model_error import add_payload, model_arm, unknown_links
 from kernel_drake.sensor_imperfections import SensorImperfections
 
@@ -94,11 +95,7 @@ def _check(scenario, arm: Arm, config: HardwareConfig, source: str) -> None:
 def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str) -> HardwareParts:
     """The encoders, friction and drives of `scenario.hardware` (profile expanded), and the
     servo's model; raises ScenarioError for what only the model can check."""
-    config = scenario.hardware
-    if config.profile:
-        from kernel_drake.hardware_profile import explicit  # noqa: PLC0415 (the profile's own commit)
-
-        config = explicit(config, arm)
+    config = explicit(scenario.hardware, arm)
     _check(scenario, arm, config, source)
     plant, T = arm.plant, scenario.servo.period_s
     parts = HardwareParts(config=config, model=arm, x_measured=plant.get_state_output_port(),
