@@ -9,8 +9,8 @@ The tanh regularises the sign: near rest the friction is a damper of slope (F_c 
 joint under a steady torque τ below the breakaway level F_c + F_s creeps at ε·atanh(τ/(F_c+F_s))
 instead of sticking exactly, and above it accelerates. An explicit integrator with step h stays
 accurate while that slope is small against the joint's inertia: ε = 0 asks for the smallest ε
-with h·(F_c+F_s)/ε ≤ 0.5·λ_min(M) (M the mass matrix at the start), `smoothing_for` below; a
-given ε whose slope makes h·λ_max(M⁻¹·D) > 1 is refused (`check_step`).
+with h·λ_max(M⁻¹·D) ≤ 0.5, D = diag((F_c+F_s)/ε), M the mass matrix at the start
+(`smoothing_for`); a given ε with h·λ_max(M⁻¹·D) > 1 is refused (`hardware_diagram`).
 """
 
 import numpy as np
@@ -21,9 +21,11 @@ MAX_STEP_FRACTION = 1.0  # refused beyond (RK2's real-axis stability limit is 2)
 
 
 def smoothing_for(breakaway_Nm: np.ndarray, mass_matrix: np.ndarray, step_s: float) -> np.ndarray:
-    """ε per joint (rad/s): the smallest with h·(F_c+F_s)/ε ≤ SLOPE_STEP_FRACTION·λ_min(M)."""
-    inertia = float(np.linalg.eigvalsh(mass_matrix).min())
-    return np.maximum(breakaway_Nm * step_s / (SLOPE_STEP_FRACTION * inertia), 1e-9)
+    """ε per joint (rad/s): h·(F_c+F_s)/ε = SLOPE_STEP_FRACTION·M_jj for each joint, then all ε
+    scaled up together until h·λ_max(M⁻¹·D) ≤ SLOPE_STEP_FRACTION (the joints are coupled)."""
+    eps = np.maximum(breakaway_Nm * step_s / (SLOPE_STEP_FRACTION * np.diag(mass_matrix)), 1e-9)
+    ratio = stiffness_ratio(breakaway_Nm, eps, np.zeros_like(eps), mass_matrix, step_s)
+    return eps * max(1.0, ratio / SLOPE_STEP_FRACTION)
 
 
 def stiffness_ratio(breakaway_Nm, smoothing, viscous, mass_matrix, step_s: float) -> float:
