@@ -160,6 +160,8 @@ class HardwareConfig:
     profile: str = ""  # "" (the explicit fields below) | "realistic" (models/README.md, "Realistic hardware")
     seed: int = 0  # the draws of the profile and of the model error bounds
     only: list[str] = field(default_factory=list)  # with a profile: only these parts of it ([] = all)
+    # With a profile: every magnitude × scale (counts ÷ scale), for "how large would it have to be"; 1 = the profile
+    scale: float = 1.0
     model_error: ModelErrorConfig = field(default_factory=ModelErrorConfig)
     friction: FrictionConfig = field(default_factory=FrictionConfig)
     sensor: SensorImperfectionsConfig = field(default_factory=SensorImperfectionsConfig)
@@ -174,6 +176,11 @@ class HardwareConfig:
             scenario_choice(source, f"hardware.only[{i}]", part, PARTS)
         if self.only and not self.profile:
             raise scenario_error(source, "hardware.only", "selects parts of a profile; set hardware.profile")
+        scenario_number(source, "hardware.scale", self.scale, positive=True)
+        if self.scale > 100:
+            raise scenario_error(source, "hardware.scale", f"{self.scale:g} is beyond 100")
+        if self.scale != 1.0 and not self.profile:
+            raise scenario_error(source, "hardware.scale", "scales a profile; set hardware.profile")
         for part in PARTS:
             getattr(self, part).validate(source)
         if self.profile:

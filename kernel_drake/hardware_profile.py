@@ -57,39 +57,43 @@ def _effort(arm) -> np.ndarray:
     return np.where(np.isfinite(effort), effort, 0.0)
 
 
-def parts(arm, seed: int) -> dict:
-    """Every part of the profile for `arm`, drawn with `seed`: {part: its config}."""
+def parts(arm, seed: int, scale: float = 1.0) -> dict:
+    """Every part of the profile for `arm`, drawn with `seed`, magnitudes × `scale`: {part: its config}."""
     rng = np.random.default_rng([seed, 0])
-    n, effort = arm.n, _effort(arm)
+    n, effort, s = arm.n, _effort(arm), scale
     coulomb = effort * _uniform(rng, COULOMB_FRACTION, n)
     stribeck = coulomb * _uniform(rng, STRIBECK_FRACTION, n)
     resolution = np.asarray(FT_RESOLUTION)
     bandwidth_hz = float(_uniform(rng, CURRENT_LOOP_BANDWIDTH_HZ))
     bits = rng.integers(ENCODER_BITS[0], ENCODER_BITS[1] + 1, size=n)
+    payload = float(_uniform(rng, PAYLOAD_KG))  # the draws in the order of the first version of the profile
+    latency = int(rng.integers(LATENCY_SAMPLES[0], LATENCY_SAMPLES[1] + 1))
     return {
         "model_error": ModelErrorConfig(
-            mass_error_bound=MASS_ERROR_BOUND,
-            com_error_bound_m=COM_ERROR_BOUND_M,
-            inertia_error_bound=INERTIA_ERROR_BOUND,
-            payload_kg=float(_uniform(rng, PAYLOAD_KG)),
+            mass_error_bound=min(MASS_ERROR_BOUND * s, 0.9),
+            com_error_bound_m=min(COM_ERROR_BOUND_M * s, 0.1),
+            inertia_error_bound=min(INERTIA_ERROR_BOUND * s, 0.9),
+            payload_kg=payload * s,
         ),
         "friction": FrictionConfig(
-            coulomb_Nm=coulomb.tolist(),
-            stribeck_Nm=stribeck.tolist(),
+            coulomb_Nm=(coulomb * s).tolist(),
+            stribeck_Nm=(stribeck * s).tolist(),
             stribeck_velocity_rad_per_s=STRIBECK_VELOCITY_RAD_PER_S,
         ),
         "sensor": SensorImperfectionsConfig(
-            latency_samples=int(rng.integers(LATENCY_SAMPLES[0], LATENCY_SAMPLES[1] + 1)),
-            bias_drift_per_sqrt_s=list(FT_DRIFT_PER_SQRT_S),
-            noise_std=(FT_NOISE_FRACTION * resolution).tolist(),
-            resolution=resolution.tolist(),
+            latency_samples=round(latency * s),
+            bias_drift_per_sqrt_s=(np.asarray(FT_DRIFT_PER_SQRT_S) * s).tolist(),
+            noise_std=(FT_NOISE_FRACTION * resolution * s).tolist(),
+            resolution=(resolution * s).tolist(),
         ),
         "actuators": ActuatorConfig(
-            delay_samples=DRIVE_DELAY_SAMPLES,
-            time_constant_s=1.0 / (2.0 * np.pi * bandwidth_hz),
-            torque_resolution_Nm=(TORQUE_COMMAND_PER_RATED * effort).tolist(),
+            delay_samples=round(DRIVE_DELAY_SAMPLES * s),
+            time_constant_s=s / (2.0 * np.pi * bandwidth_hz),
+            torque_resolution_Nm=(TORQUE_COMMAND_PER_RATED * effort * s).tolist(),
         ),
-        "encoders": EncoderConfig(counts_per_revolution=(2.0**bits * _gear_ratios(arm)).round().tolist()),
+        "encoders": EncoderConfig(
+            counts_per_revolution=np.maximum((2.0**bits * _gear_ratios(arm) / s).round(), 4).tolist()
+        ),
     }
 
 
@@ -97,7 +101,7 @@ def explicit(config: HardwareConfig, arm) -> HardwareConfig:
     """`config` with its profile (if any) expanded into explicit fields, `only` applied."""
     if not config.profile:
         return config
-    drawn = parts(arm, config.seed)
+    drawn = parts(arm, config.seed, config.scale)
     keep = set(config.only) if config.only else set(drawn)
     chosen = {part: (value if part in keep else type(value)()) for part, value in drawn.items()}
-    return dataclasses.replace(config, profile="", only=[], **chosen)
+    return dataclasses.replace(config, profile="", only=[], scale=1.0, **chosen)

@@ -206,6 +206,8 @@ def test_a_short_realistic_run_holds_the_pose():
         ("hardware.profile=fancy", "hardware.profile"),
         ("hardware.seed=-1", "hardware.seed"),
         ("hardware.only=[friction]", "hardware.only"),
+        ("hardware.scale=2.0", "hardware.scale"),
+        ("hardware.scale=0.0", "hardware.scale"),
         ("hardware.model_error.mass_error_bound=2.0", "hardware.model_error.mass_error_bound"),
         ("hardware.model_error.payload_kg=-1.0", "hardware.model_error.payload_kg"),
         ("hardware.model_error.payload_point_m=[0.0, 1.0]", "hardware.model_error.payload_point_m"),
