@@ -303,6 +303,14 @@ def bench_study(*, points: int = 40, workers: int = 2, log=print) -> dict:
     return result
 
 
+def bench_realistic_hardware(log) -> dict:
+    """8: an ideal and a realistic-hardware run side by side (`kernel_drake.hardware_benchmark`)."""
+    from kernel_drake.hardware_benchmark import bench_hardware
+
+    log("8. realistic hardware against ideal")
+    return bench_hardware(log=log)
+
+
 # --------------------------------------------------------------------------------------------
 # All of it
 # --------------------------------------------------------------------------------------------
@@ -363,6 +371,7 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result["accuracy"] = bench_accuracy(log)
     log("7. studies on Dask")
     result["study"] = bench_study(log=log)
+    result["hardware"] = bench_realistic_hardware(log)
     result["meta"]["wall_s"] = time.perf_counter() - start
     result["meta"]["load_average_at_end"] = os.getloadavg()
     return result

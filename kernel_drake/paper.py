@@ -180,9 +180,12 @@ def _fmt(value: float, unit: str) -> str:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """The comparison rows as the summary's table: paper, ours, ratio, calibrated or predicted."""
+    """The comparison rows as the summary's table: paper, ours, ratio, calibrated or predicted (and,
+    when the rows carry it, the realistic-hardware band: `kernel_drake.hardware_prediction`)."""
+    realistic = any("realistic_median" in r for r in rows)
     return report.markdown_table(
-        ("experiment", "quantity", "unit", "paper", "ours", "ours / paper", "calibrated or predicted"),
+        ("experiment", "quantity", "unit", "paper", "ours", "ours / paper", "calibrated or predicted")
+        + ((REALISTIC_COLUMN,) if realistic else ()),
         [
             (
                 r["experiment"],
@@ -193,9 +196,22 @@ def markdown_table(rows: list[dict]) -> str:
                 f"{r['ratio']:.2f}",
                 r["kind"],
             )
+            + ((realistic_band(r),) if realistic else ())
             for r in rows
         ],
     )
+
+
+REALISTIC_COLUMN = "realistic hardware: median [5–95 %]"
+
+
+def realistic_band(row: dict) -> str:
+    """ "median [p05–p95], paper inside|outside" of a row with a realistic-hardware prediction."""
+    if "realistic_median" not in row:
+        return "–"
+    u = row["unit"]
+    inside = "inside" if row["paper_inside_band"] else "outside"
+    return f"{_fmt(row['realistic_median'], u)} [{_fmt(row['realistic_p05'], u)}–{_fmt(row['realistic_p95'], u)}], paper {inside}"
 
 
 def _experiments_table(summaries: dict) -> str:

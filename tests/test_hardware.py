@@ -178,10 +178,14 @@ def _drive_response(delay_samples: int, time_constant_s: float, t_s):
 def test_drive_lag_has_its_time_constant_and_the_delay_its_samples():
     t = np.array([0.0005, 0.001, 0.0025, 0.003, 0.006, 0.0125])
     np.testing.assert_allclose(_drive_response(0, 0.003, t), 1 - np.exp(-t / 0.003), rtol=1e-9)
-    delayed = _drive_response(2, 0.003, t)
-    np.testing.assert_array_equal(delayed[t < 0.002], 0.0)
-    late = t >= 0.002
-    np.testing.assert_allclose(delayed[late], 1 - np.exp(-(t[late] - 0.002) / 0.003), rtol=1e-9)
+    # Delayed by 2 samples, the drive applies over each period the mean of the exact lag curve.
+    mid = np.arange(0.0005, 0.015, 0.001)
+    delayed = _drive_response(2, 0.003, mid)
+    np.testing.assert_array_equal(delayed[mid < 0.002], 0.0)
+    late = mid >= 0.002
+    start = np.floor(mid[late] * 1000) / 1000 - 0.002  # the period's start, from the step's arrival
+    mean = 1 - 3.0 * (np.exp(-start / 0.003) - np.exp(-(start + 0.001) / 0.003))
+    np.testing.assert_allclose(delayed[late], mean, rtol=1e-9)
 
 
 def test_the_ideal_section_adds_nothing_and_the_profile_adds_every_part():
@@ -249,3 +253,25 @@ def test_hardware_fields_the_model_refuses_are_one_line_errors(overrides, field)
         build_diagram(_scenario(PUSH, overrides))
     message = str(error.value)
     assert "\n" not in message and f": {field}" in message, message
+
+
+def test_without_a_cache_the_comparison_rows_are_unchanged_and_the_summary_says_so(tmp_path):
+    from kernel_drake import hardware_prediction, paper
+
+    assert hardware_prediction.load_cache(tmp_path / "none.json") is None
+    rows = [{"experiment": "paper_push_left", "quantity": "q", "unit": "rad", "paper": 0.0045, "paper_text": "0.0045",
+             "ours": 0.001, "ratio": 0.2, "kind": "predicted"}]  # fmt: skip
+    assert hardware_prediction.attach([dict(r) for r in rows], None) == rows
+    assert "No prediction cached" in hardware_prediction.markdown(rows, None)
+    assert paper.REALISTIC_COLUMN not in paper.markdown_table(rows)
+
+
+def test_the_shipped_prediction_is_of_the_current_profile():
+    from kernel_drake import hardware_prediction
+
+    prediction = hardware_prediction.load_cache()
+    assert prediction is not None, "diagrams/predictions/hardware_realistic.json is missing"
+    assert prediction["profile_sha256"] == hardware_prediction.profile_sha256(), "stale: rerun predict_hardware.py"
+    assert prediction["draws"] >= 50
+    for experiment in hardware_prediction.PUSH_EXPERIMENTS:
+        assert prediction["experiments"][experiment]["draws_ok"] >= 50, experiment

@@ -64,6 +64,12 @@ def test_summary_json_has_the_documented_fields(reproduction):
             assert len(s[kind]["position_error_mm"]["max_abs_xyz"]) == 3
     markdown = (out / "summary.md").read_text()
     assert "| paper_push_left |" in markdown and "differs by more than 25 %" in markdown
+    # The realistic-hardware band of the shipped cache, on every push experiment's rows.
+    pushed = [r for r in summary["comparison"] if r["experiment"] in ("paper_frontal_push", "paper_push_left")]
+    for row in pushed:
+        assert row["realistic_p05"] <= row["realistic_median"] <= row["realistic_p95"], row
+        assert row["paper_inside_band"] == (row["realistic_p05"] <= row["paper"] <= row["realistic_p95"])
+    assert paper.REALISTIC_COLUMN in markdown and "## Realistic hardware" in markdown
 
 
 def test_the_orderings_the_paper_found_hold(reproduction):

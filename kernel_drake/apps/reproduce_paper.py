@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake import paper, paper_figures
+from kernel_drake import hardware_prediction, paper, paper_figures
 from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
@@ -62,7 +62,8 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
     start = time.perf_counter()
     out = Path(out_dir)
     runs, summaries, scenarios = simulate_experiments(duration_s=duration_s, log=log)
-    rows = paper.compare(summaries)
+    prediction = hardware_prediction.load_cache()  # None: no realistic-hardware column
+    rows = hardware_prediction.attach(paper.compare(summaries), prediction)
     summary = {
         "calibration": {
             "q7_rate_rad_per_s": CALIBRATED_Q7_RATE_RAD_PER_S,
@@ -75,7 +76,7 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
     with OutputDirectory(out) as staging:
         summary["files"] = write_outputs(staging, runs, scenarios, record=record, log=log)
         summary["wall_time_s"] = time.perf_counter() - start
-        markdown = paper.markdown_summary(rows, summaries)
+        markdown = paper.markdown_summary(rows, summaries, extra=hardware_prediction.markdown(rows, prediction))
         write_file(staging / "summary.md", lambda p: p.write_text(markdown))
         write_json(staging / "summary.json", summary)
     log("")

@@ -1,0 +1,47 @@
+"""The paper's method, ours (projected anchors with pose feedback) and the pseudo-inverse baseline
+under the paper's three pushes, ideal and on realistic hardware (--draws seeded draws of
+`hardware: {profile: realistic}`): does the ranking of the ideal world survive? On the study engine
+(a LocalCluster of --workers processes, or --scheduler); writes --out/summary.md and results.json
+(default out/methods_hardware/); the points are kept in --out/studies/ for a rerun.
+"""
+
+import sys
+from pathlib import Path
+
+from kernel_drake import methods_hardware
+from kernel_drake.apps.run_study import worker_count
+from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.outputs import write_file, write_json
+from kernel_drake.study_dask import cluster_client
+
+
+def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None, log=print) -> dict:
+    out = Path(out_dir)
+    with cluster_client(workers=workers, scheduler=scheduler) as client:
+        result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=out, client=client, log=log)
+    text = methods_hardware.markdown(result)
+    write_json(out / "results.json", result)
+    write_file(out / "summary.md", lambda p: p.write_text(text))
+    log(text)
+    return result
+
+
+def main(argv=None, prog: str = "compare_methods_hardware") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--draws", type=worker_count, default=10, help="realistic draws per method and push")
+    parser.add_argument("--duration", type=positive_seconds, default=3.0, help="seconds per run (default 3)")
+    parser.add_argument("--out", default="out/methods_hardware", help="output directory")
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
+    args = parser.parse_args(argv)
+
+    def body() -> int:
+        run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
+            scheduler=args.scheduler)  # fmt: skip
+        return 0
+
+    return run_guarded(prog, body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,55 @@
+"""Predict the paper's push deviations on realistic hardware: for each of the three push experiments,
+--draws seeded draws of `hardware: {profile: realistic}` (models/README.md: the magnitudes and
+their sources) → median and 5-95 % band of every number the paper reports for it, and a
+one-at-a-time ablation (each imperfection alone, --ablation-draws seeds, at 1×, 3× and 10× its
+profile magnitude). Runs on the study engine (Dask: a LocalCluster of --workers processes, or the
+running scheduler at --scheduler); each point is kept in --out (default out/studies/hardware/), so
+a rerun computes only new points. Writes the cache --cache (default
+diagrams/predictions/hardware_realistic.json, shipped), which scripts/reproduce_paper.py reads.
+"""
+
+import sys
+from pathlib import Path
+
+from kernel_drake import hardware_prediction
+from kernel_drake.apps.run_study import worker_count
+from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.outputs import write_json
+from kernel_drake.study_dask import cluster_client
+
+
+def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, scheduler=None, log=print) -> dict:
+    """Compute the prediction, write it to `cache`, return it."""
+    with cluster_client(workers=workers, scheduler=scheduler) as client:
+        prediction = hardware_prediction.predict(draws=draws, ablation_draws=ablation_draws, out_dir=Path(out_dir),
+                                                 client=client, log=log)  # fmt: skip
+    write_json(Path(cache), prediction)
+    rows = [r for e in prediction["experiments"].values() for r in e["rows"]]
+    for r in rows:
+        r.update(realistic_median=r["median"], realistic_p05=r["p05"], realistic_p95=r["p95"])
+        log(f"{r['experiment']}: {r['quantity']}: paper {r['paper']:g} {r['unit']}, realistic "
+            f"{hardware_prediction.band(r)}, inside: {r['paper_inside_band']}")  # fmt: skip
+    log(f"wrote {cache}")
+    return prediction
+
+
+def main(argv=None, prog: str = "predict_hardware") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--draws", type=worker_count, default=50, help="seeded draws per experiment (default 50)")
+    parser.add_argument("--ablation-draws", type=worker_count, default=10, help="seeds per ablation point (default 10)")
+    parser.add_argument("--out", default="out/studies/hardware", help="the studies' point store")
+    parser.add_argument("--cache", default=str(hardware_prediction.CACHE), help="the result file to write")
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
+    args = parser.parse_args(argv)
+
+    def body() -> int:
+        run(draws=args.draws, ablation_draws=args.ablation_draws, out_dir=args.out, cache=args.cache,
+            workers=args.workers, scheduler=args.scheduler)  # fmt: skip
+        return 0
+
+    return run_guarded(prog, body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
