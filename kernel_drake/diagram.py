@@ -32,7 +32,7 @@ from kernel_drake.recording import add_visualization
 from kernel_drake.results import KINDS, Run
 from kernel_drake.scenario import Scenario, ScenarioError
 from kernel_drake.sensibility import SingularConfigurationError
-from kernel_drake.servo import ServoGains, ServoWithCorrections
+from kernel_drake.servo import ServoGains, ServoWithCorrections, corrections_integrator
 from kernel_drake.watchdog import Watchdog
 
 
@@ -113,6 +113,10 @@ def _add_servo(
             kernel_basis=source_system.law.solve,
         ),
     )
+    if v.period_s > 0:  # eq. (7)'s z, integrated in C++ between samples
+        z = builder.AddNamedSystem("servo.corrections", corrections_integrator(servo))
+        builder.Connect(servo.GetOutputPort("forcing"), z.get_input_port())
+        builder.Connect(z.get_output_port(), servo.GetInputPort("z"))
     return servo, gains
 
 
@@ -172,6 +176,13 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) ->
     return monitors
 
 
+def _z_port(builder: DiagramBuilder, servo) -> OutputPort:
+    """The servo's [z, ż]: its own state (continuous servo) or its corrections integrator's."""
+    if builder.HasSubsystemNamed("servo.corrections"):
+        return builder.GetSubsystemByName("servo.corrections").get_output_port()
+    return servo.GetOutputPort("z")
+
+
 def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W, monitors,
                  period_s: float) -> dict:  # fmt: skip
     """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
@@ -183,7 +194,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wre
         "anchor": source_system.GetOutputPort("anchor"),
         "kernel_direction": source_system.GetOutputPort("kernel_direction"),
         "tau": servo.GetOutputPort("tau"),
-        "z": servo.GetOutputPort("z"),
+        "z": _z_port(builder, servo),
         "saturated": servo.GetOutputPort("saturated"),
         "wrench_sensor": wrench,
         "push_W": push_W,

@@ -57,6 +57,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_, ValueProducer
+from pydrake.systems.primitives import LinearSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number
@@ -216,11 +217,14 @@ def ServoWithCorrections_(T):
             self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
             self._ad_port = self.DeclareVectorInputPort("a_desired", n)
             self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-            self.DeclareContinuousState(2 * n)
-            self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
             if period_s > 0:
+                # [z, ż] from `corrections_integrator` (C++), driven by the held `forcing`.
+                self._z_port = self.DeclareVectorInputPort("z", 2 * n)
                 self._declare_sampled(period_s)
             else:
+                self._z_port = None
+                self.DeclareContinuousState(2 * n)
+                self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
                 self._declare_continuous()
 
         def _precompute(self, gains: ServoGains):
@@ -245,6 +249,7 @@ def ServoWithCorrections_(T):
             self._dqdot_previous = self.DeclareDiscreteState(n)
             self.DeclareStateOutputPort("tau", self._tau)
             self.DeclareStateOutputPort("saturated", self._saturated)
+            self.DeclareStateOutputPort("forcing", self._forcing)
             self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
             self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
@@ -271,7 +276,8 @@ def ServoWithCorrections_(T):
             n = self._n
             x = self._x_port.Eval(context)
             e = x - self._xd_port.Eval(context)
-            w = context.get_continuous_state_vector().CopyToVector() - e  # [z − Δq, ż − Δq̇]
+            z = self._z_port.Eval(context) if self._z_port else context.get_continuous_state_vector().CopyToVector()
+            w = z - e  # [z − Δq, ż − Δq̇]
             if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
             pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._PD @ w
@@ -349,14 +355,22 @@ def ServoWithCorrections_(T):
 
         # -- eq. (7) ------------------------------------------------------------------------------
         def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._z_port is not None:
+                return  # sampled: z is `corrections_integrator`'s state (Drake calls this with none)
             zeta = context.get_continuous_state_vector().CopyToVector()
-            if self._period_s > 0:
-                derivatives.SetFromVector(self._A_z @ zeta + context.get_discrete_state(self._forcing).get_value())
-            else:
-                e = self._x_port.Eval(context) - self._xd_port.Eval(context)
-                derivatives.SetFromVector(self._A_z @ zeta + self._KV @ e)
+            e = self._x_port.Eval(context) - self._xd_port.Eval(context)
+            derivatives.SetFromVector(self._A_z @ zeta + self._KV @ e)
 
     return Impl
 
 
 ServoWithCorrections = ServoWithCorrections_[None]
+
+
+def corrections_integrator(servo) -> LinearSystem:
+    """Eq. (7) between samples for a sampled servo: d/dt [z; ż] = A_z [z; ż] + forcing, the
+    forcing [0; K·V] held by the servo. A C++ LinearSystem (state [z, ż], output = state), so
+    the integrator's derivative evaluations run no Python; connect the servo's `forcing` to its
+    input and its output to the servo's `z` (`kernel_drake.diagram` does)."""
+    size = 2 * servo._n
+    return LinearSystem(servo._A_z, np.eye(size), np.eye(size), np.zeros((size, size)))
