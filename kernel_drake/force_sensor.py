@@ -149,14 +149,6 @@ class ForceSensorModel(LeafSystem):
             wrench -= self.weight_S(self._x_port.Eval(context)[: self._n])
         return wrench
 
-    def _measure(self, context) -> np.ndarray:
-        reading = self.true_wrench(context)
-        if self._has_bias:
-            reading += self._bias
-        if self._noise_std is not None:
-            reading += self._noise_std * self._noise_port.Eval(context)
-        return reading
-
     def _sample(self, context, discrete_state):
         if self._fault:
             start, end = self._fault_window
@@ -164,13 +156,18 @@ class ForceSensorModel(LeafSystem):
                 if self._fault == "dropout":
                     discrete_state.set_value(self._state, np.zeros(6))
                 return  # stuck: the reading keeps its last value
-        reading = self._measure(context)
+        reading = self.true_wrench(context)
+        if self._has_bias:
+            reading += self._bias
+        if self._noise_std is not None:
+            reading += self._noise_std * self._noise_port.Eval(context)
+        # Drake starts an update from the current values: `value` holds the last reading, written in place.
+        value = discrete_state.get_mutable_value(self._state)
         if self._alpha != 1.0:
-            previous = context.get_discrete_state(self._state).get_value()
-            reading = previous + self._alpha * (reading - previous)
+            reading = value + self._alpha * (reading - value)
         if self._range is not None:
             reading = np.clip(reading, -self._range, self._range)
-        discrete_state.set_value(self._state, reading)
+        value[:] = reading
 
 
 def ideal_reading(arm, pushes, t_s: np.ndarray, q_rad: np.ndarray) -> np.ndarray:

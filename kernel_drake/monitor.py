@@ -13,9 +13,9 @@ reference pose, the error of `kernel_drake.pose.pose_error`:
   (one Python call per sample instead of three).
 """
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+import math
 
-from kernel_drake.pose import pose_error
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 
 class OrientationErrorMonitor(LeafSystem):
@@ -27,6 +27,8 @@ class OrientationErrorMonitor(LeafSystem):
         self._arm = arm
         self._context = arm.plant.CreateDefaultContext()  # scratch for forward kinematics
         self._X_ref = X_ref
+        # `kernel_drake.pose.pose_error` against X_ref, its constant parts taken once.
+        self._R_ref_inverse, self._p_ref = X_ref.rotation().inverse(), X_ref.translation()
         self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
         # `pose_error` computes; the others are slices of it (output ports are cached).
         self._pose_port = self.DeclareVectorOutputPort(
@@ -41,12 +43,17 @@ class OrientationErrorMonitor(LeafSystem):
             self.DeclareVectorOutputPort(name, part.stop - part.start, self._slice(part), prerequisites_of_calc=on_pose)
 
     def _calc_pose_error(self, context, output: BasicVector):
+        """[θ, e, p_WT − p_ref]: `kernel_drake.pose.pose_error`'s angle, Euler parameters and
+        position error (the same operations, without its rotation vector)."""
         self._arm.plant.SetPositions(self._context, self._x_port.Eval(context)[: self._arm.n])
-        error = pose_error(self._X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
+        X = self._arm.tool_frame.CalcPoseInWorld(self._context)
+        e = self._R_ref_inverse.multiply(X.rotation()).ToQuaternion().wxyz()
+        if e[0] < 0:
+            e = -e
         value = output.get_mutable_value()
-        value[0] = error.angle_rad
-        value[1:5] = error.euler_parameters
-        value[5:] = error.position_m
+        value[0] = 2.0 * math.atan2(math.hypot(e[1], e[2], e[3]), e[0])
+        value[1:5] = e
+        value[5:] = X.translation() - self._p_ref
 
     def _slice(self, part):
         def calc(context, output: BasicVector):

@@ -104,13 +104,15 @@ class PushSource(LeafSystem):
         return [push_magnitude_N(p, t) * u for p, u in self._pushes]
 
     def _calc_spatial_forces(self, context, output):
+        # At every derivative evaluation: no Python call beyond one push_magnitude_N per push.
+        t = context.get_time()
         forces = []
-        for point, f_W in zip(self._points, self.forces_W(context.get_time())):
+        for (push, u), point in zip(self._pushes, self._points):
             force = ExternallyAppliedSpatialForce()
             force.body_index = self._body_index
             force.p_BoBq_B = point
-            force.F_Bq_W = SpatialForce(self._zero, f_W)
-            forces.append(force)
+            force.F_Bq_W = SpatialForce(self._zero, push_magnitude_N(push, t) * u)
+            forces += (force,)
         output.set_value(forces)
 
     def _calc_force_W(self, context, output: BasicVector):

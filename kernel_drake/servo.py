@@ -202,6 +202,7 @@ def ServoWithCorrections_(T):
             ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
             self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
             self._tool_frame = plant.get_frame(arm.tool_frame.index())
+            self._world_frame, self._origin = plant.world_frame(), np.zeros(3)
             self._g = gains
             self._period_s = period_s
             self._gravity = gravity_compensation
@@ -307,12 +308,12 @@ def ServoWithCorrections_(T):
             expressed in the sensor frame S (so that N = −J_Fᵀ F_S takes the reading as it is)."""
             S = self._sensor_frame
             if self._feedforward_at_sensor:
-                frame, p = S, np.zeros(3)
+                frame, p = S, self._origin
             else:
                 frame = self._feedforward_frame
                 p = S.CalcPose(self._context, frame).translation()
             return self._plant.CalcJacobianSpatialVelocity(
-                self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S
+                self._context, JacobianWrtVariable.kV, frame, p, self._world_frame, S
             )
 
         def _saturate(self, tau):
@@ -328,14 +329,15 @@ def ServoWithCorrections_(T):
             tau, e = self._law(context)
             tau, saturated = self._saturate(tau)
             forcing = self._KV @ e
-            dqdot = e[self._n :]
-            if self._KM3 and with_ddq:
-                previous = context.get_discrete_state(self._dqdot_previous).get_value()
-                forcing[self._n :] += (self._KM3 / self._period_s) * (dqdot - previous)
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
+            if self._KM3:  # Δq̈ by the backward difference of the sampled Δq̇ (read only when M3 ≠ 0)
+                dqdot = e[self._n :]
+                if with_ddq:
+                    previous = context.get_discrete_state(self._dqdot_previous).get_value()
+                    forcing[self._n :] += (self._KM3 / self._period_s) * (dqdot - previous)
+                discrete_state.set_value(self._dqdot_previous, dqdot)
             discrete_state.set_value(self._forcing, forcing)
-            discrete_state.set_value(self._dqdot_previous, dqdot)
 
         def _initialize(self, context, discrete_state):
             self._update(context, discrete_state, with_ddq=False)
