@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, TriggerType
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
@@ -186,8 +186,9 @@ def _z_port(builder: DiagramBuilder, servo) -> OutputPort:
 def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W, monitors,
                  period_s: float) -> dict:  # fmt: skip
     """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
-    the anchor at the end of every integrator step (C++ only: a periodic sample at an update's own
-    time would come before the update, which Drake makes at the start of the next step)."""
+    the anchor at every anchor update's time, which a periodic sample sees just before the update
+    (Drake makes it at the start of the next step): each anchor is logged before it is replaced,
+    and `Run.from_simulation` adds the last one from the final context."""
     ports = {
         "x": arm.plant.get_state_output_port(),
         "x_desired": source_system.GetOutputPort("x_desired"),
@@ -201,7 +202,8 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wre
         **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
     }
     loggers = {name: LogVectorOutput(port, builder, publish_period=period_s) for name, port in ports.items()}
-    loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_triggers={TriggerType.kPerStep})
+    if source_system.update_period_s > 0:
+        loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_period=source_system.update_period_s)
     for name, logger in loggers.items():
         logger.set_name(f"log.{name}")
     return loggers

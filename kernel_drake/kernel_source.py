@@ -146,6 +146,7 @@ class AnchoredTrajectorySource(LeafSystem):
         super().__init__()
         self._law = law
         self._n, self._m = law.n, law.m
+        self.update_period_s = update_period_s  # of the anchor update (0: none)
         n = self._n
         self._anchor = self.DeclareDiscreteState(anchor0.to_vector())
         self._D = self.DeclareDiscreteState(D0.ravel(order="F"))

@@ -15,11 +15,24 @@ from kernel_drake.pose import angle_between
 
 
 def _anchor_times(log: np.ndarray, n: int) -> np.ndarray:
-    """The anchor times in a log of the anchor sampled right after each update: where the
-    anchor count went up (a hold re-anchors without counting)."""
+    """The anchor times in a time-ordered log that holds every anchor: where the anchor count
+    went up (a hold re-anchors without counting)."""
     columns = Anchor.columns(log, n)
     count = columns["anchor_count"]
     return columns["anchor_time_s"][np.r_[True, np.diff(count) != 0]] if count.size else np.zeros(0)
+
+
+def _every_anchor(logs: dict, final: np.ndarray) -> np.ndarray:
+    """Every anchor a run had, in time order (one row each, at least): the anchor logged at every
+    log sample and at every anchor update (just before it), and the final one."""
+    times = [logs["anchor"].sample_times()] + ([logs["anchors"].sample_times()] if "anchors" in logs else [])
+    rows = [logs["anchor"].data().T] + ([logs["anchors"].data().T] if "anchors" in logs else [])
+    order = np.argsort(np.concatenate(times), kind="stable")
+    return np.vstack([np.concatenate(rows)[order], final[None, :]])
+
+
+def _final_anchor(source, root_context) -> np.ndarray:
+    return source.anchor(source.GetMyContextFromRoot(root_context)).to_vector()
 
 
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
@@ -98,7 +111,7 @@ class Run:
             euler_parameters={k: pose[k][:, 1:5] for k in KINDS},
             position_error_m={k: pose[k][:, 5:8] for k in KINDS},
             tool_position_m={k: pose[k][:, 5:8] + p_ref for k in KINDS},
-            anchor_times_s=_anchor_times(data["anchors"], n),
+            anchor_times_s=_anchor_times(_every_anchor(logs, _final_anchor(handles.source, context)), n),
             applied_wrench_S=ideal_reading(handles.arm, scenario.pushes, logs["x"].sample_times(), x[:, :n]),
             stats=run_stats,
         )
