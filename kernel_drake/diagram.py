@@ -199,8 +199,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wre
         "saturated": servo.GetOutputPort("saturated"),
         "wrench_sensor": wrench,
         "push_W": push_W,
-        **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
-    }
+    }  # the monitors' pose errors: from the x and x_desired logs (OrientationErrorMonitor.pose_errors)
     loggers = {name: LogVectorOutput(port, builder, publish_period=period_s) for name, port in ports.items()}
     if source_system.update_period_s > 0:
         loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_period=source_system.update_period_s)

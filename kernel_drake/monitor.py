@@ -9,12 +9,16 @@ reference pose, the error of `kernel_drake.pose.pose_error`:
   frame), with e0 ≥ 0;
 * `orientation_error` (1, rad): θ, the angle of that rotation;
 * `position_error` (3, m, world): p_WT − p_W,ref;
-* `pose_error` (8): the three above in one vector [θ, e0, e1, e2, e3, Δx, Δy, Δz], for logging
-  (one Python call per sample instead of three).
+* `pose_error` (8): the three above in one vector [θ, e0, e1, e2, e3, Δx, Δy, Δz].
+
+A run does not log these outputs: `pose_errors(q_rows)` computes the same values, bit for bit
+(the same function), from the logged plant state or x_desired after the simulation, so the
+monitors cost nothing while it runs unless something reads them then (the watchdog's tolerances).
 """
 
 import math
 
+import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
@@ -42,18 +46,27 @@ class OrientationErrorMonitor(LeafSystem):
         ):
             self.DeclareVectorOutputPort(name, part.stop - part.start, self._slice(part), prerequisites_of_calc=on_pose)
 
-    def _calc_pose_error(self, context, output: BasicVector):
-        """[θ, e, p_WT − p_ref]: `kernel_drake.pose.pose_error`'s angle, Euler parameters and
-        position error (the same operations, without its rotation vector)."""
-        self._arm.plant.SetPositions(self._context, self._x_port.Eval(context)[: self._arm.n])
+    def _write_pose_error(self, q, value) -> None:
+        """value[:] = [θ, e, p_WT − p_ref] at q (rad): `kernel_drake.pose.pose_error`'s angle,
+        Euler parameters and position error (the same operations, without its rotation vector)."""
+        self._arm.plant.SetPositions(self._context, q)
         X = self._arm.tool_frame.CalcPoseInWorld(self._context)
         e = self._R_ref_inverse.multiply(X.rotation()).ToQuaternion().wxyz()
         if e[0] < 0:
             e = -e
-        value = output.get_mutable_value()
         value[0] = 2.0 * math.atan2(math.hypot(e[1], e[2], e[3]), e[0])
         value[1:5] = e
         value[5:] = X.translation() - self._p_ref
+
+    def _calc_pose_error(self, context, output: BasicVector):
+        self._write_pose_error(self._x_port.Eval(context)[: self._arm.n], output.get_mutable_value())
+
+    def pose_errors(self, q_rows) -> np.ndarray:
+        """`pose_error` (one row of 8 each) at the configurations q_rows (rows of n, rad)."""
+        errors = np.empty((len(q_rows), 8))
+        for q, row in zip(q_rows, errors):
+            self._write_pose_error(q, row)
+        return errors
 
     def _slice(self, part):
         def calc(context, output: BasicVector):

@@ -38,6 +38,13 @@ def _final_anchor(source, root_context) -> np.ndarray:
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
 
 
+def logged_pose_errors(handles, x: np.ndarray, x_desired: np.ndarray) -> dict:
+    """The monitors' `pose_error` rows at the log samples, from the logged plant state (measured)
+    and x_desired (theoretical): what logging their outputs would give, bit for bit."""
+    n = handles.arm.n
+    return {kind: handles.monitors[kind].pose_errors(rows[:, :n]) for kind, rows in zip(KINDS, (x, x_desired))}
+
+
 @dataclass
 class Run:
     """Logged signals of one simulation; arrays have one row per log sample (time `t_s`).
@@ -84,7 +91,7 @@ class Run:
         n = handles.arm.n
         x, xd, z = data["x"], data["x_desired"], data["z"]
         p_ref = handles.X_ref.translation()
-        pose = {kind: data[f"{kind}.pose_error"] for kind in KINDS}
+        pose = logged_pose_errors(handles, x, xd)
         integrator = simulator.get_integrator()
         run_stats = {
             "steps": int(integrator.get_num_steps_taken()),
