@@ -233,13 +233,13 @@ def ServoWithCorrections_(T):
             d/dt [z; ż] = A_z [z; ż] + [0; K·V]."""
             n = self._n
             self._Ik1 = gains.inertia * gains.K1
-            self._Ik2 = gains.inertia * gains.K2
-            self._PD = np.hstack([np.diag(self._Ik1), np.diag(self._Ik2)])  # τ_PD = PD·[z − Δq; ż − Δq̇]
+            self._Ik2 = gains.inertia * gains.K2  # τ_PD = Ik1·(z − Δq) + Ik2·(ż − Δq̇)
             self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
             # [0; K·V] = KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈] when M3 ≠ 0), eq. (7)'s forcing.
             V = np.hstack([gains.M1 * np.eye(n), gains.M2 * np.eye(n)])
             self._KV = np.vstack([np.zeros((n, 2 * n)), gains.K * V])
             self._KM3 = gains.K * gains.M3
+            self._KM1, self._KM2 = gains.K * gains.M1, gains.K * gains.M2  # KV's diagonals, for the samples
 
         def _declare_sampled(self, period_s: float):
             n = self._n
@@ -281,7 +281,7 @@ def ServoWithCorrections_(T):
             w = z - e  # [z − Δq, ż − Δq̇]
             if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
-            pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._PD @ w
+            pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._Ik1 * w[:n] + self._Ik2 * w[n:]
             tau = pd + self._g.inertia * self._ad_port.Eval(context)
             if self._gravity:
                 tau -= self._plant.CalcGravityGeneralizedForces(self._context)
@@ -328,14 +328,16 @@ def ServoWithCorrections_(T):
         def _update(self, context, discrete_state, with_ddq):
             tau, e = self._law(context)
             tau, saturated = self._saturate(tau)
-            forcing = self._KV @ e
+            n = self._n
+            forcing = np.zeros(2 * n)  # KV·e, elementwise (the same values as the product)
+            forcing[n:] = self._KM1 * e[:n] + self._KM2 * e[n:]
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
             if self._KM3:  # Δq̈ by the backward difference of the sampled Δq̇ (read only when M3 ≠ 0)
-                dqdot = e[self._n :]
+                dqdot = e[n:]
                 if with_ddq:
                     previous = context.get_discrete_state(self._dqdot_previous).get_value()
-                    forcing[self._n :] += (self._KM3 / self._period_s) * (dqdot - previous)
+                    forcing[n:] += (self._KM3 / self._period_s) * (dqdot - previous)
                 discrete_state.set_value(self._dqdot_previous, dqdot)
             discrete_state.set_value(self._forcing, forcing)
 
