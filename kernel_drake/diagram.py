@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, TriggerType
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
@@ -33,7 +33,7 @@ from kernel_drake.recording import add_visualization
 from kernel_drake.results import KINDS, Run
 from kernel_drake.scenario import Scenario, ScenarioError
 from kernel_drake.sensibility import SingularConfigurationError
-from kernel_drake.servo import ServoGains, ServoWithCorrections
+from kernel_drake.servo import ServoGains, ServoWithCorrections, corrections_integrator
 from kernel_drake.watchdog import Watchdog
 
 
@@ -123,6 +123,10 @@ def _add_servo(
             kernel_basis=source_system.law.solve,
         ),
     )
+    if v.period_s > 0:  # eq. (7)'s z, integrated in C++ between samples
+        z = builder.AddNamedSystem("servo.corrections", corrections_integrator(servo))
+        builder.Connect(servo.GetOutputPort("forcing"), z.get_input_port())
+        builder.Connect(z.get_output_port(), servo.GetInputPort("z"))
     return servo, gains
 
 
@@ -187,25 +191,33 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) ->
     return monitors
 
 
+def _z_port(builder: DiagramBuilder, servo) -> OutputPort:
+    """The servo's [z, ż]: its own state (continuous servo) or its corrections integrator's."""
+    if builder.HasSubsystemNamed("servo.corrections"):
+        return builder.GetSubsystemByName("servo.corrections").get_output_port()
+    return servo.GetOutputPort("z")
+
+
 def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W, monitors,
                  period_s: float) -> dict:  # fmt: skip
     """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
-    the anchor at the end of every integrator step (C++ only: a periodic sample at an update's own
-    time would come before the update, which Drake makes at the start of the next step)."""
+    the anchor at every anchor update's time, which a periodic sample sees just before the update
+    (Drake makes it at the start of the next step): each anchor is logged before it is replaced,
+    and `Run.from_simulation` adds the last one from the final context."""
     ports = {
         "x": arm.plant.get_state_output_port(),
         "x_desired": source_system.GetOutputPort("x_desired"),
         "anchor": source_system.GetOutputPort("anchor"),
         "kernel_direction": source_system.GetOutputPort("kernel_direction"),
         "tau": servo.GetOutputPort("tau"),
-        "z": servo.GetOutputPort("z"),
+        "z": _z_port(builder, servo),
         "saturated": servo.GetOutputPort("saturated"),
         "wrench_sensor": wrench,
         "push_W": push_W,
-        **{f"{kind}.pose_error": monitors[kind].GetOutputPort("pose_error") for kind in KINDS},
-    }
+    }  # the monitors' pose errors: from the x and x_desired logs (OrientationErrorMonitor.pose_errors)
     loggers = {name: LogVectorOutput(port, builder, publish_period=period_s) for name, port in ports.items()}
-    loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_triggers={TriggerType.kPerStep})
+    if source_system.update_period_s > 0:
+        loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_period=source_system.update_period_s)
     for name, logger in loggers.items():
         logger.set_name(f"log.{name}")
     return loggers

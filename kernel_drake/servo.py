@@ -57,6 +57,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_, ValueProducer
+from pydrake.systems.primitives import LinearSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number
@@ -203,6 +204,7 @@ def ServoWithCorrections_(T):
             ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
             self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
             self._tool_frame = plant.get_frame(arm.tool_frame.index())
+            self._world_frame, self._origin = plant.world_frame(), np.zeros(3)
             self._g = gains
             self._period_s = period_s
             self._gravity = gravity_compensation
@@ -218,11 +220,14 @@ def ServoWithCorrections_(T):
             self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
             self._ad_port = self.DeclareVectorInputPort("a_desired", n)
             self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-            self.DeclareContinuousState(2 * n)
-            self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
             if period_s > 0:
+                # [z, ż] from `corrections_integrator` (C++), driven by the held `forcing`.
+                self._z_port = self.DeclareVectorInputPort("z", 2 * n)
                 self._declare_sampled(period_s)
             else:
+                self._z_port = None
+                self.DeclareContinuousState(2 * n)
+                self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
                 self._declare_continuous()
 
         def _precompute(self, gains: ServoGains):
@@ -230,13 +235,13 @@ def ServoWithCorrections_(T):
             d/dt [z; ż] = A_z [z; ż] + [0; K·V]."""
             n = self._n
             self._Ik1 = gains.inertia * gains.K1
-            self._Ik2 = gains.inertia * gains.K2
-            self._PD = np.hstack([np.diag(self._Ik1), np.diag(self._Ik2)])  # τ_PD = PD·[z − Δq; ż − Δq̇]
+            self._Ik2 = gains.inertia * gains.K2  # τ_PD = Ik1·(z − Δq) + Ik2·(ż − Δq̇)
             self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
             # [0; K·V] = KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈] when M3 ≠ 0), eq. (7)'s forcing.
             V = np.hstack([gains.M1 * np.eye(n), gains.M2 * np.eye(n)])
             self._KV = np.vstack([np.zeros((n, 2 * n)), gains.K * V])
             self._KM3 = gains.K * gains.M3
+            self._KM1, self._KM2 = gains.K * gains.M1, gains.K * gains.M2  # KV's diagonals, for the samples
 
         def _declare_sampled(self, period_s: float):
             n = self._n
@@ -247,6 +252,7 @@ def ServoWithCorrections_(T):
             self._dqdot_previous = self.DeclareDiscreteState(n)
             self.DeclareStateOutputPort("tau", self._tau)
             self.DeclareStateOutputPort("saturated", self._saturated)
+            self.DeclareStateOutputPort("forcing", self._forcing)
             self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
             self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
@@ -273,10 +279,11 @@ def ServoWithCorrections_(T):
             n = self._n
             x = self._x_port.Eval(context)
             e = x - self._xd_port.Eval(context)
-            w = context.get_continuous_state_vector().CopyToVector() - e  # [z − Δq, ż − Δq̇]
+            z = self._z_port.Eval(context) if self._z_port else context.get_continuous_state_vector().CopyToVector()
+            w = z - e  # [z − Δq, ż − Δq̇]
             if self._gravity or self._feedforward or self._ns_ratio < 1:
                 self._plant.SetPositions(self._context, x[:n])
-            pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._PD @ w
+            pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._Ik1 * w[:n] + self._Ik2 * w[n:]
             tau = pd + self._g.inertia * self._ad_port.Eval(context)
             if self._gravity:
                 tau -= self._plant.CalcGravityGeneralizedForces(self._context)
@@ -303,12 +310,12 @@ def ServoWithCorrections_(T):
             expressed in the sensor frame S (so that N = −J_Fᵀ F_S takes the reading as it is)."""
             S = self._sensor_frame
             if self._feedforward_at_sensor:
-                frame, p = S, np.zeros(3)
+                frame, p = S, self._origin
             else:
                 frame = self._feedforward_frame
                 p = S.CalcPose(self._context, frame).translation()
             return self._plant.CalcJacobianSpatialVelocity(
-                self._context, JacobianWrtVariable.kV, frame, p, self._plant.world_frame(), S
+                self._context, JacobianWrtVariable.kV, frame, p, self._world_frame, S
             )
 
         def _saturate(self, tau):
@@ -323,15 +330,18 @@ def ServoWithCorrections_(T):
         def _update(self, context, discrete_state, with_ddq):
             tau, e = self._law(context)
             tau, saturated = self._saturate(tau)
-            forcing = self._KV @ e
-            dqdot = e[self._n :]
-            if self._KM3 and with_ddq:
-                previous = context.get_discrete_state(self._dqdot_previous).get_value()
-                forcing[self._n :] += (self._KM3 / self._period_s) * (dqdot - previous)
+            n = self._n
+            forcing = np.zeros(2 * n)  # KV·e, elementwise (the same values as the product)
+            forcing[n:] = self._KM1 * e[:n] + self._KM2 * e[n:]
             discrete_state.set_value(self._tau, tau)
             discrete_state.set_value(self._saturated, saturated)
+            if self._KM3:  # Δq̈ by the backward difference of the sampled Δq̇ (read only when M3 ≠ 0)
+                dqdot = e[n:]
+                if with_ddq:
+                    previous = context.get_discrete_state(self._dqdot_previous).get_value()
+                    forcing[n:] += (self._KM3 / self._period_s) * (dqdot - previous)
+                discrete_state.set_value(self._dqdot_previous, dqdot)
             discrete_state.set_value(self._forcing, forcing)
-            discrete_state.set_value(self._dqdot_previous, dqdot)
 
         def _initialize(self, context, discrete_state):
             self._update(context, discrete_state, with_ddq=False)
@@ -351,14 +361,22 @@ def ServoWithCorrections_(T):
 
         # -- eq. (7) ------------------------------------------------------------------------------
         def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._z_port is not None:
+                return  # sampled: z is `corrections_integrator`'s state (Drake calls this with none)
             zeta = context.get_continuous_state_vector().CopyToVector()
-            if self._period_s > 0:
-                derivatives.SetFromVector(self._A_z @ zeta + context.get_discrete_state(self._forcing).get_value())
-            else:
-                e = self._x_port.Eval(context) - self._xd_port.Eval(context)
-                derivatives.SetFromVector(self._A_z @ zeta + self._KV @ e)
+            e = self._x_port.Eval(context) - self._xd_port.Eval(context)
+            derivatives.SetFromVector(self._A_z @ zeta + self._KV @ e)
 
     return Impl
 
 
 ServoWithCorrections = ServoWithCorrections_[None]
+
+
+def corrections_integrator(servo) -> LinearSystem:
+    """Eq. (7) between samples for a sampled servo: d/dt [z; ż] = A_z [z; ż] + forcing, the
+    forcing [0; K·V] held by the servo. A C++ LinearSystem (state [z, ż], output = state), so
+    the integrator's derivative evaluations run no Python; connect the servo's `forcing` to its
+    input and its output to the servo's `z` (`kernel_drake.diagram` does)."""
+    size = 2 * servo._n
+    return LinearSystem(servo._A_z, np.eye(size), np.eye(size), np.zeros((size, size)))
