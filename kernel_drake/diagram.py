@@ -17,12 +17,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, TriggerType
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
+from kernel_drake.drilling import DrillingResistance
+from kernel_drake.feed_source import FeedProfile, make_feed_source
 from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.kernel_law import LinearKernelLaw
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
@@ -75,7 +78,9 @@ def _add_trajectory_source(
         arm, independent, k.rate_rad_per_s, min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad
     )
     try:
-        if k.method == "pseudoinverse":
+        if scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.feed_source)
+            system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
+        elif k.method == "pseudoinverse":
             system = PseudoInverseNullSpaceSource(
                 law,
                 q0=q0,
@@ -144,8 +149,35 @@ def _add_pushes(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> tup
     if not scenario.pushes:  # nothing to apply: no Python call at every derivative evaluation
         return None, builder.AddNamedSystem("no_push", ConstantVectorSource(np.zeros(3))).get_output_port()
     push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
-    builder.Connect(push.GetOutputPort("spatial_forces"), arm.plant.get_applied_spatial_force_input_port())
     return push, push.GetOutputPort("force_W")
+
+
+def _add_drilling(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, X_ref, log_period_s: float) -> dict:
+    """The drilling resistance (named "drilling", `kernel_drake.drilling`, updated at the servo period)
+    on the plant state, its log "log.drilling" and the feed profile; {} without a `drilling` section."""
+    if not scenario.drilling.enabled:
+        return {}
+    period_s = scenario.servo.period_s or 0.001
+    drilling = builder.AddNamedSystem(
+        "drilling", DrillingResistance(arm, scenario.drilling, X_ref, update_period_s=period_s)
+    )
+    builder.Connect(arm.plant.get_state_output_port(), drilling.GetInputPort("x"))
+    log = LogVectorOutput(drilling.GetOutputPort("drilling"), builder, publish_period=log_period_s)
+    log.set_name("log.drilling")
+    return {"drilling": drilling, "drilling_log": log, "feed": FeedProfile(X_ref, scenario.drilling)}
+
+
+def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> None:
+    """The `spatial_forces` of the systems (pushes, drilling; None: absent) into the plant, through an
+    ExternallyAppliedSpatialForceMultiplexer when there are two or more."""
+    ports = [system.GetOutputPort("spatial_forces") for system in systems if system is not None]
+    if len(ports) == 1:
+        builder.Connect(ports[0], arm.plant.get_applied_spatial_force_input_port())
+    elif ports:
+        mux = builder.AddNamedSystem("spatial_forces", ExternallyAppliedSpatialForceMultiplexer(len(ports)))
+        for i, port in enumerate(ports):
+            builder.Connect(port, mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(), arm.plant.get_applied_spatial_force_input_port())
 
 
 def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort) -> None:
@@ -162,12 +194,15 @@ def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, s
     builder.Connect(split.get_output_port(0), source_system.GetInputPort("q_measured"))
 
 
-def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system) -> dict:
-    """The measured (plant state) and theoretical (x_desired) pose monitors, "monitor.<kind>"."""
+def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system, reference_at=None) -> dict:
+    """The measured (plant state) and theoretical (x_desired) pose monitors, "monitor.<kind>"
+    (against X_ref, or the moving `reference_at(t)` of a drill's feed)."""
     inputs = {"measured": arm.plant.get_state_output_port(), "theoretical": source_system.GetOutputPort("x_desired")}
     monitors = {}
     for kind in KINDS:
-        monitors[kind] = builder.AddNamedSystem(f"monitor.{kind}", OrientationErrorMonitor(arm, X_ref))
+        monitors[kind] = builder.AddNamedSystem(
+            f"monitor.{kind}", OrientationErrorMonitor(arm, X_ref, reference_at=reference_at)
+        )
         builder.Connect(inputs[kind], monitors[kind].get_input_port())
     return monitors
 
@@ -214,13 +249,20 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel)
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
+    drilling = _add_drilling(
+        builder=builder, scenario=scenario, arm=arm, X_ref=X_ref, log_period_s=scenario.log_period_s
+    )
+    _connect_spatial_forces(builder=builder, arm=arm, systems=(push, drilling.get("drilling")))
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
-    monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
+    reference_at = drilling["feed"].reference if drilling else None
+    monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel, reference_at=reference_at)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                            push_W=push_W, monitors=monitors, period_s=scenario.log_period_s)  # fmt: skip
-    extra = {}
+    if drilling:
+        loggers["drilling"] = drilling["drilling_log"]  # Run.extra_logs["drilling"] (drilling.COLUMNS)
+    extra = dict(drilling)
     if meshcat is not None:
-        extra = add_visualization(
+        extra |= add_visualization(
             builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref, scenario=scenario
         )
     diagram = builder.Build()

@@ -11,6 +11,9 @@ reference pose, the error of `kernel_drake.pose.pose_error`:
 * `position_error` (3, m, world): p_WT − p_W,ref;
 * `pose_error` (8): the three above in one vector [θ, e0, e1, e2, e3, Δx, Δy, Δz], for logging
   (one Python call per sample instead of three).
+
+With `reference_at` (a function of the time, s → X_ref(t)) the reference moves, e.g. with a
+drill's commanded feed (`kernel_drake.feed_source.FeedProfile.reference`); default: X_ref, fixed.
 """
 
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -22,16 +25,16 @@ class OrientationErrorMonitor(LeafSystem):
     """Input `x` (2n: q rad, then velocities, which are ignored); outputs `orientation_error`
     (1, rad), `euler_parameters` (4), `position_error` (3, m, W), `pose_error` (8: all three)."""
 
-    def __init__(self, arm, X_ref):
+    def __init__(self, arm, X_ref, *, reference_at=None):
         super().__init__()
         self._arm = arm
         self._context = arm.plant.CreateDefaultContext()  # scratch for forward kinematics
         self._X_ref = X_ref
+        self._reference_at = reference_at
         self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
+        on = {self._x_port.ticket()} | ({self.time_ticket()} if reference_at else set())
         # `pose_error` computes; the others are slices of it (output ports are cached).
-        self._pose_port = self.DeclareVectorOutputPort(
-            "pose_error", 8, self._calc_pose_error, prerequisites_of_calc={self._x_port.ticket()}
-        )
+        self._pose_port = self.DeclareVectorOutputPort("pose_error", 8, self._calc_pose_error, prerequisites_of_calc=on)
         on_pose = {self._pose_port.cache_entry().ticket()}
         for name, part in (
             ("orientation_error", slice(0, 1)),
@@ -42,7 +45,8 @@ class OrientationErrorMonitor(LeafSystem):
 
     def _calc_pose_error(self, context, output: BasicVector):
         self._arm.plant.SetPositions(self._context, self._x_port.Eval(context)[: self._arm.n])
-        error = pose_error(self._X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
+        X_ref = self._reference_at(context.get_time()) if self._reference_at else self._X_ref
+        error = pose_error(X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
         value = output.get_mutable_value()
         value[0] = error.angle_rad
         value[1:5] = error.euler_parameters

@@ -60,6 +60,7 @@ class Run:
     tool_position_m: dict
     anchor_times_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # every anchor, from the source
     applied_wrench_S: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the push as S would read it
+    extra_logs: dict = field(default_factory=dict)  # optional systems' logs ("drilling": kernel_drake.drilling.COLUMNS)
     stats: dict = field(default_factory=dict)
 
     @staticmethod
@@ -71,6 +72,8 @@ class Run:
         n = handles.arm.n
         x, xd, z = data["x"], data["x_desired"], data["z"]
         p_ref = handles.X_ref.translation()
+        if "feed" in handles.extra:  # the reference moves with a drill's commanded feed
+            p_ref = handles.extra["feed"].reference_positions_m(logs["x"].sample_times())
         pose = {kind: data[f"{kind}.pose_error"] for kind in KINDS}
         integrator = simulator.get_integrator()
         run_stats = {
@@ -99,6 +102,7 @@ class Run:
             position_error_m={k: pose[k][:, 5:8] for k in KINDS},
             tool_position_m={k: pose[k][:, 5:8] + p_ref for k in KINDS},
             anchor_times_s=_anchor_times(data["anchors"], n),
+            extra_logs={name: data[name] for name in ("drilling",) if name in data},
             applied_wrench_S=ideal_reading(handles.arm, scenario.pushes, logs["x"].sample_times(), x[:, :n]),
             stats=run_stats,
         )

@@ -22,6 +22,7 @@ from kernel_drake.config import (
     scenario_error,
     scenario_number,
 )
+from kernel_drake.drilling import DrillingConfig, validate_drilling
 from kernel_drake.force_sensor import SensorConfig
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.kernel_source import KernelConfig
@@ -106,6 +107,7 @@ class Scenario:
     servo: ServoConfig = field(default_factory=ServoConfig)
     sensor: SensorConfig = field(default_factory=SensorConfig)
     pushes: list[PushConfig] = field(default_factory=list)
+    drilling: DrillingConfig = field(default_factory=DrillingConfig)  # off without layers (kernel_drake.drilling)
     stop: StopConfig = field(default_factory=StopConfig)
     simulator: SimulatorConfig = field(default_factory=_default_simulator)
     log_period_s: float = 0.005
@@ -126,6 +128,7 @@ class Scenario:
         for i, push in enumerate(self.pushes):
             push.validate(source, f"pushes[{i}]")
         self._validate_samples(source)
+        validate_drilling(self, source)
         self._validate_across_sections(source)
         _validate_simulator(self.simulator, self.duration_s, source)
         rate = self.simulator.target_realtime_rate
@@ -184,6 +187,7 @@ SECTIONS = {
     "servo": ServoConfig,
     "sensor": SensorConfig,
     "simulator": SimulatorConfig,
+    "drilling": DrillingConfig,
 }
 
 

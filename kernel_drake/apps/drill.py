@@ -1,0 +1,142 @@
+"""Drilling through layers of varying density with the tool held steady (the paper's application;
+README section "Drilling"): every drilling scenario (diagrams/drill_*.yaml, one per method ×
+hardware; a new variant is a new file) simulated, its thrust and torque, tool-axis tilt and
+lateral tip deviation against depth, the breakthrough of the last layer and the plunge after it;
+and the feed's orientation drift against the re-anchoring period T.
+
+Writes into --out (default out/drill/): drill.md (the table and the goals), drill.json (`rows`,
+one per method × hardware: method, hardware, max_lateral_mm, max_tilt_mrad, plunge_mm,
+max_thrust_N, and more; `drift`), drill_forces.png, drill_deviation.png, drill_breakthrough.png,
+drill_drift.png and drill_<method>.html, the recording of --record (default: kernel).
+"""
+
+import itertools
+import sys
+import time
+from pathlib import Path
+
+from kernel_drake.arm import load_arm
+from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.diagram import simulate
+from kernel_drake.drill_plots import plot_breakthrough, plot_deviation, plot_drift, plot_forces
+from kernel_drake.drill_recording import write_drill_recording
+from kernel_drake.drill_report import drill_metrics, drill_profile, feed_drift, method_and_hardware
+from kernel_drake.outputs import OutputDirectory, write_json
+from kernel_drake.scenario import load_scenario
+
+DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
+# The drift runs: (label, kernel rates replacing the scenario's; None: the scenario's own).
+DRIFT_CASES = (("feed alone (ω = 0)", [0.0]), ("feed + kernel self-motion", None))
+GOALS = {"max_lateral_mm": 0.5, "max_tilt_mrad": 5.0, "plunge_mm": 2.0}
+
+
+def scenario_files() -> list[Path]:
+    """The shipped drilling scenarios, diagrams/drill_*.yaml."""
+    return sorted(DIAGRAMS_DIR.glob("drill_*.yaml"))
+
+
+def _simulate_all(paths, overrides) -> list[dict]:
+    results = []
+    for path in paths:
+        scenario = load_scenario(path, overrides=overrides)
+        method, hardware = method_and_hardware(scenario)
+        start = time.perf_counter()
+        run = simulate(scenario, source=str(path))
+        wall = time.perf_counter() - start
+        profile = drill_profile(run, scenario)
+        metrics = drill_metrics(profile, scenario)
+        stopped = run.stats.get("stopped_early")
+        print(f"{method} ({hardware}): {wall:.1f} s wall, lateral {metrics['max_lateral_mm']:.3f} mm, "
+              f"tilt {metrics['max_tilt_mrad']:.3f} mrad, plunge {metrics['plunge_mm']} mm", flush=True)  # fmt: skip
+        results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": run, "path": path,
+                        "profile": profile, "metrics": metrics, "wall_s": wall,
+                        "stopped_early": stopped["reason"] if stopped else None})  # fmt: skip
+    return results
+
+
+def _best(rows) -> dict | None:
+    """The ideal-hardware row with the smallest lateral deviation (then tilt)."""
+    ideal = [r for r in rows if r["hardware"] == "ideal"]
+    return min(ideal, key=lambda r: (r["max_lateral_mm"], r["max_tilt_mrad"])) if ideal else None
+
+
+def _number(value, digits=3) -> str:
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
+def _table(rows, layers, drift) -> str:
+    lines = ["# Drilling through cortical – cancellous – cortical bone (kernel_drake.apps.drill)", "",
+             "| method | hardware | max lateral (mm) | max tilt (mrad) | max thrust (N) | max torque (N·mm) | "
+             "max lag (mm) | breakthrough (s) | plunge (mm) | jump (mm) | overshoot (mm) | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        lines.append(f"| {r['method']} | {r['hardware']} | {_number(r['max_lateral_mm'])} | "
+                     f"{_number(r['max_tilt_mrad'])} | {_number(r['max_thrust_N'], 1)} | "
+                     f"{_number(r['max_torque_Nmm'], 1)} | {_number(r['max_lag_mm'])} | "
+                     f"{_number(r['breakthrough_s'], 2)} | {_number(r['plunge_mm'])} | {_number(r['jump_mm'])} | "
+                     f"{_number(r['overshoot_mm'])} | {r['wall_s']:.1f} |")  # fmt: skip
+    lines += ["", "Thrust per layer (front in the middle half of the layer) against the law at the commanded feed "
+              f"({rows[0]['method']}):", "", "| layer | material | thrust (N) | law (N) |", "|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {x['layer']} | {x['material']} | {x['thrust_N']:.2f} | {x['law_thrust_N']:.2f} |" for x in layers]
+    lines += ["", "The feed's orientation drift (max theoretical orientation error, planned anchors) against T:", "",
+              "| case | " + " | ".join(f"T = {T:g} s" for T in DRIFT_PERIODS_S) + " |",
+              "|---|" + "---|" * len(DRIFT_PERIODS_S)]  # fmt: skip
+    for label, cases in drift.items():
+        lines.append(f"| {label} | " + " | ".join(f"{1e3 * c['max_orientation_rad']:.4g} mrad" for c in cases) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _goals(rows, drift) -> list[str]:
+    best = _best(rows)
+    lines = ["", "## Goals", ""]
+    if best:
+        for key, limit in GOALS.items():
+            value = best[key]
+            met = value is not None and value <= limit
+            lines.append(f"* best (ideal hardware, {best['method']}): {key} = {_number(value)} ≤ {limit:g}: "
+                         f"{'met' if met else 'NOT met'}")  # fmt: skip
+    for label, cases in drift.items():
+        falling = all(b["max_orientation_rad"] < a["max_orientation_rad"] for a, b in itertools.pairwise(cases))
+        lines.append(f"* drift falls as T falls ({label}): {'yes' if falling else 'NO'}")
+    return lines
+
+
+def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
+    """Simulate the drilling scenarios and write the outputs; returns drill.json's content."""
+    paths = [Path(p) for p in (paths or scenario_files())]
+    results = _simulate_all(paths, list(overrides))
+    rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
+             "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
+    base = results[0]["scenario"]
+    drift = {label: feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
+    summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[0]["path"])}
+    text = _table(rows, rows[0]["layers"], drift) + "\n".join(_goals(rows, drift)) + "\n"
+    with OutputDirectory(out_dir) as staging:
+        write_json(staging / "drill.json", summary)
+        (staging / "drill.md").write_text(text)
+        plot_forces(results, base, staging / "drill_forces.png")
+        plot_deviation(results, base, staging / "drill_deviation.png")
+        plot_breakthrough(results, staging / "drill_breakthrough.png")
+        plot_drift(drift, staging / "drill_drift.png")
+        for r in results:
+            if r["method"] == record and r["hardware"] == "ideal":
+                arm = load_arm(**r["scenario"].arm.model_arguments())
+                write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
+    print(text)
+    return summary
+
+
+def main(argv=None, prog: str = "drill") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--out", default="out/drill", help="output directory (default: out/drill)")
+    parser.add_argument("--scenarios", nargs="+", help="drilling scenario files (default: diagrams/drill_*.yaml)")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
+    parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
+    args = parser.parse_args(argv)
+    return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
+                                         record=args.record) and 0)  # fmt: skip
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,8 @@
+"""Drilling through bone-like layers with the tool's axis held (`kernel-drake`'s `kernel_drake.apps.drill`; `--help` says more)."""
+
+import sys
+
+from kernel_drake.apps.drill import main
+
+if __name__ == "__main__":
+    sys.exit(main())

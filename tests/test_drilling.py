@@ -1,0 +1,166 @@
+"""Drilling (issue 18): the cutting law per layer, the feed in SF_p0, a short drilling run through
+the real diagram, the feed's drift against T, and hostile drilling sections."""
+
+import copy
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_hostile_input import BASE, check_outcome, hostile, run_main, set_path
+
+from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
+from kernel_drake.diagram import build_diagram, simulate
+from kernel_drake.drill_report import drill_metrics, drill_profile, feed_drift, method_and_hardware
+from kernel_drake.drilling import F_REF_M_PER_REV, MATERIALS, CuttingLaw, DrillingConfig, LayerConfig
+from kernel_drake.feed_source import feed_direction
+from kernel_drake.scenario import ScenarioError, loads_scenario
+from kernel_drake.sensibility import jacobian
+
+STACK = """
+drilling:
+  layers:
+    - {thickness_m: 0.001, material: cortical}
+    - {thickness_m: 0.001, material: cancellous}
+    - {thickness_m: 0.001, material: cortical}
+  feed_m_per_s: 0.002
+  standoff_m: 0.0002
+  overtravel_m: 0.001
+  feed_start_s: 0.1
+"""
+
+
+def drill_scenario(*, duration_s: float = 2.2, rate: float = 0.05, overrides=()):
+    text = f"name: drill_test\nduration_s: {duration_s}\nkernel: {{rate_rad_per_s: [{rate}], period_s: 0.01}}\n"
+    return loads_scenario(text + STACK, overrides=overrides)
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return load_arm()
+
+
+def test_the_cutting_law_gives_each_materials_thrust_and_torque_by_its_formula():
+    config = DrillingConfig(layers=[LayerConfig(0.002, "cortical"), LayerConfig(0.004, "cancellous"),
+                                    LayerConfig(0.002, "explicit", 5000.0, 1e8, 0.2)])  # fmt: skip
+    law = CuttingLaw(config)
+    D, a, f = config.diameter_m, config.feed_exponent, 0.06e-3  # 1 mm/s at 1000 rpm
+    constants = [MATERIALS["cortical"], MATERIALS["cancellous"], (5000.0, 1e8, 0.2)]
+    for (k, u, _), h in zip(constants, (0.0015, 0.004, 0.0075)):  # the point wholly inside each layer
+        assert law.shares(h).sum() == pytest.approx(1.0)
+        assert law.thrust_N(f, h) == pytest.approx(k * D * (f / F_REF_M_PER_REV) ** a, rel=1e-12)
+        assert law.torque_Nm(f, h) == pytest.approx(u * f * D**2 / 8, rel=1e-12)
+    # The module's table: cortical ~29.4 N and 11.7 N·mm, cancellous ~5.0 N and 2.3 N·mm.
+    assert law.thrust_N(f, 0.0015) == pytest.approx(29.44, abs=0.01)
+    assert 1e3 * law.torque_Nm(f, 0.004) == pytest.approx(2.34, abs=0.01)
+    # Entry: the point engages over its height; beyond the stack nothing is cut.
+    assert law.shares(0.5 * law.h_p)[0] == pytest.approx(0.5)
+    assert law.thrust_N(f, 0.008 + law.h_p + 1e-6) == 0.0
+    # The front's implicit step balances the contact force and the law.
+    step = law.front_step_m(0.0015 + 1e-4, 0.0015, 1e6, 1e-3)
+    assert 1e6 * (1e-4 - step) == pytest.approx(law.thrust_N(step / (1e-3 * law.rev_per_s), 0.0015 + step), rel=1e-6)
+
+
+def test_the_feed_moves_the_tool_point_along_its_axis_without_turning_it(arm):
+    q = np.array(PAPER_START_Q_RAD)
+    axis = arm.tool_pose(q).rotation().matrix()[:, 0]
+    G = feed_direction(arm, q, axis)
+    J = jacobian(arm, q)
+    assert np.abs(J[:3] @ G).max() < 1e-12, "L·G = 0: no rotation"
+    assert np.abs(J[3:] @ G - axis).max() < 1e-12, "A·G = a: along the tool axis, unit rate"
+    # The source's first segment, feeding from t = 0: the feed plus, at ω = 0, nothing else
+    # (L·q̇ = 0, A·q̇ = v·a); with ω ≠ 0 the self-motion adds J·D·ω = 0.
+    for rate in (0.0, 0.05):
+        s = drill_scenario(rate=rate, overrides=["drilling.feed_start_s=0.0"])
+        diagram, handles = build_diagram(s)
+        anchor = handles.source.anchor(handles.source.GetMyContextFromRoot(diagram.CreateDefaultContext()))
+        v = s.drilling.feed_m_per_s
+        assert np.abs(J[:3] @ anchor.qdot_rad_per_s).max() < 1e-12
+        assert np.abs(J[3:] @ anchor.qdot_rad_per_s - v * axis).max() < 1e-12
+        self_motion = anchor.qdot_rad_per_s - v * G
+        assert abs(self_motion[6] - rate) < 1e-12, "beside the feed, q7 follows the kernel law's rate"
+
+
+@pytest.mark.slow
+def test_a_short_drilling_run_holds_the_axis_and_the_thrust_follows_the_layers():
+    s = drill_scenario()
+    run = simulate(s)
+    assert not run.stats["stopped_early"], run.stats
+    profile = drill_profile(run, s)
+    m = drill_metrics(profile, s)
+    for layer in m["layers"]:
+        assert layer["thrust_N"] == pytest.approx(layer["law_thrust_N"], rel=0.02), layer
+    assert m["max_thrust_N"] > 30.0, "tens of newtons in cortical bone"
+    assert m["max_lateral_mm"] < 0.5 and m["max_tilt_mrad"] < 5.0, m
+    assert m["breakthrough_s"] is not None and m["plunge_mm"] < 2.0, m
+    # The tip leaves the last layer at the breakthrough; the point's cone follows over h_p.
+    out = m["breakthrough_s"] + CuttingLaw(s.drilling).h_p / s.drilling.feed_m_per_s + 0.05
+    assert profile["thrust_N"][profile["t_s"] > out].max() < 0.5, "no thrust once the point is through"
+    # The monitors follow the moving reference: the theoretical pose error is the feed's drift only.
+    assert np.linalg.norm(run.position_error_m["theoretical"], axis=1).max() < 1e-5
+    assert np.linalg.norm(run.tool_position_m["theoretical"][-1] - run.tool_position_m["theoretical"][0]) > 2.5e-3
+    assert method_and_hardware(s) == ("test", "ideal")
+
+
+def test_the_feeds_orientation_drift_falls_with_the_re_anchoring_period():
+    s = drill_scenario(duration_s=3.0)
+    for rates in ([0.0], None):
+        rows = feed_drift(s, (0.1, 0.05, 0.01), rate_rad_per_s=rates)
+        drift = [r["max_orientation_rad"] for r in rows]
+        assert drift[0] > drift[1] > drift[2] > 0.0, drift
+        assert drift[0] / drift[2] == pytest.approx(10.0, rel=0.2), "Euler: the drift ∝ T"
+
+
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [
+        ("drilling: {layers: [{thickness_m: 0.0}]}", "drilling.layers[0].thickness_m"),
+        ("drilling: {layers: [{thickness_m: .nan}]}", "drilling.layers[0].thickness_m"),
+        ("drilling: {layers: [{material: granite}]}", "drilling.layers[0].material"),
+        ("drilling: {layers: [{material: cortical, lateral_fraction: 0.3}]}", "drilling.layers[0].lateral_fraction"),
+        ("drilling: {layers: [{material: explicit}]}", "drilling.layers[0].thrust_coefficient_N_per_m"),
+        ("drilling: {layers: [{}], diameter_m: -1.0}", "drilling.diameter_m"),
+        ("drilling: {layers: [{}], spindle_rpm: .inf}", "drilling.spindle_rpm"),
+        ("drilling: {layers: [{}], feed_m_per_s: 1.0}", "drilling.feed_m_per_s"),
+        ("drilling: {layers: [{}], point_angle_deg: 10}", "drilling.point_angle_deg"),
+        ("drilling: {layers: [{}], diameter_m: 1e-300}", "drilling.diameter_m"),
+        ("drilling: {layers: [{}], feed_exponent: 0.01}", "drilling.feed_exponent"),
+        ("drilling: {layers: [{}], lateral_direction: [1, 2]}", "drilling.lateral_direction"),
+        ("drilling: {layers: [{}], standoff_m: 1.0}", "drilling.standoff_m"),
+        ("drilling: {layers: [{}], bit: 3}", "drilling"),
+        ("drilling: {layers: [{}]}\nkernel: {period_s: 0.0}", "kernel.period_s"),
+        ("drilling: {layers: [{}]}\nkernel: {period_s: 0.01, manifold_iterations: 1}", "kernel.manifold_iterations"),
+    ],
+)
+def test_a_bad_drilling_section_is_one_line_naming_its_field(text, field):
+    text = text if "kernel" in text else "kernel: {period_s: 0.01}\n" + text
+    with pytest.raises(ScenarioError) as error:
+        loads_scenario(text, source="s.yaml")
+    message = str(error.value)
+    assert "\n" not in message and message.startswith(f"s.yaml: {field}"), message
+
+
+DRILL_BASE = {**copy.deepcopy(BASE), "drilling": {"layers": [{"thickness_m": 0.001}], "standoff_m": 0.0}}
+DRILL_FIELDS = [("drilling", key) for key in ("layers", "diameter_m", "point_angle_deg", "spindle_rpm", "feed_m_per_s",
+                                               "feed_exponent", "standoff_m", "overtravel_m", "feed_start_s",
+                                               "contact_stiffness_N_per_m", "lateral_direction")]  # fmt: skip
+DRILL_FIELDS += [("drilling", "layers", 0, key) for key in ("thickness_m", "material", "thrust_coefficient_N_per_m",
+                                                             "specific_energy_J_per_m3", "lateral_fraction")]  # fmt: skip
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(st.sampled_from(DRILL_FIELDS), hostile), min_size=1, max_size=3))
+def test_hostile_drilling_values_run_or_fail_in_one_line(tmp_path_factory, mutations):
+    tree = copy.deepcopy(DRILL_BASE)
+    for path, value in mutations:
+        set_path(tree, path, value)
+    folder = tmp_path_factory.mktemp("hostile_drill")
+    path = folder / "scenario.yaml"
+    try:
+        path.write_text(yaml.safe_dump(tree, allow_unicode=True))
+    except (ValueError, yaml.YAMLError):
+        return
+    code, _, stderr, elapsed = run_main(path, folder / "out")
+    check_outcome(path, folder / "out", code, stderr, elapsed)
