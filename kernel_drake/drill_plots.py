@@ -8,6 +8,7 @@ from matplotlib.figure import Figure
 from kernel_drake.drilling import CuttingLaw
 
 LAYER_SHADES = {"cortical": "0.82", "cancellous": "0.93", "explicit": "0.88"}
+STYLES = ("-", "--", ":", "-.")  # lines that coincide (methods that hold alike) stay visible
 
 
 def _label(result) -> str:
@@ -28,9 +29,9 @@ def _depth_panels(results, scenario, path, panels, title) -> None:
     axes = fig.subplots(len(panels), 1, sharex=True)
     for ax, (key, scale, ylabel, goal) in zip(np.atleast_1d(axes), panels):
         _shade_layers(ax, scenario)
-        for result in results:
+        for i, result in enumerate(results):
             p = result["profile"]
-            ax.plot(1e3 * p["depth_m"], scale * p[key], label=_label(result), lw=1.2)
+            ax.plot(1e3 * p["depth_m"], scale * p[key], STYLES[i % len(STYLES)], label=_label(result), lw=1.4)
         if goal is not None:
             ax.axhline(goal, color="r", ls="--", lw=1, label=f"goal ≤ {goal:g}")
         ax.set_ylabel(ylabel)
@@ -58,11 +59,10 @@ def plot_breakthrough(results, path) -> None:
     """The tip's lead over the commanded depth (mm) against time from the breakthrough."""
     fig = Figure(figsize=(8, 3.6), layout="constrained")
     ax = fig.subplots()
-    for result in results:
+    for i, result in enumerate(results):
         p, t_b = result["profile"], result["metrics"]["breakthrough_s"]
-        if t_b is None:
-            continue
-        ax.plot(p["t_s"] - t_b, 1e3 * p["lead_m"], label=_label(result), lw=1.2)
+        if t_b is not None:
+            ax.plot(p["t_s"] - t_b, 1e3 * p["lead_m"], STYLES[i % len(STYLES)], label=_label(result), lw=1.4)
     ax.axvline(0.0, color="k", lw=0.8)
     ax.axhline(2.0, color="r", ls="--", lw=1, label="goal: plunge ≤ 2 mm")
     ax.set_xlim(-3.0, None)

@@ -248,4 +248,6 @@ def as_dict(scenario: Scenario) -> dict:
         k: getattr(scenario.simulator, k)
         for k in ("integration_scheme", "max_step_size", "accuracy", "use_error_control")
     }
+    if not scenario.drilling.enabled:  # an optional section, off: absent (summaries as before it existed)
+        del d["drilling"]
     return d

@@ -2,6 +2,7 @@
 the real diagram, the feed's drift against T, and hostile drilling sections."""
 
 import copy
+import json
 
 import numpy as np
 import pytest
@@ -103,6 +104,20 @@ def test_a_short_drilling_run_holds_the_axis_and_the_thrust_follows_the_layers()
     assert method_and_hardware(s) == ("test", "ideal")
 
 
+def test_a_push_and_the_drill_reach_the_plant_through_one_multiplexer():
+    s = drill_scenario(duration_s=0.3, overrides=["pushes=[{direction: below, peak_N: 10.0, start_s: 0.0, "
+                                                  "rise_s: 0.05, hold_s: 1.0}]", "drilling.standoff_m=0.0",
+                                                  "drilling.feed_start_s=0.0"])  # fmt: skip
+    diagram, _ = build_diagram(s)
+    assert diagram.HasSubsystemNamed("spatial_forces") and diagram.HasSubsystemNamed("drilling")
+    run = simulate(s)
+    thrust = run.extra_logs["drilling"][:, 2]
+    assert thrust[-1] > 10.0, "the drill cuts from the surface at once"
+    assert np.linalg.norm(run.push_W_N[-1]) == pytest.approx(10.0)
+    # The sensor reads both: the push (+z) and the thrust (against the feed, about −x).
+    assert np.linalg.norm(run.wrench_sensor[-1, 3:]) > 12.0
+
+
 def test_the_feeds_orientation_drift_falls_with_the_re_anchoring_period():
     s = drill_scenario(duration_s=3.0)
     for rates in ([0.0], None):
@@ -164,3 +179,26 @@ def test_hostile_drilling_values_run_or_fail_in_one_line(tmp_path_factory, mutat
         return
     code, _, stderr, elapsed = run_main(path, folder / "out")
     check_outcome(path, folder / "out", code, stderr, elapsed)
+
+
+@pytest.mark.slow
+def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path):
+    from kernel_drake.apps import drill
+    from kernel_drake.data import DIAGRAMS_DIR
+
+    from helpers import recording_blobs
+
+    thin = "drilling.layers=[{thickness_m: 0.001}, {thickness_m: 0.001, material: cancellous}, {thickness_m: 0.001}]"
+    out = tmp_path / "drill"
+    summary = drill.run(out_dir=out, paths=[DIAGRAMS_DIR / "drill_kernel.yaml"],
+                        overrides=[thin, "drilling.feed_m_per_s=0.002", "duration_s=2.5"])  # fmt: skip
+    (row,) = json.loads((out / "drill.json").read_text())["rows"]
+    assert {"method", "hardware", "max_lateral_mm", "max_tilt_mrad", "plunge_mm", "max_thrust_N"} <= set(row)
+    assert (row["method"], row["hardware"]) == ("kernel", "ideal")
+    assert row["max_thrust_N"] == summary["rows"][0]["max_thrust_N"] > 30.0
+    assert "## Goals" in (out / "drill.md").read_text()
+    for name in ("drill_forces", "drill_deviation", "drill_breakthrough", "drill_drift"):
+        assert (out / f"{name}.png").stat().st_size > 10_000, name
+    blobs = b"".join(recording_blobs((out / "drill_kernel.html").read_text()))
+    for path in (b"block/layer0/far", b"block/layer2/near", b"/bit", b"push"):
+        assert path in blobs, path
