@@ -44,12 +44,13 @@ Constants (named materials; `material: explicit` gives k, u, ε per layer):
 
 | material   | k (N/m)  | u (J/m³) | ε    | thrust at D 2.5 mm, 1 mm/s, 1000 rpm |
 |------------|----------|----------|------|--------------------------------------|
-| cortical   | 16 000   | 2.5e8    | 0.05 | 29.5 N, torque 11.7 N·mm             |
+| cortical   | 16 000   | 2.5e8    | 0.05 | 29.4 N, torque 11.7 N·mm             |
 | cancellous | 2 700    | 5.0e7    | 0.10 | 5.0 N, torque 2.3 N·mm               |
 
-Sources of the magnitudes: thrust of tens of newtons in cortical bone at feeds of ~1 mm/s and
-1000-2000 rpm with 2.5-3.2 mm drills (Lee et al. 2012; Pandey & Panda 2013, their table of
-reported forces), several times less in cancellous bone; torques of order 10 N·mm (Wiggins &
+Sources of the magnitudes (as we read them; the references are cited from memory, not checked
+against the papers here): thrust of tens of newtons in cortical bone at feeds of order 1 mm/s
+and 1000-2000 rpm with drills of 2.5-3.2 mm (the experiments reviewed by Pandey & Panda 2013;
+Lee et al. 2012), several times less in cancellous bone; torques of order 10 N·mm (Wiggins &
 Malkin 1976). The exponent a = 0.6 (sub-linear growth of thrust with feed, Wiggins & Malkin 1976;
 Pandey & Panda 2013) is a chosen representative value; k and u are chosen inside the reported
 ranges to give those thrusts and torques, not fitted to one data set.
