@@ -90,12 +90,12 @@ def _table(rows, layers, drift) -> str:
 def _goals(rows, drift) -> list[str]:
     best = _best(rows)
     lines = ["", "## Goals", ""]
-    if best:
-        for key, limit in GOALS.items():
-            value = best[key]
-            met = value is not None and value <= limit
-            lines.append(f"* best (ideal hardware, {best['method']}): {key} = {_number(value)} ≤ {limit:g}: "
-                         f"{'met' if met else 'NOT met'}")  # fmt: skip
+    for key, limit in GOALS.items():
+        met = [f"{r['method']} ({r['hardware']})" for r in rows if r[key] is not None and r[key] <= limit]
+        missed = [f"{r['method']} ({r['hardware']})" for r in rows if r[key] is None or r[key] > limit]
+        verdict = "met" if best and best[key] is not None and best[key] <= limit else "NOT met"
+        lines.append(f"* {key} ≤ {limit:g} for the best (ideal hardware: {best['method'] if best else '–'}): "
+                     f"{verdict}; met by {', '.join(met) or 'none'}; not by {', '.join(missed) or 'none'}")  # fmt: skip
     for label, cases in drift.items():
         falling = all(b["max_orientation_rad"] < a["max_orientation_rad"] for a, b in itertools.pairwise(cases))
         lines.append(f"* drift falls as T falls ({label}): {'yes' if falling else 'NO'}")
