@@ -11,33 +11,34 @@ reference pose, the error of `kernel_drake.pose.pose_error`:
 * `position_error` (3, m, world): p_WT − p_W,ref;
 * `pose_error` (8): the three above in one vector [θ, e0, e1, e2, e3, Δx, Δy, Δz].
 
-A run does not log these outputs: `pose_errors(q_rows)` computes the same values, bit for bit
-(the same function), from the logged plant state or x_desired after the simulation, so the
+A run does not log these outputs: `pose_errors(t_s, q_rows)` computes the same values, bit for
+bit (the same function), from the logged plant state or x_desired after the simulation, so the
 monitors cost nothing while it runs unless something reads them then (the watchdog's tolerances).
-"""
 
-import math
+With `reference_at` (a function of the time, s → X_ref(t)) the reference moves, e.g. with a
+drill's commanded feed (`kernel_drake.feed_source.FeedProfile.reference`); default: X_ref, fixed.
+"""
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
+
+from kernel_drake.pose import pose_error
 
 
 class OrientationErrorMonitor(LeafSystem):
     """Input `x` (2n: q rad, then velocities, which are ignored); outputs `orientation_error`
     (1, rad), `euler_parameters` (4), `position_error` (3, m, W), `pose_error` (8: all three)."""
 
-    def __init__(self, arm, X_ref):
+    def __init__(self, arm, X_ref, *, reference_at=None):
         super().__init__()
         self._arm = arm
         self._context = arm.plant.CreateDefaultContext()  # scratch for forward kinematics
         self._X_ref = X_ref
-        # `kernel_drake.pose.pose_error` against X_ref, its constant parts taken once.
-        self._R_ref_inverse, self._p_ref = X_ref.rotation().inverse(), X_ref.translation()
+        self._reference_at = reference_at
         self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
+        on = {self._x_port.ticket()} | ({self.time_ticket()} if reference_at else set())
         # `pose_error` computes; the others are slices of it (output ports are cached).
-        self._pose_port = self.DeclareVectorOutputPort(
-            "pose_error", 8, self._calc_pose_error, prerequisites_of_calc={self._x_port.ticket()}
-        )
+        self._pose_port = self.DeclareVectorOutputPort("pose_error", 8, self._calc_pose_error, prerequisites_of_calc=on)
         on_pose = {self._pose_port.cache_entry().ticket()}
         for name, part in (
             ("orientation_error", slice(0, 1)),
@@ -46,26 +47,24 @@ class OrientationErrorMonitor(LeafSystem):
         ):
             self.DeclareVectorOutputPort(name, part.stop - part.start, self._slice(part), prerequisites_of_calc=on_pose)
 
-    def _write_pose_error(self, q, value) -> None:
-        """value[:] = [θ, e, p_WT − p_ref] at q (rad): `kernel_drake.pose.pose_error`'s angle,
-        Euler parameters and position error (the same operations, without its rotation vector)."""
+    def _write_pose_error(self, t_s: float, q, value) -> None:
+        """value[:] = [θ, e, p_WT − p_ref] at time t_s (s) and configuration q (rad)."""
         self._arm.plant.SetPositions(self._context, q)
-        X = self._arm.tool_frame.CalcPoseInWorld(self._context)
-        e = self._R_ref_inverse.multiply(X.rotation()).ToQuaternion().wxyz()
-        if e[0] < 0:
-            e = -e
-        value[0] = 2.0 * math.atan2(math.hypot(e[1], e[2], e[3]), e[0])
-        value[1:5] = e
-        value[5:] = X.translation() - self._p_ref
+        X_ref = self._reference_at(t_s) if self._reference_at else self._X_ref
+        error = pose_error(X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
+        value[0] = error.angle_rad
+        value[1:5] = error.euler_parameters
+        value[5:] = error.position_m
 
     def _calc_pose_error(self, context, output: BasicVector):
-        self._write_pose_error(self._x_port.Eval(context)[: self._arm.n], output.get_mutable_value())
+        q = self._x_port.Eval(context)[: self._arm.n]
+        self._write_pose_error(context.get_time(), q, output.get_mutable_value())
 
-    def pose_errors(self, q_rows) -> np.ndarray:
-        """`pose_error` (one row of 8 each) at the configurations q_rows (rows of n, rad)."""
+    def pose_errors(self, t_s, q_rows) -> np.ndarray:
+        """`pose_error` (one row of 8 each) at the times t_s (s) and configurations q_rows (rows of n, rad)."""
         errors = np.empty((len(q_rows), 8))
-        for q, row in zip(q_rows, errors):
-            self._write_pose_error(q, row)
+        for t, q, row in zip(t_s, q_rows, errors):
+            self._write_pose_error(t, q, row)
         return errors
 
     def _slice(self, part):

@@ -38,11 +38,11 @@ def _final_anchor(source, root_context) -> np.ndarray:
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
 
 
-def logged_pose_errors(handles, x: np.ndarray, x_desired: np.ndarray) -> dict:
-    """The monitors' `pose_error` rows at the log samples, from the logged plant state (measured)
-    and x_desired (theoretical): what logging their outputs would give, bit for bit."""
+def logged_pose_errors(handles, t_s: np.ndarray, x: np.ndarray, x_desired: np.ndarray) -> dict:
+    """The monitors' `pose_error` rows at the log samples t_s (s), from the logged plant state
+    (measured) and x_desired (theoretical): what logging their outputs would give, bit for bit."""
     n = handles.arm.n
-    return {kind: handles.monitors[kind].pose_errors(rows[:, :n]) for kind, rows in zip(KINDS, (x, x_desired))}
+    return {kind: handles.monitors[kind].pose_errors(t_s, rows[:, :n]) for kind, rows in zip(KINDS, (x, x_desired))}
 
 
 @dataclass
@@ -80,6 +80,7 @@ class Run:
     tool_position_m: dict
     anchor_times_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # every anchor, from the source
     applied_wrench_S: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the push as S would read it
+    extra_logs: dict = field(default_factory=dict)  # optional systems' logs ("drilling": kernel_drake.drilling.COLUMNS)
     stats: dict = field(default_factory=dict)
 
     @staticmethod
@@ -91,7 +92,9 @@ class Run:
         n = handles.arm.n
         x, xd, z = data["x"], data["x_desired"], data["z"]
         p_ref = handles.X_ref.translation()
-        pose = logged_pose_errors(handles, x, xd)
+        if "feed" in handles.extra:  # the reference moves with a drill's commanded feed
+            p_ref = handles.extra["feed"].reference_positions_m(logs["x"].sample_times())
+        pose = logged_pose_errors(handles, logs["x"].sample_times(), x, xd)
         integrator = simulator.get_integrator()
         run_stats = {
             "steps": int(integrator.get_num_steps_taken()),
@@ -119,6 +122,7 @@ class Run:
             position_error_m={k: pose[k][:, 5:8] for k in KINDS},
             tool_position_m={k: pose[k][:, 5:8] + p_ref for k in KINDS},
             anchor_times_s=_anchor_times(_every_anchor(logs, _final_anchor(handles.source, context)), n),
+            extra_logs={name: data[name] for name in ("drilling",) if name in data},
             applied_wrench_S=ideal_reading(handles.arm, scenario.pushes, logs["x"].sample_times(), x[:, :n]),
             stats=run_stats,
         )

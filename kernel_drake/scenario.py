@@ -22,6 +22,7 @@ from kernel_drake.config import (
     scenario_error,
     scenario_number,
 )
+from kernel_drake.drilling import DrillingConfig, validate_drilling
 from kernel_drake.force_sensor import SensorConfig
 from kernel_drake.hardware import HardwareConfig
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
@@ -107,6 +108,7 @@ class Scenario:
     servo: ServoConfig = field(default_factory=ServoConfig)
     sensor: SensorConfig = field(default_factory=SensorConfig)
     pushes: list[PushConfig] = field(default_factory=list)
+    drilling: DrillingConfig = field(default_factory=DrillingConfig)  # off without layers (kernel_drake.drilling)
     stop: StopConfig = field(default_factory=StopConfig)
     hardware: HardwareConfig = field(default_factory=HardwareConfig)  # kernel_drake.hardware; default: ideal
     simulator: SimulatorConfig = field(default_factory=_default_simulator)
@@ -128,6 +130,7 @@ class Scenario:
         for i, push in enumerate(self.pushes):
             push.validate(source, f"pushes[{i}]")
         self._validate_samples(source)
+        validate_drilling(self, source)
         self._validate_across_sections(source)
         _validate_simulator(self.simulator, self.duration_s, source)
         rate = self.simulator.target_realtime_rate
@@ -187,6 +190,7 @@ SECTIONS = {
     "sensor": SensorConfig,
     "hardware": HardwareConfig,
     "simulator": SimulatorConfig,
+    "drilling": DrillingConfig,
 }
 
 
@@ -249,4 +253,6 @@ def as_dict(scenario: Scenario) -> dict:
         k: getattr(scenario.simulator, k)
         for k in ("integration_scheme", "max_step_size", "accuracy", "use_error_control")
     }
+    if not scenario.drilling.enabled:  # an optional section, off: absent (summaries as before it existed)
+        del d["drilling"]
     return d

@@ -24,6 +24,7 @@ COMMANDS = {
     "study": ("run_study", "a sweep of scenarios (a study file) on Dask: results.csv, point files, plots"),
     "compare-hardware": ("compare_methods_hardware", "the methods ranked ideal and on realistic hardware"),
     "predict-hardware": ("predict_hardware", "the paper's push deviations predicted on realistic hardware (cached)"),
+    "drill": ("drill", "drilling through bone-like layers with the tool's axis held: deviations, breakthrough, plunge"),
 }
 
 
