@@ -7,7 +7,8 @@
 4.   `bench_reproduce_paper`: `scripts/reproduce_paper.py` end to end (a subprocess);
 5.   `kernel_drake.scaling`: the cost against the re-anchoring rate and the number of joints n;
 6.   `bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
-7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead.
+7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead;
+8.   `kernel_drake.benchmark_goals`: a study point against a bare simulate(), and the goals.
 
 `run(quick=..., reproduce=..., log=...)` does them all; `kernel_drake.benchmark_report` writes them.
 """
@@ -28,12 +29,13 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from kernel_drake import paper, scaling, study_dask
+from kernel_drake import benchmark_goals, paper, scaling, study_dask
 from kernel_drake.arm import load_arm
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.diagram import build_diagram, make_simulator, run_built
 from kernel_drake.profiling import (
     advance,
+    after_run,
     count_per_instance,
     entry_point_wall_times,
     median_build,
@@ -110,8 +112,9 @@ def bench_paper_scenario(name: str, *, reps: int) -> dict:
     (diagram, handles), build = median_build(lambda: build_diagram(scenario, source=name))
     make = lambda: make_simulator(scenario, diagram, handles)  # noqa: E731
     run = run_built(scenario, diagram, handles)  # untimed: gives x_desired for the references
-    ours = timed_runs(make, T, reps)
-    calls, entry_keys = profile_calls(make, T)
+    after = after_run(handles)  # ours: the simulation and what is computed from its logs after it
+    ours = timed_runs(make, T, reps, after)
+    calls, entry_keys = profile_calls(make, T, after)
     calls["per_instance_calls_per_sim_s"] = count_per_instance(make, T, handles, entry_keys)
     references = {
         label: _time_reference(scenario, run, push=push, sensor=sensor, reps=reps, profile=label == "reference_push")
@@ -363,6 +366,8 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result["accuracy"] = bench_accuracy(log)
     log("7. studies on Dask")
     result["study"] = bench_study(log=log)
+    log("8. a study point against a bare simulate()")
+    result["study_point"] = benchmark_goals.bench_study_point(reps=3 if quick else 5, log=log)
     result["meta"]["wall_s"] = time.perf_counter() - start
     result["meta"]["load_average_at_end"] = os.getloadavg()
     return result

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from kernel_drake.benchmark_goals import goals
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.report import markdown_table
 
@@ -63,7 +64,7 @@ PAPER_HEADER = _cells(
 )
 CALLS_HEADER = _cells(
     "scenario | kernel_source | servo | force_sensor | pushes | monitor.measured | monitor.theoretical | "
-    "all Python calls / s | reference: PushSource"
+    "all Python calls / s | after the run (pose errors from the logs) | reference: PushSource"
 )
 HOT_HEADER = _cells("function | ncalls | tottime (s) | cumtime (s)")
 HOT_ROW = "`{function}` | {ncalls} | {tottime_s:.3f} | {cumtime_s:.3f}"
@@ -145,7 +146,15 @@ def _calls_row(r: dict) -> list[str]:
     ]
     by_instance = [f"{instances.get(f'monitor.{kind}', 0):.0f}" for kind in ("measured", "theoretical")]
     reference = r["reference_push"].get("python_calls_per_sim_s", {}).get("pushes", 0.0)
-    return [r["scenario"], *by_system, *by_instance, f"{pc['all_python_calls_per_sim_s']:.0f}", f"{reference:.0f}"]
+    after = f"{pc['after_run_calls_per_sim_s']:.0f}" if "after_run_calls_per_sim_s" in pc else "—"
+    return [
+        r["scenario"],
+        *by_system,
+        *by_instance,
+        f"{pc['all_python_calls_per_sim_s']:.0f}",
+        after,
+        f"{reference:.0f}",
+    ]
 
 
 def _python_calls_section(scenarios: list) -> str:
@@ -298,12 +307,26 @@ def _study_section(st: dict | None) -> str:
     )
 
 
+GOALS_HEADER = _cells("goal | measured | met")
+
+
+def _goals_section(result: dict) -> str:
+    rows = [(g["goal"], g["measured"], "met" if g["met"] else "NOT met") for g in goals(result)]
+    return _paragraphs(
+        "## Goals (issue 15; measured side by side in this run, `kernel_drake.benchmark_goals`)",
+        markdown_table(GOALS_HEADER, rows),
+        "Ours includes the work a run leaves for after the simulation (the monitors' pose errors from "
+        "the logs); the Python calls are those during the simulation (sections 1–2).",
+    )
+
+
 def markdown(result: dict) -> str:
-    """benchmark.md: every section, in the order of the measurements."""
+    """benchmark.md: every section, in the order of the measurements (the goals first)."""
     scenarios, scaling = result["paper_scenarios"], result["scaling"]
     return (
         _paragraphs(
             _header(result["meta"]),
+            _goals_section(result),
             _paper_section(scenarios),
             _python_calls_section(scenarios),
             _where_time_goes_section(scenarios),

@@ -26,6 +26,7 @@ from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.kernel_source import KernelTrajectorySource
 from kernel_drake.monitor import OrientationErrorMonitor
 from kernel_drake.pushes import PushSource
+from kernel_drake.results import logged_pose_errors
 from kernel_drake.scenario import Scenario
 from kernel_drake.servo import ServoWithCorrections_
 
@@ -52,13 +53,29 @@ ENTRY_POINTS = {
 # --------------------------------------------------------------------------------------------
 # Timing
 # --------------------------------------------------------------------------------------------
-def advance(simulator, duration_s) -> float:
-    """Wall time (s) of Initialize + AdvanceTo(duration): the simulation, nothing else."""
+def advance(simulator, duration_s, after=None) -> float:
+    """Wall time (s) of Initialize + AdvanceTo(duration) and `after(simulator)`, if given (the
+    work a run leaves for after the simulation: `after_run`)."""
     gc.collect()
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(duration_s)
+    if after is not None:
+        after(simulator)
     return time.perf_counter() - start
+
+
+def after_run(handles):
+    """What of a run of `build_diagram`'s diagram is computed from its logs after the simulation
+    (the monitors' pose errors, `kernel_drake.results.logged_pose_errors`), as a function of the
+    simulator: timed with the simulation, so ours is not flattered by moving work out of it."""
+
+    def after(simulator):
+        context = simulator.get_context()
+        x, x_desired = (handles.loggers[name].FindLog(context).data().T for name in ("x", "x_desired"))
+        logged_pose_errors(handles, x, x_desired)
+
+    return after
 
 
 def integrator_stats(simulator) -> dict:
@@ -70,14 +87,15 @@ def integrator_stats(simulator) -> dict:
     }
 
 
-def timed_runs(make, duration_s, reps) -> dict:
-    """One warm-up then `reps` timed runs of fresh simulators from `make()`; median and all."""
+def timed_runs(make, duration_s, reps, after=None) -> dict:
+    """One warm-up then `reps` timed runs of fresh simulators from `make()` (each with
+    `after(simulator)`, if given, in its time); median and all."""
     simulator = make()
-    advance(simulator, duration_s)
+    advance(simulator, duration_s, after)
     walls = []
     for _ in range(reps):
         simulator = make()
-        walls.append(advance(simulator, duration_s))
+        walls.append(advance(simulator, duration_s, after))
     median = float(np.median(walls))
     return {
         "wall_s_median": median,
@@ -161,13 +179,14 @@ def _by_system(stats: dict, duration_s: float) -> tuple[dict, dict]:
     }, entry_keys
 
 
-def profile_calls(make, duration_s) -> tuple[dict, dict]:
+def profile_calls(make, duration_s, after=None) -> tuple[dict, dict]:
     """cProfile one untimed run: the Python functions Drake calls (callers are C++), by system.
 
     A function counts as a Drake entry point (Calc, update, derivative, cache or allocator callback)
     when a profiled caller is a built-in (cProfile file "~"): that is a C++ → Python crossing.
     Returns (calls per simulated second by system and method, hottest functions; the entry points'
-    cProfile keys, for `count_per_instance`).
+    cProfile keys, for `count_per_instance`); with `after` (`after_run`), also the calls it makes
+    after the simulation ("after_run_calls_per_sim_s", not in the simulation's count).
     """
     simulator = make()
     profile = cProfile.Profile()
@@ -175,7 +194,12 @@ def profile_calls(make, duration_s) -> tuple[dict, dict]:
     simulator.Initialize()
     simulator.AdvanceTo(duration_s)
     profile.disable()
-    return _by_system(pstats.Stats(profile).stats, duration_s)
+    calls, keys = _by_system(pstats.Stats(profile).stats, duration_s)
+    if after is not None:
+        profile = cProfile.Profile()
+        profile.runcall(after, simulator)
+        calls["after_run_calls_per_sim_s"] = sum(v[1] for v in pstats.Stats(profile).stats.values()) / duration_s
+    return calls, keys
 
 
 def count_per_instance(make, duration_s, handles, entry_keys) -> dict:
@@ -212,6 +236,22 @@ def count_per_instance(make, duration_s, handles, entry_keys) -> dict:
 # --------------------------------------------------------------------------------------------
 # Where the wall time goes: timers around the entry points Drake calls
 # --------------------------------------------------------------------------------------------
+def _timed(function, label, totals: dict):
+    """function, adding its wall time and calls to totals[label] (a row of its own)."""
+    clock = time.perf_counter_ns
+
+    def wrapper(*args):
+        start = clock()
+        try:
+            return function(*args)
+        finally:
+            entry = totals.setdefault(label, [0, 0])
+            entry[0] += clock() - start
+            entry[1] += 1
+
+    return wrapper
+
+
 @contextlib.contextmanager
 def _timers_on_entry_points(totals: dict):
     """Patch every method of ENTRY_POINTS with an exclusive wall-clock timer: totals[label] =
@@ -253,7 +293,8 @@ def _timers_on_entry_points(totals: dict):
 
 
 def entry_point_wall_times(scenario: Scenario) -> dict:
-    """One run (after a warm-up) with a wall-clock timer around every entry point Drake calls.
+    """One run (after a warm-up) with a wall-clock timer around every entry point Drake calls,
+    and around the work left for after the run (`after_run`, in the wall time).
 
     Times are exclusive: an entry point nested in another (the servo's Eval of x_desired runs the
     source's calc) is counted once, in its own row; C++ work an entry point triggers (the
@@ -265,9 +306,10 @@ def entry_point_wall_times(scenario: Scenario) -> dict:
     totals = {}
     with _timers_on_entry_points(totals):
         diagram, handles = build_diagram(scenario)
-        advance(make_simulator(scenario, diagram, handles), scenario.duration_s)  # warm-up
+        after = _timed(after_run(handles), "after the run: the monitors' pose errors from the logs", totals)
+        advance(make_simulator(scenario, diagram, handles), scenario.duration_s, after)  # warm-up
         totals.clear()
-        wall = advance(make_simulator(scenario, diagram, handles), scenario.duration_s)
+        wall = advance(make_simulator(scenario, diagram, handles), scenario.duration_s, after)
     T = scenario.duration_s
     rows = [
         {

@@ -102,7 +102,8 @@ class Watchdog:
         return EventStatus.ReachedTermination(self._diagram, self.stop["reason"])
 
     def _blown_up(self, x):
-        if np.isfinite(x).all() and np.abs(x).max() < BLOW_UP_LIMIT:
+        # At every step: ufunc reductions (ndarray.all/max are Python-level wrappers); NaN fails `<`.
+        if np.logical_and.reduce(np.abs(x) < BLOW_UP_LIMIT):
             return None
         what = "a non-finite state" if not np.isfinite(x).all() else f"a state entry of {np.abs(x).max():.3g}"
         return "blew_up", (f"the simulation blew up ({what}): the closed loop is unstable for these gains, "
@@ -111,12 +112,12 @@ class Watchdog:
     def _limits(self, x):
         n, c = self._n, self._config
         q, v = x[self._q : self._q + n], x[self._q + n : self._q + 2 * n]
-        if c.joint_ranges and ((q < self._lower) | (q > self._upper)).any():
+        if c.joint_ranges and np.logical_or.reduce((q < self._lower) | (q > self._upper)):
             j = int(np.argmax(np.maximum(self._lower - q, q - self._upper)))
             return "joint_range", (f"{self._names[j]} left its position range ({q[j]:.4g} rad, range "
                                    f"[{self._arm.q_lower_rad[j]:.4g}, {self._arm.q_upper_rad[j]:.4g}]): the arm was "
                                    "pushed beyond what it can hold")  # fmt: skip
-        if c.velocity_limits and (np.abs(v) > self._v_max).any():
+        if c.velocity_limits and np.logical_or.reduce(np.abs(v) > self._v_max):
             j = int(np.argmax(np.abs(v) / self._v_max))
             return "velocity_limit", (f"{self._names[j]} moved at {abs(v[j]):.4g} rad/s, above "
                                       f"{c.velocity_limit_factor:g} × its velocity limit "
