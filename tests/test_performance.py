@@ -1,0 +1,100 @@
+"""What makes a run cheap keeps its results (issue 15): diagram-level checks, no timing.
+
+* the sampled servo's z is a C++ LinearSystem's state ("servo.corrections"), driven by the held
+  forcing: the servo itself has no continuous state, and z obeys eq. (7) between samples;
+* the monitors' pose errors come from the logs, bit for bit what their output ports give, and
+  what `kernel_drake.pose.pose_error` gives;
+* the anchors log (sampled at the anchor updates) has every anchor of a fast re-anchoring run;
+* the Python calls per simulated second of a push scenario stay below a bound (a regression
+  guard on the structure: 82,000 before issue 15 (3 s frontal push), 51,500 after).
+"""
+
+import cProfile
+import pstats
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from kernel_drake import paper
+from kernel_drake.diagram import build_diagram, make_simulator, simulate
+from kernel_drake.pose import pose_error
+from kernel_drake.scenario import load_scenario
+
+MAX_CALLS_PER_SIM_S = 60_000  # measured 50,500 (this 0.6 s frontal push; 3 s scenario: 51,500)
+
+
+def frontal_push(duration_s=0.6, **changes):
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    scenario.duration_s = duration_s
+    scenario.pushes[0].start_s = 0.1  # rising from 0.1 s to 0.4 s, then held
+    for name, value in changes.items():
+        section, field = name.split("__")
+        setattr(getattr(scenario, section), field, value)
+    return scenario
+
+
+@pytest.fixture(scope="module")
+def built():
+    scenario = frontal_push()
+    diagram, handles = build_diagram(scenario)
+    simulator = make_simulator(scenario, diagram, handles)
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration_s)
+    return scenario, diagram, handles, simulator
+
+
+def test_the_sampled_servo_has_z_in_a_cpp_integrator(built):
+    _, diagram, handles, simulator = built
+    corrections = diagram.GetSubsystemByName("servo.corrections")
+    assert handles.servo.num_continuous_states() == 0
+    assert corrections.num_continuous_states() == 2 * handles.arm.n
+    # Between two samples z follows eq. (7) with the forcing held: ζ(t + T) = e^{A T} ζ(t) + ∫ e^{A s} ds · f.
+    A = corrections.A()
+    context = simulator.get_mutable_context()
+    zeta0 = corrections.GetMyContextFromRoot(context).get_continuous_state_vector().CopyToVector()
+    forcing = handles.servo.GetOutputPort("forcing").Eval(handles.servo.GetMyContextFromRoot(context))
+    T = 0.001
+    t = context.get_time()
+    simulator.AdvanceTo(t + T)
+    zeta1 = corrections.GetMyContextFromRoot(simulator.get_context()).get_continuous_state_vector().CopyToVector()
+    # The held forcing of [t, t + T) is the one the servo wrote at t (the sample at t happens in this step).
+    forcing1 = handles.servo.GetOutputPort("forcing").Eval(handles.servo.GetMyContextFromRoot(simulator.get_context()))
+    size = A.shape[0]
+    block = expm(np.block([[A, np.eye(size)], [np.zeros((size, 2 * size))]]) * T)
+    exact = block[:size, :size] @ zeta0 + block[:size, size:] @ forcing1
+    assert np.abs(forcing).max() > 0 and np.abs(zeta1 - zeta0).max() > 1e-9, "z moves under the push"
+    # RK2 at 1 ms on this linear ODE: its local error is O((|A| T)³ |ζ|), far below the change of z.
+    np.testing.assert_allclose(zeta1, exact, rtol=0, atol=1e-3 * np.abs(zeta1 - zeta0).max())
+
+
+def test_the_monitors_pose_errors_from_the_logs_are_their_outputs(built):
+    _, _, handles, simulator = built
+    context = simulator.get_context()
+    x = handles.plant.GetPositions(handles.plant.GetMyContextFromRoot(context))
+    monitor = handles.monitors["measured"]
+    port = monitor.GetOutputPort("pose_error").Eval(monitor.GetMyContextFromRoot(context))
+    (row,) = monitor.pose_errors(x[None, :])
+    assert np.array_equal(row, port), "the same function, the same bits"
+    error = pose_error(handles.X_ref, handles.arm.tool_frame.CalcPoseInWorld(monitor._context))
+    assert row[0] == error.angle_rad and np.array_equal(row[1:5], error.euler_parameters)
+    assert np.array_equal(row[5:], error.position_m)
+    assert row[0] > 1e-4, "rad: the push turns the tool"
+
+
+def test_the_anchors_log_has_every_anchor_of_a_fast_re_anchoring():
+    run = simulate(frontal_push(duration_s=0.1, kernel__period_s=0.003, kernel__anchor="measured"))
+    # Anchors at 0 and every 3 ms before the end (0.099 s is the last): 34, each at its own time.
+    np.testing.assert_allclose(run.anchor_times_s, 0.003 * np.arange(34), rtol=0, atol=1e-12)
+
+
+def test_a_push_scenario_stays_within_its_python_call_budget(built):
+    scenario, diagram, handles, _ = built
+    simulator = make_simulator(scenario, diagram, handles)
+    profile = cProfile.Profile()
+    profile.enable()
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration_s)
+    profile.disable()
+    calls = sum(v[1] for v in pstats.Stats(profile).stats.values()) / scenario.duration_s
+    assert calls <= MAX_CALLS_PER_SIM_S, f"{calls:,.0f} Python calls per simulated second"
