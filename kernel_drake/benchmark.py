@@ -40,7 +40,7 @@ from kernel_drake.profiling import (
     entry_point_wall_times,
     median_build,
     profile_calls,
-    timed_runs,
+    timed_side_by_side,
 )
 from kernel_drake.reference import build_reference, desired_trajectory, make_reference_simulator
 from kernel_drake.scenario import load_scenario
@@ -77,28 +77,30 @@ def integrator_text(config) -> str:
 # --------------------------------------------------------------------------------------------
 # 1 + 2: the paper scenarios, ours and the references
 # --------------------------------------------------------------------------------------------
-def _time_reference(scenario, run, *, push, sensor, reps, profile: bool) -> dict:
-    """Build (median of 3) and time one reference tracking `run`'s x_desired; how close it tracks."""
+def _reference(scenario, run, *, push, sensor, profile: bool) -> tuple:
+    """Build (median of 3) one reference tracking `run`'s x_desired: (its simulator maker, what
+    it is: build times, how close it tracks, its Python calls)."""
     trajectory = desired_trajectory(run)
     reference, build = median_build(lambda: build_reference(scenario, trajectory, push=push, sensor=sensor))
     make = lambda: make_reference_simulator(scenario, reference)  # noqa: E731
-    timing = {**timed_runs(make, scenario.duration_s, reps), **build}
     simulator = make()
     advance(simulator, scenario.duration_s)
-    timing["max_abs_q_minus_ours_rad"] = float(np.abs(reference.q_rad(simulator) - run.q_rad).max())
+    facts = {**build, "max_abs_q_minus_ours_rad": float(np.abs(reference.q_rad(simulator) - run.q_rad).max())}
     if profile:
         calls, _ = profile_calls(make, scenario.duration_s)
-        timing["python_calls_per_sim_s"] = {s: b["calls_per_sim_s"] for s, b in calls["systems"].items()}
-    return timing
+        facts["python_calls_per_sim_s"] = {s: b["calls_per_sim_s"] for s, b in calls["systems"].items()}
+    return make, facts
 
 
 def _ratios(ours: dict, references: dict) -> dict:
-    """Ours over each reference (medians; `_min`: fastest runs), and our sensor's own cost."""
+    """Ours over each reference (medians; `_min`: fastest runs; `_cpu`: CPU times), and our
+    sensor's own cost."""
     out = {}
     for label in ("push", "no_push", "sensor"):
         reference = references[f"reference_{label}"]
         out[f"ours_over_reference_{label}"] = ours["wall_s_median"] / reference["wall_s_median"]
         out[f"ours_over_reference_{label}_min"] = ours["wall_s_min"] / reference["wall_s_min"]
+        out[f"ours_over_reference_{label}_cpu"] = ours["cpu_s_median"] / reference["cpu_s_median"]
     out["python_sensor_over_reference_push"] = (
         references["reference_python_sensor"]["wall_s_median"] / references["reference_push"]["wall_s_median"]
     )
@@ -113,13 +115,16 @@ def bench_paper_scenario(name: str, *, reps: int) -> dict:
     make = lambda: make_simulator(scenario, diagram, handles)  # noqa: E731
     run = run_built(scenario, diagram, handles)  # untimed: gives x_desired for the references
     after = after_run(handles)  # ours: the simulation and what is computed from its logs after it
-    ours = timed_runs(make, T, reps, after)
     calls, entry_keys = profile_calls(make, T, after)
     calls["per_instance_calls_per_sim_s"] = count_per_instance(make, T, handles, entry_keys)
-    references = {
-        label: _time_reference(scenario, run, push=push, sensor=sensor, reps=reps, profile=label == "reference_push")
+    built = {
+        label: _reference(scenario, run, push=push, sensor=sensor, profile=label == "reference_push")
         for label, push, sensor in REFERENCES
     }
+    # Ours and the references timed side by side: their runs interleaved.
+    timings = timed_side_by_side({"ours": make} | {k: m for k, (m, _) in built.items()}, T, reps, {"ours": after})
+    ours = timings["ours"]
+    references = {label: {**timings[label], **facts} for label, (_, facts) in built.items()}
     return {
         "scenario": name,
         "duration_s": T,

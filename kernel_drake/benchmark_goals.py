@@ -1,7 +1,8 @@
 """The speed goals of `scripts/benchmark.py` (issue 15), measured in the same run as the rest:
 
 * every paper scenario within `MAX_OVER_REFERENCE` × the all-C++ reference diagram with the same
-  push (our PushSource), the same continuous plant and the same integrator (medians side by side);
+  push (our PushSource), the same continuous plant and the same integrator (median wall times of
+  interleaved runs, `kernel_drake.profiling.timed_side_by_side`; the CPU-time ratio beside it);
 * at most `MAX_CALLS_PER_SIM_S` Python calls per simulated second in a paper push scenario,
   counted as `kernel_drake.profiling.profile_calls` counts them (cProfile, during the simulation);
 * a study point (`kernel_drake.study_points.run_point`: the point's scenario parsed, validated and
@@ -71,7 +72,8 @@ def goals(result: dict) -> list[dict]:
         what = "the same push" if r["pushes"] else "no push (as ours)"
         rows.append(_row(f"{r['scenario']}: ours / all-C++ reference ({what}) ≤ {MAX_OVER_REFERENCE}×",
                          f"{r['ours_over_reference_push']:.2f}× ({r['ours']['wall_s_median']:.3f} s / "
-                         f"{r['reference_push']['wall_s_median']:.3f} s)", r["ours_over_reference_push"],
+                         f"{r['reference_push']['wall_s_median']:.3f} s; CPU time "
+                         f"{r.get('ours_over_reference_push_cpu', float('nan')):.2f}×)", r["ours_over_reference_push"],
                          MAX_OVER_REFERENCE))  # fmt: skip
     for r in result["paper_scenarios"]:
         if r["pushes"]:

@@ -108,6 +108,38 @@ def timed_runs(make, duration_s, reps, after=None) -> dict:
     }
 
 
+def timed_side_by_side(makes: dict, duration_s, reps, afters=None) -> dict:
+    """`timed_runs` of several simulators at once, their runs interleaved (one of each in turn,
+    after one warm-up each), so that a load on the machine falls on all of them alike; also the
+    process CPU time of each run (`cpu_s_median`, less sensitive to other load). {label: timing}."""
+    afters = afters or {}
+    walls = {label: [] for label in makes}
+    cpus = {label: [] for label in makes}
+    for label, make in makes.items():
+        advance(make(), duration_s, afters.get(label))
+    simulators = {}
+    for _ in range(reps):
+        for label, make in makes.items():
+            simulators[label] = make()
+            cpu = time.process_time()
+            walls[label].append(advance(simulators[label], duration_s, afters.get(label)))
+            cpus[label].append(time.process_time() - cpu)
+    out = {}
+    for label in makes:
+        median = float(np.median(walls[label]))
+        out[label] = {
+            "wall_s_median": median,
+            "wall_s_min": float(min(walls[label])),
+            "wall_s_runs": walls[label],
+            "cpu_s_median": float(np.median(cpus[label])),
+            "real_time_factor": duration_s / median,
+            "timed_runs": reps,
+            "warmup_runs": 1,
+            **integrator_stats(simulators[label]),
+        }
+    return out
+
+
 def median_build(build, reps=3):
     """(the last of `reps` results of build(), its build times: median, first, count)."""
     times, built = [], None
