@@ -8,7 +8,8 @@
 5.   `kernel_drake.scaling`: the cost against the re-anchoring rate and the number of joints n;
 6.   `bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
 7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead;
-8.   `kernel_drake.benchmark_goals`: a study point against a bare simulate(), and the goals.
+8.   `kernel_drake.benchmark_goals`: a study point against a bare simulate(), and the goals;
+9.   `kernel_drake.levers`: a push held per sample and a discrete plant, measured and not kept.
 
 `run(quick=..., reproduce=..., log=...)` does them all; `kernel_drake.benchmark_report` writes them.
 """
@@ -29,7 +30,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from kernel_drake import benchmark_goals, paper, scaling, study_dask
+from kernel_drake import benchmark_goals, levers, paper, scaling, study_dask
 from kernel_drake.arm import load_arm
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.diagram import build_diagram, make_simulator, run_built
@@ -373,6 +374,11 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result["study"] = bench_study(log=log)
     log("8. a study point against a bare simulate()")
     result["study_point"] = benchmark_goals.bench_study_point(reps=3 if quick else 5, log=log)
+    log("9. levers measured and not kept")
+    result["levers"] = {
+        "held_pushes": levers.bench_held_pushes(reps=1 if quick else 3, log=log),
+        "discrete_plant": levers.bench_discrete_plant(reps=1 if quick else 3, log=log),
+    }
     result["meta"]["wall_s"] = time.perf_counter() - start
     result["meta"]["load_average_at_end"] = os.getloadavg()
     return result

@@ -308,6 +308,36 @@ def _study_section(st: dict | None) -> str:
 
 
 GOALS_HEADER = _cells("goal | measured | met")
+HELD_HEADER = _cells(
+    "scenario | max |Δq| (rad) | max |Δ orientation error| (rad) | max |Δ deviation| (rad) | max |Δ position| (m) | "
+    "max |Δ sensor force| (N) | CPU held (s) | CPU today (s)"
+)
+HELD_ROW = (
+    "{scenario} | {max_abs_dq_rad:.1e} | {max_abs_d_orientation_error_rad:.1e} | {max_abs_d_deviation_rad:.1e} | "
+    "{max_abs_d_position_m:.1e} | {max_abs_d_sensor_force_N:.1e} | {cpu_s_held:.3f} | {cpu_s_continuous:.3f}"
+)
+PLANT_HEADER = _cells(
+    "plant | max |Δq| (rad) | max |Δ orientation error| (rad) | max |Δ position| (m) | CPU ours (s) | CPU reference (s)"
+)
+PLANT_ROW = (
+    "{plant} | {max_abs_dq_rad:.1e} | {max_abs_d_orientation_error_rad:.1e} | {max_abs_d_position_m:.1e} | "
+    "{cpu_s_ours:.3f} | {cpu_s_reference:.3f}"
+)
+
+
+def _levers_section(levers: dict | None) -> str:
+    if not levers:
+        return ""
+    return _paragraphs(
+        "## 9. Levers measured and not kept (`kernel_drake.levers`)",
+        "The push held per servo sample (each push at its mean over the sample, from abstract state: no Python at "
+        "the derivative evaluations) against today's continuous push (max |Δ| over the log samples; CPU times of "
+        "interleaved runs):",
+        markdown_table(HELD_HEADER, _rows(HELD_ROW, levers["held_pushes"])),
+        "A discrete plant at the servo period against the continuous one (frontal push; accuracy against RK5 at "
+        "1e-10 with the continuous plant; CPU times of ours and of the reference without the push, interleaved):",
+        markdown_table(PLANT_HEADER, _rows(PLANT_ROW, levers["discrete_plant"])),
+    )
 
 
 def _goals_section(result: dict) -> str:
@@ -336,6 +366,7 @@ def markdown(result: dict) -> str:
             _joints_section(scaling["joints"]),
             _accuracy_section(result["accuracy"]),
             _study_section(result.get("study")),
+            _levers_section(result.get("levers")),
         )
         + "\n"
     )

@@ -1,0 +1,149 @@
+"""Two arrangements measured for issue 15 and not kept, so that the measurement can be repeated
+(section 9 of `scripts/benchmark.py`); neither is reachable from a scenario file.
+
+* `held_pushes`: the push held per servo sample, the plant's force list in abstract state written
+  by a periodic update (each push at its exact mean over the sample: the impulse of every sample
+  is exact) and served by a state output port, so no Python runs at the derivative evaluations.
+  Measured against today's continuous push on the paper push scenarios.
+* `discrete_plant`: a discrete MultibodyPlant at the servo period (SAP or TAMSI), in our diagram
+  and in the all-C++ reference, against the continuous plant under RK2; accuracy against RK5 at
+  accuracy 1e-10 with the continuous plant.
+
+Both are context managers that swap what `kernel_drake.diagram` (and `kernel_drake.reference`)
+build with, for the diagrams built inside them only.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import functools
+import itertools
+
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from kernel_drake import arm as arm_module
+from kernel_drake import diagram, paper, pushes, reference
+from kernel_drake.profiling import timed_side_by_side
+from kernel_drake.scenario import load_scenario
+
+PUSH_SCENARIOS = ("paper_frontal_push", "paper_push_below", "paper_push_left")
+APPROXIMATIONS = ("sap", "tamsi")
+
+
+def mean_magnitude_N(push, t0: float, t1: float) -> float:
+    """Mean magnitude (N) of a push over [t0, t1]: exact (the trapezoid is linear between its
+    corners, and a linear piece's mean is its value at its midpoint)."""
+    full = push.start_s + push.rise_s
+    corners = [c for c in (push.start_s, full, full + push.hold_s, full + push.hold_s + push.fall_s) if t0 < c < t1]
+    edges = [t0, *corners, t1]
+    pieces = itertools.pairwise(edges)
+    return sum((b - a) * pushes.push_magnitude_N(push, 0.5 * (a + b)) for a, b in pieces) / (t1 - t0)
+
+
+class HeldPushSource(pushes.PushSource):
+    """PushSource whose `spatial_forces` is held per sample of `period_s` (abstract state)."""
+
+    def __init__(self, arm, push_configs, *, period_s: float):
+        pushes.LeafSystem.__init__(self)
+        self._body_index = arm.last_body.index()
+        self._pushes = [(p, pushes.push_direction_W(p)) for p in push_configs]
+        self._points = [p.point_m for p in push_configs]
+        self._zero, self._period_s = pushes.np.zeros(3), period_s
+        self._held = self.DeclareAbstractState(AbstractValue.Make(self._held_from(0.0)))
+        self.DeclareStateOutputPort("spatial_forces", self._held)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._hold)
+        self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W, prerequisites_of_calc={self.time_ticket()})
+
+    def _held_from(self, t: float) -> list:
+        forces = []
+        for (push, u), point in zip(self._pushes, self._points):
+            force = pushes.ExternallyAppliedSpatialForce()
+            force.body_index, force.p_BoBq_B = self._body_index, point
+            force.F_Bq_W = pushes.SpatialForce(self._zero, mean_magnitude_N(push, t, t + self._period_s) * u)
+            forces.append(force)
+        return forces
+
+    def _hold(self, context, state):
+        state.get_mutable_abstract_state(self._held).set_value(self._held_from(context.get_time()))
+
+
+@contextlib.contextmanager
+def held_pushes(period_s: float):
+    """Diagrams built inside hold their pushes per sample of `period_s` (`HeldPushSource`)."""
+    original = diagram.PushSource
+    diagram.PushSource = lambda arm, configs: HeldPushSource(arm, configs, period_s=period_s)
+    try:
+        yield
+    finally:
+        diagram.PushSource = original
+
+
+@contextlib.contextmanager
+def discrete_plant(time_step_s: float, approximation: str):
+    """Diagrams (ours and the reference) built inside have a discrete plant of `time_step_s`."""
+    originals = diagram.add_arm, reference.add_arm, arm_module.MultibodyPlantConfig
+    arm_module.MultibodyPlantConfig = functools.partial(
+        MultibodyPlantConfig, discrete_contact_approximation=approximation
+    )
+    diagram.add_arm = reference.add_arm = functools.partial(originals[0], time_step_s=time_step_s)
+    try:
+        yield
+    finally:
+        diagram.add_arm, reference.add_arm, arm_module.MultibodyPlantConfig = originals
+
+
+def bench_held_pushes(*, reps: int, log=print) -> list:
+    """Per paper push scenario: how far the held push moves the results from today's, and the
+    CPU time of both (side by side)."""
+    from kernel_drake.benchmark import deviations  # (the benchmark imports this module)
+
+    rows = []
+    for name in PUSH_SCENARIOS:
+        scenario = load_scenario(paper.scenario_path(name))
+        today = diagram.simulate(scenario)
+        built = {"continuous": diagram.build_diagram(scenario)}
+        with held_pushes(scenario.servo.period_s):
+            held = diagram.simulate(scenario)
+            built["held"] = diagram.build_diagram(scenario)
+        makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
+        timing = timed_side_by_side(makes, scenario.duration_s, reps)
+        deviation = deviations(held, today)
+        angle_today, angle_held = today.deviation()[0], held.deviation()[0]
+        deviation["max_abs_d_deviation_rad"] = float(abs(angle_held - angle_today).max())
+        rows.append({"scenario": name, **deviation, **{f"cpu_s_{k}": t["cpu_s_median"] for k, t in timing.items()}})
+        log(f"  held push, {name}: max |Δ orientation error| {deviation['max_abs_d_orientation_error_rad']:.1e} rad, "
+            f"CPU {timing['held']['cpu_s_median']:.3f} s against {timing['continuous']['cpu_s_median']:.3f} s")  # fmt: skip
+    return rows
+
+
+def bench_discrete_plant(*, reps: int, log=print) -> list:
+    """The frontal push with a continuous plant (RK2) and with a discrete one (each approximation):
+    CPU times of ours and of the C++ reference without the push, side by side, and the accuracy
+    against RK5 (1e-10) with the continuous plant."""
+    from kernel_drake.benchmark import REFERENCE_INTEGRATOR, deviations
+
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    truth_scenario = copy.deepcopy(scenario)
+    truth_scenario.simulator = REFERENCE_INTEGRATOR
+    truth = diagram.simulate(truth_scenario)
+    rows = []
+    for approximation in (None, *APPROXIMATIONS):
+        manager = contextlib.nullcontext() if approximation is None else discrete_plant(0.001, approximation)
+        with manager:
+            run = diagram.simulate(scenario)
+            ours = diagram.build_diagram(scenario)
+            ref = reference.build_reference(scenario, reference.desired_trajectory(run), push=False)
+        makes = {
+            "ours": functools.partial(diagram.make_simulator, scenario, *ours),
+            "reference": functools.partial(reference.make_reference_simulator, scenario, ref),
+        }
+        timing = timed_side_by_side(makes, scenario.duration_s, reps)
+        plant = "continuous, runge_kutta2 1 ms" if approximation is None else f"discrete 1 ms, {approximation}"
+        rows.append(
+            {"plant": plant, **deviations(run, truth), **{f"cpu_s_{k}": t["cpu_s_median"] for k, t in timing.items()}}
+        )
+        log(f"  {plant}: max |Δq| {rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, CPU ours "
+            f"{rows[-1]['cpu_s_ours']:.3f} s, reference {rows[-1]['cpu_s_reference']:.3f} s")  # fmt: skip
+    return rows
