@@ -113,11 +113,18 @@ def _add_servo(
             kernel_basis=source_system.law.solve,
         ),
     )
-    if v.period_s > 0:  # eq. (7)'s z, integrated in C++ between samples
+    return servo, gains
+
+
+def _add_corrections(*, builder: DiagramBuilder, servo) -> None:
+    """A sampled servo's z: eq. (7) integrated in C++ between samples ("servo.corrections").
+    Added after the sensor's noise source: Diagram.SetRandomContext draws from one generator in
+    the order systems were added, and a LinearSystem draws (for a random initial state, of zero
+    covariance here), so this keeps the noise of a seed what it was."""
+    if servo.HasInputPort("z"):
         z = builder.AddNamedSystem("servo.corrections", corrections_integrator(servo))
         builder.Connect(servo.GetOutputPort("forcing"), z.get_input_port())
         builder.Connect(z.get_output_port(), servo.GetInputPort("z"))
-    return servo, gains
 
 
 def _add_sensor(
@@ -227,6 +234,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
+    _add_corrections(builder=builder, servo=servo)
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                            push_W=push_W, monitors=monitors, period_s=scenario.log_period_s)  # fmt: skip

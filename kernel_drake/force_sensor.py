@@ -144,10 +144,10 @@ class ForceSensorModel(LeafSystem):
 
     def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
-        wrench = -self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
+        reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if self._tare:
-            wrench -= self.weight_S(self._x_port.Eval(context)[: self._n])
-        return wrench
+            return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))  # = −F_C_S − G_S exactly
+        return -reaction
 
     def _sample(self, context, discrete_state):
         if self._fault:
