@@ -2,10 +2,11 @@
 
 Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
 
-1. every paper scenario (kernel_drake.paper.EXPERIMENTS): build time, median simulation wall time
-   (one warm-up, then 5 timed runs; 2 with --quick), real-time factor, integrator steps and
-   derivative evaluations, and the Python calls per simulated second of each of our Python systems
-   (counted with cProfile in a separate, untimed run; the two monitors split by instance);
+1. every paper scenario (kernel_drake.paper.EXPERIMENTS): build time, median simulation wall and
+   CPU time (one warm-up, then 5 timed runs interleaved with the references'; 2 with --quick),
+   real-time factor, integrator steps and derivative evaluations, and the Python calls per
+   simulated second of each of our Python systems (counted with cProfile in a separate, untimed
+   run; the two monitors split by instance);
 2. beside each, a reference diagram of Drake C++ systems (kernel_drake.reference): the same plant,
    PidController (kp = Ī·ω², kd = Ī·2ζω from ServoGains.from_rule) + InverseDynamics gravity
    compensation summed by an Adder, a ZeroOrderHold at the servo period on the torque, tracking our
@@ -26,7 +27,10 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
 6. accuracy beside speed: the frontal push under our default integrator, explicit Euler and RK3
    (fixed 1 ms) against RK5 at accuracy 1e-10;
 7. studies (kernel_drake.study): a 40-point study on 2 Dask workers against the same points run
-   one after another (scaling efficiency), and the per-point overhead of the study machinery.
+   one after another (scaling efficiency), and the per-point overhead of the study machinery;
+8. a study point against a bare simulate() of its scenario, and the goals (kernel_drake.benchmark_goals:
+   ours within 2.5x the reference, Python calls per simulated second, the study point), first in the report;
+9. levers measured and not kept (kernel_drake.levers): the push held per servo sample, a discrete plant.
 
 --quick finishes in about a minute (2 timed runs instead of 5, one instead of 3 in the scaling
 runs, fewer random configurations); the full run takes about 1.5 minutes on two idle cores. Nothing
