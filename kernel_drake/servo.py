@@ -22,8 +22,11 @@ must be stable: `kernel_drake.scenario.validate` rejects gains that are not.
 
 **Sampling.** With `period_s` > 0 the servo is a digital controller: every period it samples
 its inputs, computes τ (held, zero-order) and V (held over [t_i, t_i+1], as eq. 7 is written),
-and Δq̈ is the backward difference of the sampled Δq̇. With `period_s` = 0 it is continuous
-(τ and V computed from the inputs at every evaluation; M3 must be 0), for `Linearize`.
+and Δq̈ is the backward difference of the sampled Δq̇; between samples z follows eq. (7) with
+the held forcing [0; K·V] in a C++ LinearSystem (`corrections_integrator`: its state is [z, ż],
+read back through the servo's `z` input), so no Python runs at the integrator's evaluations.
+With `period_s` = 0 it is continuous (τ and V computed from the inputs at every evaluation; M3
+must be 0; [z, ż] its own continuous state), for `Linearize`.
 
 **Force feedforward.** N(q, F_ext) = −J_Fᵀ F_W, with F_W the measured wrench (sensor frame,
 rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian, in W, of
@@ -164,9 +167,11 @@ class ServoGains:
 def ServoWithCorrections_(T):
     class Impl(LeafSystem_[T]):
         """Inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired` (n), `wrench_sensor` (6:
-        torque N·m, force N, sensor frame); outputs `tau` (n, N·m), `z` (2n: z rad, ż rad/s),
-        `saturated` (n, 0/1). Continuous state [z, ż]. Scalar-convertible to AutoDiffXd (for
-        `Linearize` of the continuous-time servo)."""
+        torque N·m, force N, sensor frame); outputs `tau` (n, N·m), `saturated` (n, 0/1).
+        Continuous servo: continuous state [z, ż] and output `z` (2n: z rad, ż rad/s). Sampled:
+        input `z` (2n) and output `forcing` (2n, eq. 7's [0; K·V], held), for
+        `corrections_integrator`. Scalar-convertible to AutoDiffXd (for `Linearize` of the
+        continuous-time servo)."""
 
         def _construct(
             self,
