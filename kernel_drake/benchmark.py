@@ -7,7 +7,9 @@
 4.   `bench_reproduce_paper`: `scripts/reproduce_paper.py` end to end (a subprocess);
 5.   `kernel_drake.scaling`: the cost against the re-anchoring rate and the number of joints n;
 6.   `bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
-7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead.
+7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead;
+8.   `kernel_drake.benchmark_goals`: a study point against a bare simulate(), and the goals;
+9.   `kernel_drake.levers`: a push held per sample and a discrete plant, measured and not kept.
 
 `run(quick=..., reproduce=..., log=...)` does them all; `kernel_drake.benchmark_report` writes them.
 """
@@ -28,17 +30,18 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from kernel_drake import paper, scaling, study_dask
+from kernel_drake import benchmark_goals, levers, paper, scaling, study_dask
 from kernel_drake.arm import load_arm
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.diagram import build_diagram, make_simulator, run_built
 from kernel_drake.profiling import (
     advance,
+    after_run,
     count_per_instance,
     entry_point_wall_times,
     median_build,
     profile_calls,
-    timed_runs,
+    timed_side_by_side,
 )
 from kernel_drake.reference import build_reference, desired_trajectory, make_reference_simulator
 from kernel_drake.scenario import load_scenario
@@ -75,28 +78,30 @@ def integrator_text(config) -> str:
 # --------------------------------------------------------------------------------------------
 # 1 + 2: the paper scenarios, ours and the references
 # --------------------------------------------------------------------------------------------
-def _time_reference(scenario, run, *, push, sensor, reps, profile: bool) -> dict:
-    """Build (median of 3) and time one reference tracking `run`'s x_desired; how close it tracks."""
+def _reference(scenario, run, *, push, sensor, profile: bool) -> tuple:
+    """Build (median of 3) one reference tracking `run`'s x_desired: (its simulator maker, what
+    it is: build times, how close it tracks, its Python calls)."""
     trajectory = desired_trajectory(run)
     reference, build = median_build(lambda: build_reference(scenario, trajectory, push=push, sensor=sensor))
     make = lambda: make_reference_simulator(scenario, reference)  # noqa: E731
-    timing = {**timed_runs(make, scenario.duration_s, reps), **build}
     simulator = make()
     advance(simulator, scenario.duration_s)
-    timing["max_abs_q_minus_ours_rad"] = float(np.abs(reference.q_rad(simulator) - run.q_rad).max())
+    facts = {**build, "max_abs_q_minus_ours_rad": float(np.abs(reference.q_rad(simulator) - run.q_rad).max())}
     if profile:
         calls, _ = profile_calls(make, scenario.duration_s)
-        timing["python_calls_per_sim_s"] = {s: b["calls_per_sim_s"] for s, b in calls["systems"].items()}
-    return timing
+        facts["python_calls_per_sim_s"] = {s: b["calls_per_sim_s"] for s, b in calls["systems"].items()}
+    return make, facts
 
 
 def _ratios(ours: dict, references: dict) -> dict:
-    """Ours over each reference (medians; `_min`: fastest runs), and our sensor's own cost."""
+    """Ours over each reference (medians; `_min`: fastest runs; `_cpu`: CPU times), and our
+    sensor's own cost."""
     out = {}
     for label in ("push", "no_push", "sensor"):
         reference = references[f"reference_{label}"]
         out[f"ours_over_reference_{label}"] = ours["wall_s_median"] / reference["wall_s_median"]
         out[f"ours_over_reference_{label}_min"] = ours["wall_s_min"] / reference["wall_s_min"]
+        out[f"ours_over_reference_{label}_cpu"] = ours["cpu_s_median"] / reference["cpu_s_median"]
     out["python_sensor_over_reference_push"] = (
         references["reference_python_sensor"]["wall_s_median"] / references["reference_push"]["wall_s_median"]
     )
@@ -110,13 +115,17 @@ def bench_paper_scenario(name: str, *, reps: int) -> dict:
     (diagram, handles), build = median_build(lambda: build_diagram(scenario, source=name))
     make = lambda: make_simulator(scenario, diagram, handles)  # noqa: E731
     run = run_built(scenario, diagram, handles)  # untimed: gives x_desired for the references
-    ours = timed_runs(make, T, reps)
-    calls, entry_keys = profile_calls(make, T)
+    after = after_run(handles)  # ours: the simulation and what is computed from its logs after it
+    calls, entry_keys = profile_calls(make, T, after)
     calls["per_instance_calls_per_sim_s"] = count_per_instance(make, T, handles, entry_keys)
-    references = {
-        label: _time_reference(scenario, run, push=push, sensor=sensor, reps=reps, profile=label == "reference_push")
+    built = {
+        label: _reference(scenario, run, push=push, sensor=sensor, profile=label == "reference_push")
         for label, push, sensor in REFERENCES
     }
+    # Ours and the references timed side by side: their runs interleaved.
+    timings = timed_side_by_side({"ours": make} | {k: m for k, (m, _) in built.items()}, T, reps, {"ours": after})
+    ours = timings["ours"]
+    references = {label: {**timings[label], **facts} for label, (_, facts) in built.items()}
     return {
         "scenario": name,
         "duration_s": T,
@@ -304,10 +313,10 @@ def bench_study(*, points: int = 40, workers: int = 2, log=print) -> dict:
 
 
 def bench_realistic_hardware(log) -> dict:
-    """8: an ideal and a realistic-hardware run side by side (`kernel_drake.hardware_benchmark`)."""
+    """10: an ideal and a realistic-hardware run side by side (`kernel_drake.hardware_benchmark`)."""
     from kernel_drake.hardware_benchmark import bench_hardware
 
-    log("8. realistic hardware against ideal")
+    log("10. realistic hardware against ideal")
     return bench_hardware(log=log)
 
 
@@ -371,6 +380,13 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result["accuracy"] = bench_accuracy(log)
     log("7. studies on Dask")
     result["study"] = bench_study(log=log)
+    log("8. a study point against a bare simulate()")
+    result["study_point"] = benchmark_goals.bench_study_point(reps=3 if quick else 5, log=log)
+    log("9. levers measured and not kept")
+    result["levers"] = {
+        "held_pushes": levers.bench_held_pushes(reps=1 if quick else 3, log=log),
+        "discrete_plant": levers.bench_discrete_plant(reps=1 if quick else 3, log=log),
+    }
     result["hardware"] = bench_realistic_hardware(log)
     result["meta"]["wall_s"] = time.perf_counter() - start
     result["meta"]["load_average_at_end"] = os.getloadavg()

@@ -128,11 +128,18 @@ def _add_servo(
             kernel_basis=source_system.law.solve,
         ),
     )
-    if v.period_s > 0:  # eq. (7)'s z, integrated in C++ between samples
+    return servo, gains
+
+
+def _add_corrections(*, builder: DiagramBuilder, servo) -> None:
+    """A sampled servo's z: eq. (7) integrated in C++ between samples ("servo.corrections").
+    Added after the sensor's noise source: Diagram.SetRandomContext draws from one generator in
+    the order systems were added, and a LinearSystem draws (for a random initial state, of zero
+    covariance here), so this keeps the noise of a seed what it was."""
+    if servo.HasInputPort("z"):
         z = builder.AddNamedSystem("servo.corrections", corrections_integrator(servo))
         builder.Connect(servo.GetOutputPort("forcing"), z.get_input_port())
         builder.Connect(z.get_output_port(), servo.GetInputPort("z"))
-    return servo, gains
 
 
 def _add_sensor(
@@ -286,6 +293,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     _connect_spatial_forces(builder=builder, arm=arm, systems=(push, drilling.get("drilling")))
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware)  # fmt: skip
+    _add_corrections(builder=builder, servo=servo)
     reference_at = drilling["feed"].reference if drilling else None
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel, reference_at=reference_at)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
