@@ -20,7 +20,7 @@ from pydrake.systems.primitives import RandomSource
 from kernel_drake.actuators import DriveDynamics
 from kernel_drake.arm import Arm
 from kernel_drake.config import ScenarioError, scenario_error
-from kernel_drake.encoders import JointEncoders
+from kernel_drake.encoders import add_encoders
 from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, smoothing_for, stiffness_ratio
 from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
 from kernel_drake.hardware_profile import explicit
@@ -106,9 +106,8 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str
         except RuntimeError as error:  # Drake refusing an inertia: cannot happen within the bounds
             raise ScenarioError(f"{source}: hardware.model_error: {str(error).splitlines()[0]}") from None
     if not config.encoders.is_ideal():
-        encoders = builder.AddNamedSystem("hardware.encoders", JointEncoders(
-            counts_per_revolution=config.encoders.counts_per_revolution, period_s=T, q0=q0))  # fmt: skip
-        builder.Connect(plant.get_state_output_port(), encoders.get_input_port())
+        encoders = add_encoders(builder=builder, state=plant.get_state_output_port(),
+                                counts_per_revolution=config.encoders.counts_per_revolution, period_s=T)  # fmt: skip
         parts.x_measured, parts.systems["encoders"] = encoders.get_output_port(), encoders
     if not config.friction.is_ideal():
         parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config, source)

@@ -192,8 +192,8 @@ def test_the_ideal_section_adds_nothing_and_the_profile_adds_every_part():
     ideal, _ = build_diagram(_scenario(PUSH))
     real, handles = build_diagram(_scenario(PUSH, ["hardware.profile=realistic", "hardware.seed=7"]))
     names = {s.get_name() for s in real.GetSystems()} - {s.get_name() for s in ideal.GetSystems()}
-    assert names == {"hardware.encoders", "hardware.friction", "hardware.drives", "hardware.sensor",
-                     "hardware.sensor.noise"}, names  # fmt: skip
+    assert names == {"hardware.encoders", "hardware.encoders.split", "hardware.encoders.hold", "hardware.friction",
+                     "hardware.drives", "hardware.sensor", "hardware.sensor.noise"}, names  # fmt: skip
     assert handles.hardware.model is not handles.arm and handles.hardware.config.model_error.payload_kg > 0
 
 
@@ -275,3 +275,31 @@ def test_the_shipped_prediction_is_of_the_current_profile():
     assert prediction["draws"] >= 50
     for experiment in hardware_prediction.PUSH_EXPERIMENTS:
         assert prediction["experiments"][experiment]["draws_ok"] >= 50, experiment
+
+
+@pytest.mark.parametrize(
+    "hardware",
+    [
+        {"profile": "realistik"},
+        {"friction": {"coulomb_Nm": [1.0, 2.0]}},
+        {"sensor": {"latency_samples": 2.5}},
+        {"model_error": {"payload_kg": "heavy"}},
+        {"unknown": 1},
+    ],
+)
+def test_the_cli_exits_2_with_one_line_for_a_bad_hardware_section(tmp_path, hardware):
+    import contextlib
+    import io
+
+    import yaml
+
+    from kernel_drake.apps import run_scenario
+
+    path = tmp_path / "scenario.yaml"
+    path.write_text(yaml.safe_dump({"duration_s": 0.02, "log_period_s": 0.01, "hardware": hardware}))
+    stderr = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(stderr):
+        code = run_scenario.main([str(path), "--out", str(tmp_path / "out")])
+    lines = stderr.getvalue().strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "hardware" in lines[0] and str(path) in lines[0], stderr.getvalue()
+    assert not (tmp_path / "out").exists()
