@@ -31,6 +31,7 @@ from kernel_drake.study_store import StudyStore
 PUSH_EXPERIMENTS = ("paper_frontal_push", "paper_push_below", "paper_push_left")
 CACHE = DIAGRAMS_DIR / "predictions" / "hardware_realistic.json"
 SCALES = (3.0, 10.0)
+MAX_SHOWN_SCALE = 100.0  # an extrapolation beyond this says only that the part saturates
 
 
 def profile_sha256() -> str:
@@ -156,7 +157,48 @@ def markdown(rows: list[dict], prediction: dict | None) -> str:
             "`hardware: {profile: realistic}` per push experiment (models/README.md gives each magnitude and its "
             "source; they were fixed before this comparison), cached by scripts/predict_hardware.py in "
             "diagrams/predictions/hardware_realistic.json.")  # fmt: skip
-    return "\n".join([head + stale, "", *lines, "", ablation_table(prediction)])
+    return "\n".join([head + stale, "", *lines, "", ablation_table(prediction), "", required_table(prediction)])
+
+
+def required_scale(values: list, paper_value: float) -> tuple[float | None, bool]:
+    """(the scale of a part's magnitude at which its median reaches `paper_value`, extrapolated?):
+    log-log interpolation over the scales (1, *SCALES) of `values`; beyond the last, extrapolated
+    from the last two; None if the medians do not grow toward it."""
+    scales = np.log([1.0, *SCALES])
+    if any(v is None or v <= 0 for v in values):
+        return None, False
+    logs = np.log(values)
+    target = np.log(paper_value)
+    for i in range(len(scales) - 1):
+        lo, hi = logs[i], logs[i + 1]
+        if min(lo, hi) <= target <= max(lo, hi) and hi != lo:
+            return float(np.exp(scales[i] + (target - lo) * (scales[i + 1] - scales[i]) / (hi - lo))), False
+    slope = (logs[-1] - logs[-2]) / (scales[-1] - scales[-2])
+    if target < logs[0] or slope <= 0.05:
+        return None, False
+    return float(np.exp(scales[-1] + (target - logs[-1]) / slope)), True
+
+
+def required_table(prediction: dict) -> str:
+    """Per paper number outside its band: how many times its profile magnitude each part alone needs."""
+    body = []
+    for experiment, e in prediction["experiments"].items():
+        for i, r in enumerate(e["rows"]):
+            if r["paper_inside_band"]:
+                continue
+            cells = []
+            for part in prediction["parts"]:
+                values = [e["ablation"][part][i], *(e["scaled"][f"{s:g}"][part][i] for s in prediction["scales"])]
+                scale, extrapolated = required_scale(values, r["paper"])
+                if scale is not None and extrapolated and scale > MAX_SHOWN_SCALE:
+                    cells.append(f"> {MAX_SHOWN_SCALE:g}× (saturates)")
+                else:
+                    cells.append("–" if scale is None else f"{'≈' if extrapolated else ''}{scale:.3g}×")
+            body.append((experiment, r["quantity"], f"{r['paper']:g}", *cells))
+    return ("How large each imperfection alone would have to be (× its profile magnitude) for its median to "
+            "reach the paper's value (log-log interpolation over 1×, 3×, 10×; ≈: extrapolated beyond 10×; "
+            "–: it does not grow toward it; a jump between 3× and 10× is a loss of stability, not a growth):\n\n"
+            + report.markdown_table(("experiment", "quantity", "paper", *prediction["parts"]), body))  # fmt: skip
 
 
 def ablation_table(prediction: dict) -> str:

@@ -303,3 +303,12 @@ def test_the_cli_exits_2_with_one_line_for_a_bad_hardware_section(tmp_path, hard
     lines = stderr.getvalue().strip().splitlines()
     assert code == 2 and len(lines) == 1 and "hardware" in lines[0] and str(path) in lines[0], stderr.getvalue()
     assert not (tmp_path / "out").exists()
+
+
+def test_required_scale_interpolates_and_extrapolates_in_log_log():
+    from kernel_drake.hardware_prediction import required_scale
+
+    # A part whose median grows linearly with its magnitude (1×, 3×, 10×).
+    assert required_scale([0.001, 0.003, 0.01], 0.005) == (pytest.approx(5.0), False)
+    assert required_scale([0.001, 0.003, 0.01], 0.03) == (pytest.approx(30.0), True)
+    assert required_scale([0.001, 0.001, 0.001], 0.03) == (None, False)

@@ -28,7 +28,7 @@ def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, schedu
     for r in rows:
         r.update(realistic_median=r["median"], realistic_p05=r["p05"], realistic_p95=r["p95"])
         log(f"{r['experiment']}: {r['quantity']}: paper {r['paper']:g} {r['unit']}, realistic "
-            f"{hardware_prediction.band(r)}, inside: {r['paper_inside_band']}")  # fmt: skip
+            f"{hardware_prediction.band(r)}")  # fmt: skip
     log(f"wrote {cache}")
     return prediction
 
