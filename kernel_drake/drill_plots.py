@@ -1,6 +1,6 @@
 """The drilling figures (PNG): thrust and torque against depth, tilt and lateral deviation against
 depth, the tip's lead over the commanded depth around the breakthrough, the feed's orientation
-drift against the re-anchoring period. One line per method × hardware; the layers shaded."""
+drift against the re-anchoring period. One line per method, one figure per hardware; the layers shaded."""
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -43,19 +43,19 @@ def _depth_panels(results, scenario, path, panels, title) -> None:
     fig.savefig(path, dpi=110)
 
 
-def plot_forces(results, scenario, path) -> None:
+def plot_forces(results, scenario, path, *, hardware="ideal") -> None:
     _depth_panels(results, scenario, path, [("thrust_N", 1.0, "thrust (N)", None),
                                             ("torque_Nm", 1e3, "cutting torque (N·mm)", None)],
-                  "Drilling resistance against depth")  # fmt: skip
+                  f"Drilling resistance against depth ({hardware} hardware)")  # fmt: skip
 
 
-def plot_deviation(results, scenario, path) -> None:
+def plot_deviation(results, scenario, path, *, hardware="ideal") -> None:
     _depth_panels(results, scenario, path, [("tilt_rad", 1e3, "tool-axis tilt (mrad)", 5.0),
                                             ("lateral_m", 1e3, "lateral tip deviation (mm)", 0.5)],
-                  "The drill's axis and lateral position against depth (measured)")  # fmt: skip
+                  f"The drill's axis and lateral position against depth (measured, {hardware} hardware)")  # fmt: skip
 
 
-def plot_breakthrough(results, path) -> None:
+def plot_breakthrough(results, path, *, hardware="ideal") -> None:
     """The tip's lead over the commanded depth (mm) against time from the breakthrough."""
     fig = Figure(figsize=(8, 3.6), layout="constrained")
     ax = fig.subplots()
@@ -70,7 +70,8 @@ def plot_breakthrough(results, path) -> None:
     ax.set_ylabel("tip depth − commanded depth (mm)")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    ax.set_title("Breakthrough: the tip's lead over the commanded depth (negative: lag)")
+    ax.set_title(f"Breakthrough: the tip's lead over the commanded depth (negative: lag; {hardware} hardware)",
+                 fontsize=10)  # fmt: skip
     fig.savefig(path, dpi=110)
 
 

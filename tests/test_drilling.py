@@ -104,6 +104,31 @@ def test_a_short_drilling_run_holds_the_axis_and_the_thrust_follows_the_layers()
     assert method_and_hardware(s) == ("test", "ideal")
 
 
+def test_a_short_drilling_run_on_realistic_hardware_reads_the_encoders_and_holds_the_axis():
+    s = drill_scenario(overrides=["hardware={profile: realistic, seed: 0}", "kernel.anchor=projected"])
+    diagram, handles = build_diagram(s)
+    assert {"encoders", "friction", "drives", "sensor"} <= set(handles.hardware.systems)
+    # The feed source (projected anchors) reads the joints as the encoders count them.
+    context = diagram.CreateDefaultContext()
+    q = np.array(PAPER_START_Q_RAD) + 1e-6 * np.arange(1, 8)
+    handles.plant.SetPositions(handles.plant.GetMyMutableContextFromRoot(context), q)
+    q_read = handles.source.GetInputPort("q_measured").Eval(handles.source.GetMyContextFromRoot(context))
+    encoders = handles.hardware.systems["encoders"]
+    assert np.array_equal(q_read, encoders.quantise(q)) and not np.array_equal(q_read, q)
+    run = simulate(s)
+    assert not run.stats["stopped_early"], run.stats
+    profile = drill_profile(run, s)
+    m = drill_metrics(profile, s)
+    # The thrust follows the layers; within 5 % of the law at the commanded feed (ideal: 2 %): these
+    # 1 mm layers are barely longer than the drill's point (0.75 mm), so their middle half is still
+    # in the entry transient, which the tip's lag behind the command (~0.2 mm: friction) shifts.
+    for layer in m["layers"]:
+        assert layer["thrust_N"] == pytest.approx(layer["law_thrust_N"], rel=0.05), layer
+    assert m["max_lateral_mm"] < 0.5 and m["max_tilt_mrad"] < 5.0, m
+    assert m["breakthrough_s"] is not None and m["plunge_mm"] < 2.0, m
+    assert method_and_hardware(s) == ("test", "realistic")
+
+
 def test_a_push_and_the_drill_reach_the_plant_through_one_multiplexer():
     s = drill_scenario(duration_s=0.3, overrides=["pushes=[{direction: below, peak_N: 10.0, start_s: 0.0, "
                                                   "rise_s: 0.05, hold_s: 1.0}]", "drilling.standoff_m=0.0",
@@ -190,15 +215,19 @@ def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path):
 
     thin = "drilling.layers=[{thickness_m: 0.001}, {thickness_m: 0.001, material: cancellous}, {thickness_m: 0.001}]"
     out = tmp_path / "drill"
-    summary = drill.run(out_dir=out, paths=[DIAGRAMS_DIR / "drill_kernel.yaml"],
-                        overrides=[thin, "drilling.feed_m_per_s=0.002", "duration_s=2.5"])  # fmt: skip
-    (row,) = json.loads((out / "drill.json").read_text())["rows"]
-    assert {"method", "hardware", "max_lateral_mm", "max_tilt_mrad", "plunge_mm", "max_thrust_N"} <= set(row)
-    assert (row["method"], row["hardware"]) == ("kernel", "ideal")
-    assert row["max_thrust_N"] == summary["rows"][0]["max_thrust_N"] > 30.0
-    assert "## Goals" in (out / "drill.md").read_text()
-    for name in ("drill_forces", "drill_deviation", "drill_breakthrough", "drill_drift"):
-        assert (out / f"{name}.png").stat().st_size > 10_000, name
+    paths = [DIAGRAMS_DIR / "drill_kernel_realistic.yaml", DIAGRAMS_DIR / "drill_kernel.yaml"]
+    summary = drill.run(out_dir=out, paths=paths, overrides=[thin, "drilling.feed_m_per_s=0.002", "duration_s=2.5"])
+    rows = json.loads((out / "drill.json").read_text())["rows"]
+    assert [(r["method"], r["hardware"]) for r in rows] == [("kernel", "ideal"), ("kernel", "realistic")], "ideal first"
+    for row, returned in zip(rows, summary["rows"]):
+        assert {"method", "hardware", "max_lateral_mm", "max_tilt_mrad", "plunge_mm", "max_thrust_N"} <= set(row)
+        assert row["max_thrust_N"] == returned["max_thrust_N"] > 30.0
+    text = (out / "drill.md").read_text()
+    assert "## Goals" in text and "(realistic hardware: kernel," in text and "(ideal hardware: kernel," in text
+    for name in ("drill_forces", "drill_deviation", "drill_breakthrough"):
+        for suffix in ("", "_realistic"):
+            assert (out / f"{name}{suffix}.png").stat().st_size > 10_000, name + suffix
+    assert (out / "drill_drift.png").stat().st_size > 10_000
     blobs = b"".join(recording_blobs((out / "drill_kernel.html").read_text()))
     for path in (b"block/layer0/far", b"block/layer2/near", b"/bit", b"push"):
         assert path in blobs, path

@@ -6,8 +6,9 @@ and the feed's orientation drift against the re-anchoring period T.
 
 Writes into --out (default out/drill/): drill.md (the table and the goals), drill.json (`rows`,
 one per method × hardware: method, hardware, max_lateral_mm, max_tilt_mrad, plunge_mm,
-max_thrust_N, and more; `drift`), drill_forces.png, drill_deviation.png, drill_breakthrough.png,
-drill_drift.png and drill_<method>.html, the recording of --record (default: kernel).
+max_thrust_N, and more; `drift`), drill_forces.png, drill_deviation.png, drill_breakthrough.png
+(ideal hardware; drill_forces_<hardware>.png etc. for each other hardware, e.g. realistic),
+drill_drift.png and drill_<method>.html, the recording of --record (default: kernel, ideal).
 """
 
 import itertools
@@ -55,10 +56,16 @@ def _simulate_all(paths, overrides) -> list[dict]:
     return results
 
 
-def _best(rows) -> dict | None:
-    """The ideal-hardware row with the smallest lateral deviation (then tilt)."""
-    ideal = [r for r in rows if r["hardware"] == "ideal"]
-    return min(ideal, key=lambda r: (r["max_lateral_mm"], r["max_tilt_mrad"])) if ideal else None
+def _best(rows, hardware="ideal") -> dict | None:
+    """The row on `hardware` with the smallest lateral deviation (then tilt)."""
+    group = [r for r in rows if r["hardware"] == hardware]
+    return min(group, key=lambda r: (r["max_lateral_mm"], r["max_tilt_mrad"])) if group else None
+
+
+def _by_hardware(items) -> dict:
+    """{hardware: its items}, ideal first, then the others in the order they come."""
+    hardware = sorted(dict.fromkeys(i["hardware"] for i in items), key=lambda h: h != "ideal")
+    return {h: [i for i in items if i["hardware"] == h] for h in hardware}
 
 
 def _number(value, digits=3) -> str:
@@ -77,7 +84,8 @@ def _table(rows, layers, drift) -> str:
                      f"{_number(r['breakthrough_s'], 2)} | {_number(r['plunge_mm'])} | {_number(r['jump_mm'])} | "
                      f"{_number(r['overshoot_mm'])} | {r['wall_s']:.1f} |")  # fmt: skip
     lines += ["", "Thrust per layer (front in the middle half of the layer) against the law at the commanded feed "
-              f"({rows[0]['method']}):", "", "| layer | material | thrust (N) | law (N) |", "|---|---|---|---|"]  # fmt: skip
+              f"({rows[0]['method']}, {rows[0]['hardware']} hardware):", "", "| layer | material | thrust (N) | law (N) |",
+              "|---|---|---|---|"]  # fmt: skip
     lines += [f"| {x['layer']} | {x['material']} | {x['thrust_N']:.2f} | {x['law_thrust_N']:.2f} |" for x in layers]
     lines += ["", "The feed's orientation drift (max theoretical orientation error, planned anchors) against T:", "",
               "| case | " + " | ".join(f"T = {T:g} s" for T in DRIFT_PERIODS_S) + " |",
@@ -88,24 +96,35 @@ def _table(rows, layers, drift) -> str:
 
 
 def _goals(rows, drift) -> list[str]:
-    best = _best(rows)
     lines = ["", "## Goals", ""]
-    for key, limit in GOALS.items():
-        met = [f"{r['method']} ({r['hardware']})" for r in rows if r[key] is not None and r[key] <= limit]
-        missed = [f"{r['method']} ({r['hardware']})" for r in rows if r[key] is None or r[key] > limit]
-        verdict = "met" if best and best[key] is not None and best[key] <= limit else "NOT met"
-        lines.append(f"* {key} ≤ {limit:g} for the best (ideal hardware: {best['method'] if best else '–'}): "
-                     f"{verdict}; met by {', '.join(met) or 'none'}; not by {', '.join(missed) or 'none'}")  # fmt: skip
+    for hardware, group in _by_hardware(rows).items():
+        best = _best(group, hardware)
+        for key, limit in GOALS.items():
+            met = [r["method"] for r in group if r[key] is not None and r[key] <= limit]
+            missed = [r["method"] for r in group if r[key] is None or r[key] > limit]
+            verdict = "met" if best[key] is not None and best[key] <= limit else "NOT met"
+            lines.append(f"* {key} ≤ {limit:g} for the best ({hardware} hardware: {best['method']}, "
+                         f"{_number(best[key])}): {verdict}; met by {', '.join(met) or 'none'}; "
+                         f"not by {', '.join(missed) or 'none'}")  # fmt: skip
     for label, cases in drift.items():
         falling = all(b["max_orientation_rad"] < a["max_orientation_rad"] for a, b in itertools.pairwise(cases))
         lines.append(f"* drift falls as T falls ({label}): {'yes' if falling else 'NO'}")
     return lines
 
 
+def _plots(results, base, staging) -> None:
+    """The figures per hardware: drill_<figure>.png (ideal), drill_<figure>_<hardware>.png (the others)."""
+    for hardware, group in _by_hardware(results).items():
+        suffix = "" if hardware == "ideal" else f"_{hardware}"
+        plot_forces(group, base, staging / f"drill_forces{suffix}.png", hardware=hardware)
+        plot_deviation(group, base, staging / f"drill_deviation{suffix}.png", hardware=hardware)
+        plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
+
+
 def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
     """Simulate the drilling scenarios and write the outputs; returns drill.json's content."""
     paths = [Path(p) for p in (paths or scenario_files())]
-    results = _simulate_all(paths, list(overrides))
+    results = [r for group in _by_hardware(_simulate_all(paths, list(overrides))).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
     base = results[0]["scenario"]
@@ -115,9 +134,7 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
     with OutputDirectory(out_dir) as staging:
         write_json(staging / "drill.json", summary)
         (staging / "drill.md").write_text(text)
-        plot_forces(results, base, staging / "drill_forces.png")
-        plot_deviation(results, base, staging / "drill_deviation.png")
-        plot_breakthrough(results, staging / "drill_breakthrough.png")
+        _plots(results, base, staging)
         plot_drift(drift, staging / "drill_drift.png")
         for r in results:
             if r["method"] == record and r["hardware"] == "ideal":

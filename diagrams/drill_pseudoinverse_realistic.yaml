@@ -1,0 +1,25 @@
+# Issue 18, the paper's application: drilling through bone-like layers (cortical - cancellous -
+# cortical, 2 + 8 + 2 mm) with the tool's axis held. The feed (1 mm/s along the tool's x axis,
+# SF_p0 direction J+[0; a v]) and the null-space self-motion by the conventional pseudo-inverse method (kernel_drake.baselines) in one trajectory
+# source (kernel_drake.feed_source); the resistance of kernel_drake.drilling (2.5 mm drill,
+# 1000 rpm). The feed travels standoff 1 mm + stack 12 mm + overtravel 1 mm from 0.2 s: it ends at 14.2 s.
+# The same run on realistic hardware (issue 17's profile, seed 0: model error, friction, F/T latency,
+# drift, noise and quantisation, drive delay and lag, encoder counts; kernel_drake/hardware_profile.py).
+name: drill_pseudoinverse_realistic
+description: Drilling cortical-cancellous-cortical bone, the pseudo-inverse baseline with the feed, realistic hardware (seed 0)
+duration_s: 15.0
+hardware: {profile: realistic, seed: 0}
+kernel:
+  rate_rad_per_s: [0.05]  # q7; slower than the paper's 0.259 rad/s: 15 s of self-motion stay inside the joint limits
+  method: pseudoinverse  # J+ task feedback against the moving reference, plus the null-space self-motion, every servo sample
+drilling:
+  layers:
+    - {thickness_m: 0.002, material: cortical}
+    - {thickness_m: 0.008, material: cancellous}
+    - {thickness_m: 0.002, material: cortical}
+  diameter_m: 0.0025
+  spindle_rpm: 1000.0
+  feed_m_per_s: 0.001
+  standoff_m: 0.001
+  overtravel_m: 0.001
+  feed_start_s: 0.2
