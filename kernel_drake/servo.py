@@ -204,12 +204,7 @@ def ServoWithCorrections_(T):
             # Scratch for kinematics and dynamics; a copy of the arm's own context, whose parameters
             # may be the servo's perturbed model (kernel_drake.model_error; AutoDiffXd: the defaults).
             self._context = arm.context.Clone() if T is float else plant.CreateDefaultContext()
-            self._sensor_frame = plant.get_frame(arm.sensor_frame.index()) if arm.sensor_frame else None
-            # J_F is the Jacobian of a frame fixed to this body, at the sensor origin.
-            ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
-            self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
-            self._tool_frame = plant.get_frame(arm.tool_frame.index())
-            self._world_frame, self._origin = plant.world_frame(), np.zeros(3)
+            self._take_frames(arm, plant, force_feedforward)
             self._g = gains
             self._period_s = period_s
             self._gravity = gravity_compensation
@@ -234,6 +229,15 @@ def ServoWithCorrections_(T):
                 self.DeclareContinuousState(2 * n)
                 self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
                 self._declare_continuous()
+
+        def _take_frames(self, arm, plant, force_feedforward: str):
+            """The sensor, feedforward, tool and world frames of `plant` (this servo's scalar type)."""
+            self._sensor_frame = plant.get_frame(arm.sensor_frame.index()) if arm.sensor_frame else None
+            # J_F is the Jacobian of a frame fixed to this body, at the sensor origin.
+            ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
+            self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
+            self._tool_frame = plant.get_frame(arm.tool_frame.index())
+            self._world_frame, self._origin = plant.world_frame(), np.zeros(3)
 
         def _precompute(self, gains: ServoGains):
             """For the hot paths: the PD gains in N·m units, and eq. (7) as
