@@ -155,6 +155,9 @@ def _directions_map(table, metric, field, others) -> Figure:
     return fig
 
 
+directions_map = _directions_map  # public: the force envelope (kernel_drake.envelope_report) draws its maps with it
+
+
 def _bars(table, metric, field) -> Figure:
     means = table.groupby(field, sort=True)[metric].agg(["min", "median", "max"])
     fig = Figure(figsize=(7.0, 4.0), layout="constrained")

@@ -12,23 +12,40 @@ Checked at every integrator step by a `Simulator` monitor (`Watchdog`), in this 
    the start pose, or its deviation from the theoretical pose (q_d through the model) above
    `stop.max_deviation_rad` / `stop.max_deviation_m` (0: no tolerance, the default; the
    "held" criterion of a force envelope);
-5. the run took longer than `stop.max_wall_time_s` of wall time.
+5. a joint's torque stayed saturated (at its effort limit) longer than `stop.max_saturation_s`
+   (0: never stops, the default);
+6. with `stop.source_holds`, the trajectory source held its self-motion or stopped short of a
+   joint limit (its anchor's status is not "moving": `kernel_drake.kernel_law.HoldReason`);
+7. the run took longer than `stop.max_wall_time_s` of wall time.
+
+**Named criteria** (`stop.criterion`): ``held``, the force envelope's (`kernel_drake.envelope`):
+the tool held its pose under the push — deviation from the theoretical pose ≤ 5 mrad and ≤ 2 mm,
+no torque saturation longer than 10 ms, no hold or limit stop of the source (`CRITERIA`). A named
+criterion fills in each of its fields the scenario leaves at its default (0, false); a field the
+scenario sets keeps its value. `StopConfig.resolved()` is what the run checks.
 
 The first met ends the run (`EventStatus.ReachedTermination`) with one line saying what, when and
 why; `Watchdog.stop` holds it ({"at_s", "reason", "criterion"}).
 """
 
+import dataclasses
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
-from kernel_drake.config import scenario_error, scenario_number
-from kernel_drake.pose import angle_between
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number
+from kernel_drake.kernel_law import Anchor, HoldReason
 
 BLOW_UP_LIMIT = 1e3  # a state entry (rad, rad/s) beyond this, or a non-finite one: the simulation blew up
 MAX_WALL_TIME_S = 3600.0  # no run may ask for more
+# Named stop criteria: the fields each fills in where the scenario leaves them at their defaults.
+CRITERIA = {
+    "": {},
+    "held": {"max_deviation_rad": 0.005, "max_deviation_m": 0.002, "max_saturation_s": 0.01, "source_holds": True},
+}
 
 
 @dataclass
@@ -44,10 +61,14 @@ class StopConfig:
     max_deviation_rad: float = 0.0  # angle between the measured and the theoretical tool orientation; 0 = none
     max_deviation_m: float = 0.0  # distance between the measured and the theoretical tool point; 0 = none
     max_wall_time_s: float = 600.0  # the run's wall-time budget
+    max_saturation_s: float = 0.0  # a joint's torque saturated for longer than this (s); 0 = none
+    source_holds: bool = False  # stop when the trajectory source holds or stops short of a joint limit
+    criterion: str = ""  # a named criterion (CRITERIA: "held"); "" = only the fields above
 
     def validate(self, source: str) -> None:
+        scenario_choice(source, "stop.criterion", self.criterion, tuple(CRITERIA))
         for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m",
-                     "max_deviation_rad", "max_deviation_m"):  # fmt: skip
+                     "max_deviation_rad", "max_deviation_m", "max_saturation_s"):  # fmt: skip
             scenario_number(source, f"stop.{name}", getattr(self, name), non_negative=True)
         scenario_number(source, "stop.velocity_limit_factor", self.velocity_limit_factor, positive=True)
         scenario_number(source, "stop.max_wall_time_s", self.max_wall_time_s, positive=True)
@@ -55,6 +76,23 @@ class StopConfig:
             raise scenario_error(
                 source, "stop.max_wall_time_s", f"{self.max_wall_time_s:g} s is beyond {MAX_WALL_TIME_S:g} s"
             )
+
+    def resolved(self) -> "StopConfig":
+        """The criteria the run checks: the named criterion's fields where this one has its defaults."""
+        default = StopConfig()
+        filled = {k: v for k, v in CRITERIA[self.criterion].items() if getattr(self, k) == getattr(default, k)}
+        return dataclasses.replace(self, **filled)
+
+
+def _angle_between(a, b) -> float:
+    """`kernel_drake.pose.angle_between` of two Euler-parameter 4-vectors, in scalar arithmetic
+    (it runs at every step of a run with a deviation tolerance; numpy's cross costs ~20 µs here)."""
+    wa, xa, ya, za = a
+    wb, xb, yb, zb = b
+    x = wa * xb - wb * xa - (ya * zb - za * yb)
+    y = wa * yb - wb * ya - (za * xb - xa * zb)
+    z = wa * zb - wb * za - (xa * yb - ya * xb)
+    return 2.0 * math.atan2(math.sqrt(x * x + y * y + z * z), abs(wa * wb + xa * xb + ya * yb + za * zb))
 
 
 def _state_offset(diagram, plant) -> int:
@@ -71,6 +109,7 @@ class Watchdog:
     """The simulator monitor of the module docstring, for a diagram built by `build_diagram`."""
 
     def __init__(self, diagram, handles, config: StopConfig):
+        config = config.resolved()
         self._diagram, self._config = diagram, config
         arm = handles.arm
         self._arm, self._n, self._names = arm, arm.n, arm.joint_names
@@ -83,6 +122,8 @@ class Watchdog:
         self._monitor = handles.monitors["measured"]
         self._theoretical = handles.monitors["theoretical"]
         self._deviation = config.max_deviation_rad > 0 or config.max_deviation_m > 0
+        self._servo, self._source = handles.servo, handles.source
+        self._saturated_since = None  # when the current stretch of saturation began (s)
         self._deadline = np.inf
         self.stop: dict = {}
 
@@ -93,7 +134,7 @@ class Watchdog:
     def __call__(self, root_context):
         x = root_context.get_continuous_state_vector().CopyToVector()
         reason = (self._blown_up(x) or self._limits(x) or self._tool(root_context) or self._deviated(root_context)
-                  or self._wall_time())  # fmt: skip
+                  or self._saturation(root_context) or self._source_held(root_context) or self._wall_time())  # fmt: skip
         if reason is None:
             return EventStatus.Succeeded()
         criterion, text = reason
@@ -144,7 +185,7 @@ class Watchdog:
         m, t = (monitor.GetOutputPort("pose_error").Eval(monitor.GetMyContextFromRoot(root_context))
                 for monitor in (self._monitor, self._theoretical))  # fmt: skip
         c = self._config
-        angle = float(angle_between(t[1:5], m[1:5]))
+        angle = _angle_between(t[1:5], m[1:5])
         if c.max_deviation_rad and angle > c.max_deviation_rad:
             return "orientation_deviation", (f"the tool's orientation deviated {angle:.4g} rad from the theoretical "
                                              f"one, beyond stop.max_deviation_rad = {c.max_deviation_rad:g}")  # fmt: skip
@@ -153,6 +194,34 @@ class Watchdog:
             return "position_deviation", (f"the tool point deviated {distance:.4g} m from the theoretical one, "
                                           f"beyond stop.max_deviation_m = {c.max_deviation_m:g}")  # fmt: skip
         return None
+
+    def _saturation(self, root_context):
+        """A joint's torque saturated for longer than stop.max_saturation_s (this stretch of saturation)."""
+        limit = self._config.max_saturation_s
+        if not limit:
+            return None
+        saturated = self._servo.GetOutputPort("saturated").Eval(self._servo.GetMyContextFromRoot(root_context))
+        t = root_context.get_time()
+        if not saturated.any():
+            self._saturated_since = None
+            return None
+        if self._saturated_since is None:
+            self._saturated_since = t
+        if t - self._saturated_since <= limit:
+            return None
+        names = ", ".join(name for name, s in zip(self._names, saturated) if s)
+        return "saturation", (f"the torque of {names} stayed at its effort limit for {t - self._saturated_since:.4g} s, "
+                              f"beyond stop.max_saturation_s = {limit:g}")  # fmt: skip
+
+    def _source_held(self, root_context):
+        """With stop.source_holds: the trajectory source held its self-motion or stopped at a limit."""
+        if not self._config.source_holds:
+            return None
+        packed = self._source.GetOutputPort("anchor").Eval(self._source.GetMyContextFromRoot(root_context))
+        status = Anchor.from_vector(packed, self._n).status_at(root_context.get_time())
+        if status == HoldReason.MOVING:
+            return None
+        return "source_hold", f"the trajectory source {status.text} (stop.source_holds)"
 
     def _wall_time(self):
         if time.perf_counter() <= self._deadline:

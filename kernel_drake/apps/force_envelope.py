@@ -1,0 +1,130 @@
+"""Which pushes can the arm hold? The force-compensation envelope: per push direction, the static
+prediction (torques g(q) − J_pᵀF within the effort limits, at q0 and at the best posture along
+the self-motion manifold) and the largest peak push the simulated arm holds (`stop.criterion:
+held`), found by bisection on pushes[0].peak_N on the study engine (Dask), for several methods of
+generating the self-motion, on the 7- and the 8-joint arm.
+
+Writes into --out (default out/envelope/): envelope.json (`rows`: arm, method, direction,
+static_q0_N, static_best_N, held_N, stop_reason, the trials), envelope.md (the numbers and the
+goals), figures/ (equal-area maps of the held force per method, polar slices in the paper's three
+push planes with the static prediction) and points/ (every trial, reused by a rerun). --quick:
+9 directions on the sphere plus the paper's three, the 7-joint arm.
+
+Every trial runs the arm's scenario file (7: diagrams/paper_frontal_push.yaml, 8:
+diagrams/arm8_frontal_push.yaml, or FILE) with the envelope's overrides: the push a ramp along the
+direction, `stop.criterion: held`, `servo.force_feedforward: last_link` (the push's torque on the
+last joint fed forward too; with the paper's sensor_frame the last joint deflects by the servo's
+stiffness and the criterion fails well below the torque limit), then each --set PATH=VALUE.
+Bad input exits 2 with one line, an output that cannot be written 4.
+"""
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+from kernel_drake import envelope, envelope_report
+from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.scenario import ScenarioError
+from kernel_drake.study_dask import cluster_client
+from kernel_drake.study_store import StudyStore
+
+ARMS = {"7": DIAGRAMS_DIR / "paper_frontal_push.yaml", "8": DIAGRAMS_DIR / "arm8_frontal_push.yaml"}
+BASE_OVERRIDES = ("servo.force_feedforward=last_link",)
+MAX_DIRECTIONS = 1000
+QUICK_DIRECTIONS = 9  # + the paper's three
+
+
+def count(low: int, high: int, what: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number of {what}, got {text[:40]!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"between {low} and {high}, got {value}")
+        return value
+
+    return parse
+
+
+def method_list(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    known = envelope.available_methods()
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"{text[:60]!r}: methods are a comma list of {', '.join(known)}")
+    return list(dict.fromkeys(names))
+
+
+def arm_path(name: str) -> tuple[str, Path]:
+    """(label, scenario file) of --arm 7, 8 or a scenario FILE."""
+    if name in ARMS:
+        return name, ARMS[name]
+    path = Path(name)
+    if not path.is_file():
+        raise ScenarioError(f"--arm {name[:80]}: neither 7, 8 nor a scenario file")
+    return path.stem, path
+
+
+def main(argv=None, prog: str = "force_envelope") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--out", default="out/envelope", help="output directory (default: out/envelope)")
+    parser.add_argument("--arm", action="append", help="7, 8 or a scenario FILE (repeatable; default 7 and 8)")
+    parser.add_argument("--directions", type=count(0, MAX_DIRECTIONS, "directions"),
+                        help="directions spread on the sphere, besides the paper's three (default 100)")  # fmt: skip
+    parser.add_argument("--methods", type=method_list, help="comma list (default: all available)")
+    parser.add_argument("--steps", type=count(1, 10, "steps"), default=envelope.Settings.steps,
+                        help=f"trials per direction (default {envelope.Settings.steps})")  # fmt: skip
+    parser.add_argument("--ramp", type=positive_seconds, default=envelope.Settings.ramp_s,
+                        help=f"the push's ramp to its peak (s, default {envelope.Settings.ramp_s:g})")  # fmt: skip
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="an override of every trial's scenario (after the envelope's own)")  # fmt: skip
+    parser.add_argument(
+        "--workers", type=count(1, 1024, "workers"), help="LocalCluster workers (default: one per core)"
+    )
+    parser.add_argument("--quick", action="store_true", help="9 + 3 directions, the 7-joint arm")
+    args = parser.parse_args(argv)
+    arms = args.arm or (["7"] if args.quick else ["7", "8"])
+    n = args.directions if args.directions is not None else (QUICK_DIRECTIONS if args.quick else 100)
+    settings = envelope.Settings(ramp_s=args.ramp, steps=args.steps)
+    methods = args.methods or envelope.available_methods()
+
+    def body() -> int:
+        run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
+            extra=(*BASE_OVERRIDES, *args.set), workers=args.workers)  # fmt: skip
+        return 0
+
+    return run_guarded(prog, body)
+
+
+def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERRIDES, workers=None, log=print) -> dict:
+    """The envelope (module docstring); returns envelope.json's content."""
+    labelled = envelope.directions(directions)
+    vectors = [v for _, v in labelled]
+    cases = [envelope.ArmCase.load(label, path, vectors) for label, path in map(arm_path, arms)]
+    rows = envelope.searches(cases, methods, labelled)
+    envelope.check_trials(rows, settings, extra)
+    store = StudyStore(out).check()
+    load_start, start = os.getloadavg(), time.perf_counter()
+    with cluster_client(workers=workers, dashboard_address=None) as client:
+        store.open()
+        envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
+        n_workers = len(client.scheduler_info()["workers"])
+    timing = {"wall_s": time.perf_counter() - start, "trials": len(rows) * settings.steps, "workers": n_workers,
+              "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
+              "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
+    records = [envelope.row_record(r) for r in rows]
+    data = {"rows": records, "methods": {m: envelope.METHODS[m].description for m in methods},
+            "arms": {c.name: c.path for c in cases}, "settings": vars(settings) | {"overrides": list(extra)},
+            "timing": timing}  # fmt: skip
+    write_json(out / "envelope.json", data)
+    text = envelope_report.markdown(records, methods=methods, timing=timing, settings=data["settings"])
+    write_file(out / "envelope.md", lambda p: p.write_text(text))
+    with OutputDirectory(out / "figures") as staging:
+        envelope_report.write_figures(records, cases, methods, staging)
+    log(f"{len(records)} rows, {timing['trials']} trials in {timing['wall_s']:.0f} s; wrote {out}/envelope.json, "
+        f"{out}/envelope.md, {out}/figures/")  # fmt: skip
+    return data
