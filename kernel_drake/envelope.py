@@ -59,12 +59,14 @@ class Method(NamedTuple):
     description: str
     overrides: tuple[str, ...]
     bracket: str = "q0"  # the static prediction that brackets the search: q0 or best (along the manifold)
-    still: bool = False  # the independent joints' rates are set to 0 (no self-motion)
+    rate_rad_per_s: float | None = None  # every independent joint's rate (cap) set to this; None: the file's
     needs: str = ""  # a KernelConfig field this method needs (absent: the method is not available)
 
 
 METHODS = {
-    "hold_still": Method("holding still: no self-motion (kernel rates 0)", ("kernel.period_s=0.0",), still=True),
+    "hold_still": Method(
+        "holding still: no self-motion (kernel rates 0)", ("kernel.period_s=0.0",), rate_rad_per_s=0.0
+    ),
     "paper_planned_1s": Method(
         "the paper's planned kernel trajectories, re-anchored every 1 s",
         ("kernel.period_s=1.0", "kernel.anchor=planned"),
@@ -74,9 +76,11 @@ METHODS = {
         ("kernel.period_s=0.003", "kernel.anchor=projected", "kernel.integration=midpoint"),
     ),
     "force_aware": Method(
-        "the force-aware kernel law: self-motion up the torque margin's gradient under the measured wrench",
-        ("kernel.law=force_aware",),
+        "the force-aware kernel law: self-motion up the torque margin's gradient under the measured wrench "
+        "(rates capped at 0.5 rad/s, re-anchored every 50 ms, as diagrams/force_aware_push.yaml)",
+        ("kernel.law=force_aware", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
         bracket="best",
+        rate_rad_per_s=0.5,
         needs="law",
     ),
     "pseudoinverse": Method(
@@ -190,7 +194,8 @@ class Bisection:
 def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings: Settings, extra=()) -> tuple:
     """The overrides of the arm's scenario file for one trial."""
     m = METHODS[method]
-    rates = (f"kernel.rate_rad_per_s={yaml_value([0.0] * len(case.independent))}",) if m.still else ()
+    rate = m.rate_rad_per_s
+    rates = () if rate is None else (f"kernel.rate_rad_per_s={yaml_value([float(rate)] * len(case.independent))}",)
     s = settings
     push = {"direction": "vector", "vector": [float(x) for x in vector], "peak_N": float(peak_N),
             "start_s": s.start_s, "rise_s": s.ramp_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
@@ -219,13 +224,13 @@ def _task(case: ArmCase, overrides: tuple):
 
 def run_round(client, store, pending: list, *, progress=None) -> list:
     """Evaluate one trial per pending search: `pending` holds (case, overrides, …); returns the
-    outcomes in order. Points on disk in `store` are read, the others run on the cluster."""
+    outcomes in order and how many ran. Points on disk in `store` are read, the others run on the cluster."""
     tasks = [_task(case, overrides) for case, overrides, *_ in pending]
     todo = [task for _, task in tasks if not store.done(task.key)]
     unique = list({task.key: task for task in todo}.values())
     if unique:
         evaluate_points(client, unique, store.write_point, progress=progress)
-    return [_outcome(store.read(task.key)[0], scenario) for scenario, task in tasks]
+    return [_outcome(store.read(task.key)[0], scenario) for scenario, task in tasks], len(unique)
 
 
 @dataclass
@@ -262,17 +267,21 @@ def check_trials(rows: list[Search], settings: Settings, extra=()) -> None:
         build_diagram(_task(r.case, overrides)[0], source=r.case.path)
 
 
-def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> None:
-    """`settings.steps` rounds of trials, one per search per round, on the cluster."""
+def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> int:
+    """`settings.steps` rounds of trials, one per search per round, on the cluster; returns how many ran
+    (the others were on disk)."""
+    ran = 0
     for step in range(settings.steps):
         peaks = [r.bisection.next_peak_N() for r in rows]
         pending = [(r.case, trial_overrides(r.case, r.method, r.vector, peak, settings, extra))
                    for r, peak in zip(rows, peaks)]  # fmt: skip
-        outcomes = run_round(client, store, pending)
+        outcomes, count = run_round(client, store, pending)
+        ran += count
         for row, peak, outcome in zip(rows, peaks, outcomes):
             row.bisection.trials.append({"peak_N": peak, **outcome})
         held = sum(o["held"] for o in outcomes)
-        log(f"step {step + 1}/{settings.steps}: {len(outcomes)} trials, {held} held")
+        log(f"step {step + 1}/{settings.steps}: {len(outcomes)} trials ({count} ran, the others on disk), {held} held")
+    return ran
 
 
 def row_record(row: Search) -> dict:

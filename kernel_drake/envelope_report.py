@@ -107,7 +107,20 @@ def stop_reasons(table: pd.DataFrame) -> str:
                           [(*key, n) for key, n in counts.items()])  # fmt: skip
 
 
-def markdown(rows, *, methods, timing: dict, settings: dict) -> str:
+def recording_line(recording: dict | None) -> list[str]:
+    if not recording:
+        return []
+    if not recording.get("file"):
+        return ["## Recording", recording["why"]]
+    stop = recording["stopped_early"]
+    held = "held to the end" if not stop else f"stopped: {stop['reason']}"
+    return ["## Recording", f"`{recording['file']}`: the force-aware law, {recording['arm']}-joint arm, push "
+            f"{recording['direction_label']} {[round(x, 3) for x in recording['direction']]} ramped to "
+            f"{recording['peak_N']:.1f} N = {recording['ratio_to_static_q0']:.2f} × the start posture's static limit "
+            f"({recording['static_q0_N']:.1f} N); {held}."]  # fmt: skip
+
+
+def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | None = None) -> str:
     table = _frame(rows)
     parts = [
         "# Which pushes can the arm hold? The simulated force envelope",
@@ -119,8 +132,10 @@ def markdown(rows, *, methods, timing: dict, settings: dict) -> str:
         "## The paper's three directions", paper_table(table, methods),
         "## Goals", *goals(table),
         "## Why the searches stopped", stop_reasons(table),
+        *recording_line(recording),
         "## Time",
-        f"{timing['trials']} trials in {timing['wall_s']:.0f} s wall on {timing['workers']} workers "
+        f"{timing['trials']} trials ({timing['ran']} ran, the others on disk) in {timing['wall_s']:.0f} s wall on "
+        f"{timing['workers']} workers "
         f"({timing['cpus']} CPUs; load average {timing['load_start']} at the start, {timing['load_end']} at the end).",
     ]  # fmt: skip
     return "\n\n".join(parts) + "\n"
@@ -163,9 +178,12 @@ def polar_slices(rows, case, methods, samples: int = 180):
                                edgecolors="black", linewidths=0.8, label="its static limit at q0", zorder=2)  # fmt: skip
                 ax.scatter(theta, mine["held_N"].to_numpy()[near], s=34 - 6 * k, color=TAB10[k % 10],
                            marker=MARKERS[k % len(MARKERS)], label=f"held: {method}", zorder=3)  # fmt: skip
-        ax.set_title(title, fontsize=9)
+        ax.set_title(
+            f"{title}\nangle from +{'xyz'[int(np.argmax(e1))]} towards +{'xyz'[int(np.argmax(e2))]}", fontsize=9
+        )
         ax.tick_params(labelsize=7)
-    fig.axes[0].legend(loc="upper left", bbox_to_anchor=(-0.35, 1.15), fontsize=7)
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle(f"{case.name}-joint arm: push limits (N) in the paper's push planes; held: directions within "
                  f"{PLANE_BAND_DEG:g}° of the plane", fontsize=10)  # fmt: skip
     return fig

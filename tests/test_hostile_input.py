@@ -84,6 +84,9 @@ FIELDS = [
     ("pushes", 0, "hold_s"),
     ("pushes", 0, "fall_s"),
     ("pushes", 0, "point_m"),
+    ("stop", "criterion"),
+    ("stop", "max_saturation_s"),
+    ("stop", "source_holds"),
     ("simulator", "integration_scheme"),
     ("simulator", "max_step_size"),
     ("simulator", "accuracy"),
@@ -128,6 +131,7 @@ words = st.one_of(
             "left",
             "below",
             "vector",
+            "held",
             "ⅹ",
             "a" * 300,
         ]

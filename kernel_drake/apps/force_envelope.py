@@ -26,14 +26,17 @@ from pathlib import Path
 from kernel_drake import envelope, envelope_report
 from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.scenario import ScenarioError
+from kernel_drake.recording import quiet_meshcat, write_recording
+from kernel_drake.scenario import ScenarioError, loads_scenario
 from kernel_drake.study_dask import cluster_client
 from kernel_drake.study_store import StudyStore
 
 ARMS = {"7": DIAGRAMS_DIR / "paper_frontal_push.yaml", "8": DIAGRAMS_DIR / "arm8_frontal_push.yaml"}
 BASE_OVERRIDES = ("servo.force_feedforward=last_link",)
 MAX_DIRECTIONS = 1000
+RECORDED = "force_aware"  # the method whose best hold is recorded (HTML)
 QUICK_DIRECTIONS = 9  # + the paper's three
 
 
@@ -100,31 +103,52 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     return run_guarded(prog, body)
 
 
+def record_best(rows, settings, extra, path) -> dict:
+    """Record the force-aware law's trial at its held peak in the direction where that peak is the
+    largest multiple of the start posture's static limit; returns what was recorded."""
+    mine = [r for r in rows if r.method == RECORDED and r.bisection.held_N > 0]
+    if not mine:
+        return {"file": None, "why": "the force-aware law held no push"}
+    best = max(mine, key=lambda r: r.bisection.held_N / max(r.case.static.at_q0_N[r.index], 1e-9))
+    overrides = envelope.trial_overrides(best.case, RECORDED, best.vector, best.bisection.held_N, settings, extra)
+    scenario = loads_scenario(best.case.text, source=best.case.path, overrides=overrides)
+    run_ = run_built(scenario, *build_diagram(scenario, source=best.case.path))
+    write_recording(path, run_, scenario, quiet_meshcat())
+    static = float(best.case.static.at_q0_N[best.index])
+    return {"file": f"figures/{path.name}", "arm": best.case.name, "direction_label": best.label,
+            "direction": best.vector, "peak_N": best.bisection.held_N, "static_q0_N": static,
+            "ratio_to_static_q0": best.bisection.held_N / static if static else None,
+            "stopped_early": run_.summary()["stats"]["stopped_early"]}  # fmt: skip
+
+
 def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERRIDES, workers=None, log=print) -> dict:
     """The envelope (module docstring); returns envelope.json's content."""
+    store = StudyStore(out).check()
     labelled = envelope.directions(directions)
     vectors = [v for _, v in labelled]
     cases = [envelope.ArmCase.load(label, path, vectors) for label, path in map(arm_path, arms)]
     rows = envelope.searches(cases, methods, labelled)
     envelope.check_trials(rows, settings, extra)
-    store = StudyStore(out).check()
     load_start, start = os.getloadavg(), time.perf_counter()
     with cluster_client(workers=workers, dashboard_address=None) as client:
         store.open()
-        envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
+        ran = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])
-    timing = {"wall_s": time.perf_counter() - start, "trials": len(rows) * settings.steps, "workers": n_workers,
+    timing = {"wall_s": time.perf_counter() - start, "trials": len(rows) * settings.steps, "ran": ran, "workers": n_workers,
               "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
               "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
     records = [envelope.row_record(r) for r in rows]
     data = {"rows": records, "methods": {m: envelope.METHODS[m].description for m in methods},
             "arms": {c.name: c.path for c in cases}, "settings": vars(settings) | {"overrides": list(extra)},
             "timing": timing}  # fmt: skip
-    write_json(out / "envelope.json", data)
-    text = envelope_report.markdown(records, methods=methods, timing=timing, settings=data["settings"])
-    write_file(out / "envelope.md", lambda p: p.write_text(text))
     with OutputDirectory(out / "figures") as staging:
         envelope_report.write_figures(records, cases, methods, staging)
+        if RECORDED in methods:
+            data["recording"] = record_best(rows, settings, extra, staging / f"{RECORDED}_hold.html")
+    write_json(out / "envelope.json", data)
+    text = envelope_report.markdown(records, methods=methods, timing=timing, settings=data["settings"],
+                                    recording=data.get("recording"))  # fmt: skip
+    write_file(out / "envelope.md", lambda p: p.write_text(text))
     log(f"{len(records)} rows, {timing['trials']} trials in {timing['wall_s']:.0f} s; wrote {out}/envelope.json, "
         f"{out}/envelope.md, {out}/figures/")  # fmt: skip
     return data
