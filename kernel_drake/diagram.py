@@ -23,6 +23,8 @@ from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogV
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
+from kernel_drake.force_aware import ForceAwareKernelLaw
+from kernel_drake.force_aware_source import ForceAwareTrajectorySource
 from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.kernel_law import LinearKernelLaw
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
@@ -71,9 +73,11 @@ def _add_trajectory_source(
 ) -> AnchoredTrajectorySource:
     """The kernel source of the paper (or the pseudo-inverse baseline), named "kernel_source"."""
     k = scenario.kernel
-    law = LinearKernelLaw(
-        arm, independent, k.rate_rad_per_s, min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad
-    )
+    hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
+    if k.law == "force_aware":
+        return _add_force_aware_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
+                                       X_ref=X_ref, source=source, hold=hold)  # fmt: skip
+    law = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold)
     try:
         if k.method == "pseudoinverse":
             system = PseudoInverseNullSpaceSource(
@@ -93,6 +97,32 @@ def _add_trajectory_source(
     except SingularConfigurationError as error:
         raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
     return builder.AddNamedSystem("kernel_source", system)
+
+
+def _add_force_aware_source(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str, hold: dict
+) -> ForceAwareTrajectorySource:
+    """The kernel source with the force-aware law (`kernel.law: force_aware`), named "kernel_source";
+    its `wrench_sensor` input is connected by `_connect_force_aware`."""
+    k = scenario.kernel
+    if arm.sensor_joint is None:
+        raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
+                            f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
+    law = ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold)
+    try:
+        system = ForceAwareTrajectorySource(
+            law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor, manifold_iterations=k.manifold_iterations,
+            pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
+        )  # fmt: skip
+    except SingularConfigurationError as error:
+        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
+    return builder.AddNamedSystem("kernel_source", system)
+
+
+def _connect_force_aware(*, builder: DiagramBuilder, source_system, wrench: OutputPort) -> None:
+    """The sensor's wrench to the force-aware source (no such input for the linear law)."""
+    if isinstance(source_system, ForceAwareTrajectorySource):
+        builder.Connect(wrench, source_system.GetInputPort("wrench_sensor"))
 
 
 def _add_servo(
@@ -215,6 +245,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench)
+    _connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                            push_W=push_W, monitors=monitors, period_s=scenario.log_period_s)  # fmt: skip

@@ -51,6 +51,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
+from kernel_drake.force_aware import KERNEL_LAWS, ForceAwareConfig
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S, Anchor, HoldReason, LinearKernelLaw
 from kernel_drake.manifold import correct_to_pose, pseudo_inverse_step
 from kernel_drake.pose import error_vector_W
@@ -80,6 +81,10 @@ class KernelConfig:
     method: str = "kernel"
     task_gain_per_s: float = 20.0  # pseudoinverse only: K_task
     feedback: str = "desired"  # pseudoinverse only: pose error of the desired or the measured joints
+    # linear: the paper's constant rates; force_aware: rates up the torque margin's gradient under
+    # the measured wrench, capped at |rate_rad_per_s| (kernel_drake.force_aware).
+    law: str = "linear"
+    force_aware: ForceAwareConfig = field(default_factory=ForceAwareConfig)
 
     def validate(self, source: str) -> None:
         scenario_choice(source, "kernel.anchor", self.anchor, ANCHOR_SOURCES)
@@ -113,6 +118,21 @@ class KernelConfig:
             raise scenario_error(
                 source, "kernel.manifold_iterations", f"must be 0 to 10, got {self.manifold_iterations}"
             )
+        self._validate_law(source)
+
+    def _validate_law(self, source: str) -> None:
+        scenario_choice(source, "kernel.law", self.law, KERNEL_LAWS)
+        self.force_aware.validate(source)
+        if self.law != "force_aware":
+            return
+        if self.method == "pseudoinverse":
+            raise scenario_error(source, "kernel.law", "force_aware is a kernel law: not with method pseudoinverse")
+        if self.period_s == 0:
+            raise scenario_error(source, "kernel.period_s", "the force-aware law re-anchors: needs period_s > 0")
+        if self.integration != "euler":
+            raise scenario_error(source, "kernel.integration", "the force-aware law integrates at its anchor (euler)")
+        if not any(self.rate_rad_per_s):
+            raise scenario_error(source, "kernel.rate_rad_per_s", "the force-aware law's rate caps are all zero")
 
     def independent_indices(self, arm, source: str) -> list[int]:
         """Position indices of the independent joints in `arm`, n − 6 of them."""

@@ -22,6 +22,7 @@ COMMANDS = {
     "choose-start-arm8": ("choose_start_arm8", "reproduce the choice of the 8-joint arm's start configuration"),
     "start-sensitivity": ("start_sensitivity", "how much the paper's predicted numbers depend on the start"),
     "study": ("run_study", "a sweep of scenarios (a study file) on Dask: results.csv, point files, plots"),
+    "force-aware": ("force_aware_push", "holding still, the linear and the force-aware kernel law under a large push"),
 }
 
 

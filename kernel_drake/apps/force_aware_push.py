@@ -1,0 +1,50 @@
+"""Holding still, the paper's linear law (both senses) and the force-aware kernel law under a push
+ramped to 1.5 × the start posture's static limit (default: diagrams/force_aware_push.yaml and
+diagrams/force_aware_push_arm8.yaml). Writes comparison.md, comparison.json and
+force_aware_push.png into --out: per scenario and method, the start's static limit, the push held
+(criterion: 5 mrad, 2 mm from the reference pose, no saturation > 10 ms), the max deviations, the
+longest saturation, the final torque margin and the final posture's static limit.
+"""
+
+import sys
+from pathlib import Path
+
+from kernel_drake import force_aware_compare as compare
+from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
+
+DEFAULTS = [str(DIAGRAMS_DIR / "force_aware_push.yaml"), str(DIAGRAMS_DIR / "force_aware_push_arm8.yaml")]
+
+
+def main(argv=None, prog: str = "force_aware_push") -> int:
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("scenarios", nargs="*", default=DEFAULTS, help="force-aware scenario YAMLs (default: both)")
+    parser.add_argument("--out", default="out/force_aware_push", help="output directory (default: %(default)s)")
+    args = parser.parse_args(argv)
+    return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out)))
+
+
+def run(*, scenarios, out: Path) -> int:
+    """Simulate every scenario with every method, write the comparison, print its table."""
+    results, series = {}, {}
+    for path in scenarios:
+        for method in compare.METHODS:
+            scenario = compare.load_method(path, method)
+            diagram, handles = build_diagram(scenario, source=str(path))
+            result = run_built(scenario, diagram, handles)
+            results[(scenario.name, method)] = compare.evaluate(scenario, result, handles.arm)
+            series.setdefault(scenario.name, {})[method] = compare.run_series(scenario, result, handles.arm)
+    text = compare.table(results)
+    with OutputDirectory(out) as staging:
+        write_file(staging / "comparison.md", lambda p: p.write_text(text + "\n"))
+        write_json(staging / "comparison.json", [{"scenario": n, "method": m, **r} for (n, m), r in results.items()])
+        compare.figure(staging / "force_aware_push.png", series)
+    print(text)
+    print(f"wrote {out}/comparison.md, comparison.json, force_aware_push.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,8 @@
+"""Holding still, the linear law and the force-aware law under a push beyond the start posture's static limit (`kernel-drake`'s `kernel_drake.apps.force_aware_push`; `--help` says more)."""
+
+import sys
+
+from kernel_drake.apps.force_aware_push import main
+
+if __name__ == "__main__":
+    sys.exit(main())
