@@ -16,7 +16,7 @@ in W and F_T the measured wrench (torque N·m, force N) about the tool point, in
 direction (n×k, D[independent] = I, `kernel_drake.kernel_law`); k (`gain_rad2_per_s`); m_c
 (`comfortable_margin`) and w (`transition`); β (`softmin_sharpness`); h (`step_rad`). The scale
 c ≤ 1 saturates ω at the rate caps |ω_i| ≤ `kernel.rate_rad_per_s`_i and the joint rate limits
-|D·ω|_j ≤ v_max,j, keeping the direction of ∇m; then ω is halved (up to 4 times, then 0) while
+|D·ω|_j ≤ v_max,j, keeping the direction of ω; then ω is halved (up to 4 times, then 0) while
 the margin at the segment's end, q + period·D·ω, is below the margin at q: without it the ascent
 overshoots and zigzags across the ridge where the least-loaded joint changes.
 
@@ -29,9 +29,10 @@ torque, as the servo's `last_link` feedforward does.
 
 **Why finite differences along D.** The gradient wanted is the margin's derivative along the k
 kernel directions only, not in all n joints: 2k margin evaluations (a gravity vector and a
-Jacobian each, ~30 µs) per anchor, at the re-anchoring rate (tens of Hz), with O(h²) error
-(h = 1e-3 rad: ~1e-7 of the margin's scale). The analytic gradient needs ∂J/∂q·D and ∂g/∂q·D
-(an AutoDiffXd plant per anchor) for no accuracy the law can use.
+Jacobian each, under a millisecond) per anchor, at the re-anchoring rate (tens of Hz), with O(h²)
+error (at the start of diagrams/force_aware_push.yaml, h = 1e-3 rad differs from h = 1e-5 rad by
+2e-6 relative). The analytic gradient needs ∂J/∂q·D and ∂g/∂q·D (an AutoDiffXd plant per anchor)
+for no accuracy the law can use.
 
 **The hold rule** is the linear law's (`LinearKernelLaw.direction`: singular, turning point, joint
 limits); its velocity rule becomes the saturation above, so it holds only on a non-finite D.

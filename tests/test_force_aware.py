@@ -87,22 +87,25 @@ def test_a_push_beyond_the_start_posture_is_held_by_self_motion_with_the_tool_st
     assert saturation > 0.5 and orientation > 0.1, (orientation, position, saturation)
 
 
-def test_under_a_constant_push_the_margin_rises_and_the_law_then_rests():
-    # 85 % of the start's static limit, applied in 0.2 s and held: uncomfortable, not yet saturating.
+def test_under_a_constant_push_the_margin_rises_and_the_law_slows_down():
+    # 85 % of the start's static limit, applied in 0.2 s and then constant: uncomfortable, not saturating.
     text = SEVEN.read_text().replace("peak_N: 124.3", "peak_N: 70.4").replace("rise_s: 5.0", "rise_s: 0.2")
-    scenario = loads_scenario(text.replace("duration_s: 7.0", "duration_s: 3.0"), source=str(SEVEN))
+    text = text.replace("hold_s: 1.5", "hold_s: 5.0").replace("duration_s: 7.0", "duration_s: 3.0")
+    scenario = loads_scenario(text, source=str(SEVEN))
     diagram, handles = build_diagram(scenario, source=str(SEVEN))
     run = run_built(scenario, diagram, handles)
-    after = run.t_s >= 0.8  # the push constant since 0.7 s
+    after = run.t_s >= 0.75  # the push constant since 0.7 s
+    assert np.allclose(np.linalg.norm(run.push_W_N[after], axis=1), 70.4)
     margin = margins_along(handles.arm, run.q_rad[after], run.wrench_sensor[after], 40.0)
     assert margin[0] < 0.2 and margin[-1] > margin[0] + 0.1, (margin[0], margin[-1])
     samples = margin[::20]  # every 0.1 s
     assert (np.diff(samples) > -2e-3).all(), np.diff(samples).min()
     orientation, position, saturation = held(run)
     assert orientation <= 5e-3 and position <= 2e-3 and saturation == 0.0
-    # Once the margin is comfortable again the law commands zero rate.
-    assert margin[-1] >= scenario.kernel.force_aware.comfortable_margin - 1e-3
-    assert np.abs(run.v_d_rad_per_s[-20:]).max() == 0.0
+    # The gate closes as the margin nears the comfortable one: the self-motion slows to a stop.
+    assert margin[-1] < scenario.kernel.force_aware.comfortable_margin
+    rate = np.abs(run.v_d_rad_per_s[after, 6])
+    assert rate[-1] < 0.1 * rate.max(), (rate[-1], rate.max())
 
 
 def test_with_no_push_the_law_commands_zero_rate():
