@@ -23,6 +23,7 @@ COMMANDS = {
     "start-sensitivity": ("start_sensitivity", "how much the paper's predicted numbers depend on the start"),
     "study": ("run_study", "a sweep of scenarios (a study file) on Dask: results.csv, point files, plots"),
     "force-envelope": ("force_envelope", "which pushes can the arm hold? static and simulated force envelopes"),
+    "force-aware": ("force_aware_push", "holding still, the linear and the force-aware kernel law under a large push"),
 }
 
 
