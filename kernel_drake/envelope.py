@@ -95,10 +95,12 @@ METHODS = {
 }
 
 
+_KERNEL_FIELDS = {f.name for f in dataclasses.fields(KernelConfig)}
+
+
 def available_methods() -> list[str]:
     """The methods this version can run (force_aware needs the kernel law that `needs` names)."""
-    fields = {f.name for f in dataclasses.fields(KernelConfig)}
-    return [name for name, m in METHODS.items() if not m.needs or m.needs in fields]
+    return [name for name, m in METHODS.items() if not m.needs or m.needs in _KERNEL_FIELDS]
 
 
 @dataclass(frozen=True)
@@ -196,6 +198,8 @@ def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings:
     m = METHODS[method]
     rate = m.rate_rad_per_s
     rates = () if rate is None else (f"kernel.rate_rad_per_s={yaml_value([float(rate)] * len(case.independent))}",)
+    if "law" in _KERNEL_FIELDS and not any(o.startswith("kernel.law=") for o in m.overrides):
+        rates += ("kernel.law=linear",)  # the file may set another law (diagrams/force_aware_push.yaml)
     s = settings
     push = {"direction": "vector", "vector": [float(x) for x in vector], "peak_N": float(peak_N),
             "start_s": s.start_s, "rise_s": s.ramp_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip

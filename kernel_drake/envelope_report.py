@@ -130,7 +130,7 @@ def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | N
         f"direction (bisection on pushes[0].peak_N bracketed from the static prediction).",
         "## Held force per arm and method", summary_table(table),
         "## The paper's three directions", paper_table(table, methods),
-        "## Goals", *goals(table),
+        "## Goals", "\n".join(goals(table)),
         "## Why the searches stopped", stop_reasons(table),
         *recording_line(recording),
         "## Time",
