@@ -16,7 +16,9 @@ criterion that stopped it and the push at that instant (the *failure force*) are
 2. after a failure the bracket is [largest held peak, smallest failed peak]; the ramp being
    quasi-static, a trial that failed at force F bounds the limit by F too, so the upper end is
    min(smallest failed peak, smallest failure force) and the next peak its midpoint with the lower
-   end — or, while nothing has held yet, `DESCENT_FACTORS` × that upper end.
+   end — or, while nothing has held yet, `DESCENT_FACTORS` × that upper end. For a method whose
+   posture moves with the push (`Method.ramp_bound` false: the force-aware law, whose limit depends
+   on how fast the push grows) the midpoint is taken with the smallest failed peak.
 
 `held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
 smallest failed peak: why the next step up failed. Each round of trials (one per open search) is
@@ -60,6 +62,9 @@ class Method(NamedTuple):
     overrides: tuple[str, ...]
     bracket: str = "q0"  # the static prediction that brackets the search: q0 or best (along the manifold)
     rate_rad_per_s: float | None = None  # every independent joint's rate (cap) set to this; None: the file's
+    # a failed ramp's failure force bounds the limit (quasi-static); not for a law whose posture, and
+    # so its limit, depends on how fast the push grows
+    ramp_bound: bool = True
     needs: str = ""  # a KernelConfig field this method needs (absent: the method is not available)
 
 
@@ -81,6 +86,7 @@ METHODS = {
         ("kernel.law=force_aware", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
         bracket="best",
         rate_rad_per_s=0.5,
+        ramp_bound=False,
         needs="law",
     ),
     "pseudoinverse": Method(
@@ -158,6 +164,7 @@ class Bisection:
     """The search of one arm × method × direction (module docstring); peaks and forces in N."""
 
     static_N: float
+    ramp_bound: bool = True  # the failure forces bound the bisection's upper end (module docstring)
     trials: list = field(default_factory=list)  # {peak_N, held, criterion, reason, failure_N}
 
     @property
@@ -177,7 +184,7 @@ class Bisection:
         if upper <= lo:  # a failure force below a held peak (dynamics): plain bisection
             upper = hi
         if lo > 0.0:
-            return 0.5 * (lo + upper)
+            return 0.5 * (lo + (upper if self.ramp_bound else hi))
         k = len(failed) - 1
         return upper * (DESCENT_FACTORS[k] if k < len(DESCENT_FACTORS) else 0.5 ** (k - len(DESCENT_FACTORS) + 1))
 
@@ -255,7 +262,8 @@ def searches(cases, methods, labelled) -> list[Search]:
         for method in methods:
             static = case.static.best_N if METHODS[method].bracket == "best" else case.static.at_q0_N
             for i, (label, vector) in enumerate(labelled):
-                rows.append(Search(case, method, label, i, vector, Bisection(float(static[i]))))
+                bisection = Bisection(float(static[i]), ramp_bound=METHODS[method].ramp_bound)
+                rows.append(Search(case, method, label, i, vector, bisection))
     return rows
 
 

@@ -114,7 +114,7 @@ def recording_line(recording: dict | None) -> list[str]:
         return ["## Recording", recording["why"]]
     stop = recording["stopped_early"]
     held = "held to the end" if not stop else f"stopped: {stop['reason']}"
-    return ["## Recording", f"`{recording['file']}`: the force-aware law, {recording['arm']}-joint arm, push "
+    return ["## Recording", f"`{recording['file']}`: the force-aware law, arm {recording['arm']}, push "
             f"{recording['direction_label']} {[round(x, 3) for x in recording['direction']]} ramped to "
             f"{recording['peak_N']:.1f} N = {recording['ratio_to_static_q0']:.2f} × the start posture's static limit "
             f"({recording['static_q0_N']:.1f} N); {held}."]  # fmt: skip

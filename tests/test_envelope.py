@@ -86,6 +86,8 @@ def test_bisection_brackets_from_the_static_prediction_and_the_failure_force():
     assert search.held_N == pytest.approx(0.97 * 81.0)
     assert search.stop_reason().startswith("saturation")
     assert search.bracket_N() == [pytest.approx(0.97 * 81.0), 100.0]
+    moving = Bisection(static_N=80.0, ramp_bound=False, trials=search.trials[:2])
+    assert moving.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 100.0)), "a moving posture: plain bisection"
     rising = Bisection(static_N=10.0)
     rising.trials.append({"peak_N": 12.5, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
     assert rising.next_peak_N() == pytest.approx(25.0), "nothing failed yet: the peak doubles"
