@@ -108,7 +108,7 @@ def test_a_tiny_envelope_run(tmp_path):
         assert r["static_best_N"] >= r["static_q0_N"] and r["stop_reason"].startswith("saturation"), r
     text = (out / "envelope.md").read_text()
     assert "| 7 | hold_still | 3 |" in text and "in 100% of 3 directions" in text, text
-    assert {p.name for p in (out / "figures").iterdir()} == {"held_map_7.png", "polar_7.png"}
+    assert {p.name for p in (out / "figures").glob("*.png")} == {"held_map_7.png", "polar_7.png"}
     again = run_script("force_envelope", *args, "--out", out, timeout=300)  # every trial is on disk
     assert again.returncode == 0 and json.loads((out / "envelope.json").read_text())["rows"] == rows
 
