@@ -80,9 +80,6 @@ def _add_trajectory_source(
     k = scenario.kernel
     hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
     if k.law == "force_aware":
-        if scenario.drilling.enabled:
-            raise ScenarioError(f"{source}: kernel.law: force_aware has no drilling feed yet (kernel_drake.feed_source); "
-                                "use kernel.law: linear with a drilling section")  # fmt: skip
         return _add_force_aware_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
                                        X_ref=X_ref, source=source, hold=hold)  # fmt: skip
     law = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold)
@@ -111,8 +108,8 @@ def _add_trajectory_source(
 
 def _add_force_aware_source(
     *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str, hold: dict
-) -> ForceAwareTrajectorySource:
-    """The kernel source with the force-aware law (`kernel.law: force_aware`), named "kernel_source";
+) -> AnchoredTrajectorySource:
+    """The kernel (or, drilling, the feed) source with the force-aware law (`kernel.law: force_aware`), "kernel_source";
     its `wrench_sensor` input is connected by `_connect_force_aware`."""
     k = scenario.kernel
     if arm.sensor_joint is None:
@@ -120,10 +117,10 @@ def _add_force_aware_source(
                             f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
     law = ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold)
     try:
-        system = ForceAwareTrajectorySource(
-            law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor, manifold_iterations=k.manifold_iterations,
-            pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
-        )  # fmt: skip
+        system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref) if scenario.drilling.enabled else (
+            ForceAwareTrajectorySource(law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
+                                       manifold_iterations=k.manifold_iterations,
+                                       pose_feedback_gain_per_s=k.pose_feedback_gain_per_s))  # fmt: skip
     except SingularConfigurationError as error:
         raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
     return builder.AddNamedSystem("kernel_source", system)
@@ -131,7 +128,7 @@ def _add_force_aware_source(
 
 def _connect_force_aware(*, builder: DiagramBuilder, source_system, wrench: OutputPort) -> None:
     """The sensor's wrench to the force-aware source (no such input for the linear law)."""
-    if isinstance(source_system, ForceAwareTrajectorySource):
+    if source_system.HasInputPort("wrench_sensor"):  # ForceAwareTrajectorySource, ForceAwareFeedSource
         builder.Connect(wrench, source_system.GetInputPort("wrench_sensor"))
 
 

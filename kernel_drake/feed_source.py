@@ -31,6 +31,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from kernel_drake.baselines import PseudoInverseNullSpaceSource, _drive
+from kernel_drake.force_aware import ForceAwareKernelLaw, tool_wrench_W
 from kernel_drake.kernel_law import Anchor, HoldReason
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource, _start_error
 from kernel_drake.pose import error_vector_W
@@ -99,9 +100,15 @@ class FeedTrajectorySource(KernelTrajectorySource):
     def feed(self) -> FeedProfile:
         return self._feed
 
-    def _feed_anchor(self, q_a, t_s, count, status, D, metrics) -> Anchor:
-        """The anchor of a segment from q_a at t_s: self-motion D·ω (if the law moves) plus the feed."""
-        qdot = D @ self._law.omega if status == HoldReason.MOVING else np.zeros(self._law.n)
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        """ω (rad/s, per independent joint) of the segment from q_a: the law's constant rates."""
+        return self._law.omega
+
+    def _feed_anchor(self, q_a, t_s, count, status, D, metrics, context=None) -> Anchor:
+        """The anchor of a segment from q_a at t_s: self-motion D·ω (if the law moves) plus the feed
+        (`context`: the anchor instant's; None for the first anchor, before any input)."""
+        moving = status == HoldReason.MOVING
+        qdot = D @ self._self_motion_rates(q_a, D, context) if moving else np.zeros(self._law.n)
         v = self._feed.mean_rate_m_per_s(t_s, self._period)
         if v:
             qdot = qdot + v * feed_direction(self._arm, q_a, self._feed.axis_W)
@@ -124,9 +131,28 @@ class FeedTrajectorySource(KernelTrajectorySource):
             if status != HoldReason.MOVING:
                 q_new = q_d
         try:
-            return self._feed_anchor(q_new, t, a.count + 1, status, D_new, metrics), D_new
+            return self._feed_anchor(q_new, t, a.count + 1, status, D_new, metrics, context), D_new
         except SingularConfigurationError:
             return Anchor(q_d, np.zeros(self._n), t, a.count, HoldReason.SINGULAR, 0.0, *metrics), None
+
+
+class ForceAwareFeedSource(FeedTrajectorySource):
+    """The feed with the force-aware law's self-motion (`kernel_drake.force_aware`): the ports of
+    `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, sensor frame S).
+    Each segment's ω is `ForceAwareKernelLaw.rates` under the wrench measured at its anchor instant
+    (the thrust included), about the tool point at the measured configuration; the first at rest."""
+
+    def __init__(self, law: ForceAwareKernelLaw, **kwargs):
+        if kwargs.get("integration", "euler") != "euler":
+            raise ValueError("the force-aware law integrates its segments at their anchor (euler)")
+        super().__init__(law, **kwargs)
+        self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
+
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        if context is None:  # the first anchor, before any reading
+            return np.zeros(self._law.m)
+        F_T = tool_wrench_W(self._law.arm, self._q_port.Eval(context), self._wrench_port.Eval(context))
+        return self._law.rates(q_a, D, F_T, self._period)
 
 
 class PseudoInverseFeedSource(PseudoInverseNullSpaceSource):
@@ -175,9 +201,10 @@ class PseudoInverseFeedSource(PseudoInverseNullSpaceSource):
 
 def make_feed_source(scenario, law, *, q0, X_ref) -> AnchoredTrajectorySource:
     """The scenario's trajectory source with the drilling feed: the kernel source with a feed
-    (kernel.method kernel) or the pseudo-inverse baseline with it."""
+    (kernel.method kernel; with the force-aware law if `law` is one) or the pseudo-inverse baseline with it."""
     k, feed = scenario.kernel, FeedProfile(X_ref, scenario.drilling)
     if k.method == "pseudoinverse":
         return PseudoInverseFeedSource(law, q0=q0, feed=feed, period_s=scenario.servo.period_s,
                                        task_gain_per_s=k.task_gain_per_s, feedback=k.feedback)  # fmt: skip
-    return FeedTrajectorySource(law, q0=q0, feed=feed, period_s=k.period_s, anchor=k.anchor, integration=k.integration)
+    kind = ForceAwareFeedSource if isinstance(law, ForceAwareKernelLaw) else FeedTrajectorySource
+    return kind(law, q0=q0, feed=feed, period_s=k.period_s, anchor=k.anchor, integration=k.integration)

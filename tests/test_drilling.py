@@ -15,7 +15,8 @@ from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
 from kernel_drake.diagram import build_diagram, simulate
 from kernel_drake.drill_report import drill_metrics, drill_profile, feed_drift, method_and_hardware
 from kernel_drake.drilling import F_REF_M_PER_REV, MATERIALS, CuttingLaw, DrillingConfig, LayerConfig
-from kernel_drake.feed_source import feed_direction
+from kernel_drake.feed_source import ForceAwareFeedSource, feed_direction
+from kernel_drake.force_aware import tool_wrench_W
 from kernel_drake.scenario import ScenarioError, loads_scenario
 from kernel_drake.sensibility import jacobian
 
@@ -127,6 +128,31 @@ def test_a_short_drilling_run_on_realistic_hardware_reads_the_encoders_and_holds
     assert m["max_lateral_mm"] < 0.5 and m["max_tilt_mrad"] < 5.0, m
     assert m["breakthrough_s"] is not None and m["plunge_mm"] < 2.0, m
     assert method_and_hardware(s) == ("test", "realistic")
+
+
+def test_the_force_aware_feed_takes_its_self_motion_from_the_measured_wrench(arm):
+    s = drill_scenario(duration_s=0.3, overrides=["kernel.law=force_aware", "drilling.feed_start_s=0.0"])
+    _, handles = build_diagram(s)
+    source = handles.source
+    assert isinstance(source, ForceAwareFeedSource)
+    q = np.array(PAPER_START_Q_RAD)
+    axis = arm.tool_pose(q).rotation().matrix()[:, 0]
+    context = source.CreateDefaultContext()
+    v, G, D = s.drilling.feed_m_per_s, feed_direction(arm, q, axis), source.direction(context)
+    assert np.abs(source.anchor(context).qdot_rad_per_s - v * G).max() < 1e-15, "the first segment: the feed alone"
+    source.GetInputPort("q_measured").FixValue(context, q)
+    law = source._law
+    for force_N in (30.0, 150.0):  # the drill's thrust leaves the margin comfortable; 150 N along x does not
+        wrench = np.array([0, 0, 0, force_N, 0, 0])
+        source.GetInputPort("wrench_sensor").FixValue(context, wrench)
+        omega = source._self_motion_rates(q, D, context)
+        F_T = tool_wrench_W(law.arm, q, wrench)
+        assert np.array_equal(omega, law.rates(q, D, F_T, s.kernel.period_s))
+        assert (np.abs(omega).max() > 0.0) == (law.margin(q, F_T) < s.kernel.force_aware.comfortable_margin), omega
+    # In the diagram the sensor's wrench reaches the source (every anchor reads it) and the run ends.
+    run = simulate(s)
+    assert not run.stats["stopped_early"] and run.extra_logs["drilling"][-1, 2] > 10.0, run.stats
+    assert method_and_hardware(s) == ("test", "ideal")
 
 
 def test_a_push_and_the_drill_reach_the_plant_through_one_multiplexer():

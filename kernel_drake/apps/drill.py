@@ -30,6 +30,7 @@ DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
 # The drift runs: (label, kernel rates replacing the scenario's; None: the scenario's own).
 DRIFT_CASES = (("feed alone (ω = 0)", [0.0]), ("feed + kernel self-motion", None))
 GOALS = {"max_lateral_mm": 0.5, "max_tilt_mrad": 5.0, "plunge_mm": 2.0}
+BASE = ("kernel", "ideal")  # the row whose scenario gives the layer table, the shading and the drift runs
 
 
 def scenario_files() -> list[Path]:
@@ -72,7 +73,7 @@ def _number(value, digits=3) -> str:
     return "–" if value is None else f"{value:.{digits}f}"
 
 
-def _table(rows, layers, drift) -> str:
+def _table(rows, base, drift) -> str:
     lines = ["# Drilling through cortical – cancellous – cortical bone (kernel_drake.apps.drill)", "",
              "| method | hardware | max lateral (mm) | max tilt (mrad) | max thrust (N) | max torque (N·mm) | "
              "max lag (mm) | breakthrough (s) | plunge (mm) | jump (mm) | overshoot (mm) | wall (s) |",
@@ -84,9 +85,11 @@ def _table(rows, layers, drift) -> str:
                      f"{_number(r['breakthrough_s'], 2)} | {_number(r['plunge_mm'])} | {_number(r['jump_mm'])} | "
                      f"{_number(r['overshoot_mm'])} | {r['wall_s']:.1f} |")  # fmt: skip
     lines += ["", "Thrust per layer (front in the middle half of the layer) against the law at the commanded feed "
-              f"({rows[0]['method']}, {rows[0]['hardware']} hardware):", "", "| layer | material | thrust (N) | law (N) |",
+              f"({base['method']}, {base['hardware']} hardware):", "", "| layer | material | thrust (N) | law (N) |",
               "|---|---|---|---|"]  # fmt: skip
-    lines += [f"| {x['layer']} | {x['material']} | {x['thrust_N']:.2f} | {x['law_thrust_N']:.2f} |" for x in layers]
+    lines += [
+        f"| {x['layer']} | {x['material']} | {x['thrust_N']:.2f} | {x['law_thrust_N']:.2f} |" for x in base["layers"]
+    ]
     lines += ["", "The feed's orientation drift (max theoretical orientation error, planned anchors) against T:", "",
               "| case | " + " | ".join(f"T = {T:g} s" for T in DRIFT_PERIODS_S) + " |",
               "|---|" + "---|" * len(DRIFT_PERIODS_S)]  # fmt: skip
@@ -127,10 +130,11 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
     results = [r for group in _by_hardware(_simulate_all(paths, list(overrides))).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
-    base = results[0]["scenario"]
+    first = next((i for i, r in enumerate(rows) if (r["method"], r["hardware"]) == BASE), 0)  # layers, drift
+    base = results[first]["scenario"]
     drift = {label: feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
-    summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[0]["path"])}
-    text = _table(rows, rows[0]["layers"], drift) + "\n".join(_goals(rows, drift)) + "\n"
+    summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[first]["path"])}
+    text = _table(rows, rows[first], drift) + "\n".join(_goals(rows, drift)) + "\n"
     with OutputDirectory(out_dir) as staging:
         write_json(staging / "drill.json", summary)
         (staging / "drill.md").write_text(text)
