@@ -23,22 +23,18 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
-from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.drilling import DrillingResistance
-from kernel_drake.feed_source import FeedProfile, make_feed_source
-from kernel_drake.force_aware import ForceAwareKernelLaw
-from kernel_drake.force_aware_source import ForceAwareTrajectorySource
+from kernel_drake.feed_source import FeedProfile
 from kernel_drake.force_sensor import ForceSensorModel
 from kernel_drake.hardware_diagram import HardwareParts, add_hardware, add_sensor_imperfections
-from kernel_drake.kernel_law import LinearKernelLaw
-from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
+from kernel_drake.kernel_source import AnchoredTrajectorySource
 from kernel_drake.monitor import OrientationErrorMonitor
 from kernel_drake.pushes import PushSource
 from kernel_drake.recording import add_visualization
 from kernel_drake.results import KINDS, Run
 from kernel_drake.scenario import Scenario, ScenarioError
-from kernel_drake.sensibility import SingularConfigurationError
 from kernel_drake.servo import ServoGains, ServoWithCorrections, corrections_integrator
+from kernel_drake.trajectory_sources import add_trajectory_source, connect_force_aware
 from kernel_drake.watchdog import Watchdog
 
 
@@ -71,68 +67,6 @@ def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str) -> Arm
         return add_arm(builder=builder, **a.model_arguments())
     except ArmModelError as error:
         raise ScenarioError(f"{source}: arm.model: {error}") from None
-
-
-def _add_trajectory_source(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str
-) -> AnchoredTrajectorySource:
-    """The kernel source of the paper (or the pseudo-inverse baseline), named "kernel_source"."""
-    k = scenario.kernel
-    hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
-    if k.law == "force_aware":
-        if scenario.drilling.enabled:
-            raise ScenarioError(f"{source}: kernel.law: force_aware has no drilling feed yet (kernel_drake.feed_source); "
-                                "use kernel.law: linear with a drilling section")  # fmt: skip
-        return _add_force_aware_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
-                                       X_ref=X_ref, source=source, hold=hold)  # fmt: skip
-    law = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold)
-    try:
-        if scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.feed_source)
-            system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
-        elif k.method == "pseudoinverse":
-            system = PseudoInverseNullSpaceSource(
-                law,
-                q0=q0,
-                X_ref=X_ref,
-                period_s=scenario.servo.period_s,
-                task_gain_per_s=k.task_gain_per_s,
-                feedback=k.feedback,
-            )
-        else:
-            system = KernelTrajectorySource(
-                law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
-                manifold_iterations=k.manifold_iterations, integration=k.integration,
-                pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
-            )  # fmt: skip
-    except SingularConfigurationError as error:
-        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
-    return builder.AddNamedSystem("kernel_source", system)
-
-
-def _add_force_aware_source(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str, hold: dict
-) -> ForceAwareTrajectorySource:
-    """The kernel source with the force-aware law (`kernel.law: force_aware`), named "kernel_source";
-    its `wrench_sensor` input is connected by `_connect_force_aware`."""
-    k = scenario.kernel
-    if arm.sensor_joint is None:
-        raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
-                            f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
-    law = ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold)
-    try:
-        system = ForceAwareTrajectorySource(
-            law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor, manifold_iterations=k.manifold_iterations,
-            pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
-        )  # fmt: skip
-    except SingularConfigurationError as error:
-        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
-    return builder.AddNamedSystem("kernel_source", system)
-
-
-def _connect_force_aware(*, builder: DiagramBuilder, source_system, wrench: OutputPort) -> None:
-    """The sensor's wrench to the force-aware source (no such input for the linear law)."""
-    if isinstance(source_system, ForceAwareTrajectorySource):
-        builder.Connect(wrench, source_system.GetInputPort("wrench_sensor"))
 
 
 def _add_servo(
@@ -310,7 +244,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     q0 = scenario.arm.start(arm, source)
     independent = scenario.kernel.independent_indices(arm, source)
     X_ref = arm.tool_pose(q0)
-    kernel = _add_trajectory_source(
+    kernel = add_trajectory_source(
         builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
     )
     hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0, source=source)
@@ -326,7 +260,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     _connect_spatial_forces(builder=builder, arm=arm, systems=(push, drilling.get("drilling")))
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware)  # fmt: skip
-    _connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
+    connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
     _add_corrections(builder=builder, servo=servo)
     reference_at = drilling["feed"].reference if drilling else None
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel, reference_at=reference_at)

@@ -1,0 +1,80 @@
+"""The trajectory source a scenario asks for, added to a diagram builder (`kernel_drake.diagram`):
+the paper's kernel source (`kernel_drake.kernel_source`), the pseudo-inverse baseline
+(`kernel_drake.baselines`), the drill's feed (`kernel_drake.feed_source`) or the force-aware
+kernel law (`kernel_drake.force_aware_source`, with the sensor's wrench as an input)."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import DiagramBuilder, OutputPort
+
+from kernel_drake.arm import Arm
+from kernel_drake.baselines import PseudoInverseNullSpaceSource
+from kernel_drake.feed_source import make_feed_source
+from kernel_drake.force_aware import ForceAwareKernelLaw
+from kernel_drake.force_aware_source import ForceAwareTrajectorySource
+from kernel_drake.kernel_law import LinearKernelLaw
+from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
+from kernel_drake.scenario import Scenario, ScenarioError
+from kernel_drake.sensibility import SingularConfigurationError
+
+
+def add_trajectory_source(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str
+) -> AnchoredTrajectorySource:
+    """The kernel source of the paper (or the pseudo-inverse baseline), named "kernel_source"."""
+    k = scenario.kernel
+    hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
+    if k.law == "force_aware":
+        if scenario.drilling.enabled:
+            raise ScenarioError(f"{source}: kernel.law: force_aware has no drilling feed yet (kernel_drake.feed_source); "
+                                "use kernel.law: linear with a drilling section")  # fmt: skip
+        return add_force_aware_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
+                                       X_ref=X_ref, source=source, hold=hold)  # fmt: skip
+    law = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold)
+    try:
+        if scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.feed_source)
+            system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
+        elif k.method == "pseudoinverse":
+            system = PseudoInverseNullSpaceSource(
+                law,
+                q0=q0,
+                X_ref=X_ref,
+                period_s=scenario.servo.period_s,
+                task_gain_per_s=k.task_gain_per_s,
+                feedback=k.feedback,
+            )
+        else:
+            system = KernelTrajectorySource(
+                law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
+                manifold_iterations=k.manifold_iterations, integration=k.integration,
+                pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
+            )  # fmt: skip
+    except SingularConfigurationError as error:
+        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
+    return builder.AddNamedSystem("kernel_source", system)
+
+
+def add_force_aware_source(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str, hold: dict
+) -> ForceAwareTrajectorySource:
+    """The kernel source with the force-aware law (`kernel.law: force_aware`), named "kernel_source";
+    its `wrench_sensor` input is connected by `_connect_force_aware`."""
+    k = scenario.kernel
+    if arm.sensor_joint is None:
+        raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
+                            f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
+    law = ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold)
+    try:
+        system = ForceAwareTrajectorySource(
+            law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor, manifold_iterations=k.manifold_iterations,
+            pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
+        )  # fmt: skip
+    except SingularConfigurationError as error:
+        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
+    return builder.AddNamedSystem("kernel_source", system)
+
+
+def connect_force_aware(*, builder: DiagramBuilder, source_system, wrench: OutputPort) -> None:
+    """The sensor's wrench to the force-aware source (no such input for the linear law)."""
+    if isinstance(source_system, ForceAwareTrajectorySource):
+        builder.Connect(wrench, source_system.GetInputPort("wrench_sensor"))
