@@ -33,6 +33,7 @@ class DriveDynamics(LeafSystem):
         if self._resolution is not None:
             self._quantised = self._resolution > 0
             self._steps = np.where(self._quantised, self._resolution, 1.0)
+            self._all_quantised = bool(np.all(self._quantised))
         self._decay = np.exp(-period_s / self._tc) if self._tc else 0.0  # over one period
         self._mean_weight = self._tc / period_s * (1.0 - self._decay)  # the start's weight in the mean
         tau0 = self.quantise(np.zeros(n) if initial_torque_Nm is None else np.asarray(initial_torque_Nm, float))
@@ -51,6 +52,8 @@ class DriveDynamics(LeafSystem):
     def quantise(self, tau: np.ndarray) -> np.ndarray:
         if self._resolution is None:
             return tau
+        if self._all_quantised:
+            return np.round(tau / self._steps) * self._steps
         return np.where(self._quantised, np.round(tau / self._steps) * self._steps, tau)
 
     def _lagged(self, start, target, elapsed_s: float) -> np.ndarray:
@@ -75,11 +78,17 @@ class DriveDynamics(LeafSystem):
 
     # -- delay k >= 1: the period's mean, as a state --------------------------------------------
     def _sample_delayed(self, context, discrete_state):
+        work = context.get_discrete_state(self._work).get_value()
+        out, work = self.step_delayed(work, self._command_port.Eval(context))
+        discrete_state.set_value(self._out, out)
+        discrete_state.set_value(self._work, work)
+
+    def step_delayed(self, work: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(the period's mean torque, the next work state) from the work state [τ_out(t_i),
+        c_(i-k-1) ... c_(i-2)] and the command the servo held until now (delay k >= 1)."""
         n = self._n
-        work = context.get_discrete_state(self._work).get_value()  # [τ_out(t_i), c_(i-k-1) ... c_(i-2)]
         # The command the servo held until now enters; the oldest leaves; the target is k periods old.
-        buffer = np.concatenate([work[2 * n :], self.quantise(self._command_port.Eval(context))])
+        buffer = np.concatenate([work[2 * n :], self.quantise(command)])
         target = buffer[:n]
         difference = work[:n] - target
-        discrete_state.set_value(self._out, target + difference * self._mean_weight)
-        discrete_state.set_value(self._work, np.concatenate([target + difference * self._decay, buffer]))
+        return target + difference * self._mean_weight, np.concatenate([target + difference * self._decay, buffer])

@@ -47,13 +47,16 @@ class JointFriction(LeafSystem):
         self._b = np.asarray(viscous_Nm_s_per_rad, float) if len(viscous_Nm_s_per_rad) else np.zeros(n)
         self._vs = float(stribeck_velocity_rad_per_s)
         self._eps = np.asarray(smoothing_rad_per_s, float) * np.ones(n)
+        # Terms whose coefficients are all zero are skipped (this runs at every derivative evaluation).
+        self._stribeck, self._viscous = bool(np.any(self._Fs)), bool(np.any(self._b))
         self._x_port = self.DeclareVectorInputPort("x", 2 * n)
         self.DeclareVectorOutputPort("tau_friction", n, self._calc, prerequisites_of_calc={self._x_port.ticket()})
 
     def torque(self, v: np.ndarray) -> np.ndarray:
         """τ_f (N·m) at joint velocities v (rad/s)."""
-        level = self._Fc + self._Fs * np.exp(-((v / self._vs) ** 2))
-        return -level * np.tanh(v / self._eps) - self._b * v
+        level = self._Fc + self._Fs * np.exp(-((v / self._vs) ** 2)) if self._stribeck else self._Fc
+        tau = -level * np.tanh(v / self._eps)
+        return tau - self._b * v if self._viscous else tau
 
     def _calc(self, context, output):
         output.SetFromVector(self.torque(self._x_port.Eval(context)[self._n :]))

@@ -4,6 +4,7 @@
     plant state --> JointFriction --> plant applied generalized force
     servo tau --> DriveDynamics --> plant actuation
     ForceSensorModel wrench --> SensorImperfections (+ RandomSource) --> servo
+    (delayed drives and a late sensor at the servo's period: both in one SampledHardware)
     servo's model: the plant, or `kernel_drake.model_error.model_arm`; payload: in the plant's context
 
 With an ideal `hardware:` section nothing is added: the ports are the plant's own, the model is
@@ -25,6 +26,7 @@ from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, smoothing_fo
 from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
 from kernel_drake.hardware_profile import explicit
 from kernel_drake.model_error import add_payload, model_arm, unknown_links
+from kernel_drake.sampled_hardware import SampledHardware
 from kernel_drake.sensor_imperfections import SensorImperfections
 
 
@@ -113,13 +115,24 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str
         parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config, source)
     a = config.actuators
     if not a.is_ideal():
-        drives = builder.AddNamedSystem("hardware.drives", DriveDynamics(
-            n=arm.n, period_s=T, delay_samples=a.delay_samples, time_constant_s=a.time_constant_s,
-            torque_resolution_Nm=a.torque_resolution_Nm,
-            initial_torque_Nm=_initial_torque(parts.model, q0, scenario.servo.gravity_compensation)))  # fmt: skip
-        builder.Connect(drives.get_output_port(), plant.get_actuation_input_port())
-        parts.actuation, parts.systems["drives"] = drives.get_input_port(), drives
+        drives = DriveDynamics(n=arm.n, period_s=T, delay_samples=a.delay_samples, time_constant_s=a.time_constant_s,
+                               torque_resolution_Nm=a.torque_resolution_Nm,
+                               initial_torque_Nm=_initial_torque(parts.model, q0, scenario.servo.gravity_compensation))  # fmt: skip
+        if a.delay_samples and config.sensor.latency_samples and scenario.sensor.period_s == T:
+            drives = SampledHardware(drives=drives, sensor=_sensor_imperfections(scenario, config), period_s=T)
+            parts.systems["sensor"] = builder.AddNamedSystem("hardware.sampled", drives)
+        else:
+            builder.AddNamedSystem("hardware.drives", drives)
+        builder.Connect(drives.GetOutputPort("tau"), plant.get_actuation_input_port())
+        parts.actuation, parts.systems["drives"] = drives.GetInputPort("tau_command"), drives
     return parts
+
+
+def _sensor_imperfections(scenario, config: HardwareConfig) -> SensorImperfections:
+    s = config.sensor
+    return SensorImperfections(period_s=scenario.sensor.period_s, latency_samples=s.latency_samples,
+                               bias_drift_per_sqrt_s=s.bias_drift_per_sqrt_s, noise_std=s.noise_std,
+                               resolution=s.resolution)  # fmt: skip
 
 
 def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: HardwareParts,
@@ -129,9 +142,9 @@ def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: Hardwa
     if s.is_ideal():
         return wrench
     period = scenario.sensor.period_s
-    system = builder.AddNamedSystem("hardware.sensor", SensorImperfections(
-        period_s=period, latency_samples=s.latency_samples, bias_drift_per_sqrt_s=s.bias_drift_per_sqrt_s,
-        noise_std=s.noise_std, resolution=s.resolution))  # fmt: skip
+    system = parts.systems.get("sensor")  # the SampledHardware, or the system of its own
+    if system is None:
+        system = builder.AddNamedSystem("hardware.sensor", _sensor_imperfections(scenario, parts.config))
     builder.Connect(wrench, system.GetInputPort("wrench"))
     if any(s.bias_drift_per_sqrt_s) or any(s.noise_std):
         noise = builder.AddNamedSystem(

@@ -34,6 +34,7 @@ class SensorImperfections(LeafSystem):
         if self._resolution is not None:
             self._quantised = self._resolution > 0
             self._steps = np.where(self._quantised, self._resolution, 1.0)
+            self._all_quantised = bool(np.all(self._quantised))
         self._random = bool(np.any(self._scale))
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._noise_port = self.DeclareVectorInputPort("noise", 12) if self._random else None
@@ -49,6 +50,8 @@ class SensorImperfections(LeafSystem):
     def quantise(self, wrench: np.ndarray) -> np.ndarray:
         if self._resolution is None:
             return wrench
+        if self._all_quantised:
+            return np.round(wrench / self._steps) * self._steps
         return np.where(self._quantised, np.round(wrench / self._steps) * self._steps, wrench)
 
     def _calc(self, context, output):
@@ -56,13 +59,24 @@ class SensorImperfections(LeafSystem):
         output.SetFromVector(self.quantise(self._wrench_port.Eval(context) + work[:6] + work[6:12]))
 
     def _sample(self, context, discrete_state):
-        work = context.get_discrete_state(self._work).get_value().copy()
+        work = context.get_discrete_state(self._work).get_value()
+        noise = self._noise_port.Eval(context) if self._random else None
+        out, work = self.step(work, self._wrench_port.Eval(context), noise)
+        if self._k:
+            discrete_state.set_value(self._out, out)
+        discrete_state.set_value(self._work, work)
+
+    def step(self, work: np.ndarray, wrench: np.ndarray, noise) -> tuple:
+        """(the reading the servo gets from now on, or None at latency 0; the next work state) from
+        the work state, the sensor model's reading `wrench` and the unit Gaussian `noise` (or None)."""
+        work = work.copy()
+        out = None
         if self._k:  # the reading of the period that ends now enters the history; the oldest is out
-            reading = self._wrench_port.Eval(context) + work[:6] + work[6:12]
+            reading = wrench + work[:6] + work[6:12]
             work[12:] = np.concatenate([work[18:], reading])
-            discrete_state.set_value(self._out, self.quantise(work[12:18]))
+            out = self.quantise(work[12:18])
         if self._random:
-            step = self._scale * self._noise_port.Eval(context)
+            step = self._scale * noise
             work[:6] += step[:6]
             work[6:12] = step[6:]
-        discrete_state.set_value(self._work, work)
+        return out, work
