@@ -11,10 +11,16 @@ instead of sticking exactly, and above it accelerates. An explicit integrator wi
 accurate while that slope is small against the joint's inertia: ε = 0 asks for the smallest ε
 with h·λ_max(M⁻¹·D) ≤ 0.5, D = diag((F_c+F_s)/ε), M the mass matrix at the start
 (`smoothing_for`); a given ε with h·λ_max(M⁻¹·D) > 1 is refused (`hardware_diagram`).
+
+The diagram evaluates it at every derivative evaluation (2000/s at RK2, 1 ms), so it runs there as
+`compiled(friction)`, the same expression in a Drake `SymbolicVectorSystem` (C++, no Python call;
+equal to `JointFriction.torque` to rounding, ~1e-15 N·m: `tests/test_hardware.py`).
 """
 
 import numpy as np
+from pydrake.symbolic import MakeVectorVariable, exp, tanh
 from pydrake.systems.framework import LeafSystem
+from pydrake.systems.primitives import SymbolicVectorSystem
 
 SLOPE_STEP_FRACTION = 0.5  # h · slope / inertia of the auto-chosen ε
 MAX_STEP_FRACTION = 1.0  # refused beyond (RK2's real-axis stability limit is 2)
@@ -60,3 +66,18 @@ class JointFriction(LeafSystem):
 
     def _calc(self, context, output):
         output.SetFromVector(self.torque(self._x_port.Eval(context)[self._n :]))
+
+
+def compiled(friction: JointFriction) -> SymbolicVectorSystem:
+    """`friction`'s τ_f as a SymbolicVectorSystem: input the plant state (2n), output τ_f (n, N·m).
+    It has one dummy continuous state of zero derivative: Drake asks every leaf of a continuous
+    diagram for derivatives, and a SymbolicVectorSystem without dynamics refuses."""
+    f, n = friction, friction._n
+    x, dummy = MakeVectorVariable(2 * n, "x"), MakeVectorVariable(1, "unused")
+    v = x[n:]
+    torques = []
+    for j in range(n):
+        level = f._Fc[j] + f._Fs[j] * exp(-((v[j] / f._vs) ** 2)) if f._stribeck else f._Fc[j]
+        tau = -level * tanh(v[j] / f._eps[j])
+        torques.append(tau - f._b[j] * v[j] if f._viscous else tau)
+    return SymbolicVectorSystem(state=dummy, input=x, dynamics=[0.0 * dummy[0]], output=torques)

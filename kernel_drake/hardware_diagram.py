@@ -1,7 +1,7 @@
 """Wiring the `hardware:` imperfections into the diagram (`kernel_drake.diagram` calls `add_hardware`).
 
     plant state --> JointEncoders --x_measured--> servo, kernel source, sensor tare
-    plant state --> JointFriction --> plant applied generalized force
+    plant state --> JointFriction (compiled: C++) --> plant applied generalized force
     servo tau --> DriveDynamics --> plant actuation
     ForceSensorModel wrench --> SensorImperfections (+ RandomSource) --> servo
     (delayed drives and a late sensor at the servo's period: both in one SampledHardware)
@@ -22,7 +22,7 @@ from kernel_drake.actuators import DriveDynamics
 from kernel_drake.arm import Arm
 from kernel_drake.config import ScenarioError, scenario_error
 from kernel_drake.encoders import add_encoders
-from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, smoothing_for, stiffness_ratio
+from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, compiled, smoothing_for, stiffness_ratio
 from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
 from kernel_drake.hardware_profile import explicit
 from kernel_drake.model_error import add_payload, model_arm, unknown_links
@@ -53,7 +53,7 @@ def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
                             inertia_error_bound=config.inertia_error_bound, mass_error=dict(config.mass_error))  # fmt: skip
 
 
-def _add_friction(builder, scenario, arm: Arm, q0, config, source: str) -> JointFriction:
+def _add_friction(builder, scenario, arm: Arm, q0, config, source: str):
     f, h = config.friction, scenario.simulator.max_step_size
     n = arm.n
     coulomb = np.asarray(f.coulomb_Nm or np.zeros(n), float)
@@ -67,9 +67,9 @@ def _add_friction(builder, scenario, arm: Arm, q0, config, source: str) -> Joint
         raise scenario_error(source, "hardware.friction.smoothing_velocity_rad_per_s", f"the friction's slope "
                              f"is too stiff for the integrator step (h·λ_max(M⁻¹D) = {ratio:.3g} > "
                              f"{MAX_STEP_FRACTION:g}): a larger ε, or 0 to choose it")  # fmt: skip
-    friction = builder.AddNamedSystem("hardware.friction", JointFriction(
+    friction = builder.AddNamedSystem("hardware.friction", compiled(JointFriction(
         coulomb_Nm=coulomb, stribeck_Nm=breakaway - coulomb, stribeck_velocity_rad_per_s=f.stribeck_velocity_rad_per_s,
-        viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=eps))  # fmt: skip
+        viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=eps)))  # fmt: skip
     builder.Connect(arm.plant.get_state_output_port(), friction.get_input_port())
     builder.Connect(friction.get_output_port(), arm.plant.get_applied_generalized_force_input_port())
     return friction

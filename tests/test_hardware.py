@@ -9,7 +9,7 @@ from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold
 from kernel_drake.actuators import DriveDynamics
 from kernel_drake.arm import PAPER_START_Q_RAD, add_arm, load_arm
 from kernel_drake.diagram import build_diagram, make_simulator, simulate
-from kernel_drake.friction import JointFriction, smoothing_for
+from kernel_drake.friction import JointFriction, compiled, smoothing_for
 from kernel_drake.hardware_profile import explicit
 from kernel_drake.model_error import model_arm, moving_links
 from kernel_drake.scenario import ArmConfig, ScenarioError, loads_scenario
@@ -45,9 +45,10 @@ def _friction_run(torque_Nm: float, duration_s: float = 1.0):
     M = plant.CalcMassMatrix(arm.context)
     effort = arm.effort_limit_Nm
     coulomb, stribeck = 0.04 * effort, 0.01 * effort
-    friction = builder.AddSystem(JointFriction(
+    model = JointFriction(
         coulomb_Nm=coulomb, stribeck_Nm=stribeck, stribeck_velocity_rad_per_s=0.05, viscous_Nm_s_per_rad=[],
-        smoothing_rad_per_s=smoothing_for(coulomb + stribeck, M, 0.001)))  # fmt: skip
+        smoothing_rad_per_s=smoothing_for(coulomb + stribeck, M, 0.001))  # fmt: skip
+    friction = builder.AddSystem(compiled(model))  # as the diagram has it
     builder.Connect(plant.get_state_output_port(), friction.get_input_port())
     builder.Connect(friction.get_output_port(), plant.get_applied_generalized_force_input_port())
     tau = -plant.CalcGravityGeneralizedForces(arm.context)
@@ -60,7 +61,7 @@ def _friction_run(torque_Nm: float, duration_s: float = 1.0):
     context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     plant.SetPositions(context, Q0)
     simulator.AdvanceTo(duration_s)
-    return plant.GetPositions(context)[6] - Q0[6], plant.GetVelocities(context)[6], friction, coulomb[6] + stribeck[6]
+    return plant.GetPositions(context)[6] - Q0[6], plant.GetVelocities(context)[6], model, coulomb[6] + stribeck[6]
 
 
 def test_friction_holds_a_joint_below_breakaway_and_lets_it_go_above():
@@ -74,6 +75,21 @@ def test_friction_holds_a_joint_below_breakaway_and_lets_it_go_above():
     # The creep is the regularised law's equilibrium: τ = F(v)·tanh(v/ε) + b·v with b the model's 0.2.
     tau = 0.1
     assert -friction.torque(np.r_[np.zeros(6), v_below])[6] + 0.2 * v_below == pytest.approx(tau, rel=0.05)
+
+
+@pytest.mark.parametrize("viscous", [[], [0.3, 0.0, 1.0]])
+def test_the_compiled_friction_is_the_python_law(viscous):
+    model = JointFriction(coulomb_Nm=[2.0, 0.5, 0.0], stribeck_Nm=[1.0, 0.0, 0.0], stribeck_velocity_rad_per_s=0.05,
+                          viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=[1e-3, 2e-3, 1e-3])  # fmt: skip
+    system = compiled(model)
+    context = system.CreateDefaultContext()
+    for v in np.linspace(-0.3, 0.3, 61):
+        x = np.r_[np.zeros(3), v, -0.5 * v, 2.0 * v]
+        system.get_input_port().FixValue(context, x)
+        expected = model.torque(x[3:])
+        np.testing.assert_allclose(system.get_output_port().Eval(context), expected, rtol=1e-14, atol=1e-14,
+                                   err_msg=f"v = {v}")  # fmt: skip
+    assert np.abs(expected).max() > 2.0, "the law should reach its Coulomb level"
 
 
 def _scenario(text: str, overrides=()):
