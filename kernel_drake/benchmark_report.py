@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from kernel_drake.benchmark_goals import goals
+from kernel_drake.hardware_benchmark import markdown_section as hardware_section
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.report import markdown_table
 
@@ -367,6 +368,7 @@ def markdown(result: dict) -> str:
             _accuracy_section(result["accuracy"]),
             _study_section(result.get("study")),
             _levers_section(result.get("levers")),
+            hardware_section(result.get("hardware")),
         )
         + "\n"
     )

@@ -14,6 +14,7 @@ from kernel_drake.arm import quiet_continuous_joint_limits
 from kernel_drake.diagram import build_diagram, make_simulator
 from kernel_drake.hardware_prediction import PUSH_EXPERIMENTS
 from kernel_drake.paper import scenario_path
+from kernel_drake.report import markdown_table
 from kernel_drake.scenario import load_scenario
 
 MAX_RATIO = 1.5
@@ -55,3 +56,20 @@ def bench_hardware(*, reps: int = 3, seed: int = 0, log=print) -> dict:
         "goal_ratio": MAX_RATIO,
         "holds": worst <= MAX_RATIO,
     }
+
+
+def markdown_section(result: dict | None) -> str:
+    """Section 10 of benchmark.md: the table of `bench_hardware`'s result ("" without one)."""
+    if not result:
+        return ""
+    header = ("experiment", "ideal CPU (s)", "realistic CPU (s)", "CPU ratio", "wall ratio")
+    rows = [(name, f"{r['ideal_cpu_s']:.3f}", f"{r['realistic_cpu_s']:.3f}", f"{r['ratio']:.2f}×",
+             f"{r['wall_ratio']:.2f}×") for name, r in result["experiments"].items()]  # fmt: skip
+    verdict = "met" if result["holds"] else "NOT met"
+    return (
+        "## 10. Realistic hardware against ideal (`kernel_drake.hardware_benchmark`)\n\n"
+        f"`hardware: {{profile: realistic, seed: 0}}` against the ideal arm, built once, simulated "
+        f"{result['reps']} times each, alternately (medians):\n\n"
+        + markdown_table(header, rows)
+        + f"\n\nWorst CPU ratio {result['worst_ratio']:.2f}× against the goal ≤ {result['goal_ratio']:g}×: {verdict}."
+    )

@@ -6,6 +6,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold
 
+from kernel_drake import hardware_benchmark
 from kernel_drake.actuators import DriveDynamics
 from kernel_drake.arm import PAPER_START_Q_RAD, add_arm, load_arm
 from kernel_drake.diagram import build_diagram, make_simulator, simulate
@@ -329,3 +330,13 @@ def test_required_scale_interpolates_and_extrapolates_in_log_log():
     assert required_scale([0.001, 0.003, 0.01], 0.005) == (pytest.approx(5.0), False)
     assert required_scale([0.001, 0.003, 0.01], 0.03) == (pytest.approx(30.0), True)
     assert required_scale([0.001, 0.001, 0.001], 0.03) == (None, False)
+
+
+def test_the_benchmark_report_has_the_hardware_section():
+    row = {"ideal_wall_s": 1.0, "realistic_wall_s": 1.6, "ideal_cpu_s": 0.4, "realistic_cpu_s": 0.58,
+           "wall_ratio": 1.6, "ratio": 1.45}  # fmt: skip
+    result = {"reps": 3, "experiments": {"paper_frontal_push": row}, "worst_ratio": 1.45, "goal_ratio": 1.5,
+              "holds": True}  # fmt: skip
+    text = hardware_benchmark.markdown_section(result)
+    assert "## 10. Realistic hardware" in text and "| paper_frontal_push | 0.400 | 0.580 | 1.45× | 1.60× |" in text
+    assert "1.45× against the goal ≤ 1.5×: met" in text and hardware_benchmark.markdown_section(None) == ""
