@@ -1,6 +1,6 @@
 """Wiring the `hardware:` imperfections into the diagram (`kernel_drake.diagram` calls `add_hardware`).
 
-    plant state --> JointEncoders --x_measured--> servo, kernel source, sensor tare
+    plant state --> encoders (compiled: C++) --x_measured--> servo, kernel source, sensor tare
     plant state --> JointFriction (compiled: C++) --> plant applied generalized force
     servo tau --> DriveDynamics --> plant actuation
     ForceSensorModel wrench --> SensorImperfections (+ RandomSource) --> servo
