@@ -334,6 +334,7 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.q0)
     if handles.hardware is not None:  # the unmodelled payload, in the true plant only
         handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
+        handles.hardware.draw_noise(context, scenario.duration_s)  # the sensor's seeded draws, before the run
     return simulator
 
 

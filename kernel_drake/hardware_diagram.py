@@ -26,7 +26,7 @@ from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, compiled, sm
 from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
 from kernel_drake.hardware_profile import explicit
 from kernel_drake.model_error import add_payload, model_arm, unknown_links
-from kernel_drake.sampled_hardware import SampledHardware
+from kernel_drake.sampled_hardware import HOLDER_PERIOD_S, SampledHardware
 from kernel_drake.sensor_imperfections import SensorImperfections
 
 
@@ -45,6 +45,14 @@ class HardwareParts:
     def set_true_parameters(self, arm: Arm, plant_context) -> None:
         """The unmodelled payload in the true plant's context (before a run)."""
         add_payload(arm, plant_context, self.config.model_error)
+
+    def draw_noise(self, root_context, duration_s: float) -> None:
+        """The sensor's draws for a run of `duration_s` into SampledHardware's context (after
+        Diagram.SetRandomContext; nothing to do without SampledHardware noise)."""
+        sampled, source = self.systems.get("sensor"), self.systems.get("sensor.noise")
+        if isinstance(sampled, SampledHardware) and sampled.random:
+            sampled.set_noise(sampled.GetMyMutableContextFromRoot(root_context), source,
+                              source.GetMyContextFromRoot(root_context), duration_s)  # fmt: skip
 
 
 def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
@@ -147,9 +155,11 @@ def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: Hardwa
         system = builder.AddNamedSystem("hardware.sensor", _sensor_imperfections(scenario, parts.config))
     builder.Connect(wrench, system.GetInputPort("wrench"))
     if any(s.bias_drift_per_sqrt_s) or any(s.noise_std):
-        noise = builder.AddNamedSystem(
-            "hardware.sensor.noise", RandomSource(RandomDistribution.kGaussian, 12, sampling_interval_sec=period)
-        )
-        builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
+        sampled = isinstance(system, SampledHardware)  # then the source only holds the seeded generator
+        noise = builder.AddNamedSystem("hardware.sensor.noise", RandomSource(
+            RandomDistribution.kGaussian, 12, sampling_interval_sec=HOLDER_PERIOD_S if sampled else period))  # fmt: skip
+        if not sampled:
+            builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
+        parts.systems["sensor.noise"] = noise
     parts.systems["sensor"] = system
     return system.GetOutputPort("wrench_sensor")

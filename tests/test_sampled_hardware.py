@@ -1,5 +1,6 @@
 """SampledHardware: the delayed drives and the late sensor in one event give, bit for bit, what the
-two systems of their own give (`kernel_drake.sampled_hardware`)."""
+two systems of their own give, with the sensor's draws of a RandomSource taken before the run
+(`kernel_drake.sampled_hardware`)."""
 
 import numpy as np
 from pydrake.common import RandomDistribution
@@ -33,7 +34,7 @@ def _held(builder, n: int, frequency: float):
 def test_one_event_gives_what_the_drives_and_the_sensor_of_their_own_give():
     builder = DiagramBuilder()
     command, wrench = _held(builder, 2, 37.0), _held(builder, 6, 23.0)
-    noise = builder.AddSystem(RandomSource(RandomDistribution.kGaussian, 12, sampling_interval_sec=T)).get_output_port()
+    source = builder.AddSystem(RandomSource(RandomDistribution.kGaussian, 12, sampling_interval_sec=T))
     drives, sensor = (builder.AddSystem(s) for s in _parts())
     drives_model, sensor_model = _parts()
     merged = builder.AddSystem(SampledHardware(drives=drives_model, sensor=sensor_model, period_s=T))
@@ -41,8 +42,10 @@ def test_one_event_gives_what_the_drives_and_the_sensor_of_their_own_give():
         builder.Connect(command, system.GetInputPort("tau_command"))
     for system in (sensor, merged):
         builder.Connect(wrench, system.GetInputPort("wrench"))
-        builder.Connect(noise, system.GetInputPort("noise"))
+    builder.Connect(source.get_output_port(), sensor.GetInputPort("noise"))  # merged: the draws, before the run
     simulator = Simulator(builder.Build())
+    root = simulator.get_mutable_context()
+    merged.set_noise(merged.GetMyMutableContextFromRoot(root), source, source.GetMyContextFromRoot(root), 0.06)
     rows = []
     for t in np.arange(1, 60) * T + 0.4 * T:
         simulator.AdvanceTo(t)
