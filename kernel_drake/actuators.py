@@ -88,7 +88,8 @@ class DriveDynamics(LeafSystem):
         c_(i-k-1) ... c_(i-2)] and the command the servo held until now (delay k >= 1)."""
         n = self._n
         # The command the servo held until now enters; the oldest leaves; the target is k periods old.
-        buffer = np.concatenate([work[2 * n :], self.quantise(command)])
+        command = self.quantise(command)
+        buffer = np.concatenate([work[2 * n :], command]) if self._k > 1 else command
         target = buffer[:n]
         difference = work[:n] - target
         return target + difference * self._mean_weight, np.concatenate([target + difference * self._decay, buffer])

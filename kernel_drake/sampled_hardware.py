@@ -52,7 +52,7 @@ def _initial(system: LeafSystem) -> list[np.ndarray]:
 
 class SampledHardware(LeafSystem):
     """Inputs `tau_command` (n, N·m), `wrench` (6, from the sensor model); with drift or noise, the
-    parameter `noise` (samples × 12, unit Gaussian, `set_noise`); outputs `tau` (n, N·m, the drives' torque) and `wrench_sensor`
+    parameter `noise` (samples × 12, the scaled draws, `set_noise`); outputs `tau` (n, N·m, the drives' torque) and `wrench_sensor`
     (6: torque N·m, force N, in S), both discrete states."""
 
     def __init__(self, *, drives: DriveDynamics, sensor: SensorImperfections, period_s: float):
@@ -81,10 +81,8 @@ class SampledHardware(LeafSystem):
         noise = None
         if self._noise is not None:
             # Drake applies unrestricted updates before discrete ones: at t_i the source had drawn its (i+1)-th.
-            table, i = (
-                context.get_abstract_parameter(self._noise).get_value(),
-                round(context.get_time() / self._period_s) + 1,
-            )
+            table = context.get_abstract_parameter(self._noise).get_value()
+            i = round(context.get_time() / self._period_s) + 1
             if i >= len(table):
                 raise RuntimeError(f"hardware.sampled: no sensor noise drawn for t = {context.get_time():g} s "
                                    "(set_noise before the run, for its duration)")  # fmt: skip
@@ -104,4 +102,4 @@ class SampledHardware(LeafSystem):
         """The draws of `source` (seeded in `source_context`) over `duration_s` into `context` (this system's)."""
         samples = int(np.floor(duration_s / self._period_s + 1e-9)) + 2
         table = noise_table(source, source_context, period_s=self._period_s, samples=samples)
-        context.get_mutable_abstract_parameter(self._noise).set_value(table)
+        context.get_mutable_abstract_parameter(self._noise).set_value(self._sensor.scaled(table))

@@ -60,15 +60,19 @@ class SensorImperfections(LeafSystem):
 
     def _sample(self, context, discrete_state):
         work = context.get_discrete_state(self._work).get_value()
-        noise = self._noise_port.Eval(context) if self._random else None
-        out, work = self.step(work, self._wrench_port.Eval(context), noise)
+        step = self.scaled(self._noise_port.Eval(context)) if self._random else None
+        out, work = self.step(work, self._wrench_port.Eval(context), step)
         if self._k:
             discrete_state.set_value(self._out, out)
         discrete_state.set_value(self._work, work)
 
-    def step(self, work: np.ndarray, wrench: np.ndarray, noise) -> tuple:
+    def scaled(self, noise: np.ndarray) -> np.ndarray:
+        """The drift's step and the white noise (12) from unit Gaussian draws (12, or rows of them)."""
+        return self._scale * noise
+
+    def step(self, work: np.ndarray, wrench: np.ndarray, step) -> tuple:
         """(the reading the servo gets from now on, or None at latency 0; the next work state) from
-        the work state, the sensor model's reading `wrench` and the unit Gaussian `noise` (or None)."""
+        the work state, the sensor model's reading `wrench` and `scaled` draws `step` (or None)."""
         work = work.copy()
         out = None
         if self._k:  # the reading of the period that ends now enters the history; the oldest is out
@@ -76,7 +80,6 @@ class SensorImperfections(LeafSystem):
             work[12:] = np.concatenate([work[18:], reading])
             out = self.quantise(work[12:18])
         if self._random:
-            step = self._scale * noise
             work[:6] += step[:6]
             work[6:12] = step[6:]
         return out, work
