@@ -1,9 +1,10 @@
 """Wiring the `hardware:` imperfections into the diagram (`kernel_drake.diagram` calls `add_hardware`).
 
-    plant state --> JointEncoders --x_measured--> servo, kernel source, sensor tare
-    plant state --> JointFriction --> plant applied generalized force
+    plant state --> encoders (compiled: C++) --x_measured--> servo, kernel source, sensor tare
+    plant state --> JointFriction (compiled: C++) --> plant applied generalized force
     servo tau --> DriveDynamics --> plant actuation
     ForceSensorModel wrench --> SensorImperfections (+ RandomSource) --> servo
+    (delayed drives and a late sensor at the servo's period: both in one SampledHardware)
     servo's model: the plant, or `kernel_drake.model_error.model_arm`; payload: in the plant's context
 
 With an ideal `hardware:` section nothing is added: the ports are the plant's own, the model is
@@ -21,10 +22,11 @@ from kernel_drake.actuators import DriveDynamics
 from kernel_drake.arm import Arm
 from kernel_drake.config import ScenarioError, scenario_error
 from kernel_drake.encoders import add_encoders
-from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, smoothing_for, stiffness_ratio
+from kernel_drake.friction import MAX_STEP_FRACTION, JointFriction, compiled, smoothing_for, stiffness_ratio
 from kernel_drake.hardware import HardwareConfig, ModelErrorConfig, check_joint_lists
 from kernel_drake.hardware_profile import explicit
 from kernel_drake.model_error import add_payload, model_arm, unknown_links
+from kernel_drake.sampled_hardware import HOLDER_PERIOD_S, SampledHardware
 from kernel_drake.sensor_imperfections import SensorImperfections
 
 
@@ -44,6 +46,14 @@ class HardwareParts:
         """The unmodelled payload in the true plant's context (before a run)."""
         add_payload(arm, plant_context, self.config.model_error)
 
+    def draw_noise(self, root_context, duration_s: float) -> None:
+        """The sensor's draws for a run of `duration_s` into SampledHardware's context (after
+        Diagram.SetRandomContext; nothing to do without SampledHardware noise)."""
+        sampled, source = self.systems.get("sensor"), self.systems.get("sensor.noise")
+        if isinstance(sampled, SampledHardware) and sampled.random:
+            sampled.set_noise(sampled.GetMyMutableContextFromRoot(root_context), source,
+                              source.GetMyContextFromRoot(root_context), duration_s)  # fmt: skip
+
 
 def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
     """The part of the model error that changes the servo's model (not the payload)."""
@@ -51,7 +61,7 @@ def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
                             inertia_error_bound=config.inertia_error_bound, mass_error=dict(config.mass_error))  # fmt: skip
 
 
-def _add_friction(builder, scenario, arm: Arm, q0, config, source: str) -> JointFriction:
+def _add_friction(builder, scenario, arm: Arm, q0, config, source: str):
     f, h = config.friction, scenario.simulator.max_step_size
     n = arm.n
     coulomb = np.asarray(f.coulomb_Nm or np.zeros(n), float)
@@ -65,9 +75,9 @@ def _add_friction(builder, scenario, arm: Arm, q0, config, source: str) -> Joint
         raise scenario_error(source, "hardware.friction.smoothing_velocity_rad_per_s", f"the friction's slope "
                              f"is too stiff for the integrator step (h·λ_max(M⁻¹D) = {ratio:.3g} > "
                              f"{MAX_STEP_FRACTION:g}): a larger ε, or 0 to choose it")  # fmt: skip
-    friction = builder.AddNamedSystem("hardware.friction", JointFriction(
+    friction = builder.AddNamedSystem("hardware.friction", compiled(JointFriction(
         coulomb_Nm=coulomb, stribeck_Nm=breakaway - coulomb, stribeck_velocity_rad_per_s=f.stribeck_velocity_rad_per_s,
-        viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=eps))  # fmt: skip
+        viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=eps)))  # fmt: skip
     builder.Connect(arm.plant.get_state_output_port(), friction.get_input_port())
     builder.Connect(friction.get_output_port(), arm.plant.get_applied_generalized_force_input_port())
     return friction
@@ -113,13 +123,24 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str
         parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config, source)
     a = config.actuators
     if not a.is_ideal():
-        drives = builder.AddNamedSystem("hardware.drives", DriveDynamics(
-            n=arm.n, period_s=T, delay_samples=a.delay_samples, time_constant_s=a.time_constant_s,
-            torque_resolution_Nm=a.torque_resolution_Nm,
-            initial_torque_Nm=_initial_torque(parts.model, q0, scenario.servo.gravity_compensation)))  # fmt: skip
-        builder.Connect(drives.get_output_port(), plant.get_actuation_input_port())
-        parts.actuation, parts.systems["drives"] = drives.get_input_port(), drives
+        drives = DriveDynamics(n=arm.n, period_s=T, delay_samples=a.delay_samples, time_constant_s=a.time_constant_s,
+                               torque_resolution_Nm=a.torque_resolution_Nm,
+                               initial_torque_Nm=_initial_torque(parts.model, q0, scenario.servo.gravity_compensation))  # fmt: skip
+        if a.delay_samples and config.sensor.latency_samples and scenario.sensor.period_s == T:
+            drives = SampledHardware(drives=drives, sensor=_sensor_imperfections(scenario, config), period_s=T)
+            parts.systems["sensor"] = builder.AddNamedSystem("hardware.sampled", drives)
+        else:
+            builder.AddNamedSystem("hardware.drives", drives)
+        builder.Connect(drives.GetOutputPort("tau"), plant.get_actuation_input_port())
+        parts.actuation, parts.systems["drives"] = drives.GetInputPort("tau_command"), drives
     return parts
+
+
+def _sensor_imperfections(scenario, config: HardwareConfig) -> SensorImperfections:
+    s = config.sensor
+    return SensorImperfections(period_s=scenario.sensor.period_s, latency_samples=s.latency_samples,
+                               bias_drift_per_sqrt_s=s.bias_drift_per_sqrt_s, noise_std=s.noise_std,
+                               resolution=s.resolution)  # fmt: skip
 
 
 def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: HardwareParts,
@@ -129,14 +150,16 @@ def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: Hardwa
     if s.is_ideal():
         return wrench
     period = scenario.sensor.period_s
-    system = builder.AddNamedSystem("hardware.sensor", SensorImperfections(
-        period_s=period, latency_samples=s.latency_samples, bias_drift_per_sqrt_s=s.bias_drift_per_sqrt_s,
-        noise_std=s.noise_std, resolution=s.resolution))  # fmt: skip
+    system = parts.systems.get("sensor")  # the SampledHardware, or the system of its own
+    if system is None:
+        system = builder.AddNamedSystem("hardware.sensor", _sensor_imperfections(scenario, parts.config))
     builder.Connect(wrench, system.GetInputPort("wrench"))
     if any(s.bias_drift_per_sqrt_s) or any(s.noise_std):
-        noise = builder.AddNamedSystem(
-            "hardware.sensor.noise", RandomSource(RandomDistribution.kGaussian, 12, sampling_interval_sec=period)
-        )
-        builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
+        sampled = isinstance(system, SampledHardware)  # then the source only holds the seeded generator
+        noise = builder.AddNamedSystem("hardware.sensor.noise", RandomSource(
+            RandomDistribution.kGaussian, 12, sampling_interval_sec=HOLDER_PERIOD_S if sampled else period))  # fmt: skip
+        if not sampled:
+            builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
+        parts.systems["sensor.noise"] = noise
     parts.systems["sensor"] = system
     return system.GetOutputPort("wrench_sensor")
