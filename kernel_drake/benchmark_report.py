@@ -285,6 +285,10 @@ def _study_section(st: dict | None) -> str:
          f"{st['warm_over_serial']:.2f}",
          f"{100 * st['efficiency_warm']:.0f} %"),
     ]  # fmt: skip
+    if "plain_s" in st:
+        rows.append((f"bound: the same points on {w} plain processes (no scheduler, no store, warmed)",
+                     f"{st['plain_s']:.2f}", f"{st['plain_over_serial']:.2f}",
+                     f"{100 * serial / (w * st['plain_s']):.0f} %"))  # fmt: skip
     met = lambda ok: "met" if ok else "NOT met"  # noqa: E731
     ratio, fraction = STUDY_GOALS
     return _paragraphs(
