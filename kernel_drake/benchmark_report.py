@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from kernel_drake.benchmark_goals import goals
+from kernel_drake.hardware_benchmark import markdown_section as hardware_section
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.report import markdown_table
 
@@ -284,6 +285,10 @@ def _study_section(st: dict | None) -> str:
          f"{st['warm_over_serial']:.2f}",
          f"{100 * st['efficiency_warm']:.0f} %"),
     ]  # fmt: skip
+    if "plain_s" in st:
+        rows.append((f"bound: the same points on {w} plain processes (no scheduler, no store, warmed)",
+                     f"{st['plain_s']:.2f}", f"{st['plain_over_serial']:.2f}",
+                     f"{100 * serial / (w * st['plain_s']):.0f} %"))  # fmt: skip
     met = lambda ok: "met" if ok else "NOT met"  # noqa: E731
     ratio, fraction = STUDY_GOALS
     return _paragraphs(
@@ -367,6 +372,7 @@ def markdown(result: dict) -> str:
             _accuracy_section(result["accuracy"]),
             _study_section(result.get("study")),
             _levers_section(result.get("levers")),
+            hardware_section(result.get("hardware")),
         )
         + "\n"
     )

@@ -114,8 +114,9 @@ def test_a_short_drilling_run_on_realistic_hardware_reads_the_encoders_and_holds
     q = np.array(PAPER_START_Q_RAD) + 1e-6 * np.arange(1, 8)
     handles.plant.SetPositions(handles.plant.GetMyMutableContextFromRoot(context), q)
     q_read = handles.source.GetInputPort("q_measured").Eval(handles.source.GetMyContextFromRoot(context))
-    encoders = handles.hardware.systems["encoders"]
-    assert np.array_equal(q_read, encoders.quantise(q)) and not np.array_equal(q_read, q)
+    step_rad = 2 * np.pi / np.asarray(handles.hardware.config.encoders.counts_per_revolution)
+    assert np.allclose(q_read, np.round(q / step_rad) * step_rad, rtol=0, atol=1e-15), "counts"
+    assert not np.array_equal(q_read, q)
     run = simulate(s)
     assert not run.stats["stopped_early"], run.stats
     profile = drill_profile(run, s)
