@@ -1,6 +1,7 @@
 """The models and scenarios shipped with the package (importlib.resources: a checkout, an
 editable install and an installed wheel alike), and finding a scenario by name."""
 
+import difflib
 from importlib import resources
 from pathlib import Path
 
@@ -23,6 +24,7 @@ def scenario_file(name_or_path) -> Path:
     shipped = DIAGRAMS_DIR / f"{path.name}.yaml"
     if shipped.is_file():
         return shipped
-    raise ScenarioError(
-        f"{name_or_path}: no such file, nor a shipped scenario; shipped: {', '.join(shipped_scenarios())}"
-    )
+    names = shipped_scenarios()  # the closest few: the whole list outgrows one line
+    closest = difflib.get_close_matches(path.name, names, n=4, cutoff=0.0)
+    raise ScenarioError(f"{name_or_path}: no such file, nor a shipped scenario ({len(names)} in diagrams/; "
+                        f"closest: {', '.join(closest)})")  # fmt: skip
