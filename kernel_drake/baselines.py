@@ -68,7 +68,7 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
             )
         super().__init__(self._law, Anchor(q0, qdot, 0.0, 1, status, math.inf, *metrics), D, update_period_s=period_s)
 
-    def _rates(self, q_f):
+    def _rates(self, q_f, t_s: float = 0.0):
         """(q̇_d, D, (σ_min, dim SF_0), status) at the feedback configuration q_f; held (SINGULAR)
         where J Jᵀ or the independent joints' block N_II cannot be inverted."""
         law, n = self._law, self._law.n
@@ -81,10 +81,17 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
             except np.linalg.LinAlgError:
                 D = None
             if D is not None:
-                e = error_vector_W(self._X_ref, self._arm.tool_pose(q_f))
-                return -self._K * (JJt_inv_J.T @ e) + D @ law.omega, D, metrics, HoldReason.MOVING
+                X_ref, twist_W = self._task(t_s)
+                e = error_vector_W(X_ref, self._arm.tool_pose(q_f))
+                task = -self._K * (JJt_inv_J.T @ e) if twist_W is None else JJt_inv_J.T @ (twist_W - self._K * e)
+                return task + D @ law.omega, D, metrics, HoldReason.MOVING
             status = HoldReason.SINGULAR
         return np.zeros(n), np.zeros((n, law.m)), metrics, status
+
+    def _task(self, t_s: float):
+        """(the reference tool pose, the commanded tool twist [ω; v] in W or None) of the step that
+        starts at t_s (s): here the fixed X_ref and none (a drill's feed moves both)."""
+        return self._X_ref, None
 
     def _next_anchor(self, context):
         a = self.anchor(context)
@@ -93,7 +100,7 @@ class PseudoInverseNullSpaceSource(AnchoredTrajectorySource):
             return None
         q_d, _ = self.desired(context)
         q_f = np.array(self._q_port.Eval(context)) if self._measured else q_d
-        qdot, D, metrics, status = self._rates(q_f)
+        qdot, D, metrics, status = self._rates(q_f, t)
         if status != HoldReason.MOVING:
             qdot, D = np.zeros(self._n), self.direction(context)
         return Anchor(q_d, qdot, t, a.count + 1, status, math.inf, *metrics), D

@@ -30,12 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 
-from kernel_drake.baselines import PseudoInverseNullSpaceSource, _drive
+from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_aware import ForceAwareKernelLaw, tool_wrench_W
 from kernel_drake.kernel_law import Anchor, HoldReason
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource, _start_error
-from kernel_drake.pose import error_vector_W
-from kernel_drake.sensibility import SingularConfigurationError, jacobian, sensibility
+from kernel_drake.sensibility import SingularConfigurationError, sensibility
 
 
 @dataclass(frozen=True)
@@ -168,35 +167,10 @@ class PseudoInverseFeedSource(PseudoInverseNullSpaceSource):
     def feed(self) -> FeedProfile:
         return self._feed
 
-    def _rates(self, q_f, t_s: float = 0.0):
-        """(q̇_d, D, (σ_min, dim SF_0), status) at q_f for the step starting at t_s."""
-        law, n = self._law, self._law.n
-        J = jacobian(self._arm, q_f)
-        status, metrics = law.jacobian_hold(J)
-        D = None
-        if status == HoldReason.MOVING:
-            try:
-                JJt_inv_J = np.linalg.solve(J @ J.T, J)  # (J Jᵀ)⁻¹ J
-                D = _drive(np.eye(n) - J.T @ JJt_inv_J, law.independent)  # I − J⁺J
-            except np.linalg.LinAlgError:
-                pass
-        if D is None:
-            return np.zeros(n), np.zeros((n, law.m)), metrics, HoldReason.SINGULAR
-        e = error_vector_W(self._feed.reference(t_s), self._arm.tool_pose(q_f))
-        v_task = np.concatenate([np.zeros(3), self._feed.mean_rate_m_per_s(t_s, self._step_s) * self._feed.axis_W])
-        return JJt_inv_J.T @ (v_task - self._K * e) + D @ law.omega, D, metrics, HoldReason.MOVING
-
-    def _next_anchor(self, context):
-        a = self.anchor(context)
-        t = context.get_time()
-        if a.status != HoldReason.MOVING or t <= a.t_s:
-            return None
-        q_d, _ = self.desired(context)
-        q_f = np.array(self._q_port.Eval(context)) if self._measured else q_d
-        qdot, D, metrics, status = self._rates(q_f, t)
-        if status != HoldReason.MOVING:
-            qdot, D = np.zeros(self._n), self.direction(context)
-        return Anchor(q_d, qdot, t, a.count + 1, status, math.inf, *metrics), D
+    def _task(self, t_s: float):
+        """The reference at the commanded depth and the feed's mean twist over the step from t_s."""
+        v_W = self._feed.mean_rate_m_per_s(t_s, self._step_s) * self._feed.axis_W
+        return self._feed.reference(t_s), np.concatenate([np.zeros(3), v_W])
 
 
 def make_feed_source(scenario, law, *, q0, X_ref) -> AnchoredTrajectorySource:
