@@ -6,10 +6,9 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_hostile_input import BASE, check_outcome, hostile, run_main, set_path
+from test_hostile_input import BASE, check_mutated, hostile
 
 from kernel_drake.arm import PAPER_START_Q_RAD, load_arm
 from kernel_drake.diagram import build_diagram, simulate
@@ -220,17 +219,7 @@ DRILL_FIELDS += [("drilling", "layers", 0, key) for key in ("thickness_m", "mate
 @settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.tuples(st.sampled_from(DRILL_FIELDS), hostile), min_size=1, max_size=3))
 def test_hostile_drilling_values_run_or_fail_in_one_line(tmp_path_factory, mutations):
-    tree = copy.deepcopy(DRILL_BASE)
-    for path, value in mutations:
-        set_path(tree, path, value)
-    folder = tmp_path_factory.mktemp("hostile_drill")
-    path = folder / "scenario.yaml"
-    try:
-        path.write_text(yaml.safe_dump(tree, allow_unicode=True))
-    except (ValueError, yaml.YAMLError):
-        return
-    code, _, stderr, elapsed = run_main(path, folder / "out")
-    check_outcome(path, folder / "out", code, stderr, elapsed)
+    check_mutated(DRILL_BASE, mutations, tmp_path_factory.mktemp("hostile_drill"))
 
 
 @pytest.mark.slow

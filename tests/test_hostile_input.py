@@ -232,10 +232,15 @@ def check_outcome(path, out, code, stderr, elapsed):
 @settings(max_examples=500, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(mutation, min_size=1, max_size=3))
 def test_hostile_field_values(tmp_path_factory, mutations):
-    tree = copy.deepcopy(BASE)
+    check_mutated(BASE, mutations, tmp_path_factory.mktemp("hostile"))
+
+
+def check_mutated(base: dict, mutations, folder) -> None:
+    """`base` with each (path, value) of `mutations` set, written as a scenario in `folder` and run:
+    it runs or fails in one line (`check_outcome`); a value YAML cannot write is skipped."""
+    tree = copy.deepcopy(base)
     for path, value in mutations:
         set_path(tree, path, value)
-    folder = tmp_path_factory.mktemp("hostile")
     path = folder / "scenario.yaml"
     try:
         path.write_text(yaml.safe_dump(tree, allow_unicode=True))
