@@ -140,6 +140,11 @@ class Arm:
         self.plant.SetPositions(self.context, q)
         return self.tool_frame.CalcPoseInWorld(self.context)
 
+    def gravity_torque_Nm(self, q) -> np.ndarray:
+        """g(q) (N·m): the joint torques that hold the arm still against gravity at q (rad)."""
+        self.plant.SetPositions(self.context, q)
+        return -self.plant.CalcGravityGeneralizedForces(self.context)
+
     @property
     def n(self) -> int:
         """Number of joints (= positions = velocities)."""

@@ -46,12 +46,6 @@ MIN_SINGULAR_VALUE = 0.01  # stop where σ_min of the tool Jacobian drops below 
 MAX_POSE_ERROR = 1e-6  # a sample off the tool pose by more than this (rad and m, norm) ends its walk
 
 
-def gravity_torque_Nm(arm, q) -> np.ndarray:
-    """g(q) (N·m): the joint torques that hold the arm still against gravity at q (rad)."""
-    arm.plant.SetPositions(arm.context, q)
-    return -arm.plant.CalcGravityGeneralizedForces(arm.context)
-
-
 def push_jacobian_W(arm, q, point_m) -> np.ndarray:
     """J_p (3×n, m/rad): the translational Jacobian, in W, of the point `point_m` of the last link (its frame)."""
     plant, context = arm.plant, arm.context
@@ -77,7 +71,7 @@ def limits_from_terms(J_p, g_Nm, effort_Nm, directions_W) -> np.ndarray:
 def static_limits_N(arm, q, directions_W, point_m) -> np.ndarray:
     """F* (N) at configuration q (rad) for each unit direction (k×3, W) of a push at `point_m`."""
     return limits_from_terms(
-        push_jacobian_W(arm, q, point_m), gravity_torque_Nm(arm, q), arm.effort_limit_Nm, directions_W
+        push_jacobian_W(arm, q, point_m), arm.gravity_torque_Nm(q), arm.effort_limit_Nm, directions_W
     )
 
 

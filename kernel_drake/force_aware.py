@@ -70,12 +70,6 @@ class ForceAwareConfig:
             raise scenario_error(source, "kernel.force_aware.step_rad", "must be at most 0.1 rad")
 
 
-def gravity_load(arm, q) -> np.ndarray:
-    """g(q): the joint torques (N·m) that hold the arm still against gravity at q (rad)."""
-    arm.plant.SetPositions(arm.context, q)
-    return -arm.plant.CalcGravityGeneralizedForces(arm.context)
-
-
 def tool_wrench_W(arm, q_measured, wrench_S) -> np.ndarray:
     """The sensor's wrench (torque N·m, force N; about the sensor origin, in S), at the measured
     configuration (rad), as F_T: about the tool point, in W."""
@@ -90,7 +84,7 @@ def tool_wrench_W(arm, q_measured, wrench_S) -> np.ndarray:
 
 def static_torques(arm, q, F_T) -> np.ndarray:
     """τ(q) = g(q) − J_T(q)ᵀ·F_T (N·m): the torques that hold the push F_T (tool point, W) at q."""
-    return gravity_load(arm, q) - jacobian(arm, q).T @ F_T
+    return arm.gravity_torque_Nm(q) - jacobian(arm, q).T @ F_T
 
 
 def soft_min(r, sharpness: float) -> float:
@@ -119,19 +113,6 @@ def gate(m: float, comfortable: float, transition: float) -> float:
     """1 below comfortable − transition, 0 at and above comfortable, a cubic smoothstep between."""
     x = min(1.0, max(0.0, (comfortable - m) / transition))
     return x * x * (3.0 - 2.0 * x)
-
-
-def static_limit_N(arm, q, direction_W, point_T=None) -> float:
-    """The largest |F| ≥ 0 of a pure force along direction_W (unit, W) at the tool point whose
-    static torques g(q) − J_Tᵀ·F stay within the effort limits (0 if gravity alone exceeds them)."""
-    g = gravity_load(arm, q)
-    a = jacobian(arm, q)[3:].T @ np.asarray(direction_W, float)
-    limit = arm.effort_limit_Nm
-    if (np.abs(g) > limit).any():
-        return 0.0
-    with np.errstate(divide="ignore"):
-        bound = np.where(a > 0, (g + limit) / a, np.where(a < 0, (g - limit) / a, np.inf))
-    return float(bound.min())
 
 
 def margins_along(arm, q_rad, wrench_S, sharpness: float) -> np.ndarray:

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from kernel_drake.force_aware import margins_along, static_limit_N
+from kernel_drake.capacity import static_limit_N
+from kernel_drake.force_aware import margins_along
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.plots import TAB10, save
 from kernel_drake.pushes import push_direction_W
@@ -78,7 +79,7 @@ def evaluate(scenario, run, arm) -> dict:
     held_N = float(push_N[t < failed_at].max(initial=0.0))
     margin = margins_along(arm, run.q_rad[-1:], run.wrench_sensor[-1:], scenario.kernel.force_aware.softmin_sharpness)
     return {
-        "static_limit_start_N": static_limit_N(arm, run.q_rad[0], d),
+        "static_limit_start_N": static_limit_N(arm, run.q_rad[0], d, scenario.pushes[0].point_m),
         "peak_push_N": float(push_N.max()),
         "held": bool(failed_at == np.inf),
         "held_push_N": held_N,
@@ -87,7 +88,7 @@ def evaluate(scenario, run, arm) -> dict:
         "max_position_deviation_m": float(p.max()),
         "longest_saturation_s": saturation_s,
         "final_margin": float(margin[0]),
-        "static_limit_final_N": static_limit_N(arm, run.q_rad[-1], d),
+        "static_limit_final_N": static_limit_N(arm, run.q_rad[-1], d, scenario.pushes[0].point_m),
         "stopped_early": stop["reason"] if stop else None,
     }
 
@@ -96,7 +97,7 @@ def limits_along(scenario, run, arm, every: int = 10) -> tuple[np.ndarray, np.nd
     """(t, static limit (N) of the measured posture along the push) every `every` log samples."""
     d = push_direction_W(scenario.pushes[0])
     rows = range(0, len(run.t_s), every)
-    return run.t_s[::every], np.array([static_limit_N(arm, run.q_rad[i], d) for i in rows])
+    return run.t_s[::every], np.array([static_limit_N(arm, run.q_rad[i], d, scenario.pushes[0].point_m) for i in rows])
 
 
 def table(results: dict) -> str:

@@ -83,14 +83,6 @@ def _add_friction(builder, scenario, arm: Arm, q0, config, source: str):
     return friction
 
 
-def _initial_torque(model: Arm, q0, gravity_compensation: bool) -> np.ndarray:
-    """The servo's torque at the start, at rest: its model's weight (N·m)."""
-    if not gravity_compensation:
-        return np.zeros(model.n)
-    model.plant.SetPositions(model.context, q0)
-    return -model.plant.CalcGravityGeneralizedForces(model.context)
-
-
 def _check(scenario, arm: Arm, config: HardwareConfig, source: str) -> None:
     check_joint_lists(config, arm.n, source)
     unknown = unknown_links(arm, config.model_error)
@@ -123,9 +115,11 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str
         parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config, source)
     a = config.actuators
     if not a.is_ideal():
+        # The servo's torque at the start, at rest: its model's weight (N·m).
+        tau0 = parts.model.gravity_torque_Nm(q0) if scenario.servo.gravity_compensation else np.zeros(arm.n)
         drives = DriveDynamics(n=arm.n, period_s=T, delay_samples=a.delay_samples, time_constant_s=a.time_constant_s,
                                torque_resolution_Nm=a.torque_resolution_Nm,
-                               initial_torque_Nm=_initial_torque(parts.model, q0, scenario.servo.gravity_compensation))  # fmt: skip
+                               initial_torque_Nm=tau0)  # fmt: skip
         if a.delay_samples and config.sensor.latency_samples and scenario.sensor.period_s == T:
             drives = SampledHardware(drives=drives, sensor=_sensor_imperfections(scenario, config), period_s=T)
             parts.systems["sensor"] = builder.AddNamedSystem("hardware.sampled", drives)

@@ -29,7 +29,7 @@ def _polytope_extent_N(arm, q, directions):
     """pycapacity: the polytope of forces f the arm exerts, J_pᵀ f in [−τ_max − g, τ_max − g]
     (torque bounds shifted by gravity), and its extent along −d (a push F·d is resisted by f = −F·d):
     the ray from the origin against the polytope's half-spaces H f ≤ b."""
-    J, g, tau = capacity.push_jacobian_W(arm, q, POINT_M), capacity.gravity_torque_Nm(arm, q), arm.effort_limit_Nm
+    J, g, tau = capacity.push_jacobian_W(arm, q, POINT_M), arm.gravity_torque_Nm(q), arm.effort_limit_Nm
     polytope = force_polytope(J, tau - g, -tau - g)
     H, b = vertex_to_hspace(polytope.vertices)
     rays = H @ (-directions.T)  # facets × directions
@@ -50,14 +50,14 @@ def test_static_limit_equals_pycapacity_polytope_extent(name):
     )
     # One limit by hand: at F* one joint is exactly at its effort limit, none beyond.
     d = directions[0]
-    tau = capacity.gravity_torque_Nm(arm, q0) - capacity.push_jacobian_W(arm, q0, POINT_M).T @ d * ours[0]
+    tau = arm.gravity_torque_Nm(q0) - capacity.push_jacobian_W(arm, q0, POINT_M).T @ d * ours[0]
     margin = arm.effort_limit_Nm - np.abs(tau)
     assert margin.min() == pytest.approx(0.0, abs=1e-9) and (margin >= -1e-9).all(), margin
 
 
 def test_static_limit_is_zero_when_gravity_alone_exceeds_a_limit():
     arm, q0, _ = _arm("7")
-    g = capacity.gravity_torque_Nm(arm, q0)
+    g = arm.gravity_torque_Nm(q0)
     J = capacity.push_jacobian_W(arm, q0, POINT_M)
     weak = np.abs(g) * 0.5 + 1e-3  # every joint weaker than gravity's torque needs
     assert capacity.limits_from_terms(J, g, weak, np.eye(3)).tolist() == [0.0, 0.0, 0.0]

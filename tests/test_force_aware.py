@@ -8,14 +8,13 @@ import pytest
 from kernel_drake import force_aware_compare as compare
 from kernel_drake.apps import force_aware_push, run_scenario
 from kernel_drake.arm import load_arm
+from kernel_drake.capacity import static_limit_N
 from kernel_drake.data import DIAGRAMS_DIR, MODELS_DIR
 from kernel_drake.diagram import build_diagram, run_built, simulate
 from kernel_drake.force_aware import (
     ForceAwareConfig,
     ForceAwareKernelLaw,
-    gravity_load,
     margins_along,
-    static_limit_N,
     torque_margin,
 )
 from kernel_drake.force_aware_source import ForceAwareTrajectorySource
@@ -53,10 +52,10 @@ def test_the_static_limit_is_where_the_first_joint_reaches_its_effort_limit():
     arm = load_arm()
     scenario = load_scenario(SEVEN)
     q0, d = np.array(scenario.arm.q0_rad), push_direction_W(scenario.pushes[0])
-    limit = static_limit_N(arm, q0, d)
+    limit = static_limit_N(arm, q0, d, scenario.pushes[0].point_m)
     J_v = jacobian(arm, q0)[3:]
     for F, inside in ((limit * (1 - 1e-9), True), (limit * (1 + 1e-6), False)):
-        tau = gravity_load(arm, q0) - J_v.T @ (F * d)
+        tau = arm.gravity_torque_Nm(q0) - J_v.T @ (F * d)
         assert (np.abs(tau) <= arm.effort_limit_Nm).all() == inside, (F, tau / arm.effort_limit_Nm)
     # The shipped push is 1.5 × the start's limit, and the start holds its own weight comfortably.
     assert scenario.pushes[0].peak_N == pytest.approx(1.5 * limit, rel=2e-3)
@@ -79,7 +78,7 @@ def test_a_push_beyond_the_start_posture_is_held_by_self_motion_with_the_tool_st
     assert np.linalg.norm(run.position_error_m["theoretical"], axis=1).max() < 2e-4
     # It moved to a posture that holds the push: its static limit exceeds the peak push.
     d = push_direction_W(scenario.pushes[0])
-    assert static_limit_N(arm, run.q_rad[-1], d) > 1.2 * scenario.pushes[0].peak_N
+    assert static_limit_N(arm, run.q_rad[-1], d, scenario.pushes[0].point_m) > 1.2 * scenario.pushes[0].peak_N
     assert abs(run.q_rad[-1, 6] - run.q_rad[0, 6]) > 0.5
     # Holding still under the same push saturates and the tool leaves the criterion.
     still = simulate(compare.load_method(SEVEN, "holding_still"), source=str(SEVEN))
@@ -126,7 +125,7 @@ def test_the_8_joint_arm_follows_a_2d_gradient():
     independent = [arm.joint_index(j) for j in scenario.kernel.independent_joints]
     config = ForceAwareConfig()
     law = ForceAwareKernelLaw(arm, independent, [0.5, 0.5], config, min_singular_value=0.01)
-    F_T = np.r_[0.0, 0.0, 0.0, 1.2 * static_limit_N(arm, q0, d) * d]
+    F_T = np.r_[0.0, 0.0, 0.0, 1.2 * static_limit_N(arm, q0, d, scenario.pushes[0].point_m) * d]
     D, status, _ = law.direction(q0)
     assert status == HoldReason.MOVING and D.shape == (8, 2)
     # The gradient along the two kernel columns is the joint-space gradient projected on them.
