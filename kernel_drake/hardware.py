@@ -83,7 +83,7 @@ class FrictionConfig:
                         non_negative=True)  # fmt: skip
 
     def is_ideal(self) -> bool:
-        return not (any(self.coulomb_Nm) or any(self.viscous_Nm_s_per_rad))
+        return not (any(self.coulomb_Nm) or any(self.stribeck_Nm) or any(self.viscous_Nm_s_per_rad))
 
 
 @dataclass

@@ -340,3 +340,11 @@ def test_the_benchmark_report_has_the_hardware_section():
     text = hardware_benchmark.markdown_section(result)
     assert "## 10. Realistic hardware" in text and "| paper_frontal_push | 0.400 | 0.580 | 1.45× | 1.60× |" in text
     assert "1.45× against the goal ≤ 1.5×: met" in text and hardware_benchmark.markdown_section(None) == ""
+
+
+def test_a_stribeck_hump_alone_is_friction_in_the_diagram():
+    s = loads_scenario("hardware: {friction: {coulomb_Nm: [0, 0, 0, 0, 0, 0, 0], stribeck_Nm: [0.5, 0.5, 0.5, 0.2, 0.2, 0.1, 0.1]}}",
+                       source="<stribeck>")  # fmt: skip
+    assert not s.hardware.friction.is_ideal()
+    _, handles = build_diagram(s)
+    assert "friction" in handles.hardware.systems, "a breakaway torque without a Coulomb level is not left out"
