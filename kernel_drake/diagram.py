@@ -207,7 +207,7 @@ def _z_port(builder: DiagramBuilder, servo) -> OutputPort:
     return servo.GetOutputPort("z")
 
 
-def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W, monitors,
+def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W,
                  period_s: float) -> dict:  # fmt: skip
     """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
     the anchor at every anchor update's time, which a periodic sample sees just before the update
@@ -265,7 +265,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     reference_at = drilling["feed"].reference if drilling else None
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel, reference_at=reference_at)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
-                           push_W=push_W, monitors=monitors, period_s=scenario.log_period_s)  # fmt: skip
+                           push_W=push_W, period_s=scenario.log_period_s)  # fmt: skip
     if drilling:
         loggers["drilling"] = drilling["drilling_log"]  # Run.extra_logs["drilling"] (drilling.COLUMNS)
     extra = dict(drilling)

@@ -6,6 +6,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from kernel_drake.drilling import CuttingLaw
+from kernel_drake.plots import save
 
 LAYER_SHADES = {"cortical": "0.82", "cancellous": "0.93", "explicit": "0.88"}
 STYLES = ("-", "--", ":", "-.")  # lines that coincide (methods that hold alike) stay visible
@@ -40,7 +41,7 @@ def _depth_panels(results, scenario, path, panels, title) -> None:
     ax.set_xlim(-0.5, 1e3 * (scenario.drilling.stack_m + scenario.drilling.overtravel_m) + 0.5)
     np.atleast_1d(axes)[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.suptitle(title)
-    fig.savefig(path, dpi=110)
+    save(fig, path)
 
 
 def plot_forces(results, scenario, path, *, hardware="ideal") -> None:
@@ -72,7 +73,7 @@ def plot_breakthrough(results, path, *, hardware="ideal") -> None:
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_title(f"Breakthrough: the tip's lead over the commanded depth (negative: lag; {hardware} hardware)",
                  fontsize=10)  # fmt: skip
-    fig.savefig(path, dpi=110)
+    save(fig, path)
 
 
 def plot_drift(drift: dict, path) -> None:
@@ -87,4 +88,4 @@ def plot_drift(drift: dict, path) -> None:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title("The feed's orientation drift against T (planned anchors)")
-    fig.savefig(path, dpi=110)
+    save(fig, path)
