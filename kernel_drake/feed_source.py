@@ -119,6 +119,8 @@ class FeedTrajectorySource(KernelTrajectorySource):
         t = context.get_time()
         if t <= a.t_s:
             return None  # anchored at this instant already
+        if a.status in (HoldReason.SINGULAR, HoldReason.JOINT_LIMIT) and a.t_stop_s == 0.0:
+            return None  # stopped for good (the two returns below): it stays so, with its reason
         q_d, _ = self.desired(context)
         metrics = (a.sigma_min, a.kernel_dimension)
         if t - a.t_s >= a.t_stop_s:  # stopped short of a joint limit: stay there

@@ -2,6 +2,7 @@
 the real diagram, the feed's drift against T, and hostile drilling sections."""
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -16,6 +17,7 @@ from kernel_drake.drill_report import drill_metrics, drill_profile, feed_drift, 
 from kernel_drake.drilling import F_REF_M_PER_REV, MATERIALS, CuttingLaw, DrillingConfig, LayerConfig
 from kernel_drake.feed_source import ForceAwareFeedSource, feed_direction
 from kernel_drake.force_aware import tool_wrench_W
+from kernel_drake.kernel_law import HoldReason
 from kernel_drake.scenario import ScenarioError, loads_scenario
 from kernel_drake.sensibility import jacobian
 
@@ -247,3 +249,15 @@ def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path):
     blobs = b"".join(recording_blobs((out / "drill_kernel.html").read_text()))
     for path in (b"block/layer0/far", b"block/layer2/near", b"/bit", b"push"):
         assert path in blobs, path
+
+
+def test_a_feed_stopped_for_good_stays_stopped_with_its_reason():
+    _, handles = build_diagram(drill_scenario())
+    source = handles.source
+    context = source.CreateDefaultContext()
+    a = source.anchor(context)
+    stopped = dataclasses.replace(a, qdot_rad_per_s=np.zeros_like(a.qdot_rad_per_s), status=HoldReason.SINGULAR,
+                                  t_stop_s=0.0)  # fmt: skip
+    context.get_mutable_discrete_state(source._anchor).SetFromVector(stopped.to_vector())
+    context.SetTime(0.5)
+    assert source._next_anchor(context) is None, "a singular stop is not relabelled a joint-limit stop"
