@@ -37,6 +37,7 @@ class DriveDynamics(LeafSystem):
         self._decay = np.exp(-period_s / self._tc) if self._tc else 0.0  # over one period
         self._mean_weight = self._tc / period_s * (1.0 - self._decay)  # the start's weight in the mean
         tau0 = self.quantise(np.zeros(n) if initial_torque_Nm is None else np.asarray(initial_torque_Nm, float))
+        self._tau0 = tau0
         self._command_port = self.DeclareVectorInputPort("tau_command", n)
         if self._k:  # [τ_out at t_i, the last k commands, oldest first]
             self._work = self.DeclareDiscreteState(np.tile(tau0, self._k + 1))

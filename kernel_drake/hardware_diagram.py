@@ -4,7 +4,7 @@
     plant state --> JointFriction (compiled: C++) --> plant applied generalized force
     servo tau --> DriveDynamics --> plant actuation
     ForceSensorModel wrench --> SensorImperfections (+ RandomSource) --> servo
-    (delayed drives and a late sensor at the servo's period: both in one SampledHardware)
+    (delayed drives and a late sensor at the servo's period: both in one SampledHardware, all C++)
     servo's model: the plant, or `kernel_drake.model_error.model_arm`; payload: in the plant's context
 
 With an ideal `hardware:` section nothing is added: the ports are the plant's own, the model is
@@ -47,12 +47,11 @@ class HardwareParts:
         add_payload(arm, plant_context, self.config.model_error)
 
     def draw_noise(self, root_context, duration_s: float) -> None:
-        """The sensor's draws for a run of `duration_s` into SampledHardware's context (after
+        """The sensor's draws for a run of `duration_s` into SampledHardware's noise source (after
         Diagram.SetRandomContext; nothing to do without SampledHardware noise)."""
         sampled, source = self.systems.get("sensor"), self.systems.get("sensor.noise")
         if isinstance(sampled, SampledHardware) and sampled.random:
-            sampled.set_noise(sampled.GetMyMutableContextFromRoot(root_context), source,
-                              source.GetMyContextFromRoot(root_context), duration_s)  # fmt: skip
+            sampled.set_noise(source, source.GetMyContextFromRoot(root_context), duration_s)
 
 
 def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
@@ -122,6 +121,8 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str
                                initial_torque_Nm=tau0)  # fmt: skip
         if a.delay_samples and config.sensor.latency_samples and scenario.sensor.period_s == T:
             drives = SampledHardware(drives=drives, sensor=_sensor_imperfections(scenario, config), period_s=T)
+            if drives.random:  # the holder first: Drake seeds in order, and SampledHardware's AffineSystems draw too
+                parts.systems["sensor.noise"] = _noise_holder(builder, sampled=True, period_s=T)
             parts.systems["sensor"] = builder.AddNamedSystem("hardware.sampled", drives)
         else:
             builder.AddNamedSystem("hardware.drives", drives)
@@ -137,6 +138,13 @@ def _sensor_imperfections(scenario, config: HardwareConfig) -> SensorImperfectio
                                resolution=s.resolution)  # fmt: skip
 
 
+def _noise_holder(builder: DiagramBuilder, *, sampled: bool, period_s: float) -> RandomSource:
+    """The sensor's seeded RandomSource (12: drift then noise): sampled every `period_s`, or, for
+    SampledHardware (which draws its table from it before the run), never."""
+    return builder.AddNamedSystem("hardware.sensor.noise", RandomSource(
+        RandomDistribution.kGaussian, 12, sampling_interval_sec=HOLDER_PERIOD_S if sampled else period_s))  # fmt: skip
+
+
 def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: HardwareParts,
                              wrench: OutputPort) -> OutputPort:  # fmt: skip
     """The wrench the servo gets: `wrench` through `SensorImperfections` (unchanged when ideal)."""
@@ -148,12 +156,9 @@ def add_sensor_imperfections(*, builder: DiagramBuilder, scenario, parts: Hardwa
     if system is None:
         system = builder.AddNamedSystem("hardware.sensor", _sensor_imperfections(scenario, parts.config))
     builder.Connect(wrench, system.GetInputPort("wrench"))
-    if any(s.bias_drift_per_sqrt_s) or any(s.noise_std):
-        sampled = isinstance(system, SampledHardware)  # then the source only holds the seeded generator
-        noise = builder.AddNamedSystem("hardware.sensor.noise", RandomSource(
-            RandomDistribution.kGaussian, 12, sampling_interval_sec=HOLDER_PERIOD_S if sampled else period))  # fmt: skip
-        if not sampled:
-            builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
+    if (any(s.bias_drift_per_sqrt_s) or any(s.noise_std)) and not isinstance(system, SampledHardware):
+        noise = _noise_holder(builder, sampled=False, period_s=period)
+        builder.Connect(noise.get_output_port(), system.GetInputPort("noise"))
         parts.systems["sensor.noise"] = noise
     parts.systems["sensor"] = system
     return system.GetOutputPort("wrench_sensor")

@@ -1,28 +1,50 @@
-"""SampledHardware: the drives and the sensor imperfections in one discrete event per sample.
+"""SampledHardware: the delayed drives and the late sensor, sampled together, in C++.
 
-`DriveDynamics` (delay ≥ 1 sample) and `SensorImperfections` (latency ≥ 1 sample) are both
-discrete systems updated every servo period from t = 0; when the sensor samples at the servo's
-period, this one LeafSystem does both updates in a single Python event (each Python call costs
-~30 µs: it is what a realistic run pays for, `kernel_drake.hardware_benchmark`). The arithmetic is
-theirs (`DriveDynamics.step_delayed`, `SensorImperfections.step`): the outputs are the same,
-bit for bit, as with the two systems (`tests/test_sampled_hardware.py`).
+`DriveDynamics` (delay ≥ 1 sample) and `SensorImperfections` (latency ≥ 1 sample) are discrete
+systems updated every servo period from t = 0, in Python: ~35 µs an event, which was most of
+what a realistic run paid over an ideal one (`kernel_drake.hardware_benchmark`). When the
+sensor samples at the servo's period, this diagram does the same arithmetic with Drake's own
+systems, so no Python runs per sample:
+
+    tau_command --drives.quantiser--> drives (AffineSystem, period T) --> tau (n, N·m)
+    wrench, noise --> sensor (AffineSystem, period T) --sensor.quantiser--> wrench_sensor (6)
+
+The drive's lag (its mean over the period, and τ_out at the next sample) and the command delay
+line, and the sensor's drift, noise and latency line, are linear updates (`drive_lag`,
+`sensor_history`); the quantisers (`quantiser`, round(v) = floor(v + 1/2), the same as numpy's
+but at exact half steps) are SymbolicVectorSystems evaluated when their output is read, at the
+samples. The drive's state is kept relative to the start torque τ0, so the default (zero)
+state is the drives at rest holding τ0. The outputs equal `DriveDynamics.step_delayed`'s and
+`SensorImperfections.step`'s to rounding (`tests/test_sampled_hardware.py`).
 
 The sensor's unit Gaussian draws (drift, then noise) are those of a Drake `RandomSource` seeded by
 the scenario (`Diagram.SetRandomContext`), but that source's update is an unrestricted one (it
 copies the whole diagram state and invalidates every cache, every sample). So the source in the
-diagram only holds the seeded generator (it samples never: `HOLDER_PERIOD_S`), and before a run
-`noise_table` draws from a copy of its state, in C++, the numbers it would have given at
-t = 0, T, 2T, …; `set_noise` puts them in this system's context (an abstract parameter), read
-at each sample (at t_i the (i+1)-th: the source's update at t_i came before the discrete ones):
-the same numbers, no unrestricted update.
+diagram only holds the seeded generator (it samples never: `HOLDER_PERIOD_S`; it must come
+before this diagram in the builder, as Drake seeds in order and an AffineSystem draws too), and
+before a run `noise_table` draws from a copy of its state, in C++, the numbers it would have
+given at t = 0, T, 2T, …; `set_noise` puts them, scaled, in this diagram's `sensor.noise`
+TrajectorySource (a zero-order hold switching half a period before each sample; at t_i the
+(i+1)-th draw: the source's update at t_i came before the discrete ones). The table belongs to
+the system, not to a context: `kernel_drake.diagram.make_simulator` draws it for each simulator,
+so two simulators of one diagram alive at once share the last one's draws. Without `set_noise`
+the draws are zero; a run beyond the table keeps its last row.
 """
 
 import numpy as np
 from pydrake.common import RandomDistribution
-from pydrake.common.value import AbstractValue
+from pydrake.symbolic import MakeVectorVariable, floor
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput, RandomSource
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    AffineSystem,
+    LogVectorOutput,
+    Multiplexer,
+    RandomSource,
+    SymbolicVectorSystem,
+    TrajectorySource,
+)
+from pydrake.trajectories import PiecewisePolynomial
 
 from kernel_drake.actuators import DriveDynamics
 from kernel_drake.sensor_imperfections import SensorImperfections
@@ -45,61 +67,102 @@ def noise_table(source: RandomSource, source_context, *, period_s: float, sample
     return log.FindLog(simulator.get_context()).data().T[:samples].copy()
 
 
-def _initial(system: LeafSystem) -> list[np.ndarray]:
-    context = system.CreateDefaultContext()
-    return [context.get_discrete_state(i).get_value().copy() for i in range(context.num_discrete_state_groups())]
+def quantiser(steps) -> SymbolicVectorSystem:
+    """y = Q(u) elementwise, u rounded to the multiples of `steps` (a step 0: u itself), as round(v)
+    = floor(v + 1/2) (the same as numpy's but at exact half steps); C++, evaluated when read. One
+    dummy continuous state of zero derivative (Drake asks every leaf of a continuous diagram for
+    derivatives; a SymbolicVectorSystem without dynamics refuses)."""
+    u, dummy = MakeVectorVariable(len(steps), "u"), MakeVectorVariable(1, "unused")
+    y = [floor(v / s + 0.5) * s if s > 0 else v for v, s in zip(u, steps)]
+    return SymbolicVectorSystem(state=dummy, input=u, dynamics=[0.0 * dummy[0]], output=y)
 
 
-class SampledHardware(LeafSystem):
-    """Inputs `tau_command` (n, N·m), `wrench` (6, from the sensor model); with drift or noise, the
-    parameter `noise` (samples × 12, the scaled draws, `set_noise`); outputs `tau` (n, N·m, the drives' torque) and `wrench_sensor`
-    (6: torque N·m, force N, in S), both discrete states."""
+def _shift(blocks: int, size: int) -> np.ndarray:
+    """The matrix taking [h_1 … h_blocks] (each `size`) to [h_2 … h_blocks, 0]."""
+    return np.eye(blocks * size, k=size)
+
+
+def drive_lag(drives: DriveDynamics, period_s: float) -> AffineSystem:
+    """`DriveDynamics.step_delayed` as a discrete AffineSystem: input the quantised command (n),
+    state [τ_out(t_i), the last k commands, the period's mean torque] relative to the start torque
+    τ0 (so the default state, zero, is the drives at rest holding τ0), output the mean torque (n)."""
+    n, k, w, decay = drives._n, drives._k, drives._mean_weight, drives._decay
+    size = n * (k + 2)
+    A, B = np.zeros((size, size)), np.zeros((size, n))
+    buffer = slice(n, n * (k + 1))
+    A[buffer, buffer] = _shift(k, n)  # the commands move up one place, the new one enters last
+    B[n * k : n * (k + 1)] = np.eye(n)
+    target_A, target_B = A[n : 2 * n].copy(), B[n : 2 * n].copy()  # the oldest command after the shift
+    for row, weight in ((slice(0, n), decay), (slice(n * (k + 1), size), w)):
+        A[row, :n] = weight * np.eye(n)
+        A[row] += (1.0 - weight) * target_A
+        B[row] = (1.0 - weight) * target_B
+    c = np.tile(drives._tau0, k + 2)
+    C = np.zeros((n, size))
+    C[:, n * (k + 1) :] = np.eye(n)
+    return AffineSystem(A, B, A @ c - c, C, np.zeros((n, n)), drives._tau0, period_s)
+
+
+def sensor_history(sensor: SensorImperfections, period_s: float) -> AffineSystem:
+    """`SensorImperfections.step` (latency k ≥ 1, before quantising) as a discrete AffineSystem: input
+    [the sensor model's reading (6), the scaled draws (12)], state [drift, noise, the last k
+    readings], output the reading k periods old (6)."""
+    k = sensor._k
+    size = 12 + 6 * k
+    A, B = np.zeros((size, size)), np.zeros((size, 18))
+    A[:6, :6] = np.eye(6)  # d_i = d_(i-1) + σ_d·√T·w_i
+    B[:6, 6:12] = np.eye(6)
+    B[6:12, 12:18] = np.eye(6)  # this period's σ_n·n_i
+    A[12:, 12:] = _shift(k, 6)
+    entering = slice(12 + 6 * (k - 1), size)  # r = reading + d + noise of the period that ends now
+    B[entering, :6] = np.eye(6)
+    A[entering, :12] = np.hstack([np.eye(6), np.eye(6)])
+    C = np.zeros((6, size))
+    C[:, 12:18] = np.eye(6)
+    return AffineSystem(A, B, np.zeros(size), C, np.zeros((6, 18)), np.zeros(6), period_s)
+
+
+class SampledHardware(Diagram):
+    """Inputs `tau_command` (n, N·m), `wrench` (6, from the sensor model); outputs `tau` (n, N·m,
+    the drives' torque) and `wrench_sensor` (6: torque N·m, force N, in S), both held over the period."""
 
     def __init__(self, *, drives: DriveDynamics, sensor: SensorImperfections, period_s: float):
         super().__init__()
         if not (drives._k and sensor._k):
             raise ValueError("SampledHardware needs a drive delay and a sensor latency of at least one sample")
-        self._drives, self._sensor = drives, sensor
-        drive_work, drive_out = _initial(drives)
-        sensor_work, sensor_out = _initial(sensor)
-        self._command_port = self.DeclareVectorInputPort("tau_command", drive_out.size)
-        self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
-        self._period_s = period_s
-        self._noise = self.DeclareAbstractParameter(AbstractValue.Make(np.zeros((0, 12)))) if sensor._random else None
-        self._drive_work = self.DeclareDiscreteState(drive_work)
-        self._tau = self.DeclareDiscreteState(drive_out)
-        self._sensor_work = self.DeclareDiscreteState(sensor_work)
-        self._wrench = self.DeclareDiscreteState(sensor_out)
-        self.DeclareStateOutputPort("tau", self._tau)
-        self.DeclareStateOutputPort("wrench_sensor", self._wrench)
-        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
-
-    def _sample(self, context, discrete_state):
-        state = context.get_discrete_state()
-        tau, drive_work = self._drives.step_delayed(state.get_value(self._drive_work),
-                                                    self._command_port.Eval(context))  # fmt: skip
-        noise = None
-        if self._noise is not None:
-            # Drake applies unrestricted updates before discrete ones: at t_i the source had drawn its (i+1)-th.
-            table = context.get_abstract_parameter(self._noise).get_value()
-            i = round(context.get_time() / self._period_s) + 1
-            if i >= len(table):
-                raise RuntimeError(f"hardware.sampled: no sensor noise drawn for t = {context.get_time():g} s "
-                                   "(set_noise before the run, for its duration)")  # fmt: skip
-            noise = table[i]
-        wrench, sensor_work = self._sensor.step(state.get_value(self._sensor_work), self._wrench_port.Eval(context),
-                                                noise)  # fmt: skip
-        discrete_state.set_value(self._drive_work, drive_work)
-        discrete_state.set_value(self._tau, tau)
-        discrete_state.set_value(self._sensor_work, sensor_work)
-        discrete_state.set_value(self._wrench, wrench)
+        self._sensor, self._period_s = sensor, period_s
+        builder = DiagramBuilder()
+        lag = builder.AddNamedSystem("drives", drive_lag(drives, period_s))
+        command = lag.get_input_port()
+        if drives._resolution is not None:
+            command = builder.AddNamedSystem("drives.quantiser", quantiser(drives._resolution)).get_input_port()
+            builder.Connect(command.get_system().get_output_port(), lag.get_input_port())
+        history = builder.AddNamedSystem("sensor", sensor_history(sensor, period_s))
+        join = builder.AddNamedSystem("sensor.inputs", Multiplexer([6, 12]))
+        self._noise = builder.AddNamedSystem("sensor.noise", TrajectorySource(PiecewisePolynomial(np.zeros((12, 1)))))
+        builder.Connect(self._noise.get_output_port(), join.get_input_port(1))
+        builder.Connect(join.get_output_port(), history.get_input_port())
+        reading = history.get_output_port()
+        if sensor._resolution is not None:
+            quantise = builder.AddNamedSystem("sensor.quantiser", quantiser(sensor._resolution))
+            builder.Connect(reading, quantise.get_input_port())
+            reading = quantise.get_output_port()
+        builder.ExportInput(command, "tau_command")
+        builder.ExportInput(join.get_input_port(0), "wrench")
+        builder.ExportOutput(lag.get_output_port(), "tau")
+        builder.ExportOutput(reading, "wrench_sensor")
+        builder.BuildInto(self)
 
     @property
     def random(self) -> bool:
-        return self._noise is not None
+        return self._sensor._random
 
-    def set_noise(self, context, source: RandomSource, source_context, duration_s: float) -> None:
-        """The draws of `source` (seeded in `source_context`) over `duration_s` into `context` (this system's)."""
-        samples = int(np.floor(duration_s / self._period_s + 1e-9)) + 2
-        table = noise_table(source, source_context, period_s=self._period_s, samples=samples)
-        context.get_mutable_abstract_parameter(self._noise).set_value(self._sensor.scaled(table))
+    def set_noise(self, source: RandomSource, source_context, duration_s: float) -> None:
+        """The scaled draws of `source` (seeded in `source_context`) over `duration_s` into the
+        `noise` source: at t_i = i·T the (i+1)-th draw (module docstring)."""
+        T = self._period_s
+        samples = int(np.floor(duration_s / T + 1e-9)) + 2  # t_0 … t_M, M = floor(duration / T), and one more
+        table = self._sensor.scaled(noise_table(source, source_context, period_s=T, samples=samples))
+        held = np.vstack([table[1:], table[-1:]])  # at t_i the (i+1)-th; the last break's column is unused
+        breaks = (np.arange(samples) - 0.5) * T
+        self._noise.UpdateTrajectory(PiecewisePolynomial.ZeroOrderHold(breaks, held.T))

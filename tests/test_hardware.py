@@ -209,7 +209,7 @@ def test_the_ideal_section_adds_nothing_and_the_profile_adds_every_part():
     ideal, _ = build_diagram(_scenario(PUSH))
     real, handles = build_diagram(_scenario(PUSH, ["hardware.profile=realistic", "hardware.seed=7"]))
     names = {s.get_name() for s in real.GetSystems()} - {s.get_name() for s in ideal.GetSystems()}
-    # The delayed drives and the late sensor share one event per sample (SampledHardware).
+    # The delayed drives and the late sensor are one diagram of Drake systems (SampledHardware, C++).
     assert names == {"hardware.encoders", "hardware.encoders.join", "hardware.encoders.hold", "hardware.friction",
                      "hardware.sampled", "hardware.sensor.noise"}, names  # fmt: skip
     assert handles.hardware.model is not handles.arm and handles.hardware.config.model_error.payload_kg > 0

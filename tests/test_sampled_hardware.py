@@ -1,6 +1,6 @@
-"""SampledHardware: the delayed drives and the late sensor in one event give, bit for bit, what the
-two systems of their own give, with the sensor's draws of a RandomSource taken before the run
-(`kernel_drake.sampled_hardware`)."""
+"""SampledHardware: the delayed drives and the late sensor in one compiled update give, to rounding,
+what the two Python systems of their own give, with the sensor's draws of a RandomSource taken
+before the run (`kernel_drake.sampled_hardware`)."""
 
 import numpy as np
 from pydrake.common import RandomDistribution
@@ -45,7 +45,7 @@ def test_one_event_gives_what_the_drives_and_the_sensor_of_their_own_give():
     builder.Connect(source.get_output_port(), sensor.GetInputPort("noise"))  # merged: the draws, before the run
     simulator = Simulator(builder.Build())
     root = simulator.get_mutable_context()
-    merged.set_noise(merged.GetMyMutableContextFromRoot(root), source, source.GetMyContextFromRoot(root), 0.06)
+    merged.set_noise(source, source.GetMyContextFromRoot(root), 0.06)
     rows = []
     for t in np.arange(1, 60) * T + 0.4 * T:
         simulator.AdvanceTo(t)
@@ -55,5 +55,10 @@ def test_one_event_gives_what_the_drives_and_the_sensor_of_their_own_give():
                                   (merged, "wrench_sensor"))])  # fmt: skip
     tau, tau_merged, reading, reading_merged = (np.array(x) for x in zip(*rows))
     assert np.abs(tau).max() > 0.5 and np.ptp(reading) > 0.5, "the inputs should move the outputs"
-    np.testing.assert_array_equal(tau_merged, tau, err_msg="the drives' torque differs in SampledHardware")
-    np.testing.assert_array_equal(reading_merged, reading, err_msg="the sensor's reading differs in SampledHardware")
+    # The same arithmetic as expressions: equal to rounding (a quantisation step is 0.01 or 0.05, so a
+    # flipped rounding would show as a difference of a whole step).
+    np.testing.assert_allclose(
+        tau_merged, tau, rtol=0, atol=1e-12, err_msg="the drives' torque differs in SampledHardware"
+    )
+    np.testing.assert_allclose(reading_merged, reading, rtol=0, atol=1e-12,
+                               err_msg="the sensor's reading differs in SampledHardware")  # fmt: skip
