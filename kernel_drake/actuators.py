@@ -21,6 +21,8 @@ torque at the start: the arm is at rest, its weight held).
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from kernel_drake.quantisation import resolution_or_none
+
 
 class DriveDynamics(LeafSystem):
     """Input `tau_command` (n, N·m); output `tau` (n, N·m), the torque the drives apply."""
@@ -29,11 +31,7 @@ class DriveDynamics(LeafSystem):
                  torque_resolution_Nm=(), initial_torque_Nm=None):  # fmt: skip
         super().__init__()
         self._n, self._k, self._tc, self._T = n, int(delay_samples), float(time_constant_s), period_s
-        self._resolution = np.asarray(torque_resolution_Nm, float) if len(torque_resolution_Nm) else None
-        if self._resolution is not None:
-            self._quantised = self._resolution > 0
-            self._steps = np.where(self._quantised, self._resolution, 1.0)
-            self._all_quantised = bool(np.all(self._quantised))
+        self._resolution = resolution_or_none(torque_resolution_Nm)
         self._decay = np.exp(-period_s / self._tc) if self._tc else 0.0  # over one period
         self._mean_weight = self._tc / period_s * (1.0 - self._decay)  # the start's weight in the mean
         tau0 = self.quantise(np.zeros(n) if initial_torque_Nm is None else np.asarray(initial_torque_Nm, float))
@@ -51,11 +49,7 @@ class DriveDynamics(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
     def quantise(self, tau: np.ndarray) -> np.ndarray:
-        if self._resolution is None:
-            return tau
-        if self._all_quantised:
-            return np.round(tau / self._steps) * self._steps
-        return np.where(self._quantised, np.round(tau / self._steps) * self._steps, tau)
+        return tau if self._resolution is None else self._resolution.quantise(tau)
 
     def _lagged(self, start, target, elapsed_s: float) -> np.ndarray:
         if self._tc == 0.0:

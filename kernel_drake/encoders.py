@@ -10,9 +10,11 @@ and the difference to those of t_{i−1} (no extra sample of delay).
 """
 
 import numpy as np
-from pydrake.symbolic import MakeVectorVariable, Variable, floor, if_then_else
+from pydrake.symbolic import MakeVectorVariable, Variable, if_then_else
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem, ZeroOrderHold
+
+from kernel_drake.quantisation import Resolution
 
 
 def compiled(*, counts_per_revolution, period_s: float) -> SymbolicVectorSystem:
@@ -20,11 +22,10 @@ def compiled(*, counts_per_revolution, period_s: float) -> SymbolicVectorSystem:
     [x (2n), x held at the last sample (2n)], output `x_measured` (2n). round(y) is floor(y + 1/2)
     (the same but at exact half counts); one dummy continuous state of zero derivative (Drake asks
     every leaf of a continuous diagram for derivatives, a SymbolicVectorSystem without dynamics refuses)."""
-    step = 2.0 * np.pi / np.asarray(counts_per_revolution, float)
-    n = step.size
+    counts = Resolution(2.0 * np.pi / np.asarray(counts_per_revolution, float))
+    n = counts.steps.size
     t, u, dummy = Variable("t"), MakeVectorVariable(4 * n, "u"), MakeVectorVariable(1, "unused")
-    q = [floor(u[j] / step[j] + 0.5) * step[j] for j in range(n)]
-    previous = [floor(u[2 * n + j] / step[j] + 0.5) * step[j] for j in range(n)]
+    q, previous = counts.expressions(u[:n]), counts.expressions(u[2 * n : 3 * n])
     v = [if_then_else(t > 0.0, (q[j] - previous[j]) / period_s, 0.0 * u[j]) for j in range(n)]
     return SymbolicVectorSystem(time=t, state=dummy, input=u, dynamics=[0.0 * dummy[0]], output=q + v)
 

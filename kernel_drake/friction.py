@@ -1,7 +1,7 @@
 """JointFriction: Coulomb + Stribeck + viscous friction in the joints, as a generalized force.
 
-MultibodyPlant models no joint dry friction (Drake issue 18932), so this LeafSystem reads the
-plant state and its output is wired to the plant's applied generalized force input:
+MultibodyPlant models no joint dry friction (Drake issue 18932), so a system reads the plant
+state and its output is wired to the plant's applied generalized force input:
 
     τ_f,j = −(F_c,j + F_s,j·exp(−(q̇_j/v_s)²))·tanh(q̇_j/ε_j) − b_j·q̇_j        (N·m, joint side)
 
@@ -19,7 +19,6 @@ equal to `JointFriction.torque` to rounding, ~1e-15 N·m: `tests/test_hardware.p
 
 import numpy as np
 from pydrake.symbolic import MakeVectorVariable, exp, tanh
-from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import SymbolicVectorSystem
 
 SLOPE_STEP_FRACTION = 0.5  # h · slope / inertia of the auto-chosen ε
@@ -40,12 +39,12 @@ def stiffness_ratio(breakaway_Nm, smoothing, viscous, mass_matrix, step_s: float
     return float(step_s * np.max(np.abs(np.linalg.eigvals(np.linalg.solve(mass_matrix, D)))))
 
 
-class JointFriction(LeafSystem):
-    """Input `x` (2n: q rad, q̇ rad/s, the plant state); output `tau_friction` (n, N·m)."""
+class JointFriction:
+    """The friction law's coefficients per joint (N·m, N·m·s/rad, rad/s) and `torque`; in the
+    diagram it runs as `compiled(friction)`."""
 
     def __init__(self, *, coulomb_Nm, stribeck_Nm, stribeck_velocity_rad_per_s: float, viscous_Nm_s_per_rad,
                  smoothing_rad_per_s):  # fmt: skip
-        super().__init__()
         self._Fc = np.asarray(coulomb_Nm, float)
         n = self._Fc.size
         self._n = n
@@ -53,19 +52,14 @@ class JointFriction(LeafSystem):
         self._b = np.asarray(viscous_Nm_s_per_rad, float) if len(viscous_Nm_s_per_rad) else np.zeros(n)
         self._vs = float(stribeck_velocity_rad_per_s)
         self._eps = np.asarray(smoothing_rad_per_s, float) * np.ones(n)
-        # Terms whose coefficients are all zero are skipped (this runs at every derivative evaluation).
+        # Terms whose coefficients are all zero are left out of the expression.
         self._stribeck, self._viscous = bool(np.any(self._Fs)), bool(np.any(self._b))
-        self._x_port = self.DeclareVectorInputPort("x", 2 * n)
-        self.DeclareVectorOutputPort("tau_friction", n, self._calc, prerequisites_of_calc={self._x_port.ticket()})
 
     def torque(self, v: np.ndarray) -> np.ndarray:
         """τ_f (N·m) at joint velocities v (rad/s)."""
         level = self._Fc + self._Fs * np.exp(-((v / self._vs) ** 2)) if self._stribeck else self._Fc
         tau = -level * np.tanh(v / self._eps)
         return tau - self._b * v if self._viscous else tau
-
-    def _calc(self, context, output):
-        output.SetFromVector(self.torque(self._x_port.Eval(context)[self._n :]))
 
 
 def compiled(friction: JointFriction) -> SymbolicVectorSystem:

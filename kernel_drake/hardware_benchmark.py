@@ -1,32 +1,21 @@
 """The cost of realistic hardware: an ideal and a `hardware: {profile: realistic}` run side by side.
 
 For each paper push experiment, the ideal and the realistic diagram are built once and simulated
-`reps` times each, alternately (so the machine's load falls on both alike); the ratio of the
-median simulation times is the cost of the imperfections (goal: at most `MAX_RATIO`). Both the
-wall time and this process's CPU time are kept: on a loaded machine the CPU time's ratio is the
-steadier one.
+`reps` times each after a warm-up, alternately (`kernel_drake.profiling.timed_side_by_side`, so
+the machine's load falls on both alike); the ratio of the median simulation times is the cost
+of the imperfections (goal: at most `MAX_RATIO`). Both the wall time and this process's CPU time
+are kept: on a loaded machine the CPU time's ratio is the steadier one.
 """
-
-import statistics
-import time
 
 from kernel_drake.arm import quiet_continuous_joint_limits
 from kernel_drake.diagram import build_diagram, make_simulator
 from kernel_drake.hardware_prediction import PUSH_EXPERIMENTS
 from kernel_drake.paper import scenario_path
+from kernel_drake.profiling import timed_side_by_side
 from kernel_drake.report import markdown_table
 from kernel_drake.scenario import load_scenario
 
 MAX_RATIO = 1.5
-
-
-def _simulate_s(scenario, diagram, handles) -> tuple[float, float]:
-    """(wall s, CPU s) of one run of a built diagram."""
-    simulator = make_simulator(scenario, diagram, handles)
-    wall, cpu = time.perf_counter(), time.process_time()
-    with quiet_continuous_joint_limits():
-        simulator.AdvanceTo(scenario.duration_s)
-    return time.perf_counter() - wall, time.process_time() - cpu
 
 
 def bench_hardware(*, reps: int = 3, seed: int = 0, log=print) -> dict:
@@ -36,18 +25,19 @@ def bench_hardware(*, reps: int = 3, seed: int = 0, log=print) -> dict:
         path = scenario_path(name)
         ideal = load_scenario(path)
         real = load_scenario(path, overrides=["hardware.profile=realistic", f"hardware.seed={seed}"])
-        built = {label: (s, *build_diagram(s, source=name)) for label, s in (("ideal", ideal), ("realistic", real))}
-        walls = {label: [] for label in built}
-        for _ in range(reps):
-            for label, args in built.items():
-                walls[label].append(_simulate_s(*args))
-        med = {label: [statistics.median(x) for x in zip(*w)] for label, w in walls.items()}
-        rows[name] = {"ideal_wall_s": med["ideal"][0], "realistic_wall_s": med["realistic"][0],
-                      "ideal_cpu_s": med["ideal"][1], "realistic_cpu_s": med["realistic"][1],
-                      "wall_ratio": med["realistic"][0] / med["ideal"][0],
-                      "ratio": med["realistic"][1] / med["ideal"][1]}  # fmt: skip
-        log(f"  {name}: CPU ideal {med['ideal'][1]:.3f} s, realistic {med['realistic'][1]:.3f} s, "
-            f"{rows[name]['ratio']:.2f}× (wall {rows[name]['wall_ratio']:.2f}×)")  # fmt: skip
+        makes = {}
+        for label, scenario in (("ideal", ideal), ("realistic", real)):
+            diagram, handles = build_diagram(scenario, source=name)
+            makes[label] = lambda s=scenario, d=diagram, h=handles: make_simulator(s, d, h)
+        with quiet_continuous_joint_limits():
+            t = timed_side_by_side(makes, ideal.duration_s, reps)
+        rows[name] = {"ideal_wall_s": t["ideal"]["wall_s_median"], "realistic_wall_s": t["realistic"]["wall_s_median"],
+                      "ideal_cpu_s": t["ideal"]["cpu_s_median"], "realistic_cpu_s": t["realistic"]["cpu_s_median"],
+                      "wall_ratio": t["realistic"]["wall_s_median"] / t["ideal"]["wall_s_median"],
+                      "ratio": t["realistic"]["cpu_s_median"] / t["ideal"]["cpu_s_median"]}  # fmt: skip
+        r = rows[name]
+        log(f"  {name}: CPU ideal {r['ideal_cpu_s']:.3f} s, realistic {r['realistic_cpu_s']:.3f} s, "
+            f"{r['ratio']:.2f}× (wall {r['wall_ratio']:.2f}×)")  # fmt: skip
     worst = max(r["ratio"] for r in rows.values())
     return {
         "reps": reps,

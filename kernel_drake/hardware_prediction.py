@@ -135,15 +135,6 @@ def attach(rows: list[dict], prediction: dict | None) -> list[dict]:
     return rows
 
 
-def _fmt(value, unit: str) -> str:
-    return "–" if value is None else (f"{value:.4f}" if unit == "rad" else f"{value:.2f}")
-
-
-def band(row: dict) -> str:
-    """ "median [p05–p95], paper inside|outside" of a row with a prediction."""
-    return paper.realistic_band(row)
-
-
 def markdown(rows: list[dict], prediction: dict | None) -> str:
     """The summary's section on the realistic-hardware prediction (or why there is none)."""
     if prediction is None:
@@ -152,7 +143,7 @@ def markdown(rows: list[dict], prediction: dict | None) -> str:
     stale = "" if prediction.get("profile_sha256") == profile_sha256() else (
         "\n\n**Stale**: the cache was computed with another version of kernel_drake/hardware_profile.py.")  # fmt: skip
     lines = [f"* **{r['experiment']}, {r['quantity']}**: paper {r['paper_text']} {r['unit']}, realistic "
-             f"{band(r)} the 5–95 % band" for r in rows if "realistic_median" in r]  # fmt: skip
+             f"{paper.realistic_band(r)} the 5–95 % band" for r in rows if "realistic_median" in r]  # fmt: skip
     head = (f"## Realistic hardware\n\nThe column \"{paper.REALISTIC_COLUMN}\": {prediction['draws']} seeded draws of "
             "`hardware: {profile: realistic}` per push experiment (models/README.md gives each magnitude and its "
             "source; they were fixed before this comparison), cached by scripts/predict_hardware.py in "
@@ -210,8 +201,10 @@ def ablation_table(prediction: dict) -> str:
         for i, r in enumerate(e["rows"]):
             cells = []
             for part in prediction["parts"]:
-                cells.append(_fmt(e["ablation"][part][i], r["unit"]))
-                cells += [_fmt(e["scaled"][f"{s:g}"][part][i], r["unit"]) for s in prediction["scales"]]
-            body.append((experiment, r["quantity"], f"{r['paper']:g}", _fmt(r["median"], r["unit"]), *cells))
+                cells.append(paper.format_value(e["ablation"][part][i], r["unit"]))
+                cells += [paper.format_value(e["scaled"][f"{s:g}"][part][i], r["unit"]) for s in prediction["scales"]]
+            body.append(
+                (experiment, r["quantity"], f"{r['paper']:g}", paper.format_value(r["median"], r["unit"]), *cells)
+            )
     return "One imperfection at a time (median of the seeds), at its profile magnitude and scaled:\n\n" + (
         report.markdown_table(headers, body))  # fmt: skip

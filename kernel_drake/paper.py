@@ -175,8 +175,9 @@ def compare(summaries: dict) -> list[dict]:
     return rows
 
 
-def _fmt(value: float, unit: str) -> str:
-    return f"{value:.4f}" if unit == "rad" else f"{value:.2f}"
+def format_value(value: float | None, unit: str) -> str:
+    """A compared value as the tables print it: 4 decimals in rad, 2 otherwise; "–" for none."""
+    return "–" if value is None else (f"{value:.4f}" if unit == "rad" else f"{value:.2f}")
 
 
 def markdown_table(rows: list[dict]) -> str:
@@ -192,7 +193,7 @@ def markdown_table(rows: list[dict]) -> str:
                 r["quantity"],
                 r["unit"],
                 r["paper_text"],
-                _fmt(r["ours"], r["unit"]),
+                format_value(r["ours"], r["unit"]),
                 f"{r['ratio']:.2f}",
                 r["kind"],
             )
@@ -211,7 +212,7 @@ def realistic_band(row: dict) -> str:
         return "–"
     u = row["unit"]
     inside = "inside" if row["paper_inside_band"] else "outside"
-    return f"{_fmt(row['realistic_median'], u)} [{_fmt(row['realistic_p05'], u)}–{_fmt(row['realistic_p95'], u)}], paper {inside}"
+    return f"{format_value(row['realistic_median'], u)} [{format_value(row['realistic_p05'], u)}–{format_value(row['realistic_p95'], u)}], paper {inside}"
 
 
 def _experiments_table(summaries: dict) -> str:

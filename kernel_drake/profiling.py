@@ -89,23 +89,8 @@ def integrator_stats(simulator) -> dict:
 
 def timed_runs(make, duration_s, reps, after=None) -> dict:
     """One warm-up then `reps` timed runs of fresh simulators from `make()` (each with
-    `after(simulator)`, if given, in its time); median and all."""
-    simulator = make()
-    advance(simulator, duration_s, after)
-    walls = []
-    for _ in range(reps):
-        simulator = make()
-        walls.append(advance(simulator, duration_s, after))
-    median = float(np.median(walls))
-    return {
-        "wall_s_median": median,
-        "wall_s_min": float(min(walls)),
-        "wall_s_runs": walls,
-        "real_time_factor": duration_s / median,
-        "timed_runs": reps,
-        "warmup_runs": 1,
-        **integrator_stats(simulator),
-    }
+    `after(simulator)`, if given, in its time); median and all (`timed_side_by_side` of one)."""
+    return timed_side_by_side({"run": make}, duration_s, reps, {"run": after})["run"]
 
 
 def timed_side_by_side(makes: dict, duration_s, reps, afters=None) -> dict:

@@ -11,9 +11,9 @@ systems, so no Python runs per sample:
 
 The drive's lag (its mean over the period, and τ_out at the next sample) and the command delay
 line, and the sensor's drift, noise and latency line, are linear updates (`drive_lag`,
-`sensor_history`); the quantisers (`quantiser`, round(v) = floor(v + 1/2), the same as numpy's
-but at exact half steps) are SymbolicVectorSystems evaluated when their output is read, at the
-samples. The drive's state is kept relative to the start torque τ0, so the default (zero)
+`sensor_history`); the quantisers (`kernel_drake.quantisation.quantiser`: round(v) = floor(v + 1/2),
+the same as numpy's but at exact half steps) are SymbolicVectorSystems evaluated when their output
+is read, at the samples. The drive's state is kept relative to the start torque τ0, so the default (zero)
 state is the drives at rest holding τ0. The outputs equal `DriveDynamics.step_delayed`'s and
 `SensorImperfections.step`'s to rounding (`tests/test_sampled_hardware.py`).
 
@@ -33,7 +33,6 @@ the draws are zero; a run beyond the table keeps its last row.
 
 import numpy as np
 from pydrake.common import RandomDistribution
-from pydrake.symbolic import MakeVectorVariable, floor
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
@@ -41,12 +40,12 @@ from pydrake.systems.primitives import (
     LogVectorOutput,
     Multiplexer,
     RandomSource,
-    SymbolicVectorSystem,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
 
 from kernel_drake.actuators import DriveDynamics
+from kernel_drake.quantisation import quantiser
 from kernel_drake.sensor_imperfections import SensorImperfections
 
 HOLDER_PERIOD_S = 1e9  # the period of the RandomSource that only holds the seeded generator
@@ -65,16 +64,6 @@ def noise_table(source: RandomSource, source_context, *, period_s: float, sample
     context.SetDiscreteState(source_context.get_discrete_state_vector().get_value())
     simulator.AdvanceTo((samples - 1) * period_s)  # the log at t_i: the value the events at t_i see
     return log.FindLog(simulator.get_context()).data().T[:samples].copy()
-
-
-def quantiser(steps) -> SymbolicVectorSystem:
-    """y = Q(u) elementwise, u rounded to the multiples of `steps` (a step 0: u itself), as round(v)
-    = floor(v + 1/2) (the same as numpy's but at exact half steps); C++, evaluated when read. One
-    dummy continuous state of zero derivative (Drake asks every leaf of a continuous diagram for
-    derivatives; a SymbolicVectorSystem without dynamics refuses)."""
-    u, dummy = MakeVectorVariable(len(steps), "u"), MakeVectorVariable(1, "unused")
-    y = [floor(v / s + 0.5) * s if s > 0 else v for v, s in zip(u, steps)]
-    return SymbolicVectorSystem(state=dummy, input=u, dynamics=[0.0 * dummy[0]], output=y)
 
 
 def _shift(blocks: int, size: int) -> np.ndarray:

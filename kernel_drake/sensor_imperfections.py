@@ -18,6 +18,8 @@ Python call between samples). Output before any reading: zero (tared, at rest).
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from kernel_drake.quantisation import resolution_or_none
+
 
 class SensorImperfections(LeafSystem):
     """Inputs `wrench` (6, from the sensor model) and, with drift or noise, `noise` (12, unit
@@ -30,11 +32,7 @@ class SensorImperfections(LeafSystem):
         drift = np.asarray(bias_drift_per_sqrt_s, float) * np.sqrt(period_s) if len(bias_drift_per_sqrt_s) else 0.0
         noise = np.asarray(noise_std, float) if len(noise_std) else 0.0
         self._scale = np.concatenate([np.zeros(6) + drift, np.zeros(6) + noise])  # of w, n
-        self._resolution = np.asarray(resolution, float) if len(resolution) else None
-        if self._resolution is not None:
-            self._quantised = self._resolution > 0
-            self._steps = np.where(self._quantised, self._resolution, 1.0)
-            self._all_quantised = bool(np.all(self._quantised))
+        self._resolution = resolution_or_none(resolution)
         self._random = bool(np.any(self._scale))
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._noise_port = self.DeclareVectorInputPort("noise", 12) if self._random else None
@@ -48,11 +46,7 @@ class SensorImperfections(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
     def quantise(self, wrench: np.ndarray) -> np.ndarray:
-        if self._resolution is None:
-            return wrench
-        if self._all_quantised:
-            return np.round(wrench / self._steps) * self._steps
-        return np.where(self._quantised, np.round(wrench / self._steps) * self._steps, wrench)
+        return wrench if self._resolution is None else self._resolution.quantise(wrench)
 
     def _calc(self, context, output):
         work = context.get_discrete_state(self._work).get_value()

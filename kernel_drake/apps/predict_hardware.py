@@ -15,6 +15,7 @@ from kernel_drake import hardware_prediction
 from kernel_drake.apps.run_study import worker_count
 from kernel_drake.cli import ArgumentParser, run_guarded
 from kernel_drake.outputs import write_json
+from kernel_drake.paper import realistic_band
 from kernel_drake.study_dask import cluster_client
 
 
@@ -24,11 +25,9 @@ def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, schedu
         prediction = hardware_prediction.predict(draws=draws, ablation_draws=ablation_draws, out_dir=Path(out_dir),
                                                  client=client, log=log)  # fmt: skip
     write_json(Path(cache), prediction)
-    rows = [r for e in prediction["experiments"].values() for r in e["rows"]]
-    for r in rows:
-        r.update(realistic_median=r["median"], realistic_p05=r["p05"], realistic_p95=r["p95"])
-        log(f"{r['experiment']}: {r['quantity']}: paper {r['paper']:g} {r['unit']}, realistic "
-            f"{hardware_prediction.band(r)}")  # fmt: skip
+    rows = [dict(r) for e in prediction["experiments"].values() for r in e["rows"]]
+    for r in hardware_prediction.attach(rows, prediction):
+        log(f"{r['experiment']}: {r['quantity']}: paper {r['paper']:g} {r['unit']}, realistic {realistic_band(r)}")
     log(f"wrote {cache}")
     return prediction
 
