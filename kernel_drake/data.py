@@ -16,15 +16,31 @@ def shipped_scenarios() -> list[str]:
     return sorted(p.stem for p in DIAGRAMS_DIR.glob("*.yaml"))
 
 
-def scenario_file(name_or_path) -> Path:
-    """A scenario file: the path if it exists, else the shipped scenario of that name."""
+def scenario_places(name_or_path, *, directory=None) -> list[Path]:
+    """Where the scenario `name_or_path` may be, in the order tried: the path itself (relative to
+    `directory` if given, else to the working folder), then, for a bare name with or without
+    `.yaml`, the shipped diagrams/<name>.yaml."""
     path = Path(name_or_path)
-    if path.exists() or path.suffix in (".yaml", ".yml") or len(path.parts) > 1:
-        return path
-    shipped = DIAGRAMS_DIR / f"{path.name}.yaml"
-    if shipped.is_file():
-        return shipped
+    places = [path if directory is None else Path(directory) / path]
+    if len(path.parts) == 1 and path.suffix != ".yml":
+        places.append(DIAGRAMS_DIR / (path.name if path.suffix == ".yaml" else f"{path.name}.yaml"))
+    return places
+
+
+def scenario_file(name_or_path, *, directory=None) -> Path:
+    """A scenario file: the first of `scenario_places` that exists; else a one-line ScenarioError
+    naming the places tried (and the closest shipped names)."""
+    places = scenario_places(name_or_path, directory=directory)
+    for place in places:
+        try:
+            if place.exists():
+                return place
+        except OSError:  # a name the system refuses (too long): not there
+            pass
+    tried = ", ".join(str(place.absolute()) for place in places)
+    if len(places) == 1:
+        raise ScenarioError(f"{name_or_path}: file not found (tried {tried})")
     names = shipped_scenarios()  # the closest few: the whole list outgrows one line
-    closest = difflib.get_close_matches(path.name, names, n=4, cutoff=0.0)
-    raise ScenarioError(f"{name_or_path}: no such file, nor a shipped scenario ({len(names)} in diagrams/; "
-                        f"closest: {', '.join(closest)})")  # fmt: skip
+    closest = difflib.get_close_matches(places[1].stem, names, n=4, cutoff=0.0)
+    raise ScenarioError(f"{name_or_path}: file not found (tried {tried}; closest of the {len(names)} shipped: "
+                        f"{', '.join(closest)})")  # fmt: skip

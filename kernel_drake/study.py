@@ -4,7 +4,7 @@ runs them on Dask, `kernel_drake.study_store` keeps them, `kernel_drake.study_pl
 A study file (YAML; unknown keys are errors, as in a scenario)::
 
     name: frontal_push_magnitude          # the output folder: out/studies/<name>/
-    base: ../paper_frontal_push.yaml      # a scenario file, relative to this file (or a shipped name)
+    base: ../paper_frontal_push.yaml      # a file relative to this one, else a shipped name (.yaml optional)
     mode: grid                            # grid (product of the axes) | zip (side by side) | random
     samples: 0                            # random: how many points (seeded by `seed`)
     set: [stop.max_orientation_error_rad=0.2]   # PATH=VALUE overrides of every point
@@ -16,6 +16,10 @@ A study file (YAML; unknown keys are errors, as in a scenario)::
     metrics: [measured.orientation_error_rad.max]   # summary paths to tabulate (default: HEADLINE_METRICS)
     evaluate: simulate                    # simulate (Run.summary()) | planned_errors (kinematic predictions)
     logs: false                           # also keep each point's logs (points/<key>.npz)
+
+`base` is found by `kernel_drake.data.scenario_file`: a file at that path relative to the study
+file first, then the shipped scenario of that bare name, with or without `.yaml`; a base found
+nowhere is a `StudyError` naming the places tried.
 
 `load_study(path)` returns a validated `Study` or raises `StudyError` (one line: file, field,
 reason); the field paths of the axes and of `set` are checked against the Scenario schema here,
@@ -248,16 +252,16 @@ def study_file(name_or_path) -> Path:
 
 
 def _base_path(base: str, directory, source: str) -> Path:
-    """The base scenario: a file relative to the study's folder, else a shipped scenario's name."""
+    """The base scenario: `kernel_drake.data.scenario_file` relative to the study's folder (a
+    file there, else a shipped scenario's name, with or without `.yaml`)."""
     if not base:
         raise study_error(source, "base", "name the base scenario file (relative to the study file)")
-    local = Path(directory) / base
     try:
-        path = local if local.exists() else scenario_file(base)
-    except ScenarioError:
-        path = local
+        path = scenario_file(base, directory=directory)
+    except ScenarioError as failure:
+        raise study_error(source, "base", str(failure)[:400]) from None
     if not path.is_file():
-        raise study_error(source, "base", f"{base[:80]!r}: no such file in {directory}, nor a shipped scenario")
+        raise study_error(source, "base", f"{path}: not a regular file")
     return path.resolve()
 
 

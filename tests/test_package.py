@@ -70,6 +70,8 @@ def test_every_subcommand_has_help(installed):
     assert unknown.returncode == 2 and len(unknown.stderr.strip().splitlines()) == 1
 
 
-def test_scenario_names_resolve_to_the_shipped_files():
+def test_scenario_names_resolve_to_the_shipped_files(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a folder without scenario files
     assert scenario_file("paper_frontal_push") == DIAGRAMS_DIR / "paper_frontal_push.yaml"
+    assert scenario_file("paper_frontal_push.yaml") == DIAGRAMS_DIR / "paper_frontal_push.yaml"
     assert set(shipped_scenarios()) >= {"paper_frontal_push", "arm8_frontal_push", "singular_push"}

@@ -96,7 +96,7 @@ def every_status(client, tmp_path_factory):
         (study_text("s", "  - field: duration_s\n    values: [1.0]\n", mode="sweep"), "mode: unknown 'sweep'"),
         (study_text("s", "  - field: duration_s\n    values: [1.0]\n", set_=["kernel.anchr=planned"]), "kernel.anchr: unknown field"),
         (study_text("no/slash", "  - field: duration_s\n    values: [1.0]\n"), "name: 'no/slash'"),
-        (study_text("s", "  - field: duration_s\n    values: [1.0]\n", base="nowhere.yaml"), "base: 'nowhere.yaml': no such file"),
+        (study_text("s", "  - field: duration_s\n    values: [1.0]\n", base="nowhere.yaml"), "base: nowhere.yaml: file not found (tried "),
     ],
 )  # fmt: skip
 def test_a_bad_study_file_is_one_line_naming_the_field(tmp_path, text, says):
@@ -105,6 +105,23 @@ def test_a_bad_study_file_is_one_line_naming_the_field(tmp_path, text, says):
     message = str(failure.value)
     assert says in message, message
     assert "\n" not in message
+
+
+def test_base_is_a_file_beside_the_study_first_then_a_shipped_name_with_or_without_yaml(tmp_path):
+    axes = "  - field: duration_s\n    values: [0.1]\n"
+    for base in ("paper_frontal_push.yaml", "paper_frontal_push"):  # a study outside diagrams/
+        study = loads_study(study_text("s", axes, base=base), source="s.yaml", directory=tmp_path)
+        assert study.base_path == str(BASE.resolve()), (base, study.base_path)
+    local = tmp_path / "paper_frontal_push.yaml"  # a file beside the study wins over the shipped one
+    local.write_text(BASE.read_text())
+    study = loads_study(study_text("s", axes, base="paper_frontal_push.yaml"), source="s.yaml", directory=tmp_path)
+    assert study.base_path == str(local.resolve()), study.base_path
+    with pytest.raises(ConfigError) as failure:  # nowhere: one line, the file, the field, the places tried
+        loads_study(study_text("s", axes, base="nowhere.yaml"), source="s.yaml", directory=tmp_path)
+    message = str(failure.value)
+    tried = [str(tmp_path / "nowhere.yaml"), str(STUDIES_DIR.parent / "nowhere.yaml")]
+    assert message.startswith("s.yaml: base: nowhere.yaml: file not found") and "\n" not in message, message
+    assert all(place in message for place in tried), message
 
 
 def test_axes_make_points_grid_zip_random_and_keys_hash_the_resolved_scenario(tmp_path):
