@@ -12,6 +12,7 @@
 * `write_file(path, write)`: one file, written beside its target and renamed over it; the
   target may be absent or a regular file, nothing else (never a FIFO or a device).
 * `write_json`: JSON without NaN or infinity (they become null: JSON has no such numbers).
+* `write_npz`: named arrays as one compressed .npz (a run's logs, a study point's).
 
 Every failure is an `OutputError`, one line naming the path and the reason (exit code 4).
 """
@@ -28,6 +29,8 @@ import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+
+import numpy as np
 
 MARKER = ".kernel_drake_outputs"
 _STAGING = ".staging-"
@@ -175,3 +178,13 @@ def finite_json(obj):
 def write_json(path, obj) -> Path:
     text = json.dumps(finite_json(obj), indent=2, allow_nan=False) + "\n"
     return write_file(path, lambda p: p.write_text(text))
+
+
+def write_npz(path, arrays) -> Path:
+    """`arrays` ({name: array}) as one compressed .npz file, written atomically (`write_file`)."""
+
+    def write(p):
+        with open(p, "wb") as f:
+            np.savez_compressed(f, **arrays)
+
+    return write_file(path, write)

@@ -1,4 +1,5 @@
-"""The logged signals of one run, their summary, and its logs as one .npz file."""
+"""The logged signals of one run, their summary, and its logs as named arrays (one .npz file:
+`kernel_drake.outputs.write_npz`, read back by `Run.load`)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ import numpy as np
 
 from kernel_drake.force_sensor import ideal_reading
 from kernel_drake.kernel_law import Anchor, HoldReason
-from kernel_drake.outputs import write_file
 from kernel_drake.pose import angle_between
 
 
@@ -257,13 +257,3 @@ class Run:
         return Run(
             name=name, joint_names=tuple(str(j) for j in arrays["joint_names"]), **fields, **grouped, stats=stats
         )
-
-
-def write_npz(path, run: Run) -> Path:
-    """Every logged array of `run`, compressed, written atomically (`kernel_drake.outputs.write_file`)."""
-
-    def write(p):
-        with open(p, "wb") as f:
-            np.savez_compressed(f, **run.arrays())
-
-    return write_file(path, write)

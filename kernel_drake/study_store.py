@@ -28,10 +28,9 @@ import socket
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from kernel_drake.outputs import OutputError, write_file, write_json
+from kernel_drake.outputs import OutputError, write_file, write_json, write_npz
 from kernel_drake.study import STATUSES, Study
 from kernel_drake.study_points import Point, metric, record
 
@@ -42,11 +41,6 @@ PACKAGES = ("kernel_drake", "drake", "dask", "distributed", "numpy", "pandas")
 def _cell(value):
     """A table cell: lists and mappings as JSON, everything else as it is."""
     return json.dumps(value) if isinstance(value, (list, tuple, dict)) else value
-
-
-def _savez(path: Path, arrays: dict) -> None:
-    with open(path, "wb") as f:
-        np.savez_compressed(f, **arrays)
 
 
 class StudyStore:
@@ -91,7 +85,7 @@ class StudyStore:
         """One point's result (`kernel_drake.study_points.run_point`): its logs and timing, then its file."""
         key = result["record"]["key"]
         if result.get("arrays") is not None:
-            write_file(self.path(key, ".npz"), lambda p: _savez(p, result["arrays"]))
+            write_npz(self.path(key, ".npz"), result["arrays"])
         write_json(self.path(key, ".time.json"), result["timing"])
         write_json(self.path(key), result["record"])
 

@@ -13,9 +13,8 @@ from pathlib import Path
 from kernel_drake import hardware_prediction, paper, paper_figures
 from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.outputs import OutputDirectory, write_file, write_json, write_npz
 from kernel_drake.recording import quiet_meshcat, write_recording
-from kernel_drake.results import write_npz
 from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
 
 
@@ -43,7 +42,7 @@ def write_outputs(staging: Path, runs: dict, scenarios: dict, *, record: bool, l
     files = {"logs": [], "recordings": []}
     meshcat = quiet_meshcat() if record else None
     for name, result in runs.items():
-        files["logs"].append(str(write_npz(staging / "logs" / f"{name}.npz", result).relative_to(staging)))
+        files["logs"].append(str(write_npz(staging / "logs" / f"{name}.npz", result.arrays()).relative_to(staging)))
         if record:
             t0 = time.perf_counter()
             path = write_recording(staging / "recordings" / f"{name}.html", result, scenarios[name], meshcat)

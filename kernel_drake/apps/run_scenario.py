@@ -19,10 +19,9 @@ from kernel_drake import run_figures
 from kernel_drake.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import scenario_file
 from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.outputs import OutputDirectory, write_file, write_json, write_npz
 from kernel_drake.recording import quiet_meshcat, write_recording
 from kernel_drake.report import markdown_table
-from kernel_drake.results import write_npz
 from kernel_drake.scenario import load_scenario
 
 
@@ -34,7 +33,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
     result = run_built(scenario, diagram, handles)
     summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}
     with OutputDirectory(out_dir) as staging:
-        write_npz(staging / "logs.npz", result)
+        write_npz(staging / "logs.npz", result.arrays())
         write_json(staging / "summary.json", summary)
         if graphviz:
             dot = diagram.GetGraphvizString(max_depth=1)
