@@ -17,6 +17,7 @@ import sys
 import threading
 from collections.abc import Callable
 
+from kernel_drake import launch
 from kernel_drake.arm import ArmModelError
 from kernel_drake.config import ConfigError
 from kernel_drake.outputs import OutputError
@@ -28,7 +29,7 @@ INPUT_ERRORS = (ConfigError, ArmModelError, SingularConfigurationError)
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3
 EXIT_OUTPUT_FAILED = 4
-EXIT_INTERRUPTED = 128 + signal.SIGINT
+EXIT_INTERRUPTED = launch.EXIT_INTERRUPTED  # also before run_guarded, while importing (launch)
 EXIT_TERMINATED = 128 + signal.SIGTERM
 
 
@@ -70,8 +71,7 @@ def run_guarded(prog: str, body: Callable[[], int]) -> int:
         _one_line(prog, error)
         return EXIT_OUTPUT_FAILED
     except KeyboardInterrupt:
-        _one_line(prog, "interrupted (Ctrl-C): nothing more written, earlier outputs kept")
-        return EXIT_INTERRUPTED
+        return launch.interrupted(prog)
     except Terminated:
         _one_line(prog, "terminated (SIGTERM): nothing more written, earlier outputs kept")
         return EXIT_TERMINATED

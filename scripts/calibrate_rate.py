@@ -2,7 +2,7 @@
 
 import sys
 
-from kernel_drake.apps.calibrate_rate import main
+from kernel_drake.launch import launch
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(launch("calibrate_rate"))

@@ -2,7 +2,7 @@
 
 import sys
 
-from kernel_drake.apps.reproduce_paper import main
+from kernel_drake.launch import launch
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(launch("reproduce_paper"))

@@ -19,7 +19,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from kernel_drake import outputs
+from kernel_drake import launch, outputs
 from kernel_drake.apps import record, reproduce_paper, run_scenario
 from kernel_drake.cli import EXIT_OUTPUT_FAILED
 from kernel_drake.diagram import build_diagram, simulate
@@ -313,3 +313,31 @@ def test_a_signal_at_any_moment_leaves_the_previous_or_the_complete_new_outputs(
         assert code == 128 + signum, (code, stderr)
         assert len(stderr.strip().splitlines()) == 1, stderr
         no_temporaries(out.parent, process.pid)
+
+
+def _maps_drake(pid: int) -> bool:
+    """Whether process `pid` has loaded libdrake (it is importing pydrake, or past it)."""
+    try:
+        return "libdrake" in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("command", ["script", "kernel-drake"])
+def test_ctrl_c_while_pydrake_imports_is_one_line_and_exit_130(tmp_path, command):
+    if not Path(f"/proc/{os.getpid()}/maps").is_file():
+        pytest.skip("needs /proc to see when the process imports pydrake")
+    argv = {"script": [sys.executable, str(SCRIPTS / "run_scenario.py")],
+            "kernel-drake": [str(Path(sys.executable).parent / "kernel-drake"), "run"]}[command]  # fmt: skip
+    out = tmp_path / "out"
+    process = subprocess.Popen([*argv, "paper_frontal_push", "--out", str(out)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)  # fmt: skip
+    deadline = time.monotonic() + 60
+    while not _maps_drake(process.pid) and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    process.send_signal(signal.SIGINT)  # pydrake's shared library is loaded, its modules still import
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130 and "Traceback" not in stderr, (process.returncode, stderr)
+    prog = "run_scenario" if command == "script" else "kernel-drake run"
+    assert stderr.strip().splitlines() == [f"{prog}: {launch.INTERRUPTED}"], stderr
+    assert not out.exists()

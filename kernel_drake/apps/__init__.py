@@ -1,8 +1,9 @@
 """The `kernel-drake` command: one subcommand per application, each a module of this package
 (`scripts/` holds thin wrappers of the same modules). `kernel-drake CMD --help` says more."""
 
-import importlib
 import sys
+
+from kernel_drake.launch import launch
 
 # subcommand -> (module of kernel_drake.apps, what it does)
 COMMANDS = {
@@ -46,5 +47,4 @@ def main(argv=None) -> int:
     if command not in COMMANDS:
         print(f"kernel-drake: unknown command {command[:40]!r}; one of {', '.join(COMMANDS)}", file=sys.stderr)
         return 2
-    module = importlib.import_module(f"kernel_drake.apps.{COMMANDS[command][0]}")
-    return module.main(rest, prog=f"kernel-drake {command}")
+    return launch(COMMANDS[command][0], rest, prog=f"kernel-drake {command}")
