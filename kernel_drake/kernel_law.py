@@ -137,9 +137,20 @@ class Anchor:
 
     def status_at(self, t_s: float) -> HoldReason:
         """The status at time t_s: JOINT_LIMIT once a moving segment has reached its stop."""
-        if self.status == HoldReason.MOVING and t_s - self.t_s >= self.t_stop_s:
-            return HoldReason.JOINT_LIMIT
-        return self.status
+        return _status_at(self.status, t_s - self.t_s, self.t_stop_s)
+
+    @staticmethod
+    def packed_status_at(v: np.ndarray, n: int, t_s: float) -> HoldReason:
+        """`status_at(t_s)` of the packed anchor `v` (n joints), read by index without unpacking it."""
+        tail = 2 * n
+        return _status_at(HoldReason(int(v[tail + Anchor.STATUS])), t_s - v[tail + Anchor.T], v[tail + Anchor.T_STOP])
+
+
+def _status_at(status: HoldReason, since_anchor_s: float, t_stop_s: float) -> HoldReason:
+    """A segment's status `since_anchor_s` after its anchor: JOINT_LIMIT once a moving one reaches its stop."""
+    if status == HoldReason.MOVING and since_anchor_s >= t_stop_s:
+        return HoldReason.JOINT_LIMIT
+    return status
 
 
 class LinearKernelLaw:

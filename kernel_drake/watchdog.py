@@ -219,7 +219,7 @@ class Watchdog:
         if not self._config.source_holds:
             return None
         packed = self._source.GetOutputPort("anchor").Eval(self._source.GetMyContextFromRoot(root_context))
-        status = Anchor.from_vector(packed, self._n).status_at(root_context.get_time())
+        status = Anchor.packed_status_at(packed, self._n, root_context.get_time())
         if status == HoldReason.MOVING:
             return None
         return "source_hold", f"the trajectory source {status.text} (stop.source_holds)"

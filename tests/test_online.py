@@ -183,3 +183,17 @@ def test_the_timed_update_starts_each_segment_from_the_last(method):
         assert after.count == before.count + i and after.t_s == pytest.approx(i * period), (i, after)
         assert after.status == HoldReason.MOVING
     assert methods.cost_per_control_step_us(scenario, repeats=5) > 0
+
+
+def test_the_packed_anchor_s_status_read_by_index_is_the_unpacked_one():
+    """The watchdog reads the status of the packed anchor at every step without unpacking it."""
+    n = 7
+    for status in HoldReason:
+        anchor = Anchor(np.zeros(n), np.ones(n), 1.0, 3, status, 0.25, 0.1, 1)
+        packed = anchor.to_vector()
+        for t_s in (1.0, 1.2499, 1.25, 2.0):
+            expected = anchor.status_at(t_s)
+            assert Anchor.packed_status_at(packed, n, t_s) is expected, (status, t_s)
+        assert (anchor.status_at(1.25) is HoldReason.JOINT_LIMIT) == (
+            status in (HoldReason.MOVING, HoldReason.JOINT_LIMIT)
+        )
