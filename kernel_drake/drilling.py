@@ -242,7 +242,10 @@ class DrillingResistance(LeafSystem):
         pose at the start (its x axis is the hole's axis)."""
         super().__init__()
         self._arm, self._law = arm, CuttingLaw(config)
-        self._context = arm.plant.CreateDefaultContext()  # scratch for forward kinematics
+        # Scratch for forward kinematics. Reading the plant's body_poses output port instead gives
+        # bit-identical logs but is slower: its Eval copies 10 RigidTransforms into a Python list
+        # (4.3 vs 3.3 us per tool pose; drill_kernel 3 % longer), so we keep the scratch context.
+        self._context = arm.plant.CreateDefaultContext()
         self._k_c, self._dt = config.contact_stiffness_N_per_m, update_period_s
         self.axis_W = X_start.rotation().col(0).copy()
         self.surface_W = X_start.translation() + config.standoff_m * self.axis_W
