@@ -44,6 +44,21 @@ def arm():
     return load_arm()
 
 
+def drilled(s, *, rel: float):
+    """Simulate the drill scenario `s` and check what every drill run shows: it runs to the end, each
+    layer's thrust is the law's within `rel`, the axis holds (lateral < 0.5 mm, tilt < 5 mrad), and
+    it breaks through with a plunge under 2 mm. Returns (run, profile, metrics)."""
+    run = simulate(s)
+    assert not run.stats["stopped_early"], run.stats
+    profile = drill_profile(run, s)
+    m = drill_metrics(profile, s)
+    for layer in m["layers"]:
+        assert layer["thrust_N"] == pytest.approx(layer["law_thrust_N"], rel=rel), layer
+    assert m["max_lateral_mm"] < 0.5 and m["max_tilt_mrad"] < 5.0, m
+    assert m["breakthrough_s"] is not None and m["plunge_mm"] < 2.0, m
+    return run, profile, m
+
+
 def test_the_cutting_law_gives_each_materials_thrust_and_torque_by_its_formula():
     config = DrillingConfig(layers=[LayerConfig(0.002, "cortical"), LayerConfig(0.004, "cancellous"),
                                     LayerConfig(0.002, "explicit", 5000.0, 1e8, 0.2)])  # fmt: skip
@@ -88,15 +103,8 @@ def test_the_feed_moves_the_tool_point_along_its_axis_without_turning_it(arm):
 @pytest.mark.slow
 def test_a_short_drilling_run_holds_the_axis_and_the_thrust_follows_the_layers():
     s = drill_scenario()
-    run = simulate(s)
-    assert not run.stats["stopped_early"], run.stats
-    profile = drill_profile(run, s)
-    m = drill_metrics(profile, s)
-    for layer in m["layers"]:
-        assert layer["thrust_N"] == pytest.approx(layer["law_thrust_N"], rel=0.02), layer
+    run, profile, m = drilled(s, rel=0.02)
     assert m["max_thrust_N"] > 30.0, "tens of newtons in cortical bone"
-    assert m["max_lateral_mm"] < 0.5 and m["max_tilt_mrad"] < 5.0, m
-    assert m["breakthrough_s"] is not None and m["plunge_mm"] < 2.0, m
     # The tip leaves the last layer at the breakthrough; the point's cone follows over h_p.
     out = m["breakthrough_s"] + CuttingLaw(s.drilling).h_p / s.drilling.feed_m_per_s + 0.05
     assert profile["thrust_N"][profile["t_s"] > out].max() < 0.5, "no thrust once the point is through"
@@ -118,17 +126,10 @@ def test_a_short_drilling_run_on_realistic_hardware_reads_the_encoders_and_holds
     step_rad = 2 * np.pi / np.asarray(handles.hardware.config.encoders.counts_per_revolution)
     assert np.allclose(q_read, np.round(q / step_rad) * step_rad, rtol=0, atol=1e-15), "counts"
     assert not np.array_equal(q_read, q)
-    run = simulate(s)
-    assert not run.stats["stopped_early"], run.stats
-    profile = drill_profile(run, s)
-    m = drill_metrics(profile, s)
     # The thrust follows the layers; within 5 % of the law at the commanded feed (ideal: 2 %): these
     # 1 mm layers are barely longer than the drill's point (0.75 mm), so their middle half is still
     # in the entry transient, which the tip's lag behind the command (~0.2 mm: friction) shifts.
-    for layer in m["layers"]:
-        assert layer["thrust_N"] == pytest.approx(layer["law_thrust_N"], rel=0.05), layer
-    assert m["max_lateral_mm"] < 0.5 and m["max_tilt_mrad"] < 5.0, m
-    assert m["breakthrough_s"] is not None and m["plunge_mm"] < 2.0, m
+    drilled(s, rel=0.05)
     assert method_and_hardware(s) == ("test", "realistic")
 
 
