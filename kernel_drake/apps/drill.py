@@ -18,7 +18,7 @@ from pathlib import Path
 
 from kernel_drake.arm import load_arm
 from kernel_drake.cli import ArgumentParser, run_guarded
-from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.diagram import simulate
 from kernel_drake.drill_plots import plot_breakthrough, plot_deviation, plot_drift, plot_forces
 from kernel_drake.drill_recording import write_drill_recording
@@ -126,7 +126,7 @@ def _plots(results, base, staging) -> None:
 
 def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
     """Simulate the drilling scenarios and write the outputs; returns drill.json's content."""
-    paths = [Path(p) for p in (paths or scenario_files())]
+    paths = [scenario_file(p) for p in paths] if paths else scenario_files()
     results = [r for group in _by_hardware(_simulate_all(paths, list(overrides))).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
@@ -151,7 +151,9 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
 def main(argv=None, prog: str = "drill") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/drill", help="output directory (default: out/drill)")
-    parser.add_argument("--scenarios", nargs="+", help="drilling scenario files (default: diagrams/drill_*.yaml)")
+    parser.add_argument(
+        "--scenarios", nargs="+", help="drilling scenario files or shipped names (default: diagrams/drill_*.yaml)"
+    )
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
     parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
     args = parser.parse_args(argv)

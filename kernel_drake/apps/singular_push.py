@@ -9,7 +9,7 @@ from pathlib import Path
 
 from kernel_drake import method_plots
 from kernel_drake.cli import ArgumentParser, run_guarded, run_status
-from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.scenario import load_scenario
@@ -19,7 +19,9 @@ DEFAULT = DIAGRAMS_DIR / "singular_push.yaml"
 
 def main(argv=None, prog: str = "singular_push") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("scenario", nargs="?", default=str(DEFAULT), help="scenario YAML (default: %(default)s)")
+    parser.add_argument(
+        "scenario", nargs="?", default=str(DEFAULT), help="scenario YAML file or shipped name (default: %(default)s)"
+    )
     parser.add_argument("--out", default="out/singular_push", help="output directory")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args, prog))
@@ -27,8 +29,9 @@ def main(argv=None, prog: str = "singular_push") -> int:
 
 def report(args, prog: str = "singular_push") -> int:
     """Simulate the scenario, plot it, write its summary and say what happened."""
-    scenario = load_scenario(args.scenario)
-    diagram, handles = build_diagram(scenario, source=str(args.scenario))
+    path = scenario_file(args.scenario)
+    scenario = load_scenario(path)
+    diagram, handles = build_diagram(scenario, source=str(path))
     result = run_built(scenario, diagram, handles)
     summary = result.summary()
     k = summary["kernel"]
