@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from kernel_drake import methods_hardware
-from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
+from kernel_drake.apps.run_study import worker_count
 from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.outputs import write_file, write_json
 from kernel_drake.study_dask import cluster_client
@@ -31,7 +31,8 @@ def main(argv=None, prog: str = "compare_methods_hardware") -> int:
     parser.add_argument("--draws", type=worker_count, default=10, help="realistic draws per method and push")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="seconds per run (default 3)")
     parser.add_argument("--out", default="out/methods_hardware", help="output directory")
-    add_cluster_arguments(parser)
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
     args = parser.parse_args(argv)
 
     def body() -> int:

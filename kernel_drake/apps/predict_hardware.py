@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from kernel_drake import hardware_prediction
-from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
+from kernel_drake.apps.run_study import worker_count
 from kernel_drake.cli import ArgumentParser, run_guarded
 from kernel_drake.outputs import write_json
 from kernel_drake.study_dask import cluster_client
@@ -39,7 +39,8 @@ def main(argv=None, prog: str = "predict_hardware") -> int:
     parser.add_argument("--ablation-draws", type=worker_count, default=10, help="seeds per ablation point (default 10)")
     parser.add_argument("--out", default="out/studies/hardware", help="the studies' point store")
     parser.add_argument("--cache", default=str(hardware_prediction.CACHE), help="the result file to write")
-    add_cluster_arguments(parser)
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
     args = parser.parse_args(argv)
 
     def body() -> int:

@@ -40,12 +40,6 @@ def worker_count(text: str) -> int:
     return value
 
 
-def add_cluster_arguments(parser) -> None:
-    """--workers and --scheduler: where the points run (a LocalCluster here, or a running scheduler)."""
-    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
-
-
 def report(table, study) -> str:
     """The status counts and, per metric, the range over the points that ran to the end."""
     counts = status_counts(table)
@@ -61,7 +55,8 @@ def main(argv=None, prog: str = "run_study") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("study", help="study YAML file, or the name of a shipped study (diagrams/studies/)")
     parser.add_argument("--out", help="output directory (default: out/studies/<name>)")
-    add_cluster_arguments(parser)
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
     parser.add_argument("--fresh", action="store_true", help="run every point again, even those on disk")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
     args = parser.parse_args(argv)

@@ -16,7 +16,7 @@ out/studies/start_sensitivity/), so a rerun, or one with more --samples, compute
 import sys
 
 from kernel_drake import starts
-from kernel_drake.apps.run_study import add_cluster_arguments
+from kernel_drake.apps.run_study import worker_count
 from kernel_drake.cli import ArgumentParser, run_guarded
 
 
@@ -28,7 +28,8 @@ def main(argv=None, prog: str = "start_sensitivity") -> int:
         samples_help="start configurations to calibrate",
     )
     parser.add_argument("--out", help="the study's output directory (default: out/studies/start_sensitivity)")
-    add_cluster_arguments(parser)
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
 
