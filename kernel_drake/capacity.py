@@ -27,6 +27,15 @@ step a midpoint step followed by one Gauss-Newton pull back onto the tool pose
 singular configuration. Kernel dimension m = 1 gives a curve; m = 2 (the 8-joint arm) a grid (a
 walk along the second direction from every point of the first walk); `best_postures` takes, per
 direction, the sample with the largest limit.
+
+**What a margin-climbing law can reach** (`StaticEnvelope.climb_N`): a law that moves along SF_0
+up the gradient of the posture's strength (the force-aware law, `kernel_drake.force_aware`) can at
+most reach the local maximum of the static limit that ascent from q0 leads to, not the global best
+behind a valley. Per direction, `climb` ascends on the samples: from q0 to the neighbour with the
+largest limit (neighbours: samples within `NEIGHBOUR_STEPS` walk steps in every independent joint;
+a curve's two adjacent samples, a grid's eight) while it is larger, and stops at a sample whose
+neighbours are all lower or equal. Its limit lies between q0's and the best one; `climb_offset_rad`
+is how far (the norm of the independent joints' offsets, rad) the law has to self-move for it.
 """
 
 from __future__ import annotations
@@ -35,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
+from scipy.spatial import cKDTree
 
 from kernel_drake.manifold import correct_to_pose
 from kernel_drake.sensibility import KernelSolver, SingularConfigurationError, jacobian, jacobian_metrics
@@ -44,6 +54,7 @@ MAX_STEPS = 60  # per walk and sense (3 rad at the default step)
 MARGIN_RAD = 0.05  # stop this far short of a joint limit (the kernel law's default)
 MIN_SINGULAR_VALUE = 0.01  # stop where σ_min of the tool Jacobian drops below this (the kernel law's default)
 MAX_POSE_ERROR = 1e-6  # a sample off the tool pose by more than this (rad and m, norm) ends its walk
+NEIGHBOUR_STEPS = 1.5  # samples this many walk steps apart (in every independent joint) are neighbours
 
 
 def push_jacobian_W(arm, q, point_m) -> np.ndarray:
@@ -114,12 +125,26 @@ def walk(arm, q0, independent, column, *, step_rad=STEP_RAD, max_steps=MAX_STEPS
 
 @dataclass(frozen=True)
 class SelfMotion:
-    """Samples of the self-motion manifold through q0: `postures_rad` (N×n, row `start` is q0) and
-    `offsets_rad` (N×m: each sample's independent joints minus q0's)."""
+    """Samples of the self-motion manifold through q0: `postures_rad` (N×n, row `start` is q0),
+    `offsets_rad` (N×m: each sample's independent joints minus q0's) and the walk's `step_rad`."""
 
     postures_rad: np.ndarray
     offsets_rad: np.ndarray
     start: int
+    step_rad: float = STEP_RAD
+
+    def neighbours(self) -> np.ndarray:
+        """N×K sample indices: each sample's neighbours (module docstring), padded with −1."""
+        tree = cKDTree(self.offsets_rad)
+        pairs = tree.query_pairs(NEIGHBOUR_STEPS * self.step_rad, p=np.inf, output_type="ndarray")
+        lists = [[] for _ in range(len(self.offsets_rad))]
+        for i, j in pairs:
+            lists[i].append(j)
+            lists[j].append(i)
+        table = np.full((len(lists), max(map(len, lists), default=0) or 1), -1, dtype=int)
+        for i, row in enumerate(lists):
+            table[i, : len(row)] = row
+        return table
 
 
 def self_motion_postures(arm, q0, independent, **walk_options) -> SelfMotion:
@@ -132,24 +157,52 @@ def self_motion_postures(arm, q0, independent, **walk_options) -> SelfMotion:
         rows = np.vstack([walk(arm, q, independent, 1, **walk_options) for q in rows])
     q0 = np.asarray(q0, float)
     start = int(np.argmin(np.abs(rows - q0).sum(axis=1)))
-    return SelfMotion(rows, rows[:, independent] - q0[independent], start)
+    step = walk_options.get("step_rad", STEP_RAD)
+    return SelfMotion(rows, rows[:, independent] - q0[independent], start, step)
 
 
 @dataclass(frozen=True)
 class StaticEnvelope:
     """Per direction (k rows of `directions_W`): the limit at q0 (N), the best sample's limit (N)
-    and its posture (k×n, rad)."""
+    and its posture (k×n, rad), the limit (N) and posture (k×n, rad) that ascent from q0 reaches
+    (`climb`, module docstring) and that posture's offset from q0 (k, rad, norm over the
+    independent joints)."""
 
     directions_W: np.ndarray
     at_q0_N: np.ndarray
     best_N: np.ndarray
     best_q_rad: np.ndarray
+    climb_N: np.ndarray
+    climb_q_rad: np.ndarray
+    climb_offset_rad: np.ndarray
+
+
+def climb(limits: np.ndarray, neighbours: np.ndarray, start: int) -> np.ndarray:
+    """Per column of `limits` (N samples × k directions, N), the sample ascent from `start` stops at:
+    each step to the neighbour (rows of `neighbours`, −1 padded) with the largest limit while it is
+    strictly larger than the current one."""
+    k = limits.shape[1]
+    padded = np.vstack([limits, np.full((1, k), -np.inf)])  # index −1: no neighbour
+    at = np.full(k, start)
+    columns = np.arange(k)
+    for _ in range(len(limits)):  # every step strictly rises: at most N steps
+        candidates = neighbours[at]  # k×K
+        values = padded[candidates, columns[:, None]]
+        pick = values.argmax(axis=1)
+        better = values[columns, pick] > limits[at, columns]
+        if not better.any():
+            break
+        at = np.where(better, candidates[columns, pick], at)
+    return at
 
 
 def best_postures(arm, motion: SelfMotion, directions_W, point_m) -> StaticEnvelope:
-    """For each direction, the sample of `motion` with the largest static limit."""
+    """For each direction, the sample of `motion` with the largest static limit and the one ascent
+    from q0 reaches."""
     directions_W = np.atleast_2d(np.asarray(directions_W, float))
     limits = np.array([static_limits_N(arm, q, directions_W, point_m) for q in motion.postures_rad])
-    best = limits.argmax(axis=0)
-    return StaticEnvelope(directions_W, limits[motion.start], limits[best, np.arange(len(best))],
-                          motion.postures_rad[best])  # fmt: skip
+    columns = np.arange(limits.shape[1])
+    best, top = limits.argmax(axis=0), climb(limits, motion.neighbours(), motion.start)
+    return StaticEnvelope(directions_W, limits[motion.start], limits[best, columns], motion.postures_rad[best],
+                          limits[top, columns], motion.postures_rad[top],
+                          np.linalg.norm(motion.offsets_rad[top], axis=1))  # fmt: skip

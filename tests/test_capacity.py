@@ -82,3 +82,40 @@ def test_self_motion_samples_hold_the_tool_pose_within_the_limits(name):
     assert (envelope.best_N >= envelope.at_q0_N).all()
     again = [capacity.static_limit_N(arm, q, d, POINT_M) for q, d in zip(envelope.best_q_rad, directions)]
     assert np.allclose(again, envelope.best_N)
+
+
+def test_the_climb_from_q0_stops_where_both_curve_neighbours_are_lower():
+    arm, q0, independent = _arm("7")
+    motion = capacity.self_motion_postures(arm, q0, independent)
+    directions = np.array([*sphere_directions(30), [-1.0, 0, 0]])
+    envelope = capacity.best_postures(arm, motion, directions, POINT_M)
+    assert (envelope.climb_N >= envelope.at_q0_N).all() and (envelope.climb_N <= envelope.best_N).all()
+    # By hand on the curve (samples in walk order): from q0 step to the larger neighbour while it rises.
+    for k, d in enumerate(directions):
+        limits = [capacity.static_limit_N(arm, q, d, POINT_M) for q in motion.postures_rad]
+        at = motion.start
+        while True:
+            side = [i for i in (at - 1, at + 1) if 0 <= i < len(limits)]
+            up = max(side, key=lambda i: limits[i])
+            if limits[up] <= limits[at]:
+                break
+            at = up
+        assert envelope.climb_N[k] == pytest.approx(limits[at], rel=1e-12), (k, d)
+        assert np.allclose(envelope.climb_q_rad[k], motion.postures_rad[at])
+        assert envelope.climb_offset_rad[k] == pytest.approx(abs(motion.offsets_rad[at, 0]))
+        assert all(limits[i] <= limits[at] for i in (at - 1, at + 1) if 0 <= i < len(limits)), "a local maximum"
+
+
+def test_on_the_8_joint_grid_the_climb_is_a_local_maximum_of_its_eight_neighbours():
+    arm, q0, independent = _arm("8")
+    motion = capacity.self_motion_postures(arm, q0, independent, step_rad=0.1, max_steps=8)
+    neighbours = motion.neighbours()
+    inner = neighbours[motion.start]
+    assert (inner >= 0).sum() == 8, f"q0 has {(inner >= 0).sum()} grid neighbours"
+    directions = np.array(sphere_directions(20))
+    envelope = capacity.best_postures(arm, motion, directions, POINT_M)
+    assert (envelope.climb_N >= envelope.at_q0_N).all() and (envelope.climb_N <= envelope.best_N).all()
+    for k, d in enumerate(directions):
+        at = int(np.argmin(np.abs(motion.postures_rad - envelope.climb_q_rad[k]).sum(axis=1)))
+        around = [capacity.static_limit_N(arm, motion.postures_rad[i], d, POINT_M) for i in neighbours[at] if i >= 0]
+        assert max(around) <= envelope.climb_N[k], (k, max(around), envelope.climb_N[k])
