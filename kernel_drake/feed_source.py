@@ -31,7 +31,8 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from kernel_drake.baselines import PseudoInverseNullSpaceSource
-from kernel_drake.force_aware import ForceAwareKernelLaw, tool_wrench_W
+from kernel_drake.force_aware import ForceAwareKernelLaw
+from kernel_drake.force_aware_source import ForceAwareRates
 from kernel_drake.kernel_law import Anchor, HoldReason
 from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource, _start_error
 from kernel_drake.sensibility import SingularConfigurationError, sensibility
@@ -99,10 +100,6 @@ class FeedTrajectorySource(KernelTrajectorySource):
     def feed(self) -> FeedProfile:
         return self._feed
 
-    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
-        """ω (rad/s, per independent joint) of the segment from q_a: the law's constant rates."""
-        return self._law.omega
-
     def _feed_anchor(self, q_a, t_s, count, status, D, metrics, context=None) -> Anchor:
         """The anchor of a segment from q_a at t_s: self-motion D·ω (if the law moves) plus the feed
         (`context`: the anchor instant's; None for the first anchor, before any input)."""
@@ -137,23 +134,22 @@ class FeedTrajectorySource(KernelTrajectorySource):
             return Anchor(q_d, np.zeros(self._n), t, a.count, HoldReason.SINGULAR, 0.0, *metrics), None
 
 
-class ForceAwareFeedSource(FeedTrajectorySource):
-    """The feed with the force-aware law's self-motion (`kernel_drake.force_aware`): the ports of
-    `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, sensor frame S).
+class ForceAwareFeedSource(ForceAwareRates, FeedTrajectorySource):
+    """The feed with the force-aware law's self-motion (`kernel_drake.force_aware_source`): the ports
+    of `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, sensor frame S).
     Each segment's ω is `ForceAwareKernelLaw.rates` under the wrench measured at its anchor instant
     (the thrust included), about the tool point at the measured configuration; the first at rest."""
 
     def __init__(self, law: ForceAwareKernelLaw, **kwargs):
-        if kwargs.get("integration", "euler") != "euler":
-            raise ValueError("the force-aware law integrates its segments at their anchor (euler)")
+        self.check(law, kwargs)
         super().__init__(law, **kwargs)
-        self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
+        self._declare_wrench_input()
 
-    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
-        if context is None:  # the first anchor, before any reading
-            return np.zeros(self._law.m)
-        F_T = tool_wrench_W(self._law.arm, self._q_port.Eval(context), self._wrench_port.Eval(context))
-        return self._law.rates(q_a, D, F_T, self._period)
+    def _self_motion_qdot(self, anchor) -> np.ndarray:
+        """An anchor's joint rates without its feed part v̄·G (rad/s)."""
+        v = self._feed.mean_rate_m_per_s(anchor.t_s, self._period)
+        qdot = anchor.qdot_rad_per_s
+        return qdot - v * feed_direction(self._arm, anchor.q_rad, self._feed.axis_W) if v else qdot
 
 
 class PseudoInverseFeedSource(PseudoInverseNullSpaceSource):

@@ -18,7 +18,14 @@ direction (n×k, D[independent] = I, `kernel_drake.kernel_law`); k (`gain_rad2_p
 c ≤ 1 saturates ω at the rate caps |ω_i| ≤ `kernel.rate_rad_per_s`_i and the joint rate limits
 |D·ω|_j ≤ v_max,j, keeping the direction of ω; then ω is halved (up to 4 times, then 0) while
 the margin at the segment's end, q + period·D·ω, is below the margin at q: without it the ascent
-overshoots and zigzags across the ridge where the least-loaded joint changes.
+overshoots and zigzags across the ridge where the least-loaded joint changes. Last, ω moves at
+most a·period (a: `max_rate_change_rad_per_s2`) from the previous segment's rates: each anchor
+steps the desired joint rates, and a step the servo must follow at once asks for an acceleration
+torque on top of the push's (about 20 N·m per rad/s on the 8-joint arm's upper-arm roll, joint3,
+for a few ms). Unlimited (a = 0), the law's first segment under a push (0 → 0.5 rad/s of joint3)
+saturated it for 10 ms at 77 % of the static limit, where holding still held 99 %; a = 2 rad/s²
+(steps of 0.1 rad/s at 50 ms anchors) still failed at 96 %; the default 0.5 rad/s² held 97.5 %
+(`kernel-drake force-envelope --quick --arm 8`, direction sphere003).
 
 **Why F_T about the tool, in W.** A push fixed in the world on the last link is, along SF_0, the
 same wrench about the same point: the tool (and so the last link) does not move. So the measured
@@ -43,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kernel_drake.config import scenario_error, scenario_number
-from kernel_drake.kernel_law import Anchor, HoldReason, LinearKernelLaw
+from kernel_drake.kernel_law import LinearKernelLaw
 from kernel_drake.sensibility import jacobian
 
 KERNEL_LAWS = ("linear", "force_aware")
@@ -59,10 +66,14 @@ class ForceAwareConfig:
     transition: float = 0.1  # w: the gate rises from 0 at m_c to 1 at m_c − w
     softmin_sharpness: float = 40.0  # β of the soft-min over the joints
     step_rad: float = 1e-3  # h: central-difference step along each kernel direction
+    # a: each segment's ω within a·period of the previous one's (rad/s²; 0: no limit)
+    max_rate_change_rad_per_s2: float = 0.5
 
     def validate(self, source: str) -> None:
         for name in ("gain_rad2_per_s", "transition", "softmin_sharpness", "step_rad"):
             scenario_number(source, f"kernel.force_aware.{name}", getattr(self, name), positive=True)
+        scenario_number(source, "kernel.force_aware.max_rate_change_rad_per_s2", self.max_rate_change_rad_per_s2,
+                        non_negative=True)  # fmt: skip
         scenario_number(source, "kernel.force_aware.comfortable_margin", self.comfortable_margin)
         if not 0 < self.comfortable_margin <= 1:
             raise scenario_error(source, "kernel.force_aware.comfortable_margin", "must be in (0, 1]")
@@ -137,10 +148,20 @@ class ForceAwareKernelLaw(LinearKernelLaw):
         c = self.config
         return margin_gradient(self.arm, q, D, F_T, sharpness=c.softmin_sharpness, step_rad=c.step_rad)
 
-    def rates(self, q, D, F_T, period_s: float = 0.0) -> np.ndarray:
-        """ω (rad/s, one per independent joint): k·gate(m)·(DᵀD)⁻¹·∇m, scaled into the caps and rate
-        limits; with `period_s` > 0 halved (at most `BACKTRACKS` times, then 0) while the margin at
-        the segment's end q + period·D·ω is below the margin at q (no overshoot across a ridge)."""
+    def rates(self, q, D, F_T, period_s: float = 0.0, omega_previous=None) -> np.ndarray:
+        """ω (rad/s, one per independent joint): `target_rates`, then within `max_rate_change_rad_per_s2`
+        × `period_s` of the previous segment's rates `omega_previous` (if given)."""
+        omega = self.target_rates(q, D, F_T, period_s)
+        limit = self.config.max_rate_change_rad_per_s2 * period_s
+        if omega_previous is None or limit == 0.0:
+            return omega
+        previous = np.asarray(omega_previous, float)
+        return previous + np.clip(omega - previous, -limit, limit)
+
+    def target_rates(self, q, D, F_T, period_s: float = 0.0) -> np.ndarray:
+        """k·gate(m)·(DᵀD)⁻¹·∇m (rad/s), scaled into the caps and rate limits; with `period_s` > 0
+        halved (at most `BACKTRACKS` times, then 0) while the margin at the segment's end
+        q + period·D·ω is below the margin at q (no overshoot across a ridge)."""
         c = self.config
         m = self.margin(q, F_T)
         on = gate(m, c.comfortable_margin, c.transition)
@@ -161,10 +182,3 @@ class ForceAwareKernelLaw(LinearKernelLaw):
 
     def within_velocity_limits(self, D) -> bool:
         return bool(np.isfinite(D).all())  # the rates are saturated at the limits (`rates`)
-
-    def anchor(self, q_a, t_s, count, status, D, metrics, omega=None) -> Anchor:
-        """The anchor of a segment from q_a at t_s along D at rates omega (none: at rest)."""
-        moving = status == HoldReason.MOVING
-        qdot = D @ np.asarray(omega, float) if moving and omega is not None else np.zeros(self.n)
-        t_stop = self.time_to_limit(q_a, qdot) if moving else 0.0  # at rest: inf, the next anchor may move
-        return Anchor(np.asarray(q_a, float), qdot, t_s, count, HoldReason(status), t_stop, *metrics)

@@ -202,10 +202,11 @@ class LinearKernelLaw:
     def time_to_limit(self, q_a, qdot) -> float:
         return time_to_limit(q_a, qdot, self.lower, self.upper, self.limit_margin_rad)
 
-    def anchor(self, q_a, t_s, count, status, D, metrics) -> Anchor:
-        """The anchor of a segment from q_a at t_s along D (held: no motion)."""
+    def anchor(self, q_a, t_s, count, status, D, metrics, omega=None) -> Anchor:
+        """The anchor of a segment from q_a at t_s along D at rates omega (default: the law's ω;
+        held: no motion)."""
         moving = status == HoldReason.MOVING
-        qdot = D @ self.omega if moving else np.zeros(self.n)
+        qdot = D @ (self.omega if omega is None else np.asarray(omega, float)) if moving else np.zeros(self.n)
         t_stop = self.time_to_limit(q_a, qdot) if moving else 0.0
         return Anchor(np.asarray(q_a, float), qdot, t_s, count, HoldReason(status), t_stop, *metrics)
 

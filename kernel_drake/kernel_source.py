@@ -275,7 +275,13 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
         D0, status, metrics = self._segment_direction(q0, None)
         if status == HoldReason.SINGULAR:
             raise SingularConfigurationError(_start_error(law, metrics))
-        super().__init__(law, law.anchor(q0, 0.0, 1, status, D0, metrics), D0, update_period_s=period_s)
+        omega0 = self._self_motion_rates(q0, D0, None)
+        super().__init__(law, law.anchor(q0, 0.0, 1, status, D0, metrics, omega0), D0, update_period_s=period_s)
+
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        """ω (rad/s, per independent joint) of a moving segment from q_a along D, `context` the anchor
+        instant's (None for the first anchor): the law's constant rates."""
+        return self._law.omega
 
     def _segment_direction(self, q, D_previous):
         """The direction of the segment that starts at q: the kernel direction at q (Euler, the
@@ -325,4 +331,5 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
         D_new, status, metrics = self._segment_direction(q_new, D)
         if status != HoldReason.MOVING:
             q_new = q_d
-        return self._law.anchor(q_new, t, a.count + (status == HoldReason.MOVING), status, D_new, metrics), D_new
+        omega = self._self_motion_rates(q_new, D_new, context) if status == HoldReason.MOVING else None
+        return self._law.anchor(q_new, t, a.count + (status == HoldReason.MOVING), status, D_new, metrics, omega), D_new

@@ -22,13 +22,21 @@ from kernel_drake.sensibility import SingularConfigurationError
 def add_trajectory_source(
     *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str
 ) -> AnchoredTrajectorySource:
-    """The kernel source of the paper (or the pseudo-inverse baseline), named "kernel_source"."""
+    """The scenario's trajectory source, named "kernel_source": the kernel source of the paper (with
+    the force-aware law, `kernel.law: force_aware`, whose `wrench_sensor` input `connect_force_aware`
+    connects), the pseudo-inverse baseline, or with a drilling section the feed source of either."""
     k = scenario.kernel
     hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
     if k.law == "force_aware":
-        return add_force_aware_source(builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent,
-                                       X_ref=X_ref, source=source, hold=hold)  # fmt: skip
-    law = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold)
+        if arm.sensor_joint is None:
+            raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
+                                f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
+        law, kind = (
+            ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold),
+            ForceAwareTrajectorySource,
+        )
+    else:
+        law, kind = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold), KernelTrajectorySource
     try:
         if scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.feed_source)
             system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
@@ -42,34 +50,10 @@ def add_trajectory_source(
                 feedback=k.feedback,
             )
         else:
-            system = KernelTrajectorySource(
+            system = kind(
                 law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
                 manifold_iterations=k.manifold_iterations, integration=k.integration,
                 pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
-            )  # fmt: skip
-    except SingularConfigurationError as error:
-        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
-    return builder.AddNamedSystem("kernel_source", system)
-
-
-def add_force_aware_source(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str, hold: dict
-) -> AnchoredTrajectorySource:
-    """The kernel source with the force-aware law (`kernel.law: force_aware`; with a drilling
-    section, the feed source with it, `feed_source.ForceAwareFeedSource`), named "kernel_source";
-    its `wrench_sensor` input is connected by `_connect_force_aware`."""
-    k = scenario.kernel
-    if arm.sensor_joint is None:
-        raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
-                            f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
-    law = ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold)
-    try:
-        if scenario.drilling.enabled:  # the drill's feed with the force-aware self-motion (kernel_drake.feed_source)
-            system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
-        else:
-            system = ForceAwareTrajectorySource(
-                law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
-                manifold_iterations=k.manifold_iterations, pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
             )  # fmt: skip
     except SingularConfigurationError as error:
         raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None

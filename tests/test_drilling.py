@@ -149,7 +149,9 @@ def test_the_force_aware_feed_takes_its_self_motion_from_the_measured_wrench(arm
         source.GetInputPort("wrench_sensor").FixValue(context, wrench)
         omega = source._self_motion_rates(q, D, context)
         F_T = tool_wrench_W(law.arm, q, wrench)
-        assert np.array_equal(omega, law.rates(q, D, F_T, s.kernel.period_s))
+        # from the first segment's self-motion (at rest: the feed alone), within the law's rate change
+        assert np.array_equal(omega, law.rates(q, D, F_T, s.kernel.period_s, np.zeros(law.m)))
+        assert np.abs(omega).max() <= s.kernel.force_aware.max_rate_change_rad_per_s2 * s.kernel.period_s + 1e-15
         assert (np.abs(omega).max() > 0.0) == (law.margin(q, F_T) < s.kernel.force_aware.comfortable_margin), omega
     # In the diagram the sensor's wrench reaches the source (every anchor reads it) and the run ends.
     run = simulate(s)

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from kernel_drake import envelope
 from kernel_drake import force_aware_compare as compare
 from kernel_drake.apps import force_aware_push, run_scenario
 from kernel_drake.arm import load_arm
@@ -22,6 +23,7 @@ from kernel_drake.kernel_law import HoldReason
 from kernel_drake.pushes import push_direction_W
 from kernel_drake.scenario import ScenarioError, load_scenario, loads_scenario
 from kernel_drake.sensibility import jacobian
+from kernel_drake.study_points import sphere_directions
 
 from helpers import panda_urdf
 
@@ -80,6 +82,10 @@ def test_a_push_beyond_the_start_posture_is_held_by_self_motion_with_the_tool_st
     d = push_direction_W(scenario.pushes[0])
     assert static_limit_N(arm, run.q_rad[-1], d, scenario.pushes[0].point_m) > 1.2 * scenario.pushes[0].peak_N
     assert abs(run.q_rad[-1, 6] - run.q_rad[0, 6]) > 0.5
+    # Each anchor changes the rate by at most max_rate_change × period (no torque step to follow at once).
+    k = scenario.kernel
+    steps = np.abs(np.diff(run.v_d_rad_per_s[:, 6]))
+    assert steps.max() <= k.force_aware.max_rate_change_rad_per_s2 * k.period_s + 1e-12, steps.max()
     # Holding still under the same push saturates and the tool leaves the criterion.
     still = simulate(compare.load_method(SEVEN, "holding_still"), source=str(SEVEN))
     orientation, position, saturation = held(still)
@@ -172,6 +178,8 @@ HOSTILE = {
     "force_aware: {transition: 0.0}": "kernel.force_aware.transition",
     "force_aware: {softmin_sharpness: .inf}": "kernel.force_aware.softmin_sharpness",
     "force_aware: {step_rad: 1.0}": "kernel.force_aware.step_rad: must be at most 0.1 rad",
+    "force_aware: {max_rate_change_rad_per_s2: -1.0}": "kernel.force_aware.max_rate_change_rad_per_s2",
+    "force_aware: {max_rate_change_rad_per_s2: .nan}": "kernel.force_aware.max_rate_change_rad_per_s2",
     "force_aware: {surprise: 1.0}": "surprise",
 }
 
@@ -211,3 +219,22 @@ def test_the_comparison_script_writes_its_table(tmp_path, capsys):
     assert rows["holding_still"]["held_push_N"] < 1.05 * rows["holding_still"]["static_limit_start_N"]
     assert (tmp_path / "out" / "force_aware_push.png").stat().st_size > 10_000
     assert "force_aware" in capsys.readouterr().out
+
+
+def test_moving_under_a_fast_ramp_holds_what_holding_still_holds():
+    # The 8-joint arm at the paper's start, a 0.6 s ramp to 92.5 % of the start's static limit along a
+    # direction whose best posture is far stronger: an unlimited rate change (0 → 0.5 rad/s of joint3
+    # at one anchor) saturated joint3 at 77 % of the limit; the default limit holds it, as holding still does.
+    path = DIAGRAMS_DIR / "arm8_frontal_push.yaml"
+    vector = sphere_directions(9)[3]
+    case = envelope.ArmCase.load("8", path, [vector])
+    peak = 0.925 * float(case.static.at_q0_N[0])
+    extra = ("servo.force_feedforward=last_link",)
+    for method in ("hold_still", "force_aware"):
+        overrides = envelope.trial_overrides(case, method, vector, peak, envelope.Settings(), extra)
+        stop = simulate(loads_scenario(case.text, source=case.path, overrides=overrides)).stats["stopped_early"]
+        assert stop is None, (method, stop)
+    unlimited = envelope.trial_overrides(case, "force_aware", vector, peak, envelope.Settings(),
+                                         (*extra, "kernel.force_aware.max_rate_change_rad_per_s2=0.0"))  # fmt: skip
+    stop = simulate(loads_scenario(case.text, source=case.path, overrides=unlimited)).stats["stopped_early"]
+    assert stop and stop["criterion"] == "saturation" and "joint3" in stop["reason"], stop
