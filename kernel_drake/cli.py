@@ -98,3 +98,18 @@ def positive_seconds(text: str) -> float:
     if not 0 < value < float("inf"):
         raise argparse.ArgumentTypeError(f"must be positive and finite, got {text[:40]!r}")
     return value
+
+
+def count(low: int, high: int, what: str) -> Callable[[str], int]:
+    """An argparse type: a whole number of `what` from `low` to `high`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number of {what}, got {text[:40]!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"between {low} and {high}, got {value}")
+        return value
+
+    return parse

@@ -10,15 +10,24 @@ criterion that stopped it and the push at that instant (the *failure force*) are
 
 **The search** (`Bisection`), per arm × method × direction, `steps` trials:
 
-1. the first peak is `FIRST_FACTOR` × the static prediction (`kernel_drake.capacity`: at q0, or
-   for a method that seeks a better posture its best along the self-motion manifold); while no
-   trial has failed the next peak doubles;
+1. the first peak is `FIRST_FACTOR` × the static prediction at q0 (`kernel_drake.capacity`);
+   while no trial has failed the next peak doubles;
 2. after a failure the bracket is [largest held peak, smallest failed peak]; the ramp being
    quasi-static, a trial that failed at force F bounds the limit by F too, so the upper end is
    min(smallest failed peak, smallest failure force) and the next peak its midpoint with the lower
-   end — or, while nothing has held yet, `DESCENT_FACTORS` × that upper end. For a method whose
-   posture moves with the push (`Method.ramp_bound` false: the force-aware law, whose limit depends
-   on how fast the push grows) the midpoint is taken with the smallest failed peak.
+   end — or, while nothing has held yet, `DESCENT_FACTORS` × that upper end.
+
+A method whose posture moves with the push (`Method.moves`: the force-aware law) is searched
+otherwise: its limit depends on how fast the push grows, so a failure force is no bound (a trial
+ramped faster fails later: the 10 ms saturation allowance spans more force, and a ramp to a lower
+peak fails at that peak), and it can gain at most what ascent along the self-motion reaches (the
+static climb, `capacity.StaticEnvelope.climb_N`). Its first peak is `STILL_FACTOR` × the static
+limit at q0 — where holding still's search ends: a law no worse than holding still holds it —,
+the bracket's upper end `CLIMB_FACTOR` × the static climb until a trial fails, then the smallest
+failed peak, and the next peak the bracket's midpoint (the descent above while nothing held).
+Its trials may ramp more slowly (`Settings.moving_ramp_s`, `force-envelope --moving-ramp`): the
+quasi-static limit of the methods that do not move with the push does not depend on the ramp,
+the moving law's does (it has the ramp's time to self-move, at ≤ 0.5 rad/s).
 
 `held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
 smallest failed peak: why the next step up failed. Each round of trials (one per open search) is
@@ -28,7 +37,6 @@ the study engine's Dask cluster and kept in a `StudyStore` by scenario key, so a
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -39,7 +47,6 @@ from kernel_drake import capacity
 from kernel_drake.arm import load_arm
 from kernel_drake.config import read_text
 from kernel_drake.diagram import build_diagram
-from kernel_drake.kernel_source import KernelConfig
 from kernel_drake.pushes import DIRECTIONS_W, push_magnitude_N
 from kernel_drake.scenario import ScenarioError, load_scenario, loads_scenario
 from kernel_drake.study_dask import evaluate_points
@@ -51,6 +58,8 @@ FIRST_FACTOR = 1.25  # first peak / static prediction
 # trial (a self-motion into a weaker posture)
 DESCENT_FACTORS = (0.97, 0.85, 0.6)
 MIN_PEAK_N = 1.0  # the first peak when the static prediction is 0
+STILL_FACTOR = 0.99  # a moving method's first peak / static limit at q0 (holding still holds ~0.99×)
+CLIMB_FACTOR = 1.05  # a moving method's upper end before any failure / static climb (dynamics' slack)
 PAPER_DIRECTIONS = dict(DIRECTIONS_W)  # frontal (−x), below (+z), left (−y)
 EVALUATE = "simulate"
 
@@ -60,12 +69,10 @@ class Method(NamedTuple):
 
     description: str
     overrides: tuple[str, ...]
-    bracket: str = "q0"  # the static prediction that brackets the search: q0 or best (along the manifold)
     rate_rad_per_s: float | None = None  # every independent joint's rate (cap) set to this; None: the file's
-    # a failed ramp's failure force bounds the limit (quasi-static); not for a law whose posture, and
-    # so its limit, depends on how fast the push grows
-    ramp_bound: bool = True
-    needs: str = ""  # a KernelConfig field this method needs (absent: the method is not available)
+    # the posture moves with the push (its limit depends on how fast the push grows): the moving
+    # search of the module docstring
+    moves: bool = False
 
 
 METHODS = {
@@ -84,10 +91,8 @@ METHODS = {
         "the force-aware kernel law: self-motion up the torque margin's gradient under the measured wrench "
         "(rates capped at 0.5 rad/s, re-anchored every 50 ms, as diagrams/force_aware_push.yaml)",
         ("kernel.law=force_aware", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
-        bracket="best",
         rate_rad_per_s=0.5,
-        ramp_bound=False,
-        needs="law",
+        moves=True,
     ),
     "pseudoinverse": Method(
         "the pseudo-inverse baseline: J⁺ feedback on the measured pose + null-space self-motion",
@@ -101,26 +106,21 @@ METHODS = {
 }
 
 
-_KERNEL_FIELDS = {f.name for f in dataclasses.fields(KernelConfig)}
-
-
-def available_methods() -> list[str]:
-    """The methods this version can run (force_aware needs the kernel law that `needs` names)."""
-    return [name for name, m in METHODS.items() if not m.needs or m.needs in _KERNEL_FIELDS]
-
-
 @dataclass(frozen=True)
 class Settings:
-    """The trials' push timing (s) and the search's length."""
+    """The trials' push timing (s) and the search's length; `moving_ramp_s` the ramp of the methods
+    whose posture moves with the push (`Method.moves`; None: `ramp_s`, module docstring)."""
 
     start_s: float = 0.1
     ramp_s: float = 0.6
     hold_s: float = 0.1
     steps: int = 3
+    moving_ramp_s: float | None = None
 
-    @property
-    def duration_s(self) -> float:
-        return self.start_s + self.ramp_s + self.hold_s
+    def ramp_for(self, method: str) -> float:
+        """The ramp (s) of `method`'s trials."""
+        moving = METHODS[method].moves and self.moving_ramp_s is not None
+        return self.moving_ramp_s if moving else self.ramp_s
 
 
 def directions(count: int) -> list[tuple[str, list[float]]]:
@@ -163,9 +163,10 @@ class ArmCase:
 class Bisection:
     """The search of one arm × method × direction (module docstring); peaks and forces in N."""
 
-    static_N: float
+    static_N: float  # at q0
     ramp_bound: bool = True  # the failure forces bound the bisection's upper end (module docstring)
     trials: list = field(default_factory=list)  # {peak_N, held, criterion, reason, failure_N}
+    ceiling_N: float | None = None  # a moving method's upper end before any failure (module docstring)
 
     @property
     def held_N(self) -> float:
@@ -176,6 +177,11 @@ class Bisection:
 
     def next_peak_N(self) -> float:
         failed = self._failed()
+        if not failed and self.ceiling_N is not None:  # a moving method (module docstring)
+            if not self.trials:
+                return STILL_FACTOR * max(self.static_N, MIN_PEAK_N)
+            hi = self.ceiling_N if self.held_N < self.ceiling_N else 2.0 * self.held_N
+            return 0.5 * (self.held_N + hi)
         if not failed:
             return max(self.held_N * 2.0, FIRST_FACTOR * max(self.static_N, MIN_PEAK_N / FIRST_FACTOR))
         hi = min(t["peak_N"] for t in failed)
@@ -205,12 +211,13 @@ def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings:
     m = METHODS[method]
     rate = m.rate_rad_per_s
     rates = () if rate is None else (f"kernel.rate_rad_per_s={yaml_value([float(rate)] * len(case.independent))}",)
-    if "law" in _KERNEL_FIELDS and not any(o.startswith("kernel.law=") for o in m.overrides):
+    if not any(o.startswith("kernel.law=") for o in m.overrides):
         rates += ("kernel.law=linear",)  # the file may set another law (diagrams/force_aware_push.yaml)
-    s = settings
+    s, ramp_s = settings, settings.ramp_for(method)
     push = {"direction": "vector", "vector": [float(x) for x in vector], "peak_N": float(peak_N),
-            "start_s": s.start_s, "rise_s": s.ramp_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
-    return (f"duration_s={yaml_value(s.duration_s)}", "stop.criterion=held", *m.overrides, *rates,
+            "start_s": s.start_s, "rise_s": ramp_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
+    duration_s = s.start_s + ramp_s + s.hold_s
+    return (f"duration_s={yaml_value(duration_s)}", "stop.criterion=held", *m.overrides, *rates,
             *(f"pushes[0].{k}={yaml_value(v)}" for k, v in push.items()), *extra)  # fmt: skip
 
 
@@ -260,9 +267,10 @@ def searches(cases, methods, labelled) -> list[Search]:
     rows = []
     for case in cases:
         for method in methods:
-            static = case.static.best_N if METHODS[method].bracket == "best" else case.static.at_q0_N
+            moves = METHODS[method].moves
             for i, (label, vector) in enumerate(labelled):
-                bisection = Bisection(float(static[i]), ramp_bound=METHODS[method].ramp_bound)
+                ceiling = CLIMB_FACTOR * float(case.static.climb_N[i]) if moves else None
+                bisection = Bisection(float(case.static.at_q0_N[i]), ramp_bound=not moves, ceiling_N=ceiling)
                 rows.append(Search(case, method, label, i, vector, bisection))
     return rows
 
@@ -301,6 +309,7 @@ def row_record(row: Search) -> dict:
     s, b = row.case.static, row.bisection
     return {"arm": row.case.name, "method": row.method, "direction_label": row.label,
             "direction": [float(x) for x in row.vector], "static_q0_N": float(s.at_q0_N[row.index]),
-            "static_best_N": float(s.best_N[row.index]), "held_N": b.held_N, "stop_reason": b.stop_reason(),
+            "static_best_N": float(s.best_N[row.index]), "static_climb_N": float(s.climb_N[row.index]),
+            "static_climb_offset_rad": float(s.climb_offset_rad[row.index]), "held_N": b.held_N, "stop_reason": b.stop_reason(),
             "bracket_N": b.bracket_N(),
             "trials": [{**t, "failure_N": None if t["held"] else t["failure_N"]} for t in b.trials]}  # fmt: skip

@@ -1,7 +1,8 @@
 """What `force-envelope` writes from its rows (`kernel_drake.envelope.row_record`): envelope.md
 and the figures.
 
-* envelope.md: per arm and method the min / median / max held force (N), the median of held /
+* envelope.md: per arm the medians of the static limits at q0, reached by ascent from q0 and at
+  the best posture (`kernel_drake.capacity`); per arm and method the min / median / max held force (N), the median of held /
   static-at-q0, the median gain over holding still (median over directions of held / held still,
   minus 1); the paper's three directions (static predictions and held force per method); the
   goals measured (holding still within 10 % of the static prediction at q0; the 8-joint arm
@@ -9,8 +10,8 @@ and the figures.
 * `held_map_<arm>.png`: the held force over the sphere, one equal-area (Mollweide) map per method
   (`kernel_drake.study_plots.directions_map`);
 * `polar_<arm>.png`: the paper's three push planes (horizontal x-y: frontal and left; sagittal
-  x-z: frontal and below; frontal y-z: below and left), the static limit at q0 and the best along
-  the self-motion manifold drawn for every in-plane direction, and the held force of the
+  x-z: frontal and below; frontal y-z: below and left), the static limit at q0, the one ascent
+  from q0 reaches and the best along the self-motion manifold drawn for every in-plane direction, and the held force of the
   directions within `PLANE_BAND_DEG` of the plane (their in-plane angle) per method.
 """
 
@@ -27,6 +28,7 @@ from kernel_drake import capacity
 from kernel_drake.plots import TAB10, save
 from kernel_drake.report import markdown_table
 from kernel_drake.study_plots import directions_map
+from kernel_drake.watchdog import HELD_DEVIATION_M, HELD_DEVIATION_RAD, HELD_SATURATION_S
 
 AGREEMENT = 0.10  # the goal: holding still within 10 % of the static prediction at q0 ...
 AGREEMENT_SHARE = 0.90  # ... in 90 % of the directions
@@ -68,15 +70,29 @@ def summary_table(table: pd.DataFrame) -> str:
     return markdown_table(header, lines)
 
 
+def static_table(table: pd.DataFrame) -> str:
+    """Per arm, the medians over the directions of the static limits: at q0, what ascent from q0
+    along the self-motion reaches (the most a margin-climbing law can hold) and the best posture."""
+    lines = []
+    for arm, rows in table.drop_duplicates(["arm", "direction_label"]).groupby("arm", sort=False):
+        q0, climb = rows["static_q0_N"], rows.get("static_climb_N", pd.Series(np.nan, index=rows.index))
+        lines.append((arm, len(rows), _cell(q0.median()), _cell(climb.median()), _cell(rows["static_best_N"].median()),
+                      _cell((climb / q0).median(), 3), _cell((rows["static_best_N"] / q0).median(), 3),
+                      _cell(rows.get("static_climb_offset_rad", climb * np.nan).median(), 2)))  # fmt: skip
+    header = ("arm", "directions", "static q0 N (median)", "static climb N (median)", "static best N (median)",
+              "median climb / q0", "median best / q0", "median climb offset rad")  # fmt: skip
+    return markdown_table(header, lines)
+
+
 def paper_table(table: pd.DataFrame, methods) -> str:
     paper = table[~table["direction_label"].str.startswith("sphere")]
     lines = []
     for (arm, label), rows in paper.groupby(["arm", "direction_label"], sort=False):
         held = rows.set_index("method")["held_N"]
         first = rows.iloc[0]
-        lines.append((arm, label, _cell(first["static_q0_N"]), _cell(first["static_best_N"]),
-                      *(_cell(held.get(m)) for m in methods)))  # fmt: skip
-    return markdown_table(("arm", "direction", "static q0 N", "static best N", *methods), lines)
+        lines.append((arm, label, _cell(first["static_q0_N"]), _cell(first.get("static_climb_N")),
+                      _cell(first["static_best_N"]), *(_cell(held.get(m)) for m in methods)))  # fmt: skip
+    return markdown_table(("arm", "direction", "static q0 N", "static climb N", "static best N", *methods), lines)
 
 
 def goals(table: pd.DataFrame) -> list[str]:
@@ -120,14 +136,25 @@ def recording_line(recording: dict | None) -> list[str]:
             f"({recording['static_q0_N']:.1f} N); {held}."]  # fmt: skip
 
 
+def _moving_ramp(settings: dict) -> str:
+    ramp = settings.get("moving_ramp_s")
+    return "" if ramp is None else f" (the force-aware law's over {ramp:g} s)"
+
+
 def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | None = None) -> str:
     table = _frame(rows)
     parts = [
         "# Which pushes can the arm hold? The simulated force envelope",
-        f"Held: `stop.criterion: held` (deviation ≤ 5 mrad and ≤ 2 mm from the theoretical pose, no torque "
-        f"saturation > 10 ms, no hold/limit stop of the source). Trials: a ramp from {settings['start_s']:g} s over "
-        f"{settings['ramp_s']:g} s to the peak, held {settings['hold_s']:g} s; {settings['steps']} trials per "
+        f"Held: `stop.criterion: held` (deviation ≤ {HELD_DEVIATION_RAD * 1e3:g} mrad and ≤ {HELD_DEVIATION_M * 1e3:g} mm "
+        f"from the theoretical pose, no torque saturation > {HELD_SATURATION_S * 1e3:g} ms, no hold/limit stop of the "
+        f"source). Trials: a ramp from {settings['start_s']:g} s over "
+        f"{settings['ramp_s']:g} s{_moving_ramp(settings)} to the peak, held {settings['hold_s']:g} s; {settings['steps']} trials per "
         f"direction (bisection on pushes[0].peak_N bracketed from the static prediction).",
+        "## Static limits per arm",
+        "Static climb: the local maximum of the static limit that ascent from q0 along the sampled self-motion "
+        "manifold reaches (`kernel_drake.capacity`): the most a law that climbs the posture's margin can hold, "
+        "given time to self-move by the climb offset; static best: the best sample anywhere on the manifold.",
+        static_table(table),
         "## Held force per arm and method", summary_table(table),
         "## The paper's three directions", paper_table(table, methods),
         "## Goals", "\n".join(goals(table)),
@@ -168,6 +195,7 @@ def polar_slices(rows, case, methods, samples: int = 180):
         dense = capacity.best_postures(case.arm, case.motion, circle, case.point_m)
         ax.plot(angles, dense.at_q0_N, color="black", lw=1.5, label="static limit at q0")
         ax.plot(angles, dense.best_N, color="black", lw=1.0, ls="--", label="static limit, best posture")
+        ax.plot(angles, dense.climb_N, color="0.45", lw=1.0, ls=":", label="static limit, ascent from q0")
         for k, method in enumerate(methods):
             mine = table[table["method"] == method]
             near, theta = _in_plane(list(mine["direction"]), e1, e2) if len(mine) else ([], [])

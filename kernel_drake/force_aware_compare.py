@@ -2,7 +2,7 @@
 
 Each method is the same scenario (a `kernel.law: force_aware` file, `diagrams/force_aware_push*.yaml`)
 with the kernel section overridden; each run is judged by the **held** criterion of issue 16: the
-measured tool pose within `HELD_ORIENTATION_RAD` and `HELD_POSITION_M` of the reference pose, no
+measured tool pose within `HELD_DEVIATION_RAD` and `HELD_DEVIATION_M` of the reference pose, no
 torque saturation longer than `HELD_SATURATION_S` (contiguous log samples), no early stop. Per
 run: the start posture's static limit along the push, the largest push held (the push magnitude
 reached before the criterion first failed), the peak push, the max deviations, the longest
@@ -24,10 +24,8 @@ from kernel_drake.plots import TAB10, save
 from kernel_drake.pushes import push_direction_W
 from kernel_drake.report import markdown_table
 from kernel_drake.scenario import load_scenario
+from kernel_drake.watchdog import HELD_DEVIATION_M, HELD_DEVIATION_RAD, HELD_SATURATION_S
 
-HELD_ORIENTATION_RAD = 5e-3
-HELD_POSITION_M = 2e-3
-HELD_SATURATION_S = 0.010
 METHODS = ("holding_still", "linear", "linear_reversed", "force_aware")
 
 
@@ -45,10 +43,11 @@ def method_overrides(method: str, m: int) -> list[str]:
     return ["kernel.law=linear", f"kernel.rate_rad_per_s={rates[method]}"]
 
 
-def load_method(path, method: str):
-    """The scenario at `path` run with `method`."""
-    base = load_scenario(path)
-    return load_scenario(path, overrides=method_overrides(method, len(base.kernel.independent_joints)))
+def load_method(path, method: str, overrides=()):
+    """The scenario at `path` (with `overrides`, PATH=VALUE) run with `method`."""
+    base = load_scenario(path, overrides=overrides)
+    m = len(base.kernel.independent_joints)
+    return load_scenario(path, overrides=[*overrides, *method_overrides(method, m)])
 
 
 def _longest_true_s(flags: np.ndarray, t_s: np.ndarray) -> tuple[float, float]:
@@ -71,7 +70,7 @@ def evaluate(scenario, run, arm) -> dict:
     push_N = np.linalg.norm(run.push_W_N, axis=1)
     o, p = run.orientation_error_rad["measured"], np.linalg.norm(run.position_error_m["measured"], axis=1)
     saturation_s, saturation_fail = _longest_true_s(run.saturated.any(axis=1), t)
-    failures = [t[o > HELD_ORIENTATION_RAD][:1], t[p > HELD_POSITION_M][:1], [saturation_fail]]
+    failures = [t[o > HELD_DEVIATION_RAD][:1], t[p > HELD_DEVIATION_M][:1], [saturation_fail]]
     stop = run.stats.get("stopped_early")
     if stop:
         failures.append([stop["at_s"]])
@@ -131,7 +130,9 @@ def figure(path: Path, series: dict) -> Path:
             top.plot(s["t_limit"], s["limit_N"], color=colour, lw=1.3, label=f"static limit, {method}")
             mid.semilogy(s["t"], np.maximum(s["orientation_rad"] * 1e3, 1e-3), color=colour, lw=1.3, label=method)
             low.plot(s["t"], s["margin"], color=colour, lw=1.3)
-        mid.axhline(HELD_ORIENTATION_RAD * 1e3, color="0.3", ls=":", lw=1.0, label="held: 5 mrad")
+        mid.axhline(
+            HELD_DEVIATION_RAD * 1e3, color="0.3", ls=":", lw=1.0, label=f"held: {HELD_DEVIATION_RAD * 1e3:g} mrad"
+        )
         low.axhline(0.0, color="0.3", ls=":", lw=1.0)
         top.set_title(name, fontsize=9.5, loc="left")
         top.set_ylabel("force [N]")
@@ -142,7 +143,7 @@ def figure(path: Path, series: dict) -> Path:
             ax.grid(alpha=0.3, which="both")
     for ax in axes[:2, -1]:
         ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    fig.suptitle("A push ramped to 1.5 × the start posture's static limit: holding still, the linear law, "
+    fig.suptitle("A push ramped beyond the start posture's static limit:\nholding still, the linear law, "
                  "the force-aware law", fontsize=10.5, fontweight="bold")  # fmt: skip
     return save(fig, path)
 

@@ -41,11 +41,18 @@ from kernel_drake.kernel_law import Anchor, HoldReason
 
 BLOW_UP_LIMIT = 1e3  # a state entry (rad, rad/s) beyond this, or a non-finite one: the simulation blew up
 MAX_WALL_TIME_S = 3600.0  # no run may ask for more
+# The "held" criterion's thresholds (the force envelope's, `kernel_drake.envelope`, and the
+# force-aware comparison's, `kernel_drake.force_aware_compare`): deviation from the theoretical pose,
+# the longest torque saturation.
+HELD_DEVIATION_RAD = 0.005
+HELD_DEVIATION_M = 0.002
+HELD_SATURATION_S = 0.01
 # Named stop criteria: the fields each fills in where the scenario leaves them at their defaults.
 CRITERIA = {
     "": {},
-    "held": {"max_deviation_rad": 0.005, "max_deviation_m": 0.002, "max_saturation_s": 0.01, "source_holds": True},
-}
+    "held": {"max_deviation_rad": HELD_DEVIATION_RAD, "max_deviation_m": HELD_DEVIATION_M,
+             "max_saturation_s": HELD_SATURATION_S, "source_holds": True},
+}  # fmt: skip
 
 
 @dataclass

@@ -94,6 +94,21 @@ def test_bisection_brackets_from_the_static_prediction_and_the_failure_force():
     assert rising.stop_reason().startswith("held at every peak")
 
 
+def test_a_moving_methods_search_starts_where_holding_still_ends_and_climbs_toward_the_static_climb():
+    search = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=1.05 * 140.0)
+    assert search.next_peak_N() == pytest.approx(99.0), "first: what holding still holds"
+    search.trials.append({"peak_N": 99.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    assert search.next_peak_N() == pytest.approx(0.5 * (99.0 + 147.0)), "then halfway to the climb's ceiling"
+    search.trials.append({"peak_N": 123.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 104.0})
+    assert search.next_peak_N() == pytest.approx(0.5 * (99.0 + 123.0)), "a failure force is no bound: plain bisection"
+    weaker = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
+    weaker.trials.append({"peak_N": 99.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 90.0})
+    assert weaker.next_peak_N() == pytest.approx(0.97 * 90.0), "worse than holding still: the descent"
+    stronger = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
+    stronger.trials.append({"peak_N": 110.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    assert stronger.next_peak_N() == pytest.approx(0.5 * (110.0 + 220.0)), "held beyond the ceiling: doubles"
+
+
 @pytest.mark.slow
 def test_a_tiny_envelope_run(tmp_path):
     out = tmp_path / "envelope"
@@ -103,11 +118,14 @@ def test_a_tiny_envelope_run(tmp_path):
     rows = json.loads((out / "envelope.json").read_text())["rows"]
     assert [r["direction_label"] for r in rows] == ["frontal", "below", "left"]
     for r in rows:
-        assert set(r) >= {"arm", "method", "direction", "static_q0_N", "static_best_N", "held_N", "stop_reason"}
+        assert set(r) >= {"arm", "method", "direction", "static_q0_N", "static_climb_N", "static_best_N", "held_N",
+                          "stop_reason"}  # fmt: skip
+        assert r["static_q0_N"] <= r["static_climb_N"] <= r["static_best_N"], r
         assert r["held_N"] == pytest.approx(r["static_q0_N"], rel=0.10), r
         assert r["static_best_N"] >= r["static_q0_N"] and r["stop_reason"].startswith("saturation"), r
     text = (out / "envelope.md").read_text()
     assert "| 7 | hold_still | 3 |" in text and "in 100% of 3 directions" in text, text
+    assert "## Static limits per arm" in text and "static climb N (median)" in text, text
     assert {p.name for p in (out / "figures").glob("*.png")} == {"held_map_7.png", "polar_7.png"}
     again = run_script("force_envelope", *args, "--out", out, timeout=300)  # every trial is on disk
     assert again.returncode == 0 and json.loads((out / "envelope.json").read_text())["rows"] == rows
@@ -124,6 +142,7 @@ def test_a_tiny_envelope_run(tmp_path):
         (["--methods", ","], "--methods"),
         (["--ramp", "-1"], "--ramp"),
         (["--ramp", "nan"], "--ramp"),
+        (["--moving-ramp", "0"], "--moving-ramp"),
         (["--arm", "9"], "--arm 9"),
         (["--set", "kernel.anchor=sideways"], "kernel.anchor"),
         (["--set", "stop.criterion=gripped"], "stop.criterion"),

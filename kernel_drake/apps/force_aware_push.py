@@ -1,6 +1,7 @@
 """Holding still, the paper's linear law (both senses) and the force-aware kernel law under a push
 ramped to 1.5 × the start posture's static limit (default: diagrams/force_aware_push.yaml and
-diagrams/force_aware_push_arm8.yaml). Writes comparison.md, comparison.json and
+diagrams/force_aware_push_arm8.yaml; --set PATH=VALUE changes every scenario, e.g.
+--set pushes[0].peak_N=145.1 ramps the 7-joint one to 1.75 ×). Writes comparison.md, comparison.json and
 force_aware_push.png into --out: per scenario and method, the start's static limit, the push held
 (criterion: 5 mrad, 2 mm from the reference pose, no saturation > 10 ms), the max deviations, the
 longest saturation, the final torque margin and the final posture's static limit.
@@ -22,16 +23,18 @@ def main(argv=None, prog: str = "force_aware_push") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenarios", nargs="*", default=DEFAULTS, help="force-aware scenario YAMLs (default: both)")
     parser.add_argument("--out", default="out/force_aware_push", help="output directory (default: %(default)s)")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="override a field of every scenario (before the methods' own kernel overrides)")  # fmt: skip
     args = parser.parse_args(argv)
-    return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out)))
+    return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set))
 
 
-def run(*, scenarios, out: Path) -> int:
-    """Simulate every scenario with every method, write the comparison, print its table."""
+def run(*, scenarios, out: Path, overrides=()) -> int:
+    """Simulate every scenario (with `overrides`) with every method, write the comparison, print its table."""
     results, series = {}, {}
     for path in scenarios:
         for method in compare.METHODS:
-            scenario = compare.load_method(path, method)
+            scenario = compare.load_method(path, method, overrides)
             diagram, handles = build_diagram(scenario, source=str(path))
             result = run_built(scenario, diagram, handles)
             results[(scenario.name, method)] = compare.evaluate(scenario, result, handles.arm)

@@ -5,8 +5,8 @@ held`), found by bisection on pushes[0].peak_N on the study engine (Dask), for s
 generating the self-motion, on the 7- and the 8-joint arm.
 
 Writes into --out (default out/envelope/): envelope.json (`rows`: arm, method, direction,
-static_q0_N, static_best_N, held_N, stop_reason, the trials), envelope.md (the numbers and the
-goals), figures/ (equal-area maps of the held force per method, polar slices in the paper's three
+static_q0_N, static_climb_N, static_best_N, held_N, stop_reason, the trials), envelope.md (the
+numbers and the goals), figures/ (equal-area maps of the held force per method, polar slices in the paper's three
 push planes with the static prediction) and points/ (every trial, reused by a rerun). --quick:
 9 directions on the sphere plus the paper's three, the 7-joint arm.
 
@@ -24,7 +24,8 @@ import time
 from pathlib import Path
 
 from kernel_drake import envelope, envelope_report
-from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.apps.run_study import worker_count
+from kernel_drake.cli import ArgumentParser, count, positive_seconds, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
@@ -40,22 +41,9 @@ RECORDED = "force_aware"  # the method whose best hold is recorded (HTML)
 QUICK_DIRECTIONS = 9  # + the paper's three
 
 
-def count(low: int, high: int, what: str):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number of {what}, got {text[:40]!r}") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"between {low} and {high}, got {value}")
-        return value
-
-    return parse
-
-
 def method_list(text: str) -> list[str]:
     names = [n.strip() for n in text.split(",") if n.strip()]
-    known = envelope.available_methods()
+    known = list(envelope.METHODS)
     unknown = [n for n in names if n not in known]
     if unknown or not names:
         raise argparse.ArgumentTypeError(f"{text[:60]!r}: methods are a comma list of {', '.join(known)}")
@@ -83,17 +71,17 @@ def main(argv=None, prog: str = "force_envelope") -> int:
                         help=f"trials per direction (default {envelope.Settings.steps})")  # fmt: skip
     parser.add_argument("--ramp", type=positive_seconds, default=envelope.Settings.ramp_s,
                         help=f"the push's ramp to its peak (s, default {envelope.Settings.ramp_s:g})")  # fmt: skip
+    parser.add_argument("--moving-ramp", type=positive_seconds,
+                        help="the ramp of the force-aware law's trials (s, default: --ramp)")  # fmt: skip
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="an override of every trial's scenario (after the envelope's own)")  # fmt: skip
-    parser.add_argument(
-        "--workers", type=count(1, 1024, "workers"), help="LocalCluster workers (default: one per core)"
-    )
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster workers (default: one per core)")
     parser.add_argument("--quick", action="store_true", help="9 + 3 directions, the 7-joint arm")
     args = parser.parse_args(argv)
     arms = args.arm or (["7"] if args.quick else ["7", "8"])
     n = args.directions if args.directions is not None else (QUICK_DIRECTIONS if args.quick else 100)
-    settings = envelope.Settings(ramp_s=args.ramp, steps=args.steps)
-    methods = args.methods or envelope.available_methods()
+    settings = envelope.Settings(ramp_s=args.ramp, steps=args.steps, moving_ramp_s=args.moving_ramp)
+    methods = args.methods or list(envelope.METHODS)
 
     def body() -> int:
         run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,

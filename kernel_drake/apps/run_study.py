@@ -19,25 +19,15 @@ status and reason, not a failure of the study (exit 0). A bad study file or argu
 one line, an output that cannot be written 4, Ctrl-C 130 (the points finished so far kept).
 """
 
-import argparse
 import sys
 
-from kernel_drake.cli import EXIT_INTERRUPTED, ArgumentParser, run_guarded
+from kernel_drake.cli import EXIT_INTERRUPTED, ArgumentParser, count, run_guarded
 from kernel_drake.report import markdown_table
 from kernel_drake.study import STATUSES, load_study
 from kernel_drake.study_dask import run_study
 from kernel_drake.study_store import status_counts
 
-
-def worker_count(text: str) -> int:
-    """An argparse type: a number of worker processes, 1 to 1024."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of workers, got {text[:40]!r}") from None
-    if not 1 <= value <= 1024:
-        raise argparse.ArgumentTypeError(f"between 1 and 1024, got {value}")
-    return value
+worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker processes
 
 
 def report(table, study) -> str:
