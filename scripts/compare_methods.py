@@ -1,4 +1,4 @@
-"""Compare the paper's method, our online kernel trajectories and the conventional methods in (`kernel-drake`'s `kernel_drake.apps.compare_methods`; `--help` says more)."""
+"""Compare the paper's method, our online kernel trajectories and the conventional methods in the same diagram and servo, under no push and the paper's three pushes (`kernel_drake.methods`) (`kernel-drake`'s `kernel_drake.apps.compare_methods`; `--help` says more)."""
 
 import sys
 

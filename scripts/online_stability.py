@@ -1,4 +1,4 @@
-"""Do online anchors make the redundant joints oscillate? (Drake issue 9773 saw it with closed-loop (`kernel-drake`'s `kernel_drake.apps.online_stability`; `--help` says more)."""
+"""Do online anchors make the redundant joints oscillate? Measured and projected anchors under a 9 s push from the left (`kernel-drake`'s `kernel_drake.apps.online_stability`; `--help` says more)."""
 
 import sys
 

@@ -1,4 +1,4 @@
-"""Record any scenario as a standalone 3-D HTML file (Drake's Meshcat, playable offline): the arm, (`kernel-drake`'s `kernel_drake.apps.record`; `--help` says more)."""
+"""Record any scenario as a standalone 3-D HTML file (Drake's Meshcat, playable offline): the arm, the push as an arrow scaled by its force, the tool point's measured and theoretical paths and the reference pose (`kernel-drake`'s `kernel_drake.apps.record`; `--help` says more)."""
 
 import sys
 

@@ -1,4 +1,4 @@
-"""Reproduce the paper's section 5: every experiment, its figures, its numbers beside ours, and a (`kernel-drake`'s `kernel_drake.apps.reproduce_paper`; `--help` says more)."""
+"""Reproduce the paper's section 5: every experiment, its figures, its numbers beside ours, and a 3-D recording of each, into --out (default out/paper/) (`kernel-drake`'s `kernel_drake.apps.reproduce_paper`; `--help` says more)."""
 
 import sys
 

@@ -1,4 +1,4 @@
-"""Print the sensibility of an arm at a configuration: A, L, the kernel of system (3) and the (`kernel-drake`'s `kernel_drake.apps.show_kernel`; `--help` says more)."""
+"""Print the sensibility of an arm at a configuration: A, L, the kernel of system (3) and the four fibrations (paper, section 2 and eq. 3) (`kernel-drake`'s `kernel_drake.apps.show_kernel`; `--help` says more)."""
 
 import sys
 
