@@ -25,8 +25,8 @@ static climb, `capacity.StaticEnvelope.climb_N`). Its first peak is `STILL_FACTO
 limit at q0 — where holding still's search ends: a law no worse than holding still holds it —,
 the bracket's upper end `CLIMB_FACTOR` × the static climb until a trial fails, then the smallest
 failed peak, and the next peak the bracket's midpoint (the descent above while nothing held).
-Its trials may ramp more slowly (`Settings.moving_ramp_s`, `force-envelope --moving-ramp`): the
-quasi-static limit of the methods that do not move with the push does not depend on the ramp,
+Its trials ramp more slowly (`Settings.moving_ramp_s`, default 3 s; `force-envelope --moving-ramp`):
+the quasi-static limit of the methods that do not move with the push does not depend on the ramp,
 the moving law's does (it has the ramp's time to self-move, at ≤ 0.5 rad/s).
 
 `held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
@@ -115,7 +115,7 @@ class Settings:
     ramp_s: float = 0.6
     hold_s: float = 0.1
     steps: int = 3
-    moving_ramp_s: float | None = None
+    moving_ramp_s: float | None = 3.0
 
     def ramp_for(self, method: str) -> float:
         """The ramp (s) of `method`'s trials."""

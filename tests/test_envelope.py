@@ -4,6 +4,7 @@ run, the criterion fills only what the scenario leaves at its defaults —, the 
 tiny envelope run through the script (Dask, 2 workers), and hostile arguments of the script."""
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -107,6 +108,22 @@ def test_a_moving_methods_search_starts_where_holding_still_ends_and_climbs_towa
     stronger = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
     stronger.trials.append({"peak_N": 110.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
     assert stronger.next_peak_N() == pytest.approx(0.5 * (110.0 + 220.0)), "held beyond the ceiling: doubles"
+
+
+def test_only_the_moving_method_gets_the_slower_ramp():
+    from kernel_drake.envelope import METHODS, Settings, trial_overrides
+    from kernel_drake.study_points import yaml_value
+
+    settings = Settings()
+    assert settings.moving_ramp_s == 3.0 and settings.ramp_s == 0.6
+    case = SimpleNamespace(independent=[6])
+    for method, m in METHODS.items():
+        overrides = trial_overrides(case, method, [-1.0, 0.0, 0.0], 50.0, settings)
+        ramp = 3.0 if m.moves else 0.6
+        duration = f"duration_s={yaml_value(0.1 + ramp + 0.1)}"
+        assert f"pushes[0].rise_s={ramp}" in overrides and duration in overrides, (method, overrides)
+    same = Settings(moving_ramp_s=None)
+    assert all(same.ramp_for(method) == 0.6 for method in METHODS)
 
 
 @pytest.mark.slow

@@ -71,8 +71,9 @@ def main(argv=None, prog: str = "force_envelope") -> int:
                         help=f"trials per direction (default {envelope.Settings.steps})")  # fmt: skip
     parser.add_argument("--ramp", type=positive_seconds, default=envelope.Settings.ramp_s,
                         help=f"the push's ramp to its peak (s, default {envelope.Settings.ramp_s:g})")  # fmt: skip
-    parser.add_argument("--moving-ramp", type=positive_seconds,
-                        help="the ramp of the force-aware law's trials (s, default: --ramp)")  # fmt: skip
+    parser.add_argument("--moving-ramp", type=positive_seconds, default=envelope.Settings.moving_ramp_s,
+                        help="the ramp of the force-aware law's trials (s, default "
+                             f"{envelope.Settings.moving_ramp_s:g}; the same as --ramp for the same ramp as the others)")  # fmt: skip
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="an override of every trial's scenario (after the envelope's own)")  # fmt: skip
     parser.add_argument("--workers", type=worker_count, help="LocalCluster workers (default: one per core)")
