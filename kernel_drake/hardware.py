@@ -86,6 +86,14 @@ class FrictionConfig:
         return not (any(self.coulomb_Nm) or any(self.stribeck_Nm) or any(self.viscous_Nm_s_per_rad))
 
 
+def _check_samples(source: str, name: str, value) -> None:
+    """A delay in whole samples, 0 to MAX_LATENCY_SAMPLES."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise scenario_error(source, name, "expected a whole number of samples")
+    if not 0 <= value <= MAX_LATENCY_SAMPLES:
+        raise scenario_error(source, name, f"must be in [0, {MAX_LATENCY_SAMPLES}]")
+
+
 @dataclass
 class SensorImperfectionsConfig:
     """The F/T sensor beyond `sensor:` (six values: torque N·m, then force N, sensor frame; [] = none)."""
@@ -97,10 +105,7 @@ class SensorImperfectionsConfig:
 
     def validate(self, source: str) -> None:
         p = "hardware.sensor"
-        if isinstance(self.latency_samples, bool) or not isinstance(self.latency_samples, int):
-            raise scenario_error(source, f"{p}.latency_samples", "expected a whole number of samples")
-        if not 0 <= self.latency_samples <= MAX_LATENCY_SAMPLES:
-            raise scenario_error(source, f"{p}.latency_samples", f"must be in [0, {MAX_LATENCY_SAMPLES}]")
+        _check_samples(source, f"{p}.latency_samples", self.latency_samples)
         for name in ("bias_drift_per_sqrt_s", "noise_std", "resolution"):
             values = getattr(self, name)
             scenario_numbers(source, f"{p}.{name}", values, length=6, allow_empty=True)
@@ -122,10 +127,7 @@ class ActuatorConfig:
 
     def validate(self, source: str) -> None:
         p = "hardware.actuators"
-        if isinstance(self.delay_samples, bool) or not isinstance(self.delay_samples, int):
-            raise scenario_error(source, f"{p}.delay_samples", "expected a whole number of samples")
-        if not 0 <= self.delay_samples <= MAX_LATENCY_SAMPLES:
-            raise scenario_error(source, f"{p}.delay_samples", f"must be in [0, {MAX_LATENCY_SAMPLES}]")
+        _check_samples(source, f"{p}.delay_samples", self.delay_samples)
         scenario_number(source, f"{p}.time_constant_s", self.time_constant_s, non_negative=True)
         if self.time_constant_s > 1.0:
             raise scenario_error(source, f"{p}.time_constant_s", f"{self.time_constant_s:g} s is beyond 1 s")
