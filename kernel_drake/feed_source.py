@@ -34,7 +34,7 @@ from kernel_drake.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.force_aware import ForceAwareKernelLaw
 from kernel_drake.force_aware_source import ForceAwareRates
 from kernel_drake.kernel_law import Anchor, HoldReason
-from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource, _start_error
+from kernel_drake.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.sensibility import SingularConfigurationError, sensibility
 
 
@@ -84,17 +84,11 @@ class FeedTrajectorySource(KernelTrajectorySource):
 
     def __init__(self, law, *, q0, feed: FeedProfile, period_s: float, anchor: str = "planned",
                  integration: str = "euler"):  # fmt: skip
-        arm = law.arm
-        self._mode, self._iterations, self._pose_feedback = anchor, 0, 0.0
-        self._midpoint_step_s = period_s if integration == "midpoint" else 0.0
-        self._X_ref, self._arm, self._law = feed.X_start, arm, law
         self._feed, self._period = feed, period_s
-        q0 = np.asarray(q0, float)
-        D0, status, metrics = self._segment_direction(q0, None)
-        if status == HoldReason.SINGULAR:
-            raise SingularConfigurationError(_start_error(law, metrics))
-        first = self._feed_anchor(q0, 0.0, 1, status, D0, metrics)
-        AnchoredTrajectorySource.__init__(self, law, first, D0, update_period_s=period_s)
+        super().__init__(law, q0=q0, period_s=period_s, anchor=anchor, X_ref=feed.X_start, integration=integration)
+
+    def _first_anchor(self, q0, status, D0, metrics) -> Anchor:
+        return self._feed_anchor(q0, 0.0, 1, status, D0, metrics)
 
     @property
     def feed(self) -> FeedProfile:

@@ -275,8 +275,11 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
         D0, status, metrics = self._segment_direction(q0, None)
         if status == HoldReason.SINGULAR:
             raise SingularConfigurationError(_start_error(law, metrics))
-        omega0 = self._self_motion_rates(q0, D0, None)
-        super().__init__(law, law.anchor(q0, 0.0, 1, status, D0, metrics, omega0), D0, update_period_s=period_s)
+        super().__init__(law, self._first_anchor(q0, status, D0, metrics), D0, update_period_s=period_s)
+
+    def _first_anchor(self, q0, status, D0, metrics) -> Anchor:
+        """The anchor at t = 0 from q0 along D0 (before any input)."""
+        return self._law.anchor(q0, 0.0, 1, status, D0, metrics, self._self_motion_rates(q0, D0, None))
 
     def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
         """ω (rad/s, per independent joint) of a moving segment from q_a along D, `context` the anchor
