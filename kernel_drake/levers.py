@@ -46,15 +46,13 @@ class HeldPushSource(pushes.PushSource):
     """PushSource whose `spatial_forces` is held per sample of `period_s` (abstract state)."""
 
     def __init__(self, arm, push_configs, *, period_s: float):
-        pushes.LeafSystem.__init__(self)
-        self._body_index = arm.last_body.index()
-        self._pushes = [(p, pushes.push_direction_W(p)) for p in push_configs]
-        self._points = [p.point_m for p in push_configs]
-        self._zero, self._period_s = pushes.np.zeros(3), period_s
+        self._period_s = period_s
+        super().__init__(arm, push_configs)
+
+    def _declare_spatial_forces(self) -> None:
         self._held = self.DeclareAbstractState(AbstractValue.Make(self._held_from(0.0)))
         self.DeclareStateOutputPort("spatial_forces", self._held)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._hold)
-        self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W, prerequisites_of_calc={self.time_ticket()})
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=self._period_s, offset_sec=0.0, update=self._hold)
 
     def _held_from(self, t: float) -> list:
         forces = []

@@ -90,14 +90,17 @@ class PushSource(LeafSystem):
         self._pushes = [(p, push_direction_W(p)) for p in pushes]
         self._points = [np.asarray(p.point_m, float) for p in pushes]
         self._zero = np.zeros(3)
-        time_only = {self.time_ticket()}
+        self._declare_spatial_forces()
+        self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W, prerequisites_of_calc={self.time_ticket()})
+
+    def _declare_spatial_forces(self) -> None:
+        """The `spatial_forces` output: computed from the time at every evaluation."""
         self.DeclareAbstractOutputPort(
             "spatial_forces",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._calc_spatial_forces,
-            prerequisites_of_calc=time_only,
+            prerequisites_of_calc={self.time_ticket()},
         )
-        self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W, prerequisites_of_calc=time_only)
 
     def forces_W(self, t: float) -> list[np.ndarray]:
         """Each push's force vector in W (N) at time t."""
