@@ -11,7 +11,7 @@ For a tool pose X = X_WT and the reference X_ref = X_W,ref (both in the world fr
 * the position error p_WT − p_W,ref (m, W).
 
 `angle_between` gives the angle between two orientations from their Euler parameters (arrays of
-them, one per row) in the same way.
+them, one per row) in the same way; `angle_between_one` is the same for one pair, in scalars.
 """
 
 from __future__ import annotations
@@ -61,3 +61,14 @@ def angle_between(e_a: np.ndarray, e_b: np.ndarray) -> np.ndarray:
     scalar = np.sum(e_a * e_b, axis=-1)
     vector = w_a * v_b - w_b * v_a - np.cross(v_a, v_b)
     return 2.0 * np.arctan2(np.linalg.norm(vector, axis=-1), np.abs(scalar))
+
+
+def angle_between_one(a, b) -> float:
+    """`angle_between` of two single Euler-parameter 4-vectors, in scalar arithmetic (the watchdog
+    checks it at every integrator step; numpy's cross on 3-vectors costs ~20 µs there)."""
+    wa, xa, ya, za = a
+    wb, xb, yb, zb = b
+    x = wa * xb - wb * xa - (ya * zb - za * yb)
+    y = wa * yb - wb * ya - (za * xb - xa * zb)
+    z = wa * zb - wb * za - (xa * yb - ya * xb)
+    return 2.0 * math.atan2(math.sqrt(x * x + y * y + z * z), abs(wa * wb + xa * xb + ya * yb + za * zb))

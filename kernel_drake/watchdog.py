@@ -29,7 +29,6 @@ why; `Watchdog.stop` holds it ({"at_s", "reason", "criterion"}).
 """
 
 import dataclasses
-import math
 import time
 from dataclasses import dataclass
 
@@ -38,6 +37,7 @@ from pydrake.systems.framework import EventStatus
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number
 from kernel_drake.kernel_law import Anchor, HoldReason
+from kernel_drake.pose import angle_between_one
 
 BLOW_UP_LIMIT = 1e3  # a state entry (rad, rad/s) beyond this, or a non-finite one: the simulation blew up
 MAX_WALL_TIME_S = 3600.0  # no run may ask for more
@@ -89,17 +89,6 @@ class StopConfig:
         default = StopConfig()
         filled = {k: v for k, v in CRITERIA[self.criterion].items() if getattr(self, k) == getattr(default, k)}
         return dataclasses.replace(self, **filled)
-
-
-def _angle_between(a, b) -> float:
-    """`kernel_drake.pose.angle_between` of two Euler-parameter 4-vectors, in scalar arithmetic
-    (it runs at every step of a run with a deviation tolerance; numpy's cross costs ~20 µs here)."""
-    wa, xa, ya, za = a
-    wb, xb, yb, zb = b
-    x = wa * xb - wb * xa - (ya * zb - za * yb)
-    y = wa * yb - wb * ya - (za * xb - xa * zb)
-    z = wa * zb - wb * za - (xa * yb - ya * xb)
-    return 2.0 * math.atan2(math.sqrt(x * x + y * y + z * z), abs(wa * wb + xa * xb + ya * yb + za * zb))
 
 
 def _state_offset(diagram, plant) -> int:
@@ -193,7 +182,7 @@ class Watchdog:
         m, t = (monitor.GetOutputPort("pose_error").Eval(monitor.GetMyContextFromRoot(root_context))
                 for monitor in (self._monitor, self._theoretical))  # fmt: skip
         c = self._config
-        angle = _angle_between(t[1:5], m[1:5])
+        angle = angle_between_one(t[1:5], m[1:5])
         if c.max_deviation_rad and angle > c.max_deviation_rad:
             return "orientation_deviation", (f"the tool's orientation deviated {angle:.4g} rad from the theoretical "
                                              f"one, beyond stop.max_deviation_rad = {c.max_deviation_rad:g}")  # fmt: skip

@@ -14,10 +14,10 @@ from kernel_drake.apps import force_envelope
 from kernel_drake.arm import load_arm
 from kernel_drake.diagram import simulate
 from kernel_drake.envelope import Bisection
-from kernel_drake.pose import angle_between
+from kernel_drake.pose import angle_between, angle_between_one
 from kernel_drake.pushes import push_magnitude_N
 from kernel_drake.scenario import load_scenario
-from kernel_drake.watchdog import CRITERIA, StopConfig, _angle_between
+from kernel_drake.watchdog import CRITERIA, StopConfig
 
 from helpers import DIAGRAMS, run_script
 
@@ -66,7 +66,7 @@ def test_the_named_criterion_fills_only_what_the_scenario_leaves_at_its_defaults
     assert (resolved.max_deviation_m, resolved.max_saturation_s, resolved.source_holds) == (0.002, 0.01, True)
 
 
-def test_the_watchdogs_scalar_angle_is_the_pose_modules():
+def test_the_scalar_angle_is_the_arrays_angle():
     rng = np.random.default_rng(1)
     for _ in range(200):
         a, b = rng.normal(size=(2, 4))
@@ -74,7 +74,7 @@ def test_the_watchdogs_scalar_angle_is_the_pose_modules():
         if rng.random() < 0.5:
             b = a + 1e-4 * rng.normal(size=4)
             b /= np.linalg.norm(b)
-        assert _angle_between(a, b) == pytest.approx(float(angle_between(a, b)), abs=1e-12)
+        assert angle_between_one(a, b) == pytest.approx(float(angle_between(a, b)), abs=1e-12)
 
 
 def test_bisection_brackets_from_the_static_prediction_and_the_failure_force():
