@@ -52,8 +52,8 @@ class Handles:
     gains: ServoGains
     X_ref: object
     q0: np.ndarray
+    hardware: HardwareParts  # the imperfections (the plant's own ports and the arm as its model when ideal)
     extra: dict = field(default_factory=dict)
-    hardware: HardwareParts | None = None
 
     @property
     def plant(self):
@@ -76,12 +76,11 @@ def _add_servo(
     arm: Arm,
     q0,
     source_system: AnchoredTrajectorySource,
-    model: Arm | None = None,
+    model: Arm,
 ) -> tuple[ServoWithCorrections, ServoGains]:
     """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
-    `model` is the servo's model of the arm (default: the arm itself, `kernel_drake.model_error`)."""
+    `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.model_error`)."""
     v = scenario.servo
-    model = arm if model is None else model
     gains = ServoGains.from_config(model, q0, v)
     servo = builder.AddNamedSystem(
         "servo",
@@ -110,9 +109,10 @@ def _add_corrections(*, builder: DiagramBuilder, servo) -> None:
 
 
 def _add_sensor(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str, x_measured: OutputPort | None = None
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str, x_measured: OutputPort
 ) -> tuple[ForceSensorModel | None, OutputPort]:
-    """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one."""
+    """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one; its
+    tare reads the joints from `x_measured` (the plant's state, or the encoders')."""
     c, plant = scenario.sensor, arm.plant
     if arm.sensor_joint is None:
         if scenario.servo.force_feedforward != "none":
@@ -123,9 +123,7 @@ def _add_sensor(
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
     sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(
-        plant.get_state_output_port() if x_measured is None else x_measured, sensor.GetInputPort("x_measured")
-    )
+    builder.Connect(x_measured, sensor.GetInputPort("x_measured"))
     if c.noise_std:
         noise = builder.AddNamedSystem(
             "force_sensor.noise", RandomSource(RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s)
@@ -171,16 +169,16 @@ def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> No
 
 
 def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort,
-                          hardware: HardwareParts | None = None) -> None:  # fmt: skip
+                          hardware: HardwareParts) -> None:  # fmt: skip
     """source → servo → plant, the plant state back to both, the sensor's wrench to the servo
-    (with `hardware`: the state as the encoders read it, the torque through the drives)."""
-    plant, n = arm.plant, arm.n
-    state = plant.get_state_output_port() if hardware is None else hardware.x_measured
+    (through `hardware`: the state as the encoders read it, the torque through the drives; the
+    plant's own ports when it is ideal)."""
+    n = arm.n
+    state = hardware.x_measured
     builder.Connect(state, servo.GetInputPort("x_measured"))
     builder.Connect(source_system.GetOutputPort("x_desired"), servo.GetInputPort("x_desired"))
     builder.Connect(source_system.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
-    builder.Connect(servo.GetOutputPort("tau"), plant.get_actuation_input_port() if hardware is None
-                    else hardware.actuation)  # fmt: skip
+    builder.Connect(servo.GetOutputPort("tau"), hardware.actuation)
     builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(state, split.get_input_port())
@@ -300,9 +298,9 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
     plant = handles.plant
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.q0)
-    if handles.hardware is not None:  # the unmodelled payload, in the true plant only
-        handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
-        handles.hardware.draw_noise(context, scenario.duration_s)  # the sensor's seeded draws, before the run
+    # The unmodelled payload, in the true plant only; the sensor's seeded draws, before the run.
+    handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
+    handles.hardware.draw_noise(context, scenario.duration_s)
     return simulator
 
 
