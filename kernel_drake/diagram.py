@@ -33,7 +33,7 @@ from kernel_drake.pushes import PushSource
 from kernel_drake.recording import add_visualization
 from kernel_drake.results import KINDS, Run
 from kernel_drake.scenario import Scenario, ScenarioError
-from kernel_drake.servo import ServoGains, ServoWithCorrections, corrections_integrator
+from kernel_drake.servo import ServoGains, ServoWithCorrections
 from kernel_drake.trajectory_sources import add_trajectory_source, connect_force_aware
 from kernel_drake.watchdog import Watchdog
 
@@ -95,17 +95,6 @@ def _add_servo(
         ),
     )
     return servo, gains
-
-
-def _add_corrections(*, builder: DiagramBuilder, servo) -> None:
-    """A sampled servo's z: eq. (7) integrated in C++ between samples ("servo.corrections").
-    Added after the sensor's noise source: Diagram.SetRandomContext draws from one generator in
-    the order systems were added, and a LinearSystem draws (for a random initial state, of zero
-    covariance here), so this keeps the noise of a seed what it was."""
-    if servo.HasInputPort("z"):
-        z = builder.AddNamedSystem("servo.corrections", corrections_integrator(servo))
-        builder.Connect(servo.GetOutputPort("forcing"), z.get_input_port())
-        builder.Connect(z.get_output_port(), servo.GetInputPort("z"))
 
 
 def _add_sensor(
@@ -198,13 +187,6 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system, re
     return monitors
 
 
-def _z_port(builder: DiagramBuilder, servo) -> OutputPort:
-    """The servo's [z, ż]: its own state (continuous servo) or its corrections integrator's."""
-    if builder.HasSubsystemNamed("servo.corrections"):
-        return builder.GetSubsystemByName("servo.corrections").get_output_port()
-    return servo.GetOutputPort("z")
-
-
 def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W,
                  period_s: float) -> dict:  # fmt: skip
     """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
@@ -217,7 +199,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wre
         "anchor": source_system.GetOutputPort("anchor"),
         "kernel_direction": source_system.GetOutputPort("kernel_direction"),
         "tau": servo.GetOutputPort("tau"),
-        "z": _z_port(builder, servo),
+        "z": servo.GetOutputPort("z"),
         "saturated": servo.GetOutputPort("saturated"),
         "wrench_sensor": wrench,
         "push_W": push_W,
@@ -246,8 +228,6 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
     )
     hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0, source=source)
-    servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
-                              model=hardware.model)  # fmt: skip
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source,
                                  x_measured=hardware.x_measured)  # fmt: skip
     wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
@@ -256,10 +236,13 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
         builder=builder, scenario=scenario, arm=arm, X_ref=X_ref, log_period_s=scenario.log_period_s
     )
     _connect_spatial_forces(builder=builder, arm=arm, systems=(push, drilling.get("drilling")))
+    # After every system that draws in Diagram.SetRandomContext (the noise sources, the hardware's):
+    # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
+    servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
+                              model=hardware.model)  # fmt: skip
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
-    _add_corrections(builder=builder, servo=servo)
     reference_at = drilling["feed"].reference if drilling else None
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel, reference_at=reference_at)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
@@ -301,6 +284,7 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     # The unmodelled payload, in the true plant only; the sensor's seeded draws, before the run.
     handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
     handles.hardware.draw_noise(context, scenario.duration_s)
+    handles.servo.latch(handles.servo.GetMyMutableContextFromRoot(context))
     return simulator
 
 

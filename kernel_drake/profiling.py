@@ -28,13 +28,13 @@ from kernel_drake.monitor import OrientationErrorMonitor
 from kernel_drake.pushes import PushSource
 from kernel_drake.results import logged_pose_errors
 from kernel_drake.scenario import Scenario
-from kernel_drake.servo import ServoWithCorrections_
+from kernel_drake.servo_terms import ServoModelTerms_
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 # Module of each of our Python systems (cProfile groups its functions by file).
 SYSTEM_MODULES = {
     "kernel_source": "kernel_source.py",
-    "servo": "servo.py",
+    "servo": "servo_terms.py",
     "force_sensor": "force_sensor.py",
     "pushes": "pushes.py",
     "monitor": "monitor.py",
@@ -42,7 +42,7 @@ SYSTEM_MODULES = {
 # Each of our systems: its class and the methods Drake calls (events, derivatives, outputs). A
 # method the class does not have is skipped (names change as the systems do).
 ENTRY_POINTS = {
-    "servo": (ServoWithCorrections_[float], ("_sample", "DoCalcTimeDerivatives")),
+    "servo": (ServoModelTerms_[float], ("_calc_tau_model",)),
     "force_sensor": (ForceSensorModel, ("_sample",)),
     "kernel_source": (KernelTrajectorySource, ("_calc_x_desired", "_update_anchor")),
     "monitor": (OrientationErrorMonitor, ("_calc_pose_error",)),
@@ -222,13 +222,13 @@ def profile_calls(make, duration_s, after=None) -> tuple[dict, dict]:
 def count_per_instance(make, duration_s, handles, entry_keys) -> dict:
     """Calls of the entry points per system instance (splits the two monitors), with sys.setprofile."""
     systems = {
-        "kernel_source": handles.source,
-        "servo": handles.servo,
-        "pushes": handles.push,
-        "force_sensor": handles.sensor,
-        **{f"monitor.{k}": m for k, m in handles.monitors.items()},
+        "kernel_source": [handles.source],
+        "servo": handles.servo.python_parts(),
+        "pushes": [handles.push],
+        "force_sensor": [handles.sensor],
+        **{f"monitor.{k}": [m] for k, m in handles.monitors.items()},
     }
-    names = {id(system): name for name, system in systems.items() if system is not None}
+    names = {id(part): name for name, parts in systems.items() for part in parts if part is not None}
     keys = set(entry_keys)
     counts = Counter()
 

@@ -23,10 +23,16 @@ must be stable: `kernel_drake.scenario.validate` rejects gains that are not.
 **Sampling.** With `period_s` > 0 the servo is a digital controller: every period it samples
 its inputs, computes τ (held, zero-order) and V (held over [t_i, t_i+1], as eq. 7 is written),
 and Δq̈ is the backward difference of the sampled Δq̇; between samples z follows eq. (7) with
-the held forcing [0; K·V] in a C++ LinearSystem (`corrections_integrator`: its state is [z, ż],
-read back through the servo's `z` input), so no Python runs at the integrator's evaluations.
-With `period_s` = 0 it is continuous (τ and V computed from the inputs at every evaluation; M3
-must be 0; [z, ż] its own continuous state), for `Linearize`.
+the held forcing [0; K·V]. With `period_s` = 0 it is continuous (τ and V computed from the
+inputs at every evaluation; M3 must be 0), for `Linearize`.
+
+**As a diagram.** `ServoWithCorrections` is a Drake Diagram of C++ systems: the error and the
+forcing (Adder, Gain, MatrixGain), eq. (7)'s [z, ż] as the state of a `LinearSystem`
+(`corrections`), the PD gains and Ī·q̈_d, the model's gravity (`InverseDynamics` in gravity
+mode on the model's context), ZeroOrderHolds at the servo period (`hold_forcing`, `hold_tau`)
+and a `Saturation`. Python runs only where Drake has no system: `kernel_drake.servo_terms`
+(−J_Fᵀ F and the null-space-compliant PD, once per sample; the saturation flags, when read).
+The arithmetic is the former LeafSystem's, term for term, so runs are bit-identical to it.
 
 **Force feedforward.** N(q, F_ext) = −J_Fᵀ F_W, with F_W the measured wrench (sensor frame,
 rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian, in W, of
@@ -56,15 +62,21 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
-from pydrake.common.value import AbstractValue
-from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_, ValueProducer
-from pydrake.systems.primitives import LinearSystem
-from pydrake.systems.scalar_conversion import TemplateSystem
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    Adder,
+    Gain,
+    LinearSystem,
+    MatrixGain,
+    Multiplexer,
+    PassThrough,
+    Saturation,
+    ZeroOrderHold,
+)
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number
-from kernel_drake.sensibility import kernel_svd
+from kernel_drake.servo_terms import SaturationFlags, SaturationFlags_, ServoModelTerms, ServoModelTerms_
 
 FEEDFORWARD_FRAMES = ("sensor_frame", "last_link", "none")
 
@@ -163,229 +175,140 @@ class ServoGains:
         )
 
 
-@TemplateSystem.define("ServoWithCorrections_", T_list=[float, AutoDiffXd])
-def ServoWithCorrections_(T):
-    class Impl(LeafSystem_[T]):
-        """Inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired` (n), `wrench_sensor` (6:
-        torque N·m, force N, sensor frame); outputs `tau` (n, N·m), `saturated` (n, 0/1).
-        Continuous servo: continuous state [z, ż] and output `z` (2n: z rad, ż rad/s). Sampled:
-        input `z` (2n) and output `forcing` (2n, eq. 7's [0; K·V], held), for
-        `corrections_integrator`. Scalar-convertible to AutoDiffXd (for `Linearize` of the
-        continuous-time servo)."""
+class ServoWithCorrections(Diagram):
+    """The servo as a Drake diagram: inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired`
+    (n), `wrench_sensor` (6: torque N·m, force N, sensor frame); outputs `tau` (n, N·m, saturated),
+    `saturated` (n, 0/1) and `z` (2n: z rad, ż rad/s). Its C++ parts: the error, eq. (7)'s
+    `corrections` (a LinearSystem), the PD gains, Ī·q̈_d, the model's gravity (InverseDynamics), the
+    holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
+    needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
 
-        def _construct(
-            self,
-            arm,
-            gains: ServoGains,
-            *,
-            period_s: float,
-            gravity_compensation: bool = True,
-            force_feedforward: str = "sensor_frame",
-            null_space_stiffness_ratio: float = 1.0,
-            kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None,
-            converter=None,
-        ):
-            LeafSystem_[T].__init__(self, converter)
-            self._args = (
-                arm,
-                gains,
-                dict(
-                    period_s=period_s,
-                    gravity_compensation=gravity_compensation,
-                    force_feedforward=force_feedforward,
-                    null_space_stiffness_ratio=null_space_stiffness_ratio,
-                    kernel_basis=kernel_basis,
-                ),
-            )
-            n = arm.n
-            self._n = n
-            plant = arm.plant if T is float else arm.plant.ToAutoDiffXd()
-            self._plant = plant
-            # Scratch for kinematics and dynamics; a copy of the arm's own context, whose parameters
-            # may be the servo's perturbed model (kernel_drake.model_error; AutoDiffXd: the defaults).
-            self._context = arm.context.Clone() if T is float else plant.CreateDefaultContext()
-            self._take_frames(arm, plant, force_feedforward)
-            self._g = gains
-            self._period_s = period_s
-            self._gravity = gravity_compensation
-            self._feedforward = force_feedforward != "none" and arm.sensor_joint is not None
-            self._feedforward_at_sensor = force_feedforward != "last_link"
-            self._effort = arm.effort_limit_Nm
-            self._none_saturated = np.zeros(n)
-            self._ns_ratio = null_space_stiffness_ratio
-            self._kernel_basis = kernel_basis if kernel_basis is not None else kernel_svd
-            self._precompute(gains)
+    A sampled servo's holds start from the law at the initial state: `make_simulator` calls
+    `latch(context)` (a Simulator built elsewhere starts them at zero until the sample at t = 0)."""
 
-            self._x_port = self.DeclareVectorInputPort("x_measured", 2 * n)
-            self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
-            self._ad_port = self.DeclareVectorInputPort("a_desired", n)
-            self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-            if period_s > 0:
-                # [z, ż] from `corrections_integrator` (C++), driven by the held `forcing`.
-                self._z_port = self.DeclareVectorInputPort("z", 2 * n)
-                self._declare_sampled(period_s)
-            else:
-                self._z_port = None
-                self.DeclareContinuousState(2 * n)
-                self.DeclareStateOutputPort("z", ContinuousStateIndex(0))
-                self._declare_continuous()
+    def __init__(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
+                 force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
+                 kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None):  # fmt: skip
+        super().__init__()
+        self.n, self.period_s, self._holds = arm.n, period_s, []
+        builder = DiagramBuilder()
+        error, z = self._add_corrections(builder, gains)
+        terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
+                                       force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                       null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
+        total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
+        for i, port in enumerate(terms):
+            builder.Connect(port, total.get_input_port(i))
+        self._add_saturation(builder, self._held(builder, "hold_tau", total.get_output_port()), arm.effort_limit_Nm)
+        builder.BuildInto(self)
 
-        def _take_frames(self, arm, plant, force_feedforward: str):
-            """The sensor, feedforward, tool and world frames of `plant` (this servo's scalar type)."""
-            self._sensor_frame = plant.get_frame(arm.sensor_frame.index()) if arm.sensor_frame else None
-            # J_F is the Jacobian of a frame fixed to this body, at the sensor origin.
-            ff_frame = arm.last_body.body_frame() if force_feedforward == "last_link" else arm.sensor_frame
-            self._feedforward_frame = plant.get_frame(ff_frame.index()) if ff_frame else None
-            self._tool_frame = plant.get_frame(arm.tool_frame.index())
-            self._world_frame, self._origin = plant.world_frame(), np.zeros(3)
+    def _held(self, builder, name: str, port):
+        """`port` through a ZeroOrderHold at the servo period (sampled servo), or itself (continuous)."""
+        if self.period_s <= 0:
+            return port
+        hold = builder.AddNamedSystem(name, ZeroOrderHold(self.period_s, port.size()))
+        builder.Connect(port, hold.get_input_port())
+        self._holds.append(hold)
+        return hold.get_output_port()
 
-        def _precompute(self, gains: ServoGains):
-            """For the hot paths: the PD gains in N·m units, and eq. (7) as
-            d/dt [z; ż] = A_z [z; ż] + [0; K·V]."""
-            n = self._n
-            self._Ik1 = gains.inertia * gains.K1
-            self._Ik2 = gains.inertia * gains.K2  # τ_PD = Ik1·(z − Δq) + Ik2·(ż − Δq̇)
-            self._A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
-            # [0; K·V] = KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈] when M3 ≠ 0), eq. (7)'s forcing.
-            V = np.hstack([gains.M1 * np.eye(n), gains.M2 * np.eye(n)])
-            self._KV = np.vstack([np.zeros((n, 2 * n)), gains.K * V])
-            self._KM3 = gains.K * gains.M3
-            self._KM1, self._KM2 = gains.K * gains.M1, gains.K * gains.M2  # KV's diagonals, for the samples
+    def _add_corrections(self, builder, gains: ServoGains):
+        """e = x − x_d and eq. (7): d/dt [z; ż] = A_z [z; ż] + [0; K·V], V = M1 Δq + M2 Δq̇ (+ M3 Δq̈
+        by the backward difference of the sampled Δq̇), the forcing held over the sample period;
+        returns the ports of e and of [z, ż]."""
+        n, K = self.n, gains.K
+        error = builder.AddNamedSystem("error", Adder(2, 2 * n))
+        minus_xd = builder.AddNamedSystem("minus_x_desired", Gain(-1.0, 2 * n))
+        builder.ExportInput(error.get_input_port(0), "x_measured")
+        builder.ExportInput(minus_xd.get_input_port(), "x_desired")
+        builder.Connect(minus_xd.get_output_port(), error.get_input_port(1))
+        KV = np.vstack([np.zeros((n, 2 * n)), np.hstack([K * gains.M1 * np.eye(n), K * gains.M2 * np.eye(n)])])
+        forcing = builder.AddNamedSystem("forcing", MatrixGain(KV))
+        builder.Connect(error.get_output_port(), forcing.get_input_port())
+        forcing_port = forcing.get_output_port()
+        if K * gains.M3 and self.period_s > 0:
+            forcing_port = self._add_acceleration_term(builder, error, forcing_port, K * gains.M3)
+        A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
+        size = 2 * n
+        corrections = builder.AddNamedSystem(
+            "corrections", LinearSystem(A_z, np.eye(size), np.eye(size), np.zeros((size, size)))
+        )
+        builder.Connect(self._held(builder, "hold_forcing", forcing_port), corrections.get_input_port())
+        builder.ExportOutput(corrections.get_output_port(), "z")
+        return error.get_output_port(), corrections.get_output_port()
 
-        def _declare_sampled(self, period_s: float):
-            n = self._n
-            self._tau = self.DeclareDiscreteState(n)
-            self._saturated = self.DeclareDiscreteState(n)
-            # [0, K·V] (V held over the sample period, eq. 7) and the last sampled Δq̇ (for Δq̈).
-            self._forcing = self.DeclareDiscreteState(2 * n)
-            self._dqdot_previous = self.DeclareDiscreteState(n)
-            self.DeclareStateOutputPort("tau", self._tau)
-            self.DeclareStateOutputPort("saturated", self._saturated)
-            self.DeclareStateOutputPort("forcing", self._forcing)
-            self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-            self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+    def _add_acceleration_term(self, builder, error, forcing_port, KM3: float):
+        """forcing + [0; (K·M3/T)(Δq̇ − Δq̇ at the previous sample)]."""
+        n = self.n
+        dqdot = builder.AddNamedSystem("dqdot", MatrixGain(np.hstack([np.zeros((n, n)), np.eye(n)])))
+        builder.Connect(error.get_output_port(), dqdot.get_input_port())
+        previous = self._held(builder, "hold_dqdot", dqdot.get_output_port())
+        step = np.vstack([np.zeros((n, 2 * n)), (KM3 / self.period_s) * np.hstack([np.eye(n), -np.eye(n)])])
+        ddq = builder.AddNamedSystem("acceleration_term", MatrixGain(step))
+        both = builder.AddNamedSystem("dqdot_and_previous", Multiplexer([n, n]))
+        builder.Connect(dqdot.get_output_port(), both.get_input_port(0))
+        builder.Connect(previous, both.get_input_port(1))
+        builder.Connect(both.get_output_port(), ddq.get_input_port())
+        total = builder.AddNamedSystem("forcing_with_acceleration", Adder(2, 2 * n))
+        builder.Connect(forcing_port, total.get_input_port(0))
+        builder.Connect(ddq.get_output_port(), total.get_input_port(1))
+        return total.get_output_port()
 
-        def _declare_continuous(self):
-            # The law once per change of its inputs or of z, for both outputs.
-            n = self._n
-            inputs = {self.all_input_ports_ticket(), self.xc_ticket()}
-            self._saturated_law = self.DeclareCacheEntry(
-                "saturated_law",
-                ValueProducer(allocate=lambda: AbstractValue.Make((None, None)), calc=self._calc_saturated_law),
-                prerequisites_of_calc=inputs,
-            )
-            on_law = {self._saturated_law.ticket()}
-            self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=on_law)
-            self.DeclareVectorOutputPort("saturated", n, self._calc_saturated, prerequisites_of_calc=on_law)
+    def _add_torque_terms(self, builder, arm, gains, error, z, *, gravity_compensation, force_feedforward,
+                          null_space_stiffness_ratio, kernel_basis) -> list:  # fmt: skip
+        """Eq. (8)'s terms, in the order they are summed: the PD on w = [z − Δq, ż − Δq̇], Ī·q̈_d,
+        the model's gravity compensation −τ_g(q), and `ServoModelTerms` (−J_Fᵀ F, and the PD itself
+        with null-space compliance)."""
+        n = self.n
+        minus_e = builder.AddNamedSystem("minus_error", Gain(-1.0, 2 * n))
+        builder.Connect(error, minus_e.get_input_port())
+        w = builder.AddNamedSystem("w", Adder(2, 2 * n))
+        builder.Connect(z, w.get_input_port(0))
+        builder.Connect(minus_e.get_output_port(), w.get_input_port(1))
+        terms = []
+        if null_space_stiffness_ratio == 1:
+            pd = builder.AddNamedSystem("pd", MatrixGain(np.hstack([np.diag(gains.inertia * gains.K1),
+                                                                    np.diag(gains.inertia * gains.K2)])))  # fmt: skip
+            builder.Connect(w.get_output_port(), pd.get_input_port())
+            terms.append(pd.get_output_port())
+        inertia = builder.AddNamedSystem("inertia", Gain(gains.inertia))
+        builder.ExportInput(inertia.get_input_port(), "a_desired")
+        terms.append(inertia.get_output_port())
+        if gravity_compensation:
+            gravity = builder.AddNamedSystem("gravity", InverseDynamics(
+                arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))  # fmt: skip
+            builder.ConnectInput("x_measured", gravity.get_input_port_estimated_state())
+            terms.append(gravity.get_output_port_generalized_force())
+        model = ServoModelTerms(arm, gains, force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
+        if model.HasInputPort("wrench_sensor") or model.HasInputPort("w"):
+            builder.AddNamedSystem("model_terms", model)
+            builder.ConnectInput("x_measured", model.GetInputPort("x_measured"))
+            if model.HasInputPort("w"):
+                builder.Connect(w.get_output_port(), model.GetInputPort("w"))
+            terms.append(model.GetOutputPort("tau_model"))
+        if model.HasInputPort("wrench_sensor"):
+            builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
+        else:  # the sensor's reading is not fed forward: the port is there, read by nothing
+            unused = builder.AddNamedSystem("wrench_unused", PassThrough(6))
+            builder.ExportInput(unused.get_input_port(), "wrench_sensor")
+        return terms
 
-        def _construct_copy(self, other, converter=None):
-            arm, gains, kwargs = other._args
-            Impl._construct(self, arm, gains, converter=converter, **kwargs)
+    def _add_saturation(self, builder, raw, effort_Nm) -> None:
+        """`tau`: the held law clipped to the effort limits; `saturated`: 1 where it was clipped."""
+        clip = builder.AddNamedSystem("saturation", Saturation(-effort_Nm, effort_Nm))
+        builder.Connect(raw, clip.get_input_port())
+        builder.ExportOutput(clip.get_output_port(), "tau")
+        flags = builder.AddNamedSystem("saturated", SaturationFlags(effort_Nm))
+        builder.Connect(raw, flags.get_input_port())
+        builder.ExportOutput(flags.get_output_port(), "saturated")
 
-        # -- the control law ------------------------------------------------------------------
-        def _law(self, context):
-            """(τ before saturation (N·m), x − x_d) at the context: eq. (8)."""
-            n = self._n
-            x = self._x_port.Eval(context)
-            e = x - self._xd_port.Eval(context)
-            z = self._z_port.Eval(context) if self._z_port else context.get_continuous_state_vector().CopyToVector()
-            w = z - e  # [z − Δq, ż − Δq̇]
-            if self._gravity or self._feedforward or self._ns_ratio < 1:
-                self._plant.SetPositions(self._context, x[:n])
-            pd = self._null_space_compliant_pd(w) if self._ns_ratio < 1 else self._Ik1 * w[:n] + self._Ik2 * w[n:]
-            tau = pd + self._g.inertia * self._ad_port.Eval(context)
-            if self._gravity:
-                tau -= self._plant.CalcGravityGeneralizedForces(self._context)
-            if self._feedforward:
-                tau -= self._wrench_port.Eval(context) @ self._force_jacobian_in_S()
-            return tau, e
+    def python_parts(self) -> list:
+        """Its subsystems written in Python (`kernel_drake.servo_terms`)."""
+        return [s for s in self.GetSystems() if isinstance(s, (ServoModelTerms_[float], SaturationFlags_[float]))]
 
-        def _null_space_compliant_pd(self, w):
-            """K_s (z − Δq) + C_s (ż − Δq̇) with the stiffness and damping softened along SF_0."""
-            n = self._n
-            W = self._plant.world_frame()
-            J = self._plant.CalcJacobianSpatialVelocity(
-                self._context, JacobianWrtVariable.kV, self._tool_frame, np.zeros(3), W, W
-            )
-            D = self._kernel_basis(J)
-            tau = 0
-            for S, r, e in ((self._Ik1, self._ns_ratio, w[:n]), (self._Ik2, np.sqrt(self._ns_ratio), w[n:])):
-                SD = S[:, None] * D
-                tau = tau + S * e - (1.0 - r) * SD @ np.linalg.solve(D.T @ SD, SD.T @ e)
-            return tau
-
-        def _force_jacobian_in_S(self):
-            """J_F: 6×n spatial Jacobian of the feedforward frame's point at the sensor origin,
-            expressed in the sensor frame S (so that N = −J_Fᵀ F_S takes the reading as it is)."""
-            S = self._sensor_frame
-            if self._feedforward_at_sensor:
-                frame, p = S, self._origin
-            else:
-                frame = self._feedforward_frame
-                p = S.CalcPose(self._context, frame).translation()
-            return self._plant.CalcJacobianSpatialVelocity(
-                self._context, JacobianWrtVariable.kV, frame, p, self._world_frame, S
-            )
-
-        def _saturate(self, tau):
-            # ufunc reduce rather than ndarray.all(): the latter is a Python-level wrapper, and this
-            # runs at every sample.
-            if T is not float or np.logical_and.reduce(np.abs(tau) <= self._effort):
-                return tau, self._none_saturated  # (Linearize: a small signal never saturates)
-            clipped = np.clip(tau, -self._effort, self._effort)
-            return clipped, (clipped != tau).astype(float)
-
-        # -- sampled servo ----------------------------------------------------------------------
-        def _update(self, context, discrete_state, with_ddq):
-            tau, e = self._law(context)
-            tau, saturated = self._saturate(tau)
-            n = self._n
-            forcing = np.zeros(2 * n)  # KV·e, elementwise (the same values as the product)
-            forcing[n:] = self._KM1 * e[:n] + self._KM2 * e[n:]
-            discrete_state.set_value(self._tau, tau)
-            discrete_state.set_value(self._saturated, saturated)
-            if self._KM3:  # Δq̈ by the backward difference of the sampled Δq̇ (read only when M3 ≠ 0)
-                dqdot = e[n:]
-                if with_ddq:
-                    previous = context.get_discrete_state(self._dqdot_previous).get_value()
-                    forcing[n:] += (self._KM3 / self._period_s) * (dqdot - previous)
-                discrete_state.set_value(self._dqdot_previous, dqdot)
-            discrete_state.set_value(self._forcing, forcing)
-
-        def _initialize(self, context, discrete_state):
-            self._update(context, discrete_state, with_ddq=False)
-
-        def _sample(self, context, discrete_state):
-            self._update(context, discrete_state, with_ddq=True)
-
-        # -- continuous servo -------------------------------------------------------------------
-        def _calc_saturated_law(self, context, value):
-            value.set_value(self._saturate(self._law(context)[0]))
-
-        def _calc_tau(self, context, output):
-            output.SetFromVector(self._saturated_law.Eval(context)[0])
-
-        def _calc_saturated(self, context, output):
-            output.SetFromVector(self._saturated_law.Eval(context)[1])
-
-        # -- eq. (7) ------------------------------------------------------------------------------
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            if self._z_port is not None:
-                return  # sampled: z is `corrections_integrator`'s state (Drake calls this with none)
-            zeta = context.get_continuous_state_vector().CopyToVector()
-            e = self._x_port.Eval(context) - self._xd_port.Eval(context)
-            derivatives.SetFromVector(self._A_z @ zeta + self._KV @ e)
-
-    return Impl
-
-
-ServoWithCorrections = ServoWithCorrections_[None]
-
-
-def corrections_integrator(servo) -> LinearSystem:
-    """Eq. (7) between samples for a sampled servo: d/dt [z; ż] = A_z [z; ż] + forcing, the
-    forcing [0; K·V] held by the servo. A C++ LinearSystem (state [z, ż], output = state), so
-    the integrator's derivative evaluations run no Python; connect the servo's `forcing` to its
-    input and its output to the servo's `z` (`kernel_drake.diagram` does)."""
-    size = 2 * servo._n
-    return LinearSystem(servo._A_z, np.eye(size), np.eye(size), np.zeros((size, size)))
+    def latch(self, context) -> None:
+        """Start a sampled servo's holds from the law at `context` (this servo's, in a root
+        context): as the sample at t = 0 will, so that what is logged and fed at t = 0 is the law's."""
+        for hold in self._holds:
+            hold_context = self.GetMutableSubsystemContext(hold, context)
+            hold_context.SetDiscreteState(hold.get_input_port().Eval(hold_context))

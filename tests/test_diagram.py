@@ -258,14 +258,16 @@ def test_continuous_and_sampled_servo_agree(arm):
     assert np.abs(sampled.q_rad - continuous.q_rad).max() < 1e-3
 
 
-def test_continuous_servo_computes_its_law_once_for_both_outputs():
+def test_continuous_servo_computes_its_law_once_for_both_outputs(monkeypatch):
     from kernel_drake.diagram import build_diagram
+    from kernel_drake.servo_terms import ServoModelTerms_
 
+    calls = []
+    terms = ServoModelTerms_[float]._calc_tau_model
+    monkeypatch.setattr(ServoModelTerms_[float], "_calc_tau_model",
+                        lambda self, context, output: calls.append(1) or terms(self, context, output))  # fmt: skip
     diagram, handles = build_diagram(scenario("servo: {period_s: 0.0}"))
     servo = handles.servo
-    calls = []
-    law = servo._law
-    servo._law = lambda context: calls.append(1) or law(context)
     context = diagram.CreateDefaultContext()
     handles.plant.SetPositions(handles.plant.GetMyMutableContextFromRoot(context), handles.q0)
     servo_context = servo.GetMyMutableContextFromRoot(context)
@@ -273,9 +275,20 @@ def test_continuous_servo_computes_its_law_once_for_both_outputs():
     servo_context.SetContinuousState(np.concatenate([np.full(7, 0.1), np.zeros(7)]))
     tau = servo.GetOutputPort("tau").Eval(servo_context)
     saturated = servo.GetOutputPort("saturated").Eval(servo_context)
-    assert len(calls) == 1, f"law evaluated {len(calls)} times for tau and saturated"
-    raw, _ = law(servo_context)
+    law = servo.GetSubsystemByName("law")
+    raw = law.get_output_port().Eval(servo.GetSubsystemContext(law, servo_context))
+    assert len(calls) == 1, f"the model terms evaluated {len(calls)} times for tau, saturated and the law"
     effort = handles.arm.effort_limit_Nm
     assert 0 < saturated.sum() < 7, saturated
     assert np.array_equal(saturated, (np.abs(raw) > effort).astype(float))
-    assert np.allclose(tau, np.clip(raw, -effort, effort))
+    assert np.array_equal(tau, np.clip(raw, -effort, effort))
+    # The law is eq. (8): the PD on [z − Δq, ż − Δq̇], gravity compensation and the feedforward of a
+    # zero reading (the arm at rest at q0, the source's x_desired at t = 0).
+    plant, n, gains = handles.plant, handles.arm.n, handles.gains
+    source = handles.source
+    e = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(context)) - source.GetOutputPort("x_desired").Eval(
+        source.GetMyContextFromRoot(context)
+    )
+    gravity = plant.CalcGravityGeneralizedForces(plant.GetMyContextFromRoot(context))
+    expected = gains.inertia * (gains.K1 * (0.1 - e[:n]) + gains.K2 * (0.0 - e[n:])) - gravity
+    np.testing.assert_allclose(raw, expected, rtol=1e-12, atol=1e-9)
