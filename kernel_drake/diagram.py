@@ -6,6 +6,10 @@
     plant reaction forces, state --> ForceSensorModel ------------'                 |
     plant state / x_desired --> OrientationErrorMonitor (measured / theoretical) --> loggers
 
+The source's x_desired reaches the servo, the theoretical monitor and the log through "x_desired",
+the same formula in C++ on the source's anchor (`AnchoredTrajectorySource.desired_state_system`);
+the servo is a diagram of C++ systems around its model's Jacobian (`kernel_drake.servo`).
+
 `build_diagram(scenario)` returns the diagram and `Handles` to its named systems and loggers;
 `simulate(scenario)` runs it and returns a `kernel_drake.results.Run` of the logged signals.
 """
@@ -157,15 +161,23 @@ def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> No
         builder.Connect(mux.get_output_port(), arm.plant.get_applied_spatial_force_input_port())
 
 
+def _add_x_desired(*, builder: DiagramBuilder, source_system) -> OutputPort:
+    """The source's x_desired computed in C++ from its `anchor` (named "x_desired"), for the servo,
+    the theoretical monitor and the log: the source's own port, with no Python per sample."""
+    desired = builder.AddNamedSystem("x_desired", source_system.desired_state_system())
+    builder.Connect(source_system.GetOutputPort("anchor"), desired.get_input_port())
+    return desired.get_output_port()
+
+
 def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort,
-                          hardware: HardwareParts) -> None:  # fmt: skip
+                          hardware: HardwareParts, x_desired: OutputPort) -> None:  # fmt: skip
     """source → servo → plant, the plant state back to both, the sensor's wrench to the servo
     (through `hardware`: the state as the encoders read it, the torque through the drives; the
     plant's own ports when it is ideal)."""
     n = arm.n
     state = hardware.x_measured
     builder.Connect(state, servo.GetInputPort("x_measured"))
-    builder.Connect(source_system.GetOutputPort("x_desired"), servo.GetInputPort("x_desired"))
+    builder.Connect(x_desired, servo.GetInputPort("x_desired"))
     builder.Connect(source_system.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
     builder.Connect(servo.GetOutputPort("tau"), hardware.actuation)
     builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
@@ -174,10 +186,10 @@ def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, s
     builder.Connect(split.get_output_port(0), source_system.GetInputPort("q_measured"))
 
 
-def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system, reference_at=None) -> dict:
+def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, x_desired: OutputPort, reference_at=None) -> dict:
     """The measured (plant state) and theoretical (x_desired) pose monitors, "monitor.<kind>"
     (against X_ref, or the moving `reference_at(t)` of a drill's feed)."""
-    inputs = {"measured": arm.plant.get_state_output_port(), "theoretical": source_system.GetOutputPort("x_desired")}
+    inputs = {"measured": arm.plant.get_state_output_port(), "theoretical": x_desired}
     monitors = {}
     for kind in KINDS:
         monitors[kind] = builder.AddNamedSystem(
@@ -187,7 +199,7 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, source_system, re
     return monitors
 
 
-def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench, push_W,
+def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired, servo, wrench, push_W,
                  period_s: float) -> dict:  # fmt: skip
     """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
     the anchor at every anchor update's time, which a periodic sample sees just before the update
@@ -195,7 +207,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wre
     and `Run.from_simulation` adds the last one from the final context."""
     ports = {
         "x": arm.plant.get_state_output_port(),
-        "x_desired": source_system.GetOutputPort("x_desired"),
+        "x_desired": x_desired,
         "anchor": source_system.GetOutputPort("anchor"),
         "kernel_direction": source_system.GetOutputPort("kernel_direction"),
         "tau": servo.GetOutputPort("tau"),
@@ -227,6 +239,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     kernel = add_trajectory_source(
         builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
     )
+    x_desired = _add_x_desired(builder=builder, source_system=kernel)
     hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0, source=source)
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source,
                                  x_measured=hardware.x_measured)  # fmt: skip
@@ -241,11 +254,11 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
                               model=hardware.model)  # fmt: skip
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
-                          hardware=hardware)  # fmt: skip
+                          hardware=hardware, x_desired=x_desired)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
     reference_at = drilling["feed"].reference if drilling else None
-    monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, source_system=kernel, reference_at=reference_at)
-    loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
+    monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, x_desired=x_desired, reference_at=reference_at)
+    loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, x_desired=x_desired, servo=servo, wrench=wrench,
                            push_W=push_W, period_s=scenario.log_period_s)  # fmt: skip
     if drilling:
         loggers["drilling"] = drilling["drilling_log"]  # Run.extra_logs["drilling"] (drilling.COLUMNS)

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.math import SpatialAcceleration, SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
@@ -101,6 +101,7 @@ class ForceSensorModel(LeafSystem):
         # mass in S moves with the joints beyond the weld, so it is computed at every sample.
         self._outboard = [body.index() for body in arm.bodies_outboard_of_sensor()]
         self._g_W = plant.gravity_field().gravity_vector()
+        self._zero_3 = np.zeros(3)
         self._tare = tare
         self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
         self._has_bias = bool(np.any(self._bias))
@@ -130,19 +131,15 @@ class ForceSensorModel(LeafSystem):
 
     def weight_S(self, q) -> np.ndarray:
         """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
-        configuration q (rad), about the origin of S and expressed in S."""
+        configuration q (rad), about the origin of S and expressed in S: their spatial inertia
+        about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (one C++ product)."""
         plant, context = self._plant, self._context
         plant.SetPositions(context, q)
         g_S = self._g_W @ self._frame_S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
         M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
-        m = M.get_mass()
-        c0, c1, c2 = M.get_com().tolist()  # p_SoScm_S
-        f0, f1, f2 = (m * g_S).tolist()
-        # c × f in plain floats: numpy costs ~1 µs per call on 3-vectors, and this runs at the
-        # sensor rate.
-        return np.array([c1 * f2 - c2 * f1, c2 * f0 - c0 * f2, c0 * f1 - c1 * f0, f0, f1, f2])
+        return (M * SpatialAcceleration(self._zero_3, g_S)).get_coeffs()
 
-    def true_wrench(self, context) -> np.ndarray:
+    def _true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if self._tare:
@@ -156,7 +153,7 @@ class ForceSensorModel(LeafSystem):
                 if self._fault == "dropout":
                     discrete_state.set_value(self._state, np.zeros(6))
                 return  # stuck: the reading keeps its last value
-        reading = self.true_wrench(context)
+        reading = self._true_wrench(context)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:

@@ -48,9 +48,13 @@ the anchor (`kernel_drake.kernel_law.Anchor`, packed) and the direction D (n×m,
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.symbolic import MakeVectorVariable, Variable, if_then_else
+from pydrake.symbolic import min as symbolic_min
 from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.primitives import SymbolicVectorSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
+from kernel_drake.expressions import memoryless
 from kernel_drake.force_aware import KERNEL_LAWS, ForceAwareConfig
 from kernel_drake.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S, Anchor, HoldReason, LinearKernelLaw
 from kernel_drake.manifold import correct_to_pose, pseudo_inverse_step
@@ -220,6 +224,18 @@ class AnchoredTrajectorySource(LeafSystem):
 
     def _calc_x_desired(self, context, output: BasicVector):
         self._write_desired(context, output.get_mutable_value())
+
+    def desired_state_system(self) -> SymbolicVectorSystem:
+        """`x_desired` as a C++ system of the time and this source's `anchor` output (connect it to
+        the system's input): the same formula as `_write_desired`, the same values bit for bit
+        (`tests/test_kernel_source.py`), and no Python at each evaluation (the servo's samples)."""
+        n = self._n
+        a, t = MakeVectorVariable(Anchor.size(n), "anchor"), Variable("t")
+        elapsed, t_stop = t - a[2 * n + _T], a[2 * n + _T_STOP]
+        moving = symbolic_min(elapsed, t_stop)
+        q_d = [a[i] + moving * a[n + i] for i in range(n)]
+        qdot_d = [if_then_else(elapsed >= t_stop, 0.0, a[n + i]) for i in range(n)]
+        return memoryless(a, q_d + qdot_d, time=t)
 
     def _update_anchor(self, context, state):
         """The anchor update: write the next anchor (and its direction), if any."""

@@ -11,6 +11,8 @@ import numpy as np
 from pydrake.symbolic import MakeVectorVariable, floor
 from pydrake.systems.primitives import SymbolicVectorSystem
 
+from kernel_drake.expressions import memoryless
+
 
 class Resolution:
     """The steps of a quantiser (one per component, in the signal's unit; 0: not rounded)."""
@@ -38,8 +40,6 @@ def resolution_or_none(steps) -> Resolution | None:
 
 
 def quantiser(resolution: Resolution) -> SymbolicVectorSystem:
-    """y = Q(u) as a Drake SymbolicVectorSystem (C++, evaluated when its output is read). One
-    dummy continuous state of zero derivative (Drake asks every leaf of a continuous diagram for
-    derivatives; a SymbolicVectorSystem without dynamics refuses)."""
-    u, dummy = MakeVectorVariable(resolution.steps.size, "u"), MakeVectorVariable(1, "unused")
-    return SymbolicVectorSystem(state=dummy, input=u, dynamics=[0.0 * dummy[0]], output=resolution.expressions(u))
+    """y = Q(u) as a Drake SymbolicVectorSystem (`kernel_drake.expressions.memoryless`)."""
+    u = MakeVectorVariable(resolution.steps.size, "u")
+    return memoryless(u, resolution.expressions(u))

@@ -5,8 +5,10 @@
 * the monitors' pose errors come from the logs, bit for bit what their output ports give, and
   what `kernel_drake.pose.pose_error` gives;
 * the anchors log (sampled at the anchor updates) has every anchor of a fast re-anchoring run;
+* the servo's and the log's x_desired, computed in C++ from the source's anchor, is the source's
+  own Python port bit for bit, moving and stopped short of a joint limit;
 * the Python calls per simulated second of a push scenario stay below a bound (a regression
-  guard on the structure: 82,000 before issue 15 (3 s frontal push), 51,500 after).
+  guard on the structure: 82,000 before issue 15 (3 s frontal push), 51,500, then 29,300).
 """
 
 import cProfile
@@ -18,10 +20,11 @@ from scipy.linalg import expm
 
 from kernel_drake import paper
 from kernel_drake.diagram import build_diagram, make_simulator, simulate
+from kernel_drake.kernel_law import Anchor
 from kernel_drake.pose import pose_error
 from kernel_drake.scenario import load_scenario
 
-MAX_CALLS_PER_SIM_S = 60_000  # measured 50,500 (this 0.6 s frontal push; 3 s scenario: 51,500)
+MAX_CALLS_PER_SIM_S = 31_000  # measured 29,400 (this 0.6 s frontal push; 3 s scenario: 29,300); goal 30,000
 
 
 def frontal_push(duration_s=0.6, **changes):
@@ -88,6 +91,25 @@ def test_the_anchors_log_has_every_anchor_of_a_fast_re_anchoring():
     run = simulate(frontal_push(duration_s=0.1, kernel__period_s=0.003, kernel__anchor="measured"))
     # Anchors at 0 and every 3 ms before the end (0.099 s is the last): 34, each at its own time.
     np.testing.assert_allclose(run.anchor_times_s, 0.003 * np.arange(34), rtol=0, atol=1e-12)
+
+
+def test_x_desired_in_cpp_is_the_sources_port_bit_for_bit(built):
+    _, diagram, handles, simulator = built
+    context = simulator.get_mutable_context()
+    source, cpp = handles.source, diagram.GetSubsystemByName("x_desired")
+    source_context = source.GetMyMutableContextFromRoot(context)
+    anchor = source.anchor(source_context)
+    n, t0 = handles.arm.n, context.get_time()
+    for t_stop in (np.inf, 0.05):  # moving, and a segment that stops 0.05 s after its anchor
+        state = anchor.to_vector()
+        state[2 * n + Anchor.T_STOP] = t_stop
+        source_context.SetDiscreteState(0, state)  # the source's first discrete state is its anchor
+        for dt in (0.0, 0.0123, 0.05, 0.2):
+            context.SetTime(anchor.t_s + dt)
+            python = source.GetOutputPort("x_desired").Eval(source_context)
+            assert np.array_equal(cpp.get_output_port().Eval(cpp.GetMyContextFromRoot(context)), python)
+        assert t_stop == np.inf or not python[n:].any(), "stopped: q̇_d = 0"
+    context.SetTime(t0)
 
 
 def test_a_push_scenario_stays_within_its_python_call_budget(built):
