@@ -9,7 +9,8 @@
 6.   `bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
 7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead;
 8.   `kernel_drake.benchmark_goals`: a study point against a bare simulate(), and the goals;
-9.   `kernel_drake.levers`: a push held per sample and a discrete plant, measured and not kept.
+9.   `kernel_drake.levers`: a push held per sample, a discrete plant and eq. (7) solved exactly per
+     sample, measured and not kept.
 
 `run(quick=..., reproduce=..., log=...)` does them all; `kernel_drake.benchmark_report` writes them.
 """
@@ -323,6 +324,7 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result["levers"] = {
         "held_pushes": levers.bench_held_pushes(reps=1 if quick else 3, log=log),
         "discrete_plant": levers.bench_discrete_plant(reps=1 if quick else 3, log=log),
+        "exact_corrections": levers.bench_exact_corrections(reps=2 if quick else 5, log=log),
     }
     result["hardware"] = bench_realistic_hardware(log)
     result["meta"]["wall_s"] = time.perf_counter() - start

@@ -330,6 +330,10 @@ PLANT_ROW = (
 )
 
 
+EXACT_HEADER = _cells("servo | max |Δq| from today's (rad) | max |Δq| against RK5 (rad) | wall (s) | CPU (s)")
+EXACT_ROW = "{servo} | {max_abs_dq_from_today_rad:.1e} | {max_abs_dq_rad:.1e} | {wall_s:.3f} | {cpu_s:.3f}"
+
+
 def _levers_section(levers: dict | None) -> str:
     if not levers:
         return ""
@@ -342,6 +346,9 @@ def _levers_section(levers: dict | None) -> str:
         "A discrete plant at the servo period against the continuous one (frontal push; accuracy against RK5 at "
         "1e-10 with the continuous plant; CPU times of ours and of the reference without the push, interleaved):",
         markdown_table(PLANT_HEADER, _rows(PLANT_ROW, levers["discrete_plant"])),
+        "The servo's eq. (7) solved exactly per sample by one discrete AffineSystem (no continuous z, 7 systems "
+        "instead of 15) against today's (frontal push; wall and CPU times interleaved):",
+        markdown_table(EXACT_HEADER, _rows(EXACT_ROW, levers.get("exact_corrections", []))),
     )
 
 

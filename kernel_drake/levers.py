@@ -1,5 +1,5 @@
-"""Two arrangements measured for issue 15 and not kept, so that the measurement can be repeated
-(section 9 of `scripts/benchmark.py`); neither is reachable from a scenario file.
+"""Arrangements measured for issue 15 and not kept, so that the measurement can be repeated
+(section 9 of `scripts/benchmark.py`); none is reachable from a scenario file.
 
 * `held_pushes`: the push held per servo sample, the plant's force list in abstract state written
   by a periodic update (each push at its exact mean over the sample: the impulse of every sample
@@ -8,8 +8,12 @@
 * `discrete_plant`: a discrete MultibodyPlant at the servo period (SAP or TAMSI), in our diagram
   and in the all-C++ reference, against the continuous plant under RK2; accuracy against RK5 at
   accuracy 1e-10 with the continuous plant.
+* `exact_corrections`: the sampled servo's law as one discrete `AffineSystem` of period T, eq. (7)
+  solved exactly over each sample with its forcing held (ζ⁺ = e^{A_z T} ζ + ∫₀ᵀ e^{A_z s} ds·f), so
+  z is no continuous state and the servo is 7 systems instead of 15; against today's servo (z
+  integrated by the scenario's RK2) and against RK5.
 
-Both are context managers that swap what `kernel_drake.diagram` (and `kernel_drake.reference`)
+They are context managers that swap what `kernel_drake.diagram` (and `kernel_drake.reference`)
 build with, for the diagrams built inside them only.
 """
 
@@ -20,13 +24,19 @@ import copy
 import functools
 import itertools
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import AffineSystem, Demultiplexer, Multiplexer, Saturation
+from scipy.linalg import expm
 
 from kernel_drake import arm as arm_module
 from kernel_drake import diagram, paper, pushes, reference
 from kernel_drake.profiling import timed_side_by_side
 from kernel_drake.scenario import load_scenario
+from kernel_drake.servo_terms import SaturationFlags, ServoModelTerms
 
 PUSH_SCENARIOS = ("paper_frontal_push", "paper_push_below", "paper_push_left")
 APPROXIMATIONS = ("sap", "tamsi")
@@ -65,6 +75,85 @@ class HeldPushSource(pushes.PushSource):
 
     def _hold(self, context, state):
         state.get_mutable_abstract_state(self._held).set_value(self._held_from(context.get_time()))
+
+
+class ExactCorrectionsServo(Diagram):
+    """The sampled servo (gravity compensation, sensor-frame feedforward, r = 1, M3 = 0: the paper's)
+    with state s = [ζ, τ] updated every T by one AffineSystem from u = [x, x_d, q̈_d, −τ_g, −J_Fᵀ F]:
+    ζ⁺ = Φ ζ + Γ·[0; K·V], τ⁺ = Ī K1 (z − Δq) + Ī K2 (ż − Δq̇) + Ī q̈_d − τ_g − J_Fᵀ F (eq. 8 from
+    the ζ of the sample). Outputs `z` (ζ after the sample: the value at the next one), `tau`, `saturated`."""
+
+    def __init__(self, arm, gains, *, period_s, gravity_compensation=True, force_feedforward="sensor_frame",
+                 null_space_stiffness_ratio=1.0, kernel_basis=None):  # fmt: skip
+        super().__init__()
+        if not (period_s > 0 and gravity_compensation and force_feedforward == "sensor_frame"
+                and null_space_stiffness_ratio == 1 and gains.M3 == 0):  # fmt: skip
+            raise ValueError("the exact-corrections lever covers the paper's servo only")
+        n, builder = arm.n, DiagramBuilder()
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, 2 * n, n, n, n]))
+        for i, name in enumerate(("x_measured", "x_desired", "a_desired")):
+            builder.ExportInput(inputs.get_input_port(i), name)
+        gravity = builder.AddNamedSystem("gravity", InverseDynamics(
+            arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))  # fmt: skip
+        model = builder.AddNamedSystem("model_terms", ServoModelTerms(
+            arm, gains, force_feedforward=force_feedforward, null_space_stiffness_ratio=1.0))  # fmt: skip
+        for port in (gravity.get_input_port_estimated_state(), model.GetInputPort("x_measured")):
+            builder.ConnectInput("x_measured", port)
+        builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
+        builder.Connect(gravity.get_output_port_generalized_force(), inputs.get_input_port(3))
+        builder.Connect(model.GetOutputPort("tau_model"), inputs.get_input_port(4))
+        self._A, self._B = self._law(gains, n, period_s)
+        self._n, size = n, 3 * n
+        self._affine = builder.AddNamedSystem("law", AffineSystem(
+            self._A, self._B, np.zeros(size), np.eye(size), np.zeros((size, 7 * n)), np.zeros(size), period_s))  # fmt: skip
+        builder.Connect(inputs.get_output_port(), self._affine.get_input_port())
+        split = builder.AddNamedSystem("split", Demultiplexer([2 * n, n]))
+        builder.Connect(self._affine.get_output_port(), split.get_input_port())
+        builder.ExportOutput(split.get_output_port(0), "z")
+        effort = arm.effort_limit_Nm
+        clip, flags = Saturation(-effort, effort), SaturationFlags(effort)
+        for name, system in (("tau", clip), ("saturated", flags)):
+            builder.AddNamedSystem(name, system)
+            builder.Connect(split.get_output_port(1), system.get_input_port())
+            builder.ExportOutput(system.get_output_port(), name)
+        builder.BuildInto(self)
+
+    @staticmethod
+    def _law(gains, n: int, T: float):
+        """(A, B) of s⁺ = A s + B u, s = [ζ, τ], u = [x, x_d, q̈_d, −τ_g, −J_Fᵀ F]."""
+        eye, zero = np.eye(n), np.zeros((n, n))
+        A_z = np.block([[zero, eye], [-np.diag(gains.K1), -np.diag(gains.K2)]])
+        M = expm(np.block([[A_z, np.eye(2 * n)], [np.zeros((2 * n, 4 * n))]]) * T)
+        Phi, Gamma = M[: 2 * n, : 2 * n], M[: 2 * n, 2 * n :]
+        KV = np.vstack([np.zeros((n, 2 * n)), np.hstack([gains.K * gains.M1 * eye, gains.K * gains.M2 * eye])])
+        E = np.hstack([np.eye(2 * n), -np.eye(2 * n), np.zeros((2 * n, 3 * n))])  # e = E u
+        PD = np.hstack([np.diag(gains.inertia * gains.K1), np.diag(gains.inertia * gains.K2)])
+        A, B = np.zeros((3 * n, 3 * n)), np.zeros((3 * n, 7 * n))
+        A[: 2 * n, : 2 * n], B[: 2 * n] = Phi, Gamma @ KV @ E
+        A[2 * n :, : 2 * n], B[2 * n :] = PD, -PD @ E
+        B[2 * n :, 4 * n :] = np.hstack([np.diag(gains.inertia), eye, eye])
+        return A, B
+
+    def python_parts(self) -> list:
+        return [s for s in self.GetSystems() if isinstance(s, (ServoModelTerms, SaturationFlags))]
+
+    def latch(self, context) -> None:
+        """τ from the law at the start (ζ = 0), as the sample at t = 0 will."""
+        affine_context = self.GetMutableSubsystemContext(self._affine, context)
+        s = affine_context.get_discrete_state_vector().CopyToVector()
+        s[2 * self._n :] = (self._A @ s + self._B @ self._affine.get_input_port().Eval(affine_context))[2 * self._n :]
+        affine_context.SetDiscreteState(s)
+
+
+@contextlib.contextmanager
+def exact_corrections():
+    """Diagrams built inside have `ExactCorrectionsServo`."""
+    original = diagram.ServoWithCorrections
+    diagram.ServoWithCorrections = ExactCorrectionsServo
+    try:
+        yield
+    finally:
+        diagram.ServoWithCorrections = original
 
 
 @contextlib.contextmanager
@@ -144,4 +233,29 @@ def bench_discrete_plant(*, reps: int, log=print) -> list:
         )
         log(f"  {plant}: max |Δq| {rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, CPU ours "
             f"{rows[-1]['cpu_s_ours']:.3f} s, reference {rows[-1]['cpu_s_reference']:.3f} s")  # fmt: skip
+    return rows
+
+
+def bench_exact_corrections(*, reps: int, log=print) -> list:
+    """The frontal push with today's servo and with `ExactCorrectionsServo`: how far each is from
+    today's and from RK5 (1e-10, today's servo), and their wall and CPU times side by side."""
+    from kernel_drake.benchmark import REFERENCE_INTEGRATOR, deviations
+
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    truth_scenario = copy.deepcopy(scenario)
+    truth_scenario.simulator = REFERENCE_INTEGRATOR
+    truth, today = diagram.simulate(truth_scenario), diagram.simulate(scenario)
+    built, runs = {"continuous z (today)": diagram.build_diagram(scenario)}, {"continuous z (today)": today}
+    with exact_corrections():
+        runs["z exact per sample"] = diagram.simulate(scenario)
+        built["z exact per sample"] = diagram.build_diagram(scenario)
+    makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
+    timing = timed_side_by_side(makes, scenario.duration_s, reps)
+    rows = []
+    for servo, run in runs.items():
+        rows.append({"servo": servo, "max_abs_dq_from_today_rad": deviations(run, today)["max_abs_dq_rad"],
+                     **deviations(run, truth), "wall_s": timing[servo]["wall_s_median"],
+                     "cpu_s": timing[servo]["cpu_s_median"]})  # fmt: skip
+        log(f"  {servo}: max |Δq| {rows[-1]['max_abs_dq_from_today_rad']:.1e} rad from today's, "
+            f"{rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, wall {rows[-1]['wall_s']:.3f} s")  # fmt: skip
     return rows

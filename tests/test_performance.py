@@ -7,6 +7,8 @@
 * the anchors log (sampled at the anchor updates) has every anchor of a fast re-anchoring run;
 * the servo's and the log's x_desired, computed in C++ from the source's anchor, is the source's
   own Python port bit for bit, moving and stopped short of a joint limit;
+* the exact-corrections lever (`kernel_drake.levers`, not kept) is the servo's law: it moves the
+  arm by less than 1e-6 rad;
 * the Python calls per simulated second of a push scenario stay below a bound (a regression
   guard on the structure: 82,000 before issue 15 (3 s frontal push), 51,500, then 29,300).
 """
@@ -122,3 +124,17 @@ def test_a_push_scenario_stays_within_its_python_call_budget(built):
     profile.disable()
     calls = sum(v[1] for v in pstats.Stats(profile).stats.values()) / scenario.duration_s
     assert calls <= MAX_CALLS_PER_SIM_S, f"{calls:,.0f} Python calls per simulated second"
+
+
+def test_the_exact_corrections_lever_is_the_same_law(built):
+    # benchmark section 9: eq. (7) solved exactly per sample instead of integrated by RK2 moves
+    # the arm by no more than RK2's own error on z (RK2 at 1 ms against RK5: 2.2e-7 rad in q).
+    from kernel_drake import levers
+
+    scenario, _, _, _ = built
+    today = simulate(scenario)
+    with levers.exact_corrections():
+        exact = simulate(scenario)
+    np.testing.assert_allclose(exact.tau_Nm[0], today.tau_Nm[0], rtol=1e-12, atol=1e-12)  # the law at t = 0
+    assert 0 < np.abs(exact.q_rad - today.q_rad).max() < 1e-6
+    assert np.abs(exact.z_rad - today.z_rad).max() < 1e-3 * np.abs(today.z_rad).max()
