@@ -228,7 +228,7 @@ class AnchoredTrajectorySource(LeafSystem):
     def desired_state_system(self) -> SymbolicVectorSystem:
         """`x_desired` as a C++ system of the time and this source's `anchor` output (connect it to
         the system's input): the same formula as `_write_desired`, the same values bit for bit
-        (`tests/test_kernel_source.py`), and no Python at each evaluation (the servo's samples)."""
+        (`tests/test_performance.py`), and no Python at each evaluation (the servo's samples)."""
         n = self._n
         a, t = MakeVectorVariable(Anchor.size(n), "anchor"), Variable("t")
         elapsed, t_stop = t - a[2 * n + _T], a[2 * n + _T_STOP]
