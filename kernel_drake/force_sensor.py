@@ -139,7 +139,7 @@ class ForceSensorModel(LeafSystem):
         M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
         return (M * SpatialAcceleration(self._zero_3, g_S)).get_coeffs()
 
-    def _true_wrench(self, context) -> np.ndarray:
+    def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if self._tare:
@@ -153,7 +153,7 @@ class ForceSensorModel(LeafSystem):
                 if self._fault == "dropout":
                     discrete_state.set_value(self._state, np.zeros(6))
                 return  # stuck: the reading keeps its last value
-        reading = self._true_wrench(context)
+        reading = self.true_wrench(context)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:

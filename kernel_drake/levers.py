@@ -27,16 +27,15 @@ import itertools
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlantConfig
-from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import AffineSystem, Demultiplexer, Multiplexer, Saturation
+from pydrake.systems.primitives import AffineSystem, Demultiplexer, Multiplexer
 from scipy.linalg import expm
 
 from kernel_drake import arm as arm_module
-from kernel_drake import diagram, paper, pushes, reference
+from kernel_drake import diagram, paper, pushes, reference, servo
 from kernel_drake.profiling import timed_side_by_side
 from kernel_drake.scenario import load_scenario
-from kernel_drake.servo_terms import SaturationFlags, ServoModelTerms
+from kernel_drake.servo_terms import ServoModelTerms
 
 PUSH_SCENARIOS = ("paper_frontal_push", "paper_push_below", "paper_push_left")
 APPROXIMATIONS = ("sap", "tamsi")
@@ -93,14 +92,11 @@ class ExactCorrectionsServo(Diagram):
         inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, 2 * n, n, n, n]))
         for i, name in enumerate(("x_measured", "x_desired", "a_desired")):
             builder.ExportInput(inputs.get_input_port(i), name)
-        gravity = builder.AddNamedSystem("gravity", InverseDynamics(
-            arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))  # fmt: skip
+        builder.Connect(servo.add_gravity_compensation(builder, arm), inputs.get_input_port(3))
         model = builder.AddNamedSystem("model_terms", ServoModelTerms(
             arm, gains, force_feedforward=force_feedforward, null_space_stiffness_ratio=1.0))  # fmt: skip
-        for port in (gravity.get_input_port_estimated_state(), model.GetInputPort("x_measured")):
-            builder.ConnectInput("x_measured", port)
+        builder.ConnectInput("x_measured", model.GetInputPort("x_measured"))
         builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
-        builder.Connect(gravity.get_output_port_generalized_force(), inputs.get_input_port(3))
         builder.Connect(model.GetOutputPort("tau_model"), inputs.get_input_port(4))
         self._A, self._B = self._law(gains, n, period_s)
         self._n, size = n, 3 * n
@@ -110,24 +106,18 @@ class ExactCorrectionsServo(Diagram):
         split = builder.AddNamedSystem("split", Demultiplexer([2 * n, n]))
         builder.Connect(self._affine.get_output_port(), split.get_input_port())
         builder.ExportOutput(split.get_output_port(0), "z")
-        effort = arm.effort_limit_Nm
-        clip, flags = Saturation(-effort, effort), SaturationFlags(effort)
-        for name, system in (("tau", clip), ("saturated", flags)):
-            builder.AddNamedSystem(name, system)
-            builder.Connect(split.get_output_port(1), system.get_input_port())
-            builder.ExportOutput(system.get_output_port(), name)
+        servo.add_saturation(builder, split.get_output_port(1), arm.effort_limit_Nm)
         builder.BuildInto(self)
 
     @staticmethod
     def _law(gains, n: int, T: float):
         """(A, B) of s⁺ = A s + B u, s = [ζ, τ], u = [x, x_d, q̈_d, −τ_g, −J_Fᵀ F]."""
-        eye, zero = np.eye(n), np.zeros((n, n))
-        A_z = np.block([[zero, eye], [-np.diag(gains.K1), -np.diag(gains.K2)]])
+        eye = np.eye(n)
+        A_z, KV = gains.correction_matrices()
         M = expm(np.block([[A_z, np.eye(2 * n)], [np.zeros((2 * n, 4 * n))]]) * T)
         Phi, Gamma = M[: 2 * n, : 2 * n], M[: 2 * n, 2 * n :]
-        KV = np.vstack([np.zeros((n, 2 * n)), np.hstack([gains.K * gains.M1 * eye, gains.K * gains.M2 * eye])])
         E = np.hstack([np.eye(2 * n), -np.eye(2 * n), np.zeros((2 * n, 3 * n))])  # e = E u
-        PD = np.hstack([np.diag(gains.inertia * gains.K1), np.diag(gains.inertia * gains.K2)])
+        PD = gains.pd_matrix()
         A, B = np.zeros((3 * n, 3 * n)), np.zeros((3 * n, 7 * n))
         A[: 2 * n, : 2 * n], B[: 2 * n] = Phi, Gamma @ KV @ E
         A[2 * n :, : 2 * n], B[2 * n :] = PD, -PD @ E
@@ -135,7 +125,7 @@ class ExactCorrectionsServo(Diagram):
         return A, B
 
     def python_parts(self) -> list:
-        return [s for s in self.GetSystems() if isinstance(s, (ServoModelTerms, SaturationFlags))]
+        return servo.python_parts(self)
 
     def latch(self, context) -> None:
         """τ from the law at the start (ζ = 0), as the sample at t = 0 will."""
@@ -252,10 +242,10 @@ def bench_exact_corrections(*, reps: int, log=print) -> list:
     makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
     timing = timed_side_by_side(makes, scenario.duration_s, reps)
     rows = []
-    for servo, run in runs.items():
-        rows.append({"servo": servo, "max_abs_dq_from_today_rad": deviations(run, today)["max_abs_dq_rad"],
-                     **deviations(run, truth), "wall_s": timing[servo]["wall_s_median"],
-                     "cpu_s": timing[servo]["cpu_s_median"]})  # fmt: skip
-        log(f"  {servo}: max |Δq| {rows[-1]['max_abs_dq_from_today_rad']:.1e} rad from today's, "
+    for label, run in runs.items():
+        rows.append({"servo": label, "max_abs_dq_from_today_rad": deviations(run, today)["max_abs_dq_rad"],
+                     **deviations(run, truth), "wall_s": timing[label]["wall_s_median"],
+                     "cpu_s": timing[label]["cpu_s_median"]})  # fmt: skip
+        log(f"  {label}: max |Δq| {rows[-1]['max_abs_dq_from_today_rad']:.1e} rad from today's, "
             f"{rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, wall {rows[-1]['wall_s']:.3f} s")  # fmt: skip
     return rows

@@ -174,6 +174,42 @@ class ServoGains:
             M3=m3,
         )
 
+    def correction_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (7) as d/dt [z; ż] = A_z [z; ż] + KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈]): (A_z, KV), 2n×2n each."""
+        n = self.K1.size
+        A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(self.K1), -np.diag(self.K2)]])
+        KV = np.vstack([np.zeros((n, 2 * n)), np.hstack([self.K * self.M1 * np.eye(n), self.K * self.M2 * np.eye(n)])])
+        return A_z, KV
+
+    def pd_matrix(self) -> np.ndarray:
+        """[Ī·K1, Ī·K2] (n×2n, N·m/rad, N·m·s/rad): eq. (8)'s PD on [z − Δq, ż − Δq̇]."""
+        return np.hstack([np.diag(self.inertia * self.K1), np.diag(self.inertia * self.K2)])
+
+
+def add_gravity_compensation(builder, arm):
+    """−τ_g(q) of the servo's model (`InverseDynamics` in gravity mode on the model's context, so a
+    perturbed model keeps its inertias), on the exported input "x_measured"; returns its output port."""
+    gravity = builder.AddNamedSystem("gravity", InverseDynamics(
+        arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))  # fmt: skip
+    builder.ConnectInput("x_measured", gravity.get_input_port_estimated_state())
+    return gravity.get_output_port_generalized_force()
+
+
+def add_saturation(builder, raw, effort_Nm) -> None:
+    """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
+    it was clipped."""
+    clip = builder.AddNamedSystem("saturation", Saturation(-effort_Nm, effort_Nm))
+    builder.Connect(raw, clip.get_input_port())
+    builder.ExportOutput(clip.get_output_port(), "tau")
+    flags = builder.AddNamedSystem("saturated", SaturationFlags(effort_Nm))
+    builder.Connect(raw, flags.get_input_port())
+    builder.ExportOutput(flags.get_output_port(), "saturated")
+
+
+def python_parts(servo: Diagram) -> list:
+    """The subsystems of a servo diagram written in Python (`kernel_drake.servo_terms`)."""
+    return [s for s in servo.GetSystems() if isinstance(s, (ServoModelTerms_[float], SaturationFlags_[float]))]
+
 
 class ServoWithCorrections(Diagram):
     """The servo as a Drake diagram: inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired`
@@ -199,7 +235,7 @@ class ServoWithCorrections(Diagram):
         total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
         for i, port in enumerate(terms):
             builder.Connect(port, total.get_input_port(i))
-        self._add_saturation(builder, self._held(builder, "hold_tau", total.get_output_port()), arm.effort_limit_Nm)
+        add_saturation(builder, self._held(builder, "hold_tau", total.get_output_port()), arm.effort_limit_Nm)
         builder.BuildInto(self)
 
     def _held(self, builder, name: str, port):
@@ -216,18 +252,17 @@ class ServoWithCorrections(Diagram):
         by the backward difference of the sampled Δq̇), the forcing held over the sample period;
         returns the ports of e and of [z, ż]."""
         n, K = self.n, gains.K
+        A_z, KV = gains.correction_matrices()
         error = builder.AddNamedSystem("error", Adder(2, 2 * n))
         minus_xd = builder.AddNamedSystem("minus_x_desired", Gain(-1.0, 2 * n))
         builder.ExportInput(error.get_input_port(0), "x_measured")
         builder.ExportInput(minus_xd.get_input_port(), "x_desired")
         builder.Connect(minus_xd.get_output_port(), error.get_input_port(1))
-        KV = np.vstack([np.zeros((n, 2 * n)), np.hstack([K * gains.M1 * np.eye(n), K * gains.M2 * np.eye(n)])])
         forcing = builder.AddNamedSystem("forcing", MatrixGain(KV))
         builder.Connect(error.get_output_port(), forcing.get_input_port())
         forcing_port = forcing.get_output_port()
         if K * gains.M3 and self.period_s > 0:
             forcing_port = self._add_acceleration_term(builder, error, forcing_port, K * gains.M3)
-        A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.K1), -np.diag(gains.K2)]])
         size = 2 * n
         corrections = builder.AddNamedSystem(
             "corrections", LinearSystem(A_z, np.eye(size), np.eye(size), np.zeros((size, size)))
@@ -266,18 +301,14 @@ class ServoWithCorrections(Diagram):
         builder.Connect(minus_e.get_output_port(), w.get_input_port(1))
         terms = []
         if null_space_stiffness_ratio == 1:
-            pd = builder.AddNamedSystem("pd", MatrixGain(np.hstack([np.diag(gains.inertia * gains.K1),
-                                                                    np.diag(gains.inertia * gains.K2)])))  # fmt: skip
+            pd = builder.AddNamedSystem("pd", MatrixGain(gains.pd_matrix()))
             builder.Connect(w.get_output_port(), pd.get_input_port())
             terms.append(pd.get_output_port())
         inertia = builder.AddNamedSystem("inertia", Gain(gains.inertia))
         builder.ExportInput(inertia.get_input_port(), "a_desired")
         terms.append(inertia.get_output_port())
         if gravity_compensation:
-            gravity = builder.AddNamedSystem("gravity", InverseDynamics(
-                arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))  # fmt: skip
-            builder.ConnectInput("x_measured", gravity.get_input_port_estimated_state())
-            terms.append(gravity.get_output_port_generalized_force())
+            terms.append(add_gravity_compensation(builder, arm))
         model = ServoModelTerms(arm, gains, force_feedforward=force_feedforward, kernel_basis=kernel_basis,
                                 null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
         if model.HasInputPort("wrench_sensor") or model.HasInputPort("w"):
@@ -293,18 +324,9 @@ class ServoWithCorrections(Diagram):
             builder.ExportInput(unused.get_input_port(), "wrench_sensor")
         return terms
 
-    def _add_saturation(self, builder, raw, effort_Nm) -> None:
-        """`tau`: the held law clipped to the effort limits; `saturated`: 1 where it was clipped."""
-        clip = builder.AddNamedSystem("saturation", Saturation(-effort_Nm, effort_Nm))
-        builder.Connect(raw, clip.get_input_port())
-        builder.ExportOutput(clip.get_output_port(), "tau")
-        flags = builder.AddNamedSystem("saturated", SaturationFlags(effort_Nm))
-        builder.Connect(raw, flags.get_input_port())
-        builder.ExportOutput(flags.get_output_port(), "saturated")
-
     def python_parts(self) -> list:
         """Its subsystems written in Python (`kernel_drake.servo_terms`)."""
-        return [s for s in self.GetSystems() if isinstance(s, (ServoModelTerms_[float], SaturationFlags_[float]))]
+        return python_parts(self)
 
     def latch(self, context) -> None:
         """Start a sampled servo's holds from the law at `context` (this servo's, in a root
