@@ -1,9 +1,9 @@
 # Issue 18, the paper's application: drilling through bone-like layers (cortical - cancellous -
 # cortical, 2 + 8 + 2 mm) with the tool's axis held. The feed (1 mm/s along the tool's x axis,
-# SF_p0) and the force-aware law's kernel self-motion (issue 16, kernel_drake.force_aware: rates up the
+# SF_p0) and the force-aware law's kernel self-motion (issue 16, kernel_drake.kinematics.force_aware: rates up the
 # torque margin's gradient under the measured wrench, thrust included; capped at 0.05 rad/s), planned
-# anchors every 10 ms, in one trajectory source (kernel_drake.feed_source.ForceAwareFeedSource); the
-# resistance of kernel_drake.drilling (2.5 mm drill, 1000 rpm). The feed ends at 14.2 s.
+# anchors every 10 ms, in one trajectory source (kernel_drake.systems.feed_source.ForceAwareFeedSource); the
+# resistance of kernel_drake.systems.drilling (2.5 mm drill, 1000 rpm). The feed ends at 14.2 s.
 name: drill_force_aware
 description: Drilling cortical-cancellous-cortical bone, feed in SF_p0, force-aware kernel self-motion
 duration_s: 15.0

@@ -1,7 +1,7 @@
 # Issue 18, the paper's application: drilling through bone-like layers (cortical - cancellous -
 # cortical, 2 + 8 + 2 mm) with the tool's axis held. The feed (1 mm/s along the tool's x axis,
 # SF_p0) and the paper's kernel self-motion (planned anchors, every 10 ms: the paper's method) in one trajectory
-# source (kernel_drake.feed_source); the resistance of kernel_drake.drilling (2.5 mm drill,
+# source (kernel_drake.systems.feed_source); the resistance of kernel_drake.systems.drilling (2.5 mm drill,
 # 1000 rpm). The feed travels standoff 1 mm + stack 12 mm + overtravel 1 mm from 0.2 s: it ends at 14.2 s.
 name: drill_kernel
 description: Drilling cortical-cancellous-cortical bone, feed in SF_p0, planned kernel self-motion

@@ -13,6 +13,7 @@
   target may be absent or a regular file, nothing else (never a FIFO or a device).
 * `write_json`: JSON without NaN or infinity (they become null: JSON has no such numbers).
 * `write_npz`: named arrays as one compressed .npz (a run's logs, a study point's).
+* `markdown_table`: a GitHub-flavoured Markdown table (summary.md, compare.md and the other reports).
 
 Every failure is an `OutputError`, one line naming the path and the reason (exit code 4).
 """
@@ -27,7 +28,7 @@ import os
 import shutil
 import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -188,3 +189,17 @@ def write_npz(path, arrays) -> Path:
             np.savez_compressed(f, **arrays)
 
     return write_file(path, write)
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence[object]]) -> str:
+    """A GitHub-flavoured Markdown table; cells are written with str() (format them first).
+
+    A `|` inside a cell is escaped so that it does not split the cell.
+    """
+
+    def line(cells) -> str:
+        return "| " + " | ".join(str(cell).replace("|", "\\|") for cell in cells) + " |"
+
+    lines = [line(header), "|" + "---|" * len(header)]
+    lines += [line(row) for row in rows]
+    return "\n".join(lines)

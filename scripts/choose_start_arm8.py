@@ -2,7 +2,7 @@
 
 import sys
 
-from kernel_drake.launch import launch
+from kernel_drake.apps.launch import launch
 
 if __name__ == "__main__":
     sys.exit(launch("choose_start_arm8"))

@@ -15,7 +15,7 @@ from pathlib import Path
 import matplotlib.image
 import numpy as np
 
-from kernel_drake.sensibility import kernel_svd
+from kernel_drake.kinematics.sensibility import kernel_svd
 
 KERNEL_TOL = 1e-10
 ROOT = Path(__file__).resolve().parent.parent  # the checkout: tests run from any directory

@@ -37,7 +37,7 @@ def function_lengths(path):
 def test_no_function_in_the_package_is_longer_than_60_lines():
     long = [
         (name, n)
-        for path in sorted(PACKAGE.glob("*.py"))
+        for path in sorted(PACKAGE.rglob("*.py"))
         for name, n in function_lengths(path)
         if n > MAX_FUNCTION_LINES
     ]
@@ -52,7 +52,8 @@ def test_modules_and_scripts_stay_short():
 
 
 def test_importing_the_package_has_no_side_effects():
-    modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__")
+    modules = sorted(".".join(p.relative_to(PACKAGE).with_suffix("").parts) for p in PACKAGE.rglob("*.py"))
+    modules = [m.removesuffix(".__init__") for m in modules if m != "__init__"]
     code = "\n".join(
         [
             "import logging, sys, matplotlib",
@@ -71,7 +72,10 @@ def test_importing_the_package_has_no_side_effects():
 
 def test_the_readme_states_the_bounds_the_code_enforces():
     """The README's "Bad input" paragraph says every bound; this keeps its numbers the code's."""
-    from kernel_drake import config, model_file, scenario, watchdog
+    from kernel_drake import config
+    from kernel_drake.robot import model_file
+    from kernel_drake.sim import scenario
+    from kernel_drake.systems import watchdog
 
     readme = (ROOT / "README.md").read_text()
     stated = [

@@ -3,7 +3,7 @@
 
 import sys
 
-from kernel_drake.launch import launch
+from kernel_drake.apps.launch import launch
 
 # subcommand -> (module of kernel_drake.apps, what it does)
 COMMANDS = {
@@ -17,7 +17,6 @@ COMMANDS = {
     "online": ("online_stability", "do online anchors make the redundant joints oscillate?"),
     "singular": ("singular_push", "a kernel trajectory into a singular configuration under a push, plotted"),
     "kernel": ("show_kernel", "A, L, the fibrations and the kernel direction of an arm at a configuration"),
-    "benchmark": ("benchmark", "speed against an all-C++ Drake diagram, where the time goes, accuracy, scaling"),
     "calibrate": ("calibrate_rate", "recompute the one calibrated number, the q7 rate"),
     "choose-start": ("choose_start", "reproduce the choice of the paper arm's start configuration"),
     "choose-start-arm8": ("choose_start_arm8", "reproduce the choice of the 8-joint arm's start configuration"),

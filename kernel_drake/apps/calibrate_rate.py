@@ -2,14 +2,14 @@
 
 The rate is chosen so that the single kernel trajectory's theoretical orientation error at 3 s
 (the paper's Fig. 5, one kernel trajectory) equals the paper's 0.1846 rad
-(`kernel_drake.calibration`). Every other figure of the reproduction is a prediction. Prints the
-rate to put in `kernel_drake.scenario.CALIBRATED_Q7_RATE_RAD_PER_S`.
+(`kernel_drake.experiments.calibration`). Every other figure of the reproduction is a prediction. Prints the
+rate to put in `kernel_drake.sim.scenario.CALIBRATED_Q7_RATE_RAD_PER_S`.
 """
 
 import sys
 
-from kernel_drake.calibration import CALIBRATION_TARGET_RAD, calibrate_q7_rate
-from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.experiments.calibration import CALIBRATION_TARGET_RAD, calibrate_q7_rate
 
 
 def main(argv=None, prog: str = "calibrate_rate") -> int:

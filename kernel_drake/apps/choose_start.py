@@ -5,15 +5,15 @@ default arm with q1 = 0, the tool in front of the base (x > 0.3 m) at a working 
 (0.1 m < z < 0.4 m), and a kernel that shows the joint pairing the paper reports (q1 almost
 still, q2 and q3 opposite, q4 with q6, q5 with q7, no joint faster than 1.5 × q7), take the one
 whose 6×7 Jacobian [L; A] has the largest smallest singular value (seeded random search), and
-round it to 0.05 rad (`kernel_drake.starts.choose_paper_start`).
+round it to 0.05 rad (`kernel_drake.experiments.starts.choose_paper_start`).
 """
 
 import sys
 
 import numpy as np
 
-from kernel_drake.cli import ArgumentParser, run_guarded
-from kernel_drake.starts import add_search_arguments, choose_paper_start
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.experiments.starts import add_search_arguments, choose_paper_start
 
 
 def main(argv=None, prog: str = "choose_start") -> int:

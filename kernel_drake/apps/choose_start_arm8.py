@@ -14,15 +14,15 @@ calibrated 0.259 rad/s every joint stays far below its velocity limit), and, alo
 ±0.259 rad/s on joint 8, the sense searched too), a Jacobian smallest singular value ≥ 0.1,
 every joint at least 0.3 rad inside its limits and a tool orientation error (the first-order
 drift of a kernel trajectory) of at most 0.1 rad. Seeded random search; rounded to 0.05 rad and
-re-checked (`kernel_drake.starts.choose_arm8_start`).
+re-checked (`kernel_drake.experiments.starts.choose_arm8_start`).
 """
 
 import sys
 
 import numpy as np
 
-from kernel_drake.cli import ArgumentParser, run_guarded
-from kernel_drake.starts import ARM8_INDEPENDENT, add_search_arguments, choose_arm8_start
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.experiments.starts import ARM8_INDEPENDENT, add_search_arguments, choose_arm8_start
 
 
 def main(argv=None, prog: str = "choose_start_arm8") -> int:

@@ -1,5 +1,5 @@
 """Compare the paper's method, our online kernel trajectories and the conventional methods in
-the same diagram and servo, under no push and the paper's three pushes (`kernel_drake.methods`).
+the same diagram and servo, under no push and the paper's three pushes (`kernel_drake.experiments.methods`).
 
 Writes compare.md and compare.json (max measured and theoretical orientation error, max
 position error, peak torque and saturation, self-motion achieved, cost per control step of
@@ -9,8 +9,8 @@ orientation_<push>.png into --out (default out/compare/).
 
 import sys
 
-from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.methods import METHODS, compare
+from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.experiments.methods import METHODS, compare
 
 
 def main(argv=None, prog: str = "compare_methods") -> int:

@@ -8,11 +8,11 @@ under the paper's three pushes, ideal and on realistic hardware (--draws seeded 
 import sys
 from pathlib import Path
 
-from kernel_drake import methods_hardware
+from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
-from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.experiments import methods_hardware
 from kernel_drake.outputs import write_file, write_json
-from kernel_drake.study_dask import cluster_client
+from kernel_drake.studies.runner import cluster_client
 
 
 def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None, log=print) -> dict:

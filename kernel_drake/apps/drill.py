@@ -16,15 +16,15 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake.arm import load_arm
-from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.diagram import simulate
-from kernel_drake.drill_plots import plot_breakthrough, plot_deviation, plot_drift, plot_forces
-from kernel_drake.drill_recording import write_drill_recording
-from kernel_drake.drill_report import drill_metrics, drill_profile, feed_drift, method_and_hardware
+from kernel_drake.experiments.drilling import drill_metrics, drill_profile, feed_drift, method_and_hardware
 from kernel_drake.outputs import OutputDirectory, write_json
-from kernel_drake.scenario import load_scenario
+from kernel_drake.robot.arm import load_arm
+from kernel_drake.sim.builder import simulate
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.viz.drill_plots import plot_breakthrough, plot_deviation, plot_drift, plot_forces
+from kernel_drake.viz.drill_recording import write_drill_recording
 
 DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
 # The drift runs: (label, kernel rates replacing the scenario's; None: the scenario's own).

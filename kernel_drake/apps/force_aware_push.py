@@ -10,11 +10,11 @@ longest saturation, the final torque margin and the final posture's static limit
 import sys
 from pathlib import Path
 
-from kernel_drake import force_aware_compare as compare
-from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR
-from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.experiments import force_aware_compare as compare
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.sim.builder import build_diagram, run_built
 
 DEFAULTS = [str(DIAGRAMS_DIR / "force_aware_push.yaml"), str(DIAGRAMS_DIR / "force_aware_push_arm8.yaml")]
 

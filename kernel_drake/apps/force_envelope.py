@@ -23,16 +23,16 @@ import os
 import time
 from pathlib import Path
 
-from kernel_drake import envelope, envelope_report
+from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_guarded
 from kernel_drake.apps.run_study import worker_count
-from kernel_drake.cli import ArgumentParser, count, positive_seconds, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR
-from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.experiments import envelope, envelope_report
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.recording import quiet_meshcat, write_recording
-from kernel_drake.scenario import ScenarioError, loads_scenario
-from kernel_drake.study_dask import cluster_client
-from kernel_drake.study_store import StudyStore
+from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.sim.scenario import ScenarioError, loads_scenario
+from kernel_drake.studies.runner import cluster_client
+from kernel_drake.studies.store import StudyStore
+from kernel_drake.viz.recording import quiet_meshcat, write_recording
 
 ARMS = {"7": DIAGRAMS_DIR / "paper_frontal_push.yaml", "8": DIAGRAMS_DIR / "arm8_frontal_push.yaml"}
 BASE_OVERRIDES = ("servo.force_feedforward=last_link",)

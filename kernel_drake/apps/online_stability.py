@@ -1,14 +1,14 @@
 """Do online anchors make the redundant joints oscillate? (Drake issue 9773 saw it with closed-loop
 differential IK.) Runs measured and projected anchors every N servo samples under a 9 s push
-from the left and plots the tracking error of the redundant joints (`kernel_drake.online`);
+from the left and plots the tracking error of the redundant joints (`kernel_drake.experiments.online`);
 writes online_stability.png and online_stability.json into --out (default out/online_stability/).
 """
 
 import argparse
 import sys
 
-from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.online import MIN_DURATION_S, stability
+from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.experiments.online import MIN_DURATION_S, stability
 
 
 def duration(text: str) -> float:

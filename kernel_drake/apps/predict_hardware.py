@@ -11,12 +11,12 @@ diagrams/predictions/hardware_realistic.json, shipped), which scripts/reproduce_
 import sys
 from pathlib import Path
 
-from kernel_drake import hardware_prediction
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
-from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.experiments import hardware_prediction
+from kernel_drake.experiments.paper import realistic_band
 from kernel_drake.outputs import write_json
-from kernel_drake.paper import realistic_band
-from kernel_drake.study_dask import cluster_client
+from kernel_drake.studies.runner import cluster_client
 
 
 def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, scheduler=None, log=print) -> dict:

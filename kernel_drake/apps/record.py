@@ -7,11 +7,11 @@ A run that stops early is recorded up to then, and the exit code is 3.
 import sys
 from pathlib import Path
 
-from kernel_drake.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import scenario_file
-from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.recording import quiet_meshcat, write_recording
-from kernel_drake.scenario import load_scenario
+from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.viz.recording import quiet_meshcat, write_recording
 
 
 def run(*, scenario_path, out_path) -> dict:

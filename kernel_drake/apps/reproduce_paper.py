@@ -10,12 +10,12 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake import hardware_prediction, paper, paper_figures
-from kernel_drake.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.diagram import build_diagram, run_built
+from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.experiments import hardware_prediction, paper, paper_figures
 from kernel_drake.outputs import OutputDirectory, write_file, write_json, write_npz
-from kernel_drake.recording import quiet_meshcat, write_recording
-from kernel_drake.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
+from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
+from kernel_drake.viz.recording import quiet_meshcat, write_recording
 
 
 def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple[dict, dict, dict]:

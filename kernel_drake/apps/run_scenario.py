@@ -15,14 +15,13 @@ import json
 import sys
 from pathlib import Path
 
-from kernel_drake import run_figures
-from kernel_drake.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import scenario_file
-from kernel_drake.diagram import build_diagram, run_built
-from kernel_drake.outputs import OutputDirectory, write_file, write_json, write_npz
-from kernel_drake.recording import quiet_meshcat, write_recording
-from kernel_drake.report import markdown_table
-from kernel_drake.scenario import load_scenario
+from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, write_npz
+from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.viz import run_figures
+from kernel_drake.viz.recording import quiet_meshcat, write_recording
 
 
 def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, overrides=()) -> dict:

@@ -21,11 +21,12 @@ one line, an output that cannot be written 4, Ctrl-C 130 (the points finished so
 
 import sys
 
-from kernel_drake.cli import EXIT_INTERRUPTED, ArgumentParser, count, run_guarded
-from kernel_drake.report import markdown_table
-from kernel_drake.study import STATUSES, load_study
-from kernel_drake.study_dask import run_study
-from kernel_drake.study_store import status_counts
+from kernel_drake.apps.cli import ArgumentParser, count, run_guarded
+from kernel_drake.apps.launch import EXIT_INTERRUPTED
+from kernel_drake.outputs import markdown_table
+from kernel_drake.studies.runner import run_study
+from kernel_drake.studies.spec import STATUSES, load_study
+from kernel_drake.studies.store import status_counts
 
 worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker processes
 

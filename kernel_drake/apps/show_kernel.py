@@ -1,10 +1,10 @@
 """Print the sensibility of an arm at a configuration: A, L, the kernel of system (3) and the
-four fibrations (paper, section 2 and eq. 3; `kernel_drake.describe`)."""
+four fibrations (paper, section 2 and eq. 3; `kernel_drake.experiments.kernel_at`)."""
 
 import sys
 
-from kernel_drake.cli import ArgumentParser, run_guarded
-from kernel_drake.describe import describe_sensibility
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.experiments.kernel_at import describe_sensibility
 
 
 def main(argv=None, prog: str = "show_kernel") -> int:

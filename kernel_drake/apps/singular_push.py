@@ -7,12 +7,12 @@ push and the orientation error. Writes singular_push.png and summary.json into -
 import sys
 from pathlib import Path
 
-from kernel_drake import method_plots
-from kernel_drake.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.diagram import build_diagram, run_built
 from kernel_drake.outputs import OutputDirectory, write_json
-from kernel_drake.scenario import load_scenario
+from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.viz import method_plots
 
 DEFAULT = DIAGRAMS_DIR / "singular_push.yaml"
 

@@ -5,7 +5,7 @@ working height, the kernel pairing the paper reports), calibrate the q7 rate so 
 trajectory drifts 0.1846 rad in 3 s (as for our start), then compute, kinematically (the
 theoretical trajectories of `KernelTrajectorySource`, planned anchors), the single trajectory's
 position error and the three-trajectory orientation error. Prints their spread (5th-95th
-percentiles) beside the paper's numbers and ours (`kernel_drake.starts.start_sensitivity`).
+percentiles) beside the paper's numbers and ours (`kernel_drake.experiments.starts.start_sensitivity`).
 
 The postures are the points of the study diagrams/studies/start_sensitivity.yaml, run on Dask
 (`kernel-drake study`): a LocalCluster of --workers processes (default one per core), or the
@@ -15,9 +15,9 @@ out/studies/start_sensitivity/), so a rerun, or one with more --samples, compute
 
 import sys
 
-from kernel_drake import starts
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments
-from kernel_drake.cli import ArgumentParser, run_guarded
+from kernel_drake.experiments import starts
 
 
 def main(argv=None, prog: str = "start_sensitivity") -> int:

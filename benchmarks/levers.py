@@ -1,0 +1,254 @@
+"""Arrangements measured for issue 15 and not kept, so that the measurement can be repeated
+(section 9 of `scripts/benchmark.py`); none is reachable from a scenario file.
+
+* `held_pushes`: the push held per servo sample, the plant's force list in abstract state written
+  by a periodic update (each push at its exact mean over the sample: the impulse of every sample
+  is exact) and served by a state output port, so no Python runs at the derivative evaluations.
+  Measured against today's continuous push on the paper push scenarios.
+* `discrete_plant`: a discrete MultibodyPlant at the servo period (SAP or TAMSI), in our diagram
+  and in the all-C++ reference, against the continuous plant under RK2; accuracy against RK5 at
+  accuracy 1e-10 with the continuous plant.
+* `exact_corrections`: the sampled servo's law as one discrete `AffineSystem` of period T, eq. (7)
+  solved exactly over each sample with its forcing held (ζ⁺ = e^{A_z T} ζ + ∫₀ᵀ e^{A_z s} ds·f), so
+  z is no continuous state and the servo is 7 systems instead of 15; against today's servo (z
+  integrated by the scenario's RK2) and against RK5.
+
+They are context managers that swap what `kernel_drake.sim.builder` (and `benchmarks.reference`)
+build with, for the diagrams built inside them only.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import functools
+import itertools
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import AffineSystem, Demultiplexer, Multiplexer
+from scipy.linalg import expm
+
+from benchmarks import reference
+from benchmarks.profiling import timed_side_by_side
+from kernel_drake.experiments import paper
+from kernel_drake.robot import arm as arm_module
+from kernel_drake.sim import builder as diagram
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.systems import pushes, servo
+from kernel_drake.systems.servo_terms import ServoModelTerms
+
+PUSH_SCENARIOS = ("paper_frontal_push", "paper_push_below", "paper_push_left")
+APPROXIMATIONS = ("sap", "tamsi")
+
+
+def mean_magnitude_N(push, t0: float, t1: float) -> float:
+    """Mean magnitude (N) of a push over [t0, t1]: exact (the trapezoid is linear between its
+    corners, and a linear piece's mean is its value at its midpoint)."""
+    full = push.start_s + push.rise_s
+    corners = [c for c in (push.start_s, full, full + push.hold_s, full + push.hold_s + push.fall_s) if t0 < c < t1]
+    edges = [t0, *corners, t1]
+    pieces = itertools.pairwise(edges)
+    return sum((b - a) * pushes.push_magnitude_N(push, 0.5 * (a + b)) for a, b in pieces) / (t1 - t0)
+
+
+class HeldPushSource(pushes.PushSource):
+    """PushSource whose `spatial_forces` is held per sample of `period_s` (abstract state)."""
+
+    def __init__(self, arm, push_configs, *, period_s: float):
+        self._period_s = period_s
+        super().__init__(arm, push_configs)
+
+    def _declare_spatial_forces(self) -> None:
+        self._held = self.DeclareAbstractState(AbstractValue.Make(self._held_from(0.0)))
+        self.DeclareStateOutputPort("spatial_forces", self._held)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=self._period_s, offset_sec=0.0, update=self._hold)
+
+    def _held_from(self, t: float) -> list:
+        forces = []
+        for (push, u), point in zip(self._pushes, self._points):
+            force = pushes.ExternallyAppliedSpatialForce()
+            force.body_index, force.p_BoBq_B = self._body_index, point
+            force.F_Bq_W = pushes.SpatialForce(self._zero, mean_magnitude_N(push, t, t + self._period_s) * u)
+            forces.append(force)
+        return forces
+
+    def _hold(self, context, state):
+        state.get_mutable_abstract_state(self._held).set_value(self._held_from(context.get_time()))
+
+
+class ExactCorrectionsServo(Diagram):
+    """The sampled servo (gravity compensation, sensor-frame feedforward, r = 1, M3 = 0: the paper's)
+    with state s = [ζ, τ] updated every T by one AffineSystem from u = [x, x_d, q̈_d, −τ_g, −J_Fᵀ F]:
+    ζ⁺ = Φ ζ + Γ·[0; K·V], τ⁺ = Ī K1 (z − Δq) + Ī K2 (ż − Δq̇) + Ī q̈_d − τ_g − J_Fᵀ F (eq. 8 from
+    the ζ of the sample). Outputs `z` (ζ after the sample: the value at the next one), `tau`, `saturated`."""
+
+    def __init__(self, arm, gains, *, period_s, gravity_compensation=True, force_feedforward="sensor_frame",
+                 null_space_stiffness_ratio=1.0, kernel_basis=None):  # fmt: skip
+        super().__init__()
+        if not (period_s > 0 and gravity_compensation and force_feedforward == "sensor_frame"
+                and null_space_stiffness_ratio == 1 and gains.M3 == 0):  # fmt: skip
+            raise ValueError("the exact-corrections lever covers the paper's servo only")
+        n, builder = arm.n, DiagramBuilder()
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, 2 * n, n, n, n]))
+        for i, name in enumerate(("x_measured", "x_desired", "a_desired")):
+            builder.ExportInput(inputs.get_input_port(i), name)
+        builder.Connect(servo.add_gravity_compensation(builder, arm), inputs.get_input_port(3))
+        model = builder.AddNamedSystem("model_terms", ServoModelTerms(
+            arm, gains, force_feedforward=force_feedforward, null_space_stiffness_ratio=1.0))  # fmt: skip
+        builder.ConnectInput("x_measured", model.GetInputPort("x_measured"))
+        builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
+        builder.Connect(model.GetOutputPort("tau_model"), inputs.get_input_port(4))
+        self._A, self._B = self._law(gains, n, period_s)
+        self._n, size = n, 3 * n
+        self._affine = builder.AddNamedSystem("law", AffineSystem(
+            self._A, self._B, np.zeros(size), np.eye(size), np.zeros((size, 7 * n)), np.zeros(size), period_s))  # fmt: skip
+        builder.Connect(inputs.get_output_port(), self._affine.get_input_port())
+        split = builder.AddNamedSystem("split", Demultiplexer([2 * n, n]))
+        builder.Connect(self._affine.get_output_port(), split.get_input_port())
+        builder.ExportOutput(split.get_output_port(0), "z")
+        servo.add_saturation(builder, split.get_output_port(1), arm.effort_limit_Nm)
+        builder.BuildInto(self)
+
+    @staticmethod
+    def _law(gains, n: int, T: float):
+        """(A, B) of s⁺ = A s + B u, s = [ζ, τ], u = [x, x_d, q̈_d, −τ_g, −J_Fᵀ F]."""
+        eye = np.eye(n)
+        A_z, KV = gains.correction_matrices()
+        M = expm(np.block([[A_z, np.eye(2 * n)], [np.zeros((2 * n, 4 * n))]]) * T)
+        Phi, Gamma = M[: 2 * n, : 2 * n], M[: 2 * n, 2 * n :]
+        E = np.hstack([np.eye(2 * n), -np.eye(2 * n), np.zeros((2 * n, 3 * n))])  # e = E u
+        PD = gains.pd_matrix()
+        A, B = np.zeros((3 * n, 3 * n)), np.zeros((3 * n, 7 * n))
+        A[: 2 * n, : 2 * n], B[: 2 * n] = Phi, Gamma @ KV @ E
+        A[2 * n :, : 2 * n], B[2 * n :] = PD, -PD @ E
+        B[2 * n :, 4 * n :] = np.hstack([np.diag(gains.inertia), eye, eye])
+        return A, B
+
+    def python_parts(self) -> list:
+        return servo.python_parts(self)
+
+    def latch(self, context) -> None:
+        """τ from the law at the start (ζ = 0), as the sample at t = 0 will."""
+        affine_context = self.GetMutableSubsystemContext(self._affine, context)
+        s = affine_context.get_discrete_state_vector().CopyToVector()
+        s[2 * self._n :] = (self._A @ s + self._B @ self._affine.get_input_port().Eval(affine_context))[2 * self._n :]
+        affine_context.SetDiscreteState(s)
+
+
+@contextlib.contextmanager
+def exact_corrections():
+    """Diagrams built inside have `ExactCorrectionsServo`."""
+    original = diagram.ServoWithCorrections
+    diagram.ServoWithCorrections = ExactCorrectionsServo
+    try:
+        yield
+    finally:
+        diagram.ServoWithCorrections = original
+
+
+@contextlib.contextmanager
+def held_pushes(period_s: float):
+    """Diagrams built inside hold their pushes per sample of `period_s` (`HeldPushSource`)."""
+    original = diagram.PushSource
+    diagram.PushSource = lambda arm, configs: HeldPushSource(arm, configs, period_s=period_s)
+    try:
+        yield
+    finally:
+        diagram.PushSource = original
+
+
+@contextlib.contextmanager
+def discrete_plant(time_step_s: float, approximation: str):
+    """Diagrams (ours and the reference) built inside have a discrete plant of `time_step_s`."""
+    originals = diagram.add_arm, reference.add_arm, arm_module.MultibodyPlantConfig
+    arm_module.MultibodyPlantConfig = functools.partial(
+        MultibodyPlantConfig, discrete_contact_approximation=approximation
+    )
+    diagram.add_arm = reference.add_arm = functools.partial(originals[0], time_step_s=time_step_s)
+    try:
+        yield
+    finally:
+        diagram.add_arm, reference.add_arm, arm_module.MultibodyPlantConfig = originals
+
+
+def bench_held_pushes(*, reps: int, log=print) -> list:
+    """Per paper push scenario: how far the held push moves the results from today's, and the
+    CPU time of both (side by side)."""
+    from benchmarks.benchmark import deviations  # (the benchmark imports this module)
+
+    rows = []
+    for name in PUSH_SCENARIOS:
+        scenario = load_scenario(paper.scenario_path(name))
+        today = diagram.simulate(scenario)
+        built = {"continuous": diagram.build_diagram(scenario)}
+        with held_pushes(scenario.servo.period_s):
+            held = diagram.simulate(scenario)
+            built["held"] = diagram.build_diagram(scenario)
+        makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
+        timing = timed_side_by_side(makes, scenario.duration_s, reps)
+        deviation = deviations(held, today)
+        angle_today, angle_held = today.deviation()[0], held.deviation()[0]
+        deviation["max_abs_d_deviation_rad"] = float(abs(angle_held - angle_today).max())
+        rows.append({"scenario": name, **deviation, **{f"cpu_s_{k}": t["cpu_s_median"] for k, t in timing.items()}})
+        log(f"  held push, {name}: max |Δ orientation error| {deviation['max_abs_d_orientation_error_rad']:.1e} rad, "
+            f"CPU {timing['held']['cpu_s_median']:.3f} s against {timing['continuous']['cpu_s_median']:.3f} s")  # fmt: skip
+    return rows
+
+
+def bench_discrete_plant(*, reps: int, log=print) -> list:
+    """The frontal push with a continuous plant (RK2) and with a discrete one (each approximation):
+    CPU times of ours and of the C++ reference without the push, side by side, and the accuracy
+    against RK5 (1e-10) with the continuous plant."""
+    from benchmarks.benchmark import REFERENCE_INTEGRATOR, deviations
+
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    truth_scenario = copy.deepcopy(scenario)
+    truth_scenario.simulator = REFERENCE_INTEGRATOR
+    truth = diagram.simulate(truth_scenario)
+    rows = []
+    for approximation in (None, *APPROXIMATIONS):
+        manager = contextlib.nullcontext() if approximation is None else discrete_plant(0.001, approximation)
+        with manager:
+            run = diagram.simulate(scenario)
+            ours = diagram.build_diagram(scenario)
+            ref = reference.build_reference(scenario, reference.desired_trajectory(run), push=False)
+        makes = {
+            "ours": functools.partial(diagram.make_simulator, scenario, *ours),
+            "reference": functools.partial(reference.make_reference_simulator, scenario, ref),
+        }
+        timing = timed_side_by_side(makes, scenario.duration_s, reps)
+        plant = "continuous, runge_kutta2 1 ms" if approximation is None else f"discrete 1 ms, {approximation}"
+        rows.append(
+            {"plant": plant, **deviations(run, truth), **{f"cpu_s_{k}": t["cpu_s_median"] for k, t in timing.items()}}
+        )
+        log(f"  {plant}: max |Δq| {rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, CPU ours "
+            f"{rows[-1]['cpu_s_ours']:.3f} s, reference {rows[-1]['cpu_s_reference']:.3f} s")  # fmt: skip
+    return rows
+
+
+def bench_exact_corrections(*, reps: int, log=print) -> list:
+    """The frontal push with today's servo and with `ExactCorrectionsServo`: how far each is from
+    today's and from RK5 (1e-10, today's servo), and their wall and CPU times side by side."""
+    from benchmarks.benchmark import REFERENCE_INTEGRATOR, deviations
+
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    truth_scenario = copy.deepcopy(scenario)
+    truth_scenario.simulator = REFERENCE_INTEGRATOR
+    truth, today = diagram.simulate(truth_scenario), diagram.simulate(scenario)
+    built, runs = {"continuous z (today)": diagram.build_diagram(scenario)}, {"continuous z (today)": today}
+    with exact_corrections():
+        runs["z exact per sample"] = diagram.simulate(scenario)
+        built["z exact per sample"] = diagram.build_diagram(scenario)
+    makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
+    timing = timed_side_by_side(makes, scenario.duration_s, reps)
+    rows = []
+    for label, run in runs.items():
+        rows.append({"servo": label, "max_abs_dq_from_today_rad": deviations(run, today)["max_abs_dq_rad"],
+                     **deviations(run, truth), "wall_s": timing[label]["wall_s_median"],
+                     "cpu_s": timing[label]["cpu_s_median"]})  # fmt: skip
+        log(f"  {label}: max |Δq| {rows[-1]['max_abs_dq_from_today_rad']:.1e} rad from today's, "
+            f"{rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, wall {rows[-1]['wall_s']:.3f} s")  # fmt: skip
+    return rows

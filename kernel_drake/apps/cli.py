@@ -1,0 +1,115 @@
+"""What the scripts share: one line on stderr and one exit code for everything that can go wrong.
+
+| exit | meaning |
+|---|---|
+| 0 | done; every output written |
+| 2 | bad input (a file, a field, an argument): nothing run, nothing written |
+| 3 | the run started but stopped early (blew up, left the joint ranges, failed in Drake): its outputs up to then are written |
+| 4 | an output could not be written (a path that is not ours, read-only, full): the previous outputs are kept |
+| 130, 143 | interrupted (Ctrl-C) or terminated (SIGTERM): the previous outputs are kept, no temporary file is left |
+
+`ArgumentParser` reports a bad argument in the same one-line form as a bad file.
+"""
+
+import argparse
+import signal
+import sys
+import threading
+from collections.abc import Callable
+
+from kernel_drake.apps.launch import interrupted
+from kernel_drake.config import ConfigError
+from kernel_drake.kinematics.sensibility import SingularConfigurationError
+from kernel_drake.outputs import OutputError
+from kernel_drake.robot.arm import ArmModelError
+
+# Errors that mean "the input cannot be run", each with a message naming file, field and reason
+# (ConfigError covers ScenarioError).
+INPUT_ERRORS = (ConfigError, ArmModelError, SingularConfigurationError)
+EXIT_BAD_INPUT = 2
+EXIT_RUN_FAILED = 3
+EXIT_OUTPUT_FAILED = 4
+
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the program is (like KeyboardInterrupt for Ctrl-C)."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse, whose errors are one line `<prog>: <argument>: <reason>` and exit 2 (no usage)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        print(f"{self.prog}: {' '.join(message.split())}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def _one_line(prog: str, message) -> None:
+    print(f"{prog}: {' '.join(str(message).split())}", file=sys.stderr)
+
+
+def run_guarded(prog: str, body: Callable[[], int]) -> int:
+    """Run `body()` and return its exit code; every failure of the table above becomes one line
+    `prog: <message>` on stderr and its exit code. SIGTERM is handled for the call."""
+    main_thread = threading.current_thread() is threading.main_thread()  # signals go to the main thread
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
+    try:
+        return body()
+    except INPUT_ERRORS as error:
+        _one_line(prog, error)
+        return EXIT_BAD_INPUT
+    except OutputError as error:
+        _one_line(prog, error)
+        return EXIT_OUTPUT_FAILED
+    except KeyboardInterrupt:
+        return interrupted(prog)
+    except Terminated:
+        _one_line(prog, "terminated (SIGTERM): nothing more written, earlier outputs kept")
+        return EXIT_TERMINATED
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def run_status(prog: str, source, summary: dict) -> int:
+    """0, or (a run that stopped early) one line saying why and EXIT_RUN_FAILED."""
+    stopped = summary["stats"].get("stopped_early")
+    if not stopped:
+        return 0
+    _one_line(prog, f"{source}: {stopped['reason']} (outputs written up to then)")
+    return EXIT_RUN_FAILED
+
+
+def positive_seconds(text: str) -> float:
+    """An argparse type: a positive, finite duration in seconds (the scenario's bounds apply too)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text[:40]!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text[:40]!r}")
+    return value
+
+
+def count(low: int, high: int, what: str) -> Callable[[str], int]:
+    """An argparse type: a whole number of `what` from `low` to `high`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number of {what}, got {text[:40]!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"between {low} and {high}, got {value}")
+        return value
+
+    return parse

@@ -1,0 +1,315 @@
+"""The simulated force envelope: per push direction, the largest peak push the arm *holds*.
+
+**Held** is the scenario's named stop criterion ``stop.criterion: held`` (`kernel_drake.systems.watchdog`:
+deviation from the theoretical tool pose ≤ 5 mrad and ≤ 2 mm, no torque saturation longer than
+10 ms, no hold or limit stop of the trajectory source). A trial is one run of the arm's scenario
+file with `pushes[0]` a quasi-static ramp along the direction — 0 until `start_s`, rising
+linearly over `ramp_s` to the trial's peak, held for `hold_s` — and the method's kernel settings
+(`METHODS`, overrides of the file); it holds when it runs to its end, and when it stops the
+criterion that stopped it and the push at that instant (the *failure force*) are kept.
+
+**The search** (`Bisection`), per arm × method × direction, `steps` trials:
+
+1. the first peak is `FIRST_FACTOR` × the static prediction at q0 (`kernel_drake.kinematics.capacity`);
+   while no trial has failed the next peak doubles;
+2. after a failure the bracket is [largest held peak, smallest failed peak]; the ramp being
+   quasi-static, a trial that failed at force F bounds the limit by F too, so the upper end is
+   min(smallest failed peak, smallest failure force) and the next peak its midpoint with the lower
+   end — or, while nothing has held yet, `DESCENT_FACTORS` × that upper end.
+
+A method whose posture moves with the push (`Method.moves`: the force-aware law) is searched
+otherwise: its limit depends on how fast the push grows, so a failure force is no bound (a trial
+ramped faster fails later: the 10 ms saturation allowance spans more force, and a ramp to a lower
+peak fails at that peak), and it can gain at most what ascent along the self-motion reaches (the
+static climb, `capacity.StaticEnvelope.climb_N`). Its first peak is `STILL_FACTOR` × the static
+limit at q0 — where holding still's search ends: a law no worse than holding still holds it —,
+the bracket's upper end `CLIMB_FACTOR` × the static climb until a trial fails, then the smallest
+failed peak, and the next peak the bracket's midpoint (the descent above while nothing held).
+Its trials ramp more slowly (`Settings.moving_ramp_s`, default 3 s; `force-envelope --moving-ramp`):
+the quasi-static limit of the methods that do not move with the push does not depend on the ramp,
+the moving law's does (it has the ramp's time to self-move, at ≤ 0.5 rad/s).
+
+`held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
+smallest failed peak: why the next step up failed. Each round of trials (one per open search) is
+a batch of study points (`kernel_drake.studies.points.run_point`, the "simulate" evaluation) run on
+the study engine's Dask cluster and kept in a `StudyStore` by scenario key, so a rerun reuses them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from kernel_drake.config import read_text
+from kernel_drake.kinematics import capacity
+from kernel_drake.robot.arm import load_arm
+from kernel_drake.sim.builder import build_diagram
+from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
+from kernel_drake.studies.points import PointTask, point_key, sphere_directions, yaml_value
+from kernel_drake.studies.runner import evaluate_points
+from kernel_drake.systems.pushes import DIRECTIONS_W, push_magnitude_N
+
+FIRST_FACTOR = 1.25  # first peak / static prediction
+# next peak / upper end while no trial has held, after 1, 2, 3, … failures (then halving): the first
+# just under the failure force of a quasi-static ramp, the next ones for a limit that fell during the
+# trial (a self-motion into a weaker posture)
+DESCENT_FACTORS = (0.97, 0.85, 0.6)
+MIN_PEAK_N = 1.0  # the first peak when the static prediction is 0
+STILL_FACTOR = 0.99  # a moving method's first peak / static limit at q0 (holding still holds ~0.99×)
+CLIMB_FACTOR = 1.05  # a moving method's upper end before any failure / static climb (dynamics' slack)
+PAPER_DIRECTIONS = dict(DIRECTIONS_W)  # frontal (−x), below (+z), left (−y)
+EVALUATE = "simulate"
+
+
+class Method(NamedTuple):
+    """A way of generating the desired motion, as overrides of the arm's scenario file."""
+
+    description: str
+    overrides: tuple[str, ...]
+    rate_rad_per_s: float | None = None  # every independent joint's rate (cap) set to this; None: the file's
+    # the posture moves with the push (its limit depends on how fast the push grows): the moving
+    # search of the module docstring
+    moves: bool = False
+
+
+METHODS = {
+    "hold_still": Method(
+        "holding still: no self-motion (kernel rates 0)", ("kernel.period_s=0.0",), rate_rad_per_s=0.0
+    ),
+    "paper_planned_1s": Method(
+        "the paper's planned kernel trajectories, re-anchored every 1 s",
+        ("kernel.period_s=1.0", "kernel.anchor=planned"),
+    ),
+    "online_projected": Method(
+        "online projected anchors every 3 servo samples, midpoint segments",
+        ("kernel.period_s=0.003", "kernel.anchor=projected", "kernel.integration=midpoint"),
+    ),
+    "force_aware": Method(
+        "the force-aware kernel law: self-motion up the torque margin's gradient under the measured wrench "
+        "(rates capped at 0.5 rad/s, re-anchored every 50 ms, as diagrams/force_aware_push.yaml)",
+        ("kernel.law=force_aware", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
+        rate_rad_per_s=0.5,
+        moves=True,
+    ),
+    "pseudoinverse": Method(
+        "the pseudo-inverse baseline: J⁺ feedback on the measured pose + null-space self-motion",
+        (
+            "kernel.method=pseudoinverse",
+            "kernel.period_s=0.0",
+            "kernel.task_gain_per_s=20.0",
+            "kernel.feedback=measured",
+        ),
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The trials' push timing (s) and the search's length; `moving_ramp_s` the ramp of the methods
+    whose posture moves with the push (`Method.moves`; None: `ramp_s`, module docstring)."""
+
+    start_s: float = 0.1
+    ramp_s: float = 0.6
+    hold_s: float = 0.1
+    steps: int = 3
+    moving_ramp_s: float | None = 3.0
+
+    def ramp_for(self, method: str) -> float:
+        """The ramp (s) of `method`'s trials."""
+        moving = METHODS[method].moves and self.moving_ramp_s is not None
+        return self.moving_ramp_s if moving else self.ramp_s
+
+
+def directions(count: int) -> list[tuple[str, list[float]]]:
+    """(label, unit vector in W): `count` spread evenly on the sphere, then the paper's three."""
+    spread = [(f"sphere{i:03d}", v) for i, v in enumerate(sphere_directions(count))] if count else []
+    return spread + [(name, list(v)) for name, v in PAPER_DIRECTIONS.items()]
+
+
+@dataclass
+class ArmCase:
+    """An arm: its scenario file, loaded model, start, independent joints and static envelope."""
+
+    name: str
+    path: str
+    text: str
+    arm: object
+    q0: np.ndarray
+    independent: list
+    point_m: list
+    motion: capacity.SelfMotion | None = None
+    static: capacity.StaticEnvelope | None = None
+
+    @staticmethod
+    def load(name: str, path, vectors) -> ArmCase:
+        path = str(path)
+        scenario = load_scenario(path)
+        arm = load_arm(**scenario.arm.model_arguments())
+        q0, independent = scenario.arm.start(arm, path), scenario.kernel.independent_indices(arm, path)
+        point = list(scenario.pushes[0].point_m) if scenario.pushes else [0.1, 0.0, 0.0]
+        case = ArmCase(name, path, read_text(path, error=ScenarioError), arm, q0, independent, point)
+        if len(independent) > 2:
+            raise ScenarioError(f"{path}: kernel.independent_joints: the envelope samples kernel dimensions "
+                                f"1 and 2, not {len(independent)}")  # fmt: skip
+        case.motion = capacity.self_motion_postures(arm, q0, independent)
+        case.static = capacity.best_postures(arm, case.motion, np.asarray(vectors, float), point)
+        return case
+
+
+@dataclass
+class Bisection:
+    """The search of one arm × method × direction (module docstring); peaks and forces in N."""
+
+    static_N: float  # at q0
+    ramp_bound: bool = True  # the failure forces bound the bisection's upper end (module docstring)
+    trials: list = field(default_factory=list)  # {peak_N, held, criterion, reason, failure_N}
+    ceiling_N: float | None = None  # a moving method's upper end before any failure (module docstring)
+
+    @property
+    def held_N(self) -> float:
+        return max((t["peak_N"] for t in self.trials if t["held"]), default=0.0)
+
+    def _failed(self) -> list:
+        return [t for t in self.trials if not t["held"]]
+
+    def next_peak_N(self) -> float:
+        failed = self._failed()
+        if not failed and self.ceiling_N is not None:  # a moving method (module docstring)
+            if not self.trials:
+                return STILL_FACTOR * max(self.static_N, MIN_PEAK_N)
+            hi = self.ceiling_N if self.held_N < self.ceiling_N else 2.0 * self.held_N
+            return 0.5 * (self.held_N + hi)
+        if not failed:
+            return max(self.held_N * 2.0, FIRST_FACTOR * max(self.static_N, MIN_PEAK_N / FIRST_FACTOR))
+        hi = min(t["peak_N"] for t in failed)
+        upper = min(hi, *(t["failure_N"] for t in failed))
+        lo = self.held_N
+        if upper <= lo:  # a failure force below a held peak (dynamics): plain bisection
+            upper = hi
+        if lo > 0.0:
+            return 0.5 * (lo + (upper if self.ramp_bound else hi))
+        k = len(failed) - 1
+        return upper * (DESCENT_FACTORS[k] if k < len(DESCENT_FACTORS) else 0.5 ** (k - len(DESCENT_FACTORS) + 1))
+
+    def stop_reason(self) -> str:
+        failed = self._failed()
+        if not failed:
+            return f"held at every peak tried (up to {self.held_N:.4g} N)"
+        first = min(failed, key=lambda t: t["peak_N"])
+        return f"{first['criterion']}: {first['reason']}"
+
+    def bracket_N(self) -> list:
+        failed = [t["peak_N"] for t in self._failed()]
+        return [self.held_N, min(failed) if failed else None]
+
+
+def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings: Settings, extra=()) -> tuple:
+    """The overrides of the arm's scenario file for one trial."""
+    m = METHODS[method]
+    rate = m.rate_rad_per_s
+    rates = () if rate is None else (f"kernel.rate_rad_per_s={yaml_value([float(rate)] * len(case.independent))}",)
+    if not any(o.startswith("kernel.law=") for o in m.overrides):
+        rates += ("kernel.law=linear",)  # the file may set another law (diagrams/force_aware_push.yaml)
+    s, ramp_s = settings, settings.ramp_for(method)
+    push = {"direction": "vector", "vector": [float(x) for x in vector], "peak_N": float(peak_N),
+            "start_s": s.start_s, "rise_s": ramp_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
+    duration_s = s.start_s + ramp_s + s.hold_s
+    return (f"duration_s={yaml_value(duration_s)}", "stop.criterion=held", *m.overrides, *rates,
+            *(f"pushes[0].{k}={yaml_value(v)}" for k, v in push.items()), *extra)  # fmt: skip
+
+
+def _outcome(result_record: dict, scenario) -> dict:
+    """A trial's outcome from its point file: held, or the criterion, its text and the failure force."""
+    status, summary = result_record["status"], result_record["summary"]
+    if status == "ok":
+        return {"held": True, "criterion": "", "reason": "", "failure_N": math.inf}
+    stop = (summary or {}).get("stats", {}).get("stopped_early") or {}
+    at_s = stop.get("at_s")
+    failure = push_magnitude_N(scenario.pushes[0], at_s) if at_s is not None else 0.0
+    criterion = stop.get("criterion", status)
+    return {"held": False, "criterion": criterion, "reason": stop.get("reason", result_record["reason"]),
+            "failure_N": failure}  # fmt: skip
+
+
+def _task(case: ArmCase, overrides: tuple):
+    scenario = loads_scenario(case.text, source=case.path, overrides=overrides)
+    key = point_key(scenario, EVALUATE)
+    return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE)
+
+
+def run_round(client, store, pending: list, *, progress=None) -> list:
+    """Evaluate one trial per pending search: `pending` holds (case, overrides, …); returns the
+    outcomes in order and how many ran. Points on disk in `store` are read, the others run on the cluster."""
+    tasks = [_task(case, overrides) for case, overrides, *_ in pending]
+    todo = [task for _, task in tasks if not store.done(task.key)]
+    unique = list({task.key: task for task in todo}.values())
+    if unique:
+        evaluate_points(client, unique, store.write_point, progress=progress)
+    return [_outcome(store.read(task.key)[0], scenario) for scenario, task in tasks], len(unique)
+
+
+@dataclass
+class Search:
+    """One row of the envelope while it is searched."""
+
+    case: ArmCase
+    method: str
+    label: str
+    index: int  # the direction's index in the case's static envelope
+    vector: list
+    bisection: Bisection
+
+
+def searches(cases, methods, labelled) -> list[Search]:
+    rows = []
+    for case in cases:
+        for method in methods:
+            moves = METHODS[method].moves
+            for i, (label, vector) in enumerate(labelled):
+                ceiling = CLIMB_FACTOR * float(case.static.climb_N[i]) if moves else None
+                bisection = Bisection(float(case.static.at_q0_N[i]), ramp_bound=not moves, ceiling_N=ceiling)
+                rows.append(Search(case, method, label, i, vector, bisection))
+    return rows
+
+
+def check_trials(rows: list[Search], settings: Settings, extra=()) -> None:
+    """Build the first trial of every arm × method here (ScenarioError, one line, if one cannot be
+    built), so that a bad input fails before the cluster starts, not as a column of invalid trials."""
+    seen = set()
+    for r in rows:
+        if (r.case.name, r.method) in seen:
+            continue
+        seen.add((r.case.name, r.method))
+        overrides = trial_overrides(r.case, r.method, r.vector, r.bisection.next_peak_N(), settings, extra)
+        build_diagram(_task(r.case, overrides)[0], source=r.case.path)
+
+
+def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> int:
+    """`settings.steps` rounds of trials, one per search per round, on the cluster; returns how many ran
+    (the others were on disk)."""
+    ran = 0
+    for step in range(settings.steps):
+        peaks = [r.bisection.next_peak_N() for r in rows]
+        pending = [(r.case, trial_overrides(r.case, r.method, r.vector, peak, settings, extra))
+                   for r, peak in zip(rows, peaks)]  # fmt: skip
+        outcomes, count = run_round(client, store, pending)
+        ran += count
+        for row, peak, outcome in zip(rows, peaks, outcomes):
+            row.bisection.trials.append({"peak_N": peak, **outcome})
+        held = sum(o["held"] for o in outcomes)
+        log(f"step {step + 1}/{settings.steps}: {len(outcomes)} trials ({count} ran, the others on disk), {held} held")
+    return ran
+
+
+def row_record(row: Search) -> dict:
+    """The envelope.json row of a search."""
+    s, b = row.case.static, row.bisection
+    return {"arm": row.case.name, "method": row.method, "direction_label": row.label,
+            "direction": [float(x) for x in row.vector], "static_q0_N": float(s.at_q0_N[row.index]),
+            "static_best_N": float(s.best_N[row.index]), "static_climb_N": float(s.climb_N[row.index]),
+            "static_climb_offset_rad": float(s.climb_offset_rad[row.index]), "held_N": b.held_N, "stop_reason": b.stop_reason(),
+            "bracket_N": b.bracket_N(),
+            "trials": [{**t, "failure_N": None if t["held"] else t["failure_N"]} for t in b.trials]}  # fmt: skip

@@ -1,0 +1,225 @@
+"""What `force-envelope` writes from its rows (`kernel_drake.experiments.envelope.row_record`): envelope.md
+and the figures.
+
+* envelope.md: per arm the medians of the static limits at q0, reached by ascent from q0 and at
+  the best posture (`kernel_drake.kinematics.capacity`); per arm and method the min / median / max held force (N), the median of held /
+  static-at-q0, the median gain over holding still (median over directions of held / held still,
+  minus 1); the paper's three directions (static predictions and held force per method); the
+  goals measured (holding still within 10 % of the static prediction at q0; the 8-joint arm
+  against the 7-joint one per method); why the searches stopped; the run's time and load.
+* `held_map_<arm>.png`: the held force over the sphere, one equal-area (Mollweide) map per method
+  (`kernel_drake.studies.plots.directions_map`);
+* `polar_<arm>.png`: the paper's three push planes (horizontal x-y: frontal and left; sagittal
+  x-z: frontal and below; frontal y-z: below and left), the static limit at q0, the one ascent
+  from q0 reaches and the best along the self-motion manifold drawn for every in-plane direction, and the held force of the
+  directions within `PLANE_BAND_DEG` of the plane (their in-plane angle) per method.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from kernel_drake.kinematics import capacity
+from kernel_drake.outputs import markdown_table
+from kernel_drake.studies.plots import directions_map
+from kernel_drake.systems.watchdog import HELD_DEVIATION_M, HELD_DEVIATION_RAD, HELD_SATURATION_S
+from kernel_drake.viz.plots import TAB10, save
+
+AGREEMENT = 0.10  # the goal: holding still within 10 % of the static prediction at q0 ...
+AGREEMENT_SHARE = 0.90  # ... in 90 % of the directions
+PLANE_BAND_DEG = 20.0
+MARKERS = ("o", "s", "^", "D", "v", "P")
+# (title, in-plane axes e1, e2 of W): the planes of the paper's three pushes
+PLANES = (
+    ("horizontal x-y (frontal, left)", (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+    ("sagittal x-z (frontal, below)", (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    ("frontal y-z (below, left)", (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+)
+
+
+def _frame(rows) -> pd.DataFrame:
+    return pd.DataFrame(rows)
+
+
+def _cell(value, digits=1) -> str:
+    return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+
+
+def gains_over_still(table: pd.DataFrame) -> pd.Series:
+    """Per row, held / held still in the same arm and direction, minus 1 (NaN where still held 0)."""
+    still = table[table["method"] == "hold_still"].set_index(["arm", "direction_label"])["held_N"]
+    base = table.set_index(["arm", "direction_label"]).index.map(still.to_dict())
+    return pd.Series(np.where(np.asarray(base, float) > 0, table["held_N"] / np.asarray(base, float) - 1, np.nan),
+                     index=table.index)  # fmt: skip
+
+
+def summary_table(table: pd.DataFrame) -> str:
+    table = table.assign(gain=gains_over_still(table), ratio=table["held_N"] / table["static_q0_N"])
+    lines = []
+    for (arm, method), rows in table.groupby(["arm", "method"], sort=False):
+        held = rows["held_N"]
+        lines.append((arm, method, len(rows), _cell(held.min()), _cell(held.median()), _cell(held.max()),
+                      _cell(rows["ratio"].median(), 3), _cell(100 * rows["gain"].median(), 1)))  # fmt: skip
+    header = ("arm", "method", "directions", "held min N", "held median N", "held max N",
+              "median held / static q0", "median gain over holding still %")  # fmt: skip
+    return markdown_table(header, lines)
+
+
+def static_table(table: pd.DataFrame) -> str:
+    """Per arm, the medians over the directions of the static limits: at q0, what ascent from q0
+    along the self-motion reaches (the most a margin-climbing law can hold) and the best posture."""
+    lines = []
+    for arm, rows in table.drop_duplicates(["arm", "direction_label"]).groupby("arm", sort=False):
+        q0, climb = rows["static_q0_N"], rows.get("static_climb_N", pd.Series(np.nan, index=rows.index))
+        lines.append((arm, len(rows), _cell(q0.median()), _cell(climb.median()), _cell(rows["static_best_N"].median()),
+                      _cell((climb / q0).median(), 3), _cell((rows["static_best_N"] / q0).median(), 3),
+                      _cell(rows.get("static_climb_offset_rad", climb * np.nan).median(), 2)))  # fmt: skip
+    header = ("arm", "directions", "static q0 N (median)", "static climb N (median)", "static best N (median)",
+              "median climb / q0", "median best / q0", "median climb offset rad")  # fmt: skip
+    return markdown_table(header, lines)
+
+
+def paper_table(table: pd.DataFrame, methods) -> str:
+    paper = table[~table["direction_label"].str.startswith("sphere")]
+    lines = []
+    for (arm, label), rows in paper.groupby(["arm", "direction_label"], sort=False):
+        held = rows.set_index("method")["held_N"]
+        first = rows.iloc[0]
+        lines.append((arm, label, _cell(first["static_q0_N"]), _cell(first.get("static_climb_N")),
+                      _cell(first["static_best_N"]), *(_cell(held.get(m)) for m in methods)))  # fmt: skip
+    return markdown_table(("arm", "direction", "static q0 N", "static climb N", "static best N", *methods), lines)
+
+
+def goals(table: pd.DataFrame) -> list[str]:
+    """The goals' numbers, one line each."""
+    out = []
+    for arm, rows in table[table["method"] == "hold_still"].groupby("arm", sort=False):
+        error = (rows["held_N"] / rows["static_q0_N"] - 1).abs()
+        share = float((error <= AGREEMENT).mean())
+        verdict = "met" if share >= AGREEMENT_SHARE else "not met"
+        out.append(f"- {arm}-joint arm, holding still: held within {AGREEMENT:.0%} of the static prediction at q0 "
+                   f"in {share:.0%} of {len(rows)} directions (goal ≥ {AGREEMENT_SHARE:.0%}: {verdict}); "
+                   f"held / static q0: median {(rows['held_N'] / rows['static_q0_N']).median():.3f}, "
+                   f"worst |error| {error.max():.1%}")  # fmt: skip
+    arms = list(dict.fromkeys(table["arm"]))
+    if {"7", "8"} <= set(arms):
+        for method, rows in table.groupby("method", sort=False):
+            med = rows.groupby("arm")["held_N"].median()
+            if {"7", "8"} <= set(med.index):
+                out.append(f"- {method}: median held 8-joint {med['8']:.1f} N against 7-joint {med['7']:.1f} N "
+                           f"(× {med['8'] / med['7']:.2f})")  # fmt: skip
+    return out
+
+
+def stop_reasons(table: pd.DataFrame) -> str:
+    criterion = table["stop_reason"].str.split(":").str[0]
+    counts = table.assign(criterion=criterion).groupby(["arm", "method", "criterion"], sort=False).size()
+    return markdown_table(("arm", "method", "why the next step failed", "directions"),
+                          [(*key, n) for key, n in counts.items()])  # fmt: skip
+
+
+def recording_line(recording: dict | None) -> list[str]:
+    if not recording:
+        return []
+    if not recording.get("file"):
+        return ["## Recording", recording["why"]]
+    stop = recording["stopped_early"]
+    held = "held to the end" if not stop else f"stopped: {stop['reason']}"
+    return ["## Recording", f"`{recording['file']}`: the force-aware law, arm {recording['arm']}, push "
+            f"{recording['direction_label']} {[round(x, 3) for x in recording['direction']]} ramped to "
+            f"{recording['peak_N']:.1f} N = {recording['ratio_to_static_q0']:.2f} × the start posture's static limit "
+            f"({recording['static_q0_N']:.1f} N); {held}."]  # fmt: skip
+
+
+def _moving_ramp(settings: dict) -> str:
+    ramp = settings.get("moving_ramp_s")
+    return "" if ramp is None else f" (the force-aware law's over {ramp:g} s)"
+
+
+def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | None = None) -> str:
+    table = _frame(rows)
+    parts = [
+        "# Which pushes can the arm hold? The simulated force envelope",
+        f"Held: `stop.criterion: held` (deviation ≤ {HELD_DEVIATION_RAD * 1e3:g} mrad and ≤ {HELD_DEVIATION_M * 1e3:g} mm "
+        f"from the theoretical pose, no torque saturation > {HELD_SATURATION_S * 1e3:g} ms, no hold/limit stop of the "
+        f"source). Trials: a ramp from {settings['start_s']:g} s over "
+        f"{settings['ramp_s']:g} s{_moving_ramp(settings)} to the peak, held {settings['hold_s']:g} s; {settings['steps']} trials per "
+        f"direction (bisection on pushes[0].peak_N bracketed from the static prediction).",
+        "## Static limits per arm",
+        "Static climb: the local maximum of the static limit that ascent from q0 along the sampled self-motion "
+        "manifold reaches (`kernel_drake.kinematics.capacity`): the most a law that climbs the posture's margin can hold, "
+        "given time to self-move by the climb offset; static best: the best sample anywhere on the manifold.",
+        static_table(table),
+        "## Held force per arm and method", summary_table(table),
+        "## The paper's three directions", paper_table(table, methods),
+        "## Goals", "\n".join(goals(table)),
+        "## Why the searches stopped", stop_reasons(table),
+        *recording_line(recording),
+        "## Time",
+        f"{timing['trials']} trials ({timing['ran']} ran, the others on disk) in {timing['wall_s']:.0f} s wall on "
+        f"{timing['workers']} workers "
+        f"({timing['cpus']} CPUs; load average {timing['load_start']} at the start, {timing['load_end']} at the end).",
+    ]  # fmt: skip
+    return "\n\n".join(parts) + "\n"
+
+
+def held_map(rows, arm: str):
+    """The Mollweide maps of the held force of one arm, one panel per method."""
+    table = _frame([r for r in rows if r["arm"] == arm])
+    table = table.assign(direction=[json.dumps(v) for v in table["direction"]], status="ok")
+    fig = directions_map(table, "held_N", "direction", ["method"])
+    fig.suptitle(f"{arm}-joint arm: the held push force (N) by its direction", fontsize=10)
+    return fig
+
+
+def _in_plane(vectors, e1, e2):
+    v = np.asarray(vectors, float)
+    normal = np.cross(e1, e2)
+    near = np.abs(v @ normal) <= math.sin(math.radians(PLANE_BAND_DEG))
+    return near, np.arctan2(v @ np.asarray(e2), v @ np.asarray(e1))
+
+
+def polar_slices(rows, case, methods, samples: int = 180):
+    """The three planes of the paper's pushes: static limits (q0, best) and held forces (N)."""
+    fig = Figure(figsize=(13.0, 4.8), layout="constrained")
+    table = _frame([r for r in rows if r["arm"] == case.name])
+    angles = np.linspace(-math.pi, math.pi, samples + 1)
+    for i, (title, e1, e2) in enumerate(PLANES):
+        ax = fig.add_subplot(1, 3, i + 1, projection="polar")
+        circle = np.outer(np.cos(angles), e1) + np.outer(np.sin(angles), e2)
+        dense = capacity.best_postures(case.arm, case.motion, circle, case.point_m)
+        ax.plot(angles, dense.at_q0_N, color="black", lw=1.5, label="static limit at q0")
+        ax.plot(angles, dense.best_N, color="black", lw=1.0, ls="--", label="static limit, best posture")
+        ax.plot(angles, dense.climb_N, color="0.45", lw=1.0, ls=":", label="static limit, ascent from q0")
+        for k, method in enumerate(methods):
+            mine = table[table["method"] == method]
+            near, theta = _in_plane(list(mine["direction"]), e1, e2) if len(mine) else ([], [])
+            if len(mine) and np.any(near):
+                theta = np.asarray(theta)[near]
+                if k == 0:  # each direction's own static limit at q0 (it is off the plane by up to the band)
+                    ax.scatter(theta, mine["static_q0_N"].to_numpy()[near], s=70, facecolors="none",
+                               edgecolors="black", linewidths=0.8, label="its static limit at q0", zorder=2)  # fmt: skip
+                ax.scatter(theta, mine["held_N"].to_numpy()[near], s=34 - 6 * k, color=TAB10[k % 10],
+                           marker=MARKERS[k % len(MARKERS)], label=f"held: {method}", zorder=3)  # fmt: skip
+        ax.set_title(
+            f"{title}\nangle from +{'xyz'[int(np.argmax(e1))]} towards +{'xyz'[int(np.argmax(e2))]}", fontsize=9
+        )
+        ax.tick_params(labelsize=7)
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
+    fig.suptitle(f"{case.name}-joint arm: push limits (N) in the paper's push planes; held: directions within "
+                 f"{PLANE_BAND_DEG:g}° of the plane", fontsize=10)  # fmt: skip
+    return fig
+
+
+def write_figures(rows, cases, methods, directory) -> list:
+    paths = []
+    for case in cases:
+        paths.append(save(held_map(rows, case.name), directory / f"held_map_{case.name}.png"))
+        paths.append(save(polar_slices(rows, case, methods), directory / f"polar_{case.name}.png"))
+    return paths

@@ -1,0 +1,332 @@
+"""The paper's control scheme as a Drake diagram, built from a `Scenario`.
+
+    KernelTrajectorySource --x_desired, a_desired--> ServoWithCorrections --tau--> MultibodyPlant
+       ^ q_measured (online anchors)                  ^ x_measured   ^ wrench_sensor   |    ^ pushes
+       '---------------------- plant state ------------'              |                 |    '-- PushSource
+    plant reaction forces, state --> ForceSensorModel ------------'                 |
+    plant state / x_desired --> OrientationErrorMonitor (measured / theoretical) --> loggers
+
+The source's x_desired reaches the servo, the theoretical monitor and the log through "x_desired",
+the same formula in C++ on the source's anchor (`AnchoredTrajectorySource.desired_state_system`);
+the servo is a diagram of C++ systems around its model's Jacobian (`kernel_drake.systems.servo`).
+
+`build_diagram(scenario)` returns the diagram and `Handles` to its named systems and loggers;
+`simulate(scenario)` runs it and returns a `kernel_drake.sim.results.Run` of the logged signals.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomDistribution, RandomGenerator
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
+
+from kernel_drake.robot.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
+from kernel_drake.sim.hardware import HardwareParts, add_hardware, add_sensor_imperfections
+from kernel_drake.sim.results import KINDS, Run
+from kernel_drake.sim.scenario import Scenario, ScenarioError
+from kernel_drake.sim.trajectory_sources import add_trajectory_source, connect_force_aware
+from kernel_drake.systems.drilling import DrillingResistance
+from kernel_drake.systems.feed_source import FeedProfile
+from kernel_drake.systems.force_sensor import ForceSensorModel
+from kernel_drake.systems.kernel_source import AnchoredTrajectorySource
+from kernel_drake.systems.monitor import OrientationErrorMonitor
+from kernel_drake.systems.pushes import PushSource
+from kernel_drake.systems.servo import ServoGains, ServoWithCorrections
+from kernel_drake.systems.watchdog import Watchdog
+from kernel_drake.viz.recording import add_visualization
+
+
+@dataclass(kw_only=True)
+class Handles:
+    """Named parts of a built diagram."""
+
+    arm: Arm
+    source: AnchoredTrajectorySource
+    servo: ServoWithCorrections
+    sensor: ForceSensorModel | None
+    push: PushSource | None
+    monitors: dict
+    loggers: dict
+    gains: ServoGains
+    X_ref: object
+    q0: np.ndarray
+    hardware: HardwareParts  # the imperfections (the plant's own ports and the arm as its model when ideal)
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def plant(self):
+        return self.arm.plant
+
+
+def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str) -> Arm:
+    """The arm's plant (continuous) and SceneGraph; a model error names the `arm.model` field."""
+    a = scenario.arm
+    try:
+        return add_arm(builder=builder, **a.model_arguments())
+    except ArmModelError as error:
+        raise ScenarioError(f"{source}: arm.model: {error}") from None
+
+
+def _add_servo(
+    *,
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    arm: Arm,
+    q0,
+    source_system: AnchoredTrajectorySource,
+    model: Arm,
+) -> tuple[ServoWithCorrections, ServoGains]:
+    """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
+    `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`)."""
+    v = scenario.servo
+    gains = ServoGains.from_config(model, q0, v)
+    servo = builder.AddNamedSystem(
+        "servo",
+        ServoWithCorrections(
+            model,
+            gains,
+            period_s=v.period_s,
+            gravity_compensation=v.gravity_compensation,
+            force_feedforward=v.force_feedforward,
+            null_space_stiffness_ratio=v.null_space_stiffness_ratio,
+            kernel_basis=source_system.law.solve,
+        ),
+    )
+    return servo, gains
+
+
+def _add_sensor(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str, x_measured: OutputPort
+) -> tuple[ForceSensorModel | None, OutputPort]:
+    """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one; its
+    tare reads the joints from `x_measured` (the plant's state, or the encoders')."""
+    c, plant = scenario.sensor, arm.plant
+    if arm.sensor_joint is None:
+        if scenario.servo.force_feedforward != "none":
+            raise ScenarioError(
+                f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
+                "(insert one with arm.sensor_between: [PARENT_LINK, CHILD_LINK], or set servo.force_feedforward: none)"
+            )
+        return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
+    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+    builder.Connect(x_measured, sensor.GetInputPort("x_measured"))
+    if c.noise_std:
+        noise = builder.AddNamedSystem(
+            "force_sensor.noise", RandomSource(RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s)
+        )
+        builder.Connect(noise.get_output_port(), sensor.GetInputPort("noise"))
+    return sensor, sensor.GetOutputPort("wrench_sensor")
+
+
+def _add_pushes(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> tuple[PushSource | None, OutputPort]:
+    """The pushes on the last link (named "pushes") and the total push force in W (zeros without)."""
+    if not scenario.pushes:  # nothing to apply: no Python call at every derivative evaluation
+        return None, builder.AddNamedSystem("no_push", ConstantVectorSource(np.zeros(3))).get_output_port()
+    push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
+    return push, push.GetOutputPort("force_W")
+
+
+def _add_drilling(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, X_ref, log_period_s: float) -> dict:
+    """The drilling resistance (named "drilling", `kernel_drake.systems.drilling`, updated at the servo period)
+    on the plant state, its log "log.drilling" and the feed profile; {} without a `drilling` section."""
+    if not scenario.drilling.enabled:
+        return {}
+    period_s = scenario.servo.period_s or 0.001
+    drilling = builder.AddNamedSystem(
+        "drilling", DrillingResistance(arm, scenario.drilling, X_ref, update_period_s=period_s)
+    )
+    builder.Connect(arm.plant.get_state_output_port(), drilling.GetInputPort("x"))
+    log = LogVectorOutput(drilling.GetOutputPort("drilling"), builder, publish_period=log_period_s)
+    log.set_name("log.drilling")
+    return {"drilling": drilling, "drilling_log": log, "feed": FeedProfile(X_ref, scenario.drilling)}
+
+
+def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> None:
+    """The `spatial_forces` of the systems (pushes, drilling; None: absent) into the plant, through an
+    ExternallyAppliedSpatialForceMultiplexer when there are two or more."""
+    ports = [system.GetOutputPort("spatial_forces") for system in systems if system is not None]
+    if len(ports) == 1:
+        builder.Connect(ports[0], arm.plant.get_applied_spatial_force_input_port())
+    elif ports:
+        mux = builder.AddNamedSystem("spatial_forces", ExternallyAppliedSpatialForceMultiplexer(len(ports)))
+        for i, port in enumerate(ports):
+            builder.Connect(port, mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(), arm.plant.get_applied_spatial_force_input_port())
+
+
+def _add_x_desired(*, builder: DiagramBuilder, source_system) -> OutputPort:
+    """The source's x_desired computed in C++ from its `anchor` (named "x_desired"), for the servo,
+    the theoretical monitor and the log: the source's own port, with no Python per sample."""
+    desired = builder.AddNamedSystem("x_desired", source_system.desired_state_system())
+    builder.Connect(source_system.GetOutputPort("anchor"), desired.get_input_port())
+    return desired.get_output_port()
+
+
+def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort,
+                          hardware: HardwareParts, x_desired: OutputPort) -> None:  # fmt: skip
+    """source → servo → plant, the plant state back to both, the sensor's wrench to the servo
+    (through `hardware`: the state as the encoders read it, the torque through the drives; the
+    plant's own ports when it is ideal)."""
+    n = arm.n
+    state = hardware.x_measured
+    builder.Connect(state, servo.GetInputPort("x_measured"))
+    builder.Connect(x_desired, servo.GetInputPort("x_desired"))
+    builder.Connect(source_system.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
+    builder.Connect(servo.GetOutputPort("tau"), hardware.actuation)
+    builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
+    split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
+    builder.Connect(state, split.get_input_port())
+    builder.Connect(split.get_output_port(0), source_system.GetInputPort("q_measured"))
+
+
+def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, x_desired: OutputPort, reference_at=None) -> dict:
+    """The measured (plant state) and theoretical (x_desired) pose monitors, "monitor.<kind>"
+    (against X_ref, or the moving `reference_at(t)` of a drill's feed)."""
+    inputs = {"measured": arm.plant.get_state_output_port(), "theoretical": x_desired}
+    monitors = {}
+    for kind in KINDS:
+        monitors[kind] = builder.AddNamedSystem(
+            f"monitor.{kind}", OrientationErrorMonitor(arm, X_ref, reference_at=reference_at)
+        )
+        builder.Connect(inputs[kind], monitors[kind].get_input_port())
+    return monitors
+
+
+def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired, servo, wrench, push_W,
+                 period_s: float) -> dict:  # fmt: skip
+    """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
+    the anchor at every anchor update's time, which a periodic sample sees just before the update
+    (Drake makes it at the start of the next step): each anchor is logged before it is replaced,
+    and `Run.from_simulation` adds the last one from the final context."""
+    ports = {
+        "x": arm.plant.get_state_output_port(),
+        "x_desired": x_desired,
+        "anchor": source_system.GetOutputPort("anchor"),
+        "kernel_direction": source_system.GetOutputPort("kernel_direction"),
+        "tau": servo.GetOutputPort("tau"),
+        "z": servo.GetOutputPort("z"),
+        "saturated": servo.GetOutputPort("saturated"),
+        "wrench_sensor": wrench,
+        "push_W": push_W,
+    }  # the monitors' pose errors: from the x and x_desired logs (OrientationErrorMonitor.pose_errors)
+    loggers = {name: LogVectorOutput(port, builder, publish_period=period_s) for name, port in ports.items()}
+    if source_system.update_period_s > 0:
+        loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_period=source_system.update_period_s)
+    for name, logger in loggers.items():
+        logger.set_name(f"log.{name}")
+    return loggers
+
+
+def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>"):
+    """Build the diagram of `scenario`; returns (diagram, Handles).
+
+    Validates the scenario first (as the scripts do) and raises ScenarioError (one line: source,
+    field, reason), also for what only the model can check.
+    """
+    scenario.validate(source)
+    builder = DiagramBuilder()
+    arm = _add_arm(builder=builder, scenario=scenario, source=source)
+    q0 = scenario.arm.start(arm, source)
+    independent = scenario.kernel.independent_indices(arm, source)
+    X_ref = arm.tool_pose(q0)
+    kernel = add_trajectory_source(
+        builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
+    )
+    x_desired = _add_x_desired(builder=builder, source_system=kernel)
+    hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0, source=source)
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source,
+                                 x_measured=hardware.x_measured)  # fmt: skip
+    wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
+    push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
+    drilling = _add_drilling(
+        builder=builder, scenario=scenario, arm=arm, X_ref=X_ref, log_period_s=scenario.log_period_s
+    )
+    _connect_spatial_forces(builder=builder, arm=arm, systems=(push, drilling.get("drilling")))
+    # After every system that draws in Diagram.SetRandomContext (the noise sources, the hardware's):
+    # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
+    servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
+                              model=hardware.model)  # fmt: skip
+    _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
+                          hardware=hardware, x_desired=x_desired)  # fmt: skip
+    connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
+    reference_at = drilling["feed"].reference if drilling else None
+    monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, x_desired=x_desired, reference_at=reference_at)
+    loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, x_desired=x_desired, servo=servo, wrench=wrench,
+                           push_W=push_W, period_s=scenario.log_period_s)  # fmt: skip
+    if drilling:
+        loggers["drilling"] = drilling["drilling_log"]  # Run.extra_logs["drilling"] (drilling.COLUMNS)
+    extra = dict(drilling)
+    if meshcat is not None:
+        extra |= add_visualization(
+            builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref, scenario=scenario
+        )
+    diagram = builder.Build()
+    diagram.set_name("kernel_drake")
+    return diagram, Handles(
+        arm=arm,
+        source=kernel,
+        servo=servo,
+        sensor=sensor,
+        push=push,
+        monitors=monitors,
+        loggers=loggers,
+        gains=gains,
+        X_ref=X_ref,
+        q0=q0,
+        extra=extra,
+        hardware=hardware,
+    )
+
+
+def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Simulator:
+    """A simulator of the built diagram, at the start configuration, with the scenario's integrator."""
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    # The only random elements are the sensor noise sources: seeded from the scenario.
+    diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
+    plant = handles.plant
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.q0)
+    # The unmodelled payload, in the true plant only; the sensor's seeded draws, before the run.
+    handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
+    handles.hardware.draw_noise(context, scenario.duration_s)
+    handles.servo.latch(handles.servo.GetMyMutableContextFromRoot(context))
+    return simulator
+
+
+def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
+    """Run a built diagram for the scenario's duration; returns a `Run` of the logged signals.
+
+    The `kernel_drake.systems.watchdog` rules (a blow-up, a joint beyond its range or velocity limit, the
+    tool beyond the scenario's tolerance, the wall-time budget) or a failure inside Drake stop the
+    run early; the Run keeps the logs up to that moment and says why in `stats["stopped_early"]`.
+    """
+    simulator = make_simulator(scenario, diagram, handles)
+    watchdog = Watchdog(diagram, handles, scenario.stop)
+    simulator.set_monitor(watchdog)
+    start = time.perf_counter()
+    watchdog.start()
+    failure = None
+    try:
+        with quiet_continuous_joint_limits():
+            simulator.Initialize()
+            simulator.AdvanceTo(scenario.duration_s)
+    except RuntimeError as error:
+        t = simulator.get_context().get_time()
+        first = (str(error).strip().splitlines() or ["unknown error"])[0]
+        failure = {"at_s": t, "criterion": "drake_error", "reason": f"the simulation failed at t = {t:.4g} s: {first}"}
+    stop = failure or watchdog.stop or None
+    stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop}
+    return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
+
+
+def simulate(scenario: Scenario, *, meshcat=None, source: str = "<scenario>"):
+    """Build and run `scenario` for its duration; returns a `Run` of the logged signals."""
+    return run_built(scenario, *build_diagram(scenario, meshcat, source=source))

@@ -1,0 +1,262 @@
+"""A scenario: what to simulate, as dataclasses loaded with pydrake's `yaml_load_typed`.
+
+A scenario file says *what* (start configuration, kernel law, re-anchoring, gains, sensor,
+pushes, duration); `kernel_drake.sim.builder` says *how* it is wired. Unknown keys are errors.
+Each config dataclass validates its own fields (`validate`); `Scenario.validate` adds what ties
+sections together. `load_scenario(path)` returns a validated `Scenario` or raises
+`ScenarioError`, whose message is one line: ``<file>: <field>: <reason>``.
+"""
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pydrake.systems.analysis import SimulatorConfig
+
+from kernel_drake.config import (
+    ScenarioError,
+    load_typed,
+    parse_yaml,
+    read_text,
+    scenario_error,
+    scenario_number,
+)
+from kernel_drake.kinematics.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
+from kernel_drake.robot.arm import ArmConfig
+from kernel_drake.sim.overrides import apply as apply_overrides
+from kernel_drake.systems.drilling import DrillingConfig, validate_drilling
+from kernel_drake.systems.force_sensor import SensorConfig
+from kernel_drake.systems.hardware.config import HardwareConfig
+from kernel_drake.systems.kernel_source import KernelConfig
+from kernel_drake.systems.pushes import PushConfig
+from kernel_drake.systems.servo import ServoConfig
+from kernel_drake.systems.watchdog import StopConfig
+
+__all__ = [
+    "CALIBRATED_Q7_RATE_RAD_PER_S",
+    "ArmConfig",
+    "KernelConfig",
+    "PushConfig",
+    "Scenario",
+    "ScenarioError",
+    "SensorConfig",
+    "ServoConfig",
+    "as_dict",
+    "load_scenario",
+    "loads_scenario",
+]
+
+INTEGRATORS = (
+    "runge_kutta2",
+    "runge_kutta3",
+    "runge_kutta5",
+    "radau3",
+    "implicit_euler",
+    "semi_explicit_euler",
+    "explicit_euler",
+    "bogacki_shampine3",
+    "velocity_implicit_euler",
+    "radau1",
+)  # not CENIC: Drake #24061
+# Bounds that keep every accepted scenario finite in time and memory.
+MAX_SAMPLES = 200_000  # servo, sensor, anchor and log samples per run (200 s at the default 1 kHz)
+MAX_STEPS = 400_000  # fixed integrator steps per run
+MAX_PUSHES = 100
+MIN_PERIOD_S = 1e-5
+
+
+def _default_simulator() -> SimulatorConfig:
+    # Fixed-step RK2 at the servo period: between samples the plant sees held torques and is not
+    # stiff; tests/test_accuracy.py bounds its error against RK5 at accuracy 1e-10.
+    return SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=0.001, use_error_control=False)
+
+
+def _validate_simulator(sim: SimulatorConfig, duration_s: float, source: str) -> None:
+    """Drake's SimulatorConfig, as far as a run here can use it."""
+    scenario_number(source, "simulator.max_step_size", sim.max_step_size, positive=True)
+    if sim.max_step_size < 1e-6:
+        raise scenario_error(source, "simulator.max_step_size", f"{sim.max_step_size:g} s is below 1e-6 s")
+    if duration_s / sim.max_step_size > MAX_STEPS:  # every step is at most max_step_size long
+        raise scenario_error(source, "simulator.max_step_size", f"duration_s / max_step_size = "
+                             f"{duration_s / sim.max_step_size:.3g} steps, more than {MAX_STEPS:,}")  # fmt: skip
+    scenario_number(source, "simulator.accuracy", sim.accuracy, positive=True)
+    if not 1e-12 <= sim.accuracy <= 1.0:
+        raise scenario_error(source, "simulator.accuracy", f"must be in [1e-12, 1], got {sim.accuracy:g}")
+    scenario_number(source, "simulator.start_time", sim.start_time)
+    if sim.start_time != 0.0:
+        raise scenario_error(source, "simulator.start_time", "runs start at 0 s")
+    scenario_number(source, "simulator.target_realtime_rate", sim.target_realtime_rate, non_negative=True)
+    if sim.target_realtime_rate and not 0.1 <= sim.target_realtime_rate <= 1000:
+        raise scenario_error(source, "simulator.target_realtime_rate", "0 (as fast as possible) or 0.1 to 1000")
+    if sim.integration_scheme not in INTEGRATORS:
+        raise scenario_error(
+            source,
+            "simulator.integration_scheme",
+            f"{sim.integration_scheme!r} is not supported here; one of {', '.join(INTEGRATORS)}",
+        )
+
+
+@dataclass
+class Scenario:
+    """One simulation run."""
+
+    name: str = ""
+    description: str = ""
+    duration_s: float = 3.0
+    arm: ArmConfig = field(default_factory=ArmConfig)
+    kernel: KernelConfig = field(default_factory=KernelConfig)
+    servo: ServoConfig = field(default_factory=ServoConfig)
+    sensor: SensorConfig = field(default_factory=SensorConfig)
+    pushes: list[PushConfig] = field(default_factory=list)
+    drilling: DrillingConfig = field(
+        default_factory=DrillingConfig
+    )  # off without layers (kernel_drake.systems.drilling)
+    stop: StopConfig = field(default_factory=StopConfig)
+    hardware: HardwareConfig = field(
+        default_factory=HardwareConfig
+    )  # kernel_drake.systems.hardware.config; default: ideal
+    simulator: SimulatorConfig = field(default_factory=_default_simulator)
+    log_period_s: float = 0.005
+    random_seed: int = 0
+
+    def validate(self, source: str = "<scenario>") -> None:
+        """Every field that does not need the arm model (that is checked when building)."""
+        scenario_number(source, "duration_s", self.duration_s, positive=True)
+        if not 0 <= self.random_seed < 2**32:
+            raise scenario_error(source, "random_seed", f"must be in [0, 2^32), got {self.random_seed}")
+        scenario_number(source, "log_period_s", self.log_period_s, positive=True)
+        if self.log_period_s > self.duration_s:
+            raise scenario_error(source, "log_period_s", "longer than duration_s")
+        for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop, self.hardware):
+            section.validate(source)
+        if len(self.pushes) > MAX_PUSHES:
+            raise scenario_error(source, "pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
+        for i, push in enumerate(self.pushes):
+            push.validate(source, f"pushes[{i}]")
+        self._validate_samples(source)
+        validate_drilling(self, source)
+        self._validate_across_sections(source)
+        _validate_simulator(self.simulator, self.duration_s, source)
+        rate = self.simulator.target_realtime_rate
+        if rate and self.duration_s / rate > self.stop.max_wall_time_s:
+            raise scenario_error(source, "simulator.target_realtime_rate", f"duration_s / target_realtime_rate = "
+                                 f"{self.duration_s / rate:.3g} s of wall time, beyond stop.max_wall_time_s")  # fmt: skip
+
+    def _validate_samples(self, source: str) -> None:
+        for name, period in (
+            ("log_period_s", self.log_period_s),
+            ("servo.period_s", self.servo.period_s),
+            ("sensor.period_s", self.sensor.period_s),
+            ("kernel.period_s", self.kernel.period_s),
+        ):
+            if period > 0 and period < MIN_PERIOD_S:
+                raise scenario_error(source, name, f"{period:g} s is below {MIN_PERIOD_S:g} s")
+            if period > 0 and self.duration_s / period > MAX_SAMPLES:
+                raise scenario_error(
+                    source,
+                    name,
+                    f"duration_s / {name} = {self.duration_s / period:.3g} samples "
+                    f"exceeds {MAX_SAMPLES:,} (a shorter run or a longer period)",
+                )
+
+    def _validate_across_sections(self, source: str) -> None:
+        k, v = self.kernel, self.servo
+        if k.method == "pseudoinverse":
+            if k.period_s != 0:
+                raise scenario_error(
+                    source,
+                    "kernel.period_s",
+                    "not used by method pseudoinverse (it steps every servo sample); leave it 0",
+                )
+            if v.period_s == 0:
+                raise scenario_error(
+                    source, "kernel.method", "pseudoinverse steps at the servo period: servo.period_s must be positive"
+                )
+            if k.task_gain_per_s * v.period_s >= 1.0:
+                raise scenario_error(
+                    source, "kernel.task_gain_per_s", "K_task × servo period must be below 1 for a stable step"
+                )
+        if k.anchor != "planned" and k.period_s > 0 and v.period_s > 0:
+            ratio = k.period_s / v.period_s
+            if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+                raise scenario_error(
+                    source,
+                    "kernel.period_s",
+                    f"online anchors need a whole number of servo samples (period_s / servo.period_s = {ratio:.6g})",
+                )
+
+
+SECTIONS = {
+    "stop": StopConfig,
+    "arm": ArmConfig,
+    "kernel": KernelConfig,
+    "servo": ServoConfig,
+    "sensor": SensorConfig,
+    "hardware": HardwareConfig,
+    "simulator": SimulatorConfig,
+    "drilling": DrillingConfig,
+}
+
+
+def _typed(tree, source: str) -> Scenario:
+    """The Scenario of a YAML tree: each section loaded by `yaml_load_typed` on its own, so an
+    error names its field."""
+    if tree is None:
+        return Scenario()
+    if not isinstance(tree, dict):
+        raise scenario_error(source, "<root>", f"expected a mapping of scenario fields, got {type(tree).__name__}")
+    nested = set(SECTIONS) | {"pushes"}
+    top = {key: value for key, value in tree.items() if key not in nested}
+    scenario = load_typed(Scenario, top, where="", source=source, error=ScenarioError)
+    for key, schema in SECTIONS.items():
+        if key in tree:  # over the scenario's defaults (ours for the simulator, not Drake's)
+            setattr(scenario, key, load_typed(schema, tree[key], where=key, source=source, error=ScenarioError,
+                                              defaults=getattr(scenario, key)))  # fmt: skip
+    if "pushes" in tree:
+        pushes = tree["pushes"]
+        if not isinstance(pushes, list):
+            raise scenario_error(source, "pushes", f"expected a list of pushes, got {type(pushes).__name__}")
+        scenario.pushes = [
+            load_typed(PushConfig, push, where=f"pushes[{i}]", source=source, error=ScenarioError)
+            for i, push in enumerate(pushes)
+        ]
+    return scenario
+
+
+def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scenario:
+    """Parse and validate scenario YAML text; `source` names it in errors; `overrides` are
+    ``PATH=VALUE`` strings applied first (`kernel_drake.sim.overrides`).
+
+    When `source` is the path of an existing file, a relative `arm.model` resolves against that
+    file's folder (as `load_scenario` does); otherwise against the working directory. A model
+    given as a URI (``package://…``) is left to the arm's loader.
+    """
+    tree = parse_yaml(text, source=source, error=ScenarioError)
+    if overrides:
+        tree = apply_overrides(tree, list(overrides), source=source)
+    scenario = _typed(tree, source)
+    scenario.validate(source)
+    model = scenario.arm.model
+    if model and "://" not in model and not Path(model).is_absolute() and Path(source).is_file():
+        scenario.arm.model = str((Path(source).resolve().parent / model).resolve())
+    return scenario
+
+
+def load_scenario(path, *, overrides=()) -> Scenario:
+    """Read and validate a scenario file (with `overrides`, ``PATH=VALUE`` strings, applied).
+    Raises ScenarioError("<file>: <field>: <reason>")."""
+    return loads_scenario(read_text(path, error=ScenarioError), source=str(path), overrides=overrides)
+
+
+def as_dict(scenario: Scenario) -> dict:
+    """Plain dict of a scenario (for summaries)."""
+    d = dataclasses.asdict(dataclasses.replace(scenario, simulator=None))
+    if scenario.hardware.is_ideal():  # the ideal arm: as before the section existed (same study keys)
+        del d["hardware"]
+    d["simulator"] = {
+        k: getattr(scenario.simulator, k)
+        for k in ("integration_scheme", "max_step_size", "accuracy", "use_error_control")
+    }
+    if not scenario.drilling.enabled:  # an optional section, off: absent (summaries as before it existed)
+        del d["drilling"]
+    return d

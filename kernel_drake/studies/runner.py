@@ -1,0 +1,277 @@
+"""Running a study's points on Dask (`dask.distributed`): on this machine or on a cluster, the same code.
+
+* `cluster_client(workers=, scheduler=)`: a `distributed.Client` on a new `LocalCluster` (worker
+  processes, one thread each, `workers` of them, default one per core; closed at the end), or on
+  the running scheduler at `scheduler` (``tcp://HOST:PORT``; left running). Start one on a machine
+  with ``dask scheduler`` and ``dask worker tcp://HOST:8786 --nthreads 1`` per worker process
+  (dask-jobqueue for SLURM/PBS, dask-kubernetes alike); every worker needs kernel_drake installed.
+* `evaluate_points(client, tasks, on_result)`: submits one task per point
+  (`kernel_drake.studies.points.run_point`, key ``point-<key>``) and hands each result to `on_result`
+  as it finishes, a failure included: an exception outside the point's own evaluation is an
+  `error` row with its last line; a point whose worker dies (killed, out of memory) is run again
+  on another worker once by the scheduler (`LOCAL_CONFIG`: allowed-failures 1; a cluster of your
+  own: set ``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=1`` where the scheduler starts, Dask's
+  default is 3) and then recorded as `error`. Each worker holds only the point it runs
+  (worker-saturation 1.0), so a dying worker takes no other point with it.
+* `Progress`: a bar (tqdm: done, failed, remaining, ETA) on a terminal, else one line per ~5 %.
+* `run_study(study, ...)`: all of it, with the store (`kernel_drake.studies.store`) and the plots
+  (`kernel_drake.studies.plots`); returns the results table as a pandas DataFrame.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import logging
+import math
+import os
+import shutil
+import signal
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import dask
+import pandas as pd
+from distributed import Client, KilledWorker, LocalCluster, as_completed
+from distributed.diagnostics.plugin import WorkerPlugin
+from tqdm import tqdm
+
+from kernel_drake.outputs import OutputDirectory
+from kernel_drake.studies.plots import write_plots
+from kernel_drake.studies.points import PointTask, expand, last_line, record, run_point
+from kernel_drake.studies.spec import Study, StudyError, load_study
+from kernel_drake.studies.store import StudyStore, status_counts
+
+# One retry of a point whose worker died; a worker holds only the point it runs; no statistical
+# profiler in the workers (10 ms stack samples of a Python-heavy simulation cost a few percent).
+LOCAL_CONFIG = {
+    "distributed.scheduler.allowed-failures": 1,
+    "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.worker.profile.enabled": False,
+}
+FAILED = ("invalid", "blew_up", "error")  # `stopped` is an outcome (a stop criterion was met), not a failure
+CONNECT_TIMEOUT_S = 20.0
+LOCAL_DASHBOARD = "127.0.0.1:8787"  # a LocalCluster's dashboard listens on this machine only
+PROGRESS_LINES = 20  # one plain line per 5 %
+
+
+def default_workers() -> int:
+    """One worker per core this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+class IgnoreInterrupts(WorkerPlugin):
+    """A local worker ignores SIGINT: Ctrl-C in the terminal stops the study (the client), which
+    closes the workers, instead of interrupting each with a traceback of its own."""
+
+    name = "kernel_drake.ignore_interrupts"
+
+    def setup(self, worker):
+        with contextlib.suppress(ValueError):  # not the main thread: nothing to do
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _connect(scheduler: str, timeout_s: float) -> Client:
+    try:
+        client = Client(scheduler, timeout=f"{timeout_s}s")
+    except Exception as error:  # an address Dask cannot parse, refused, timed out
+        raise StudyError(f"--scheduler {scheduler[:80]}: cannot connect: {last_line(error)}") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout_s)
+    except (TimeoutError, OSError):
+        client.close()
+        raise StudyError(f"--scheduler {scheduler[:80]}: no worker joined in {timeout_s:g} s") from None
+    return client
+
+
+@contextlib.contextmanager
+def cluster_client(*, workers: int | None = None, scheduler: str | None = None, dashboard_address: str | None = LOCAL_DASHBOARD,
+                   timeout_s: float = CONNECT_TIMEOUT_S):  # fmt: skip
+    """A Client on the scheduler at `scheduler`, or on a new LocalCluster of `workers` processes
+    (one thread each, on 127.0.0.1, its dashboard at `dashboard_address`) closed when the block ends."""
+    if scheduler is not None:
+        client = _connect(scheduler, timeout_s)
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or default_workers()
+    if not 1 <= n <= 1024:
+        raise StudyError(f"--workers: {n}: between 1 and 1024")
+    with dask.config.set(LOCAL_CONFIG), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Port .* is already in use")  # then another: the line printed says which
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=dashboard_address, silence_logs=logging.ERROR)  # fmt: skip
+    client = Client(cluster)
+    try:
+        client.register_plugin(IgnoreInterrupts())
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def describe(client: Client) -> dict:
+    """The cluster as study.json records it: scheduler address, workers, the dashboard's address and
+    whether it shows anything (a local scheduler draws it only with bokeh installed)."""
+    info, local = client.scheduler_info(), isinstance(getattr(client, "cluster", None), LocalCluster)
+    link = client.dashboard_link if "dashboard" in info.get("services", {}) else None
+    drawn = link is not None and (not local or importlib.util.find_spec("bokeh") is not None)
+    return {"scheduler": client.scheduler.address, "workers": len(info["workers"]), "local": local,
+            "dashboard": link, "dashboard_drawn": drawn}  # fmt: skip
+
+
+def _cluster_line(cluster: dict) -> str:
+    dashboard = cluster["dashboard"] or "none"
+    if cluster["dashboard"] and not cluster["dashboard_drawn"]:
+        dashboard += " (empty here: pip install bokeh to draw it)"
+    kind = "LocalCluster" if cluster["local"] else "cluster"
+    return f"{kind}: {cluster['workers']} workers, scheduler {cluster['scheduler']}, dashboard {dashboard}"
+
+
+class Progress:
+    """Done, failed and remaining points with an ETA: a tqdm bar on a terminal, else a line per ~5 %."""
+
+    def __init__(self, total: int, *, done: int = 0, stream=None, label: str = "study"):
+        self.total, self.done, self.failed, self.label = total, done, 0, label
+        self.stream = stream or sys.stdout
+        self.start, self.first = time.perf_counter(), done
+        self.bar = None
+        if self.stream.isatty():
+            wide = shutil.get_terminal_size((0, 0)).columns > 0  # else (a terminal of no size) tqdm draws nothing
+            self.bar = tqdm(total=total, initial=done, file=self.stream, desc=label, unit="point",
+                            dynamic_ncols=wide, ncols=None if wide else 100)  # fmt: skip
+        self._shown = self._step()
+
+    def _step(self) -> int:
+        return math.floor(PROGRESS_LINES * self.done / self.total) if self.total else PROGRESS_LINES
+
+    def update(self, status: str) -> None:
+        self.done += 1
+        self.failed += status in FAILED
+        remaining = self.total - self.done
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.failed, remaining=remaining, refresh=False)
+            self.bar.update(1)
+            return
+        if self._step() > self._shown or remaining == 0:
+            self._shown = self._step()
+            elapsed = time.perf_counter() - self.start
+            eta = elapsed / (self.done - self.first) * remaining
+            print(f"{self.label}: {self.done}/{self.total} points ({100 * self.done / self.total:.0f} %), "
+                  f"{self.failed} failed, {remaining} remaining, ETA {eta:.0f} s", file=self.stream, flush=True)  # fmt: skip
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _failed(task: PointTask, reason: str) -> dict:
+    return {"record": record(task.key, task.evaluate, task.overrides, "error", reason, None), "arrays": None,
+            "timing": {"wall_s": None, "worker": None}}  # fmt: skip
+
+
+def _result(future, task: PointTask) -> dict:
+    try:
+        return future.result()
+    except KilledWorker:
+        return _failed(task, "its worker died (killed, or out of memory), and again on the retry")
+    except Exception as error:  # raised outside run_point's own guard (serialisation, the worker)
+        return _failed(task, last_line(error))
+
+
+def evaluate_points(client: Client, tasks: list[PointTask], on_result, *, progress: Progress | None = None) -> None:
+    """Run `tasks` on the cluster; `on_result(result)` for each as it finishes (module docstring)."""
+    futures = client.map(run_point, tasks, key=[f"point-{t.key}" for t in tasks])
+    by_key = {future.key: task for future, task in zip(futures, tasks)}
+    try:
+        for future in as_completed(futures):
+            result = _result(future, by_key[future.key])
+            on_result(result)
+            if progress is not None:
+                progress.update(result["record"]["status"])
+            future.release()
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+
+
+def _plan(points, store: StudyStore, study: Study, fresh: bool) -> tuple[list[PointTask], list, int]:
+    """(the tasks to run: one per key not on disk, all with `fresh`; the invalid points to record
+    without running; how many unique points are on disk already)."""
+    tasks, invalid, seen, reused = [], [], set(), 0
+    for point in points:
+        if point.key in seen:
+            continue
+        seen.add(point.key)
+        if not fresh and store.done(point.key, logs=study.logs):
+            reused += 1
+        elif point.task is None:
+            invalid.append(point)
+        else:
+            tasks.append(point.task)
+    return tasks, invalid, reused
+
+
+def _on_cluster(client: Client, study: Study, tasks, keep, *, done: int, stream, log) -> dict:
+    """Run `tasks` on `client` with a progress display; the cluster as study.json records it."""
+    cluster = describe(client)
+    log(_cluster_line(cluster))
+    progress = Progress(done + len(tasks), done=done, stream=stream, label=study.name)
+    try:
+        evaluate_points(client, tasks, keep, progress=progress)
+    finally:
+        progress.close()
+    return cluster
+
+
+def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str | None = None,
+              client: Client | None = None, fresh: bool = False, plots: bool = True, log=print,
+              stream=None, dashboard_address: str | None = LOCAL_DASHBOARD) -> pd.DataFrame:  # fmt: skip
+    """Run a study (a `Study` or a study file) and return its results table (results.csv's rows).
+
+    `out_dir` (default out/studies/<name>/) keeps every point as it finishes; a point on disk is
+    not run again unless `fresh`. The points run on `client` if given, else on the scheduler at
+    `scheduler`, else on a LocalCluster of `workers` processes. A bad study, a directory that is
+    not a study's or a cluster that cannot be reached raise before anything is written. Ctrl-C
+    (KeyboardInterrupt) stops it; the points finished so far are kept and results.csv lists them.
+    `log` prints the lines that say what runs where; `stream` takes the progress (default stdout).
+    The table's `attrs` hold the counts: points, ran, reused, and the output directory.
+    """
+    study = study if isinstance(study, Study) else load_study(study)
+    points = expand(study)
+    if not any(point.task for point in points):
+        raise StudyError(f"{study.path}: no point is a valid scenario; the first: {points[0].reason}")
+    store = StudyStore(out_dir or Path("out") / "studies" / study.name).check()
+    tasks, invalid, reused = _plan(points, store, study, fresh)
+    log(f"study {study.name}: {len(points)} points, {reused} on disk, {len(tasks)} to run"
+        + (f", {len(invalid)} invalid" if invalid else "") + f"; out {store.directory}")  # fmt: skip
+    cluster, ran = {}, 0
+
+    def keep(result):
+        nonlocal ran
+        store.write_point(result)
+        ran += 1
+
+    if client is not None or not tasks:
+        connection = contextlib.nullcontext(client)
+    else:
+        connection = cluster_client(workers=workers, scheduler=scheduler, dashboard_address=dashboard_address)
+    with connection as c:
+        store.open()
+        for point in invalid:
+            store.write_invalid(point, study.evaluate)
+        try:
+            if tasks:
+                cluster = _on_cluster(c, study, tasks, keep, done=reused + len(invalid), stream=stream, log=log)
+        finally:
+            table = store.table(study, points)
+            store.write_table(table)
+            store.write_study(study, cluster=cluster, counts={**status_counts(table), "ran": ran, "reused": reused})
+    if plots:  # replaced as a whole (kernel_drake.outputs): no figure of an earlier run stays
+        with OutputDirectory(store.directory / "plots") as staging:
+            write_plots(table, study, staging)
+    table.attrs.update(points=len(points), ran=ran, reused=reused, out_dir=str(store.directory))
+    return table

@@ -1,0 +1,160 @@
+"""Where a study's results live (`out/studies/<name>/` by default), written as they come.
+
+* `points/<key>.json`: one finished point (`kernel_drake.studies.points.record`: its overrides,
+  status, reason and summary, every metric in it), written at once and atomically
+  (`kernel_drake.outputs.write_json`), the same bytes wherever and in whatever order it ran;
+  beside it `points/<key>.time.json` (its wall time in s and the worker, host:pid, that ran it:
+  what differs from run to run) and, for a study with `logs: true`, `points/<key>.npz` (its logs).
+  The timing and the logs are written before the point file, so a point file on disk is a point
+  done: a rerun does not run it again (`StudyStore.done`).
+* `results.csv`: one row per point of the study, in its order: one column per axis (named by its
+  field path; a list value as JSON), `status`, `reason`, one column per metric (a list as JSON),
+  `wall_s`, `key` (its point file).
+* `study.json`: the study file (its fields and text), the base scenario's text, the environment
+  (versions, host, CPUs, the cluster) and the counts of the last run.
+
+The directory may be absent, empty, or one a study wrote (it holds `MARKER`); anything else is
+refused with an `OutputError` before anything is written (exit code 4).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import json
+import os
+import platform
+import socket
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from kernel_drake.outputs import OutputError, write_file, write_json, write_npz
+from kernel_drake.studies.points import Point, metric, record
+from kernel_drake.studies.spec import STATUSES, Study
+
+MARKER = ".kernel_drake_study"
+PACKAGES = ("kernel_drake", "drake", "dask", "distributed", "numpy", "pandas")
+
+
+def _cell(value):
+    """A table cell: lists and mappings as JSON, everything else as it is."""
+    return json.dumps(value) if isinstance(value, (list, tuple, dict)) else value
+
+
+class StudyStore:
+    """The files of one study's output directory (module docstring)."""
+
+    def __init__(self, directory):
+        self.directory = Path(directory).absolute()
+        self.points = self.directory / "points"
+
+    def check(self) -> StudyStore:
+        """Refuse (OutputError) a directory that is not a study's; writes nothing; returns self."""
+        d = self.directory
+        if d.is_symlink() or (d.exists() and not d.is_dir()):
+            raise OutputError(f"{d}: exists and is not a directory; give a directory for the study")
+        if d.is_dir() and any(d.iterdir()) and not (d / MARKER).is_file():
+            raise OutputError(f"{d}: a directory no study wrote (no {MARKER}); give a new or empty one")
+        return self
+
+    def open(self) -> StudyStore:
+        """Check the directory is ours (or new) and create it; returns self."""
+        d = self.check().directory
+        try:
+            self.points.mkdir(parents=True, exist_ok=True)
+            (d / MARKER).write_text("a kernel_drake study: points/ are kept and reused by a rerun\n")
+        except OSError as error:
+            raise OutputError(f"{d}: cannot write here: {error.strerror or error}") from None
+        return self
+
+    def path(self, key: str, suffix: str = ".json") -> Path:
+        return self.points / f"{key}{suffix}"
+
+    def done(self, key: str, *, logs: bool = False) -> bool:
+        """Whether a point is on disk (with its logs, if they are asked for and it ran)."""
+        if not self.path(key).is_file():
+            return False
+        if not logs or self.path(key, ".npz").is_file():
+            return True
+        found = self.read(key)  # no logs: done if it has none to keep (it did not run)
+        return found is not None and found[0]["summary"] is None
+
+    def write_point(self, result: dict) -> None:
+        """One point's result (`kernel_drake.studies.points.run_point`): its logs and timing, then its file."""
+        key = result["record"]["key"]
+        if result.get("arrays") is not None:
+            write_npz(self.path(key, ".npz"), result["arrays"])
+        write_json(self.path(key, ".time.json"), result["timing"])
+        write_json(self.path(key), result["record"])
+
+    def write_invalid(self, point: Point, evaluate: str) -> None:
+        """A point whose scenario is invalid: its file, with the reason, and no run."""
+        result = {"record": record(point.key, evaluate, point.overrides, "invalid", point.reason, None)}
+        self.write_point({**result, "timing": {"wall_s": 0.0, "worker": None}})
+
+    def read(self, key: str) -> tuple[dict, dict] | None:
+        """(point file, timing) of a point on disk, or None."""
+        try:
+            data = json.loads(self.path(key).read_text())
+        except (OSError, ValueError):
+            return None
+        try:
+            timing = json.loads(self.path(key, ".time.json").read_text())
+        except (OSError, ValueError):
+            timing = {}
+        return data, timing
+
+    def table(self, study: Study, points: list[Point]) -> pd.DataFrame:
+        """The results table of the study's points on disk (a point not on disk has no row)."""
+        metrics = study.metric_paths()
+        rows = []
+        for point in points:
+            found = self.read(point.key)
+            if found is None:
+                continue
+            data, timing = found
+            row = {axis.field: _cell(value) for axis, value in zip(study.axes, point.values)}
+            row.update(status=data["status"], reason=data["reason"])
+            row.update({m: _cell(metric(data["summary"], m)) for m in metrics})
+            rows.append({**row, "wall_s": timing.get("wall_s"), "key": point.key})
+        columns = [a.field for a in study.axes] + ["status", "reason", *metrics, "wall_s", "key"]
+        return pd.DataFrame(rows, columns=columns)
+
+    def write_table(self, table: pd.DataFrame) -> Path:
+        """results.csv, atomically."""
+        return write_file(self.directory / "results.csv", lambda p: table.to_csv(p, index=False))
+
+    def write_study(self, study: Study, *, cluster: dict, counts: dict) -> Path:
+        """study.json: the study, its files' text, the environment and `counts` (points by status, run, reused)."""
+        fields = dataclasses.asdict(study)
+        texts = {name: Path(path).read_text() if Path(path).is_file() else None
+                 for name, path in (("study", study.path), ("base", study.base_path))}  # fmt: skip
+        return write_json(self.directory / "study.json", {"study": fields, "files": texts, "counts": counts,
+                                                           "environment": environment(cluster)})  # fmt: skip
+
+
+def environment(cluster: dict) -> dict:
+    """Where the study ran: versions, host, CPUs, the date, and `cluster` (scheduler, workers)."""
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = None
+    return {
+        "date": time.strftime("%Y-%m-%d %H:%M:%S %z"),
+        "host": socket.gethostname(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "cpus": os.cpu_count(),
+        "versions": versions,
+        "cluster": cluster,
+    }
+
+
+def status_counts(table: pd.DataFrame) -> dict:
+    """{status: number of rows} over STATUSES (zeros included)."""
+    counts = table["status"].value_counts().to_dict() if len(table) else {}
+    return {status: int(counts.get(status, 0)) for status in STATUSES}

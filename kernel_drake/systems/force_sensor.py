@@ -1,0 +1,188 @@
+"""ForceSensorModel: the 6-axis force/torque sensor between the 6th and the 7th body.
+
+The reading comes from the plant's physics — the reaction wrench of the `ft_sensor` weld
+(`MultibodyPlant.get_reaction_forces_output_port`) — never from the push source. It is the
+wrench that the world applies to the bodies beyond the sensor (the push), about the origin of
+the sensor frame S and expressed in S, ordered (torque N·m, force N):
+
+    F_ext_S = −F_C_S − G_S
+
+with F_C_S the weld's reaction on its child (tool side) and G_S the weight of the bodies beyond
+the sensor (subtracted when `tare` is on). In static equilibrium of those bodies this equals
+the push exactly; their inertial forces (m·a, small at kernel speeds) remain in the reading,
+as in a real sensor. The reading starts at zero (the arm starts at rest, unpushed, tared) and
+is sampled every `period_s` from t = 0, then bias, seeded Gaussian noise (from a Drake
+`RandomSource` wired to the `noise` input), a first-order low-pass and range saturation.
+
+Faults (`fault`, active for `fault_window_s` = [start, end) s), and what the servo then feeds
+forward:
+
+* ``stuck``: the reading freezes at its last value before the window — a push that ends during
+  the window keeps being "compensated", so the arm is pushed by its own feedforward;
+* ``dropout``: the reading is zero — the feedforward vanishes and the servo alone holds the push;
+* out of range (``range``): each component saturates at ±range — a larger push is under-
+  compensated by the excess;
+* ``bias`` and ``noise_std``: a constant offset (fed forward as a phantom push) and white noise
+  (filtered by the low-pass).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialAcceleration, SpatialForce
+from pydrake.systems.framework import LeafSystem
+
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
+from kernel_drake.systems.pushes import push_direction_W, push_magnitude_N
+
+
+@dataclass
+class SensorConfig:
+    """The 6-axis force/torque sensor between the 6th and the 7th body."""
+
+    period_s: float = 0.001  # sample period
+    cutoff_hz: float = 200.0  # first-order low-pass; 0 = none
+    tare: bool = True  # remove the weight of the bodies beyond the sensor
+    # Six values each, torque (N·m) then force (N), in the sensor frame; [] = none.
+    bias: list[float] = field(default_factory=list)
+    noise_std: list[float] = field(default_factory=list)
+    range: list[float] = field(default_factory=list)
+    fault: str = ""  # "" (none), "stuck" (the reading freezes) or "dropout" (it reads zero)
+    fault_window_s: list[float] = field(default_factory=list)  # [start, end) s of the fault
+
+    def validate(self, source: str) -> None:
+        scenario_number(source, "sensor.period_s", self.period_s, positive=True)
+        scenario_number(source, "sensor.cutoff_hz", self.cutoff_hz, non_negative=True)
+        for name in ("bias", "noise_std", "range"):
+            scenario_numbers(source, f"sensor.{name}", getattr(self, name), length=6, allow_empty=True)
+        if any(x < 0 for x in self.noise_std):
+            raise scenario_error(source, "sensor.noise_std", "must not be negative")
+        if any(x <= 0 for x in self.range):
+            raise scenario_error(source, "sensor.range", "must be positive")
+        scenario_choice(source, "sensor.fault", self.fault, ("", "stuck", "dropout"))
+        if self.fault:
+            scenario_numbers(source, "sensor.fault_window_s", self.fault_window_s, length=2)
+            if not 0 <= self.fault_window_s[0] < self.fault_window_s[1]:
+                raise scenario_error(source, "sensor.fault_window_s", "needs 0 <= start < end")
+        elif self.fault_window_s:
+            raise scenario_error(source, "sensor.fault_window_s", "only with a sensor.fault")
+
+
+class ForceSensorModel(LeafSystem):
+    """Inputs `reaction_forces` (from the plant), `x_measured` (2n: the plant state, for the
+    tare's weight in S) and, with noise, `noise` (6, unit Gaussian); output `wrench_sensor`
+    (6: torque N·m, force N, in S)."""
+
+    def __init__(
+        self,
+        arm,
+        *,
+        period_s: float,
+        cutoff_hz: float = 0.0,
+        tare: bool = True,
+        bias=(),
+        noise_std=(),
+        range_=(),
+        fault: str = "",
+        fault_window_s=(),
+    ):
+        super().__init__()
+        if arm.sensor_joint is None:
+            raise ValueError(f"{arm.model_path}: the model has no 'ft_sensor' weld for the force sensor")
+        plant = arm.plant
+        self._plant = plant
+        self._n = arm.n
+        self._context = plant.CreateDefaultContext()  # scratch for the tare's kinematics
+        # The port lists the joints in JointIndex order without removed ones (Drake's joint ordinal).
+        self._joint_index = list(plant.GetJointIndices()).index(arm.sensor_joint.index())
+        self._frame_S = arm.sensor_frame
+        # The bodies beyond the sensor, whose weight the tare removes; their composite centre of
+        # mass in S moves with the joints beyond the weld, so it is computed at every sample.
+        self._outboard = [body.index() for body in arm.bodies_outboard_of_sensor()]
+        self._g_W = plant.gravity_field().gravity_vector()
+        self._zero_3 = np.zeros(3)
+        self._tare = tare
+        self._bias = np.asarray(bias, float) if len(bias) else np.zeros(6)
+        self._has_bias = bool(np.any(self._bias))
+        self._noise_std = np.asarray(noise_std, float) if len(noise_std) else None
+        self._range = np.asarray(range_, float) if len(range_) else None
+        self._fault = fault
+        self._fault_window = tuple(fault_window_s) if fault else (np.inf, np.inf)
+        self._alpha = 1.0 - np.exp(-2.0 * np.pi * cutoff_hz * period_s) if cutoff_hz > 0 else 1.0
+
+        self._reaction_port = self.DeclareAbstractInputPort(
+            "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints())
+        )
+        self._x_port = self.DeclareVectorInputPort("x_measured", 2 * arm.n)
+        self._noise_port = self.DeclareVectorInputPort("noise", 6) if self._noise_std is not None else None
+        self._state = self.DeclareDiscreteState(6)
+        self.DeclareStateOutputPort("wrench_sensor", self._state)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+
+    @staticmethod
+    def from_config(arm, config: SensorConfig) -> "ForceSensorModel":
+        """The sensor of a scenario's `sensor` section."""
+        c = config
+        return ForceSensorModel(
+            arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias, noise_std=c.noise_std,
+            range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s,
+        )  # fmt: skip
+
+    def weight_S(self, q) -> np.ndarray:
+        """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
+        configuration q (rad), about the origin of S and expressed in S: their spatial inertia
+        about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (one C++ product)."""
+        plant, context = self._plant, self._context
+        plant.SetPositions(context, q)
+        g_S = self._g_W @ self._frame_S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
+        M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
+        return (M * SpatialAcceleration(self._zero_3, g_S)).get_coeffs()
+
+    def true_wrench(self, context) -> np.ndarray:
+        """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
+        reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
+        if self._tare:
+            return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))  # = −F_C_S − G_S exactly
+        return -reaction
+
+    def _sample(self, context, discrete_state):
+        if self._fault:
+            start, end = self._fault_window
+            if start <= context.get_time() < end:
+                if self._fault == "dropout":
+                    discrete_state.set_value(self._state, np.zeros(6))
+                return  # stuck: the reading keeps its last value
+        reading = self.true_wrench(context)
+        if self._has_bias:
+            reading += self._bias
+        if self._noise_std is not None:
+            reading += self._noise_std * self._noise_port.Eval(context)
+        # Drake starts an update from the current values: `value` holds the last reading, written in place.
+        value = discrete_state.get_mutable_value(self._state)
+        if self._alpha != 1.0:
+            reading = value + self._alpha * (reading - value)
+        if self._range is not None:
+            reading = np.clip(reading, -self._range, self._range)
+        value[:] = reading
+
+
+def ideal_reading(arm, pushes, t_s: np.ndarray, q_rad: np.ndarray) -> np.ndarray:
+    """The applied pushes as an ideal, tared sensor in static equilibrium would read them: the
+    wrench (torque N·m, force N) about the sensor origin, in the sensor frame S, at each time of
+    `t_s` with the arm at the matching row of `q_rad` (zeros for a model without a sensor).
+    S turns with the wrist, so a push fixed in the world turns in S."""
+    wrench = np.zeros((len(t_s), 6))
+    if arm.sensor_frame is None or not pushes:
+        return wrench
+    plant, context, body = arm.plant, arm.context, arm.last_body.body_frame()
+    directions = [push_direction_W(p) for p in pushes]
+    for i, (t, q) in enumerate(zip(t_s, q_rad)):
+        plant.SetPositions(context, q)
+        X_WS, X_WB = arm.sensor_frame.CalcPoseInWorld(context), body.CalcPoseInWorld(context)
+        R_SW = X_WS.rotation().inverse().matrix()
+        for push, u in zip(pushes, directions):
+            f_W = push_magnitude_N(push, float(t)) * u
+            r_W = X_WB.multiply(np.asarray(push.point_m, float)) - X_WS.translation()
+            wrench[i] += np.concatenate([R_SW @ np.cross(r_W, f_W), R_SW @ f_W])
+    return wrench

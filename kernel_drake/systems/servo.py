@@ -1,0 +1,336 @@
+"""ServoWithCorrections: the paper's servo control with standard corrections, eqs. (6)-(8).
+
+The reading we implement (all vectors per joint, rad, s; Ī = diag of the mass matrix M(q0),
+kg·m², rotor inertia included; Δq = q − q_d, Δq̇ = q̇ − q̇_d):
+
+    τ = g(q) + N(q, F_ext) + Ī·[q̈_d − K2(Δq̇ − ż) − K1(Δq − z)]          (eq. 8, gains in Ī units)
+    z̈ + K2 ż + K1 z = K·V(t_i),   V = M1 Δq + M2 Δq̇ + M3 Δq̈              (eq. 7)
+
+**Why Ī.** Eq. (7) is an ODE in z, so K1 (1/s²) and K2 (1/s) are rates; eq. (8) uses the same
+K1, K2 as torque gains (N·m/rad, N·m·s/rad). The units agree only if the torque gains are
+normalised by an inertia: eq. (6) is a computed-torque law, τ = A(q)[...] + B, whose error
+e = Δq − z obeys ë + K2 ė + K1 e = 0. We take A ≈ Ī, constant and diagonal (the paper's eq. 8
+drops the coupling and the Coriolis terms), so K1 = ω², K2 = 2ζω are a per-joint bandwidth ω
+and damping ζ (`servo.bandwidth_rad_per_s`, `servo.damping_ratio`), the same in both equations,
+and the stiffness of joint j is Ī_j·ω². The z̈ term of eq. (6) is left out, as in eq. (8).
+
+**Corrections.** K (dimensionless) and M1 (1/s²), M2 (1/s), M3 (–) are scalars for all joints.
+With the paper's sign of V (q − q_d), K < 0 makes the corrections act against the error: at
+steady state z = K·M1/(K1 − K·M1)·Δq and the static stiffness grows by (K1 − K M1)/K1 (×2 for
+the defaults K = −1, M1 = K1). The correction dynamics, s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1),
+must be stable: `kernel_drake.sim.scenario.validate` rejects gains that are not.
+
+**Sampling.** With `period_s` > 0 the servo is a digital controller: every period it samples
+its inputs, computes τ (held, zero-order) and V (held over [t_i, t_i+1], as eq. 7 is written),
+and Δq̈ is the backward difference of the sampled Δq̇; between samples z follows eq. (7) with
+the held forcing [0; K·V]. With `period_s` = 0 it is continuous (τ and V computed from the
+inputs at every evaluation; M3 must be 0), for `Linearize`.
+
+**As a diagram.** `ServoWithCorrections` is a Drake Diagram of C++ systems: the error and the
+forcing (Adder, Gain, MatrixGain), eq. (7)'s [z, ż] as the state of a `LinearSystem`
+(`corrections`), the PD gains and Ī·q̈_d, the model's gravity (`InverseDynamics` in gravity
+mode on the model's context), ZeroOrderHolds at the servo period (`hold_forcing`, `hold_tau`)
+and a `Saturation`. Python runs only where Drake has no system: `kernel_drake.systems.servo_terms`
+(−J_Fᵀ F and the null-space-compliant PD, once per sample; the saturation flags, when read).
+The arithmetic is the former LeafSystem's, term for term, so runs are bit-identical to it.
+
+**Force feedforward.** N(q, F_ext) = −J_Fᵀ F_W, with F_W the measured wrench (sensor frame,
+rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian, in W, of
+(`force_feedforward`):
+
+* ``sensor_frame`` (default, the paper's eq. 8): the sensor frame S itself. S is fixed to the
+  body between joints 6 and 7, so joint 7's column is zero: the push's torque about joint 7 is
+  not fed forward and joint 7 deflects under it, as the paper observed.
+* ``last_link``: the point of the last link at the sensor origin, taking the wrench to act on
+  the last link; joint 7 is fed forward too and a push F on the tool gets −Jᵀ F.
+* ``none``: N = 0.
+
+**Null-space compliance** (`null_space_stiffness_ratio` r < 1, the way modern impedance
+controllers treat the null space): the PD stiffness S1 = Ī·K1 becomes
+K_s = S1 − (1 − r)·S1 D (Dᵀ S1 D)⁻¹ Dᵀ S1, with D any basis of SF_0 at the measured q (the
+formula does not depend on which): stiffness r·S1 along SF_0 and S1 on what is S1-orthogonal to
+it (symmetric, positive definite). `kernel_basis` provides D from the 6×n Jacobian (one Jacobian
+per sample; default `kernel_drake.kinematics.sensibility.kernel_svd`; the diagram passes the kernel law's
+6×6 solve, cheaper). The damping S2 = Ī·K2 is treated alike with √r, keeping
+the damping ratio. A push then deflects the arm mostly along the kernel, where the tool does
+not move. r = 1 is the plain diagonal servo.
+
+Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    Adder,
+    Gain,
+    LinearSystem,
+    MatrixGain,
+    Multiplexer,
+    PassThrough,
+    Saturation,
+    ZeroOrderHold,
+)
+
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number
+from kernel_drake.systems.servo_terms import SaturationFlags, SaturationFlags_, ServoModelTerms, ServoModelTerms_
+
+FEEDFORWARD_FRAMES = ("sensor_frame", "last_link", "none")
+
+
+@dataclass
+class ServoConfig:
+    """Servo control with standard corrections, eqs. (6)-(8); see `kernel_drake.systems.servo`."""
+
+    period_s: float = 0.001  # sample period of the servo; 0 = continuous-time servo
+    bandwidth_rad_per_s: float = 40.0  # K1 = ω², K2 = 2ζω (1/s², 1/s)
+    damping_ratio: float = 1.0
+    correction_gain: float = -1.0  # K of eq. (7), dimensionless; 0 switches the corrections off
+    m1_per_s2: float = 1600.0  # M1 of V = M1 Δq + M2 Δq̇ + M3 Δq̈
+    m2_per_s: float = 80.0
+    m3: float = 0.0
+    gravity_compensation: bool = True
+    # N(q, F_ext) of eq. (8) from the sensor, through the Jacobian of: sensor_frame (the paper;
+    # joint 7, beyond the sensor, gets none), last_link (joint 7 too), or none.
+    force_feedforward: str = "sensor_frame"
+    # Stiffness (and damping, by its square root) along SF_0 relative to across it: 1 = uniform,
+    # below 1 the servo yields along the kernel, where a deflection does not move the tool.
+    null_space_stiffness_ratio: float = 1.0
+
+    def validate(self, source: str) -> None:
+        scenario_choice(source, "servo.force_feedforward", self.force_feedforward, FEEDFORWARD_FRAMES)
+        scenario_number(source, "servo.period_s", self.period_s, non_negative=True)
+        scenario_number(source, "servo.bandwidth_rad_per_s", self.bandwidth_rad_per_s, positive=True)
+        scenario_number(source, "servo.damping_ratio", self.damping_ratio, positive=True)
+        for name in ("correction_gain", "m1_per_s2", "m2_per_s", "m3"):
+            scenario_number(source, f"servo.{name}", getattr(self, name))
+        scenario_number(source, "servo.null_space_stiffness_ratio", self.null_space_stiffness_ratio, positive=True)
+        if self.null_space_stiffness_ratio > 1:
+            raise scenario_error(source, "servo.null_space_stiffness_ratio", "must be in (0, 1]")
+        K1, K2 = self.bandwidth_rad_per_s**2, 2.0 * self.damping_ratio * self.bandwidth_rad_per_s
+        K = self.correction_gain
+        # The correction dynamics (eq. 7 with V fed back) is s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1).
+        for coef, what in (
+            (1 - K * self.m3, "1 - K*M3"),
+            (K2 - K * self.m2_per_s, "K2 - K*M2"),
+            (K1 - K * self.m1_per_s2, "K1 - K*M1"),
+        ):
+            if coef <= 0:
+                raise scenario_error(
+                    source,
+                    "servo.correction_gain",
+                    f"unstable corrections: {what} = {coef:.4g} must be positive (K = {K}, eq. 7)",
+                )
+        if self.period_s > 0 and self.bandwidth_rad_per_s * self.period_s > 0.5:
+            raise scenario_error(
+                source,
+                "servo.bandwidth_rad_per_s",
+                f"bandwidth × period = "
+                f"{self.bandwidth_rad_per_s * self.period_s:.3g} > 0.5: too fast for the sample rate",
+            )
+        if self.period_s == 0 and self.m3 != 0:
+            raise scenario_error(
+                source, "servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0"
+            )
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """Per-joint gains (arrays of n): K1 (1/s²), K2 (1/s), inertia Ī (kg·m²); scalars K, M1-M3."""
+
+    K1: np.ndarray
+    K2: np.ndarray
+    inertia: np.ndarray
+    K: float
+    M1: float
+    M2: float
+    M3: float
+
+    @staticmethod
+    def from_config(arm, q0, config: ServoConfig) -> "ServoGains":
+        """The gains of a scenario's `servo` section, by `from_rule` at the start q0 (rad)."""
+        c = config
+        return ServoGains.from_rule(
+            arm, q0, bandwidth_rad_per_s=c.bandwidth_rad_per_s, damping_ratio=c.damping_ratio,
+            correction_gain=c.correction_gain, m1_per_s2=c.m1_per_s2, m2_per_s=c.m2_per_s, m3=c.m3,
+        )  # fmt: skip
+
+    @staticmethod
+    def from_rule(arm, q0, *, bandwidth_rad_per_s, damping_ratio, correction_gain, m1_per_s2, m2_per_s, m3):
+        """K1 = ω², K2 = 2ζω for every joint; Ī = diag M(q0) of the plant (rotor inertia included)."""
+        arm.plant.SetPositions(arm.context, q0)
+        inertia = arm.plant.CalcMassMatrix(arm.context).diagonal().copy()
+        n = arm.n
+        return ServoGains(
+            K1=np.full(n, bandwidth_rad_per_s**2),
+            K2=np.full(n, 2.0 * damping_ratio * bandwidth_rad_per_s),
+            inertia=inertia,
+            K=correction_gain,
+            M1=m1_per_s2,
+            M2=m2_per_s,
+            M3=m3,
+        )
+
+    def correction_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (7) as d/dt [z; ż] = A_z [z; ż] + KV·[Δq; Δq̇] (+ [0; K·M3·Δq̈]): (A_z, KV), 2n×2n each."""
+        n = self.K1.size
+        A_z = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(self.K1), -np.diag(self.K2)]])
+        KV = np.vstack([np.zeros((n, 2 * n)), np.hstack([self.K * self.M1 * np.eye(n), self.K * self.M2 * np.eye(n)])])
+        return A_z, KV
+
+    def pd_matrix(self) -> np.ndarray:
+        """[Ī·K1, Ī·K2] (n×2n, N·m/rad, N·m·s/rad): eq. (8)'s PD on [z − Δq, ż − Δq̇]."""
+        return np.hstack([np.diag(self.inertia * self.K1), np.diag(self.inertia * self.K2)])
+
+
+def add_gravity_compensation(builder, arm):
+    """−τ_g(q) of the servo's model (`InverseDynamics` in gravity mode on the model's context, so a
+    perturbed model keeps its inertias), on the exported input "x_measured"; returns its output port."""
+    gravity = builder.AddNamedSystem("gravity", InverseDynamics(
+        arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))  # fmt: skip
+    builder.ConnectInput("x_measured", gravity.get_input_port_estimated_state())
+    return gravity.get_output_port_generalized_force()
+
+
+def add_saturation(builder, raw, effort_Nm) -> None:
+    """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
+    it was clipped."""
+    clip = builder.AddNamedSystem("saturation", Saturation(-effort_Nm, effort_Nm))
+    builder.Connect(raw, clip.get_input_port())
+    builder.ExportOutput(clip.get_output_port(), "tau")
+    flags = builder.AddNamedSystem("saturated", SaturationFlags(effort_Nm))
+    builder.Connect(raw, flags.get_input_port())
+    builder.ExportOutput(flags.get_output_port(), "saturated")
+
+
+def python_parts(servo: Diagram) -> list:
+    """The subsystems of a servo diagram written in Python (`kernel_drake.systems.servo_terms`)."""
+    return [s for s in servo.GetSystems() if isinstance(s, (ServoModelTerms_[float], SaturationFlags_[float]))]
+
+
+class ServoWithCorrections(Diagram):
+    """The servo as a Drake diagram: inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired`
+    (n), `wrench_sensor` (6: torque N·m, force N, sensor frame); outputs `tau` (n, N·m, saturated),
+    `saturated` (n, 0/1) and `z` (2n: z rad, ż rad/s). Its C++ parts: the error, eq. (7)'s
+    `corrections` (a LinearSystem), the PD gains, Ī·q̈_d, the model's gravity (InverseDynamics), the
+    holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
+    needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
+
+    A sampled servo's holds start from the law at the initial state: `make_simulator` calls
+    `latch(context)` (a Simulator built elsewhere starts them at zero until the sample at t = 0)."""
+
+    def __init__(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
+                 force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
+                 kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None):  # fmt: skip
+        super().__init__()
+        self.n, self.period_s, self._holds = arm.n, period_s, []
+        builder = DiagramBuilder()
+        error, z = self._add_corrections(builder, gains)
+        terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
+                                       force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                       null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
+        total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
+        for i, port in enumerate(terms):
+            builder.Connect(port, total.get_input_port(i))
+        add_saturation(builder, self._held(builder, "hold_tau", total.get_output_port()), arm.effort_limit_Nm)
+        builder.BuildInto(self)
+
+    def _held(self, builder, name: str, port):
+        """`port` through a ZeroOrderHold at the servo period (sampled servo), or itself (continuous)."""
+        if self.period_s <= 0:
+            return port
+        hold = builder.AddNamedSystem(name, ZeroOrderHold(self.period_s, port.size()))
+        builder.Connect(port, hold.get_input_port())
+        self._holds.append(hold)
+        return hold.get_output_port()
+
+    def _add_corrections(self, builder, gains: ServoGains):
+        """e = x − x_d and eq. (7): d/dt [z; ż] = A_z [z; ż] + [0; K·V], V = M1 Δq + M2 Δq̇ (+ M3 Δq̈
+        by the backward difference of the sampled Δq̇), the forcing held over the sample period;
+        returns the ports of e and of [z, ż]."""
+        n, K = self.n, gains.K
+        A_z, KV = gains.correction_matrices()
+        error = builder.AddNamedSystem("error", Adder(2, 2 * n))
+        minus_xd = builder.AddNamedSystem("minus_x_desired", Gain(-1.0, 2 * n))
+        builder.ExportInput(error.get_input_port(0), "x_measured")
+        builder.ExportInput(minus_xd.get_input_port(), "x_desired")
+        builder.Connect(minus_xd.get_output_port(), error.get_input_port(1))
+        forcing = builder.AddNamedSystem("forcing", MatrixGain(KV))
+        builder.Connect(error.get_output_port(), forcing.get_input_port())
+        forcing_port = forcing.get_output_port()
+        if K * gains.M3 and self.period_s > 0:
+            forcing_port = self._add_acceleration_term(builder, error, forcing_port, K * gains.M3)
+        size = 2 * n
+        corrections = builder.AddNamedSystem(
+            "corrections", LinearSystem(A_z, np.eye(size), np.eye(size), np.zeros((size, size)))
+        )
+        builder.Connect(self._held(builder, "hold_forcing", forcing_port), corrections.get_input_port())
+        builder.ExportOutput(corrections.get_output_port(), "z")
+        return error.get_output_port(), corrections.get_output_port()
+
+    def _add_acceleration_term(self, builder, error, forcing_port, KM3: float):
+        """forcing + [0; (K·M3/T)(Δq̇ − Δq̇ at the previous sample)]."""
+        n = self.n
+        dqdot = builder.AddNamedSystem("dqdot", MatrixGain(np.hstack([np.zeros((n, n)), np.eye(n)])))
+        builder.Connect(error.get_output_port(), dqdot.get_input_port())
+        previous = self._held(builder, "hold_dqdot", dqdot.get_output_port())
+        step = np.vstack([np.zeros((n, 2 * n)), (KM3 / self.period_s) * np.hstack([np.eye(n), -np.eye(n)])])
+        ddq = builder.AddNamedSystem("acceleration_term", MatrixGain(step))
+        both = builder.AddNamedSystem("dqdot_and_previous", Multiplexer([n, n]))
+        builder.Connect(dqdot.get_output_port(), both.get_input_port(0))
+        builder.Connect(previous, both.get_input_port(1))
+        builder.Connect(both.get_output_port(), ddq.get_input_port())
+        total = builder.AddNamedSystem("forcing_with_acceleration", Adder(2, 2 * n))
+        builder.Connect(forcing_port, total.get_input_port(0))
+        builder.Connect(ddq.get_output_port(), total.get_input_port(1))
+        return total.get_output_port()
+
+    def _add_torque_terms(self, builder, arm, gains, error, z, *, gravity_compensation, force_feedforward,
+                          null_space_stiffness_ratio, kernel_basis) -> list:  # fmt: skip
+        """Eq. (8)'s terms, in the order they are summed: the PD on w = [z − Δq, ż − Δq̇], Ī·q̈_d,
+        the model's gravity compensation −τ_g(q), and `ServoModelTerms` (−J_Fᵀ F, and the PD itself
+        with null-space compliance)."""
+        n = self.n
+        minus_e = builder.AddNamedSystem("minus_error", Gain(-1.0, 2 * n))
+        builder.Connect(error, minus_e.get_input_port())
+        w = builder.AddNamedSystem("w", Adder(2, 2 * n))
+        builder.Connect(z, w.get_input_port(0))
+        builder.Connect(minus_e.get_output_port(), w.get_input_port(1))
+        terms = []
+        if null_space_stiffness_ratio == 1:
+            pd = builder.AddNamedSystem("pd", MatrixGain(gains.pd_matrix()))
+            builder.Connect(w.get_output_port(), pd.get_input_port())
+            terms.append(pd.get_output_port())
+        inertia = builder.AddNamedSystem("inertia", Gain(gains.inertia))
+        builder.ExportInput(inertia.get_input_port(), "a_desired")
+        terms.append(inertia.get_output_port())
+        if gravity_compensation:
+            terms.append(add_gravity_compensation(builder, arm))
+        model = ServoModelTerms(arm, gains, force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
+        if model.HasInputPort("wrench_sensor") or model.HasInputPort("w"):
+            builder.AddNamedSystem("model_terms", model)
+            builder.ConnectInput("x_measured", model.GetInputPort("x_measured"))
+            if model.HasInputPort("w"):
+                builder.Connect(w.get_output_port(), model.GetInputPort("w"))
+            terms.append(model.GetOutputPort("tau_model"))
+        if model.HasInputPort("wrench_sensor"):
+            builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
+        else:  # the sensor's reading is not fed forward: the port is there, read by nothing
+            unused = builder.AddNamedSystem("wrench_unused", PassThrough(6))
+            builder.ExportInput(unused.get_input_port(), "wrench_sensor")
+        return terms
+
+    def python_parts(self) -> list:
+        """Its subsystems written in Python (`kernel_drake.systems.servo_terms`)."""
+        return python_parts(self)
+
+    def latch(self, context) -> None:
+        """Start a sampled servo's holds from the law at `context` (this servo's, in a root
+        context): as the sample at t = 0 will, so that what is logged and fed at t = 0 is the law's."""
+        for hold in self._holds:
+            hold_context = self.GetMutableSubsystemContext(hold, context)
+            hold_context.SetDiscreteState(hold.get_input_port().Eval(hold_context))

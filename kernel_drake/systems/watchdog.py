@@ -1,0 +1,229 @@
+"""What stops a run early (the scripts then exit 3, with the run's outputs up to that moment).
+
+Checked at every integrator step by a `Simulator` monitor (`Watchdog`), in this order:
+
+1. the state blew up: non-finite, or an entry beyond `BLOW_UP_LIMIT` (rad, rad/s);
+2. a joint left its position range by more than `stop.joint_range_margin_rad` (a continuous
+   MultibodyPlant does not enforce joint limits, so a push the servo cannot hold carries the arm
+   past them) — on by default;
+3. a joint moved faster than `stop.velocity_limit_factor` × its velocity limit — on by default;
+4. the measured tool pose left the tolerance the scenario states: orientation error above
+   `stop.max_orientation_error_rad` or position error above `stop.max_position_error_m`, against
+   the start pose, or its deviation from the theoretical pose (q_d through the model) above
+   `stop.max_deviation_rad` / `stop.max_deviation_m` (0: no tolerance, the default; the
+   "held" criterion of a force envelope);
+5. a joint's torque stayed saturated (at its effort limit) longer than `stop.max_saturation_s`
+   (0: never stops, the default);
+6. with `stop.source_holds`, the trajectory source held its self-motion or stopped short of a
+   joint limit (its anchor's status is not "moving": `kernel_drake.kinematics.kernel_law.HoldReason`);
+7. the run took longer than `stop.max_wall_time_s` of wall time.
+
+**Named criteria** (`stop.criterion`): ``held``, the force envelope's (`kernel_drake.experiments.envelope`):
+the tool held its pose under the push — deviation from the theoretical pose ≤ 5 mrad and ≤ 2 mm,
+no torque saturation longer than 10 ms, no hold or limit stop of the source (`CRITERIA`). A named
+criterion fills in each of its fields the scenario leaves at its default (0, false); a field the
+scenario sets keeps its value. `StopConfig.resolved()` is what the run checks.
+
+The first met ends the run (`EventStatus.ReachedTermination`) with one line saying what, when and
+why; `Watchdog.stop` holds it ({"at_s", "reason", "criterion"}).
+"""
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import EventStatus
+
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number
+from kernel_drake.kinematics.kernel_law import Anchor, HoldReason
+from kernel_drake.kinematics.pose import angle_between_one
+
+BLOW_UP_LIMIT = 1e3  # a state entry (rad, rad/s) beyond this, or a non-finite one: the simulation blew up
+MAX_WALL_TIME_S = 3600.0  # no run may ask for more
+# The "held" criterion's thresholds (the force envelope's, `kernel_drake.experiments.envelope`, and the
+# force-aware comparison's, `kernel_drake.experiments.force_aware_compare`): deviation from the theoretical pose,
+# the longest torque saturation.
+HELD_DEVIATION_RAD = 0.005
+HELD_DEVIATION_M = 0.002
+HELD_SATURATION_S = 0.01
+# Named stop criteria: the fields each fills in where the scenario leaves them at their defaults.
+CRITERIA = {
+    "": {},
+    "held": {"max_deviation_rad": HELD_DEVIATION_RAD, "max_deviation_m": HELD_DEVIATION_M,
+             "max_saturation_s": HELD_SATURATION_S, "source_holds": True},
+}  # fmt: skip
+
+
+@dataclass
+class StopConfig:
+    """When a run stops before its duration (the scenario's `stop` section)."""
+
+    joint_ranges: bool = True  # stop when a joint leaves its position range ...
+    joint_range_margin_rad: float = 0.0  # ... by more than this
+    velocity_limits: bool = True  # stop when a joint rate exceeds its velocity limit ...
+    velocity_limit_factor: float = 1.0  # ... times this
+    max_orientation_error_rad: float = 0.0  # measured tool orientation error against the start; 0 = none
+    max_position_error_m: float = 0.0  # measured tool position error (norm) against the start; 0 = none
+    max_deviation_rad: float = 0.0  # angle between the measured and the theoretical tool orientation; 0 = none
+    max_deviation_m: float = 0.0  # distance between the measured and the theoretical tool point; 0 = none
+    max_wall_time_s: float = 600.0  # the run's wall-time budget
+    max_saturation_s: float = 0.0  # a joint's torque saturated for longer than this (s); 0 = none
+    source_holds: bool = False  # stop when the trajectory source holds or stops short of a joint limit
+    criterion: str = ""  # a named criterion (CRITERIA: "held"); "" = only the fields above
+
+    def validate(self, source: str) -> None:
+        scenario_choice(source, "stop.criterion", self.criterion, tuple(CRITERIA))
+        for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m",
+                     "max_deviation_rad", "max_deviation_m", "max_saturation_s"):  # fmt: skip
+            scenario_number(source, f"stop.{name}", getattr(self, name), non_negative=True)
+        scenario_number(source, "stop.velocity_limit_factor", self.velocity_limit_factor, positive=True)
+        scenario_number(source, "stop.max_wall_time_s", self.max_wall_time_s, positive=True)
+        if self.max_wall_time_s > MAX_WALL_TIME_S:
+            raise scenario_error(
+                source, "stop.max_wall_time_s", f"{self.max_wall_time_s:g} s is beyond {MAX_WALL_TIME_S:g} s"
+            )
+
+    def resolved(self) -> "StopConfig":
+        """The criteria the run checks: the named criterion's fields where this one has its defaults."""
+        default = StopConfig()
+        filled = {k: v for k, v in CRITERIA[self.criterion].items() if getattr(self, k) == getattr(default, k)}
+        return dataclasses.replace(self, **filled)
+
+
+def _state_offset(diagram, plant) -> int:
+    """Where the plant's [q, v] starts in the diagram's continuous state (subsystems in order)."""
+    offset = 0
+    for system in diagram.GetSystems():
+        if system is plant:
+            return offset
+        offset += system.num_continuous_states()
+    raise ValueError("the plant is not in the diagram")
+
+
+class Watchdog:
+    """The simulator monitor of the module docstring, for a diagram built by `build_diagram`."""
+
+    def __init__(self, diagram, handles, config: StopConfig):
+        config = config.resolved()
+        self._diagram, self._config = diagram, config
+        arm = handles.arm
+        self._arm, self._n, self._names = arm, arm.n, arm.joint_names
+        self._q = _state_offset(diagram, arm.plant)
+        margin = config.joint_range_margin_rad
+        self._lower, self._upper = arm.q_lower_rad - margin, arm.q_upper_rad + margin
+        self._v_max = config.velocity_limit_factor * arm.v_limit_rad_per_s
+        self._X_ref = handles.X_ref
+        self._pose = config.max_orientation_error_rad > 0 or config.max_position_error_m > 0
+        self._monitor = handles.monitors["measured"]
+        self._theoretical = handles.monitors["theoretical"]
+        self._deviation = config.max_deviation_rad > 0 or config.max_deviation_m > 0
+        self._servo, self._source = handles.servo, handles.source
+        self._saturated_since = None  # when the current stretch of saturation began (s)
+        self._deadline = np.inf
+        self.stop: dict = {}
+
+    def start(self) -> None:
+        """Start the wall-time budget (call just before the simulation advances)."""
+        self._deadline = time.perf_counter() + self._config.max_wall_time_s
+
+    def __call__(self, root_context):
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        reason = (self._blown_up(x) or self._limits(x) or self._tool(root_context) or self._deviated(root_context)
+                  or self._saturation(root_context) or self._source_held(root_context) or self._wall_time())  # fmt: skip
+        if reason is None:
+            return EventStatus.Succeeded()
+        criterion, text = reason
+        t = root_context.get_time()
+        self.stop = {"at_s": t, "criterion": criterion, "reason": f"at t = {t:.4g} s {text}"}
+        return EventStatus.ReachedTermination(self._diagram, self.stop["reason"])
+
+    def _blown_up(self, x):
+        # At every step: ufunc reductions (ndarray.all/max are Python-level wrappers); NaN fails `<`.
+        if np.logical_and.reduce(np.abs(x) < BLOW_UP_LIMIT):
+            return None
+        what = "a non-finite state" if not np.isfinite(x).all() else f"a state entry of {np.abs(x).max():.3g}"
+        return "blew_up", (f"the simulation blew up ({what}): the closed loop is unstable for these gains, "
+                           "pushes and integrator step")  # fmt: skip
+
+    def _limits(self, x):
+        n, c = self._n, self._config
+        q, v = x[self._q : self._q + n], x[self._q + n : self._q + 2 * n]
+        if c.joint_ranges and np.logical_or.reduce((q < self._lower) | (q > self._upper)):
+            j = int(np.argmax(np.maximum(self._lower - q, q - self._upper)))
+            return "joint_range", (f"{self._names[j]} left its position range ({q[j]:.4g} rad, range "
+                                   f"[{self._arm.q_lower_rad[j]:.4g}, {self._arm.q_upper_rad[j]:.4g}]): the arm was "
+                                   "pushed beyond what it can hold")  # fmt: skip
+        if c.velocity_limits and np.logical_or.reduce(np.abs(v) > self._v_max):
+            j = int(np.argmax(np.abs(v) / self._v_max))
+            return "velocity_limit", (f"{self._names[j]} moved at {abs(v[j]):.4g} rad/s, above "
+                                      f"{c.velocity_limit_factor:g} × its velocity limit "
+                                      f"{self._arm.v_limit_rad_per_s[j]:.4g} rad/s")  # fmt: skip
+        return None
+
+    def _tool(self, root_context):
+        if not self._pose:
+            return None
+        error = self._monitor.GetOutputPort("pose_error").Eval(self._monitor.GetMyContextFromRoot(root_context))
+        c = self._config
+        if c.max_orientation_error_rad and error[0] > c.max_orientation_error_rad:
+            return "orientation_tolerance", (f"the tool's orientation error reached {error[0]:.4g} rad, beyond "
+                                             f"stop.max_orientation_error_rad = {c.max_orientation_error_rad:g}")  # fmt: skip
+        distance = float(np.linalg.norm(error[5:8]))
+        if c.max_position_error_m and distance > c.max_position_error_m:
+            return "position_tolerance", (f"the tool's position error reached {distance:.4g} m, beyond "
+                                          f"stop.max_position_error_m = {c.max_position_error_m:g}")  # fmt: skip
+        return None
+
+    def _deviated(self, root_context):
+        """The measured tool pose against the theoretical one (the deviation of the paper's figures)."""
+        if not self._deviation:
+            return None
+        m, t = (monitor.GetOutputPort("pose_error").Eval(monitor.GetMyContextFromRoot(root_context))
+                for monitor in (self._monitor, self._theoretical))  # fmt: skip
+        c = self._config
+        angle = angle_between_one(t[1:5], m[1:5])
+        if c.max_deviation_rad and angle > c.max_deviation_rad:
+            return "orientation_deviation", (f"the tool's orientation deviated {angle:.4g} rad from the theoretical "
+                                             f"one, beyond stop.max_deviation_rad = {c.max_deviation_rad:g}")  # fmt: skip
+        distance = float(np.linalg.norm(m[5:8] - t[5:8]))
+        if c.max_deviation_m and distance > c.max_deviation_m:
+            return "position_deviation", (f"the tool point deviated {distance:.4g} m from the theoretical one, "
+                                          f"beyond stop.max_deviation_m = {c.max_deviation_m:g}")  # fmt: skip
+        return None
+
+    def _saturation(self, root_context):
+        """A joint's torque saturated for longer than stop.max_saturation_s (this stretch of saturation)."""
+        limit = self._config.max_saturation_s
+        if not limit:
+            return None
+        saturated = self._servo.GetOutputPort("saturated").Eval(self._servo.GetMyContextFromRoot(root_context))
+        t = root_context.get_time()
+        if not saturated.any():
+            self._saturated_since = None
+            return None
+        if self._saturated_since is None:
+            self._saturated_since = t
+        if t - self._saturated_since <= limit:
+            return None
+        names = ", ".join(name for name, s in zip(self._names, saturated) if s)
+        return "saturation", (f"the torque of {names} stayed at its effort limit for {t - self._saturated_since:.4g} s, "
+                              f"beyond stop.max_saturation_s = {limit:g}")  # fmt: skip
+
+    def _source_held(self, root_context):
+        """With stop.source_holds: the trajectory source held its self-motion or stopped at a limit."""
+        if not self._config.source_holds:
+            return None
+        packed = self._source.GetOutputPort("anchor").Eval(self._source.GetMyContextFromRoot(root_context))
+        status = Anchor.packed_status_at(packed, self._n, root_context.get_time())
+        if status == HoldReason.MOVING:
+            return None
+        return "source_hold", f"the trajectory source {status.text} (stop.source_holds)"
+
+    def _wall_time(self):
+        if time.perf_counter() <= self._deadline:
+            return None
+        return (
+            "wall_time",
+            f"the run exceeded its wall-time budget stop.max_wall_time_s = {self._config.max_wall_time_s:g} s",
+        )

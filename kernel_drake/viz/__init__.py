@@ -1,0 +1,1 @@
+"""Figures (PNG) and standalone 3-D recordings (Meshcat HTML) drawn from a run's arrays."""

@@ -1,0 +1,140 @@
+"""What makes a run cheap keeps its results (issue 15): diagram-level checks, no timing.
+
+* the sampled servo's z is a C++ LinearSystem's state (the servo diagram's "corrections"), driven
+  by the held forcing: the servo has no other continuous state, and z obeys eq. (7) between samples;
+* the monitors' pose errors come from the logs, bit for bit what their output ports give, and
+  what `kernel_drake.kinematics.pose.pose_error` gives;
+* the anchors log (sampled at the anchor updates) has every anchor of a fast re-anchoring run;
+* the servo's and the log's x_desired, computed in C++ from the source's anchor, is the source's
+  own Python port bit for bit, moving and stopped short of a joint limit;
+* the exact-corrections lever (`benchmarks.levers`, not kept) is the servo's law: it moves the
+  arm by less than 1e-6 rad;
+* the Python calls per simulated second of a push scenario stay below a bound (a regression
+  guard on the structure: 82,000 before issue 15 (3 s frontal push), 51,500, then 29,300).
+"""
+
+import cProfile
+import pstats
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from kernel_drake.experiments import paper
+from kernel_drake.kinematics.kernel_law import Anchor
+from kernel_drake.kinematics.pose import pose_error
+from kernel_drake.sim.builder import build_diagram, make_simulator, simulate
+from kernel_drake.sim.scenario import load_scenario
+
+MAX_CALLS_PER_SIM_S = 31_000  # measured 29,400 (this 0.6 s frontal push; 3 s scenario: 29,300); goal 30,000
+
+
+def frontal_push(duration_s=0.6, **changes):
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    scenario.duration_s = duration_s
+    scenario.pushes[0].start_s = 0.1  # rising from 0.1 s to 0.4 s, then held
+    for name, value in changes.items():
+        section, field = name.split("__")
+        setattr(getattr(scenario, section), field, value)
+    return scenario
+
+
+@pytest.fixture(scope="module")
+def built():
+    scenario = frontal_push()
+    diagram, handles = build_diagram(scenario)
+    simulator = make_simulator(scenario, diagram, handles)
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration_s)
+    return scenario, diagram, handles, simulator
+
+
+def test_the_sampled_servo_has_z_in_a_cpp_integrator(built):
+    _, _, handles, simulator = built
+    servo = handles.servo
+    corrections = servo.GetSubsystemByName("corrections")
+    # z is the servo's only continuous state, that of its C++ LinearSystem.
+    assert servo.num_continuous_states() == corrections.num_continuous_states() == 2 * handles.arm.n
+    hold = servo.GetSubsystemByName("hold_forcing")
+    # Between two samples z follows eq. (7) with the forcing held: ζ(t + T) = e^{A T} ζ(t) + ∫ e^{A s} ds · f.
+    A = corrections.A()
+    context = simulator.get_mutable_context()
+    zeta0 = corrections.GetMyContextFromRoot(context).get_continuous_state_vector().CopyToVector()
+    forcing = hold.get_output_port().Eval(hold.GetMyContextFromRoot(context))
+    T = 0.001
+    t = context.get_time()
+    simulator.AdvanceTo(t + T)
+    zeta1 = corrections.GetMyContextFromRoot(simulator.get_context()).get_continuous_state_vector().CopyToVector()
+    # The held forcing of [t, t + T) is the one the servo wrote at t (the sample at t happens in this step).
+    forcing1 = hold.get_output_port().Eval(hold.GetMyContextFromRoot(simulator.get_context()))
+    size = A.shape[0]
+    block = expm(np.block([[A, np.eye(size)], [np.zeros((size, 2 * size))]]) * T)
+    exact = block[:size, :size] @ zeta0 + block[:size, size:] @ forcing1
+    assert np.abs(forcing).max() > 0 and np.abs(zeta1 - zeta0).max() > 1e-9, "z moves under the push"
+    # RK2 at 1 ms on this linear ODE: its local error is O((|A| T)³ |ζ|), far below the change of z.
+    np.testing.assert_allclose(zeta1, exact, rtol=0, atol=1e-3 * np.abs(zeta1 - zeta0).max())
+
+
+def test_the_monitors_pose_errors_from_the_logs_are_their_outputs(built):
+    _, _, handles, simulator = built
+    context = simulator.get_context()
+    x = handles.plant.GetPositions(handles.plant.GetMyContextFromRoot(context))
+    monitor = handles.monitors["measured"]
+    port = monitor.GetOutputPort("pose_error").Eval(monitor.GetMyContextFromRoot(context))
+    (row,) = monitor.pose_errors([context.get_time()], x[None, :])
+    assert np.array_equal(row, port), "the same function, the same bits"
+    error = pose_error(handles.X_ref, handles.arm.tool_frame.CalcPoseInWorld(monitor._context))
+    assert row[0] == error.angle_rad and np.array_equal(row[1:5], error.euler_parameters)
+    assert np.array_equal(row[5:], error.position_m)
+    assert row[0] > 1e-4, "rad: the push turns the tool"
+
+
+def test_the_anchors_log_has_every_anchor_of_a_fast_re_anchoring():
+    run = simulate(frontal_push(duration_s=0.1, kernel__period_s=0.003, kernel__anchor="measured"))
+    # Anchors at 0 and every 3 ms before the end (0.099 s is the last): 34, each at its own time.
+    np.testing.assert_allclose(run.anchor_times_s, 0.003 * np.arange(34), rtol=0, atol=1e-12)
+
+
+def test_x_desired_in_cpp_is_the_sources_port_bit_for_bit(built):
+    _, diagram, handles, simulator = built
+    context = simulator.get_mutable_context()
+    source, cpp = handles.source, diagram.GetSubsystemByName("x_desired")
+    source_context = source.GetMyMutableContextFromRoot(context)
+    anchor = source.anchor(source_context)
+    n, t0 = handles.arm.n, context.get_time()
+    for t_stop in (np.inf, 0.05):  # moving, and a segment that stops 0.05 s after its anchor
+        state = anchor.to_vector()
+        state[2 * n + Anchor.T_STOP] = t_stop
+        source_context.SetDiscreteState(0, state)  # the source's first discrete state is its anchor
+        for dt in (0.0, 0.0123, 0.05, 0.2):
+            context.SetTime(anchor.t_s + dt)
+            python = source.GetOutputPort("x_desired").Eval(source_context)
+            assert np.array_equal(cpp.get_output_port().Eval(cpp.GetMyContextFromRoot(context)), python)
+        assert t_stop == np.inf or not python[n:].any(), "stopped: q̇_d = 0"
+    context.SetTime(t0)
+
+
+def test_a_push_scenario_stays_within_its_python_call_budget(built):
+    scenario, diagram, handles, _ = built
+    simulator = make_simulator(scenario, diagram, handles)
+    profile = cProfile.Profile()
+    profile.enable()
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration_s)
+    profile.disable()
+    calls = sum(v[1] for v in pstats.Stats(profile).stats.values()) / scenario.duration_s
+    assert calls <= MAX_CALLS_PER_SIM_S, f"{calls:,.0f} Python calls per simulated second"
+
+
+def test_the_exact_corrections_lever_is_the_same_law(built):
+    # benchmark section 9: eq. (7) solved exactly per sample instead of integrated by RK2 moves
+    # the arm by no more than RK2's own error on z (RK2 at 1 ms against RK5: 2.2e-7 rad in q).
+    from benchmarks import levers
+
+    scenario, _, _, _ = built
+    today = simulate(scenario)
+    with levers.exact_corrections():
+        exact = simulate(scenario)
+    np.testing.assert_allclose(exact.tau_Nm[0], today.tau_Nm[0], rtol=1e-12, atol=1e-12)  # the law at t = 0
+    assert 0 < np.abs(exact.q_rad - today.q_rad).max() < 1e-6
+    assert np.abs(exact.z_rad - today.z_rad).max() < 1e-3 * np.abs(today.z_rad).max()

@@ -1,0 +1,192 @@
+"""The force envelope: the "held" criterion (stop.criterion: held) in real runs — a push beyond the
+static limit stops on saturation at that limit, a source stopping short of a joint limit stops the
+run, the criterion fills only what the scenario leaves at its defaults —, the bisection's steps, a
+tiny envelope run through the script (Dask, 2 workers), and hostile arguments of the script."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from kernel_drake.apps import force_envelope
+from kernel_drake.experiments.envelope import Bisection
+from kernel_drake.kinematics import capacity
+from kernel_drake.kinematics.pose import angle_between, angle_between_one
+from kernel_drake.robot.arm import load_arm
+from kernel_drake.sim.builder import simulate
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.systems.pushes import push_magnitude_N
+from kernel_drake.systems.watchdog import CRITERIA, StopConfig
+
+from helpers import DIAGRAMS, run_script
+
+BASE = DIAGRAMS / "paper_frontal_push.yaml"
+RAMP = ["duration_s=0.8", "pushes[0].start_s=0.1", "pushes[0].rise_s=0.6", "pushes[0].hold_s=0.1",
+        "pushes[0].fall_s=0.0", "stop.criterion=held", "servo.force_feedforward=last_link"]  # fmt: skip
+
+
+def test_a_push_beyond_the_static_limit_stops_on_saturation_at_that_limit():
+    scenario = load_scenario(BASE, overrides=[*RAMP, "kernel.rate_rad_per_s=[0.0]"])
+    arm = load_arm(**scenario.arm.model_arguments())
+    q0 = np.asarray(scenario.arm.q0_rad)
+    static = capacity.static_limit_N(arm, q0, [-1.0, 0.0, 0.0], scenario.pushes[0].point_m)
+    scenario.pushes[0].peak_N = 1.3 * static
+    run = simulate(scenario)
+    stop = run.summary()["stats"]["stopped_early"]
+    assert stop and stop["criterion"] == "saturation", stop
+    force = push_magnitude_N(scenario.pushes[0], stop["at_s"])
+    assert force == pytest.approx(static, rel=0.05), f"stopped at {force:.2f} N, static limit {static:.2f} N"
+    # below the limit the same ramp is held, the tool within the criterion throughout
+    scenario.pushes[0].peak_N = 0.9 * static
+    summary = simulate(scenario).summary()
+    assert summary["stats"]["stopped_early"] is None, summary["stats"]["stopped_early"]
+    assert summary["deviation"]["orientation_rad"]["max"] <= CRITERIA["held"]["max_deviation_rad"]
+
+
+def test_a_source_that_stops_short_of_a_joint_limit_ends_a_held_run():
+    scenario = load_scenario(BASE)
+    arm = load_arm(**scenario.arm.model_arguments())
+    # q7 starts 0.05 rad under its upper limit and moves up at the calibrated rate: 0.02 rad to the margin
+    q0 = [*scenario.arm.q0_rad[:6], float(arm.q_upper_rad[6] - 0.05)]
+    overrides = ["duration_s=0.5", "pushes=[]", "kernel.period_s=0.0", "kernel.limit_margin_rad=0.03",
+                 f"arm.q0_rad={q0}"]  # fmt: skip
+    held = simulate(load_scenario(BASE, overrides=[*overrides, "stop.criterion=held"]))
+    stop = held.summary()["stats"]["stopped_early"]
+    assert stop and stop["criterion"] == "source_hold", stop
+    assert stop["at_s"] == pytest.approx(0.02 / scenario.kernel.rate_rad_per_s[0], abs=0.01)
+    free = simulate(load_scenario(BASE, overrides=overrides)).summary()
+    assert free["stats"]["stopped_early"] is None and "joint position limit" in free["kernel"]["status"]
+
+
+def test_the_named_criterion_fills_only_what_the_scenario_leaves_at_its_defaults():
+    assert StopConfig().resolved() == StopConfig(), "off by default"
+    resolved = StopConfig(criterion="held", max_deviation_rad=0.01).resolved()
+    assert resolved.max_deviation_rad == 0.01
+    assert (resolved.max_deviation_m, resolved.max_saturation_s, resolved.source_holds) == (0.002, 0.01, True)
+
+
+def test_the_scalar_angle_is_the_arrays_angle():
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        a, b = rng.normal(size=(2, 4))
+        a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+        if rng.random() < 0.5:
+            b = a + 1e-4 * rng.normal(size=4)
+            b /= np.linalg.norm(b)
+        assert angle_between_one(a, b) == pytest.approx(float(angle_between(a, b)), abs=1e-12)
+
+
+def test_bisection_brackets_from_the_static_prediction_and_the_failure_force():
+    search = Bisection(static_N=80.0)
+    assert search.next_peak_N() == pytest.approx(100.0)  # 1.25 × static
+    search.trials.append({"peak_N": 100.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 81.0})
+    assert search.next_peak_N() == pytest.approx(0.97 * 81.0)  # just under the ramp's failure force
+    search.trials.append({"peak_N": 0.97 * 81.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    assert search.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 81.0))
+    assert search.held_N == pytest.approx(0.97 * 81.0)
+    assert search.stop_reason().startswith("saturation")
+    assert search.bracket_N() == [pytest.approx(0.97 * 81.0), 100.0]
+    moving = Bisection(static_N=80.0, ramp_bound=False, trials=search.trials[:2])
+    assert moving.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 100.0)), "a moving posture: plain bisection"
+    rising = Bisection(static_N=10.0)
+    rising.trials.append({"peak_N": 12.5, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    assert rising.next_peak_N() == pytest.approx(25.0), "nothing failed yet: the peak doubles"
+    assert rising.stop_reason().startswith("held at every peak")
+
+
+def test_a_moving_methods_search_starts_where_holding_still_ends_and_climbs_toward_the_static_climb():
+    search = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=1.05 * 140.0)
+    assert search.next_peak_N() == pytest.approx(99.0), "first: what holding still holds"
+    search.trials.append({"peak_N": 99.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    assert search.next_peak_N() == pytest.approx(0.5 * (99.0 + 147.0)), "then halfway to the climb's ceiling"
+    search.trials.append({"peak_N": 123.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 104.0})
+    assert search.next_peak_N() == pytest.approx(0.5 * (99.0 + 123.0)), "a failure force is no bound: plain bisection"
+    weaker = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
+    weaker.trials.append({"peak_N": 99.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 90.0})
+    assert weaker.next_peak_N() == pytest.approx(0.97 * 90.0), "worse than holding still: the descent"
+    stronger = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
+    stronger.trials.append({"peak_N": 110.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    assert stronger.next_peak_N() == pytest.approx(0.5 * (110.0 + 220.0)), "held beyond the ceiling: doubles"
+
+
+def test_only_the_moving_method_gets_the_slower_ramp():
+    from kernel_drake.experiments.envelope import METHODS, Settings, trial_overrides
+    from kernel_drake.studies.points import yaml_value
+
+    settings = Settings()
+    assert settings.moving_ramp_s == 3.0 and settings.ramp_s == 0.6
+    case = SimpleNamespace(independent=[6])
+    for method, m in METHODS.items():
+        overrides = trial_overrides(case, method, [-1.0, 0.0, 0.0], 50.0, settings)
+        ramp = 3.0 if m.moves else 0.6
+        duration = f"duration_s={yaml_value(0.1 + ramp + 0.1)}"
+        assert f"pushes[0].rise_s={ramp}" in overrides and duration in overrides, (method, overrides)
+    same = Settings(moving_ramp_s=None)
+    assert all(same.ramp_for(method) == 0.6 for method in METHODS)
+
+
+@pytest.mark.slow
+def test_a_tiny_envelope_run(tmp_path):
+    out = tmp_path / "envelope"
+    args = ["--arm", "7", "--directions", "0", "--methods", "hold_still", "--steps", "3", "--workers", "2"]
+    result = run_script("force_envelope", *args, "--out", out, timeout=300)
+    assert result.returncode == 0, result.stderr
+    rows = json.loads((out / "envelope.json").read_text())["rows"]
+    assert [r["direction_label"] for r in rows] == ["frontal", "below", "left"]
+    for r in rows:
+        assert set(r) >= {"arm", "method", "direction", "static_q0_N", "static_climb_N", "static_best_N", "held_N",
+                          "stop_reason"}  # fmt: skip
+        assert r["static_q0_N"] <= r["static_climb_N"] <= r["static_best_N"], r
+        assert r["held_N"] == pytest.approx(r["static_q0_N"], rel=0.10), r
+        assert r["static_best_N"] >= r["static_q0_N"] and r["stop_reason"].startswith("saturation"), r
+    text = (out / "envelope.md").read_text()
+    assert "| 7 | hold_still | 3 |" in text and "in 100% of 3 directions" in text, text
+    assert "## Static limits per arm" in text and "static climb N (median)" in text, text
+    assert {p.name for p in (out / "figures").glob("*.png")} == {"held_map_7.png", "polar_7.png"}
+    again = run_script("force_envelope", *args, "--out", out, timeout=300)  # every trial is on disk
+    assert again.returncode == 0 and json.loads((out / "envelope.json").read_text())["rows"] == rows
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--directions", "-1"], "--directions"),
+        (["--directions", "many"], "--directions"),
+        (["--directions", "1001"], "--directions"),
+        (["--steps", "0"], "--steps"),
+        (["--methods", "teleport"], "--methods"),
+        (["--methods", ","], "--methods"),
+        (["--ramp", "-1"], "--ramp"),
+        (["--ramp", "nan"], "--ramp"),
+        (["--moving-ramp", "0"], "--moving-ramp"),
+        (["--arm", "9"], "--arm 9"),
+        (["--set", "kernel.anchor=sideways"], "kernel.anchor"),
+        (["--set", "stop.criterion=gripped"], "stop.criterion"),
+        (["--set", "stop.max_saturation_s=-1"], "stop.max_saturation_s"),
+        (["--set", "nonsense"], "--set"),
+    ],
+)
+def test_hostile_arguments_exit_2_with_one_line(tmp_path, capsys, args, words):
+    code = _main(["--quick", "--out", str(tmp_path / "out"), *args])
+    stderr = capsys.readouterr().err
+    assert code == 2, (code, stderr)
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0] and "Traceback" not in stderr, stderr
+    assert not (tmp_path / "out").exists(), "nothing written for bad input"
+
+
+def test_an_output_that_is_not_ours_exits_4(tmp_path, capsys):
+    (tmp_path / "taken").write_text("someone's file")
+    code = _main(["--quick", "--out", str(tmp_path / "taken")])
+    stderr = capsys.readouterr().err
+    assert code == 4 and len(stderr.strip().splitlines()) == 1, stderr
+    assert (tmp_path / "taken").read_text() == "someone's file"
+
+
+def _main(argv) -> int:
+    """The script's main in this process (no cluster starts for these inputs: they fail before)."""
+    try:
+        return force_envelope.main(argv)
+    except SystemExit as exit_:  # argparse's errors
+        return exit_.code
