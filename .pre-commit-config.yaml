@@ -1,15 +1,20 @@
-# pre-commit install  (once per clone); the hooks run the ruff of the test extra (pip install -e '.[test]'),
-# configured in pyproject.toml, as .ci/run does.
+# pre-commit install: the same checks as .ci/run before each commit (the tools of the test extra).
 repos:
   - repo: local
     hooks:
-      - id: ruff-check
-        name: ruff check (lint, import order)
-        entry: ruff check --force-exclude
+      - id: ruff
+        name: ruff check
+        entry: ruff check
         language: system
         types: [python]
       - id: ruff-format
-        name: ruff format
-        entry: ruff format --force-exclude
+        name: ruff format --check
+        entry: ruff format --check
         language: system
+        types: [python]
+      - id: import-linter
+        name: lint-imports (the wings import only downwards)
+        entry: lint-imports
+        language: system
+        pass_filenames: false
         types: [python]
