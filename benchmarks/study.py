@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.experiments.starts import STUDY_EVALUATIONS
 from kernel_drake.studies import runner as study_dask
 from kernel_drake.studies.points import expand, run_point
 from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study
@@ -66,8 +67,10 @@ def bench_study(*, points: int = 40, workers: int = 2, log=print) -> dict:
         with study_dask.cluster_client(workers=workers, dashboard_address="127.0.0.1:0") as client:
             client.gather(client.map(run_point, tasks[:workers], pure=False))  # imports and first builds
             warm_s, warm_walls = min(_timed_study(study, client=client, out_dir=Path(tmp) / f"warm{i}") for i in (0, 1))
-            sensitivity = load_study(STUDIES_DIR / "start_sensitivity.yaml")
-            tiny_s, tiny_walls = _timed_study(sensitivity, client=client, out_dir=Path(tmp) / "tiny")
+            sensitivity = load_study(STUDIES_DIR / "start_sensitivity.yaml", STUDY_EVALUATIONS)
+            tiny_s, tiny_walls = _timed_study(
+                sensitivity, client=client, out_dir=Path(tmp) / "tiny", evaluations=STUDY_EVALUATIONS
+            )
     plain_s = _plain_processes_s(tasks, workers)
     point_s = float(np.median(serial_walls))
     result = {

@@ -31,7 +31,12 @@ MAX_LIST = 1000  # values in one list field (a joint per entry, at most)
 EXCERPT_CHARS = 60
 
 
-class ConfigError(ValueError):
+class InputError(ValueError):
+    """Input that cannot be run (a file, a field, a model, a configuration); the message is one
+    line naming where the mistake is. The command line turns it into exit code 2."""
+
+
+class ConfigError(InputError):
     """A configuration that cannot be used; the message is ``<source>: <field>: <reason>``."""
 
 

@@ -12,8 +12,8 @@ import sys
 
 import numpy as np
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
-from kernel_drake.experiments.starts import add_search_arguments, choose_paper_start
+from kernel_drake.apps.cli import ArgumentParser, add_search_arguments, run_guarded
+from kernel_drake.experiments.starts import choose_paper_start
 
 
 def main(argv=None, prog: str = "choose_start") -> int:

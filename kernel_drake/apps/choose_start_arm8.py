@@ -21,8 +21,8 @@ import sys
 
 import numpy as np
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
-from kernel_drake.experiments.starts import ARM8_INDEPENDENT, add_search_arguments, choose_arm8_start
+from kernel_drake.apps.cli import ArgumentParser, add_search_arguments, run_guarded
+from kernel_drake.experiments.starts import ARM8_INDEPENDENT, choose_arm8_start
 
 
 def main(argv=None, prog: str = "choose_start_arm8") -> int:

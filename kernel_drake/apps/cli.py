@@ -18,14 +18,12 @@ import threading
 from collections.abc import Callable
 
 from kernel_drake.apps.launch import interrupted
-from kernel_drake.config import ConfigError
-from kernel_drake.kinematics.sensibility import SingularConfigurationError
+from kernel_drake.config import InputError
 from kernel_drake.outputs import OutputError
-from kernel_drake.robot.arm import ArmModelError
 
 # Errors that mean "the input cannot be run", each with a message naming file, field and reason
-# (ConfigError covers ScenarioError).
-INPUT_ERRORS = (ConfigError, ArmModelError, SingularConfigurationError)
+# (the library's InputError: ConfigError and ScenarioError, ArmModelError, SingularConfigurationError).
+INPUT_ERRORS = (InputError,)
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3
 EXIT_OUTPUT_FAILED = 4
@@ -113,3 +111,15 @@ def count(low: int, high: int, what: str) -> Callable[[str], int]:
         return value
 
     return parse
+
+
+MAX_SEARCH_SAMPLES = 10_000_000
+
+
+def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str = "candidate postures drawn"):
+    """Add --samples and --seed, the options of the seeded searches over postures (choose-start,
+    choose-start-arm8, start-sensitivity), to `parser`; returns it."""
+    samples_type = count(1, MAX_SEARCH_SAMPLES, "samples")
+    parser.add_argument("--samples", type=samples_type, default=samples, help=f"{samples_help} (default: %(default)s)")
+    parser.add_argument("--seed", type=int, default=seed, help="seed of the random search (default: %(default)s)")
+    return parser

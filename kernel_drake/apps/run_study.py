@@ -23,6 +23,7 @@ import sys
 
 from kernel_drake.apps.cli import ArgumentParser, count, run_guarded
 from kernel_drake.apps.launch import EXIT_INTERRUPTED
+from kernel_drake.experiments.starts import STUDY_EVALUATIONS
 from kernel_drake.outputs import markdown_table
 from kernel_drake.studies.runner import run_study
 from kernel_drake.studies.spec import STATUSES, load_study
@@ -60,9 +61,9 @@ def main(argv=None, prog: str = "run_study") -> int:
         parser.error("--workers: a running cluster (--scheduler) has its own workers")
 
     def body() -> int:
-        study = load_study(args.study)
+        study = load_study(args.study, STUDY_EVALUATIONS)
         try:
-            table = run_study(study, out_dir=args.out, workers=args.workers, scheduler=args.scheduler,
+            table = run_study(study, out_dir=args.out, evaluations=STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
                               fresh=args.fresh, plots=not args.no_plots)  # fmt: skip
         except KeyboardInterrupt:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",

@@ -15,13 +15,13 @@ out/studies/start_sensitivity/), so a rerun, or one with more --samples, compute
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, add_search_arguments, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments
 from kernel_drake.experiments import starts
 
 
 def main(argv=None, prog: str = "start_sensitivity") -> int:
-    parser = starts.add_search_arguments(
+    parser = add_search_arguments(
         ArgumentParser(prog=prog, description=__doc__),
         samples=200,
         seed=5,

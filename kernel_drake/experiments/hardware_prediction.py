@@ -26,7 +26,8 @@ import yaml
 from kernel_drake import outputs as report
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.experiments import paper
-from kernel_drake.studies.spec import loads_study, run_study
+from kernel_drake.studies.runner import run_study
+from kernel_drake.studies.spec import loads_study
 from kernel_drake.studies.store import StudyStore
 from kernel_drake.systems.hardware import profile as hardware_profile
 from kernel_drake.systems.hardware.config import PARTS

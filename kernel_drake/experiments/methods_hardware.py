@@ -17,7 +17,8 @@ import yaml
 
 from kernel_drake.experiments import methods
 from kernel_drake.outputs import markdown_table
-from kernel_drake.studies.spec import loads_study, run_study
+from kernel_drake.studies.runner import run_study
+from kernel_drake.studies.spec import loads_study
 from kernel_drake.studies.store import StudyStore
 
 CHOSEN = (methods.PAPER_METHOD, methods.BEST_METHOD, methods.BASELINE_METHOD)

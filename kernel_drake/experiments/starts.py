@@ -15,7 +15,6 @@ paper's predicted numbers depend on the choice.
 
 from __future__ import annotations
 
-import argparse
 from typing import NamedTuple
 
 import numpy as np
@@ -28,6 +27,7 @@ from kernel_drake.kinematics.sensibility import SingularConfigurationError, kern
 from kernel_drake.outputs import markdown_table
 from kernel_drake.robot.arm import MODELS_DIR, PAPER_START_Q_RAD, load_arm
 from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
+from kernel_drake.studies.evaluations import Evaluation, with_evaluations
 from kernel_drake.studies.runner import run_study
 from kernel_drake.studies.spec import STUDIES_DIR, load_study
 
@@ -35,21 +35,6 @@ ROUND_RAD = 0.05  # a chosen start is rounded to this (and re-checked)
 ARM8_MODEL = MODELS_DIR / "arm8_8dof.urdf"
 ARM8_INDEPENDENT = ("joint3", "joint8")
 ARM8_LINE_S = 3.0  # the single-kernel scenario's straight kernel line, checked at 31 points
-
-
-def _count(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {text}")
-    return value
-
-
-def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str = "candidate postures drawn"):
-    """Add --samples and --seed, the options of the seeded searches over postures
-    (scripts/choose_start.py, choose_start_arm8.py, start_sensitivity.py), to `parser`; returns it."""
-    parser.add_argument("--samples", type=_count, default=samples, help=f"{samples_help} (default: %(default)s)")
-    parser.add_argument("--seed", type=int, default=seed, help="seed of the random search (default: %(default)s)")
-    return parser
 
 
 def round_posture(q, step: float = ROUND_RAD) -> np.ndarray:
@@ -203,6 +188,19 @@ def planned_summary(scenario, *, source: str, logs: bool = False):
     }, None
 
 
+PLANNED_ERRORS = Evaluation(
+    "planned_errors",
+    planned_summary,
+    (
+        "predicted.position_error_mm[0]",
+        "predicted.position_error_mm[1]",
+        "predicted.position_error_mm[2]",
+        "predicted.orientation_error_3_trajectories_rad",
+    ),
+)
+STUDY_EVALUATIONS = with_evaluations(PLANNED_ERRORS)  # what a study file of ours may `evaluate`
+
+
 def start_sensitivity(*, samples: int = 200, seed: int = 5, out_dir=None, workers=None, scheduler=None, client=None,
                       log=print) -> dict:  # fmt: skip
     """The predictions of the first `samples` seeded paper-style starts that can be calibrated,
@@ -210,13 +208,13 @@ def start_sensitivity(*, samples: int = 200, seed: int = 5, out_dir=None, worker
     `client`, or `scheduler`, or a LocalCluster of `workers`; its points kept in `out_dir`,
     default out/studies/start_sensitivity/): their 5th, 50th and 95th percentiles, ours (from
     PAPER_START_Q_RAD) and the paper's, per SENSITIVITY_QUANTITIES."""
-    study = load_study(STUDIES_DIR / "start_sensitivity.yaml")
+    study = load_study(STUDIES_DIR / "start_sensitivity.yaml", STUDY_EVALUATIONS)
     postures = study.axes[0].postures
     postures.seed, postures.count = seed, samples
     metrics = study.metric_paths()
     while True:  # the postures that cannot be calibrated are rows too: draw more until enough are
         table = run_study(study, out_dir=out_dir, client=client, workers=workers, scheduler=scheduler, plots=False,
-                          log=log)  # fmt: skip
+                          log=log, evaluations=STUDY_EVALUATIONS)  # fmt: skip
         ok = table[table["status"] == "ok"]
         if len(ok) >= samples:
             break

@@ -30,11 +30,13 @@ import scipy.linalg
 from pydrake.multibody.tree import JacobianWrtVariable
 from scipy.linalg.lapack import dgesdd, dgesv
 
+from kernel_drake.config import InputError
+
 DEFAULT_RTOL = 1e-6
 HADAMARD_RTOL = 1e-10
 
 
-class SingularConfigurationError(ValueError):
+class SingularConfigurationError(InputError):
     """The kernel of system (3) is not of dimension n − 6 (or the chosen joints cannot drive it)."""
 
 

@@ -42,7 +42,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
-from kernel_drake.config import excerpt
+from kernel_drake.config import InputError, excerpt
 from kernel_drake.robot.model_checks import DRAKE, ModelProblem, check_model, owner_name
 
 MAX_MODEL_BYTES = 20_000_000  # a model file (20 MB)
@@ -52,7 +52,7 @@ MAX_MESH_FILES = 10_000  # mesh files and the files they name, of one model
 MAX_MANIFEST_BYTES = 1_000_000  # a package.xml searched for a package's name
 
 
-class ArmModelError(ValueError):
+class ArmModelError(InputError):
     """The model file cannot be used as a serial revolute arm (message names file and reason)."""
 
 

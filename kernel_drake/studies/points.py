@@ -18,7 +18,6 @@
 """
 
 import hashlib
-import importlib
 import itertools
 import json
 import math
@@ -26,19 +25,19 @@ import os
 import socket
 import time
 import traceback
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 import yaml
 
-from kernel_drake.apps.cli import INPUT_ERRORS
-from kernel_drake.config import ConfigError, read_text
+from kernel_drake.config import ConfigError, InputError, read_text
 from kernel_drake.kinematics.postures import paper_style_postures, regular
 from kernel_drake.robot.arm import load_arm
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.overrides import parse_path
 from kernel_drake.sim.scenario import Scenario, ScenarioError, as_dict, loads_scenario
-from kernel_drake.studies.spec import EVALUATIONS, KEY_CHARS, MAX_POINTS, Axis, Postures, Study, StudyError, study_error
+from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
+from kernel_drake.studies.spec import KEY_CHARS, MAX_POINTS, Axis, Postures, Study, StudyError, study_error
 
 
 def sphere_directions(count: int) -> list[list[float]]:
@@ -127,6 +126,7 @@ class PointTask:
     source: str
     overrides: tuple
     evaluate: str
+    function: Callable[..., tuple[dict, dict | None]]  # the evaluation's (`Evaluation.function`)
     logs: bool = False
 
 
@@ -142,8 +142,10 @@ class Point:
     reason: str = ""
 
 
-def expand(study: Study) -> list[Point]:
-    """The points of the study, each resolved (and so validated) here, in the study's order."""
+def expand(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> list[Point]:
+    """The points of the study, each resolved (and so validated) here, in the study's order;
+    `evaluations` holds the study's `evaluate`."""
+    evaluation = evaluations[study.evaluate]
     base_text = read_text(study.base_path, error=ScenarioError)
     try:  # the arm that postures are drawn for: the base's, as `set` may change it
         base = loads_scenario(base_text, source=study.base_path, overrides=study.set)
@@ -160,7 +162,7 @@ def expand(study: Study) -> list[Point]:
             points.append(Point(combo, overrides, key, None, _one_line(error)))
             continue
         key = point_key(scenario, study.evaluate)
-        task = PointTask(key, base_text, study.base_path, overrides, study.evaluate, study.logs)
+        task = PointTask(key, base_text, study.base_path, overrides, study.evaluate, evaluation.function, study.logs)
         points.append(Point(combo, overrides, key, task))
     return points
 
@@ -192,15 +194,6 @@ def record(key: str, evaluate: str, overrides, status: str, reason: str, summary
             "summary": summary}  # fmt: skip
 
 
-def simulate_summary(scenario: Scenario, *, source: str, logs: bool):
-    """The "simulate" evaluation: the run's summary (`Run.summary()` without its wall time, which
-    `run_point` measures) and, with `logs`, its logged arrays."""
-    run = run_built(scenario, *build_diagram(scenario, source=source))
-    summary = run.summary()
-    summary["stats"] = {k: v for k, v in summary["stats"].items() if k != "simulation_wall_time_s"}
-    return summary, (run.arrays() if logs else None)
-
-
 def run_point(task: PointTask) -> dict:
     """Evaluate one point: {"record": its point file's JSON, "arrays": its logs or None,
     "timing": {"wall_s": wall time here (s), "worker": host:pid}}. Never raises for a bad point."""
@@ -210,11 +203,9 @@ def run_point(task: PointTask) -> dict:
         scenario = loads_scenario(task.base_text, source=task.source, overrides=task.overrides)
         if point_key(scenario, task.evaluate) != task.key:
             raise RuntimeError("this worker resolves the point to another scenario (another kernel_drake version?)")
-        module, function = EVALUATIONS[task.evaluate]
-        evaluate = getattr(importlib.import_module(module), function)
-        summary, arrays = evaluate(scenario, source=task.source, logs=task.logs)
+        summary, arrays = task.function(scenario, source=task.source, logs=task.logs)
         status, reason = status_of(summary)
-    except INPUT_ERRORS as error:
+    except InputError as error:
         status, reason = "invalid", _one_line(error)
     except Exception as error:
         status, reason = "error", last_line(error)

@@ -30,6 +30,7 @@ import signal
 import sys
 import time
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 
 import dask
@@ -39,6 +40,7 @@ from distributed.diagnostics.plugin import WorkerPlugin
 from tqdm import tqdm
 
 from kernel_drake.outputs import OutputDirectory
+from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
 from kernel_drake.studies.plots import write_plots
 from kernel_drake.studies.points import PointTask, expand, last_line, record, run_point
 from kernel_drake.studies.spec import Study, StudyError, load_study
@@ -229,7 +231,8 @@ def _on_cluster(client: Client, study: Study, tasks, keep, *, done: int, stream,
 
 def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str | None = None,
               client: Client | None = None, fresh: bool = False, plots: bool = True, log=print,
-              stream=None, dashboard_address: str | None = LOCAL_DASHBOARD) -> pd.DataFrame:  # fmt: skip
+              stream=None, dashboard_address: str | None = LOCAL_DASHBOARD,
+              evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> pd.DataFrame:  # fmt: skip
     """Run a study (a `Study` or a study file) and return its results table (results.csv's rows).
 
     `out_dir` (default out/studies/<name>/) keeps every point as it finishes; a point on disk is
@@ -239,9 +242,10 @@ def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str
     (KeyboardInterrupt) stops it; the points finished so far are kept and results.csv lists them.
     `log` prints the lines that say what runs where; `stream` takes the progress (default stdout).
     The table's `attrs` hold the counts: points, ran, reused, and the output directory.
+    `evaluations` holds the study's `evaluate` (`kernel_drake.studies.evaluations`).
     """
-    study = study if isinstance(study, Study) else load_study(study)
-    points = expand(study)
+    study = study if isinstance(study, Study) else load_study(study, evaluations)
+    points = expand(study, evaluations)
     if not any(point.task for point in points):
         raise StudyError(f"{study.path}: no point is a valid scenario; the first: {points[0].reason}")
     store = StudyStore(out_dir or Path("out") / "studies" / study.name).check()

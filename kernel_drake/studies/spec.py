@@ -13,7 +13,7 @@ A study file (YAML; unknown keys are errors, as in a scenario)::
         values: [5.0, 10.0, 20.0]         # or range / logrange: {start, stop, num}, directions: {count},
       - field: kernel.anchor              #    postures: {kind: paper_style | regular, count, seed}
         values: [planned, projected]
-    metrics: [measured.orientation_error_rad.max]   # summary paths to tabulate (default: HEADLINE_METRICS)
+    metrics: [measured.orientation_error_rad.max]   # summary paths to tabulate (default: the evaluation's headline metrics)
     evaluate: simulate                    # simulate (Run.summary()) | planned_errors (kinematic predictions)
     logs: false                           # also keep each point's logs (points/<key>.npz)
 
@@ -33,6 +33,7 @@ flow style a field path needs quotes: ``{field: "pushes[0].peak_N", values: [5.0
 import dataclasses
 import re
 import typing
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +41,7 @@ from kernel_drake.config import ConfigError, check_choice, check_number, load_ty
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.sim.overrides import parse_path
 from kernel_drake.sim.scenario import Scenario, ScenarioError, load_scenario
+from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
 
 MODES = ("grid", "zip", "random")
 STATUSES = ("ok", "invalid", "blew_up", "stopped", "error")
@@ -48,27 +50,6 @@ MAX_POINTS = 100_000
 MAX_AXIS_VALUES = 10_000
 KEY_CHARS = 20  # hex digits of the sha256 kept as a point's key
 STUDIES_DIR = DIAGRAMS_DIR / "studies"
-# evaluation -> (module, function(scenario, *, source, logs) -> (summary, arrays or None))
-EVALUATIONS = {
-    "simulate": ("kernel_drake.studies.points", "simulate_summary"),
-    "planned_errors": ("kernel_drake.experiments.starts", "planned_summary"),
-}
-HEADLINE_METRICS = {
-    "simulate": (
-        "measured.orientation_error_rad.max",
-        "theoretical.orientation_error_rad.max",
-        "deviation.orientation_rad.max",
-        "measured.position_error_mm.max_norm",
-        "kernel.anchors",
-        "torque_Nm.saturated",
-    ),
-    "planned_errors": (
-        "predicted.position_error_mm[0]",
-        "predicted.position_error_mm[1]",
-        "predicted.position_error_mm[2]",
-        "predicted.orientation_error_3_trajectories_rad",
-    ),
-}
 
 
 class StudyError(ConfigError):
@@ -140,7 +121,9 @@ class Study:
     base_path: str = ""
 
     def metric_paths(self) -> list[str]:
-        return list(self.metrics) or list(HEADLINE_METRICS[self.evaluate])
+        """The summary paths of the results table (`load_study` fills in the evaluation's headline
+        metrics when the file names none)."""
+        return list(self.metrics)
 
 
 def _field_types(kind) -> dict | None:
@@ -207,14 +190,14 @@ def _validate_axis(axis: Axis, where: str, source: str) -> None:
         check_choice(source, f"{where}.postures.kind", axis.postures.kind, POSTURE_KINDS, error=StudyError)
 
 
-def validate(study: Study, source: str) -> None:
+def validate(study: Study, source: str, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> None:
     """Every field of the study file, and the base scenario (the values of `set` and the axes are
     checked point by point: `set: [pushes[0].direction=vector]` needs the axis of the vector)."""
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}", study.name):
         raise study_error(source, "name", f"{study.name[:60]!r}: 1-100 letters, digits, '_', '.', '-' (a folder name)")
-    check_choice(source, "evaluate", study.evaluate, tuple(EVALUATIONS), error=StudyError)
+    check_choice(source, "evaluate", study.evaluate, tuple(evaluations), error=StudyError)
     check_choice(source, "mode", study.mode, MODES, error=StudyError)
-    if study.logs and study.evaluate != "simulate":
+    if study.logs and not evaluations[study.evaluate].has_logs:
         raise study_error(source, "logs", f"only a simulation has logs (evaluate: {study.evaluate})")
     if study.mode == "random" and not 1 <= study.samples <= MAX_POINTS:
         raise study_error(source, "samples", f"random mode draws 1 to {MAX_POINTS:,} samples, got {study.samples}")
@@ -265,8 +248,9 @@ def _base_path(base: str, directory, source: str) -> Path:
     return path.resolve()
 
 
-def loads_study(text: str, *, source: str, directory) -> Study:
-    """Parse and validate study YAML `text` (`source` names it in errors; `base` is relative to `directory`)."""
+def loads_study(text: str, *, source: str, directory, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> Study:
+    """Parse and validate study YAML `text` (`source` names it in errors; `base` is relative to
+    `directory`; `evaluate` one of `evaluations`)."""
     tree = parse_yaml(text, source=source, error=StudyError)
     if not isinstance(tree, dict):
         raise study_error(source, "<root>", "expected a mapping of study fields (name, base, axes, ...)")
@@ -281,19 +265,13 @@ def loads_study(text: str, *, source: str, directory) -> Study:
     study.axes = [_load_axis(node, f"axes[{i}]", source) for i, node in enumerate(axes)]
     study.path = source
     study.base_path = str(_base_path(study.base, directory, source))
-    validate(study, source)
+    validate(study, source, evaluations)
+    study.metrics = study.metrics or list(evaluations[study.evaluate].headline_metrics)
     return study
 
 
-def load_study(path) -> Study:
+def load_study(path, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> Study:
     """Read and validate a study file (a path, or a shipped study's name); raises StudyError."""
     path = study_file(path)
-    return loads_study(read_text(path, error=StudyError), source=str(path), directory=Path(path).parent)
-
-
-def run_study(study, **options):
-    """Run a study (a `Study`, or a study file's path) on Dask; returns its results table, a pandas
-    DataFrame (`kernel_drake.studies.runner.run_study` says more)."""
-    from kernel_drake.studies.runner import run_study as run  # study_dask builds on this module
-
-    return run(study, **options)
+    text = read_text(path, error=StudyError)
+    return loads_study(text, source=str(path), directory=Path(path).parent, evaluations=evaluations)

@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 
 from kernel_drake.config import ConfigError
+from kernel_drake.experiments.starts import STUDY_EVALUATIONS
 from kernel_drake.studies.points import expand, run_point, sphere_directions, status_of
 from kernel_drake.studies.runner import cluster_client, run_study
 from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study
@@ -164,17 +165,16 @@ def test_status_of_a_stopped_run_says_its_criterion():
     )
 
 
-def test_an_exception_inside_a_point_is_an_error_row_with_its_last_line(tmp_path, monkeypatch):
-    from kernel_drake.studies import points as study_points
-    from kernel_drake.studies import spec as study
+def _fails(scenario, *, source, logs):
+    raise ZeroDivisionError("the evaluation divided by zero")
 
-    def fails(scenario, *, source, logs):
-        raise ZeroDivisionError("the evaluation divided by zero")
 
-    monkeypatch.setattr(study_points, "EVALUATIONS", {**study.EVALUATIONS, "simulate": ("tests_fake", "fails")})
-    monkeypatch.setitem(sys.modules, "tests_fake", type(sys)("tests_fake"))
-    sys.modules["tests_fake"].fails = fails
-    (point,) = expand(make_study(tmp_path, "e", "  - field: pushes[0].peak_N\n    values: [10.0]\n"))
+def test_an_exception_inside_a_point_is_an_error_row_with_its_last_line(tmp_path):
+    from kernel_drake.studies.evaluations import SIMULATE, Evaluation, with_evaluations
+
+    failing = with_evaluations(Evaluation("simulate", _fails, SIMULATE.headline_metrics))
+    study = make_study(tmp_path, "e", "  - field: pushes[0].peak_N\n    values: [10.0]\n")
+    (point,) = expand(study, failing)
     result = run_point(point.task)
     assert result["record"]["status"] == "error"
     assert result["record"]["reason"] == "ZeroDivisionError: the evaluation divided by zero"
@@ -256,7 +256,7 @@ def test_start_sensitivity_through_the_study_gives_the_serial_numbers(client, tm
             rows.append(row)
     for key, q in (("p5", 5), ("median", 50), ("p95", 95)):
         np.testing.assert_array_equal(result[key], np.percentile(np.array(rows), q, axis=0), err_msg=key)
-    assert load_study(STUDIES_DIR / "start_sensitivity.yaml").axes[0].postures.count == 200
+    assert load_study(STUDIES_DIR / "start_sensitivity.yaml", STUDY_EVALUATIONS).axes[0].postures.count == 200
 
 
 @pytest.fixture
@@ -394,9 +394,9 @@ def test_the_command_refuses_a_bad_study_with_one_line(tmp_path):
 
 def test_the_shipped_studies_load_and_resolve(tmp_path):
     for path in sorted(STUDIES_DIR.glob("*.yaml")):
-        study = load_study(path)
+        study = load_study(path, STUDY_EVALUATIONS)
         assert study.name == path.stem
         if study.axes[0].postures is None:
-            points = expand(study)
+            points = expand(study, STUDY_EVALUATIONS)
             assert points and all(p.task is not None for p in points), path.name
             assert len({p.key for p in points}) == len(points)
