@@ -38,7 +38,7 @@ from kernel_drake.robot import arm as arm_module
 from kernel_drake.sim import builder as diagram
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems import pushes, servo
-from kernel_drake.systems.servo_terms import ServoModelTerms
+from kernel_drake.systems.servo import ServoModelTerms
 
 PUSH_SCENARIOS = ("paper_frontal_push", "paper_push_below", "paper_push_left")
 APPROXIMATIONS = ("sap", "tamsi")

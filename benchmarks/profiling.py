@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+import kernel_drake
 from kernel_drake.sim.builder import build_diagram, make_simulator
 from kernel_drake.sim.results import logged_pose_errors
 from kernel_drake.sim.scenario import Scenario
@@ -28,13 +29,13 @@ from kernel_drake.systems.force_sensor import ForceSensorModel
 from kernel_drake.systems.kernel_source import KernelTrajectorySource
 from kernel_drake.systems.monitor import OrientationErrorMonitor
 from kernel_drake.systems.pushes import PushSource
-from kernel_drake.systems.servo_terms import ServoModelTerms_
+from kernel_drake.systems.servo import ServoModelTerms_
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+SYSTEMS_DIR = Path(kernel_drake.__file__).resolve().parent / "systems"
 # Module of each of our Python systems (cProfile groups its functions by file).
 SYSTEM_MODULES = {
     "kernel_source": "kernel_source.py",
-    "servo": "servo_terms.py",
+    "servo": "servo.py",
     "force_sensor": "force_sensor.py",
     "pushes": "pushes.py",
     "monitor": "monitor.py",
@@ -159,7 +160,7 @@ def per_call_us(fn, args_list, warmup=20) -> dict:
 # --------------------------------------------------------------------------------------------
 def _system_of(filename: str):
     path = Path(filename)
-    if path.parent != PACKAGE_DIR:
+    if path.resolve().parent != SYSTEMS_DIR:
         return None
     return next((system for system, module in SYSTEM_MODULES.items() if path.name == module), None)
 

@@ -23,8 +23,7 @@ from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz.drill_plots import plot_breakthrough, plot_deviation, plot_drift, plot_forces
-from kernel_drake.viz.drill_recording import write_drill_recording
+from kernel_drake.viz.drilling import plot_breakthrough, plot_deviation, plot_drift, plot_forces, write_drill_recording
 
 DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
 # The drift runs: (label, kernel rates replacing the scenario's; None: the scenario's own).

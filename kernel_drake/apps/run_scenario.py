@@ -20,7 +20,7 @@ from kernel_drake.data import scenario_file
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, write_npz
 from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz import run_figures
+from kernel_drake.viz import plots
 from kernel_drake.viz.recording import quiet_meshcat, write_recording
 
 
@@ -38,7 +38,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
             dot = diagram.GetGraphvizString(max_depth=1)
             write_file(staging / "diagram.dot", lambda p: p.write_text(dot))
         if plots_:
-            run_figures.figure_set(result, staging / "figures")
+            plots.figure_set(result, staging / "figures")
         if record:
             write_recording(staging / "recording.html", result, scenario, quiet_meshcat())
     return summary

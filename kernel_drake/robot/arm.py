@@ -367,12 +367,15 @@ def add_arm(
     package_paths: Mapping | None = None,
     default_effort_limit_Nm: float | None = None,
     sensor_between=(),
+    plant_config: MultibodyPlantConfig | None = None,
 ) -> Arm:
     """Add the arm, with a SceneGraph, to `builder`; the plant is named "arm.plant".
 
-    Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant.
+    Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant. `plant_config`, if
+    given, is Drake's whole plant configuration instead (time step, contact approximation, ...).
     """
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=time_step_s), builder)
+    config = MultibodyPlantConfig(time_step=time_step_s) if plant_config is None else plant_config
+    plant, scene_graph = AddMultibodyPlant(config, builder)
     plant.set_name("arm.plant")
     scene_graph.set_name("scene_graph")
     options = dict(tool_frame=tool_frame, base_frame=base_frame, default_effort_limit_Nm=default_effort_limit_Nm,

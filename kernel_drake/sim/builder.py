@@ -12,34 +12,59 @@ the servo is a diagram of C++ systems around its model's Jacobian (`kernel_drake
 
 `build_diagram(scenario)` returns the diagram and `Handles` to its named systems and loggers;
 `simulate(scenario)` runs it and returns a `kernel_drake.sim.results.Run` of the logged signals.
+
+`add_trajectory_source` adds the trajectory source a scenario asks for: the paper's kernel source (`kernel_drake.systems.kernel_source`), the pseudo-inverse baseline
+(`kernel_drake.systems.baselines`), the drill's feed (`kernel_drake.systems.feed_source`) or the force-aware
+kernel law (`kernel_drake.systems.force_aware_source`, with the sensor's wrench as an input; with a
+drilling section `kernel_drake.systems.feed_source.ForceAwareFeedSource`).
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
-from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer, MultibodyPlantConfig
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
+from kernel_drake.kinematics.force_aware import ForceAwareKernelLaw
+from kernel_drake.kinematics.kernel_law import LinearKernelLaw
+from kernel_drake.kinematics.sensibility import SingularConfigurationError
 from kernel_drake.robot.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.sim.hardware import HardwareParts, add_hardware, add_sensor_imperfections
 from kernel_drake.sim.results import KINDS, Run
 from kernel_drake.sim.scenario import Scenario, ScenarioError
-from kernel_drake.sim.trajectory_sources import add_trajectory_source, connect_force_aware
+from kernel_drake.systems.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.systems.drilling import DrillingResistance
-from kernel_drake.systems.feed_source import FeedProfile
+from kernel_drake.systems.feed_source import FeedProfile, make_feed_source
+from kernel_drake.systems.force_aware_source import ForceAwareTrajectorySource
 from kernel_drake.systems.force_sensor import ForceSensorModel
-from kernel_drake.systems.kernel_source import AnchoredTrajectorySource
+from kernel_drake.systems.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.systems.monitor import OrientationErrorMonitor
 from kernel_drake.systems.pushes import PushSource
 from kernel_drake.systems.servo import ServoGains, ServoWithCorrections
 from kernel_drake.systems.watchdog import Watchdog
 from kernel_drake.viz.recording import add_visualization
+
+
+@dataclass(frozen=True)
+class Parts:
+    """What `build_diagram` builds the diagram's systems with, replaceable by a caller that measures
+    another arrangement: the servo's class (constructed as `ServoWithCorrections` is), the push
+    source's factory `(arm, push_configs) -> system`, and Drake's plant configuration (None: the
+    continuous plant, time step 0)."""
+
+    servo: Callable = ServoWithCorrections
+    push_source: Callable = PushSource
+    plant_config: MultibodyPlantConfig | None = None
+
+
+DEFAULT_PARTS = Parts()
 
 
 @dataclass(kw_only=True)
@@ -64,11 +89,12 @@ class Handles:
         return self.arm.plant
 
 
-def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str) -> Arm:
-    """The arm's plant (continuous) and SceneGraph; a model error names the `arm.model` field."""
+def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str, parts: Parts) -> Arm:
+    """The arm's plant (continuous unless `parts` says otherwise) and SceneGraph; a model error
+    names the `arm.model` field."""
     a = scenario.arm
     try:
-        return add_arm(builder=builder, **a.model_arguments())
+        return add_arm(builder=builder, plant_config=parts.plant_config, **a.model_arguments())
     except ArmModelError as error:
         raise ScenarioError(f"{source}: arm.model: {error}") from None
 
@@ -81,6 +107,7 @@ def _add_servo(
     q0,
     source_system: AnchoredTrajectorySource,
     model: Arm,
+    parts: Parts,
 ) -> tuple[ServoWithCorrections, ServoGains]:
     """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
     `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`)."""
@@ -88,7 +115,7 @@ def _add_servo(
     gains = ServoGains.from_config(model, q0, v)
     servo = builder.AddNamedSystem(
         "servo",
-        ServoWithCorrections(
+        parts.servo(
             model,
             gains,
             period_s=v.period_s,
@@ -125,11 +152,13 @@ def _add_sensor(
     return sensor, sensor.GetOutputPort("wrench_sensor")
 
 
-def _add_pushes(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> tuple[PushSource | None, OutputPort]:
+def _add_pushes(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, parts: Parts
+) -> tuple[PushSource | None, OutputPort]:
     """The pushes on the last link (named "pushes") and the total push force in W (zeros without)."""
     if not scenario.pushes:  # nothing to apply: no Python call at every derivative evaluation
         return None, builder.AddNamedSystem("no_push", ConstantVectorSource(np.zeros(3))).get_output_port()
-    push = builder.AddNamedSystem("pushes", PushSource(arm, scenario.pushes))
+    push = builder.AddNamedSystem("pushes", parts.push_source(arm, scenario.pushes))
     return push, push.GetOutputPort("force_W")
 
 
@@ -224,15 +253,16 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
     return loggers
 
 
-def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>"):
+def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>", parts: Parts = DEFAULT_PARTS):
     """Build the diagram of `scenario`; returns (diagram, Handles).
 
-    Validates the scenario first (as the scripts do) and raises ScenarioError (one line: source,
-    field, reason), also for what only the model can check.
+    Validates the scenario first (as the commands do) and raises ScenarioError (one line: source,
+    field, reason), also for what only the model can check. `parts` replaces systems the diagram
+    is built with (a benchmark's arrangement); the default is the design's.
     """
     scenario.validate(source)
     builder = DiagramBuilder()
-    arm = _add_arm(builder=builder, scenario=scenario, source=source)
+    arm = _add_arm(builder=builder, scenario=scenario, source=source, parts=parts)
     q0 = scenario.arm.start(arm, source)
     independent = scenario.kernel.independent_indices(arm, source)
     X_ref = arm.tool_pose(q0)
@@ -244,7 +274,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source,
                                  x_measured=hardware.x_measured)  # fmt: skip
     wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
-    push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm)
+    push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm, parts=parts)
     drilling = _add_drilling(
         builder=builder, scenario=scenario, arm=arm, X_ref=X_ref, log_period_s=scenario.log_period_s
     )
@@ -252,7 +282,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>
     # After every system that draws in Diagram.SetRandomContext (the noise sources, the hardware's):
     # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
-                              model=hardware.model)  # fmt: skip
+                              model=hardware.model, parts=parts)  # fmt: skip
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware, x_desired=x_desired)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
@@ -327,6 +357,54 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
 
 
-def simulate(scenario: Scenario, *, meshcat=None, source: str = "<scenario>"):
-    """Build and run `scenario` for its duration; returns a `Run` of the logged signals."""
-    return run_built(scenario, *build_diagram(scenario, meshcat, source=source))
+def simulate(scenario: Scenario, *, meshcat=None, source: str = "<scenario>", parts: Parts = DEFAULT_PARTS):
+    """Build and run `scenario` for its duration; returns a `Run` of the logged signals (`parts`:
+    as `build_diagram`)."""
+    return run_built(scenario, *build_diagram(scenario, meshcat, source=source, parts=parts))
+
+
+def add_trajectory_source(
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str
+) -> AnchoredTrajectorySource:
+    """The scenario's trajectory source, named "kernel_source": the kernel source of the paper (with
+    the force-aware law, `kernel.law: force_aware`, whose `wrench_sensor` input `connect_force_aware`
+    connects), the pseudo-inverse baseline, or with a drilling section the feed source of either."""
+    k = scenario.kernel
+    hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
+    if k.law == "force_aware":
+        if arm.sensor_joint is None:
+            raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
+                                f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
+        law, kind = (
+            ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold),
+            ForceAwareTrajectorySource,
+        )
+    else:
+        law, kind = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold), KernelTrajectorySource
+    try:
+        if scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.systems.feed_source)
+            system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
+        elif k.method == "pseudoinverse":
+            system = PseudoInverseNullSpaceSource(
+                law,
+                q0=q0,
+                X_ref=X_ref,
+                period_s=scenario.servo.period_s,
+                task_gain_per_s=k.task_gain_per_s,
+                feedback=k.feedback,
+            )
+        else:
+            system = kind(
+                law, q0=q0, X_ref=X_ref, period_s=k.period_s, anchor=k.anchor,
+                manifold_iterations=k.manifold_iterations, integration=k.integration,
+                pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
+            )  # fmt: skip
+    except SingularConfigurationError as error:
+        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
+    return builder.AddNamedSystem("kernel_source", system)
+
+
+def connect_force_aware(*, builder: DiagramBuilder, source_system, wrench: OutputPort) -> None:
+    """The sensor's wrench to the force-aware source (no such input for the linear law)."""
+    if source_system.HasInputPort("wrench_sensor"):  # ForceAwareTrajectorySource, ForceAwareFeedSource
+        builder.Connect(wrench, source_system.GetInputPort("wrench_sensor"))

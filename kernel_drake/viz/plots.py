@@ -34,8 +34,11 @@ signal and its reference (the solid is drawn wide and pale, so both show where t
   dashed, the applied push expressed in S (`run.applied_wrench_S`: what an ideal sensor would read
   in static equilibrium), only if the run was pushed. S turns with the wrist, so a push fixed in
   the world changes its components in S along a kernel trajectory (Figs. 10, 12, 15).
-* `figure_set(run, out_dir, *, title=None)` (`kernel_drake.viz.run_figures`): the four figures of the
-  paper's Figs. 7-10 for any run, as PNG files (what `kernel-drake run FILE --plots` writes).
+* `figure_set(run, out_dir, *, title=None)`: the figure set of the paper's Figs. 7-10 for any run,
+  as PNG files (what `kernel-drake run FILE --plots` writes): its joints with q − q_d, its
+  orientation error (measured, theoretical) and their deviation, its tool position per axis, its
+  sensor reading with the applied push in the sensor frame. Titled with the run's name, without
+  the paper's footnote; a run without a push gets no push curve.
 * `methods_orientation`, `online_stability`, `singular_push` (`kernel_drake.viz.method_plots`): the
   figures of the experiments beyond the paper.
 """
@@ -51,6 +54,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from kernel_drake.outputs import write_file
+from kernel_drake.viz import plots
 
 TAB10 = matplotlib.colormaps["tab10"].colors
 AXES = ("x", "y", "z")
@@ -363,3 +367,37 @@ def sensor_figure(run, *, title, note=""):
         handles.append(Line2D([], [], color="0.3", ls="--", lw=1.1, label="applied push, expressed in S"))
     legend(fig, handles + anchor_handle(run))
     return fig
+
+
+FILES = ("joints.png", "orientation.png", "tool_position.png", "sensor_wrench.png")
+
+
+def figures(run, *, title: str | None = None) -> dict:
+    """{file name: matplotlib Figure} of the set for `run`; `title` names the run (default run.name)."""
+    name = title or run.name
+    push = plots.push_text(run)
+    pushed = f" (push {push})" if push else " (no push)"
+    curves = [
+        plots.Curve("measured", run, "measured", "C0", "-"),
+        plots.Curve("theoretical (q_d through the model)", run, "theoretical", "C1", "--"),
+    ]
+    return dict(
+        zip(
+            FILES,
+            (
+                plots.joints_figure(run, title=f"{name} — joints: measured and desired{pushed}"),
+                plots.orientation_figure(
+                    curves, title=f"{name} — tool orientation error, measured and theoretical{pushed}", deviation_of=run
+                ),
+                plots.tool_position_figure(run, title=f"{name} — tool position, measured and theoretical{pushed}"),
+                plots.sensor_figure(run, title=f"{name} — force/torque sensor reading{pushed}"),
+            ),
+        )
+    )
+
+
+def figure_set(run, out_dir, *, title: str | None = None) -> list[Path]:
+    """The set for `run` as PNG files in `out_dir` (created if absent): joints.png,
+    orientation.png, tool_position.png, sensor_wrench.png; returns their paths."""
+    out = Path(out_dir)
+    return [plots.save(fig, out / file) for file, fig in figures(run, title=title).items()]

@@ -260,7 +260,7 @@ def test_continuous_and_sampled_servo_agree(arm):
 
 def test_continuous_servo_computes_its_law_once_for_both_outputs(monkeypatch):
     from kernel_drake.sim.builder import build_diagram
-    from kernel_drake.systems.servo_terms import ServoModelTerms_
+    from kernel_drake.systems.servo import ServoModelTerms_
 
     calls = []
     terms = ServoModelTerms_[float]._calc_tau_model

@@ -13,7 +13,7 @@ from matplotlib.text import Text
 from kernel_drake.experiments import paper, paper_figures
 from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz import method_plots, plots, run_figures
+from kernel_drake.viz import method_plots, plots
 
 DURATION_S = 1.0
 
@@ -161,7 +161,7 @@ def test_figures_without_a_push_have_no_push_parts(paper_figs, unpushed):
         fig = next(f for name, f in paper_figs.items() if name.startswith(file))
         assert not [t for t in texts(fig) if "push" in t], file
     assert any("push (10 N, 0.1-0.8 s)" in t for t in texts(paper_figs["fig08_orientation_frontal.png"]))
-    figs = run_figures.figures(unpushed)
+    figs = plots.figures(unpushed)
     for fig in figs.values():
         assert not [a for a in fig.findobj() if a.get_gid() in ("applied", "push")]
         assert [t for t in texts(fig) if "push" in t] == [fig.get_suptitle()], "only the title's '(no push)'"
@@ -171,11 +171,11 @@ def test_figures_without_a_push_have_no_push_parts(paper_figs, unpushed):
 def test_the_figure_set_of_any_run(tmp_path, runs, unpushed):
     pushed = runs["paper_push_left"]
     for run, title in ((pushed, None), (unpushed, "my run")):
-        paths = run_figures.figure_set(run, tmp_path / (title or run.name), title=title)
-        assert [p.name for p in paths] == list(run_figures.FILES)
+        paths = plots.figure_set(run, tmp_path / (title or run.name), title=title)
+        assert [p.name for p in paths] == list(plots.FILES)
         for path in paths:
             assert_png(path)
-    figs = run_figures.figures(pushed)
+    figs = plots.figures(pushed)
     for fig in figs.values():
         assert fig.get_suptitle().startswith("paper_push_left — ") and "Fig." not in fig.get_suptitle()
         assert not [t for t in texts(fig) if t.startswith("Simulated:")], "no paper footnote"
@@ -190,7 +190,7 @@ def test_the_figure_set_of_any_run(tmp_path, runs, unpushed):
 
 
 def test_legends_do_not_cover_data(paper_figs, runs, unpushed):
-    for fig in [*paper_figs.values(), *run_figures.figures(unpushed).values()]:
+    for fig in [*paper_figs.values(), *plots.figures(unpushed).values()]:
         assert_legends_off_the_data(fig)
 
 
@@ -223,7 +223,7 @@ def test_the_methods_plot_gives_every_method_its_own_style_and_names_overlaps(tm
 
 
 def test_plots_documents_every_figure_function():
-    modules = {"figure_set": run_figures, "methods_orientation": method_plots, "online_stability": method_plots,
+    modules = {"figure_set": plots, "methods_orientation": method_plots, "online_stability": method_plots,
                "singular_push": method_plots}  # fmt: skip
     names = ("joints_figure", "orientation_figure", "position_error_figure", "tool_position_figure", "sensor_figure",
              "figure_set", "methods_orientation", "online_stability", "singular_push", "save")  # fmt: skip
