@@ -10,11 +10,14 @@
 * `check_number`, `check_list`: field checks shared by the config dataclasses' `validate`.
 
 Every error is a `ConfigError` (or the subclass a caller passes) whose message is one line,
-``<source>: <field>: <reason>``, quoting at most a short excerpt of any value.
+``<source>: <field>: <reason>``, quoting at most a short excerpt of any value. The checks raise it
+with the field and the reason only; the file (`source`) is attached once, where the file is
+loaded or its configuration is used (`attached(source)`), not passed through every check.
 """
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import math
 import sys
@@ -37,7 +40,15 @@ class InputError(ValueError):
 
 
 class ConfigError(InputError):
-    """A configuration that cannot be used; the message is ``<source>: <field>: <reason>``."""
+    """A configuration that cannot be used; the message is ``<source>: <field>: <reason>``, where
+    `source` (the file) is attached by `attached` unless given here."""
+
+    def __init__(self, message: str, *, source: str | None = None):
+        super().__init__(message)
+        self.message, self.source = message, source
+
+    def __str__(self) -> str:
+        return f"{self.source}: {self.message}" if self.source else self.message
 
 
 class ScenarioError(ConfigError):
@@ -50,28 +61,41 @@ def excerpt(value) -> str:
     return text if len(text) <= EXCERPT_CHARS else text[: EXCERPT_CHARS - 5] + " …" + text[-3:]
 
 
-def field_error(source: str, name: str, reason: str, error: type[ConfigError] = ConfigError) -> ConfigError:
-    return error(f"{source}: {name or '<root>'}: {reason}")
+def field_error(name: str, reason: str, error: type[ConfigError] = ConfigError) -> ConfigError:
+    """An `error` saying `<field>: <reason>` (the file is attached by `attached`)."""
+    return error(f"{name or '<root>'}: {reason}")
+
+
+@contextlib.contextmanager
+def attached(source):
+    """Inside: a `ConfigError` that names no file gets `source` (a file's path, or a name such as
+    ``<scenario>`` or ``--set``) as its file."""
+    try:
+        yield
+    except ConfigError as error:
+        if error.source is None:
+            error.source = str(source)
+        raise
 
 
 def read_text(path, *, error: type[ConfigError] = ConfigError, max_bytes: int = MAX_FILE_BYTES) -> str:
     """The text of the regular file at `path` (at most `max_bytes`)."""
     path = Path(path)
     if not path.exists():
-        raise error(f"{path}: file not found")
+        raise error("file not found", source=str(path))
     if not path.is_file():
-        raise error(f"{path}: not a regular file")
+        raise error("not a regular file", source=str(path))
     size = path.stat().st_size
     if size > max_bytes:
-        raise error(f"{path}: {size:,} bytes, more than the {max_bytes:,} a configuration file may have")
+        raise error(f"{size:,} bytes, more than the {max_bytes:,} a configuration file may have", source=str(path))
     try:
         with open(path, "rb") as f:
             data = f.read(max_bytes + 1)
         if len(data) > max_bytes:  # a file that grew, or a special file reporting size 0
-            raise error(f"{path}: more than the {max_bytes:,} bytes a configuration file may have")
+            raise error(f"more than the {max_bytes:,} bytes a configuration file may have", source=str(path))
         return data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as failure:
-        raise error(f"{path}: cannot read: {' '.join(str(failure).split())[:200]}") from None
+        raise error(f"cannot read: {' '.join(str(failure).split())[:200]}", source=str(path)) from None
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -99,10 +123,10 @@ def _check_size(node, source: str, error) -> None:
         value, depth = stack.pop()
         count += 1
         if count > MAX_NODES:
-            raise error(f"{source}: more than {MAX_NODES:,} values (aliases counted at each use)")
+            raise error(f"more than {MAX_NODES:,} values (aliases counted at each use)", source=source)
         if isinstance(value, (dict, list)):
             if depth >= MAX_DEPTH:
-                raise error(f"{source}: nested deeper than {MAX_DEPTH} levels")
+                raise error(f"nested deeper than {MAX_DEPTH} levels", source=source)
             items = value.values() if isinstance(value, dict) else value
             stack.extend((child, depth + 1) for child in items)
 
@@ -110,21 +134,21 @@ def _check_size(node, source: str, error) -> None:
 def parse_yaml(text: str, *, source: str, error: type[ConfigError] = ConfigError):
     """The YAML tree of `text` (None for an empty document), bounded as the module docstring says."""
     if len(text) > MAX_FILE_BYTES:
-        raise error(f"{source}: {len(text):,} characters, more than the {MAX_FILE_BYTES:,} allowed")
+        raise error(f"{len(text):,} characters, more than the {MAX_FILE_BYTES:,} allowed", source=source)
     try:
         tree = yaml.load(text, Loader=_StrictLoader)
     except yaml.YAMLError as failure:
         mark = getattr(failure, "problem_mark", None)
         where = f"line {mark.line + 1}: " if mark is not None else ""
         problem = getattr(failure, "problem", None) or str(failure)
-        raise error(f"{source}: {where}not valid YAML ({' '.join(str(problem).split())[:200]})") from None
+        raise error(f"{where}not valid YAML ({' '.join(str(problem).split())[:200]})", source=source) from None
     except RecursionError:
-        raise error(f"{source}: nested deeper than {MAX_DEPTH} levels") from None
+        raise error(f"nested deeper than {MAX_DEPTH} levels", source=source) from None
     except ValueError as failure:  # e.g. an integer of more digits than Python converts
         reason = " ".join(str(failure).split())
         if "Exceeds the limit" in reason:
             reason = f"a number has more than {sys.get_int_max_str_digits()} digits"
-        raise error(f"{source}: not valid YAML ({reason[:200]})") from None
+        raise error(f"not valid YAML ({reason[:200]})", source=source) from None
     _check_size(tree, source, error)
     return tree
 
@@ -167,22 +191,22 @@ def field_names(schema) -> list[str]:
     return list(fields) if fields is not None else [f.name for f in schema.__fields__]
 
 
-def _unknown(source, where, names, schema, error) -> ConfigError:
+def _unknown(where, names, schema, error) -> ConfigError:
     name = names[0]
     close = difflib.get_close_matches(name, field_names(schema), n=1, cutoff=0.6)
     close = close or [f for f in field_names(schema) if f.lower() == name.lower()]
     hint = f" (did you mean {close[0]!r}?)" if close else f"; fields: {', '.join(field_names(schema))}"
-    return field_error(source, f"{where}.{name}" if where else name, f"unknown field{hint}", error)
+    return field_error(f"{where}.{name}" if where else name, f"unknown field{hint}", error)
 
 
-def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError] = ConfigError, defaults=None):
-    """`schema` loaded from the mapping `node` (a field path `where` in `source`) by Drake's
+def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigError, defaults=None):
+    """`schema` loaded from the mapping `node` (at the field path `where`) by Drake's
     `yaml_load_typed`, over `defaults` (default: `schema()`); errors as one line naming the field."""
     if not isinstance(node, dict):
-        raise field_error(source, where, f"expected a mapping, got {excerpt(node)}", error)
+        raise field_error(where, f"expected a mapping, got {excerpt(node)}", error)
     for key in node:
         if not isinstance(key, str):
-            raise field_error(source, where, f"a key must be a field name, got {excerpt(key)}", error)
+            raise field_error(where, f"a key must be a field name, got {excerpt(key)}", error)
     try:
         return yaml_load_typed(
             schema=schema, data=yaml.safe_dump(node), defaults=schema() if defaults is None else defaults
@@ -191,11 +215,11 @@ def load_typed(schema, node, *, where: str, source: str, error: type[ConfigError
         message = " ".join(str(failure).split())
         names = _unknown_fields(message)
         if names:
-            raise _unknown(source, where, names, schema, error) from None
+            raise _unknown(where, names, schema, error) from None
         leaf = _drake_field(message) or _failing_key(schema, node)
         value = node.get(leaf, node) if leaf is not None else node
         name = f"{where}.{leaf}" if where and leaf else (leaf or where)
-        raise field_error(source, name, _reason(failure, value), error) from None
+        raise field_error(name, _reason(failure, value), error) from None
 
 
 def _failing_key(schema, node) -> str | None:
@@ -209,52 +233,56 @@ def _failing_key(schema, node) -> str | None:
     return None
 
 
-def check_number(source, name, value, *, positive=False, non_negative=False, error=ConfigError) -> None:
+def check_number(name, value, *, positive=False, non_negative=False, error=ConfigError) -> None:
     """A finite number within ±MAX_MAGNITUDE (and > 0 or ≥ 0 if asked)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise field_error(source, name, f"expected a number, got {excerpt(value)}", error)
+        raise field_error(name, f"expected a number, got {excerpt(value)}", error)
     if not math.isfinite(value):
-        raise field_error(source, name, f"must be finite, got {value!r}", error)
+        raise field_error(name, f"must be finite, got {value!r}", error)
     if abs(value) > MAX_MAGNITUDE:
-        raise field_error(source, name, f"{value:g} is beyond ±{MAX_MAGNITUDE:g}", error)
+        raise field_error(name, f"{value:g} is beyond ±{MAX_MAGNITUDE:g}", error)
     if positive and value <= 0:
-        raise field_error(source, name, f"must be positive, got {value!r}", error)
+        raise field_error(name, f"must be positive, got {value!r}", error)
     if non_negative and value < 0:
-        raise field_error(source, name, f"must not be negative, got {value!r}", error)
+        raise field_error(name, f"must not be negative, got {value!r}", error)
 
 
-def check_list(source, name, values, *, length=None, allow_empty=False, error=ConfigError) -> None:
+def check_list(name, values, *, length=None, allow_empty=False, error=ConfigError) -> None:
     """A list of numbers (of `length`, or empty if allowed), each as `check_number` wants."""
     if allow_empty and len(values) == 0:
         return
     if len(values) > MAX_LIST:
-        raise field_error(source, name, f"{len(values):,} values, more than {MAX_LIST}", error)
+        raise field_error(name, f"{len(values):,} values, more than {MAX_LIST}", error)
     if length is not None and len(values) != length:
-        raise field_error(source, name, f"expected {length} values, got {len(values)}", error)
+        raise field_error(name, f"expected {length} values, got {len(values)}", error)
     for i, v in enumerate(values):
-        check_number(source, f"{name}[{i}]", v, error=error)
+        check_number(f"{name}[{i}]", v, error=error)
 
 
-def check_choice(source, name, value, choices, error=ConfigError) -> None:
+def check_choice(name, value, choices, error=ConfigError) -> None:
     """`value` is one of `choices`; otherwise say which ones, and the closest."""
     if value not in choices:
         close = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1, cutoff=0.6)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise field_error(source, name, f"unknown {excerpt(value)}{hint}; one of {', '.join(map(str, choices))}", error)
+        raise field_error(name, f"unknown {excerpt(value)}{hint}; one of {', '.join(map(str, choices))}", error)
 
 
 # The checks the scenario's config dataclasses use (each in the module of the system it configures).
-def scenario_error(source: str, name: str, reason: str) -> ScenarioError:
-    return field_error(source, name, reason, ScenarioError)
+def scenario_error(name: str, reason: str) -> ScenarioError:
+    """A `ScenarioError` saying `<field>: <reason>`."""
+    return field_error(name, reason, ScenarioError)
 
 
-def scenario_number(source, name, value, **kwargs) -> None:
-    check_number(source, name, value, error=ScenarioError, **kwargs)
+def scenario_number(name, value, **kwargs) -> None:
+    """`check_number` for a scenario field."""
+    check_number(name, value, error=ScenarioError, **kwargs)
 
 
-def scenario_numbers(source, name, values, **kwargs) -> None:
-    check_list(source, name, values, error=ScenarioError, **kwargs)
+def scenario_numbers(name, values, **kwargs) -> None:
+    """`check_list` for a scenario field."""
+    check_list(name, values, error=ScenarioError, **kwargs)
 
 
-def scenario_choice(source, name, value, choices) -> None:
-    check_choice(source, name, value, choices, error=ScenarioError)
+def scenario_choice(name, value, choices) -> None:
+    """`check_choice` for a scenario field."""
+    check_choice(name, value, choices, error=ScenarioError)

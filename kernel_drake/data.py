@@ -39,8 +39,8 @@ def scenario_file(name_or_path, *, directory=None) -> Path:
             pass
     tried = ", ".join(str(place.absolute()) for place in places)
     if len(places) == 1:
-        raise ScenarioError(f"{name_or_path}: file not found (tried {tried})")
+        raise ScenarioError(f"file not found (tried {tried})", source=str(name_or_path))
     names = shipped_scenarios()  # the closest few: the whole list outgrows one line
     closest = difflib.get_close_matches(places[1].stem, names, n=4, cutoff=0.0)
-    raise ScenarioError(f"{name_or_path}: file not found (tried {tried}; closest of the {len(names)} shipped: "
-                        f"{', '.join(closest)})")  # fmt: skip
+    raise ScenarioError(f"file not found (tried {tried}; closest of the {len(names)} shipped: "
+                        f"{', '.join(closest)})", source=str(name_or_path))  # fmt: skip

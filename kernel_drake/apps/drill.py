@@ -43,7 +43,7 @@ def _simulate_all(paths, overrides) -> list[dict]:
         scenario = load_scenario(path, overrides=overrides)
         method, hardware = method_and_hardware(scenario)
         start = time.perf_counter()
-        run = simulate(scenario, source=str(path))
+        run = simulate(scenario)
         wall = time.perf_counter() - start
         profile = drill_profile(run, scenario)
         metrics = drill_metrics(profile, scenario)

@@ -35,7 +35,7 @@ def run(*, scenarios, out: Path, overrides=()) -> int:
     for path in scenarios:
         for method in compare.METHODS:
             scenario = compare.load_method(path, method, overrides)
-            diagram, handles = build_diagram(scenario, source=str(path))
+            diagram, handles = build_diagram(scenario)
             result = run_built(scenario, diagram, handles)
             results[(scenario.name, method)] = compare.evaluate(scenario, result, handles.arm)
             series.setdefault(scenario.name, {})[method] = compare.run_series(scenario, result, handles.arm)

@@ -101,7 +101,7 @@ def record_best(rows, settings, extra, path) -> dict:
     best = max(mine, key=lambda r: r.bisection.held_N / max(r.case.static.at_q0_N[r.index], 1e-9))
     overrides = envelope.trial_overrides(best.case, RECORDED, best.vector, best.bisection.held_N, settings, extra)
     scenario = loads_scenario(best.case.text, source=best.case.path, overrides=overrides)
-    run_ = run_built(scenario, *build_diagram(scenario, source=best.case.path))
+    run_ = run_built(scenario, *build_diagram(scenario))
     write_recording(path, run_, scenario, quiet_meshcat())
     static = float(best.case.static.at_q0_N[best.index])
     return {"file": f"figures/{path.name}", "arm": best.case.name, "direction_label": best.label,

@@ -18,7 +18,7 @@ def run(*, scenario_path, out_path) -> dict:
     """Simulate the scenario and write its recording; returns the run's summary."""
     scenario_path = scenario_file(scenario_path)
     scenario = load_scenario(scenario_path)
-    result = run_built(scenario, *build_diagram(scenario, source=str(scenario_path)))
+    result = run_built(scenario, *build_diagram(scenario))
     path = write_recording(out_path, result, scenario, quiet_meshcat())
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, {result.t_s[-1]:.2f} s recorded)")
     return result.summary()

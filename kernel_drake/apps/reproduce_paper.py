@@ -27,7 +27,7 @@ def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple
         if duration_s is not None:
             scenario.duration_s = duration_s
         t0 = time.perf_counter()
-        result = run_built(scenario, *build_diagram(scenario, source=str(path)))
+        result = run_built(scenario, *build_diagram(scenario))
         runs[name], summaries[name], scenarios[name] = result, result.summary(), scenario
         summaries[name]["scenario_file"] = str(path.relative_to(paper.DIAGRAMS_DIR.parent))
         summaries[name]["scenario_settings"] = as_dict(scenario)

@@ -28,7 +28,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
     """Simulate the scenario once; write its outputs together into `out_dir`; returns the summary."""
     path = scenario_file(scenario_path)
     scenario = load_scenario(path, overrides=overrides)
-    diagram, handles = build_diagram(scenario, source=str(path))
+    diagram, handles = build_diagram(scenario)
     result = run_built(scenario, diagram, handles)
     summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}
     with OutputDirectory(out_dir) as staging:

@@ -31,7 +31,7 @@ def report(args, prog: str = "singular_push") -> int:
     """Simulate the scenario, plot it, write its summary and say what happened."""
     path = scenario_file(args.scenario)
     scenario = load_scenario(path)
-    diagram, handles = build_diagram(scenario, source=str(path))
+    diagram, handles = build_diagram(scenario)
     result = run_built(scenario, diagram, handles)
     summary = result.summary()
     k = summary["kernel"]

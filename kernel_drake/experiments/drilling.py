@@ -39,8 +39,8 @@ JUMP_WINDOW_S = 0.5
 
 
 def method_and_hardware(scenario) -> tuple[str, str]:
-    """(method, hardware) of a drilling scenario: the hardware profile (issue 17's
-    `hardware.profile`, "ideal" without one) and the name without "drill_" and "_<hardware>"."""
+    """(method, hardware) of a drilling scenario: the hardware profile
+    (`hardware.profile`, "ideal" without one) and the name without "drill_" and "_<hardware>"."""
     hardware = getattr(getattr(scenario, "hardware", None), "profile", HARDWARE_DEFAULT) or HARDWARE_DEFAULT
     method = scenario.name.removeprefix("drill_").removesuffix(f"_{hardware}")
     return method, hardware
@@ -122,8 +122,8 @@ def feed_drift(scenario, periods_s, *, rate_rad_per_s=None) -> list[dict]:
     theoretical orientation error (rad) and position error (m) against the moving reference over
     the scenario's duration; `rate_rad_per_s` replaces the kernel rates (e.g. [0.0]: the feed alone)."""
     arm = load_arm(**scenario.arm.model_arguments())
-    q0 = scenario.arm.start(arm, scenario.name)
-    independent = scenario.kernel.independent_indices(arm, scenario.name)
+    q0 = scenario.arm.start(arm)
+    independent = scenario.kernel.independent_indices(arm)
     k = scenario.kernel
     law = LinearKernelLaw(arm, independent, k.rate_rad_per_s if rate_rad_per_s is None else rate_rad_per_s,
                           min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)  # fmt: skip

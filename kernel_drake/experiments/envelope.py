@@ -43,7 +43,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernel_drake.config import read_text
+from kernel_drake.config import attached, read_text
 from kernel_drake.kinematics import capacity
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import build_diagram
@@ -148,12 +148,13 @@ class ArmCase:
         path = str(path)
         scenario = load_scenario(path)
         arm = load_arm(**scenario.arm.model_arguments())
-        q0, independent = scenario.arm.start(arm, path), scenario.kernel.independent_indices(arm, path)
+        with attached(path):
+            q0, independent = scenario.arm.start(arm), scenario.kernel.independent_indices(arm)
         point = list(scenario.pushes[0].point_m) if scenario.pushes else [0.1, 0.0, 0.0]
         case = ArmCase(name, path, read_text(path, error=ScenarioError), arm, q0, independent, point)
         if len(independent) > 2:
-            raise ScenarioError(f"{path}: kernel.independent_joints: the envelope samples kernel dimensions "
-                                f"1 and 2, not {len(independent)}")  # fmt: skip
+            raise ScenarioError(f"kernel.independent_joints: the envelope samples kernel dimensions "
+                                f"1 and 2, not {len(independent)}", source=str(path))  # fmt: skip
         case.motion = capacity.self_motion_postures(arm, q0, independent)
         case.static = capacity.best_postures(arm, case.motion, np.asarray(vectors, float), point)
         return case
@@ -284,7 +285,7 @@ def check_trials(rows: list[Search], settings: Settings, extra=()) -> None:
             continue
         seen.add((r.case.name, r.method))
         overrides = trial_overrides(r.case, r.method, r.vector, r.bisection.next_peak_N(), settings, extra)
-        build_diagram(_task(r.case, overrides)[0], source=r.case.path)
+        build_diagram(_task(r.case, overrides)[0])
 
 
 def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> int:

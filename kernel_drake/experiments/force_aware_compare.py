@@ -1,7 +1,7 @@
 """Holding still, the linear law and the force-aware law under one push (`scripts/force_aware_push.py`).
 
 Each method is the same scenario (a `kernel.law: force_aware` file, `diagrams/force_aware_push*.yaml`)
-with the kernel section overridden; each run is judged by the **held** criterion of issue 16: the
+with the kernel section overridden; each run is judged by the **held** criterion (`kernel_drake.systems.watchdog`): the
 measured tool pose within `HELD_DEVIATION_RAD` and `HELD_DEVIATION_M` of the reference pose, no
 torque saturation longer than `HELD_SATURATION_S` (contiguous log samples), no early stop. Per
 run: the start posture's static limit along the push, the largest push held (the push magnitude

@@ -147,7 +147,7 @@ def run_row(method: str, push: str, duration_s: float, cost_us: float):
     """(row of the table, the run) of `method` under `push`."""
     scenario = scenario_for(method, push, duration_s)
     start = time.perf_counter()
-    result = run_built(scenario, *build_diagram(scenario, source=f"compare_methods:{method}"))
+    result = run_built(scenario, *build_diagram(scenario))
     s = result.summary()
     q7 = result.q_rad[:, -1]
     row = {

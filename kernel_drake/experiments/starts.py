@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernel_drake.config import ConfigError
+from kernel_drake.config import ConfigError, attached
 from kernel_drake.experiments.calibration import KINEMATIC_RATE_BRACKET_RAD_PER_S, kinematic_rate, planned_errors
 from kernel_drake.experiments.paper import PAPER_NUMBERS
 from kernel_drake.kinematics.postures import paper_style_postures
@@ -172,17 +172,18 @@ def predicted(arm, q0) -> np.ndarray | None:
     return np.array([*p1, a3])
 
 
-def planned_summary(scenario, *, source: str, logs: bool = False):
+def planned_summary(scenario, *, logs: bool = False):
     """The `planned_errors` evaluation of a study point (`kernel_drake.studies.spec`): `predicted` from the
     scenario's arm and start, as ({"predicted": {"position_error_mm": [x, y, z] of one trajectory,
     "orientation_error_3_trajectories_rad": ...}}, None). Raises ConfigError (the point is invalid)
     when the start cannot be calibrated or meets a singularity."""
     arm = load_arm(**scenario.arm.model_arguments())
-    row = predicted(arm, scenario.arm.start(arm, source))
-    if row is None:
-        low, high = KINEMATIC_RATE_BRACKET_RAD_PER_S
-        raise ConfigError(f"{source}: arm.q0_rad: no q7 rate in [{low:g}, {high:g}] rad/s calibrates this start "
-                          "(or its kernel trajectory meets a singular configuration)")  # fmt: skip
+    with attached(scenario.source):
+        row = predicted(arm, scenario.arm.start(arm))
+        if row is None:
+            low, high = KINEMATIC_RATE_BRACKET_RAD_PER_S
+            raise ConfigError(f"arm.q0_rad: no q7 rate in [{low:g}, {high:g}] rad/s calibrates this start "
+                              "(or its kernel trajectory meets a singular configuration)")  # fmt: skip
     return {
         "predicted": {"position_error_mm": row[:3].tolist(), "orientation_error_3_trajectories_rad": float(row[3])}
     }, None

@@ -69,16 +69,16 @@ class ForceAwareConfig:
     # a: each segment's ω within a·period of the previous one's (rad/s²; 0: no limit)
     max_rate_change_rad_per_s2: float = 0.5
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         for name in ("gain_rad2_per_s", "transition", "softmin_sharpness", "step_rad"):
-            scenario_number(source, f"kernel.force_aware.{name}", getattr(self, name), positive=True)
-        scenario_number(source, "kernel.force_aware.max_rate_change_rad_per_s2", self.max_rate_change_rad_per_s2,
+            scenario_number(f"kernel.force_aware.{name}", getattr(self, name), positive=True)
+        scenario_number("kernel.force_aware.max_rate_change_rad_per_s2", self.max_rate_change_rad_per_s2,
                         non_negative=True)  # fmt: skip
-        scenario_number(source, "kernel.force_aware.comfortable_margin", self.comfortable_margin)
+        scenario_number("kernel.force_aware.comfortable_margin", self.comfortable_margin)
         if not 0 < self.comfortable_margin <= 1:
-            raise scenario_error(source, "kernel.force_aware.comfortable_margin", "must be in (0, 1]")
+            raise scenario_error("kernel.force_aware.comfortable_margin", "must be in (0, 1]")
         if self.step_rad > 0.1:
-            raise scenario_error(source, "kernel.force_aware.step_rad", "must be at most 0.1 rad")
+            raise scenario_error("kernel.force_aware.step_rad", "must be at most 0.1 rad")
 
 
 def tool_wrench_W(arm, q_measured, wrench_S) -> np.ndarray:

@@ -72,13 +72,13 @@ class ArmConfig:
     q0_rad: list[float] = field(default_factory=lambda: list(PAPER_START_Q_RAD))
     sensor_between: list[str] = field(default_factory=list)  # [PARENT, CHILD] links: an ft_sensor weld; [] = none
 
-    def validate(self, source: str) -> None:
-        scenario_numbers(source, "arm.q0_rad", self.q0_rad)
+    def validate(self) -> None:
+        scenario_numbers("arm.q0_rad", self.q0_rad)
         if not self.tool_frame:
-            raise scenario_error(source, "arm.tool_frame", "must not be empty")
+            raise scenario_error("arm.tool_frame", "must not be empty")
         links = self.sensor_between
         if links and (len(links) != 2 or not all(links) or links[0] == links[1]):
-            raise scenario_error(source, "arm.sensor_between", f"expected [] or two different link names, got {links}")
+            raise scenario_error("arm.sensor_between", f"expected [] or two different link names, got {links}")
 
     def model_arguments(self) -> dict:
         """The keyword arguments of `add_arm` / `load_arm` for this model."""
@@ -87,26 +87,24 @@ class ArmConfig:
         return {"model_path": model, "tool_frame": self.tool_frame, "base_frame": base,
                 "sensor_between": list(self.sensor_between)}  # fmt: skip
 
-    def start(self, arm, source: str) -> np.ndarray:
+    def start(self, arm) -> np.ndarray:
         """q0 checked against the model: its size, the joint limits, a non-singular start."""
         q0 = np.asarray(self.q0_rad, float)
         if q0.size != arm.n:
             raise scenario_error(
-                source, "arm.q0_rad", f"expected {arm.n} joint angles for {arm.model_path.name}, got {q0.size}"
+                "arm.q0_rad", f"expected {arm.n} joint angles for {arm.model_path.name}, got {q0.size}"
             )
         lo, hi = arm.q_lower_rad, arm.q_upper_rad
         outside = np.flatnonzero((q0 < lo) | (q0 > hi))
         if outside.size:
             j = outside[0]
             raise scenario_error(
-                source,
                 f"arm.q0_rad[{j}]",
                 f"{q0[j]:.4g} rad is outside the limits [{lo[j]:.4g}, {hi[j]:.4g}] of {arm.joint_names[j]}",
             )
         s = sensibility(arm, q0)
         if s.is_singular:
             raise scenario_error(
-                source,
                 "arm.q0_rad",
                 f"singular start configuration (kernel dimension {s.dim_sf0}, "
                 f"smallest singular value of the Jacobian {s.sigma_min:.2e})",

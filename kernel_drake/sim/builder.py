@@ -32,6 +32,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
+from kernel_drake.config import attached
 from kernel_drake.kinematics.force_aware import ForceAwareKernelLaw
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
 from kernel_drake.kinematics.sensibility import SingularConfigurationError
@@ -89,14 +90,14 @@ class Handles:
         return self.arm.plant
 
 
-def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, source: str, parts: Parts) -> Arm:
+def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, parts: Parts) -> Arm:
     """The arm's plant (continuous unless `parts` says otherwise) and SceneGraph; a model error
     names the `arm.model` field."""
     a = scenario.arm
     try:
         return add_arm(builder=builder, plant_config=parts.plant_config, **a.model_arguments())
     except ArmModelError as error:
-        raise ScenarioError(f"{source}: arm.model: {error}") from None
+        raise ScenarioError(f"arm.model: {error}") from None
 
 
 def _add_servo(
@@ -129,7 +130,7 @@ def _add_servo(
 
 
 def _add_sensor(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source: str, x_measured: OutputPort
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, x_measured: OutputPort
 ) -> tuple[ForceSensorModel | None, OutputPort]:
     """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one; its
     tare reads the joints from `x_measured` (the plant's state, or the encoders')."""
@@ -137,7 +138,7 @@ def _add_sensor(
     if arm.sensor_joint is None:
         if scenario.servo.force_feedforward != "none":
             raise ScenarioError(
-                f"{source}: servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
+                f"servo.force_feedforward: {arm.model_path.name} has no 'ft_sensor' weld "
                 "(insert one with arm.sensor_between: [PARENT_LINK, CHILD_LINK], or set servo.force_feedforward: none)"
             )
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
@@ -253,26 +254,32 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
     return loggers
 
 
-def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>", parts: Parts = DEFAULT_PARTS):
+def build_diagram(scenario: Scenario, meshcat=None, *, parts: Parts = DEFAULT_PARTS):
     """Build the diagram of `scenario`; returns (diagram, Handles).
 
-    Validates the scenario first (as the commands do) and raises ScenarioError (one line: source,
-    field, reason), also for what only the model can check. `parts` replaces systems the diagram
-    is built with (a benchmark's arrangement); the default is the design's.
+    Validates the scenario first (as the commands do) and raises ScenarioError (one line: the
+    scenario's `source`, the field, the reason), also for what only the model can check. `parts`
+    replaces systems the diagram is built with (a benchmark's arrangement); the default is the
+    design's.
     """
-    scenario.validate(source)
+    scenario.validate()
+    with attached(scenario.source):
+        return _build(scenario, meshcat, parts)
+
+
+def _build(scenario: Scenario, meshcat, parts: Parts):
+    """`build_diagram` past the validation."""
     builder = DiagramBuilder()
-    arm = _add_arm(builder=builder, scenario=scenario, source=source, parts=parts)
-    q0 = scenario.arm.start(arm, source)
-    independent = scenario.kernel.independent_indices(arm, source)
+    arm = _add_arm(builder=builder, scenario=scenario, parts=parts)
+    q0 = scenario.arm.start(arm)
+    independent = scenario.kernel.independent_indices(arm)
     X_ref = arm.tool_pose(q0)
     kernel = add_trajectory_source(
-        builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref, source=source
+        builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref
     )
     x_desired = _add_x_desired(builder=builder, source_system=kernel)
-    hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0, source=source)
-    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, source=source,
-                                 x_measured=hardware.x_measured)  # fmt: skip
+    hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0)
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, x_measured=hardware.x_measured)
     wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm, parts=parts)
     drilling = _add_drilling(
@@ -357,14 +364,14 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
 
 
-def simulate(scenario: Scenario, *, meshcat=None, source: str = "<scenario>", parts: Parts = DEFAULT_PARTS):
+def simulate(scenario: Scenario, *, meshcat=None, parts: Parts = DEFAULT_PARTS):
     """Build and run `scenario` for its duration; returns a `Run` of the logged signals (`parts`:
     as `build_diagram`)."""
-    return run_built(scenario, *build_diagram(scenario, meshcat, source=source, parts=parts))
+    return run_built(scenario, *build_diagram(scenario, meshcat, parts=parts))
 
 
 def add_trajectory_source(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref, source: str
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, q0, independent, X_ref
 ) -> AnchoredTrajectorySource:
     """The scenario's trajectory source, named "kernel_source": the kernel source of the paper (with
     the force-aware law, `kernel.law: force_aware`, whose `wrench_sensor` input `connect_force_aware`
@@ -373,7 +380,7 @@ def add_trajectory_source(
     hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
     if k.law == "force_aware":
         if arm.sensor_joint is None:
-            raise ScenarioError(f"{source}: kernel.law: force_aware reads the force sensor, and "
+            raise ScenarioError(f"kernel.law: force_aware reads the force sensor, and "
                                 f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
         law, kind = (
             ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold),
@@ -400,7 +407,7 @@ def add_trajectory_source(
                 pose_feedback_gain_per_s=k.pose_feedback_gain_per_s,
             )  # fmt: skip
     except SingularConfigurationError as error:
-        raise ScenarioError(f"{source}: arm.q0_rad: {error}") from None
+        raise ScenarioError(f"arm.q0_rad: {error}") from None
     return builder.AddNamedSystem("kernel_source", system)
 
 

@@ -66,7 +66,7 @@ def _model_only(config: ModelErrorConfig) -> ModelErrorConfig:
                             inertia_error_bound=config.inertia_error_bound, mass_error=dict(config.mass_error))  # fmt: skip
 
 
-def _add_friction(builder, scenario, arm: Arm, q0, config, source: str):
+def _add_friction(builder, scenario, arm: Arm, q0, config):
     f, h = config.friction, scenario.simulator.max_step_size
     n = arm.n
     coulomb = np.asarray(f.coulomb_Nm or np.zeros(n), float)
@@ -77,7 +77,7 @@ def _add_friction(builder, scenario, arm: Arm, q0, config, source: str):
     eps = f.smoothing_velocity_rad_per_s or smoothing_for(breakaway, M, h)
     ratio = stiffness_ratio(breakaway, np.ones(n) * eps, viscous, M, h)
     if ratio > MAX_STEP_FRACTION:
-        raise scenario_error(source, "hardware.friction.smoothing_velocity_rad_per_s", f"the friction's slope "
+        raise scenario_error("hardware.friction.smoothing_velocity_rad_per_s", f"the friction's slope "
                              f"is too stiff for the integrator step (h·λ_max(M⁻¹D) = {ratio:.3g} > "
                              f"{MAX_STEP_FRACTION:g}): a larger ε, or 0 to choose it")  # fmt: skip
     friction = builder.AddNamedSystem("hardware.friction", compiled(JointFriction(
@@ -88,22 +88,22 @@ def _add_friction(builder, scenario, arm: Arm, q0, config, source: str):
     return friction
 
 
-def _check(scenario, arm: Arm, config: HardwareConfig, source: str) -> None:
-    check_joint_lists(config, arm.n, source)
+def _check(scenario, arm: Arm, config: HardwareConfig) -> None:
+    check_joint_lists(config, arm.n)
     unknown = unknown_links(arm, config.model_error)
     if unknown:
-        raise scenario_error(source, f"hardware.model_error.mass_error.{unknown[0]}", f"no moving link of that name "
+        raise scenario_error(f"hardware.model_error.mass_error.{unknown[0]}", f"no moving link of that name "
                              f"in {arm.model_path.name}")  # fmt: skip
     sampled = [p for p in ("sensor", "actuators", "encoders") if not getattr(config, p).is_ideal()]
     if sampled and scenario.servo.period_s <= 0:
-        raise scenario_error(source, f"hardware.{sampled[0]}", "needs a sampled servo (servo.period_s > 0)")
+        raise scenario_error(f"hardware.{sampled[0]}", "needs a sampled servo (servo.period_s > 0)")
 
 
-def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str) -> HardwareParts:
+def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0) -> HardwareParts:
     """The encoders, friction and drives of `scenario.hardware` (profile expanded), and the
     servo's model; raises ScenarioError for what only the model can check."""
     config = explicit(scenario.hardware, arm)
-    _check(scenario, arm, config, source)
+    _check(scenario, arm, config)
     plant, T = arm.plant, scenario.servo.period_s
     parts = HardwareParts(config=config, model=arm, x_measured=plant.get_state_output_port(),
                           actuation=plant.get_actuation_input_port())  # fmt: skip
@@ -111,13 +111,13 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0, source: str
         try:
             parts.model, parts.model_errors = model_arm(scenario.arm, _model_only(config.model_error), config.seed)
         except RuntimeError as error:  # Drake refusing an inertia: cannot happen within the bounds
-            raise ScenarioError(f"{source}: hardware.model_error: {str(error).splitlines()[0]}") from None
+            raise ScenarioError(f"hardware.model_error: {str(error).splitlines()[0]}") from None
     if not config.encoders.is_ideal():
         encoders = add_encoders(builder=builder, state=plant.get_state_output_port(),
                                 counts_per_revolution=config.encoders.counts_per_revolution, period_s=T)  # fmt: skip
         parts.x_measured, parts.systems["encoders"] = encoders.get_output_port(), encoders
     if not config.friction.is_ideal():
-        parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config, source)
+        parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config)
     a = config.actuators
     if not a.is_ideal():
         # The servo's torque at the start, at rest: its model's weight (N·m).

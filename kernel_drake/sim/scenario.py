@@ -15,6 +15,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from kernel_drake.config import (
     ScenarioError,
+    attached,
     load_typed,
     parse_yaml,
     read_text,
@@ -71,26 +72,25 @@ def _default_simulator() -> SimulatorConfig:
     return SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=0.001, use_error_control=False)
 
 
-def _validate_simulator(sim: SimulatorConfig, duration_s: float, source: str) -> None:
+def _validate_simulator(sim: SimulatorConfig, duration_s: float) -> None:
     """Drake's SimulatorConfig, as far as a run here can use it."""
-    scenario_number(source, "simulator.max_step_size", sim.max_step_size, positive=True)
+    scenario_number("simulator.max_step_size", sim.max_step_size, positive=True)
     if sim.max_step_size < 1e-6:
-        raise scenario_error(source, "simulator.max_step_size", f"{sim.max_step_size:g} s is below 1e-6 s")
+        raise scenario_error("simulator.max_step_size", f"{sim.max_step_size:g} s is below 1e-6 s")
     if duration_s / sim.max_step_size > MAX_STEPS:  # every step is at most max_step_size long
-        raise scenario_error(source, "simulator.max_step_size", f"duration_s / max_step_size = "
+        raise scenario_error("simulator.max_step_size", f"duration_s / max_step_size = "
                              f"{duration_s / sim.max_step_size:.3g} steps, more than {MAX_STEPS:,}")  # fmt: skip
-    scenario_number(source, "simulator.accuracy", sim.accuracy, positive=True)
+    scenario_number("simulator.accuracy", sim.accuracy, positive=True)
     if not 1e-12 <= sim.accuracy <= 1.0:
-        raise scenario_error(source, "simulator.accuracy", f"must be in [1e-12, 1], got {sim.accuracy:g}")
-    scenario_number(source, "simulator.start_time", sim.start_time)
+        raise scenario_error("simulator.accuracy", f"must be in [1e-12, 1], got {sim.accuracy:g}")
+    scenario_number("simulator.start_time", sim.start_time)
     if sim.start_time != 0.0:
-        raise scenario_error(source, "simulator.start_time", "runs start at 0 s")
-    scenario_number(source, "simulator.target_realtime_rate", sim.target_realtime_rate, non_negative=True)
+        raise scenario_error("simulator.start_time", "runs start at 0 s")
+    scenario_number("simulator.target_realtime_rate", sim.target_realtime_rate, non_negative=True)
     if sim.target_realtime_rate and not 0.1 <= sim.target_realtime_rate <= 1000:
-        raise scenario_error(source, "simulator.target_realtime_rate", "0 (as fast as possible) or 0.1 to 1000")
+        raise scenario_error("simulator.target_realtime_rate", "0 (as fast as possible) or 0.1 to 1000")
     if sim.integration_scheme not in INTEGRATORS:
         raise scenario_error(
-            source,
             "simulator.integration_scheme",
             f"{sim.integration_scheme!r} is not supported here; one of {', '.join(INTEGRATORS)}",
         )
@@ -98,7 +98,10 @@ def _validate_simulator(sim: SimulatorConfig, duration_s: float, source: str) ->
 
 @dataclass
 class Scenario:
-    """One simulation run."""
+    """One simulation run. `source` (not a field) names where it came from in errors: the file
+    `load_scenario` read, or ``<scenario>``."""
+
+    source = "<scenario>"
 
     name: str = ""
     description: str = ""
@@ -119,30 +122,35 @@ class Scenario:
     log_period_s: float = 0.005
     random_seed: int = 0
 
-    def validate(self, source: str = "<scenario>") -> None:
-        """Every field that does not need the arm model (that is checked when building)."""
-        scenario_number(source, "duration_s", self.duration_s, positive=True)
+    def validate(self) -> None:
+        """Every field that does not need the arm model (that is checked when building); an error
+        names the scenario's `source`."""
+        with attached(self.source):
+            self._validate_fields()
+
+    def _validate_fields(self) -> None:
+        scenario_number("duration_s", self.duration_s, positive=True)
         if not 0 <= self.random_seed < 2**32:
-            raise scenario_error(source, "random_seed", f"must be in [0, 2^32), got {self.random_seed}")
-        scenario_number(source, "log_period_s", self.log_period_s, positive=True)
+            raise scenario_error("random_seed", f"must be in [0, 2^32), got {self.random_seed}")
+        scenario_number("log_period_s", self.log_period_s, positive=True)
         if self.log_period_s > self.duration_s:
-            raise scenario_error(source, "log_period_s", "longer than duration_s")
+            raise scenario_error("log_period_s", "longer than duration_s")
         for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop, self.hardware):
-            section.validate(source)
+            section.validate()
         if len(self.pushes) > MAX_PUSHES:
-            raise scenario_error(source, "pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
+            raise scenario_error("pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
         for i, push in enumerate(self.pushes):
-            push.validate(source, f"pushes[{i}]")
-        self._validate_samples(source)
-        validate_drilling(self, source)
-        self._validate_across_sections(source)
-        _validate_simulator(self.simulator, self.duration_s, source)
+            push.validate(f"pushes[{i}]")
+        self._validate_samples()
+        validate_drilling(self)
+        self._validate_across_sections()
+        _validate_simulator(self.simulator, self.duration_s)
         rate = self.simulator.target_realtime_rate
         if rate and self.duration_s / rate > self.stop.max_wall_time_s:
-            raise scenario_error(source, "simulator.target_realtime_rate", f"duration_s / target_realtime_rate = "
+            raise scenario_error("simulator.target_realtime_rate", f"duration_s / target_realtime_rate = "
                                  f"{self.duration_s / rate:.3g} s of wall time, beyond stop.max_wall_time_s")  # fmt: skip
 
-    def _validate_samples(self, source: str) -> None:
+    def _validate_samples(self) -> None:
         for name, period in (
             ("log_period_s", self.log_period_s),
             ("servo.period_s", self.servo.period_s),
@@ -150,37 +158,34 @@ class Scenario:
             ("kernel.period_s", self.kernel.period_s),
         ):
             if period > 0 and period < MIN_PERIOD_S:
-                raise scenario_error(source, name, f"{period:g} s is below {MIN_PERIOD_S:g} s")
+                raise scenario_error(name, f"{period:g} s is below {MIN_PERIOD_S:g} s")
             if period > 0 and self.duration_s / period > MAX_SAMPLES:
                 raise scenario_error(
-                    source,
                     name,
                     f"duration_s / {name} = {self.duration_s / period:.3g} samples "
                     f"exceeds {MAX_SAMPLES:,} (a shorter run or a longer period)",
                 )
 
-    def _validate_across_sections(self, source: str) -> None:
+    def _validate_across_sections(self) -> None:
         k, v = self.kernel, self.servo
         if k.method == "pseudoinverse":
             if k.period_s != 0:
                 raise scenario_error(
-                    source,
                     "kernel.period_s",
                     "not used by method pseudoinverse (it steps every servo sample); leave it 0",
                 )
             if v.period_s == 0:
                 raise scenario_error(
-                    source, "kernel.method", "pseudoinverse steps at the servo period: servo.period_s must be positive"
+                    "kernel.method", "pseudoinverse steps at the servo period: servo.period_s must be positive"
                 )
             if k.task_gain_per_s * v.period_s >= 1.0:
                 raise scenario_error(
-                    source, "kernel.task_gain_per_s", "K_task × servo period must be below 1 for a stable step"
+                    "kernel.task_gain_per_s", "K_task × servo period must be below 1 for a stable step"
                 )
         if k.anchor != "planned" and k.period_s > 0 and v.period_s > 0:
             ratio = k.period_s / v.period_s
             if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
                 raise scenario_error(
-                    source,
                     "kernel.period_s",
                     f"online anchors need a whole number of servo samples (period_s / servo.period_s = {ratio:.6g})",
                 )
@@ -198,27 +203,26 @@ SECTIONS = {
 }
 
 
-def _typed(tree, source: str) -> Scenario:
+def _typed(tree) -> Scenario:
     """The Scenario of a YAML tree: each section loaded by `yaml_load_typed` on its own, so an
     error names its field."""
     if tree is None:
         return Scenario()
     if not isinstance(tree, dict):
-        raise scenario_error(source, "<root>", f"expected a mapping of scenario fields, got {type(tree).__name__}")
+        raise scenario_error("<root>", f"expected a mapping of scenario fields, got {type(tree).__name__}")
     nested = set(SECTIONS) | {"pushes"}
     top = {key: value for key, value in tree.items() if key not in nested}
-    scenario = load_typed(Scenario, top, where="", source=source, error=ScenarioError)
+    scenario = load_typed(Scenario, top, where="", error=ScenarioError)
     for key, schema in SECTIONS.items():
         if key in tree:  # over the scenario's defaults (ours for the simulator, not Drake's)
-            setattr(scenario, key, load_typed(schema, tree[key], where=key, source=source, error=ScenarioError,
+            setattr(scenario, key, load_typed(schema, tree[key], where=key, error=ScenarioError,
                                               defaults=getattr(scenario, key)))  # fmt: skip
     if "pushes" in tree:
         pushes = tree["pushes"]
         if not isinstance(pushes, list):
-            raise scenario_error(source, "pushes", f"expected a list of pushes, got {type(pushes).__name__}")
+            raise scenario_error("pushes", f"expected a list of pushes, got {type(pushes).__name__}")
         scenario.pushes = [
-            load_typed(PushConfig, push, where=f"pushes[{i}]", source=source, error=ScenarioError)
-            for i, push in enumerate(pushes)
+            load_typed(PushConfig, push, where=f"pushes[{i}]", error=ScenarioError) for i, push in enumerate(pushes)
         ]
     return scenario
 
@@ -232,10 +236,12 @@ def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scen
     given as a URI (``package://…``) is left to the arm's loader.
     """
     tree = parse_yaml(text, source=source, error=ScenarioError)
-    if overrides:
-        tree = apply_overrides(tree, list(overrides), source=source)
-    scenario = _typed(tree, source)
-    scenario.validate(source)
+    with attached(source):
+        if overrides:
+            tree = apply_overrides(tree, list(overrides))
+        scenario = _typed(tree)
+    scenario.source = source
+    scenario.validate()
     model = scenario.arm.model
     if model and "://" not in model and not Path(model).is_absolute() and Path(source).is_file():
         scenario.arm.model = str((Path(source).resolve().parent / model).resolve())

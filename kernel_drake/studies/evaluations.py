@@ -17,7 +17,7 @@ from kernel_drake.sim.scenario import Scenario
 
 @dataclass(frozen=True)
 class Evaluation:
-    """`function(scenario, *, source, logs) -> (summary dict, named arrays or None)`: a module-level
+    """`function(scenario, *, logs) -> (summary dict, named arrays or None)`: a module-level
     function (a Dask worker imports it by name); `headline_metrics`: the default table columns;
     `has_logs`: whether it can keep a point's logged arrays (`logs: true`)."""
 
@@ -27,10 +27,10 @@ class Evaluation:
     has_logs: bool = False
 
 
-def simulate_summary(scenario: Scenario, *, source: str, logs: bool):
+def simulate_summary(scenario: Scenario, *, logs: bool):
     """The "simulate" evaluation: the run's summary (`Run.summary()` without its wall time, which
     `run_point` measures) and, with `logs`, its logged arrays."""
-    run = run_built(scenario, *build_diagram(scenario, source=source))
+    run = run_built(scenario, *build_diagram(scenario))
     summary = run.summary()
     summary["stats"] = {k: v for k, v in summary["stats"].items() if k != "simulation_wall_time_s"}
     return summary, (run.arrays() if logs else None)

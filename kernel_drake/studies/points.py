@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from kernel_drake.config import ConfigError, InputError, read_text
+from kernel_drake.config import ConfigError, InputError, attached, read_text
 from kernel_drake.kinematics.postures import paper_style_postures, regular
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.overrides import parse_path
@@ -48,7 +48,7 @@ def sphere_directions(count: int) -> list[list[float]]:
     return np.column_stack([r * np.cos(phi), r * np.sin(phi), z]).tolist()
 
 
-def _postures(spec: Postures, base: Scenario, source: str) -> list[list[float]]:
+def _postures(spec: Postures, base: Scenario) -> list[list[float]]:
     arm = load_arm(**base.arm.model_arguments())
     if spec.kind == "regular":
         return [q.tolist() for q in regular(arm, spec.count, spec.seed)]
@@ -56,12 +56,12 @@ def _postures(spec: Postures, base: Scenario, source: str) -> list[list[float]]:
     drawn = paper_style_postures(arm, np.random.default_rng(spec.seed), tries=tries)
     found = [q.tolist() for q in itertools.islice(drawn, spec.count)]
     if len(found) < spec.count:
-        raise StudyError(f"{source}: postures: only {len(found)} of {tries:,} candidates are paper-style postures "
+        raise StudyError(f"postures: only {len(found)} of {tries:,} candidates are paper-style postures "
                          f"of {arm.model_path.name}, fewer than {spec.count}")  # fmt: skip
     return found
 
 
-def axis_values(axis: Axis, base: Scenario, source: str) -> list:
+def axis_values(axis: Axis, base: Scenario) -> list:
     """The values of an axis in grid and zip modes (JSON-able: floats, strings, lists)."""
     if axis.values is not None:
         return list(axis.values)
@@ -71,7 +71,7 @@ def axis_values(axis: Axis, base: Scenario, source: str) -> list:
         return np.geomspace(axis.logrange.start, axis.logrange.stop, axis.logrange.num).tolist()
     if axis.directions is not None:
         return sphere_directions(axis.directions.count)
-    return _postures(axis.postures, base, source)
+    return _postures(axis.postures, base)
 
 
 def _draw(axis: Axis, rng: np.random.Generator, values: list | None):
@@ -89,19 +89,19 @@ def _draw(axis: Axis, rng: np.random.Generator, values: list | None):
 
 def combinations(study: Study, base: Scenario) -> list[tuple]:
     """One tuple of axis values per point, in the study's order."""
-    source, axes = study.path, study.axes
+    axes = study.axes
     if study.mode == "random":
-        discrete = [axis_values(a, base, source) if a.values is not None or a.postures else None for a in axes]
+        discrete = [axis_values(a, base) if a.values is not None or a.postures else None for a in axes]
         rng = np.random.default_rng(study.seed)
         return [tuple(_draw(a, rng, v) for a, v in zip(axes, discrete)) for _ in range(study.samples)]
-    values = [axis_values(a, base, source) for a in axes]
+    values = [axis_values(a, base) for a in axes]
     lengths = [len(v) for v in values]
     if study.mode == "zip":
         if len(set(lengths)) != 1:
-            raise study_error(source, "axes", f"zip mode needs axes of one length, got {lengths}")
+            raise study_error("axes", f"zip mode needs axes of one length, got {lengths}")
         return list(zip(*values))
     if math.prod(lengths) > MAX_POINTS:
-        raise study_error(source, "axes", f"the grid has {math.prod(lengths):,} points, more than {MAX_POINTS:,}")
+        raise study_error("axes", f"the grid has {math.prod(lengths):,} points, more than {MAX_POINTS:,}")
     return list(itertools.product(*values))
 
 
@@ -147,6 +147,11 @@ def expand(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) ->
     `evaluations` holds the study's `evaluate`."""
     evaluation = evaluations[study.evaluate]
     base_text = read_text(study.base_path, error=ScenarioError)
+    with attached(study.path):
+        return _points(study, evaluation, base_text)
+
+
+def _points(study: Study, evaluation: Evaluation, base_text: str) -> list[Point]:
     try:  # the arm that postures are drawn for: the base's, as `set` may change it
         base = loads_scenario(base_text, source=study.base_path, overrides=study.set)
     except ConfigError:  # `set` may need the axes' values to be valid (direction: vector)
@@ -203,7 +208,7 @@ def run_point(task: PointTask) -> dict:
         scenario = loads_scenario(task.base_text, source=task.source, overrides=task.overrides)
         if point_key(scenario, task.evaluate) != task.key:
             raise RuntimeError("this worker resolves the point to another scenario (another kernel_drake version?)")
-        summary, arrays = task.function(scenario, source=task.source, logs=task.logs)
+        summary, arrays = task.function(scenario, logs=task.logs)
         status, reason = status_of(summary)
     except InputError as error:
         status, reason = "invalid", _one_line(error)
@@ -217,7 +222,7 @@ def run_point(task: PointTask) -> dict:
 def metric(summary, path: str):
     """The value at a summary path (``measured.orientation_error_rad.max``, ``a.b[1]``), or None."""
     node = summary
-    for step in parse_path(path, source="metrics"):
+    for step in parse_path(path):
         inside = isinstance(node, list) and step < len(node) if isinstance(step, int) else isinstance(node, dict)
         if not inside or (isinstance(step, str) and step not in node):
             return None

@@ -247,7 +247,7 @@ def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str
     study = study if isinstance(study, Study) else load_study(study, evaluations)
     points = expand(study, evaluations)
     if not any(point.task for point in points):
-        raise StudyError(f"{study.path}: no point is a valid scenario; the first: {points[0].reason}")
+        raise StudyError(f"no point is a valid scenario; the first: {points[0].reason}", source=study.path)
     store = StudyStore(out_dir or Path("out") / "studies" / study.name).check()
     tasks, invalid, reused = _plan(points, store, study, fresh)
     log(f"study {study.name}: {len(points)} points, {reused} on disk, {len(tasks)} to run"

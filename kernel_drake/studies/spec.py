@@ -37,7 +37,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from kernel_drake.config import ConfigError, check_choice, check_number, load_typed, parse_yaml, read_text
+from kernel_drake.config import ConfigError, attached, check_choice, check_number, load_typed, parse_yaml, read_text
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.sim.overrides import parse_path
 from kernel_drake.sim.scenario import Scenario, ScenarioError, load_scenario
@@ -56,8 +56,9 @@ class StudyError(ConfigError):
     """A study file that cannot be run; the message is ``<file>: <field>: <reason>``."""
 
 
-def study_error(source: str, name: str, reason: str) -> StudyError:
-    return StudyError(f"{source}: {name}: {reason}")
+def study_error(name: str, reason: str) -> StudyError:
+    """A `StudyError` saying `<field>: <reason>` (the loader attaches the file)."""
+    return StudyError(f"{name}: {reason}")
 
 
 @dataclass
@@ -134,94 +135,91 @@ def _field_types(kind) -> dict | None:
     return {f.name: f.type for f in fields} if isinstance(fields, tuple) else None
 
 
-def check_field_path(path: str, *, source: str, where: str) -> None:
+def check_field_path(path: str, *, where: str) -> None:
     """`path` names a field of the Scenario schema (``pushes[0].peak_N``, ``arm.q0_rad[6]``)."""
     try:
-        steps = parse_path(path, source=source)
+        steps = parse_path(path)
     except ScenarioError:
-        raise study_error(source, where, f"{path[:60]!r} is not a field path (e.g. pushes[0].peak_N)") from None
+        raise study_error(where, f"{path[:60]!r} is not a field path (e.g. pushes[0].peak_N)") from None
     kind, done = Scenario, ""
     for step in steps:
         if isinstance(step, int):
             if typing.get_origin(kind) is not list:
-                raise study_error(source, where, f"{done or path} is not a list; [{step}] cannot index it")
+                raise study_error(where, f"{done or path} is not a list; [{step}] cannot index it")
             kind, done = typing.get_args(kind)[0], f"{done}[{step}]"
             continue
         fields = _field_types(kind)
         if fields is None:
-            raise study_error(source, where, f"{done} has no field {step!r}")
+            raise study_error(where, f"{done} has no field {step!r}")
         if step not in fields:
-            raise study_error(source, where, f"{path}: unknown field {step!r}; fields of {done or 'a scenario'}: "
+            raise study_error(where, f"{path}: unknown field {step!r}; fields of {done or 'a scenario'}: "
                          f"{', '.join(fields)}")  # fmt: skip
         kind, done = fields[step], f"{done}.{step}" if done else step
 
 
-def _load_axis(node, where: str, source: str) -> Axis:
+def _load_axis(node, where: str) -> Axis:
     if not isinstance(node, dict):
-        raise study_error(source, where, "expected a mapping with field and values (or range, logrange, ...)")
+        raise study_error(where, "expected a mapping with field and values (or range, logrange, ...)")
     plain = {key: value for key, value in node.items() if key not in ("values", *SPANS)}
-    axis = load_typed(Axis, plain, where=where, source=source, error=StudyError)
+    axis = load_typed(Axis, plain, where=where, error=StudyError)
     axis.values = node.get("values")
     for name, schema in SPANS.items():
         if name in node:
-            setattr(axis, name, load_typed(schema, node[name], where=f"{where}.{name}", source=source,
-                                           error=StudyError))  # fmt: skip
+            setattr(axis, name, load_typed(schema, node[name], where=f"{where}.{name}", error=StudyError))  # fmt: skip
     return axis
 
 
-def _validate_axis(axis: Axis, where: str, source: str) -> None:
-    check_field_path(axis.field, source=source, where=f"{where}.field")
+def _validate_axis(axis: Axis, where: str) -> None:
+    check_field_path(axis.field, where=f"{where}.field")
     given = [name for name in ("values", *SPANS) if getattr(axis, name) is not None]
     if len(given) != 1:
-        raise study_error(
-            source, where, f"give exactly one of values, {', '.join(SPANS)} (got {', '.join(given) or 'none'})"
-        )
+        raise study_error(where, f"give exactly one of values, {', '.join(SPANS)} (got {', '.join(given) or 'none'})")
     if axis.values is not None and (not isinstance(axis.values, list) or not 0 < len(axis.values) <= MAX_AXIS_VALUES):
-        raise study_error(source, f"{where}.values", f"expected a list of 1 to {MAX_AXIS_VALUES:,} values")
+        raise study_error(f"{where}.values", f"expected a list of 1 to {MAX_AXIS_VALUES:,} values")
     span = axis.range or axis.logrange
     if span is not None:
         name = f"{where}.{given[0]}"
-        check_number(source, f"{name}.start", span.start, positive=axis.logrange is not None, error=StudyError)
-        check_number(source, f"{name}.stop", span.stop, positive=axis.logrange is not None, error=StudyError)
+        check_number(f"{name}.start", span.start, positive=axis.logrange is not None, error=StudyError)
+        check_number(f"{name}.stop", span.stop, positive=axis.logrange is not None, error=StudyError)
     counted = span.num if span else getattr(axis.directions or axis.postures, "count", None)
     if counted is not None and not 1 <= counted <= MAX_AXIS_VALUES:
-        raise study_error(source, f"{where}.{given[0]}", f"between 1 and {MAX_AXIS_VALUES:,} values, got {counted}")
+        raise study_error(f"{where}.{given[0]}", f"between 1 and {MAX_AXIS_VALUES:,} values, got {counted}")
     if axis.postures is not None:
-        check_choice(source, f"{where}.postures.kind", axis.postures.kind, POSTURE_KINDS, error=StudyError)
+        check_choice(f"{where}.postures.kind", axis.postures.kind, POSTURE_KINDS, error=StudyError)
 
 
-def validate(study: Study, source: str, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> None:
+def validate(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> None:
     """Every field of the study file, and the base scenario (the values of `set` and the axes are
     checked point by point: `set: [pushes[0].direction=vector]` needs the axis of the vector)."""
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}", study.name):
-        raise study_error(source, "name", f"{study.name[:60]!r}: 1-100 letters, digits, '_', '.', '-' (a folder name)")
-    check_choice(source, "evaluate", study.evaluate, tuple(evaluations), error=StudyError)
-    check_choice(source, "mode", study.mode, MODES, error=StudyError)
+        raise study_error("name", f"{study.name[:60]!r}: 1-100 letters, digits, '_', '.', '-' (a folder name)")
+    check_choice("evaluate", study.evaluate, tuple(evaluations), error=StudyError)
+    check_choice("mode", study.mode, MODES, error=StudyError)
     if study.logs and not evaluations[study.evaluate].has_logs:
-        raise study_error(source, "logs", f"only a simulation has logs (evaluate: {study.evaluate})")
+        raise study_error("logs", f"only a simulation has logs (evaluate: {study.evaluate})")
     if study.mode == "random" and not 1 <= study.samples <= MAX_POINTS:
-        raise study_error(source, "samples", f"random mode draws 1 to {MAX_POINTS:,} samples, got {study.samples}")
+        raise study_error("samples", f"random mode draws 1 to {MAX_POINTS:,} samples, got {study.samples}")
     if study.mode != "random" and study.samples:
-        raise study_error(source, "samples", "only random mode draws samples (grid and zip take the axes' values)")
+        raise study_error("samples", "only random mode draws samples (grid and zip take the axes' values)")
     if not 0 <= study.seed < 2**32:
-        raise study_error(source, "seed", f"must be in [0, 2^32), got {study.seed}")
+        raise study_error("seed", f"must be in [0, 2^32), got {study.seed}")
     if not study.axes:
-        raise study_error(source, "axes", "a study needs at least one axis")
+        raise study_error("axes", "a study needs at least one axis")
     for i, axis in enumerate(study.axes):
-        _validate_axis(axis, f"axes[{i}]", source)
+        _validate_axis(axis, f"axes[{i}]")
     fields = [axis.field for axis in study.axes]
     if len(set(fields)) != len(fields):
-        raise study_error(source, "axes", f"a field is on two axes: {fields}")
+        raise study_error("axes", f"a field is on two axes: {fields}")
     for i, metric in enumerate(study.metrics):
         try:
-            parse_path(metric, source=source)
+            parse_path(metric)
         except ScenarioError:
-            raise study_error(source, f"metrics[{i}]", f"{metric[:60]!r} is not a summary path") from None
+            raise study_error(f"metrics[{i}]", f"{metric[:60]!r} is not a summary path") from None
     for i, override in enumerate(study.set):
         path, equals, _ = override.partition("=")
         if not equals:
-            raise study_error(source, f"set[{i}]", f"{override[:60]!r}: expected PATH=VALUE")
-        check_field_path(path.strip(), source=source, where=f"set[{i}]")
+            raise study_error(f"set[{i}]", f"{override[:60]!r}: expected PATH=VALUE")
+        check_field_path(path.strip(), where=f"set[{i}]")
     load_scenario(study.base_path)
 
 
@@ -234,17 +232,17 @@ def study_file(name_or_path) -> Path:
     return path
 
 
-def _base_path(base: str, directory, source: str) -> Path:
+def _base_path(base: str, directory) -> Path:
     """The base scenario: `kernel_drake.data.scenario_file` relative to the study's folder (a
     file there, else a shipped scenario's name, with or without `.yaml`)."""
     if not base:
-        raise study_error(source, "base", "name the base scenario file (relative to the study file)")
+        raise study_error("base", "name the base scenario file (relative to the study file)")
     try:
         path = scenario_file(base, directory=directory)
     except ScenarioError as failure:
-        raise study_error(source, "base", str(failure)[:400]) from None
+        raise study_error("base", str(failure)[:400]) from None
     if not path.is_file():
-        raise study_error(source, "base", f"{path}: not a regular file")
+        raise study_error("base", f"{path}: not a regular file")
     return path.resolve()
 
 
@@ -252,21 +250,28 @@ def loads_study(text: str, *, source: str, directory, evaluations: Mapping[str, 
     """Parse and validate study YAML `text` (`source` names it in errors; `base` is relative to
     `directory`; `evaluate` one of `evaluations`)."""
     tree = parse_yaml(text, source=source, error=StudyError)
+    with attached(source):
+        study = _study(tree, directory)
+        study.path = source
+        validate(study, evaluations)
+    study.metrics = study.metrics or list(evaluations[study.evaluate].headline_metrics)
+    return study
+
+
+def _study(tree, directory) -> Study:
+    """The Study of a YAML tree, its axes loaded one by one (an error names its axis)."""
     if not isinstance(tree, dict):
-        raise study_error(source, "<root>", "expected a mapping of study fields (name, base, axes, ...)")
+        raise study_error("<root>", "expected a mapping of study fields (name, base, axes, ...)")
     axes = tree.get("axes", [])
     if not isinstance(axes, list):
-        raise study_error(source, "axes", "expected a list of axes")
+        raise study_error("axes", "expected a list of axes")
     top = {key: value for key, value in tree.items() if key != "axes"}
     for key in ("path", "base_path"):  # filled in here, never written
         if key in top:
-            raise study_error(source, key, "unknown field (the loader sets it)")
-    study = load_typed(Study, top, where="", source=source, error=StudyError)
-    study.axes = [_load_axis(node, f"axes[{i}]", source) for i, node in enumerate(axes)]
-    study.path = source
-    study.base_path = str(_base_path(study.base, directory, source))
-    validate(study, source, evaluations)
-    study.metrics = study.metrics or list(evaluations[study.evaluate].headline_metrics)
+            raise study_error(key, "unknown field (the loader sets it)")
+    study = load_typed(Study, top, where="", error=StudyError)
+    study.axes = [_load_axis(node, f"axes[{i}]") for i, node in enumerate(axes)]
+    study.base_path = str(_base_path(study.base, directory))
     return study
 
 

@@ -92,20 +92,20 @@ class LayerConfig:
     specific_energy_J_per_m3: float = 0.0  # u of the law (explicit only)
     lateral_fraction: float = 0.0  # ε, lateral force / thrust (explicit only)
 
-    def validate(self, source: str, name: str) -> None:
-        scenario_number(source, f"{name}.thickness_m", self.thickness_m, positive=True)
+    def validate(self, name: str) -> None:
+        scenario_number(f"{name}.thickness_m", self.thickness_m, positive=True)
         if self.thickness_m > 0.1:
-            raise scenario_error(source, f"{name}.thickness_m", f"{self.thickness_m:g} m is beyond 0.1 m")
-        scenario_choice(source, f"{name}.material", self.material, MATERIAL_CHOICES)
+            raise scenario_error(f"{name}.thickness_m", f"{self.thickness_m:g} m is beyond 0.1 m")
+        scenario_choice(f"{name}.material", self.material, MATERIAL_CHOICES)
         explicit = ("thrust_coefficient_N_per_m", "specific_energy_J_per_m3", "lateral_fraction")
         for key in explicit:
-            scenario_number(source, f"{name}.{key}", getattr(self, key), non_negative=True)
+            scenario_number(f"{name}.{key}", getattr(self, key), non_negative=True)
             if self.material != "explicit" and getattr(self, key):
-                raise scenario_error(source, f"{name}.{key}", f"only with material: explicit (got {self.material})")
+                raise scenario_error(f"{name}.{key}", f"only with material: explicit (got {self.material})")
         if self.material == "explicit" and not self.thrust_coefficient_N_per_m:
-            raise scenario_error(source, f"{name}.thrust_coefficient_N_per_m", "material: explicit needs k > 0")
+            raise scenario_error(f"{name}.thrust_coefficient_N_per_m", "material: explicit needs k > 0")
         if self.lateral_fraction > 1.0:
-            raise scenario_error(source, f"{name}.lateral_fraction", "must be at most 1")
+            raise scenario_error(f"{name}.lateral_fraction", "must be at most 1")
 
     def constants(self) -> tuple[float, float, float]:
         """(k N/m, u J/m³, ε) of the layer's material."""
@@ -143,27 +143,25 @@ class DrillingConfig:
     def stack_m(self) -> float:
         return float(sum(layer.thickness_m for layer in self.layers))
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         if not self.enabled:
             return
         if len(self.layers) > MAX_LAYERS:
-            raise scenario_error(source, "drilling.layers", f"{len(self.layers)} layers, more than {MAX_LAYERS}")
+            raise scenario_error("drilling.layers", f"{len(self.layers)} layers, more than {MAX_LAYERS}")
         for i, layer in enumerate(self.layers):
-            layer.validate(source, f"drilling.layers[{i}]")
+            layer.validate(f"drilling.layers[{i}]")
         for name, (low, high) in RANGES.items():
-            scenario_number(source, f"drilling.{name}", getattr(self, name), positive=True)
+            scenario_number(f"drilling.{name}", getattr(self, name), positive=True)
             if not low <= getattr(self, name) <= high:
-                raise scenario_error(
-                    source, f"drilling.{name}", f"must be {low:g} to {high:g}, got {getattr(self, name):g}"
-                )
-        scenario_number(source, "drilling.point_angle_deg", self.point_angle_deg, positive=True)
+                raise scenario_error(f"drilling.{name}", f"must be {low:g} to {high:g}, got {getattr(self, name):g}")
+        scenario_number("drilling.point_angle_deg", self.point_angle_deg, positive=True)
         if not 60.0 <= self.point_angle_deg <= 180.0:
-            raise scenario_error(source, "drilling.point_angle_deg", "must be 60 to 180 degrees")
+            raise scenario_error("drilling.point_angle_deg", "must be 60 to 180 degrees")
         for name in ("standoff_m", "overtravel_m", "feed_start_s"):
-            scenario_number(source, f"drilling.{name}", getattr(self, name), non_negative=True)
+            scenario_number(f"drilling.{name}", getattr(self, name), non_negative=True)
         if self.standoff_m > 0.05 or self.overtravel_m > 0.05:
-            raise scenario_error(source, "drilling.standoff_m", "standoff and overtravel must be at most 0.05 m")
-        scenario_numbers(source, "drilling.lateral_direction", self.lateral_direction, length=3)
+            raise scenario_error("drilling.standoff_m", "standoff and overtravel must be at most 0.05 m")
+        scenario_numbers("drilling.lateral_direction", self.lateral_direction, length=3)
 
     def point_height_m(self) -> float:
         """h_p: axial height of the drill's conical point."""
@@ -313,14 +311,14 @@ class DrillingResistance(LeafSystem):
         output.SetFromVector([d, h, F, M, lateral, f, self._law.layer(h), *(-F * x_T + lateral * self._lateral_W)])
 
 
-def validate_drilling(scenario, source: str) -> None:
+def validate_drilling(scenario) -> None:
     """The drilling section, and what it needs of the kernel section (the feed re-anchors)."""
     d, k = scenario.drilling, scenario.kernel
-    d.validate(source)
+    d.validate()
     if not d.enabled:
         return
     if k.method == "kernel" and k.period_s == 0:
-        raise scenario_error(source, "kernel.period_s", "a drill's feed re-anchors: kernel.period_s must be positive")
+        raise scenario_error("kernel.period_s", "a drill's feed re-anchors: kernel.period_s must be positive")
     for name in ("manifold_iterations", "pose_feedback_gain_per_s"):
         if getattr(k, name):
-            raise scenario_error(source, f"kernel.{name}", "not supported with drilling (the reference moves)")
+            raise scenario_error(f"kernel.{name}", "not supported with drilling (the reference moves)")

@@ -51,22 +51,22 @@ class SensorConfig:
     fault: str = ""  # "" (none), "stuck" (the reading freezes) or "dropout" (it reads zero)
     fault_window_s: list[float] = field(default_factory=list)  # [start, end) s of the fault
 
-    def validate(self, source: str) -> None:
-        scenario_number(source, "sensor.period_s", self.period_s, positive=True)
-        scenario_number(source, "sensor.cutoff_hz", self.cutoff_hz, non_negative=True)
+    def validate(self) -> None:
+        scenario_number("sensor.period_s", self.period_s, positive=True)
+        scenario_number("sensor.cutoff_hz", self.cutoff_hz, non_negative=True)
         for name in ("bias", "noise_std", "range"):
-            scenario_numbers(source, f"sensor.{name}", getattr(self, name), length=6, allow_empty=True)
+            scenario_numbers(f"sensor.{name}", getattr(self, name), length=6, allow_empty=True)
         if any(x < 0 for x in self.noise_std):
-            raise scenario_error(source, "sensor.noise_std", "must not be negative")
+            raise scenario_error("sensor.noise_std", "must not be negative")
         if any(x <= 0 for x in self.range):
-            raise scenario_error(source, "sensor.range", "must be positive")
-        scenario_choice(source, "sensor.fault", self.fault, ("", "stuck", "dropout"))
+            raise scenario_error("sensor.range", "must be positive")
+        scenario_choice("sensor.fault", self.fault, ("", "stuck", "dropout"))
         if self.fault:
-            scenario_numbers(source, "sensor.fault_window_s", self.fault_window_s, length=2)
+            scenario_numbers("sensor.fault_window_s", self.fault_window_s, length=2)
             if not 0 <= self.fault_window_s[0] < self.fault_window_s[1]:
-                raise scenario_error(source, "sensor.fault_window_s", "needs 0 <= start < end")
+                raise scenario_error("sensor.fault_window_s", "needs 0 <= start < end")
         elif self.fault_window_s:
-            raise scenario_error(source, "sensor.fault_window_s", "only with a sensor.fault")
+            raise scenario_error("sensor.fault_window_s", "only with a sensor.fault")
 
 
 class ForceSensorModel(LeafSystem):

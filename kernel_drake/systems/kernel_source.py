@@ -90,13 +90,13 @@ class KernelConfig:
     law: str = "linear"
     force_aware: ForceAwareConfig = field(default_factory=ForceAwareConfig)
 
-    def validate(self, source: str) -> None:
-        scenario_choice(source, "kernel.anchor", self.anchor, ANCHOR_SOURCES)
+    def validate(self) -> None:
+        scenario_choice("kernel.anchor", self.anchor, ANCHOR_SOURCES)
         if not self.independent_joints:
-            raise scenario_error(source, "kernel.independent_joints", "name at least one joint")
+            raise scenario_error("kernel.independent_joints", "name at least one joint")
         if len(set(self.independent_joints)) != len(self.independent_joints):
-            raise scenario_error(source, "kernel.independent_joints", "a joint is named twice")
-        scenario_numbers(source, "kernel.rate_rad_per_s", self.rate_rad_per_s, length=len(self.independent_joints))
+            raise scenario_error("kernel.independent_joints", "a joint is named twice")
+        scenario_numbers("kernel.rate_rad_per_s", self.rate_rad_per_s, length=len(self.independent_joints))
         for name in (
             "period_s",
             "min_singular_value",
@@ -104,52 +104,48 @@ class KernelConfig:
             "task_gain_per_s",
             "pose_feedback_gain_per_s",
         ):
-            scenario_number(source, f"kernel.{name}", getattr(self, name), non_negative=True)
-        scenario_choice(source, "kernel.method", self.method, ("kernel", "pseudoinverse"))
-        scenario_choice(source, "kernel.feedback", self.feedback, ("desired", "measured"))
-        scenario_choice(source, "kernel.integration", self.integration, ("euler", "midpoint"))
+            scenario_number(f"kernel.{name}", getattr(self, name), non_negative=True)
+        scenario_choice("kernel.method", self.method, ("kernel", "pseudoinverse"))
+        scenario_choice("kernel.feedback", self.feedback, ("desired", "measured"))
+        scenario_choice("kernel.integration", self.integration, ("euler", "midpoint"))
         if self.pose_feedback_gain_per_s and (self.anchor == "planned" or self.period_s == 0):
             raise scenario_error(
-                source, "kernel.pose_feedback_gain_per_s", "needs online anchors (measured or projected, period_s > 0)"
+                "kernel.pose_feedback_gain_per_s", "needs online anchors (measured or projected, period_s > 0)"
             )
         if self.pose_feedback_gain_per_s * self.period_s >= 1.0:
             raise scenario_error(
-                source, "kernel.pose_feedback_gain_per_s", "gain × period must be below 1 for a stable correction"
+                "kernel.pose_feedback_gain_per_s", "gain × period must be below 1 for a stable correction"
             )
         if self.integration == "midpoint" and self.period_s == 0:
-            raise scenario_error(source, "kernel.integration", "midpoint needs re-anchoring (kernel.period_s > 0)")
+            raise scenario_error("kernel.integration", "midpoint needs re-anchoring (kernel.period_s > 0)")
         if not 0 <= self.manifold_iterations <= 10:
-            raise scenario_error(
-                source, "kernel.manifold_iterations", f"must be 0 to 10, got {self.manifold_iterations}"
-            )
-        self._validate_law(source)
+            raise scenario_error("kernel.manifold_iterations", f"must be 0 to 10, got {self.manifold_iterations}")
+        self._validate_law()
 
-    def _validate_law(self, source: str) -> None:
-        scenario_choice(source, "kernel.law", self.law, KERNEL_LAWS)
-        self.force_aware.validate(source)
+    def _validate_law(self) -> None:
+        scenario_choice("kernel.law", self.law, KERNEL_LAWS)
+        self.force_aware.validate()
         if self.law != "force_aware":
             return
         if self.method == "pseudoinverse":
-            raise scenario_error(source, "kernel.law", "force_aware is a kernel law: not with method pseudoinverse")
+            raise scenario_error("kernel.law", "force_aware is a kernel law: not with method pseudoinverse")
         if self.period_s == 0:
-            raise scenario_error(source, "kernel.period_s", "the force-aware law re-anchors: needs period_s > 0")
+            raise scenario_error("kernel.period_s", "the force-aware law re-anchors: needs period_s > 0")
         if self.integration != "euler":
-            raise scenario_error(source, "kernel.integration", "the force-aware law integrates at its anchor (euler)")
+            raise scenario_error("kernel.integration", "the force-aware law integrates at its anchor (euler)")
         if not any(self.rate_rad_per_s):
-            raise scenario_error(source, "kernel.rate_rad_per_s", "the force-aware law's rate caps are all zero")
+            raise scenario_error("kernel.rate_rad_per_s", "the force-aware law's rate caps are all zero")
 
-    def independent_indices(self, arm, source: str) -> list[int]:
+    def independent_indices(self, arm) -> list[int]:
         """Position indices of the independent joints in `arm`, n − 6 of them."""
         for name in self.independent_joints:
             if name not in arm.joint_names:
                 raise scenario_error(
-                    source,
                     "kernel.independent_joints",
                     f"no joint {name!r} in {arm.model_path.name} (joints: {', '.join(arm.joint_names)})",
                 )
         if len(self.independent_joints) != arm.n - 6:
             raise scenario_error(
-                source,
                 "kernel.independent_joints",
                 f"a {arm.n}-joint arm has {arm.n - 6} independent "
                 f"kernel parameter(s), {len(self.independent_joints)} named",

@@ -42,20 +42,18 @@ class PushConfig:
     fall_s: float = 0.3
     point_m: list[float] = field(default_factory=lambda: [0.1, 0.0, 0.0])  # in the last link's frame
 
-    def validate(self, source: str, name: str) -> None:
-        scenario_choice(source, f"{name}.direction", self.direction, PUSH_DIRECTIONS)
+    def validate(self, name: str) -> None:
+        scenario_choice(f"{name}.direction", self.direction, PUSH_DIRECTIONS)
         if self.direction == "vector":
-            scenario_numbers(source, f"{name}.vector", self.vector, length=3)
+            scenario_numbers(f"{name}.vector", self.vector, length=3)
             if math.hypot(*self.vector) < MIN_DIRECTION_NORM:
-                raise scenario_error(source, f"{name}.vector", f"a direction needs |vector| ≥ {MIN_DIRECTION_NORM:g}")
+                raise scenario_error(f"{name}.vector", f"a direction needs |vector| ≥ {MIN_DIRECTION_NORM:g}")
         elif self.vector:
-            raise scenario_error(
-                source, f"{name}.vector", f"only with direction: vector (got direction: {self.direction})"
-            )
-        scenario_number(source, f"{name}.peak_N", self.peak_N, non_negative=True)
+            raise scenario_error(f"{name}.vector", f"only with direction: vector (got direction: {self.direction})")
+        scenario_number(f"{name}.peak_N", self.peak_N, non_negative=True)
         for t in ("start_s", "rise_s", "hold_s", "fall_s"):
-            scenario_number(source, f"{name}.{t}", getattr(self, t), non_negative=True)
-        scenario_numbers(source, f"{name}.point_m", self.point_m, length=3)
+            scenario_number(f"{name}.{t}", getattr(self, t), non_negative=True)
+        scenario_numbers(f"{name}.point_m", self.point_m, length=3)
 
 
 def push_direction_W(push) -> np.ndarray:

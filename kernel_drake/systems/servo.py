@@ -111,16 +111,16 @@ class ServoConfig:
     # below 1 the servo yields along the kernel, where a deflection does not move the tool.
     null_space_stiffness_ratio: float = 1.0
 
-    def validate(self, source: str) -> None:
-        scenario_choice(source, "servo.force_feedforward", self.force_feedforward, FEEDFORWARD_FRAMES)
-        scenario_number(source, "servo.period_s", self.period_s, non_negative=True)
-        scenario_number(source, "servo.bandwidth_rad_per_s", self.bandwidth_rad_per_s, positive=True)
-        scenario_number(source, "servo.damping_ratio", self.damping_ratio, positive=True)
+    def validate(self) -> None:
+        scenario_choice("servo.force_feedforward", self.force_feedforward, FEEDFORWARD_FRAMES)
+        scenario_number("servo.period_s", self.period_s, non_negative=True)
+        scenario_number("servo.bandwidth_rad_per_s", self.bandwidth_rad_per_s, positive=True)
+        scenario_number("servo.damping_ratio", self.damping_ratio, positive=True)
         for name in ("correction_gain", "m1_per_s2", "m2_per_s", "m3"):
-            scenario_number(source, f"servo.{name}", getattr(self, name))
-        scenario_number(source, "servo.null_space_stiffness_ratio", self.null_space_stiffness_ratio, positive=True)
+            scenario_number(f"servo.{name}", getattr(self, name))
+        scenario_number("servo.null_space_stiffness_ratio", self.null_space_stiffness_ratio, positive=True)
         if self.null_space_stiffness_ratio > 1:
-            raise scenario_error(source, "servo.null_space_stiffness_ratio", "must be in (0, 1]")
+            raise scenario_error("servo.null_space_stiffness_ratio", "must be in (0, 1]")
         K1, K2 = self.bandwidth_rad_per_s**2, 2.0 * self.damping_ratio * self.bandwidth_rad_per_s
         K = self.correction_gain
         # The correction dynamics (eq. 7 with V fed back) is s²(1 − K M3) + s(K2 − K M2) + (K1 − K M1).
@@ -131,21 +131,17 @@ class ServoConfig:
         ):
             if coef <= 0:
                 raise scenario_error(
-                    source,
                     "servo.correction_gain",
                     f"unstable corrections: {what} = {coef:.4g} must be positive (K = {K}, eq. 7)",
                 )
         if self.period_s > 0 and self.bandwidth_rad_per_s * self.period_s > 0.5:
             raise scenario_error(
-                source,
                 "servo.bandwidth_rad_per_s",
                 f"bandwidth × period = "
                 f"{self.bandwidth_rad_per_s * self.period_s:.3g} > 0.5: too fast for the sample rate",
             )
         if self.period_s == 0 and self.m3 != 0:
-            raise scenario_error(
-                source, "servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0"
-            )
+            raise scenario_error("servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0")
 
 
 @dataclass(frozen=True)

@@ -72,17 +72,15 @@ class StopConfig:
     source_holds: bool = False  # stop when the trajectory source holds or stops short of a joint limit
     criterion: str = ""  # a named criterion (CRITERIA: "held"); "" = only the fields above
 
-    def validate(self, source: str) -> None:
-        scenario_choice(source, "stop.criterion", self.criterion, tuple(CRITERIA))
+    def validate(self) -> None:
+        scenario_choice("stop.criterion", self.criterion, tuple(CRITERIA))
         for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m",
                      "max_deviation_rad", "max_deviation_m", "max_saturation_s"):  # fmt: skip
-            scenario_number(source, f"stop.{name}", getattr(self, name), non_negative=True)
-        scenario_number(source, "stop.velocity_limit_factor", self.velocity_limit_factor, positive=True)
-        scenario_number(source, "stop.max_wall_time_s", self.max_wall_time_s, positive=True)
+            scenario_number(f"stop.{name}", getattr(self, name), non_negative=True)
+        scenario_number("stop.velocity_limit_factor", self.velocity_limit_factor, positive=True)
+        scenario_number("stop.max_wall_time_s", self.max_wall_time_s, positive=True)
         if self.max_wall_time_s > MAX_WALL_TIME_S:
-            raise scenario_error(
-                source, "stop.max_wall_time_s", f"{self.max_wall_time_s:g} s is beyond {MAX_WALL_TIME_S:g} s"
-            )
+            raise scenario_error("stop.max_wall_time_s", f"{self.max_wall_time_s:g} s is beyond {MAX_WALL_TIME_S:g} s")
 
     def resolved(self) -> "StopConfig":
         """The criteria the run checks: the named criterion's fields where this one has its defaults."""

@@ -22,7 +22,7 @@ def _arm(name):
     path = DIAGRAMS / ARMS[name]
     scenario = load_scenario(path)
     arm = load_arm(**scenario.arm.model_arguments())
-    return arm, scenario.arm.start(arm, str(path)), scenario.kernel.independent_indices(arm, str(path))
+    return arm, scenario.arm.start(arm), scenario.kernel.independent_indices(arm)
 
 
 def _polytope_extent_N(arm, q, directions):

@@ -186,7 +186,7 @@ def test_arm8_scenario_builds_runs_and_moves_along_the_kernel(arm8, path):
     assert Path(scenario.arm.model) == ARM8.resolve()
     assert scenario.kernel.independent_joints == list(ARM8_INDEPENDENT)
     period = short(scenario).kernel.period_s
-    run = simulate(scenario, source=str(path))
+    run = simulate(scenario)
     assert run.q_rad.shape[1] == 8 and np.isfinite(run.q_rad).all()
     expected = 1 if period == 0 else round(scenario.duration_s / period)
     independent = [arm8.joint_index(name) for name in ARM8_INDEPENDENT]

@@ -177,12 +177,15 @@ def test_the_scenario_field_is_checked_before_and_while_building():
     for bad in ("[panda_link6]", "[a, b, c]", "[panda_link6, panda_link6]", "['', panda_link7]"):
         with pytest.raises(ScenarioError, match=r"^<string>: arm\.sensor_between: expected \[\] or two different"):
             loads_scenario(f"arm: {{sensor_between: {bad}}}")
-    scenario = loads_scenario(f"""
+    scenario = loads_scenario(
+        f"""
 arm: {{model: "{PANDA}", tool_frame: {PANDA_TOOL}, q0_rad: {PANDA_Q0}, sensor_between: [panda_link6, panda_link9]}}
 kernel: {{independent_joints: [panda_joint7]}}
-""")
+""",
+        source="my.yaml",
+    )
     with pytest.raises(ScenarioError) as error:
-        build_diagram(scenario, source="my.yaml")
+        build_diagram(scenario)
     message = str(error.value)
     assert message.startswith("my.yaml: arm.model: ") and "\n" not in message
     assert "panda.urdf: arm.sensor_between: no link 'panda_link9' in the model" in message, message
@@ -274,7 +277,7 @@ def test_a_shipped_third_party_scenario_holds_the_arm_and_moves_it_along_its_ker
     scenario = load_scenario(path)
     assert scenario.arm.model.startswith(ROBOTS) and len(scenario.arm.sensor_between) == 2
     assert scenario.servo.force_feedforward == "sensor_frame"
-    run = simulate(scenario, source=str(path))
+    run = simulate(scenario)
     assert run.stats["stopped_early"] is None and not run.saturated.any()
     assert len(run.anchor_times) == round(scenario.duration_s / scenario.kernel.period_s)
     # The kernel moves the arm: the kernel parameter travels its rate × the duration.

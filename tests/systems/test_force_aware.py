@@ -66,7 +66,7 @@ def test_the_static_limit_is_where_the_first_joint_reaches_its_effort_limit():
 
 def test_a_push_beyond_the_start_posture_is_held_by_self_motion_with_the_tool_still():
     scenario = load_scenario(SEVEN)
-    diagram, handles = build_diagram(scenario, source=str(SEVEN))
+    diagram, handles = build_diagram(scenario)
     run = run_built(scenario, diagram, handles)
     arm = handles.arm
     assert run.stats["stopped_early"] is None
@@ -87,7 +87,7 @@ def test_a_push_beyond_the_start_posture_is_held_by_self_motion_with_the_tool_st
     steps = np.abs(np.diff(run.v_d_rad_per_s[:, 6]))
     assert steps.max() <= k.force_aware.max_rate_change_rad_per_s2 * k.period_s + 1e-12, steps.max()
     # Holding still under the same push saturates and the tool leaves the criterion.
-    still = simulate(compare.load_method(SEVEN, "holding_still"), source=str(SEVEN))
+    still = simulate(compare.load_method(SEVEN, "holding_still"))
     orientation, position, saturation = held(still)
     assert saturation > 0.5 and orientation > 0.1, (orientation, position, saturation)
 
@@ -97,7 +97,7 @@ def test_under_a_constant_push_the_margin_rises_and_the_law_slows_down():
     text = SEVEN.read_text().replace("peak_N: 124.3", "peak_N: 70.4").replace("rise_s: 5.0", "rise_s: 0.2")
     text = text.replace("hold_s: 1.5", "hold_s: 5.0").replace("duration_s: 7.0", "duration_s: 3.0")
     scenario = loads_scenario(text, source=str(SEVEN))
-    diagram, handles = build_diagram(scenario, source=str(SEVEN))
+    diagram, handles = build_diagram(scenario)
     run = run_built(scenario, diagram, handles)
     after = run.t_s >= 0.75  # the push constant since 0.7 s
     assert np.allclose(np.linalg.norm(run.push_W_N[after], axis=1), 70.4)
@@ -148,7 +148,7 @@ def test_the_8_joint_arm_follows_a_2d_gradient():
     assert np.abs(omega).max() <= 0.5 + 1e-12
     assert torque_margin(arm, q0 + 0.05 * D @ omega, F_T, sharp) > torque_margin(arm, q0, F_T, sharp)
     # In the diagram both independent joints move and the push is held.
-    run = simulate(scenario, source=str(EIGHT))
+    run = simulate(scenario)
     orientation, position, saturation = held(run)
     assert orientation <= 5e-3 and position <= 2e-3 and saturation <= 0.010, (orientation, position, saturation)
     travel = np.abs(run.q_rad[-1, independent] - run.q_rad[0, independent])
@@ -189,7 +189,7 @@ def test_hostile_force_aware_fields_are_one_line_errors(kernel):
     period = "" if "period_s" in kernel else "  period_s: 0.05\n"
     text = f"duration_s: 0.1\nkernel:\n{period}  {kernel}\n"
     with pytest.raises(ScenarioError) as error:
-        build_diagram(loads_scenario(text, source="bad.yaml"), source="bad.yaml")
+        build_diagram(loads_scenario(text, source="bad.yaml"))
     message = str(error.value)
     assert "\n" not in message and message.startswith("bad.yaml: ") and HOSTILE[kernel] in message, message
 
@@ -207,7 +207,7 @@ def test_force_aware_on_an_arm_without_a_force_sensor_is_refused():
             "0.785]}\nkernel: {law: force_aware, period_s: 0.05, independent_joints: [panda_joint7]}\n"
             "servo: {force_feedforward: none}\n")  # fmt: skip
     with pytest.raises(ScenarioError, match=r"kernel\.law: force_aware reads the force sensor"):
-        build_diagram(loads_scenario(text, source="panda.yaml"), source="panda.yaml")
+        build_diagram(loads_scenario(text, source="panda.yaml"))
 
 
 def test_the_comparison_script_writes_its_table(tmp_path, capsys):

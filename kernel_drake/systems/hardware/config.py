@@ -7,7 +7,7 @@ did before. The physics lives in one module per imperfection:
 * ``model_error`` — the servo's internal model (gravity, Ī, Jacobians, feedforward) is a perturbed
   copy of the arm, and an unmodelled payload sits on the tool body (`kernel_drake.systems.hardware.model_error`);
 * ``friction`` — Coulomb + Stribeck + viscous joint friction, tanh-regularised (`kernel_drake.systems.hardware.friction`);
-* ``sensor`` — F/T latency, bias drift, noise, quantisation after today's sensor (`kernel_drake.systems.hardware.sensor_imperfections`);
+* ``sensor`` — F/T latency, bias drift, noise, quantisation after the ideal sensor's reading (`kernel_drake.systems.hardware.sensor_imperfections`);
 * ``actuators`` — torque command delay, first-order lag, quantisation (`kernel_drake.systems.hardware.actuators`);
 * ``encoders`` — quantised joint angles, velocities from their differences (`kernel_drake.systems.hardware.encoders`).
 
@@ -38,23 +38,23 @@ class ModelErrorConfig:
     payload_kg: float = 0.0  # a point mass on the tool body, in the true plant only (kg)
     payload_point_m: list[float] = field(default_factory=list)  # its position in the tool frame (m); [] = origin
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         p = "hardware.model_error"
         for name, top in (("mass_error_bound", 0.9), ("inertia_error_bound", 0.9), ("com_error_bound_m", 0.1)):
             value = getattr(self, name)
-            scenario_number(source, f"{p}.{name}", value, non_negative=True)
+            scenario_number(f"{p}.{name}", value, non_negative=True)
             if value > top:
-                raise scenario_error(source, f"{p}.{name}", f"{value:g} is beyond {top:g} (keeps the model physical)")
+                raise scenario_error(f"{p}.{name}", f"{value:g} is beyond {top:g} (keeps the model physical)")
         for link, error in self.mass_error.items():
-            scenario_number(source, f"{p}.mass_error.{link}", error)
+            scenario_number(f"{p}.mass_error.{link}", error)
             if not -0.9 <= error <= 10.0:
-                raise scenario_error(source, f"{p}.mass_error.{link}", f"{error:g} is outside [-0.9, 10]")
-        scenario_number(source, f"{p}.payload_kg", self.payload_kg, non_negative=True)
+                raise scenario_error(f"{p}.mass_error.{link}", f"{error:g} is outside [-0.9, 10]")
+        scenario_number(f"{p}.payload_kg", self.payload_kg, non_negative=True)
         if self.payload_kg > 100:
-            raise scenario_error(source, f"{p}.payload_kg", f"{self.payload_kg:g} kg is beyond 100 kg")
-        scenario_numbers(source, f"{p}.payload_point_m", self.payload_point_m, length=3, allow_empty=True)
+            raise scenario_error(f"{p}.payload_kg", f"{self.payload_kg:g} kg is beyond 100 kg")
+        scenario_numbers(f"{p}.payload_point_m", self.payload_point_m, length=3, allow_empty=True)
         if any(abs(x) > 2.0 for x in self.payload_point_m):
-            raise scenario_error(source, f"{p}.payload_point_m", "beyond 2 m from the tool frame")
+            raise scenario_error(f"{p}.payload_point_m", "beyond 2 m from the tool frame")
 
 
 @dataclass
@@ -69,29 +69,29 @@ class FrictionConfig:
     # ε of the tanh (rad/s): 0 = the smallest the integrator step allows (2·(F_c+F_s)·h/Ī ≤ 1).
     smoothing_velocity_rad_per_s: float = 0.0
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         p = "hardware.friction"
         for name in ("coulomb_Nm", "stribeck_Nm", "viscous_Nm_s_per_rad"):
             values = getattr(self, name)
-            scenario_numbers(source, f"{p}.{name}", values, allow_empty=True)
+            scenario_numbers(f"{p}.{name}", values, allow_empty=True)
             if any(v < 0 for v in values):
-                raise scenario_error(source, f"{p}.{name}", "must not be negative")
+                raise scenario_error(f"{p}.{name}", "must not be negative")
         if self.stribeck_Nm and not self.coulomb_Nm:
-            raise scenario_error(source, f"{p}.stribeck_Nm", "needs coulomb_Nm")
-        scenario_number(source, f"{p}.stribeck_velocity_rad_per_s", self.stribeck_velocity_rad_per_s, positive=True)
-        scenario_number(source, f"{p}.smoothing_velocity_rad_per_s", self.smoothing_velocity_rad_per_s,
+            raise scenario_error(f"{p}.stribeck_Nm", "needs coulomb_Nm")
+        scenario_number(f"{p}.stribeck_velocity_rad_per_s", self.stribeck_velocity_rad_per_s, positive=True)
+        scenario_number(f"{p}.smoothing_velocity_rad_per_s", self.smoothing_velocity_rad_per_s,
                         non_negative=True)  # fmt: skip
 
     def is_ideal(self) -> bool:
         return not (any(self.coulomb_Nm) or any(self.stribeck_Nm) or any(self.viscous_Nm_s_per_rad))
 
 
-def _check_samples(source: str, name: str, value) -> None:
+def _check_samples(name: str, value) -> None:
     """A delay in whole samples, 0 to MAX_LATENCY_SAMPLES."""
     if isinstance(value, bool) or not isinstance(value, int):
-        raise scenario_error(source, name, "expected a whole number of samples")
+        raise scenario_error(name, "expected a whole number of samples")
     if not 0 <= value <= MAX_LATENCY_SAMPLES:
-        raise scenario_error(source, name, f"must be in [0, {MAX_LATENCY_SAMPLES}]")
+        raise scenario_error(name, f"must be in [0, {MAX_LATENCY_SAMPLES}]")
 
 
 @dataclass
@@ -103,14 +103,14 @@ class SensorImperfectionsConfig:
     noise_std: list[float] = field(default_factory=list)  # white noise σ added per sample, seeded
     resolution: list[float] = field(default_factory=list)  # quantisation step of the reading
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         p = "hardware.sensor"
-        _check_samples(source, f"{p}.latency_samples", self.latency_samples)
+        _check_samples(f"{p}.latency_samples", self.latency_samples)
         for name in ("bias_drift_per_sqrt_s", "noise_std", "resolution"):
             values = getattr(self, name)
-            scenario_numbers(source, f"{p}.{name}", values, length=6, allow_empty=True)
+            scenario_numbers(f"{p}.{name}", values, length=6, allow_empty=True)
             if any(v < 0 for v in values):
-                raise scenario_error(source, f"{p}.{name}", "must not be negative")
+                raise scenario_error(f"{p}.{name}", "must not be negative")
 
     def is_ideal(self) -> bool:
         return not (self.latency_samples or any(self.bias_drift_per_sqrt_s) or any(self.noise_std)
@@ -125,15 +125,15 @@ class ActuatorConfig:
     time_constant_s: float = 0.0  # first-order lag of the torque (current loop), exact under the held command (s)
     torque_resolution_Nm: list[float] = field(default_factory=list)  # quantisation step of the command (N·m)
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         p = "hardware.actuators"
-        _check_samples(source, f"{p}.delay_samples", self.delay_samples)
-        scenario_number(source, f"{p}.time_constant_s", self.time_constant_s, non_negative=True)
+        _check_samples(f"{p}.delay_samples", self.delay_samples)
+        scenario_number(f"{p}.time_constant_s", self.time_constant_s, non_negative=True)
         if self.time_constant_s > 1.0:
-            raise scenario_error(source, f"{p}.time_constant_s", f"{self.time_constant_s:g} s is beyond 1 s")
-        scenario_numbers(source, f"{p}.torque_resolution_Nm", self.torque_resolution_Nm, allow_empty=True)
+            raise scenario_error(f"{p}.time_constant_s", f"{self.time_constant_s:g} s is beyond 1 s")
+        scenario_numbers(f"{p}.torque_resolution_Nm", self.torque_resolution_Nm, allow_empty=True)
         if any(v < 0 for v in self.torque_resolution_Nm):
-            raise scenario_error(source, f"{p}.torque_resolution_Nm", "must not be negative")
+            raise scenario_error(f"{p}.torque_resolution_Nm", "must not be negative")
 
     def is_ideal(self) -> bool:
         return not (self.delay_samples or self.time_constant_s or any(self.torque_resolution_Nm))
@@ -145,11 +145,11 @@ class EncoderConfig:
 
     counts_per_revolution: list[float] = field(default_factory=list)  # per joint; [] = the true state
 
-    def validate(self, source: str) -> None:
+    def validate(self) -> None:
         p = "hardware.encoders.counts_per_revolution"
-        scenario_numbers(source, p, self.counts_per_revolution, allow_empty=True)
+        scenario_numbers(p, self.counts_per_revolution, allow_empty=True)
         if any(c < 4 or c != int(c) for c in self.counts_per_revolution):
-            raise scenario_error(source, p, "whole numbers of counts, at least 4")
+            raise scenario_error(p, "whole numbers of counts, at least 4")
 
     def is_ideal(self) -> bool:
         return not self.counts_per_revolution
@@ -170,34 +170,34 @@ class HardwareConfig:
     actuators: ActuatorConfig = field(default_factory=ActuatorConfig)
     encoders: EncoderConfig = field(default_factory=EncoderConfig)
 
-    def validate(self, source: str) -> None:
-        scenario_choice(source, "hardware.profile", self.profile, PROFILES)
+    def validate(self) -> None:
+        scenario_choice("hardware.profile", self.profile, PROFILES)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**32:
-            raise scenario_error(source, "hardware.seed", f"must be a whole number in [0, 2^32), got {self.seed!r}")
+            raise scenario_error("hardware.seed", f"must be a whole number in [0, 2^32), got {self.seed!r}")
         for i, part in enumerate(self.only):
-            scenario_choice(source, f"hardware.only[{i}]", part, PARTS)
+            scenario_choice(f"hardware.only[{i}]", part, PARTS)
         if self.only and not self.profile:
-            raise scenario_error(source, "hardware.only", "selects parts of a profile; set hardware.profile")
-        scenario_number(source, "hardware.scale", self.scale, positive=True)
+            raise scenario_error("hardware.only", "selects parts of a profile; set hardware.profile")
+        scenario_number("hardware.scale", self.scale, positive=True)
         if self.scale > 100:
-            raise scenario_error(source, "hardware.scale", f"{self.scale:g} is beyond 100")
+            raise scenario_error("hardware.scale", f"{self.scale:g} is beyond 100")
         if self.scale != 1.0 and not self.profile:
-            raise scenario_error(source, "hardware.scale", "scales a profile; set hardware.profile")
+            raise scenario_error("hardware.scale", "scales a profile; set hardware.profile")
         for part in PARTS:
-            getattr(self, part).validate(source)
+            getattr(self, part).validate()
         if self.profile:
             explicit = [part for part in PARTS if getattr(self, part) != type(getattr(self, part))()]
             if explicit:
-                raise scenario_error(source, f"hardware.{explicit[0]}", f"explicit fields do not mix with "
+                raise scenario_error(f"hardware.{explicit[0]}", f"explicit fields do not mix with "
                                      f"profile {self.profile!r} (use one or the other)")  # fmt: skip
 
     def is_ideal(self) -> bool:
-        """True when nothing differs from the ideal arm (then the diagram is today's, unchanged)."""
+        """True when nothing differs from the ideal arm (then the diagram has no hardware systems)."""
         return not self.profile and all(getattr(self, f.name) == type(getattr(self, f.name))() for f in fields(self)
                                         if f.name in PARTS)  # fmt: skip
 
 
-def check_joint_lists(config: HardwareConfig, n: int, source: str) -> None:
+def check_joint_lists(config: HardwareConfig, n: int) -> None:
     """The per-joint lists have one value per joint of the model (checked when the arm is known)."""
     for part, name in (
         ("friction", "coulomb_Nm"),
@@ -208,5 +208,5 @@ def check_joint_lists(config: HardwareConfig, n: int, source: str) -> None:
     ):
         values = getattr(getattr(config, part), name)
         if values and len(values) != n:
-            raise scenario_error(source, f"hardware.{part}.{name}", f"expected {n} values (one per joint), "
+            raise scenario_error(f"hardware.{part}.{name}", f"expected {n} values (one per joint), "
                                  f"got {len(values)}")  # fmt: skip
