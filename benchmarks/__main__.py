@@ -20,7 +20,7 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
 3. the cost of one kernel update from Python (Jacobian + 6×6 solve), the Jacobian alone, one
    re-anchoring's direction (LinearKernelLaw.direction: + σ_min and the checks) and the
    SVD/eigen-based sensibility() for contrast, in µs over random configurations;
-4. the end-to-end wall time of `python scripts/reproduce_paper.py --out <tmp>` (a subprocess);
+4. the end-to-end wall time of `kernel-drake reproduce --out <tmp>` (a subprocess);
 5. how the cost grows with the re-anchoring rate (frontal push; period 1, 0.1, 0.01, 0.001 s;
    planned and measured anchors) and with the number of joints n (procedural serial arms of 7, 8,
    9, 12 joints from kernel_drake.robot.serial_arm: kernel update µs and a 1 s scenario), with fits;
@@ -49,7 +49,7 @@ def main(argv=None, prog: str = "python -m benchmarks") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples: about a minute")
     parser.add_argument("--out", default="out/benchmark", help="output directory (default: out/benchmark)")
-    parser.add_argument("--no-reproduce", action="store_true", help="skip timing scripts/reproduce_paper.py")
+    parser.add_argument("--no-reproduce", action="store_true", help="skip timing kernel-drake reproduce")
     args = parser.parse_args(argv)
 
     def body() -> int:

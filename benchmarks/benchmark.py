@@ -1,10 +1,10 @@
-"""The measurements of `scripts/benchmark.py`, each returning plain dicts (benchmark.json).
+"""The measurements of `python -m benchmarks`, each returning plain dicts (benchmark.json).
 
 1–2. `bench_paper_scenarios`: every paper scenario, ours against the all-C++ references
      (`benchmarks.reference`), with Python call counts and where the wall time goes
      (`benchmarks.profiling`);
 3.   `benchmarks.scaling.kernel_update_costs`: one kernel update from Python and its parts, in µs;
-4.   `bench_reproduce_paper`: `scripts/reproduce_paper.py` end to end (a subprocess);
+4.   `bench_reproduce_paper`: `kernel-drake reproduce` end to end (a subprocess);
 5.   `benchmarks.scaling`: the cost against the re-anchoring rate and the number of joints n;
 6.   `bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
 7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead;

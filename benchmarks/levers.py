@@ -1,5 +1,5 @@
 """Arrangements measured for issue 15 and not kept, so that the measurement can be repeated
-(section 9 of `scripts/benchmark.py`); none is reachable from a scenario file.
+(section 9 of `python -m benchmarks`); none is reachable from a scenario file.
 
 * `held_pushes`: the push held per servo sample, the plant's force list in abstract state written
   by a periodic update (each push at its exact mean over the sample: the impulse of every sample

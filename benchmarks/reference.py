@@ -4,7 +4,7 @@ from Drake's C++ systems, tracking the desired trajectory one of our runs logged
 `desired_trajectory(run)` turns a run's logged x_desired into the trajectory to track,
 `build_reference(scenario, trajectory)` builds the diagram (a `Reference`), and
 `make_reference_simulator(scenario, reference)` gives a simulator at the scenario's start with
-the scenario's integrator. `scripts/benchmark.py` times ours against it.
+the scenario's integrator. `python -m benchmarks` times ours against it.
 """
 
 from __future__ import annotations

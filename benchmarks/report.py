@@ -213,7 +213,7 @@ def _reproduce_section(rp: dict) -> str:
             f"{rp['script_reported_s']:.1f} s, so interpreter start-up and imports take "
             f"{rp['startup_and_imports_s']:.1f} s."
         )
-    return _paragraphs("## 4. `python scripts/reproduce_paper.py --out <tmp>` end to end", outcome)
+    return _paragraphs("## 4. `python -m kernel_drake.apps.reproduce_paper --out <tmp>` end to end", outcome)
 
 
 def _reanchoring_section(sc: dict) -> str:

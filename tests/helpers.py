@@ -1,5 +1,5 @@
 """Shared by the tests: file locations, subspace projectors, the kernel checks, running the
-scripts, the third-party Panda, reading and screenshotting recordings."""
+`kernel-drake` command, the third-party Panda, reading and screenshotting recordings."""
 
 import base64
 import contextlib
@@ -15,12 +15,13 @@ from pathlib import Path
 import matplotlib.image
 import numpy as np
 
+from kernel_drake.apps import COMMANDS
 from kernel_drake.kinematics.sensibility import kernel_svd
 
 KERNEL_TOL = 1e-10
 ROOT = Path(__file__).resolve().parent.parent  # the checkout: tests run from any directory
 DIAGRAMS = ROOT / "diagrams"
-SCRIPTS = ROOT / "scripts"
+SCRIPTS = ROOT / "scripts"  # the examples of the Python API
 
 
 def projector(basis):
@@ -69,9 +70,19 @@ def working_directory(path):
         os.chdir(previous)
 
 
+SUBCOMMANDS = {module: command for command, (module, _) in COMMANDS.items()}  # app module -> subcommand
+
+
+def app_command(name: str) -> list[str]:
+    """The command line that runs the app module `kernel_drake.apps.<name>`:
+    `python -m kernel_drake SUBCOMMAND` (its prog is "kernel-drake SUBCOMMAND")."""
+    return [sys.executable, "-m", "kernel_drake", SUBCOMMANDS[name]]
+
+
 def run_script(name: str, *args, timeout: float = 120, cwd=ROOT) -> subprocess.CompletedProcess:
-    """`python scripts/<name>.py ARGS` in a subprocess (text output captured)."""
-    command = [sys.executable, str(SCRIPTS / f"{name}.py"), *map(str, args)]
+    """The app `kernel_drake.apps.<name>` with ARGS through `python -m kernel_drake` in a
+    subprocess (text output captured)."""
+    command = [*app_command(name), *map(str, args)]
     return subprocess.run(command, cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
 

@@ -1,4 +1,4 @@
-"""The code stays small and side-effect free: short functions, short modules, thin scripts, and
+"""The code stays small and side-effect free: short functions, short modules, short examples, and
 importing the package changes nothing about the user's matplotlib or logging."""
 
 import ast
@@ -9,7 +9,7 @@ from helpers import ROOT, SCRIPTS
 
 MAX_FUNCTION_LINES = 60
 MAX_MODULE_LINES = 400
-MAX_SCRIPT_LINES = 200
+MAX_EXAMPLE_LINES = 80  # scripts/: examples of the Python API
 PACKAGE = ROOT / "kernel_drake"
 
 
@@ -44,11 +44,28 @@ def test_no_function_in_the_package_is_longer_than_60_lines():
     assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
 
 
-def test_modules_and_scripts_stay_short():
+def test_modules_and_examples_stay_short():
     modules = {p.name: len(p.read_text().splitlines()) for p in PACKAGE.glob("*.py")}
-    scripts = {p.name: len(p.read_text().splitlines()) for p in SCRIPTS.glob("*.py")}
+    examples = {p.name: len(p.read_text().splitlines()) for p in SCRIPTS.glob("*.py")}
     assert max(modules.values()) <= MAX_MODULE_LINES, {k: v for k, v in modules.items() if v > MAX_MODULE_LINES}
-    assert max(scripts.values()) <= MAX_SCRIPT_LINES, {k: v for k, v in scripts.items() if v > MAX_SCRIPT_LINES}
+    assert len(examples) >= 4, sorted(examples)
+    assert max(examples.values()) < MAX_EXAMPLE_LINES, {k: v for k, v in examples.items() if v >= MAX_EXAMPLE_LINES}
+
+
+def test_every_example_has_a_docstring_main_and_a_keyword_only_run():
+    """As Drake's examples: a module docstring (argparse's description), `main()` and
+    `run(*, scenario, ...)`; imports from the specific modules, not `pydrake.all`."""
+    for path in sorted(SCRIPTS.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        assert ast.get_docstring(tree), f"{path.name}: no module docstring"
+        functions = {node.name: node for node in tree.body if isinstance(node, ast.FunctionDef)}
+        assert "main" in functions, f"{path.name}: no main()"
+        run = functions.get("run")
+        assert run and "scenario" in [a.arg for a in run.args.kwonlyargs], f"{path.name}: no run(*, scenario, ...)"
+        assert not run.args.args, f"{path.name}: run takes keyword arguments only"
+        assert "description=__doc__" in path.read_text(), f"{path.name}: argparse without description=__doc__"
+        imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+        assert "pydrake.all" not in imported, f"{path.name}: imports pydrake.all"
 
 
 def test_importing_the_package_has_no_side_effects():

@@ -1,5 +1,5 @@
-"""The `kernel-drake` command: one subcommand per application, each a module of this package
-(`scripts/` holds thin wrappers of the same modules). `kernel-drake CMD --help` says more."""
+"""The `kernel-drake` command (also `python -m kernel_drake`): one subcommand per application,
+each a module of this package. `kernel-drake CMD --help` says more."""
 
 import sys
 

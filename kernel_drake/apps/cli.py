@@ -1,4 +1,4 @@
-"""What the scripts share: one line on stderr and one exit code for everything that can go wrong.
+"""What the `kernel-drake` commands share: one line on stderr and one exit code for everything that can go wrong.
 
 | exit | meaning |
 |---|---|

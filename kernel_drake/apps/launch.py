@@ -1,7 +1,7 @@
 """Starting a command: `launch(app)` imports `kernel_drake.apps.<app>` (pydrake and the rest take
 seconds) and runs its `main`, so that Ctrl-C at any moment — while the modules import, while the
 arguments are parsed, while it runs (`kernel_drake.apps.cli.run_guarded`) — is one line on stderr and
-exit code 130, never a traceback. The `kernel-drake` command and every `scripts/X.py` start here;
+exit code 130, never a traceback. The `kernel-drake` command (`python -m kernel_drake`) starts here;
 this module imports nothing heavy, so nothing runs before its guard but the interpreter's start.
 
 While the modules import, Ctrl-C exits at once (`os._exit`: nothing is written yet, nothing to

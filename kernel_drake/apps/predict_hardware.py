@@ -5,7 +5,7 @@ one-at-a-time ablation (each imperfection alone, --ablation-draws seeds, at 1×,
 profile magnitude). Runs on the study engine (Dask: a LocalCluster of --workers processes, or the
 running scheduler at --scheduler); each point is kept in --out (default out/studies/hardware/), so
 a rerun computes only new points. Writes the cache --cache (default
-diagrams/predictions/hardware_realistic.json, shipped), which scripts/reproduce_paper.py reads.
+diagrams/predictions/hardware_realistic.json, shipped), which `kernel-drake reproduce` reads.
 """
 
 import sys

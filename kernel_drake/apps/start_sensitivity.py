@@ -1,6 +1,6 @@
 """How much do the paper's predicted numbers depend on the start configuration it does not give?
 
-For seeded random postures of the kind `scripts/choose_start.py` chooses from (tool in front at
+For seeded random postures of the kind `kernel-drake choose-start` chooses from (tool in front at
 working height, the kernel pairing the paper reports), calibrate the q7 rate so that one kernel
 trajectory drifts 0.1846 rad in 3 s (as for our start), then compute, kinematically (the
 theoretical trajectories of `KernelTrajectorySource`, planned anchors), the single trajectory's

@@ -3,7 +3,7 @@ single kernel trajectory's theoretical orientation error at 3 s (the paper's Fig
 trajectory) equals the paper's (`CALIBRATION_TARGET_RAD`, the calibrated one of
 `kernel_drake.experiments.paper.PAPER_NUMBERS`). Every other figure of the reproduction is a prediction.
 
-* `calibrate_q7_rate`: through the diagram (`scripts/calibrate_rate.py`; the result is
+* `calibrate_q7_rate`: through the diagram (`kernel-drake calibrate`; the result is
   `kernel_drake.sim.scenario.CALIBRATED_Q7_RATE_RAD_PER_S`);
 * `planned_errors` and `kinematic_rate`: the same kinematically, for any start posture (the
   theoretical trajectories of planned anchors; `kernel_drake.experiments.starts.start_sensitivity`).

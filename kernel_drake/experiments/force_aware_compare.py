@@ -1,4 +1,4 @@
-"""Holding still, the linear law and the force-aware law under one push (`scripts/force_aware_push.py`).
+"""Holding still, the linear law and the force-aware law under one push (`kernel-drake force-aware`).
 
 Each method is the same scenario (a `kernel.law: force_aware` file, `diagrams/force_aware_push*.yaml`)
 with the kernel section overridden; each run is judged by the **held** criterion of issue 16: the

@@ -11,7 +11,7 @@
   large would it have to be".
 
 The result is a JSON-able dict, cached in `CACHE` (diagrams/predictions/hardware_realistic.json,
-shipped) by scripts/predict_hardware.py and read by scripts/reproduce_paper.py (`attach`,
+shipped) by `kernel-drake predict-hardware` and read by `kernel-drake reproduce` (`attach`,
 `markdown`); `profile_sha256` names the profile source the cache was computed with.
 """
 
@@ -153,14 +153,14 @@ def markdown(rows: list[dict], prediction: dict | None) -> str:
     """The summary's section on the realistic-hardware prediction (or why there is none)."""
     if prediction is None:
         return ("## Realistic hardware\n\nNo prediction cached (diagrams/predictions/hardware_realistic.json): "
-                "the table has no realistic-hardware column; `python scripts/predict_hardware.py` computes it.")  # fmt: skip
+                "the table has no realistic-hardware column; `kernel-drake predict-hardware` computes it.")  # fmt: skip
     stale = "" if prediction.get("profile_sha256") == profile_sha256() else (
         "\n\n**Stale**: the cache was computed with another version of kernel_drake/hardware_profile.py.")  # fmt: skip
     lines = [f"* **{r['experiment']}, {r['quantity']}**: paper {r['paper_text']} {r['unit']}, realistic "
              f"{paper.realistic_band(r)} the 5–95 % band" for r in rows if "realistic_median" in r]  # fmt: skip
     head = (f"## Realistic hardware\n\nThe column \"{paper.REALISTIC_COLUMN}\": {prediction['draws']} seeded draws of "
             "`hardware: {profile: realistic}` per push experiment (models/README.md gives each magnitude and its "
-            "source; they were fixed before this comparison), cached by scripts/predict_hardware.py in "
+            "source; they were fixed before this comparison), cached by `kernel-drake predict-hardware` in "
             "diagrams/predictions/hardware_realistic.json.")  # fmt: skip
     return "\n".join([head + stale, "", *lines, "", ablation_table(prediction), "", required_table(prediction)])
 

@@ -1,4 +1,4 @@
-"""The sensibility of an arm at a configuration, as text (`scripts/show_kernel.py`): A, L, the
+"""The sensibility of an arm at a configuration, as text (`kernel-drake kernel`): A, L, the
 eigenvalues of their Gram matrices, the singular values of [L; A], the four fibrations and the
 kernel direction of system (3) (paper, section 2 and eq. 3)."""
 

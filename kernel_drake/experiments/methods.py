@@ -1,5 +1,5 @@
 """The paper's method, our online kernel trajectories and the conventional methods, compared in
-the same diagram and servo under no push and the paper's three pushes (`scripts/compare_methods.py`).
+the same diagram and servo under no push and the paper's three pushes (`kernel-drake compare`).
 
 Per method and push: the max measured and theoretical orientation error, the max position error,
 the peak torque and saturation, the self-motion achieved (q7 travel) and the cost per control

@@ -1,4 +1,4 @@
-"""Do the methods rank the same on realistic hardware? (`scripts/compare_methods_hardware.py`)
+"""Do the methods rank the same on realistic hardware? (`kernel-drake compare-hardware`)
 
 The methods of `kernel_drake.experiments.methods` that the question is about — the paper's (planned anchors
 every 1 s), ours (projected anchors with measured-pose feedback) and the pseudo-inverse baseline

@@ -1,6 +1,6 @@
 """Do online anchors make the redundant joints oscillate? (Drake issue 9773 saw it with closed-loop
 differential IK.) Measured and projected anchors every N servo samples under a long push from the
-left (`scripts/online_stability.py`, `tests/test_online.py`).
+left (`kernel-drake online`, `tests/test_online.py`).
 
 The criterion, one definition for the script and the test: the oscillation of the tracking error
 (`Run.oscillation_rad`) late in the run (`LATE`, fractions of the duration) must not exceed

@@ -54,10 +54,10 @@ IDEAL_SERVO = (
 )
 START_NOT_GIVEN = (
     "The paper gives no start configuration, and the drift depends on it: over 200 postures of the kind "
-    "ours was chosen from, each calibrated like ours (scripts/start_sensitivity.py), the single "
+    "ours was chosen from, each calibrated like ours (`kernel-drake start-sensitivity`), the single "
     "trajectory's position error spans 1.1-10.8 mm in X, 1.0-11.3 mm in Y and 1.4-17.1 mm in Z, and the "
     "three trajectories' orientation error 0.042-0.131 rad (5th-95th percentiles); the paper's values lie "
-    "inside, ours (arm.PAPER_START_Q_RAD, chosen by scripts/choose_start.py before comparing) too."
+    "inside, ours (arm.PAPER_START_Q_RAD, chosen by `kernel-drake choose-start` before comparing) too."
 )
 
 

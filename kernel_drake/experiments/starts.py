@@ -1,12 +1,12 @@
 """The start configurations, which the paper does not give: how ours were chosen, and how much the
 paper's predicted numbers depend on the choice.
 
-* `choose_paper_start` (`scripts/choose_start.py`): among paper-style postures of the default arm
+* `choose_paper_start` (`kernel-drake choose-start`): among paper-style postures of the default arm
   that meet `kernel_drake.kinematics.postures.is_paper_style`, the one whose 6×7 Jacobian [L; A] has the
   largest smallest singular value (seeded random search), rounded to `ROUND_RAD`.
-* `choose_arm8_start` (`scripts/choose_start_arm8.py`): the 8-joint arm's, by the criterion of
+* `choose_arm8_start` (`kernel-drake choose-start-arm8`): the 8-joint arm's, by the criterion of
   `evaluate_arm8_start`.
-* `start_sensitivity` (`scripts/start_sensitivity.py`): for seeded paper-style postures, each with
+* `start_sensitivity` (`kernel-drake start-sensitivity`): for seeded paper-style postures, each with
   its own kinematically calibrated q7 rate (`kernel_drake.experiments.calibration.kinematic_rate`), the single
   trajectory's position error and the three trajectories' orientation error, as percentiles
   beside the paper's numbers and ours. The postures are the points of a study
@@ -46,7 +46,7 @@ def _count(text: str) -> int:
 
 def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str = "candidate postures drawn"):
     """Add --samples and --seed, the options of the seeded searches over postures
-    (scripts/choose_start.py, choose_start_arm8.py, start_sensitivity.py), to `parser`; returns it."""
+    (`kernel-drake choose-start`, `choose-start-arm8`, `start-sensitivity`), to `parser`; returns it."""
     parser.add_argument("--samples", type=_count, default=samples, help=f"{samples_help} (default: %(default)s)")
     parser.add_argument("--seed", type=int, default=seed, help="seed of the random search (default: %(default)s)")
     return parser
@@ -115,7 +115,7 @@ def _kernel_line_drift(arm, q, qdot) -> float | None:
 
 
 def evaluate_arm8_start(arm, q, independent, omega) -> Arm8Start | None:
-    """The 8-joint arm's criterion (scripts/choose_start_arm8.py says it in full): the tool in
+    """The 8-joint arm's criterion (`kernel-drake choose-start-arm8` says it in full): the tool in
     front (x > 0.35 m) at a working height (0.1 m < z < 0.4 m), no entry of D above 2, and along
     the kernel line q + t·D·ω a σ_min ≥ 0.1, 0.3 rad from every joint limit and an orientation
     drift ≤ 0.1 rad. None if q fails it."""

@@ -40,7 +40,7 @@ from kernel_drake.kinematics.sensibility import (
 
 # The one calibrated number (issue: reproduce the paper): the q7 rate that makes the single
 # kernel trajectory's theoretical orientation error at 3 s equal the paper's 0.1846 rad.
-# `scripts/calibrate_rate.py` recomputes it.
+# `kernel-drake calibrate` recomputes it.
 CALIBRATED_Q7_RATE_RAD_PER_S = 0.25876
 
 

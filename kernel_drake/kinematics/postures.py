@@ -1,6 +1,6 @@
 """Seeded samplers of arm configurations (rad): uniform in the joint ranges, regular (away from
 singular configurations), and the paper-style start postures from which the paper experiments'
-start was chosen (`scripts/choose_start.py`, `scripts/start_sensitivity.py`).
+start was chosen (`kernel-drake choose-start`, `kernel-drake start-sensitivity`).
 """
 
 from __future__ import annotations

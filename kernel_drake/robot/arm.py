@@ -56,7 +56,7 @@ from kernel_drake.robot.sensor_weld import SENSOR_JOINT, insert_sensor_weld
 DEFAULT_MODEL = MODELS_DIR / "vs6354b_7dof.urdf"
 
 # Start configuration of the paper's experiments on the default arm (rad). The paper gives none;
-# `scripts/choose_start.py` reproduces the choice (tool in front at working height, the kernel
+# `kernel-drake choose-start` reproduces the choice (tool in front at working height, the kernel
 # pairing the paper reports, the best-conditioned such posture). See models/README.md.
 PAPER_START_Q_RAD = (0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 0.3)
 

@@ -227,7 +227,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
 def build_diagram(scenario: Scenario, meshcat=None, *, source: str = "<scenario>"):
     """Build the diagram of `scenario`; returns (diagram, Handles).
 
-    Validates the scenario first (as the scripts do) and raises ScenarioError (one line: source,
+    Validates the scenario first (as the `kernel-drake` command does) and raises ScenarioError (one line: source,
     field, reason), also for what only the model can check.
     """
     scenario.validate(source)

@@ -1,4 +1,4 @@
-"""What stops a run early (the scripts then exit 3, with the run's outputs up to that moment).
+"""What stops a run early (the `kernel-drake` commands then exit 3, with the run's outputs up to that moment).
 
 Checked at every integrator step by a `Simulator` monitor (`Watchdog`), in this order:
 

@@ -27,7 +27,7 @@ from kernel_drake.sim.builder import build_diagram, simulate
 from kernel_drake.sim.scenario import Scenario, ScenarioError
 from kernel_drake.systems.pushes import PushConfig
 
-from helpers import SCRIPTS, memory_budget, working_directory
+from helpers import app_command, memory_budget, working_directory
 
 SHORT = "duration_s: 0.05\nlog_period_s: 0.01\npushes: [{start_s: 0.0, rise_s: 0.02, hold_s: 0.02}]\n"
 MAX_LINE_CHARS = 500
@@ -223,7 +223,7 @@ def test_a_scenario_cannot_ask_for_unbounded_work(tmp_path, text, field):
     assert code == 2 and field in err, err
 
 
-# -- the Python API validates as the scripts do -------------------------------------------------
+# -- the Python API validates as the command does -------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -269,7 +269,7 @@ def test_hostile_command_lines(tmp_path_factory, script, argv):
 
 
 def start_reproduction(out: Path):
-    command = [sys.executable, str(SCRIPTS / "reproduce_paper.py"), "--out", str(out), "--no-record"]
+    command = [*app_command("reproduce_paper"), "--out", str(out), "--no-record"]
     return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -324,11 +324,11 @@ def _maps_drake(pid: int) -> bool:
         return False
 
 
-@pytest.mark.parametrize("command", ["script", "kernel-drake"])
+@pytest.mark.parametrize("command", ["python -m kernel_drake", "kernel-drake"])
 def test_ctrl_c_while_pydrake_imports_is_one_line_and_exit_130(tmp_path, command):
     if not Path(f"/proc/{os.getpid()}/maps").is_file():
         pytest.skip("needs /proc to see when the process imports pydrake")
-    argv = {"script": [sys.executable, str(SCRIPTS / "run_scenario.py")],
+    argv = {"python -m kernel_drake": app_command("run_scenario"),
             "kernel-drake": [str(Path(sys.executable).parent / "kernel-drake"), "run"]}[command]  # fmt: skip
     out = tmp_path / "out"
     process = subprocess.Popen([*argv, "paper_frontal_push", "--out", str(out)], stdout=subprocess.PIPE,
@@ -339,6 +339,5 @@ def test_ctrl_c_while_pydrake_imports_is_one_line_and_exit_130(tmp_path, command
     process.send_signal(signal.SIGINT)  # pydrake's shared library is loaded, its modules still import
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130 and "Traceback" not in stderr, (process.returncode, stderr)
-    prog = "run_scenario" if command == "script" else "kernel-drake run"
-    assert stderr.strip().splitlines() == [f"{prog}: {INTERRUPTED}"], stderr
+    assert stderr.strip().splitlines() == [f"kernel-drake run: {INTERRUPTED}"], stderr
     assert not out.exists()

@@ -1,4 +1,4 @@
-"""Property-based: malformed and hostile scenarios fed to scripts/run_scenario.py.
+"""Property-based: malformed and hostile scenarios fed to `kernel-drake run`.
 
 Each input either runs (exit 0, outputs written), or exits 2 with one line naming the file, the
 field and the reason and writes nothing, or — if it was accepted and the run blew up — exits 3

@@ -1,4 +1,4 @@
-"""scripts/run_scenario.py end to end, in a subprocess: outputs, and bad input."""
+"""`kernel-drake run` end to end, in a subprocess: outputs, and bad input."""
 
 import json
 
@@ -10,7 +10,7 @@ from helpers import run_script as run_named_script
 
 
 def run_script(*args, cwd=ROOT):
-    """scripts/run_scenario.py ARGS in a subprocess."""
+    """`kernel-drake run ARGS` in a subprocess."""
     return run_named_script("run_scenario", *args, cwd=cwd)
 
 

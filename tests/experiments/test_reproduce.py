@@ -1,4 +1,4 @@
-"""scripts/reproduce_paper.py: every promised file, well-formed; the paper's orderings; the
+"""`kernel-drake reproduce`: every promised file, well-formed; the paper's orderings; the
 recordings render an arm in a real (headless) browser."""
 
 import json

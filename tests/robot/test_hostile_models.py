@@ -1,5 +1,5 @@
 """Hostile model files: each is refused with one line `<file>: <link or joint>: <field>: <reason>`
-(`ArmModelError`; exit 2 from the scripts, with nothing written and no Drake log line before it),
+(`ArmModelError`; exit 2 from the command, with nothing written and no Drake log line before it),
 or loads as exactly the arm the file describes. Never a traceback, a silently replaced inertia,
 a hang or an unbounded read. Also: a kernel that the independent joints cannot parametrise."""
 
@@ -8,7 +8,6 @@ import logging
 import os
 import signal
 import subprocess
-import sys
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -28,7 +27,7 @@ from kernel_drake.sim.builder import build_diagram
 from kernel_drake.sim.scenario import ScenarioError, loads_scenario
 from kernel_drake.systems.baselines import PseudoInverseNullSpaceSource
 
-from helpers import SCRIPTS
+from helpers import app_command
 
 ARM8_TEXT = (MODELS_DIR / "arm8_8dof.urdf").read_text()
 PAPER_TEXT = (MODELS_DIR / "vs6354b_7dof.urdf").read_text()
@@ -335,7 +334,7 @@ def test_hostile_models_exit_2_from_run_scenario_with_one_line_and_nothing_writt
     scenarios.update(singular_kernel_scenarios(tmp_path))
     runs = {
         name: subprocess.Popen(
-            [sys.executable, str(SCRIPTS / "run_scenario.py"), str(path), "--out", str(tmp_path / f"out_{name}")],
+            [*app_command("run_scenario"), str(path), "--out", str(tmp_path / f"out_{name}")],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
         )
         for name, path in scenarios.items()
@@ -344,7 +343,7 @@ def test_hostile_models_exit_2_from_run_scenario_with_one_line_and_nothing_writt
         _, stderr = run.communicate(timeout=120)
         lines = stderr.strip().splitlines()
         assert run.returncode == 2, (name, stderr)
-        assert len(lines) == 1 and lines[0].startswith(f"run_scenario: {scenarios[name]}: "), (name, stderr)
+        assert len(lines) == 1 and lines[0].startswith(f"kernel-drake run: {scenarios[name]}: "), (name, stderr)
         assert "Traceback" not in stderr and "WARNING" not in stderr and "ERROR:drake" not in stderr, stderr
         assert not (tmp_path / f"out_{name}").exists(), name
         if name in models:

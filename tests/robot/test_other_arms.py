@@ -27,7 +27,7 @@ from kernel_drake.sim.scenario import load_scenario, loads_scenario
 from helpers import ROOT, assert_kernel_of_system_3, panda_urdf, run_script
 
 ARM8 = MODELS_DIR / "arm8_8dof.urdf"
-ARM8_Q0 = np.array([0.0, 0.3, -0.3, 0.55, -0.05, -1.1, 0.3, -0.6])  # scripts/choose_start_arm8.py
+ARM8_Q0 = np.array([0.0, 0.3, -0.3, 0.55, -0.05, -1.1, 0.3, -0.6])  # kernel-drake choose-start-arm8
 ARM8_INDEPENDENT = ("joint3", "joint8")
 ARM8_RATES = np.array([0.25876, -0.25876])
 ARM8_SCENARIOS = sorted((ROOT / "diagrams").glob("arm8_*.yaml"))

@@ -14,7 +14,7 @@ default = runge_kutta2 at a fixed 1 ms step):
 
 The reference itself is converged: RK5 at 1e-10 and at 1e-12 (0.5 ms) differ by < 1e-12 rad. The
 bounds still tell integrators apart: explicit Euler at the same 1 ms step errs by ~1e-4 rad in q.
-scripts/benchmark.py prints the same comparison over the full 3 s.
+`python -m benchmarks` prints the same comparison over the full 3 s.
 """
 
 import numpy as np

@@ -23,7 +23,7 @@ from kernel_drake.studies.runner import cluster_client, run_study
 from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study
 from kernel_drake.studies.store import StudyStore
 
-from helpers import DIAGRAMS, SCRIPTS
+from helpers import DIAGRAMS, app_command
 
 BASE = DIAGRAMS / "paper_frontal_push.yaml"
 # A short version of the frontal push (0.4 s, a push of 0.1-0.4 s): about 0.1 s per point.
@@ -355,7 +355,7 @@ def test_ctrl_c_keeps_the_finished_points_and_a_rerun_runs_only_the_rest(tmp_pat
     path.write_text(study_text("ctrl_c", "  - field: pushes[0].peak_N\n    range: {start: 5, stop: 60, num: 12}\n",
                                set_=[*SHORT, "duration_s=1.0"]))  # fmt: skip
     out = tmp_path / "out"
-    command = [sys.executable, str(SCRIPTS / "run_study.py"), str(path), "--workers", "2", "--out", str(out), "--no-plots"]  # fmt: skip
+    command = [*app_command("run_study"), str(path), "--workers", "2", "--out", str(out), "--no-plots"]  # fmt: skip
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
     try:
         deadline = time.monotonic() + 90
@@ -369,7 +369,7 @@ def test_ctrl_c_keeps_the_finished_points_and_a_rerun_runs_only_the_rest(tmp_pat
             process.wait(timeout=10)
     assert process.returncode == 130, (stdout, stderr)
     assert stderr.strip().splitlines() == [
-        "run_study: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue"
+        "kernel-drake study: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue"
     ], stderr
     done = point_files(out)
     assert 2 <= len(done) < 12, len(done)
@@ -385,7 +385,7 @@ def test_ctrl_c_keeps_the_finished_points_and_a_rerun_runs_only_the_rest(tmp_pat
 def test_the_command_refuses_a_bad_study_with_one_line(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text(study_text("bad", "  - field: pushes[0].peak_N\n    valeus: [1.0]\n"))
-    result = subprocess.run([sys.executable, str(SCRIPTS / "run_study.py"), str(path), "--out", str(tmp_path / "o")],
+    result = subprocess.run([*app_command("run_study"), str(path), "--out", str(tmp_path / "o")],
                             capture_output=True, text=True, timeout=120)  # fmt: skip
     assert result.returncode == 2, result.stderr
     assert result.stderr.count("\n") == 1 and "axes[0].valeus: unknown field (did you mean 'values'?)" in result.stderr
