@@ -4,7 +4,7 @@
 # feeding the measured wrench forward on every joint) is 82.9 N; the push ramps slowly to 1.5 ×
 # that. Holding still (kernel.rate_rad_per_s: [0]) or the linear law saturates joint torques and
 # the tool deviates; the force-aware law self-moves (q7 −0.95 → 0.08 rad) to a posture whose
-# static limit is ~159 N. Compare them: scripts/force_aware_push.py.
+# static limit is ~159 N. Compare them: kernel-drake force-aware.
 # The start: a seeded static search over postures with the tool in front of the base (x > 0.3 m,
 # 0.1 m < z < 0.5 m), for the largest gain of the force-aware law's static ascent (README,
 # "The force-aware kernel law").

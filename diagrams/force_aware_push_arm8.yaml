@@ -1,7 +1,7 @@
 # Ours, beyond the paper: the force-aware kernel law on the 8-joint arm (a 2-D kernel: the rates
 # of joint3 and joint8 follow the 2-D gradient of the torque margin). A push from below ramped to
 # 1.5 × the start posture's static limit (108.9 N, effort limits of models/arm8_8dof.urdf), held
-# by self-motion to a posture whose static limit is ~230 N. Compare: scripts/force_aware_push.py.
+# by self-motion to a posture whose static limit is ~230 N. Compare: kernel-drake force-aware.
 # The start: the same seeded static search as diagrams/force_aware_push.yaml, on this arm.
 name: force_aware_push_arm8
 description: 8-joint arm, push from below ramped to 1.5 × the start's static limit, force-aware law

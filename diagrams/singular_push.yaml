@@ -6,7 +6,7 @@
 # online (measured) anchors follow it towards the singular configuration. The source holds the
 # self-motion before the kernel cannot be solved (sigma_min below kernel.min_singular_value, a
 # change of the kernel dimension, or a joint rate over its limit), and the summary says when and
-# why. scripts/singular_push.py plots it. With 60 N (or from the left) the source holds at the
+# why. kernel-drake singular plots it. With 60 N (or from the left) the source holds at the
 # joint velocity limits instead, as the wrist rates grow like 1/q5.
 name: singular_push
 description: Kernel trajectory into the wrist singularity under a push the arm cannot hold
