@@ -1,7 +1,7 @@
 """The sensibility of a scenario's arm at its start configuration: the position homomorphism A
 (m/rad), the orientation homomorphism L (rad/rad) and the kernel direction k of system (3), the
-joint motion that keeps the tool's pose (one per independent joint), checked by |J k| with J = [L; A]. Writes them to
-<name>_kernel.json."""
+joint motion that keeps the tool's pose (one per independent joint), checked by |J k| with
+J = [L; A]. Writes them to <name>_kernel.json."""
 
 import argparse
 from pathlib import Path
