@@ -257,7 +257,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
 def build_diagram(scenario: Scenario, meshcat=None, *, parts: Parts = DEFAULT_PARTS):
     """Build the diagram of `scenario`; returns (diagram, Handles).
 
-    Validates the scenario first (as the commands do) and raises ScenarioError (one line: the
+    Validates the scenario first (as the `kernel-drake` command does) and raises ScenarioError (one line: the
     scenario's `source`, the field, the reason), also for what only the model can check. `parts`
     replaces systems the diagram is built with (a benchmark's arrangement); the default is the
     design's.
