@@ -1,6 +1,12 @@
 site_name: kernel_drake
 site_description: Null-space ("kernel") trajectories that hold a redundant arm's tool pose while it is pushed, as a Drake systems diagram
 docs_dir: docs
+# every link and anchor checked (a warning fails the strict build)
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 theme:
   name: material
   features:
@@ -13,6 +19,7 @@ nav:
       - Scenario files: scenarios.md
       - The kernel-drake command: commands.md
       - Recordings: recordings.md
+      - The force-aware law in use: force_aware.md
       - Studies on Dask: studies.md
       - The force envelope: envelope.md
       - Drilling: drilling.md
