@@ -1,5 +1,6 @@
-"""The code stays small and side-effect free: short functions, short modules, short examples, and
-importing the package changes nothing about the user's matplotlib or logging."""
+"""The code stays small and side-effect free: short functions (a module is as long as its concept
+needs), short examples, and importing the package changes nothing about the user's matplotlib or
+logging."""
 
 import ast
 import subprocess
@@ -8,7 +9,6 @@ import sys
 from helpers import ROOT, SCRIPTS
 
 MAX_FUNCTION_LINES = 60
-MAX_MODULE_LINES = 400
 MAX_EXAMPLE_LINES = 80  # scripts/: examples of the Python API
 PACKAGE = ROOT / "kernel_drake"
 
@@ -44,10 +44,8 @@ def test_no_function_in_the_package_is_longer_than_60_lines():
     assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
 
 
-def test_modules_and_examples_stay_short():
-    modules = {p.name: len(p.read_text().splitlines()) for p in PACKAGE.glob("*.py")}
+def test_the_examples_stay_short():
     examples = {p.name: len(p.read_text().splitlines()) for p in SCRIPTS.glob("*.py")}
-    assert max(modules.values()) <= MAX_MODULE_LINES, {k: v for k, v in modules.items() if v > MAX_MODULE_LINES}
     assert len(examples) >= 4, sorted(examples)
     assert max(examples.values()) < MAX_EXAMPLE_LINES, {k: v for k, v in examples.items() if v >= MAX_EXAMPLE_LINES}
 

@@ -48,6 +48,7 @@ from kernel_drake.kinematics import capacity
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import build_diagram
 from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
+from kernel_drake.studies.evaluations import SIMULATE
 from kernel_drake.studies.points import PointTask, point_key, sphere_directions, yaml_value
 from kernel_drake.studies.runner import evaluate_points
 from kernel_drake.systems.pushes import DIRECTIONS_W, push_magnitude_N
@@ -61,7 +62,7 @@ MIN_PEAK_N = 1.0  # the first peak when the static prediction is 0
 STILL_FACTOR = 0.99  # a moving method's first peak / static limit at q0 (holding still holds ~0.99×)
 CLIMB_FACTOR = 1.05  # a moving method's upper end before any failure / static climb (dynamics' slack)
 PAPER_DIRECTIONS = dict(DIRECTIONS_W)  # frontal (−x), below (+z), left (−y)
-EVALUATE = "simulate"
+EVALUATE = SIMULATE.name
 
 
 class Method(NamedTuple):
@@ -238,7 +239,7 @@ def _outcome(result_record: dict, scenario) -> dict:
 def _task(case: ArmCase, overrides: tuple):
     scenario = loads_scenario(case.text, source=case.path, overrides=overrides)
     key = point_key(scenario, EVALUATE)
-    return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE)
+    return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE, SIMULATE.function)
 
 
 def run_round(client, store, pending: list, *, progress=None) -> list:

@@ -45,6 +45,20 @@ def test_the_wheel_ships_the_models_and_the_scenarios(installed):
     assert {"kernel_drake/models/vs6354b_7dof.urdf", "kernel_drake/models/arm8_8dof.urdf"} <= names
 
 
+def test_the_wheel_holds_every_wing_and_no_benchmark_or_checkout_assumption(installed):
+    """benchmarks/ stays in the checkout; nothing installed runs git or looks beside the package."""
+    wheel, _, _ = installed
+    archive = zipfile.ZipFile(wheel)
+    names = set(archive.namelist())
+    for wing in ("kinematics", "robot", "systems", "systems/hardware", "sim", "viz", "studies", "experiments", "apps"):
+        assert f"kernel_drake/{wing}/__init__.py" in names, wing
+    assert not [n for n in names if n.startswith("benchmarks/") or "/benchmark" in n], sorted(names)
+    for name in (n for n in names if n.endswith(".py")):
+        text = archive.read(name).decode()
+        assert "rev-parse" not in text and '"git"' not in text, f"{name} runs git"
+        assert "parent.parent" not in text, f"{name} looks outside the package"
+
+
 def test_a_shipped_scenario_runs_by_name_outside_the_checkout(installed):
     _, venv, tmp = installed
     outside = tmp / "elsewhere"
