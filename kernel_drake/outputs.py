@@ -177,6 +177,7 @@ def finite_json(obj):
 
 
 def write_json(path, obj) -> Path:
+    """Write `obj` as indented JSON to `path` (NaN and infinities as null), atomically like `write_file`."""
     text = json.dumps(finite_json(obj), indent=2, allow_nan=False) + "\n"
     return write_file(path, lambda p: p.write_text(text))
 

@@ -13,6 +13,7 @@ from kernel_drake.experiments.calibration import CALIBRATION_TARGET_RAD, calibra
 
 
 def main(argv=None, prog: str = "calibrate_rate") -> int:
+    """The `kernel-drake calibrate` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument(
         "--target-rad",
@@ -25,6 +26,7 @@ def main(argv=None, prog: str = "calibrate_rate") -> int:
 
 
 def report(args) -> int:
+    """Calibrate the q7 rate (rad/s) to `args.target_rad` and print it; returns 0."""
     rate = calibrate_q7_rate(target_rad=args.target_rad)
     print(f"q7 rate: {rate:.6f} rad/s (theoretical orientation error at 3 s: {args.target_rad} rad)")
     return 0

@@ -17,12 +17,15 @@ from kernel_drake.experiments.starts import choose_paper_start
 
 
 def main(argv=None, prog: str = "choose_start") -> int:
+    """The `kernel-drake choose-start` command: parse `argv`, run, return the exit code."""
     parser = add_search_arguments(ArgumentParser(prog=prog, description=__doc__), samples=3000, seed=2)
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
 
 
 def report(args) -> int:
+    """Search the paper arm's start and print it (rad), the smallest singular value of [L; A] and the kernel
+    direction; returns 0."""
     _, q, s = choose_paper_start(samples=args.samples, seed=args.seed)
     print("start configuration (rad):", np.round(q, 3).tolist())
     print("smallest singular value of [L; A]:", round(s.sigma_min, 4))

@@ -26,12 +26,15 @@ from kernel_drake.experiments.starts import ARM8_INDEPENDENT, choose_arm8_start
 
 
 def main(argv=None, prog: str = "choose_start_arm8") -> int:
+    """The `kernel-drake choose-start-arm8` command: parse `argv`, run, return the exit code."""
     parser = add_search_arguments(ArgumentParser(prog=prog, description=__doc__), samples=8000, seed=0)
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
 
 
 def report(args) -> int:
+    """Search the 8-joint arm's start and print it (rad), its rates (rad/s), the tool position in W (m), the singular
+    values, the kernel directions and the drift (rad); returns 0."""
     arm, q, omega, start = choose_arm8_start(samples=args.samples, seed=args.seed)
     joints = ", ".join(ARM8_INDEPENDENT)
     print("start configuration (rad):", np.round(q, 3).tolist())

@@ -47,6 +47,7 @@ class ArgumentParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str):
+        """Print `<prog>: <message>` as one line on stderr and exit with `EXIT_BAD_INPUT` (2)."""
         print(f"{self.prog}: {' '.join(message.split())}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
 

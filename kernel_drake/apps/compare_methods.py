@@ -14,6 +14,7 @@ from kernel_drake.experiments.methods import METHODS, compare
 
 
 def main(argv=None, prog: str = "compare_methods") -> int:
+    """The `kernel-drake compare` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="duration of every run (s)")
@@ -23,6 +24,7 @@ def main(argv=None, prog: str = "compare_methods") -> int:
 
 
 def report(args) -> int:
+    """Compare the methods (all, or `args.methods`) under the pushes for `args.duration` s into `args.out`."""
     compare(out_dir=args.out, duration_s=args.duration, methods=args.methods)
     return 0
 

@@ -16,6 +16,8 @@ from kernel_drake.studies.runner import cluster_client
 
 
 def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None, log=print) -> dict:
+    """Rank the methods ideal and on `draws` realistic draws on a Dask cluster; writes results.json and summary.md in
+    `out_dir`, logs the summary and returns the result."""
     out = Path(out_dir)
     with cluster_client(workers=workers, scheduler=scheduler) as client:
         result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=out, client=client, log=log)
@@ -27,6 +29,7 @@ def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None,
 
 
 def main(argv=None, prog: str = "compare_methods_hardware") -> int:
+    """The `kernel-drake compare-hardware` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--draws", type=worker_count, default=10, help="realistic draws per method and push")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="seconds per run (default 3)")

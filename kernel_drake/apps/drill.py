@@ -148,6 +148,7 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
 
 
 def main(argv=None, prog: str = "drill") -> int:
+    """The `kernel-drake drill` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/drill", help="output directory (default: out/drill)")
     parser.add_argument(

@@ -20,6 +20,7 @@ DEFAULTS = [str(DIAGRAMS_DIR / "force_aware_push.yaml"), str(DIAGRAMS_DIR / "for
 
 
 def main(argv=None, prog: str = "force_aware_push") -> int:
+    """The `kernel-drake force-aware` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenarios", nargs="*", default=DEFAULTS, help="force-aware scenario YAMLs (default: both)")
     parser.add_argument("--out", default="out/force_aware_push", help="output directory (default: %(default)s)")

@@ -42,6 +42,8 @@ QUICK_DIRECTIONS = 9  # + the paper's three
 
 
 def method_list(text: str) -> list[str]:
+    """The argparse type of `--methods`: a comma list of envelope methods, without repeats; a bad or empty list is an
+    argument error."""
     names = [n.strip() for n in text.split(",") if n.strip()]
     known = list(envelope.METHODS)
     unknown = [n for n in names if n not in known]
@@ -61,6 +63,7 @@ def arm_path(name: str) -> tuple[str, Path]:
 
 
 def main(argv=None, prog: str = "force_envelope") -> int:
+    """The `kernel-drake force-envelope` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/envelope", help="output directory (default: out/envelope)")
     parser.add_argument("--arm", action="append", help="7, 8 or a scenario FILE (repeatable; default 7 and 8)")

@@ -12,6 +12,7 @@ from kernel_drake.experiments.online import MIN_DURATION_S, stability
 
 
 def duration(text: str) -> float:
+    """The argparse type of `--duration`: seconds, more than `MIN_DURATION_S` (the early window)."""
     value = positive_seconds(text)
     if not value > MIN_DURATION_S:
         raise argparse.ArgumentTypeError(f"must be more than {MIN_DURATION_S:g} s (the early window), got {text}")
@@ -19,6 +20,7 @@ def duration(text: str) -> float:
 
 
 def main(argv=None, prog: str = "online_stability") -> int:
+    """The `kernel-drake online` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/online_stability", help="output directory")
     parser.add_argument(
@@ -29,6 +31,7 @@ def main(argv=None, prog: str = "online_stability") -> int:
 
 
 def report(args) -> int:
+    """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
     stability(out_dir=args.out, duration_s=args.duration)
     return 0
 

@@ -33,6 +33,7 @@ def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, schedu
 
 
 def main(argv=None, prog: str = "predict_hardware") -> int:
+    """The `kernel-drake predict-hardware` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--draws", type=worker_count, default=50, help="seeded draws per experiment (default 50)")
     parser.add_argument("--ablation-draws", type=worker_count, default=10, help="seeds per ablation point (default 10)")

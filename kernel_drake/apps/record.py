@@ -25,6 +25,7 @@ def run(*, scenario_path, out_path) -> dict:
 
 
 def main(argv=None, prog: str = "record") -> int:
+    """The `kernel-drake record` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (see diagrams/)")
     parser.add_argument("--out", help="HTML file to write (default: out/<scenario file name>.html)")

@@ -92,6 +92,7 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
 
 
 def main(argv=None, prog: str = "reproduce_paper") -> int:
+    """The `kernel-drake reproduce` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/paper", help="output directory (default: out/paper)")
     parser.add_argument(

@@ -63,6 +63,7 @@ def headline(summary: dict) -> str:
 
 
 def main(argv=None, prog: str = "run_scenario") -> int:
+    """The `kernel-drake run` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (see diagrams/)")
     parser.add_argument("--out", help="output directory (default: out/<scenario name>)")

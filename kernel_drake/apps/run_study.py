@@ -50,6 +50,7 @@ def report(table, study) -> str:
 
 
 def main(argv=None, prog: str = "run_study") -> int:
+    """The `kernel-drake study` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("study", help="study YAML file, or the name of a shipped study (diagrams/studies/)")
     parser.add_argument("--out", help="output directory (default: out/studies/<name>)")

@@ -8,6 +8,7 @@ from kernel_drake.experiments.kernel_at import describe_sensibility
 
 
 def main(argv=None, prog: str = "show_kernel") -> int:
+    """The `kernel-drake kernel` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--model", help="URDF/SDFormat of the arm (default: the paper's 7-DOF arm)")
     parser.add_argument("--q", type=float, nargs="+", help="configuration, rad (default: the paper's start)")
@@ -17,6 +18,7 @@ def main(argv=None, prog: str = "show_kernel") -> int:
 
 
 def report(args) -> int:
+    """Print A, L, the fibrations and the kernel direction of the arm at `args.q` (rad); returns 0."""
     print(describe_sensibility(model=args.model, q=args.q, independent=args.independent))
     return 0
 

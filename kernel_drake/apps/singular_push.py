@@ -18,6 +18,7 @@ DEFAULT = DIAGRAMS_DIR / "singular_push.yaml"
 
 
 def main(argv=None, prog: str = "singular_push") -> int:
+    """The `kernel-drake singular` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument(
         "scenario", nargs="?", default=str(DEFAULT), help="scenario YAML file or shipped name (default: %(default)s)"

@@ -21,6 +21,7 @@ from kernel_drake.experiments import starts
 
 
 def main(argv=None, prog: str = "start_sensitivity") -> int:
+    """The `kernel-drake start-sensitivity` command: parse `argv`, run, return the exit code."""
     parser = add_search_arguments(
         ArgumentParser(prog=prog, description=__doc__),
         samples=200,
@@ -34,6 +35,7 @@ def main(argv=None, prog: str = "start_sensitivity") -> int:
 
 
 def report(args) -> int:
+    """Run the start-sensitivity study (each start with its own calibrated q7 rate) and print its table; returns 0."""
     result = starts.start_sensitivity(
         samples=args.samples, seed=args.seed, out_dir=args.out, workers=args.workers, scheduler=args.scheduler
     )

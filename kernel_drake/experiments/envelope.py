@@ -145,6 +145,8 @@ class ArmCase:
 
     @staticmethod
     def load(name: str, path, vectors) -> ArmCase:
+        """Load the arm of the scenario file `path` and its static envelope along `vectors` (unit vectors in W);
+        raises ScenarioError for more than 2 independent joints."""
         path = str(path)
         scenario = load_scenario(path)
         arm = load_arm(**scenario.arm.model_arguments())
@@ -177,6 +179,7 @@ class Bisection:
         return [t for t in self.trials if not t["held"]]
 
     def next_peak_N(self) -> float:
+        """The peak (N) of the next trial, by the search of the module docstring."""
         failed = self._failed()
         if not failed and self.ceiling_N is not None:  # a moving method (module docstring)
             if not self.trials:
@@ -196,6 +199,7 @@ class Bisection:
         return upper * (DESCENT_FACTORS[k] if k < len(DESCENT_FACTORS) else 0.5 ** (k - len(DESCENT_FACTORS) + 1))
 
     def stop_reason(self) -> str:
+        """Why the search stopped: the criterion and reason of the smallest failed peak, or that every peak held."""
         failed = self._failed()
         if not failed:
             return f"held at every peak tried (up to {self.held_N:.4g} N)"
@@ -203,6 +207,7 @@ class Bisection:
         return f"{first['criterion']}: {first['reason']}"
 
     def bracket_N(self) -> list:
+        """The bracket (N): the largest held peak and the smallest failed peak (None while none failed)."""
         failed = [t["peak_N"] for t in self._failed()]
         return [self.held_N, min(failed) if failed else None]
 
@@ -265,6 +270,7 @@ class Search:
 
 
 def searches(cases, methods, labelled) -> list[Search]:
+    """One `Search` per arm case × method × labelled direction, its bisection started from the static limits (N)."""
     rows = []
     for case in cases:
         for method in methods:

@@ -59,6 +59,8 @@ def gains_over_still(table: pd.DataFrame) -> pd.Series:
 
 
 def summary_table(table: pd.DataFrame) -> str:
+    """The Markdown table of the held force (N) per arm and method: min, median and max over the directions, the
+    median ratio to the static limit at q0 and the median gain over holding still (%)."""
     table = table.assign(gain=gains_over_still(table), ratio=table["held_N"] / table["static_q0_N"])
     lines = []
     for (arm, method), rows in table.groupby(["arm", "method"], sort=False):
@@ -85,6 +87,7 @@ def static_table(table: pd.DataFrame) -> str:
 
 
 def paper_table(table: pd.DataFrame, methods) -> str:
+    """The Markdown table of the paper's three directions: the static limits and each method's held force (N)."""
     paper = table[~table["direction_label"].str.startswith("sphere")]
     lines = []
     for (arm, label), rows in paper.groupby(["arm", "direction_label"], sort=False):
@@ -117,6 +120,7 @@ def goals(table: pd.DataFrame) -> list[str]:
 
 
 def stop_reasons(table: pd.DataFrame) -> str:
+    """The Markdown table of how many directions stopped on each criterion, per arm and method."""
     criterion = table["stop_reason"].str.split(":").str[0]
     counts = table.assign(criterion=criterion).groupby(["arm", "method", "criterion"], sort=False).size()
     return markdown_table(("arm", "method", "why the next step failed", "directions"),
@@ -124,6 +128,8 @@ def stop_reasons(table: pd.DataFrame) -> str:
 
 
 def recording_line(recording: dict | None) -> list[str]:
+    """The report's Recording section as lines: the recorded trial (push, peak N, outcome), or why there is none;
+    empty without a recording."""
     if not recording:
         return []
     if not recording.get("file"):
@@ -142,6 +148,8 @@ def _moving_ramp(settings: dict) -> str:
 
 
 def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | None = None) -> str:
+    """The envelope's report in Markdown: the trial settings, the static limits, the held forces, the goals, the stop
+    reasons, the recording and the time."""
     table = _frame(rows)
     parts = [
         "# Which pushes can the arm hold? The simulated force envelope",
@@ -218,6 +226,7 @@ def polar_slices(rows, case, methods, samples: int = 180):
 
 
 def write_figures(rows, cases, methods, directory) -> list:
+    """Write the held-force map and the polar slices of each arm case into `directory`; returns the paths."""
     paths = []
     for case in cases:
         paths.append(save(held_map(rows, case.name), directory / f"held_map_{case.name}.png"))

@@ -29,6 +29,8 @@ PUSH_YAML = "pushes: [{direction: %s, peak_N: 10.0, start_s: 0.5, rise_s: 0.3, h
 
 
 class Method(NamedTuple):
+    """A compared method: its description and its scenario YAML (without the push)."""
+
     description: str
     yaml: str  # the scenario YAML, without the push
 

@@ -88,6 +88,9 @@ def compare(*, draws: int, duration_s: float, out_dir, client, log=print) -> dic
 
 
 def markdown(result: dict) -> str:
+    """The Markdown summary of the comparison on realistic hardware: the orientation errors (rad) per method and
+    push, the rankings and whether the ideal ranking survives."""
+
     def cell(r, kind):
         return (f"{r[f'{kind}_realistic_median_rad']:.2e} [{r[f'{kind}_realistic_p05_rad']:.2e}–"
                 f"{r[f'{kind}_realistic_p95_rad']:.2e}]")  # fmt: skip

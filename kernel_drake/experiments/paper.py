@@ -19,6 +19,7 @@ RATIO_TOLERANCE = 0.25  # beyond ±25 % the summary says why we think ours diffe
 
 
 def scenario_path(name: str) -> Path:
+    """The shipped scenario file `diagrams/<name>.yaml`."""
     return DIAGRAMS_DIR / f"{name}.yaml"
 
 
@@ -249,6 +250,8 @@ def _experiments_table(summaries: dict) -> str:
 
 
 def markdown_summary(rows: list[dict], summaries: dict, *, extra: str = "") -> str:
+    """The reproduction's summary in Markdown: the start and calibration, the numbers beside the paper's, why ours
+    differs where it does by more than 25 %, and every experiment."""
     whys = [r for r in rows if r["why"]]
     parts = [
         "# The paper's section 5, reproduced",

@@ -38,6 +38,7 @@ ARM8_LINE_S = 3.0  # the single-kernel scenario's straight kernel line, checked 
 
 
 def round_posture(q, step: float = ROUND_RAD) -> np.ndarray:
+    """The configuration `q` (rad) rounded to multiples of `step` (rad), without −0.0."""
     return np.round(np.asarray(q) / step) * step + 0.0  # (+ 0.0: no −0.0)
 
 

@@ -70,6 +70,7 @@ class ForceAwareConfig:
     max_rate_change_rad_per_s2: float = 0.5
 
     def validate(self) -> None:
+        """Check every field of the `kernel.force_aware` section; raises ScenarioError naming the field."""
         for name in ("gain_rad2_per_s", "transition", "softmin_sharpness", "step_rad"):
             scenario_number(f"kernel.force_aware.{name}", getattr(self, name), positive=True)
         scenario_number("kernel.force_aware.max_rate_change_rad_per_s2", self.max_rate_change_rad_per_s2,
@@ -142,9 +143,11 @@ class ForceAwareKernelLaw(LinearKernelLaw):
         self.config = config
 
     def margin(self, q, F_T) -> float:
+        """The torque margin m(q) (dimensionless) under the push F_T (tool point, W)."""
         return torque_margin(self.arm, q, F_T, self.config.softmin_sharpness)
 
     def gradient(self, q, D, F_T) -> np.ndarray:
+        """∇m along the kernel directions D (1/rad) at q under the push F_T (tool point, W)."""
         c = self.config
         return margin_gradient(self.arm, q, D, F_T, sharpness=c.softmin_sharpness, step_rad=c.step_rad)
 
@@ -181,4 +184,5 @@ class ForceAwareKernelLaw(LinearKernelLaw):
         return omega if period_s == 0 else np.zeros(self.m)
 
     def within_velocity_limits(self, D) -> bool:
+        """True when D is finite: the force-aware rates are scaled into the velocity limits themselves."""
         return bool(np.isfinite(D).all())  # the rates are saturated at the limits (`rates`)

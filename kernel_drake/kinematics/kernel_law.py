@@ -99,6 +99,8 @@ class Anchor:
         return 2 * n + 6
 
     def to_vector(self) -> np.ndarray:
+        """The anchor packed in one vector: q (rad), qdot (rad/s), then t (s), count, status, t_stop (s),
+        σ_min and the kernel dimension (`size(n)` long)."""
         return np.concatenate(
             [
                 self.q_rad,
@@ -109,6 +111,7 @@ class Anchor:
 
     @staticmethod
     def from_vector(v: np.ndarray, n: int) -> Anchor:
+        """The anchor of the packed vector `v` of n joints (the inverse of `to_vector`)."""
         tail = v[2 * n :]
         return Anchor(
             np.array(v[:n]),
@@ -208,9 +211,11 @@ class LinearKernelLaw:
         return D, HoldReason.MOVING, metrics
 
     def within_velocity_limits(self, D) -> bool:
+        """True when every joint's rate |D·ω| (rad/s) is within its limit (False for a NaN)."""
         return bool((np.abs(D @ self.omega) <= self.v_limit).all())  # (a NaN fails it too)
 
     def time_to_limit(self, q_a, qdot) -> float:
+        """Time (s) until q_a + t·qdot comes within the law's margin of a position limit (inf if never)."""
         return time_to_limit(q_a, qdot, self.lower, self.upper, self.limit_margin_rad)
 
     def anchor(self, q_a, t_s, count, status, D, metrics, omega=None) -> Anchor:

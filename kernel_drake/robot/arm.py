@@ -73,6 +73,7 @@ class ArmConfig:
     sensor_between: list[str] = field(default_factory=list)  # [PARENT, CHILD] links: an ft_sensor weld; [] = none
 
     def validate(self) -> None:
+        """Check every field of the `arm` section; raises ScenarioError naming the field."""
         scenario_numbers("arm.q0_rad", self.q0_rad)
         if not self.tool_frame:
             raise scenario_error("arm.tool_frame", "must not be empty")

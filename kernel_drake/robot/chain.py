@@ -185,6 +185,7 @@ def check_inertias(plant: MultibodyPlant, path: Path, chain) -> None:
 
 
 def check_actuators(plant: MultibodyPlant, path: Path, chain) -> None:
+    """The actuators must be one per chain joint, in chain order; raises ArmModelError otherwise."""
     joints = [plant.get_joint_actuator(a).joint().index() for a in plant.GetJointActuatorIndices()]
     if joints != [j.index() for j in chain]:
         raise ArmModelError(f"{path}: the actuators are not one per chain joint in chain order")

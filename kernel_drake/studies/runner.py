@@ -71,6 +71,7 @@ class IgnoreInterrupts(WorkerPlugin):
     name = "kernel_drake.ignore_interrupts"
 
     def setup(self, worker):
+        """Ignore SIGINT in the worker (where it runs in the main thread)."""
         with contextlib.suppress(ValueError):  # not the main thread: nothing to do
             signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -152,6 +153,7 @@ class Progress:
         return math.floor(PROGRESS_LINES * self.done / self.total) if self.total else PROGRESS_LINES
 
     def update(self, status: str) -> None:
+        """Count one finished point of `status`; advance the bar, or print a line at each ~5 % step and at the end."""
         self.done += 1
         self.failed += status in FAILED
         remaining = self.total - self.done
@@ -167,6 +169,7 @@ class Progress:
                   f"{self.failed} failed, {remaining} remaining, ETA {eta:.0f} s", file=self.stream, flush=True)  # fmt: skip
 
     def close(self) -> None:
+        """Close the tqdm bar, if there is one."""
         if self.bar is not None:
             self.bar.close()
 

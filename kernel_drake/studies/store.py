@@ -70,6 +70,7 @@ class StudyStore:
         return self
 
     def path(self, key: str, suffix: str = ".json") -> Path:
+        """The file of point `key` in points/, with `suffix`."""
         return self.points / f"{key}{suffix}"
 
     def done(self, key: str, *, logs: bool = False) -> bool:

@@ -93,6 +93,7 @@ class LayerConfig:
     lateral_fraction: float = 0.0  # ε, lateral force / thrust (explicit only)
 
     def validate(self, name: str) -> None:
+        """Check every field of the layer `name` (e.g. `drilling.layers[0]`); raises ScenarioError naming the field."""
         scenario_number(f"{name}.thickness_m", self.thickness_m, positive=True)
         if self.thickness_m > 0.1:
             raise scenario_error(f"{name}.thickness_m", f"{self.thickness_m:g} m is beyond 0.1 m")
@@ -144,6 +145,8 @@ class DrillingConfig:
         return float(sum(layer.thickness_m for layer in self.layers))
 
     def validate(self) -> None:
+        """Check every field of the `drilling` section (when enabled), its layers too; raises ScenarioError naming
+        the field."""
         if not self.enabled:
             return
         if len(self.layers) > MAX_LAYERS:

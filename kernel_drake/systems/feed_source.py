@@ -50,6 +50,7 @@ class FeedProfile:
         return self.X_start.rotation().col(0).copy()
 
     def depth_m(self, t_s: float) -> float:
+        """The commanded depth (m) along `axis_W` at t_s (s)."""
         return self.config.commanded_depth_m(t_s)
 
     def mean_rate_m_per_s(self, t_s: float, period_s: float) -> float:

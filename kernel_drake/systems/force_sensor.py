@@ -52,6 +52,7 @@ class SensorConfig:
     fault_window_s: list[float] = field(default_factory=list)  # [start, end) s of the fault
 
     def validate(self) -> None:
+        """Check every field of the `sensor` section; raises ScenarioError naming the field."""
         scenario_number("sensor.period_s", self.period_s, positive=True)
         scenario_number("sensor.cutoff_hz", self.cutoff_hz, non_negative=True)
         for name in ("bias", "noise_std", "range"):

@@ -91,6 +91,7 @@ class KernelConfig:
     force_aware: ForceAwareConfig = field(default_factory=ForceAwareConfig)
 
     def validate(self) -> None:
+        """Check every field of the `kernel` section, its law too; raises ScenarioError naming the field."""
         scenario_choice("kernel.anchor", self.anchor, ANCHOR_SOURCES)
         if not self.independent_joints:
             raise scenario_error("kernel.independent_joints", "name at least one joint")

@@ -43,6 +43,7 @@ class PushConfig:
     point_m: list[float] = field(default_factory=lambda: [0.1, 0.0, 0.0])  # in the last link's frame
 
     def validate(self, name: str) -> None:
+        """Check every field of the push `name` (e.g. `pushes[0]`); raises ScenarioError naming the field."""
         scenario_choice(f"{name}.direction", self.direction, PUSH_DIRECTIONS)
         if self.direction == "vector":
             scenario_numbers(f"{name}.vector", self.vector, length=3)

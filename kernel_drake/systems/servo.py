@@ -112,6 +112,8 @@ class ServoConfig:
     null_space_stiffness_ratio: float = 1.0
 
     def validate(self) -> None:
+        """Check every field of the `servo` section, and that the corrections are stable; raises ScenarioError naming
+        the field."""
         scenario_choice("servo.force_feedforward", self.force_feedforward, FEEDFORWARD_FRAMES)
         scenario_number("servo.period_s", self.period_s, non_negative=True)
         scenario_number("servo.bandwidth_rad_per_s", self.bandwidth_rad_per_s, positive=True)
@@ -345,6 +347,8 @@ class ServoWithCorrections(Diagram):
 
 @TemplateSystem.define("ServoModelTerms_", T_list=[float, AutoDiffXd])
 def ServoModelTerms_(T):
+    """The template of `ServoModelTerms` (T: float or AutoDiffXd): the servo's model terms `tau_model` (N·m)."""
+
     class Impl(LeafSystem_[T]):
         """The servo's terms that need its model's kinematics, for which Drake has no system:
         input `x_measured` (2n); with feedforward `wrench_sensor` (6: torque N·m, force N, in S);
@@ -431,6 +435,8 @@ ServoModelTerms = ServoModelTerms_[None]
 
 @TemplateSystem.define("SaturationFlags_", T_list=[float, AutoDiffXd])
 def SaturationFlags_(T):
+    """The template of `SaturationFlags` (T: float or AutoDiffXd): the torques beyond their effort limits."""
+
     class Impl(LeafSystem_[T]):
         """Input `tau` (n, N·m, before saturation); output `saturated` (n): 1 where |τ_j| exceeds
         the effort limit (N·m), else 0. Computed only when read (the loggers, the watchdog)."""

@@ -73,6 +73,7 @@ class StopConfig:
     criterion: str = ""  # a named criterion (CRITERIA: "held"); "" = only the fields above
 
     def validate(self) -> None:
+        """Check every field of the `stop` section; raises ScenarioError naming the field."""
         scenario_choice("stop.criterion", self.criterion, tuple(CRITERIA))
         for name in ("joint_range_margin_rad", "max_orientation_error_rad", "max_position_error_m",
                      "max_deviation_rad", "max_deviation_m", "max_saturation_s"):  # fmt: skip

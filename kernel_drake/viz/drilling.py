@@ -69,12 +69,15 @@ def _depth_panels(results, scenario, path, panels, title) -> None:
 
 
 def plot_forces(results, scenario, path, *, hardware="ideal") -> None:
+    """Plot the thrust (N) and the cutting torque (N·mm) against the tool point's depth (mm); saved to `path`."""
     _depth_panels(results, scenario, path, [("thrust_N", 1.0, "thrust (N)", None),
                                             ("torque_Nm", 1e3, "cutting torque (N·mm)", None)],
                   f"Drilling resistance against depth ({hardware} hardware)")  # fmt: skip
 
 
 def plot_deviation(results, scenario, path, *, hardware="ideal") -> None:
+    """Plot the tool-axis tilt (mrad) and the lateral tip deviation (mm) against the tool point's depth (mm), with
+    the goals; saved to `path`."""
     _depth_panels(results, scenario, path, [("tilt_rad", 1e3, "tool-axis tilt (mrad)", 5.0),
                                             ("lateral_m", 1e3, "lateral tip deviation (mm)", 0.5)],
                   f"The drill's axis and lateral position against depth (measured, {hardware} hardware)")  # fmt: skip

@@ -127,6 +127,7 @@ def save(fig, path) -> Path:
 
 
 def has_push(run) -> bool:
+    """True when the run was pushed (a nonzero push force in W)."""
     return bool(run.push_W_N.size) and bool(np.any(run.push_W_N))
 
 
@@ -169,6 +170,7 @@ def draw_marks(ax, marks):
 
 
 def joint_label(run, j: int) -> str:
+    """The label of joint j: `q<j+1>`, with its name when that is not `joint<j+1>`."""
     name = run.joint_names[j]
     return f"q{j + 1}" if name == f"joint{j + 1}" else f"q{j + 1} ({name})"
 

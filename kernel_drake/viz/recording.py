@@ -110,6 +110,7 @@ BAR_PITCH_M, BAR_WIDTH_M, READOUT_HALF_HEIGHT_M = 0.05, 0.032, 0.15
 
 
 def readout_width(n: int) -> float:
+    """The width (m) of the joint readout of n bars."""
     return n * BAR_PITCH_M
 
 

@@ -49,6 +49,7 @@ class DriveDynamics(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
     def quantise(self, tau: np.ndarray) -> np.ndarray:
+        """The torques `tau` (N·m) rounded to the actuators' torque resolution (unchanged without one)."""
         return tau if self._resolution is None else self._resolution.quantise(tau)
 
     def _lagged(self, start, target, elapsed_s: float) -> np.ndarray:

@@ -39,6 +39,7 @@ class ModelErrorConfig:
     payload_point_m: list[float] = field(default_factory=list)  # its position in the tool frame (m); [] = origin
 
     def validate(self) -> None:
+        """Check every field of the `hardware.model_error` section; raises ScenarioError naming the field."""
         p = "hardware.model_error"
         for name, top in (("mass_error_bound", 0.9), ("inertia_error_bound", 0.9), ("com_error_bound_m", 0.1)):
             value = getattr(self, name)
@@ -70,6 +71,7 @@ class FrictionConfig:
     smoothing_velocity_rad_per_s: float = 0.0
 
     def validate(self) -> None:
+        """Check every field of the `hardware.friction` section; raises ScenarioError naming the field."""
         p = "hardware.friction"
         for name in ("coulomb_Nm", "stribeck_Nm", "viscous_Nm_s_per_rad"):
             values = getattr(self, name)
@@ -83,6 +85,7 @@ class FrictionConfig:
                         non_negative=True)  # fmt: skip
 
     def is_ideal(self) -> bool:
+        """True when this part adds nothing to the ideal arm."""
         return not (any(self.coulomb_Nm) or any(self.stribeck_Nm) or any(self.viscous_Nm_s_per_rad))
 
 
@@ -104,6 +107,7 @@ class SensorImperfectionsConfig:
     resolution: list[float] = field(default_factory=list)  # quantisation step of the reading
 
     def validate(self) -> None:
+        """Check every field of the `hardware.sensor` section; raises ScenarioError naming the field."""
         p = "hardware.sensor"
         _check_samples(f"{p}.latency_samples", self.latency_samples)
         for name in ("bias_drift_per_sqrt_s", "noise_std", "resolution"):
@@ -113,6 +117,7 @@ class SensorImperfectionsConfig:
                 raise scenario_error(f"{p}.{name}", "must not be negative")
 
     def is_ideal(self) -> bool:
+        """True when this part adds nothing to the ideal arm."""
         return not (self.latency_samples or any(self.bias_drift_per_sqrt_s) or any(self.noise_std)
                     or any(self.resolution))  # fmt: skip
 
@@ -126,6 +131,7 @@ class ActuatorConfig:
     torque_resolution_Nm: list[float] = field(default_factory=list)  # quantisation step of the command (N·m)
 
     def validate(self) -> None:
+        """Check every field of the `hardware.actuators` section; raises ScenarioError naming the field."""
         p = "hardware.actuators"
         _check_samples(f"{p}.delay_samples", self.delay_samples)
         scenario_number(f"{p}.time_constant_s", self.time_constant_s, non_negative=True)
@@ -136,6 +142,7 @@ class ActuatorConfig:
             raise scenario_error(f"{p}.torque_resolution_Nm", "must not be negative")
 
     def is_ideal(self) -> bool:
+        """True when this part adds nothing to the ideal arm."""
         return not (self.delay_samples or self.time_constant_s or any(self.torque_resolution_Nm))
 
 
@@ -146,12 +153,14 @@ class EncoderConfig:
     counts_per_revolution: list[float] = field(default_factory=list)  # per joint; [] = the true state
 
     def validate(self) -> None:
+        """Check every field of the `hardware.encoders` section; raises ScenarioError naming the field."""
         p = "hardware.encoders.counts_per_revolution"
         scenario_numbers(p, self.counts_per_revolution, allow_empty=True)
         if any(c < 4 or c != int(c) for c in self.counts_per_revolution):
             raise scenario_error(p, "whole numbers of counts, at least 4")
 
     def is_ideal(self) -> bool:
+        """True when this part adds nothing to the ideal arm."""
         return not self.counts_per_revolution
 
 
@@ -171,6 +180,7 @@ class HardwareConfig:
     encoders: EncoderConfig = field(default_factory=EncoderConfig)
 
     def validate(self) -> None:
+        """Check every field of the `hardware` section, its parts too; raises ScenarioError naming the field."""
         scenario_choice("hardware.profile", self.profile, PROFILES)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**32:
             raise scenario_error("hardware.seed", f"must be a whole number in [0, 2^32), got {self.seed!r}")

@@ -46,6 +46,7 @@ class SensorImperfections(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
     def quantise(self, wrench: np.ndarray) -> np.ndarray:
+        """The wrench (torque N·m, force N, in S) rounded to the sensor's resolution (unchanged without one)."""
         return wrench if self._resolution is None else self._resolution.quantise(wrench)
 
     def _calc(self, context, output):
