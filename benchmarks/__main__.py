@@ -20,7 +20,7 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
 3. the cost of one kernel update from Python (Jacobian + 6×6 solve), the Jacobian alone, one
    re-anchoring's direction (LinearKernelLaw.direction: + σ_min and the checks) and the
    SVD/eigen-based sensibility() for contrast, in µs over random configurations;
-4. the end-to-end wall time of `python scripts/reproduce_paper.py --out <tmp>` (a subprocess);
+4. the end-to-end wall time of `python -m kernel_drake reproduce --out <tmp>` (a subprocess);
 5. how the cost grows with the re-anchoring rate (frontal push; period 1, 0.1, 0.01, 0.001 s;
    planned and measured anchors) and with the number of joints n (procedural serial arms of 7, 8,
    9, 12 joints from kernel_drake.robot.serial_arm: kernel update µs and a 1 s scenario), with fits;
@@ -30,7 +30,9 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
    one after another (scaling efficiency), and the per-point overhead of the study machinery;
 8. a study point against a bare simulate() of its scenario, and the goals (benchmarks.goals:
    ours within 2.5x the reference, Python calls per simulated second, the study point), first in the report;
-9. levers measured and not kept (benchmarks.levers): the push held per servo sample, a discrete plant.
+9. arrangements measured and not kept (benchmarks.levers): the push held per servo sample, a discrete
+   plant (SAP, TAMSI), eq. (7) solved exactly per sample;
+10. an ideal and a realistic-hardware run side by side (benchmarks.hardware).
 
 --quick finishes in about a minute (2 timed runs instead of 5, one instead of 3 in the scaling
 runs, fewer random configurations); the full run takes about 1.5 minutes on two idle cores. Nothing
@@ -49,7 +51,7 @@ def main(argv=None, prog: str = "python -m benchmarks") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples: about a minute")
     parser.add_argument("--out", default="out/benchmark", help="output directory (default: out/benchmark)")
-    parser.add_argument("--no-reproduce", action="store_true", help="skip timing scripts/reproduce_paper.py")
+    parser.add_argument("--no-reproduce", action="store_true", help="skip timing python -m kernel_drake reproduce")
     args = parser.parse_args(argv)
 
     def body() -> int:

@@ -1,23 +1,23 @@
-"""The measurements of `scripts/benchmark.py`, each returning plain dicts (benchmark.json).
+"""The measurements of `python -m benchmarks`, each returning plain dicts (benchmark.json).
 
 1–2. `bench_paper_scenarios`: every paper scenario, ours against the all-C++ references
      (`benchmarks.reference`), with Python call counts and where the wall time goes
      (`benchmarks.profiling`);
 3.   `benchmarks.scaling.kernel_update_costs`: one kernel update from Python and its parts, in µs;
-4.   `bench_reproduce_paper`: `scripts/reproduce_paper.py` end to end (a subprocess);
+4.   `bench_reproduce_paper`: `python -m kernel_drake reproduce` end to end (a subprocess);
 5.   `benchmarks.scaling`: the cost against the re-anchoring rate and the number of joints n;
-6.   `bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
+6.   `benchmarks.accuracy.bench_accuracy`: the default integrator and two others against RK5 at accuracy 1e-10;
 7.   `bench_study`: a 40-point study serially and on a 2-worker LocalCluster, and the per-point overhead;
 8.   `benchmarks.goals`: a study point against a bare simulate(), and the goals;
 9.   `benchmarks.levers`: a push held per sample, a discrete plant and eq. (7) solved exactly per
-     sample, measured and not kept.
+     sample, measured and not kept;
+10.  `benchmarks.hardware`: an ideal and a realistic-hardware run side by side.
 
 `run(quick=..., reproduce=..., log=...)` does them all; `benchmarks.report` writes them.
 """
 
 from __future__ import annotations
 
-import copy
 import importlib.metadata
 import json
 import os
@@ -29,10 +29,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.analysis import SimulatorConfig
 
 from benchmarks import goals as benchmark_goals
 from benchmarks import levers, scaling
+from benchmarks.accuracy import bench_accuracy, integrator_text
+from benchmarks.hardware import bench_hardware
 from benchmarks.profiling import (
     advance,
     after_run,
@@ -58,22 +59,6 @@ REFERENCES = (
     ("reference_sensor", True, "cpp"),
     ("reference_python_sensor", True, "python"),
 )
-REFERENCE_INTEGRATOR = SimulatorConfig(integration_scheme="runge_kutta5", max_step_size=0.001, accuracy=1e-10)
-INTEGRATORS = {
-    "default (scenario)": None,
-    "explicit_euler, fixed 1 ms": SimulatorConfig(
-        integration_scheme="explicit_euler", max_step_size=0.001, use_error_control=False
-    ),
-    "runge_kutta3, fixed 1 ms": SimulatorConfig(
-        integration_scheme="runge_kutta3", max_step_size=0.001, use_error_control=False
-    ),
-}
-
-
-def integrator_text(config) -> str:
-    if config.use_error_control:
-        return f"{config.integration_scheme}, max step {config.max_step_size:g} s, accuracy {config.accuracy:g}"
-    return f"{config.integration_scheme}, fixed step {config.max_step_size:g} s"
 
 
 # --------------------------------------------------------------------------------------------
@@ -162,11 +147,11 @@ def bench_paper_scenarios(*, reps, log) -> list:
 
 
 # --------------------------------------------------------------------------------------------
-# 4: reproduce_paper end to end
+# 4: the paper's reproduction end to end
 # --------------------------------------------------------------------------------------------
 def bench_reproduce_paper(log) -> dict:
     with tempfile.TemporaryDirectory(prefix="bench_reproduce_") as tmp:
-        command = [sys.executable, "-m", "kernel_drake.apps.reproduce_paper", "--out", tmp]
+        command = [sys.executable, "-m", "kernel_drake", "reproduce", "--out", tmp]
         start = time.perf_counter()
         result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=1800)
         wall = time.perf_counter() - start
@@ -175,7 +160,7 @@ def bench_reproduce_paper(log) -> dict:
     if result.returncode != 0:
         log(result.stderr[-2000:])
     return {
-        "command": "python -m kernel_drake.apps.reproduce_paper --out <tmp>",
+        "command": "python -m kernel_drake reproduce --out <tmp>",
         "returncode": result.returncode,
         "wall_s": wall,
         "script_reported_s": inner,
@@ -192,70 +177,8 @@ SKIPPED_REPRODUCE = {
 }
 
 
-# --------------------------------------------------------------------------------------------
-# 6: accuracy beside speed
-# --------------------------------------------------------------------------------------------
-def run_with_integrator(scenario, config):
-    s = copy.deepcopy(scenario)
-    if config is not None:
-        s.simulator = config
-    return run_built(s, *build_diagram(s, source=s.name))
-
-
-def deviations(run, reference) -> dict:
-    """Max differences of one run from the reference run, over the common log samples."""
-    if not np.array_equal(run.t_s, reference.t_s):
-        raise ValueError("the runs were logged at different times")
-
-    def max_abs(a, b) -> float:
-        return float(np.abs(a - b).max())
-
-    return {
-        "max_abs_dq_rad": max_abs(run.q_rad, reference.q_rad),
-        "max_abs_d_orientation_error_rad": max_abs(
-            run.orientation_error_rad["measured"], reference.orientation_error_rad["measured"]
-        ),
-        "max_abs_d_position_m": max_abs(run.tool_position_m["measured"], reference.tool_position_m["measured"]),
-        "max_abs_d_sensor_torque_Nm": max_abs(run.wrench_sensor[:, :3], reference.wrench_sensor[:, :3]),
-        "max_abs_d_sensor_force_N": max_abs(run.wrench_sensor[:, 3:], reference.wrench_sensor[:, 3:]),
-    }
-
-
-def _run_costs(run) -> dict:
-    return {
-        "wall_s": run.stats["simulation_wall_time_s"],
-        "steps": run.stats["steps"],
-        "derivative_evaluations": run.stats["derivative_evaluations"],
-    }
-
-
-def bench_accuracy(log) -> dict:
-    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
-    reference = run_with_integrator(scenario, REFERENCE_INTEGRATOR)
-    rows = [{"integrator": "runge_kutta5, accuracy 1e-10, max step 1 ms (reference)", **_run_costs(reference)}]
-    for config in INTEGRATORS.values():
-        run = run_with_integrator(scenario, config)
-        text = integrator_text(scenario.simulator if config is None else config)
-        rows.append(
-            {
-                "integrator": text + (" (ours, default)" if config is None else ""),
-                **_run_costs(run),
-                **deviations(run, reference),
-            }
-        )
-        log(f"  {rows[-1]['integrator']}: max |Δq| {rows[-1]['max_abs_dq_rad']:.2e} rad, {rows[-1]['wall_s']:.3f} s")
-    return {
-        "scenario": "paper_frontal_push",
-        "duration_s": scenario.duration_s,
-        "compared_at": f"every log sample ({scenario.log_period_s:g} s)",
-        "rows": rows,
-    }
-
-
 def bench_realistic_hardware(log) -> dict:
     """10: an ideal and a realistic-hardware run side by side (`benchmarks.hardware`)."""
-    from benchmarks.hardware import bench_hardware
-
     log("10. realistic hardware against ideal")
     return bench_hardware(log=log)
 
@@ -263,9 +186,13 @@ def bench_realistic_hardware(log) -> dict:
 # --------------------------------------------------------------------------------------------
 # All of it
 # --------------------------------------------------------------------------------------------
-def _git_commit():
+def _git_commit() -> str | None:
+    """The checkout's short commit (and whether kernel_drake/ differs from it); None outside a git
+    checkout or without git."""
     try:
         out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+        if out.returncode != 0 or not out.stdout.strip():
+            return None
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "kernel_drake"], cwd=ROOT, capture_output=True, text=True
         ).stdout.strip()
@@ -304,7 +231,7 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
         f"sensibility {k['sensibility_svd_eigen']['median_us']:.1f} µs"
     )
     if reproduce:
-        log("4. reproduce_paper.py end to end")
+        log("4. python -m kernel_drake reproduce end to end")
         result["reproduce_paper"] = bench_reproduce_paper(log)
         log(f"  {result['reproduce_paper']['wall_s']:.1f} s")
     else:

@@ -1,4 +1,4 @@
-"""The speed goals of `scripts/benchmark.py` (issue 15), measured in the same run as the rest:
+"""The speed goals of `python -m benchmarks`, measured in the same run as the rest:
 
 * every paper scenario within `MAX_OVER_REFERENCE` × the all-C++ reference diagram with the same
   push (our PushSource), the same continuous plant and the same integrator (median wall times of

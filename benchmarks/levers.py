@@ -1,25 +1,25 @@
-"""Arrangements measured for issue 15 and not kept, so that the measurement can be repeated
-(section 9 of `scripts/benchmark.py`); none is reachable from a scenario file.
+"""Arrangements measured and not kept, so that the measurement can be repeated (section 9 of
+`python -m benchmarks`); none is reachable from a scenario file.
 
-* `held_pushes`: the push held per servo sample, the plant's force list in abstract state written
-  by a periodic update (each push at its exact mean over the sample: the impulse of every sample
-  is exact) and served by a state output port, so no Python runs at the derivative evaluations.
-  Measured against today's continuous push on the paper push scenarios.
-* `discrete_plant`: a discrete MultibodyPlant at the servo period (SAP or TAMSI), in our diagram
-  and in the all-C++ reference, against the continuous plant under RK2; accuracy against RK5 at
-  accuracy 1e-10 with the continuous plant.
-* `exact_corrections`: the sampled servo's law as one discrete `AffineSystem` of period T, eq. (7)
+* `held_pushes_parts(period_s)`: the push held per servo sample, the plant's force list in abstract
+  state written by a periodic update (each push at its exact mean over the sample: the impulse of
+  every sample is exact) and served by a state output port, so no Python runs at the derivative
+  evaluations. Measured against the continuous push on the paper push scenarios.
+* `discrete_plant_parts(time_step_s, approximation)`: a discrete MultibodyPlant at the servo period
+  (SAP or TAMSI), in our diagram and in the all-C++ reference, against the continuous plant under
+  RK2; accuracy against RK5 at accuracy 1e-10 with the continuous plant.
+* `EXACT_CORRECTIONS`: the sampled servo's law as one discrete `AffineSystem` of period T, eq. (7)
   solved exactly over each sample with its forcing held (ζ⁺ = e^{A_z T} ζ + ∫₀ᵀ e^{A_z s} ds·f), so
-  z is no continuous state and the servo is 7 systems instead of 15; against today's servo (z
+  z is no continuous state and the servo is 7 systems instead of 15; against the design's servo (z
   integrated by the scenario's RK2) and against RK5.
 
-They are context managers that swap what `kernel_drake.sim.builder` (and `benchmarks.reference`)
-build with, for the diagrams built inside them only.
+Each is a `kernel_drake.sim.builder.Parts` value, which `build_diagram` and `simulate` take
+(`parts=...`); the discrete plant's configuration (`Parts.plant_config`) also goes to
+`benchmarks.reference.build_reference`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import functools
 import itertools
@@ -32,10 +32,10 @@ from pydrake.systems.primitives import AffineSystem, Demultiplexer, Multiplexer
 from scipy.linalg import expm
 
 from benchmarks import reference
+from benchmarks.accuracy import REFERENCE_INTEGRATOR, deviations
 from benchmarks.profiling import timed_side_by_side
 from kernel_drake.experiments import paper
-from kernel_drake.robot import arm as arm_module
-from kernel_drake.sim import builder as diagram
+from kernel_drake.sim.builder import DEFAULT_PARTS, Parts, build_diagram, make_simulator, simulate
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems import pushes, servo
 from kernel_drake.systems.servo import ServoModelTerms
@@ -138,60 +138,36 @@ class ExactCorrectionsServo(Diagram):
         affine_context.SetDiscreteState(s)
 
 
-@contextlib.contextmanager
-def exact_corrections():
-    """Diagrams built inside have `ExactCorrectionsServo`."""
-    original = diagram.ServoWithCorrections
-    diagram.ServoWithCorrections = ExactCorrectionsServo
-    try:
-        yield
-    finally:
-        diagram.ServoWithCorrections = original
+EXACT_CORRECTIONS = Parts(servo=ExactCorrectionsServo)
+"""The design's diagram with `ExactCorrectionsServo` as its servo."""
 
 
-@contextlib.contextmanager
-def held_pushes(period_s: float):
-    """Diagrams built inside hold their pushes per sample of `period_s` (`HeldPushSource`)."""
-    original = diagram.PushSource
-    diagram.PushSource = lambda arm, configs: HeldPushSource(arm, configs, period_s=period_s)
-    try:
-        yield
-    finally:
-        diagram.PushSource = original
+def held_pushes_parts(period_s: float) -> Parts:
+    """The design's diagram with its pushes held per sample of `period_s` (`HeldPushSource`)."""
+    return Parts(push_source=functools.partial(HeldPushSource, period_s=period_s))
 
 
-@contextlib.contextmanager
-def discrete_plant(time_step_s: float, approximation: str):
-    """Diagrams (ours and the reference) built inside have a discrete plant of `time_step_s`."""
-    originals = diagram.add_arm, reference.add_arm, arm_module.MultibodyPlantConfig
-    arm_module.MultibodyPlantConfig = functools.partial(
-        MultibodyPlantConfig, discrete_contact_approximation=approximation
-    )
-    diagram.add_arm = reference.add_arm = functools.partial(originals[0], time_step_s=time_step_s)
-    try:
-        yield
-    finally:
-        diagram.add_arm, reference.add_arm, arm_module.MultibodyPlantConfig = originals
+def discrete_plant_parts(time_step_s: float, approximation: str) -> Parts:
+    """The design's diagram with a discrete plant of `time_step_s` and the discrete contact
+    approximation `approximation` ("sap", "tamsi", ...)."""
+    config = MultibodyPlantConfig(time_step=time_step_s, discrete_contact_approximation=approximation)
+    return Parts(plant_config=config)
 
 
 def bench_held_pushes(*, reps: int, log=print) -> list:
-    """Per paper push scenario: how far the held push moves the results from today's, and the
-    CPU time of both (side by side)."""
-    from benchmarks.benchmark import deviations  # (the benchmark imports this module)
-
+    """Per paper push scenario: how far the held push moves the results from the continuous push's,
+    and the CPU time of both (side by side)."""
     rows = []
     for name in PUSH_SCENARIOS:
         scenario = load_scenario(paper.scenario_path(name))
-        today = diagram.simulate(scenario)
-        built = {"continuous": diagram.build_diagram(scenario)}
-        with held_pushes(scenario.servo.period_s):
-            held = diagram.simulate(scenario)
-            built["held"] = diagram.build_diagram(scenario)
-        makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
+        parts = held_pushes_parts(scenario.servo.period_s)
+        continuous, held = simulate(scenario), simulate(scenario, parts=parts)
+        built = {"continuous": build_diagram(scenario), "held": build_diagram(scenario, parts=parts)}
+        makes = {k: functools.partial(make_simulator, scenario, *b) for k, b in built.items()}
         timing = timed_side_by_side(makes, scenario.duration_s, reps)
-        deviation = deviations(held, today)
-        angle_today, angle_held = today.deviation()[0], held.deviation()[0]
-        deviation["max_abs_d_deviation_rad"] = float(abs(angle_held - angle_today).max())
+        deviation = deviations(held, continuous)
+        angle_continuous, angle_held = continuous.deviation()[0], held.deviation()[0]
+        deviation["max_abs_d_deviation_rad"] = float(abs(angle_held - angle_continuous).max())
         rows.append({"scenario": name, **deviation, **{f"cpu_s_{k}": t["cpu_s_median"] for k, t in timing.items()}})
         log(f"  held push, {name}: max |Δ orientation error| {deviation['max_abs_d_orientation_error_rad']:.1e} rad, "
             f"CPU {timing['held']['cpu_s_median']:.3f} s against {timing['continuous']['cpu_s_median']:.3f} s")  # fmt: skip
@@ -202,21 +178,20 @@ def bench_discrete_plant(*, reps: int, log=print) -> list:
     """The frontal push with a continuous plant (RK2) and with a discrete one (each approximation):
     CPU times of ours and of the C++ reference without the push, side by side, and the accuracy
     against RK5 (1e-10) with the continuous plant."""
-    from benchmarks.benchmark import REFERENCE_INTEGRATOR, deviations
-
     scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
     truth_scenario = copy.deepcopy(scenario)
     truth_scenario.simulator = REFERENCE_INTEGRATOR
-    truth = diagram.simulate(truth_scenario)
+    truth = simulate(truth_scenario)
     rows = []
     for approximation in (None, *APPROXIMATIONS):
-        manager = contextlib.nullcontext() if approximation is None else discrete_plant(0.001, approximation)
-        with manager:
-            run = diagram.simulate(scenario)
-            ours = diagram.build_diagram(scenario)
-            ref = reference.build_reference(scenario, reference.desired_trajectory(run), push=False)
+        parts = DEFAULT_PARTS if approximation is None else discrete_plant_parts(0.001, approximation)
+        run = simulate(scenario, parts=parts)
+        ours = build_diagram(scenario, parts=parts)
+        ref = reference.build_reference(
+            scenario, reference.desired_trajectory(run), push=False, plant_config=parts.plant_config
+        )
         makes = {
-            "ours": functools.partial(diagram.make_simulator, scenario, *ours),
+            "ours": functools.partial(make_simulator, scenario, *ours),
             "reference": functools.partial(reference.make_reference_simulator, scenario, ref),
         }
         timing = timed_side_by_side(makes, scenario.duration_s, reps)
@@ -230,25 +205,23 @@ def bench_discrete_plant(*, reps: int, log=print) -> list:
 
 
 def bench_exact_corrections(*, reps: int, log=print) -> list:
-    """The frontal push with today's servo and with `ExactCorrectionsServo`: how far each is from
-    today's and from RK5 (1e-10, today's servo), and their wall and CPU times side by side."""
-    from benchmarks.benchmark import REFERENCE_INTEGRATOR, deviations
-
+    """The frontal push with the design's servo (z continuous) and with `ExactCorrectionsServo`:
+    how far each is from the design's run and from RK5 (1e-10, the design's servo), and their wall
+    and CPU times side by side."""
     scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
     truth_scenario = copy.deepcopy(scenario)
     truth_scenario.simulator = REFERENCE_INTEGRATOR
-    truth, today = diagram.simulate(truth_scenario), diagram.simulate(scenario)
-    built, runs = {"continuous z (today)": diagram.build_diagram(scenario)}, {"continuous z (today)": today}
-    with exact_corrections():
-        runs["z exact per sample"] = diagram.simulate(scenario)
-        built["z exact per sample"] = diagram.build_diagram(scenario)
-    makes = {k: functools.partial(diagram.make_simulator, scenario, *b) for k, b in built.items()}
+    truth, design = simulate(truth_scenario), simulate(scenario)
+    arrangements = {"continuous z": DEFAULT_PARTS, "z exact per sample": EXACT_CORRECTIONS}
+    runs = {"continuous z": design, "z exact per sample": simulate(scenario, parts=EXACT_CORRECTIONS)}
+    built = {label: build_diagram(scenario, parts=parts) for label, parts in arrangements.items()}
+    makes = {k: functools.partial(make_simulator, scenario, *b) for k, b in built.items()}
     timing = timed_side_by_side(makes, scenario.duration_s, reps)
     rows = []
     for label, run in runs.items():
-        rows.append({"servo": label, "max_abs_dq_from_today_rad": deviations(run, today)["max_abs_dq_rad"],
+        rows.append({"servo": label, "max_abs_dq_from_continuous_z_rad": deviations(run, design)["max_abs_dq_rad"],
                      **deviations(run, truth), "wall_s": timing[label]["wall_s_median"],
                      "cpu_s": timing[label]["cpu_s_median"]})  # fmt: skip
-        log(f"  {label}: max |Δq| {rows[-1]['max_abs_dq_from_today_rad']:.1e} rad from today's, "
+        log(f"  {label}: max |Δq| {rows[-1]['max_abs_dq_from_continuous_z_rad']:.1e} rad from continuous z, "
             f"{rows[-1]['max_abs_dq_rad']:.1e} rad against RK5, wall {rows[-1]['wall_s']:.3f} s")  # fmt: skip
     return rows

@@ -4,7 +4,7 @@ from Drake's C++ systems, tracking the desired trajectory one of our runs logged
 `desired_trajectory(run)` turns a run's logged x_desired into the trajectory to track,
 `build_reference(scenario, trajectory)` builds the diagram (a `Reference`), and
 `make_reference_simulator(scenario, reference)` gives a simulator at the scenario's start with
-the scenario's integrator. `scripts/benchmark.py` times ours against it.
+the scenario's integrator. `python -m benchmarks` times ours against it.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.controllers import InverseDynamics, PidController
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -99,7 +100,12 @@ def _add_sensor(builder, *, arm: Arm, scenario: Scenario, sensor: str) -> None:
 
 
 def build_reference(
-    scenario: Scenario, trajectory: PiecewisePolynomial, *, push: bool = True, sensor: str | None = None
+    scenario: Scenario,
+    trajectory: PiecewisePolynomial,
+    *,
+    push: bool = True,
+    sensor: str | None = None,
+    plant_config: MultibodyPlantConfig | None = None,
 ) -> Reference:
     """The same physical job as build_diagram(scenario), from Drake's C++ systems (and PushSource).
 
@@ -119,11 +125,14 @@ def build_reference(
     ForceSensorModel reads: one forward and inverse dynamics pass per sample, what a sensor costs
     without Python. With `sensor="python"`, our ForceSensorModel itself reads them (its reading
     feeds nothing): the least any diagram with our Python sensor costs.
+
+    `plant_config` is Drake's plant configuration, as `kernel_drake.sim.builder.Parts.plant_config`
+    gives ours (None: the continuous plant).
     """
     if sensor not in SENSORS:
         raise ValueError(f"sensor: expected one of {SENSORS}, got {sensor!r}")
     builder = DiagramBuilder()
-    arm = add_arm(builder=builder, **scenario.arm.model_arguments())
+    arm = add_arm(builder=builder, plant_config=plant_config, **scenario.arm.model_arguments())
     plant = arm.plant
     if not np.array_equal(plant.MakeActuationMatrix(), np.eye(arm.n)):
         raise RuntimeError("the reference assumes one actuator per joint, in joint order")

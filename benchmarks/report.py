@@ -213,7 +213,7 @@ def _reproduce_section(rp: dict) -> str:
             f"{rp['script_reported_s']:.1f} s, so interpreter start-up and imports take "
             f"{rp['startup_and_imports_s']:.1f} s."
         )
-    return _paragraphs("## 4. `python scripts/reproduce_paper.py --out <tmp>` end to end", outcome)
+    return _paragraphs("## 4. `python -m kernel_drake reproduce --out <tmp>` end to end", outcome)
 
 
 def _reanchoring_section(sc: dict) -> str:
@@ -314,7 +314,7 @@ def _study_section(st: dict | None) -> str:
 GOALS_HEADER = _cells("goal | measured | met")
 HELD_HEADER = _cells(
     "scenario | max |Δq| (rad) | max |Δ orientation error| (rad) | max |Δ deviation| (rad) | max |Δ position| (m) | "
-    "max |Δ sensor force| (N) | CPU held (s) | CPU today (s)"
+    "max |Δ sensor force| (N) | CPU held (s) | CPU continuous (s)"
 )
 HELD_ROW = (
     "{scenario} | {max_abs_dq_rad:.1e} | {max_abs_d_orientation_error_rad:.1e} | {max_abs_d_deviation_rad:.1e} | "
@@ -329,8 +329,8 @@ PLANT_ROW = (
 )
 
 
-EXACT_HEADER = _cells("servo | max |Δq| from today's (rad) | max |Δq| against RK5 (rad) | wall (s) | CPU (s)")
-EXACT_ROW = "{servo} | {max_abs_dq_from_today_rad:.1e} | {max_abs_dq_rad:.1e} | {wall_s:.3f} | {cpu_s:.3f}"
+EXACT_HEADER = _cells("servo | max |Δq| from continuous z (rad) | max |Δq| against RK5 (rad) | wall (s) | CPU (s)")
+EXACT_ROW = "{servo} | {max_abs_dq_from_continuous_z_rad:.1e} | {max_abs_dq_rad:.1e} | {wall_s:.3f} | {cpu_s:.3f}"
 
 
 def _levers_section(levers: dict | None) -> str:
@@ -339,14 +339,14 @@ def _levers_section(levers: dict | None) -> str:
     return _paragraphs(
         "## 9. Levers measured and not kept (`benchmarks.levers`)",
         "The push held per servo sample (each push at its mean over the sample, from abstract state: no Python at "
-        "the derivative evaluations) against today's continuous push (max |Δ| over the log samples; CPU times of "
+        "the derivative evaluations) against the continuous push (max |Δ| over the log samples; CPU times of "
         "interleaved runs):",
         markdown_table(HELD_HEADER, _rows(HELD_ROW, levers["held_pushes"])),
         "A discrete plant at the servo period against the continuous one (frontal push; accuracy against RK5 at "
         "1e-10 with the continuous plant; CPU times of ours and of the reference without the push, interleaved):",
         markdown_table(PLANT_HEADER, _rows(PLANT_ROW, levers["discrete_plant"])),
         "The servo's eq. (7) solved exactly per sample by one discrete AffineSystem (no continuous z, 7 systems "
-        "instead of 15) against today's (frontal push; wall and CPU times interleaved):",
+        "instead of 15) against the design's servo, z continuous (frontal push; wall and CPU times interleaved):",
         markdown_table(EXACT_HEADER, _rows(EXACT_ROW, levers.get("exact_corrections", []))),
     )
 
@@ -354,7 +354,7 @@ def _levers_section(levers: dict | None) -> str:
 def _goals_section(result: dict) -> str:
     rows = [(g["goal"], g["measured"], "met" if g["met"] else "NOT met") for g in goals(result)]
     return _paragraphs(
-        "## Goals (issue 15; measured side by side in this run, `benchmarks.goals`)",
+        "## Goals (measured side by side in this run, `benchmarks.goals`)",
         markdown_table(GOALS_HEADER, rows),
         "Ours includes the work a run leaves for after the simulation (the monitors' pose errors from "
         "the logs); the Python calls are those during the simulation (sections 1–2).",

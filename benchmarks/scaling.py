@@ -1,5 +1,5 @@
 """What a kernel update costs from Python, and how a simulation's cost grows with the
-re-anchoring rate and with the number of joints n (sections 3 and 5 of `scripts/benchmark.py`).
+re-anchoring rate and with the number of joints n (sections 3 and 5 of `python -m benchmarks`).
 
 * `kernel_update_costs`: µs per call of one kernel update (Jacobian + 6×6 solve) and its parts,
   one re-anchoring's direction (`LinearKernelLaw.direction`) and `sensibility()` for contrast,

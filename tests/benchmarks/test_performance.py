@@ -1,4 +1,4 @@
-"""What makes a run cheap keeps its results (issue 15): diagram-level checks, no timing.
+"""What makes a run cheap keeps its results: diagram-level checks, no timing.
 
 * the sampled servo's z is a C++ LinearSystem's state (the servo diagram's "corrections"), driven
   by the held forcing: the servo has no other continuous state, and z obeys eq. (7) between samples;
@@ -7,10 +7,10 @@
 * the anchors log (sampled at the anchor updates) has every anchor of a fast re-anchoring run;
 * the servo's and the log's x_desired, computed in C++ from the source's anchor, is the source's
   own Python port bit for bit, moving and stopped short of a joint limit;
-* the exact-corrections lever (`benchmarks.levers`, not kept) is the servo's law: it moves the
-  arm by less than 1e-6 rad;
+* eq. (7) solved exactly per sample (`benchmarks.levers.EXACT_CORRECTIONS`, measured and not
+  kept) is the servo's law: it moves the arm by less than 1e-6 rad;
 * the Python calls per simulated second of a push scenario stay below a bound (a regression
-  guard on the structure: 82,000 before issue 15 (3 s frontal push), 51,500, then 29,300).
+  guard on the structure: the 3 s frontal push measures 29,300).
 """
 
 import cProfile
@@ -20,11 +20,13 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+from benchmarks import levers
 from kernel_drake.experiments import paper
 from kernel_drake.kinematics.kernel_law import Anchor
 from kernel_drake.kinematics.pose import pose_error
 from kernel_drake.sim.builder import build_diagram, make_simulator, simulate
 from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.systems import pushes
 
 MAX_CALLS_PER_SIM_S = 31_000  # measured 29,400 (this 0.6 s frontal push; 3 s scenario: 29,300); goal 30,000
 
@@ -126,15 +128,27 @@ def test_a_push_scenario_stays_within_its_python_call_budget(built):
     assert calls <= MAX_CALLS_PER_SIM_S, f"{calls:,.0f} Python calls per simulated second"
 
 
-def test_the_exact_corrections_lever_is_the_same_law(built):
+def test_the_exact_corrections_arrangement_is_the_same_law(built):
     # benchmark section 9: eq. (7) solved exactly per sample instead of integrated by RK2 moves
     # the arm by no more than RK2's own error on z (RK2 at 1 ms against RK5: 2.2e-7 rad in q).
-    from benchmarks import levers
-
     scenario, _, _, _ = built
-    today = simulate(scenario)
-    with levers.exact_corrections():
-        exact = simulate(scenario)
-    np.testing.assert_allclose(exact.tau_Nm[0], today.tau_Nm[0], rtol=1e-12, atol=1e-12)  # the law at t = 0
-    assert 0 < np.abs(exact.q_rad - today.q_rad).max() < 1e-6
-    assert np.abs(exact.z_rad - today.z_rad).max() < 1e-3 * np.abs(today.z_rad).max()
+    design = simulate(scenario)
+    exact = simulate(scenario, parts=levers.EXACT_CORRECTIONS)
+    assert exact.stats["stopped_early"] is None
+    np.testing.assert_allclose(exact.tau_Nm[0], design.tau_Nm[0], rtol=1e-12, atol=1e-12)  # the law at t = 0
+    assert 0 < np.abs(exact.q_rad - design.q_rad).max() < 1e-6
+    assert np.abs(exact.z_rad - design.z_rad).max() < 1e-3 * np.abs(design.z_rad).max()
+
+
+def test_the_held_push_arrangement_holds_each_samples_mean(built):
+    # benchmark section 9: the push source of `held_pushes_parts`, its force over each sample the
+    # push's exact mean there (the sample's impulse exact), for samples across the trapezoid's corners.
+    scenario, _, _, _ = built
+    T = scenario.servo.period_s
+    _, handles = build_diagram(scenario, parts=levers.held_pushes_parts(T))
+    assert isinstance(handles.push, levers.HeldPushSource)
+    push = scenario.pushes[0]
+    for t0 in (push.start_s - 0.4 * T, push.start_s + 0.3 * push.rise_s, push.start_s + push.rise_s - 0.4 * T):
+        t = np.linspace(t0, t0 + T, 100_001)
+        mean = np.trapezoid([pushes.push_magnitude_N(push, ti) for ti in t], t) / T
+        assert levers.mean_magnitude_N(push, t0, t0 + T) == pytest.approx(mean, rel=1e-8), f"t0 = {t0} s"

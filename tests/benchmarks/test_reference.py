@@ -7,11 +7,13 @@ The run: paper_frontal_push shortened to 0.8 s, its 10 N push moved to start at 
 
 import numpy as np
 import pytest
+from pydrake.multibody.plant import DiscreteContactApproximation
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from benchmarks import levers
 from benchmarks.reference import build_reference, desired_trajectory, make_reference_simulator
 from kernel_drake.experiments import paper
-from kernel_drake.sim.builder import simulate
+from kernel_drake.sim.builder import build_diagram, simulate
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems.pushes import DIRECTIONS_W
 
@@ -127,3 +129,16 @@ def test_the_systems_are_named_and_an_unknown_sensor_is_refused(scenario, ours, 
     assert not unpushed[0].diagram.HasSubsystemNamed("pushes")
     with pytest.raises(ValueError, match="sensor"):
         build_reference(scenario, desired_trajectory(ours), sensor="fortran")
+
+
+def test_a_plant_configuration_makes_ours_and_the_reference_discrete(scenario, ours, pushed):
+    """The discrete-plant arrangement (benchmark section 9) reaches both diagrams' plants; without
+    it both are continuous."""
+    parts = levers.discrete_plant_parts(0.001, "tamsi")
+    reference = build_reference(scenario, desired_trajectory(ours), push=False, plant_config=parts.plant_config)
+    _, handles = build_diagram(scenario, parts=parts)
+    for plant in (reference.arm.plant, handles.plant):
+        assert plant.time_step() == 0.001
+        assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kTamsi
+    _, continuous = build_diagram(scenario)
+    assert pushed[0].arm.plant.time_step() == continuous.plant.time_step() == 0.0
