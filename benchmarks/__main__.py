@@ -34,9 +34,10 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
    plant (SAP, TAMSI), eq. (7) solved exactly per sample;
 10. an ideal and a realistic-hardware run side by side (benchmarks.hardware).
 
---quick finishes in about a minute (2 timed runs instead of 5, one instead of 3 in the scaling
-runs, fewer random configurations); the full run takes about 1.5 minutes on two idle cores. Nothing
-else should run on the machine meanwhile: timings are wall times (benchmark.md gives the load).
+--quick takes 2 timed runs instead of 5, one instead of 3 in the scaling runs and fewer random
+configurations (about 10 minutes with --no-reproduce on two cores shared with other work, the
+studies on Dask the longest section); the full run takes longer. Nothing else should run on the
+machine meanwhile: timings are wall times (benchmark.md gives the load).
 The measurements are benchmarks.benchmark, the report benchmarks.report.
 """
 
@@ -45,17 +46,19 @@ import sys
 from benchmarks import benchmark
 from benchmarks import report as benchmark_report
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.robot.arm import quiet_continuous_joint_limits
 
 
 def main(argv=None, prog: str = "python -m benchmarks") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples: about a minute")
+    parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples")
     parser.add_argument("--out", default="out/benchmark", help="output directory (default: out/benchmark)")
     parser.add_argument("--no-reproduce", action="store_true", help="skip timing python -m kernel_drake reproduce")
     args = parser.parse_args(argv)
 
     def body() -> int:
-        result = benchmark.run(quick=args.quick, reproduce=not args.no_reproduce)
+        with quiet_continuous_joint_limits():  # Drake warns at every timed simulator's first step
+            result = benchmark.run(quick=args.quick, reproduce=not args.no_reproduce)
         text = benchmark_report.markdown(result)
         json_path, md_path = benchmark_report.write(result, args.out, text)
         print(f"\n{text}\nwrote {json_path} and {md_path} in {result['meta']['wall_s']:.0f} s")

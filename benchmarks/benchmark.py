@@ -249,7 +249,7 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result["study"] = bench_study(log=log)
     log("8. a study point against a bare simulate()")
     result["study_point"] = benchmark_goals.bench_study_point(reps=3 if quick else 5, log=log)
-    log("9. levers measured and not kept")
+    log("9. arrangements measured and not kept")
     result["levers"] = {
         "held_pushes": levers.bench_held_pushes(reps=1 if quick else 3, log=log),
         "discrete_plant": levers.bench_discrete_plant(reps=1 if quick else 3, log=log),

@@ -337,7 +337,7 @@ def _levers_section(levers: dict | None) -> str:
     if not levers:
         return ""
     return _paragraphs(
-        "## 9. Levers measured and not kept (`benchmarks.levers`)",
+        "## 9. Arrangements measured and not kept (`benchmarks.levers`)",
         "The push held per servo sample (each push at its mean over the sample, from abstract state: no Python at "
         "the derivative evaluations) against the continuous push (max |Δ| over the log samples; CPU times of "
         "interleaved runs):",
