@@ -39,14 +39,14 @@ def bench_study_point(*, reps: int, log=print) -> dict:
     study = loads_study(POINT_STUDY, source="<benchmark>", directory=DIAGRAMS_DIR)
     task = expand(study)[0].task
     scenario = loads_scenario(task.base_text, source=task.source, overrides=task.overrides)
-    run_point(task), simulate(scenario, source=task.source)  # warm-up
+    run_point(task), simulate(scenario)  # warm-up
     point_s, simulate_s = [], []
     for _ in range(reps):
         start = time.perf_counter()
         run_point(task)
         point_s.append(time.perf_counter() - start)
         start = time.perf_counter()
-        simulate(scenario, source=task.source)
+        simulate(scenario)
         simulate_s.append(time.perf_counter() - start)
     result = {
         "scenario": "paper_frontal_push, pushes[0].peak_N = 12",

@@ -27,7 +27,7 @@ def bench_hardware(*, reps: int = 3, seed: int = 0, log=print) -> dict:
         real = load_scenario(path, overrides=["hardware.profile=realistic", f"hardware.seed={seed}"])
         makes = {}
         for label, scenario in (("ideal", ideal), ("realistic", real)):
-            diagram, handles = build_diagram(scenario, source=name)
+            diagram, handles = build_diagram(scenario)
             makes[label] = lambda s=scenario, d=diagram, h=handles: make_simulator(s, d, h)
         with quiet_continuous_joint_limits():
             t = timed_side_by_side(makes, ideal.duration_s, reps)

@@ -115,9 +115,9 @@ def _reanchoring_row(base: Scenario, anchor: str, period: float, *, reps: int) -
     scenario = copy.deepcopy(base)
     scenario.kernel.period_s = period
     scenario.kernel.anchor = anchor
-    scenario.validate("benchmark")
+    scenario.validate()
     T = scenario.duration_s
-    diagram, handles = build_diagram(scenario, source="benchmark")
+    diagram, handles = build_diagram(scenario)
     run = run_built(scenario, diagram, handles)  # also the warm-up
     walls = []
     for _ in range(reps):
@@ -199,8 +199,8 @@ def _joint_count_row(folder, n: int, *, reps, configurations, start_samples) -> 
         ),
         pushes=[PushConfig(direction="frontal", peak_N=10.0, start_s=0.2, rise_s=0.2, hold_s=0.4, fall_s=0.2)],
     )
-    scenario.validate(scenario.name)
-    (diagram, handles), build = median_build(lambda: build_diagram(scenario, source=scenario.name))
+    scenario.validate()
+    (diagram, handles), build = median_build(lambda: build_diagram(scenario))
     summary = run_built(scenario, diagram, handles).summary()
     timing = timed_runs(lambda: make_simulator(scenario, diagram, handles), scenario.duration_s, reps)
     return {
