@@ -18,7 +18,7 @@ from kernel_drake.sim.scenario import load_scenario
 def run(*, scenario, out: Path) -> dict:
     """A, L, k and |J k| at the scenario's q0; returns them as a dict (also written as JSON)."""
     arm = load_arm(**scenario.arm.model_arguments())
-    q0 = scenario.arm.start(arm, scenario.name)
+    q0 = scenario.arm.start(arm)
     independent = scenario.kernel.independent_indices(arm, scenario.name)
     s = sensibility(arm, q0)
     D = s.kernel_direction(independent)  # n x (n - 6): one column per independent joint at 1 rad/s

@@ -165,7 +165,7 @@ def test_status_of_a_stopped_run_says_its_criterion():
     )
 
 
-def _fails(scenario, *, source, logs):
+def _fails(scenario, *, logs):
     raise ZeroDivisionError("the evaluation divided by zero")
 
 
