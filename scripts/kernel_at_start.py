@@ -19,7 +19,7 @@ def run(*, scenario, out: Path) -> dict:
     """A, L, k and |J k| at the scenario's q0; returns them as a dict (also written as JSON)."""
     arm = load_arm(**scenario.arm.model_arguments())
     q0 = scenario.arm.start(arm)
-    independent = scenario.kernel.independent_indices(arm, scenario.name)
+    independent = scenario.kernel.independent_indices(arm)
     s = sensibility(arm, q0)
     D = s.kernel_direction(independent)  # n x (n - 6): one column per independent joint at 1 rad/s
     residual = float(np.linalg.norm(s.jacobian @ D))
