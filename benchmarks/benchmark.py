@@ -58,6 +58,7 @@ REFERENCES = (
     ("reference_no_push", False, None),
     ("reference_sensor", True, "cpp"),
     ("reference_python_sensor", True, "python"),
+    ("floor", True, "minimal"),  # the reference + the minimal Python sensor (and the push where ours has one)
 )
 
 
@@ -88,6 +89,11 @@ def _ratios(ours: dict, references: dict) -> dict:
         out[f"ours_over_reference_{label}"] = ours["wall_s_median"] / reference["wall_s_median"]
         out[f"ours_over_reference_{label}_min"] = ours["wall_s_min"] / reference["wall_s_min"]
         out[f"ours_over_reference_{label}_cpu"] = ours["cpu_s_median"] / reference["cpu_s_median"]
+    floor = references["floor"]
+    out["ours_over_floor"] = ours["wall_s_median"] / floor["wall_s_median"]
+    out["ours_over_floor_min"] = ours["wall_s_min"] / floor["wall_s_min"]
+    out["ours_over_floor_cpu"] = ours["cpu_s_median"] / floor["cpu_s_median"]
+    out["floor_over_reference_push"] = floor["wall_s_median"] / references["reference_push"]["wall_s_median"]
     out["python_sensor_over_reference_push"] = (
         references["reference_python_sensor"]["wall_s_median"] / references["reference_push"]["wall_s_median"]
     )
@@ -134,14 +140,14 @@ def bench_paper_scenarios(*, reps, log) -> list:
     for name in paper.EXPERIMENTS:
         row = bench_paper_scenario(name, reps=reps)
         rows.append(row)
-        ours, (rp, rn, rs, ry) = row["ours"], (row[label] for label, _, _ in REFERENCES)
+        ours, (rp, rn, rs, ry, rf) = row["ours"], (row[label] for label, _, _ in REFERENCES)
         log(
             f"  {name}: ours {ours['wall_s_median']:.3f} s (RTF {ours['real_time_factor']:.1f}), "
             f"reference {rp['wall_s_median']:.3f} s with the push, {rn['wall_s_median']:.3f} s without, "
             f"{rs['wall_s_median']:.3f} s with the push and sampled reaction forces, "
-            f"{ry['wall_s_median']:.3f} s with the push and our Python sensor; "
+            f"{ry['wall_s_median']:.3f} s with the push and our Python sensor, floor {rf['wall_s_median']:.3f} s; "
             f"ours/ref {row['ours_over_reference_push']:.1f}× / {row['ours_over_reference_no_push']:.1f}× / "
-            f"{row['ours_over_reference_sensor']:.1f}×"
+            f"{row['ours_over_reference_sensor']:.1f}×, ours/floor {row['ours_over_floor']:.2f}×"
         )
     return rows
 

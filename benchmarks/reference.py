@@ -18,7 +18,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.controllers import InverseDynamics, PidController
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LogVectorOutput, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -28,7 +28,7 @@ from kernel_drake.systems.force_sensor import ForceSensorModel
 from kernel_drake.systems.pushes import PushSource
 from kernel_drake.systems.servo import ServoGains
 
-SENSORS = (None, "cpp", "python")
+SENSORS = (None, "cpp", "python", "minimal")
 
 
 @dataclass(frozen=True)
@@ -83,9 +83,38 @@ def _add_servo(builder, *, arm: Arm, kp, kd, trajectory, period_s: float) -> Non
     builder.Connect(tau, plant.get_actuation_input_port())
 
 
+class MinimalSensor(LeafSystem):
+    """The least a Python force sensor can do: every `period_s` a discrete update evaluates the
+    plant's reaction forces and copies the wrench of one joint (the sensor weld's) into its state,
+    [torque N·m, force N] of the joint's spatial force (its frame, as Drake reports it); logged."""
+
+    def __init__(self, arm: Arm, period_s: float):
+        super().__init__()
+        indices = list(arm.plant.GetJointIndices())  # the port's order (Drake's joint ordinals)
+        self._joint = indices.index(arm.sensor_joint.index()) if arm.sensor_joint is not None else len(indices) - 1
+        self._reactions = self.DeclareAbstractInputPort(
+            "reaction_forces", AbstractValue.Make([SpatialForce()] * len(indices))
+        )
+        self._state = self.DeclareDiscreteState(6)
+        self.DeclareStateOutputPort("wrench", self._state)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
+
+    def _sample(self, context, discrete_state) -> None:
+        wrench = self._reactions.Eval(context)[self._joint].get_coeffs()
+        discrete_state.get_mutable_vector().SetFromVector(wrench)
+
+
 def _add_sensor(builder, *, arm: Arm, scenario: Scenario, sensor: str) -> None:
-    """A C++ hold of the reaction forces at the sensor period ("cpp") or our ForceSensorModel ("python")."""
+    """A C++ hold of the reaction forces at the sensor period ("cpp"), our ForceSensorModel
+    ("python"), or the minimal Python sensor ("minimal", its reading logged)."""
     plant, c = arm.plant, scenario.sensor
+    if sensor == "minimal":
+        floor = builder.AddNamedSystem("reference.minimal_sensor", MinimalSensor(arm, c.period_s))
+        builder.Connect(plant.get_reaction_forces_output_port(), floor.get_input_port())
+        LogVectorOutput(floor.get_output_port(), builder, publish_period=scenario.log_period_s).set_name(
+            "reference.log.wrench"
+        )
+        return
     if sensor == "cpp":
         reactions = AbstractValue.Make([SpatialForce()] * plant.num_joints())
         hold = builder.AddNamedSystem("reference.sensor", ZeroOrderHold(c.period_s, reactions))
@@ -124,7 +153,10 @@ def build_reference(
     reaction forces at the sensor period (an abstract-valued C++ hold) also samples the physics our
     ForceSensorModel reads: one forward and inverse dynamics pass per sample, what a sensor costs
     without Python. With `sensor="python"`, our ForceSensorModel itself reads them (its reading
-    feeds nothing): the least any diagram with our Python sensor costs.
+    feeds nothing): the least any diagram with our Python sensor costs. With `sensor="minimal"`,
+    `MinimalSensor` (one Python discrete update per sample copying one joint's reaction wrench,
+    logged): the floor this design allows, the reference plus the one Python crossing per sample
+    that a sensor in Python needs.
 
     `plant_config` is Drake's plant configuration, as `kernel_drake.sim.builder.Parts.plant_config`
     gives ours (None: the continuous plant).

@@ -361,6 +361,40 @@ def _goals_section(result: dict) -> str:
     )
 
 
+FLOOR_HEADER = _cells(
+    "scenario | ours (s) | floor (s) | ours / floor | ours / floor, CPU | floor / ref (push) | ours / ref (push)"
+)
+FLOOR_TEXT = (
+    "The floor this design allows: the all-C++ reference (PidController + InverseDynamics gravity "
+    "compensation + ZeroOrderHold at the servo period, the same continuous plant, integrator and "
+    "PushSource where the scenario pushes) plus the minimal Python sensor "
+    "(`benchmarks.reference.MinimalSensor`: one discrete update per sample that evaluates the plant's "
+    "reaction forces and copies one joint's wrench into its state, logged), timed interleaved with ours. "
+    "Times: median (fastest) wall time of the timed runs; ratios of the medians (of the fastest)."
+)
+
+
+def _floor_section(scenarios: list, meta: dict) -> str:
+    rows = [
+        _cells(
+            f"{r['scenario']} | {_seconds(r['ours'])} | {_seconds(r['floor'])} | {_ratio(r, 'ours_over_floor')} | "
+            f"{r['ours_over_floor_cpu']:.2f}× | {r['floor_over_reference_push']:.2f}× | "
+            f"{_ratio(r, 'ours_over_reference_push')}"
+        )
+        for r in scenarios
+        if "floor" in r
+    ]
+    if not rows:
+        return ""
+    load = meta["load_average_at_start"][0], meta["load_average_at_end"][0]
+    return _paragraphs(
+        "## Ours against the floor",
+        FLOOR_TEXT,
+        markdown_table(FLOOR_HEADER, rows),
+        f"Load average (1 min) {load[0]:.2f} at the start, {load[1]:.2f} at the end of the run.",
+    )
+
+
 def markdown(result: dict) -> str:
     """benchmark.md: every section, in the order of the measurements (the goals first)."""
     scenarios, scaling = result["paper_scenarios"], result["scaling"]
@@ -368,6 +402,7 @@ def markdown(result: dict) -> str:
         _paragraphs(
             _header(result["meta"]),
             _goals_section(result),
+            _floor_section(scenarios, result["meta"]),
             _paper_section(scenarios),
             _python_calls_section(scenarios),
             _where_time_goes_section(scenarios),

@@ -108,7 +108,10 @@ def test_a_held_push_deflects_it_by_its_pd_stiffness(scenario, pushed, unpushed)
     )
 
 
-@pytest.mark.parametrize("sensor, system", [("cpp", "reference.sensor"), ("python", "force_sensor")])
+@pytest.mark.parametrize(
+    "sensor, system",
+    [("cpp", "reference.sensor"), ("python", "force_sensor"), ("minimal", "reference.minimal_sensor")],
+)
 def test_a_sensor_reads_the_reaction_forces_without_changing_the_motion(scenario, ours, pushed, sensor, system):
     reference, q_ref = run_reference(scenario, ours, sensor=sensor)
     assert reference.diagram.HasSubsystemNamed(system)
@@ -142,3 +145,21 @@ def test_a_plant_configuration_makes_ours_and_the_reference_discrete(scenario, o
         assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kTamsi
     _, continuous = build_diagram(scenario)
     assert pushed[0].arm.plant.time_step() == continuous.plant.time_step() == 0.0
+
+
+def test_the_floors_minimal_sensor_logs_the_sensor_joints_reaction_wrench(scenario, ours):
+    """The floor's one Python crossing per sample reads the physics our sensor reads: the weld's
+    reaction wrench, which under the held push carries the push's force."""
+    reference = build_reference(scenario, desired_trajectory(ours), sensor="minimal")
+    simulator = make_reference_simulator(scenario, reference)
+    simulator.AdvanceTo(scenario.duration_s)
+    diagram, context = reference.diagram, simulator.get_context()
+    plant = reference.arm.plant
+    log = diagram.GetSubsystemByName("reference.log.wrench").FindLog(context)
+    indices = list(plant.GetJointIndices())
+    joint = indices.index(reference.arm.sensor_joint.index())
+    reactions = plant.get_reaction_forces_output_port().Eval(plant.GetMyContextFromRoot(context))
+    now = reactions[joint].get_coeffs()  # the last logged value is the sample one servo period earlier
+    np.testing.assert_allclose(log.data()[:, -1], now, rtol=0, atol=0.01 * np.linalg.norm(now))
+    force_N = np.linalg.norm(log.data()[3:, -1])
+    assert 5.0 < force_N < 50.0, f"the weld carries the outboard weight and the 10 N push: |f| = {force_N:.2f} N"
