@@ -1,5 +1,5 @@
 """Drilling through layers of varying density with the tool held steady (the paper's application;
-README section "Drilling"): every drilling scenario (diagrams/drill_*.yaml, one per method ×
+docs/drilling.md): every drilling scenario (diagrams/drill_*.yaml, one per method ×
 hardware; a new variant is a new file) simulated, its thrust and torque, tool-axis tilt and
 lateral tip deviation against depth, the breakthrough of the last layer and the plunge after it;
 and the feed's orientation drift against the re-anchoring period T.
