@@ -124,3 +124,13 @@ def test_the_product_does_not_narrate_its_history():
             found += [f"{path.relative_to(ROOT)}:{number}: {what}: {line.strip()[:100]}"
                       for pattern, what in HISTORY if pattern.search(line)]  # fmt: skip
     assert not found, "\n".join(found)
+
+
+def test_every_module_is_on_an_api_page():
+    """The API pages (docs/api/, mkdocstrings) show every module's docstrings."""
+    pages = "\n".join(p.read_text() for p in (ROOT / "docs" / "api").glob("*.md"))
+    shown = set(re.findall(r"^::: (kernel_drake[\w.]*)", pages, re.M))
+    wings = [p for p in modules() if p.name != "__init__.py" or p.parent == PACKAGE]  # a wing's page says its concept
+    names = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__") for p in wings}
+    missing = sorted(n for n in names if n not in shown and not n.endswith("__main__"))
+    assert not missing, missing

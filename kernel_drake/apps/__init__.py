@@ -3,6 +3,7 @@ each a module of this package. `kernel-drake CMD --help` says more."""
 
 import sys
 
+from kernel_drake import __version__
 from kernel_drake.apps.launch import launch
 
 # subcommand -> (module of kernel_drake.apps, what it does)
@@ -27,13 +28,19 @@ COMMANDS = {
     "drill": ("drill", "drilling through bone-like layers with the tool's axis held: deviations, breakthrough, plunge"),
     "force-envelope": ("force_envelope", "which pushes can the arm hold? static and simulated force envelopes"),
     "force-aware": ("force_aware_push", "holding still, the linear and the force-aware kernel law under a large push"),
+    "list": ("catalogue", "what is shipped: scenarios, studies, arms and methods, one line each"),
+    "show": ("show_scenario", "a scenario fully resolved (defaults, --set), as YAML that runs the same"),
+    "validate": ("validate_file", "check a scenario or study file, model included, without running it"),
 }
 
 
 def _usage() -> str:
     width = max(map(len, COMMANDS))
     lines = [f"  {name:{width}}  {what}" for name, (_, what) in COMMANDS.items()]
-    return "usage: kernel-drake COMMAND [ARGS ...]   (kernel-drake COMMAND --help)\n\ncommands:\n" + "\n".join(lines)
+    return (
+        "usage: kernel-drake COMMAND [ARGS ...]   (kernel-drake COMMAND --help; kernel-drake --version)\n\ncommands:\n"
+        + "\n".join(lines)
+    )
 
 
 def main(argv=None) -> int:
@@ -42,6 +49,9 @@ def main(argv=None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(__doc__.split("\n\n")[0].replace("\n", " ") + "\n\n" + _usage())
         return 0 if argv else 2
+    if argv[0] == "--version":
+        print(f"kernel-drake {__version__}")
+        return 0
     command, *rest = argv
     if command not in COMMANDS:
         print(f"kernel-drake: unknown command {command[:40]!r}; one of {', '.join(COMMANDS)}", file=sys.stderr)
