@@ -282,8 +282,10 @@ def _assemble(
     default_effort_limit_Nm: float | None,
     sensor_between=(),
     scene_graph=None,
+    scene=None,
 ) -> Arm:
-    """Parse, weld the base and the side joints, insert a sensor weld, complete the actuators, finalize, check."""
+    """Parse, weld the base and the side joints, insert a sensor weld, complete the actuators, add the
+    `scene` (a callable `(plant, tool_frame)`, e.g. a contact world), finalize, check."""
     instance = parse(plant, path, model, package_paths)
     base = _weld_base(plant, instance, path, base_frame)
     tool = _tool(plant, instance, path, tool_frame)
@@ -297,6 +299,8 @@ def _assemble(
                 f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute joints are supported"
             )
     added = ensure_actuators(plant, instance, path, chain, model, default_effort_limit_Nm)
+    if scene is not None:
+        scene(plant, tool)
     _finalize(plant)
     return _finish(plant, instance, path, base, tool, scene_graph, welded=welded, added=added)
 
@@ -367,16 +371,20 @@ def add_arm(
     default_effort_limit_Nm: float | None = None,
     sensor_between=(),
     plant_config: MultibodyPlantConfig | None = None,
+    scene=None,
 ) -> Arm:
     """Add the arm, with a SceneGraph, to `builder`; the plant is named "arm.plant".
 
     Same arguments as `load_arm`; `time_step_s` = 0 gives a continuous plant. `plant_config`, if
     given, is Drake's whole plant configuration instead (time step, contact approximation, ...).
+    `scene`, if given, is called as `scene(plant, tool_frame)` just before the plant is finalized:
+    what it registers (the bodies and geometry of `kernel_drake.systems.contact`) joins the arm's
+    plant and SceneGraph.
     """
     config = MultibodyPlantConfig(time_step=time_step_s) if plant_config is None else plant_config
     plant, scene_graph = AddMultibodyPlant(config, builder)
     plant.set_name("arm.plant")
     scene_graph.set_name("scene_graph")
     options = dict(tool_frame=tool_frame, base_frame=base_frame, default_effort_limit_Nm=default_effort_limit_Nm,
-                   sensor_between=sensor_between)  # fmt: skip
+                   sensor_between=sensor_between, scene=scene)  # fmt: skip
     return _load(plant, model_path, package_paths, options, scene_graph)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
@@ -41,10 +42,12 @@ from kernel_drake.sim.hardware import HardwareParts, add_hardware, add_sensor_im
 from kernel_drake.sim.results import KINDS, Run
 from kernel_drake.sim.scenario import Scenario, ScenarioError
 from kernel_drake.systems.baselines import PseudoInverseNullSpaceSource
+from kernel_drake.systems.contact import ToolContactWrench, add_contact_world, check_contact_world
 from kernel_drake.systems.drilling import DrillingResistance
 from kernel_drake.systems.feed_source import FeedProfile, make_feed_source
 from kernel_drake.systems.force_aware_source import ForceAwareTrajectorySource
 from kernel_drake.systems.force_sensor import ForceSensorModel
+from kernel_drake.systems.force_task import ForceTaskFeedSource
 from kernel_drake.systems.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.systems.monitor import OrientationErrorMonitor
 from kernel_drake.systems.pushes import PushSource
@@ -91,11 +94,14 @@ class Handles:
 
 
 def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, parts: Parts) -> Arm:
-    """The arm's plant (continuous unless `parts` says otherwise) and SceneGraph; a model error
+    """The arm's plant (the scenario's `plant` configuration unless `parts` gives one) and SceneGraph,
+    with the scenario's contact world (`kernel_drake.systems.contact`) if it has one; a model error
     names the `arm.model` field."""
-    a = scenario.arm
+    a, contact = scenario.arm, scenario.contact
+    config = parts.plant_config if parts.plant_config is not None else scenario.plant
+    scene = partial(add_contact_world, config=contact) if contact.enabled else None
     try:
-        return add_arm(builder=builder, plant_config=parts.plant_config, **a.model_arguments())
+        return add_arm(builder=builder, plant_config=config, scene=scene, **a.model_arguments())
     except ArmModelError as error:
         raise ScenarioError(f"arm.model: {error}") from None
 
@@ -176,6 +182,22 @@ def _add_drilling(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, X_re
     log = LogVectorOutput(drilling.GetOutputPort("drilling"), builder, publish_period=log_period_s)
     log.set_name("log.drilling")
     return {"drilling": drilling, "drilling_log": log, "feed": FeedProfile(X_ref, scenario.drilling)}
+
+
+def _add_contact_truth(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, log_period_s: float) -> dict:
+    """The plant's contact forces on the tool (named "contact_truth", `ToolContactWrench`) logged beside
+    the sensor: "log.contact_force_W" (3, N, W) and "log.contact_wrench_S" (6, the sensor's layout);
+    {} without a contact world."""
+    if not scenario.contact.enabled:
+        return {}
+    truth = builder.AddNamedSystem("contact_truth", ToolContactWrench(arm))
+    builder.Connect(arm.plant.get_contact_results_output_port(), truth.GetInputPort("contact_results"))
+    builder.Connect(arm.plant.get_state_output_port(), truth.GetInputPort("x"))
+    logs = {}
+    for name, port in (("contact_force_W", "force_W"), ("contact_wrench_S", "wrench_S")):
+        logs[name] = LogVectorOutput(truth.GetOutputPort(port), builder, publish_period=log_period_s)
+        logs[name].set_name(f"log.{name}")
+    return logs
 
 
 def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> None:
@@ -274,6 +296,9 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     q0 = scenario.arm.start(arm)
     independent = scenario.kernel.independent_indices(arm)
     X_ref = arm.tool_pose(q0)
+    if scenario.contact.enabled:
+        p_base_W = arm.base_frame.CalcPoseInWorld(arm.context).translation()
+        check_contact_world(scenario.contact, p_base_W=p_base_W, X_WT_start=X_ref)
     kernel = add_trajectory_source(
         builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref
     )
@@ -299,6 +324,10 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
                            push_W=push_W, period_s=scenario.log_period_s)  # fmt: skip
     if drilling:
         loggers["drilling"] = drilling["drilling_log"]  # Run.extra_logs["drilling"] (drilling.COLUMNS)
+    loggers |= _add_contact_truth(builder=builder, scenario=scenario, arm=arm, log_period_s=scenario.log_period_s)
+    if kernel.HasOutputPort("task"):  # the force task's contact instant and desired force
+        loggers["task"] = LogVectorOutput(kernel.GetOutputPort("task"), builder, publish_period=scenario.log_period_s)
+        loggers["task"].set_name("log.task")
     extra = dict(drilling)
     if meshcat is not None:
         extra |= add_visualization(
@@ -389,7 +418,10 @@ def add_trajectory_source(
     else:
         law, kind = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold), KernelTrajectorySource
     try:
-        if scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.systems.feed_source)
+        if scenario.task.enabled:  # the force task's loop drives the feed (kernel_drake.systems.force_task)
+            system = ForceTaskFeedSource(law, q0=q0, X_ref=X_ref, task=scenario.task, period_s=k.period_s,
+                                         anchor=k.anchor, integration=k.integration)  # fmt: skip
+        elif scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.systems.feed_source)
             system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
         elif k.method == "pseudoinverse":
             system = PseudoInverseNullSpaceSource(

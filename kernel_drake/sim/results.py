@@ -36,6 +36,10 @@ def _final_anchor(source, root_context) -> np.ndarray:
 
 
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
+# The optional systems' logs a Run keeps in `extra_logs`: "drilling" (kernel_drake.systems.drilling.COLUMNS);
+# "contact_force_W" (3, N, W) and "contact_wrench_S" (6: torque, force, in S): the plant's contact forces on the tool;
+# "task" (2: the contact instant s, -1 before; the desired normal force N): kernel_drake.systems.force_task.
+EXTRA_LOGS = ("drilling", "contact_force_W", "contact_wrench_S", "task")
 
 
 def logged_pose_errors(handles, t_s: np.ndarray, x: np.ndarray, x_desired: np.ndarray) -> dict:
@@ -80,9 +84,7 @@ class Run:
     tool_position_m: dict
     anchor_times_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # every anchor, from the source
     applied_wrench_S: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the push as S would read it
-    extra_logs: dict = field(
-        default_factory=dict
-    )  # optional systems' logs ("drilling": kernel_drake.systems.drilling.COLUMNS)
+    extra_logs: dict = field(default_factory=dict)  # optional systems' logs (EXTRA_LOGS)
     stats: dict = field(default_factory=dict)
 
     @staticmethod
@@ -124,7 +126,7 @@ class Run:
             position_error_m={k: pose[k][:, 5:8] for k in KINDS},
             tool_position_m={k: pose[k][:, 5:8] + p_ref for k in KINDS},
             anchor_times_s=_anchor_times(_every_anchor(logs, _final_anchor(handles.source, context)), n),
-            extra_logs={name: data[name] for name in ("drilling",) if name in data},
+            extra_logs={name: data[name] for name in EXTRA_LOGS if name in data},
             applied_wrench_S=ideal_reading(handles.arm, scenario.pushes, logs["x"].sample_times(), x[:, :n]),
             stats=run_stats,
         )

@@ -11,6 +11,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from kernel_drake.config import (
@@ -19,14 +20,17 @@ from kernel_drake.config import (
     load_typed,
     parse_yaml,
     read_text,
+    scenario_choice,
     scenario_error,
     scenario_number,
 )
 from kernel_drake.kinematics.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.robot.arm import ArmConfig
 from kernel_drake.sim.overrides import apply as apply_overrides
+from kernel_drake.systems.contact import ContactBody, ContactConfig
 from kernel_drake.systems.drilling import DrillingConfig, validate_drilling
 from kernel_drake.systems.force_sensor import SensorConfig
+from kernel_drake.systems.force_task import TaskConfig
 from kernel_drake.systems.hardware.config import HardwareConfig
 from kernel_drake.systems.kernel_source import KernelConfig
 from kernel_drake.systems.pushes import PushConfig
@@ -64,6 +68,43 @@ MAX_SAMPLES = 200_000  # servo, sensor, anchor and log samples per run (200 s at
 MAX_STEPS = 400_000  # fixed integrator steps per run
 MAX_PUSHES = 100
 MIN_PERIOD_S = 1e-5
+
+
+CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
+DISCRETE_APPROXIMATIONS = ("", "tamsi", "sap", "similar", "lagged")
+PLANT_FIELDS = ("time_step", "contact_model", "discrete_contact_approximation", "penetration_allowance",
+                "stiction_tolerance", "sap_near_rigid_threshold", "contact_surface_representation",
+                "use_sampled_output_ports", "adjacent_bodies_collision_filters")  # fmt: skip
+
+
+def _default_plant() -> MultibodyPlantConfig:
+    # The continuous plant (time step 0) of the paper's scenarios; a contact scenario chooses
+    # Drake's discrete SAP plant (docs/contact.md).
+    return MultibodyPlantConfig(time_step=0.0)
+
+
+def plant_fields(plant: MultibodyPlantConfig) -> dict:
+    """The fields of Drake's plant configuration, as a plain dict."""
+    return {name: getattr(plant, name) for name in PLANT_FIELDS}
+
+
+def _validate_plant(plant: MultibodyPlantConfig, duration_s: float) -> None:
+    """Drake's MultibodyPlantConfig, as far as a run here can use it."""
+    scenario_number("plant.time_step", plant.time_step, non_negative=True)
+    if plant.time_step and not MIN_PERIOD_S <= plant.time_step <= 0.01:
+        raise scenario_error(
+            "plant.time_step", f"0 (continuous) or {MIN_PERIOD_S:g} to 0.01 s, got {plant.time_step:g}"
+        )
+    if plant.time_step and duration_s / plant.time_step > MAX_STEPS:
+        raise scenario_error("plant.time_step", f"duration_s / time_step = {duration_s / plant.time_step:.3g} "
+                             f"steps, more than {MAX_STEPS:,}")  # fmt: skip
+    scenario_choice("plant.contact_model", plant.contact_model, CONTACT_MODELS)
+    scenario_choice("plant.discrete_contact_approximation", plant.discrete_contact_approximation,
+                    DISCRETE_APPROXIMATIONS)  # fmt: skip
+    scenario_choice("plant.contact_surface_representation", plant.contact_surface_representation,
+                    ("polygon", "triangle"))  # fmt: skip
+    for name in ("penetration_allowance", "stiction_tolerance", "sap_near_rigid_threshold"):
+        scenario_number(f"plant.{name}", getattr(plant, name), positive=True)
 
 
 def _default_simulator() -> SimulatorConfig:
@@ -119,6 +160,9 @@ class Scenario:
         default_factory=HardwareConfig
     )  # kernel_drake.systems.hardware.config; default: ideal
     simulator: SimulatorConfig = field(default_factory=_default_simulator)
+    plant: MultibodyPlantConfig = field(default_factory=_default_plant)  # Drake's; default: continuous
+    contact: ContactConfig = field(default_factory=ContactConfig)  # off without bodies
+    task: TaskConfig = field(default_factory=TaskConfig)  # off without an approach speed
     log_period_s: float = 0.005
     random_seed: int = 0
 
@@ -135,7 +179,8 @@ class Scenario:
         scenario_number("log_period_s", self.log_period_s, positive=True)
         if self.log_period_s > self.duration_s:
             raise scenario_error("log_period_s", "longer than duration_s")
-        for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop, self.hardware):
+        for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop, self.hardware, self.contact,
+                        self.task):  # fmt: skip
             section.validate()
         if len(self.pushes) > MAX_PUSHES:
             raise scenario_error("pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
@@ -145,10 +190,26 @@ class Scenario:
         validate_drilling(self)
         self._validate_across_sections()
         _validate_simulator(self.simulator, self.duration_s)
+        _validate_plant(self.plant, self.duration_s)
+        self._validate_task()
         rate = self.simulator.target_realtime_rate
         if rate and self.duration_s / rate > self.stop.max_wall_time_s:
             raise scenario_error("simulator.target_realtime_rate", f"duration_s / target_realtime_rate = "
                                  f"{self.duration_s / rate:.3g} s of wall time, beyond stop.max_wall_time_s")  # fmt: skip
+
+    def _validate_task(self) -> None:
+        """What a force task needs of the other sections."""
+        k = self.kernel
+        if not self.task.enabled:
+            return
+        if not self.contact.enabled:
+            raise scenario_error("task", "a force task needs a contact world (contact.bodies)")
+        if self.drilling.enabled:
+            raise scenario_error("task", "not with a drilling section (both drive the feed)")
+        if k.method != "kernel" or k.law != "linear":
+            raise scenario_error("kernel.method", "a force task runs the paper's method (method kernel, law linear)")
+        if k.period_s == 0:
+            raise scenario_error("kernel.period_s", "the force loop runs at the anchors: must be positive")
 
     def _validate_samples(self) -> None:
         for name, period in (
@@ -200,6 +261,8 @@ SECTIONS = {
     "hardware": HardwareConfig,
     "simulator": SimulatorConfig,
     "drilling": DrillingConfig,
+    "plant": MultibodyPlantConfig,
+    "task": TaskConfig,
 }
 
 
@@ -210,13 +273,15 @@ def _typed(tree) -> Scenario:
         return Scenario()
     if not isinstance(tree, dict):
         raise scenario_error("<root>", f"expected a mapping of scenario fields, got {type(tree).__name__}")
-    nested = set(SECTIONS) | {"pushes"}
+    nested = set(SECTIONS) | {"pushes", "contact"}
     top = {key: value for key, value in tree.items() if key not in nested}
     scenario = load_typed(Scenario, top, where="", error=ScenarioError)
     for key, schema in SECTIONS.items():
         if key in tree:  # over the scenario's defaults (ours for the simulator, not Drake's)
             setattr(scenario, key, load_typed(schema, tree[key], where=key, error=ScenarioError,
                                               defaults=getattr(scenario, key)))  # fmt: skip
+    if "contact" in tree:
+        scenario.contact = _contact(tree["contact"])
     if "pushes" in tree:
         pushes = tree["pushes"]
         if not isinstance(pushes, list):
@@ -225,6 +290,20 @@ def _typed(tree) -> Scenario:
             load_typed(PushConfig, push, where=f"pushes[{i}]", error=ScenarioError) for i, push in enumerate(pushes)
         ]
     return scenario
+
+
+def _contact(node) -> ContactConfig:
+    """The `contact` section, each body loaded on its own (an error names its index)."""
+    if not isinstance(node, dict):
+        raise scenario_error("contact", f"expected a mapping, got {type(node).__name__}")
+    rest = {key: value for key, value in node.items() if key != "bodies"}
+    contact = load_typed(ContactConfig, rest, where="contact", error=ScenarioError)
+    bodies = node.get("bodies", [])
+    if not isinstance(bodies, list):
+        raise scenario_error("contact.bodies", f"expected a list of bodies, got {type(bodies).__name__}")
+    contact.bodies = [load_typed(ContactBody, body, where=f"contact.bodies[{i}]", error=ScenarioError)
+                      for i, body in enumerate(bodies)]  # fmt: skip
+    return contact
 
 
 def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scenario:
@@ -256,7 +335,7 @@ def load_scenario(path, *, overrides=()) -> Scenario:
 
 def as_dict(scenario: Scenario) -> dict:
     """Plain dict of a scenario (for summaries)."""
-    d = dataclasses.asdict(dataclasses.replace(scenario, simulator=None))
+    d = dataclasses.asdict(dataclasses.replace(scenario, simulator=None, plant=None))
     if scenario.hardware.is_ideal():  # the ideal arm: as before the section existed (same study keys)
         del d["hardware"]
     d["simulator"] = {
@@ -265,4 +344,12 @@ def as_dict(scenario: Scenario) -> dict:
     }
     if not scenario.drilling.enabled:  # an optional section, off: absent (summaries as before it existed)
         del d["drilling"]
+    if not scenario.contact.enabled:
+        del d["contact"]
+    if not scenario.task.enabled:
+        del d["task"]
+    if plant_fields(scenario.plant) == plant_fields(_default_plant()):
+        del d["plant"]
+    else:
+        d["plant"] = plant_fields(scenario.plant)
     return d

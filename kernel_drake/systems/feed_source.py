@@ -100,11 +100,16 @@ class FeedTrajectorySource(KernelTrajectorySource):
         (`context`: the anchor instant's; None for the first anchor, before any input)."""
         moving = status == HoldReason.MOVING
         qdot = D @ self._self_motion_rates(q_a, D, context) if moving else np.zeros(self._law.n)
-        v = self._feed.mean_rate_m_per_s(t_s, self._period)
+        v = self._feed_rate_m_per_s(t_s, context)
         if v:
             qdot = qdot + v * feed_direction(self._arm, q_a, self._feed.axis_W)
         t_stop = self._law.time_to_limit(q_a, qdot) if qdot.any() else math.inf
         return Anchor(np.asarray(q_a, float), qdot, t_s, count, HoldReason(status), t_stop, *metrics)
+
+    def _feed_rate_m_per_s(self, t_s: float, context) -> float:
+        """v̄ of the segment from t_s (m/s): the commanded feed's mean rate (`context`: the anchor
+        instant's, None for the first anchor; a force task's loop reads its inputs there)."""
+        return self._feed.mean_rate_m_per_s(t_s, self._period)
 
     def _next_anchor(self, context):
         a, D = self.anchor(context), self.direction(context)

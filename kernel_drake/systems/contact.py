@@ -1,0 +1,263 @@
+"""The contact world: bodies the tool can touch, and the tool's tip, with Drake's contact properties.
+
+A scenario's `contact:` section (off without bodies; the paper's scenarios have none) places boxes
+(a plate, a block, a wall) welded to the world at a pose in W, each with collision geometry whose
+`ProximityProperties` carry
+
+* the point-contact stiffness k (N/m) and Hunt–Crossley dissipation d (s/m)
+  (`AddContactMaterial`), and Coulomb friction (`CoulombFriction`, static ≥ dynamic);
+* optionally a hydroelastic modulus E (Pa) with a mesh resolution hint
+  (`AddCompliantHydroelasticProperties`), for the plant's `contact_model: hydroelastic`.
+
+The tool gets a tip sphere (`tool_tip`: radius, offset in the tool frame, its own material) on the
+body the tool frame is fixed to. With point contact Drake combines the two sides' materials in
+series: k = k₁k₂/(k₁ + k₂), d = (k₂d₁ + k₁d₂)/(k₁ + k₂); the normal force at penetration x is
+f = k·x·(1 + d·ẋ) (Hunt–Crossley, the continuous plant and the TAMSI/lagged/similar approximations)
+or f = k·(x + τ·ẋ) (SAP's linear Kelvin–Voigt law, τ = Drake's `relaxation_time`), so at rest
+f = k·x for every solver (`combined_point_stiffness_N_per_m`; tests/systems/test_contact.py checks it).
+
+`add_contact_world(plant, tool_frame, config)` registers all of it before the plant is finalized
+(`kernel_drake.robot.arm.add_arm`'s `scene`); `check_contact_world` checks the bodies against the
+arm at its start (none may hold the base, the tip may not start inside one).
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    AddContactMaterial,
+    Box,
+    ProximityProperties,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import ContactResults, CoulombFriction
+from pydrake.systems.framework import LeafSystem
+
+from kernel_drake.config import scenario_error, scenario_number, scenario_numbers
+
+MAX_BODIES = 20
+MAX_SIZE_M = 10.0  # a box's side; beyond it a body is no plate, block or wall of an arm's cell
+MIN_SIZE_M = 1e-4
+BODY_COLOR = np.array([0.55, 0.6, 0.7, 0.6])
+TIP_COLOR = np.array([0.9, 0.2, 0.2, 1.0])
+
+
+@dataclass
+class ContactMaterial:
+    """One side's contact properties (Drake's ProximityProperties of its geometry)."""
+
+    point_stiffness_N_per_m: float = 1e5
+    hunt_crossley_dissipation_s_per_m: float = 1.0
+    relaxation_time_s: float = 0.01  # SAP's dissipation (linear Kelvin–Voigt), in place of Hunt–Crossley's
+    static_friction: float = 0.5
+    dynamic_friction: float = 0.5
+    hydroelastic_modulus_Pa: float = 0.0  # 0: no compliant hydroelastic geometry (point contact only)
+    resolution_hint_m: float = 0.005  # the hydroelastic mesh's refinement (with a modulus)
+
+    def validate(self, where: str) -> None:
+        """Check the material's fields; `where` names it in errors."""
+        scenario_number(f"{where}.point_stiffness_N_per_m", self.point_stiffness_N_per_m, positive=True)
+        scenario_number(f"{where}.hunt_crossley_dissipation_s_per_m", self.hunt_crossley_dissipation_s_per_m,
+                        non_negative=True)  # fmt: skip
+        scenario_number(f"{where}.relaxation_time_s", self.relaxation_time_s, non_negative=True)
+        scenario_number(f"{where}.static_friction", self.static_friction, non_negative=True)
+        scenario_number(f"{where}.dynamic_friction", self.dynamic_friction, non_negative=True)
+        if self.dynamic_friction > self.static_friction:
+            raise scenario_error(f"{where}.dynamic_friction", "must not exceed static_friction (Coulomb friction)")
+        scenario_number(f"{where}.hydroelastic_modulus_Pa", self.hydroelastic_modulus_Pa, non_negative=True)
+        scenario_number(f"{where}.resolution_hint_m", self.resolution_hint_m, positive=True)
+
+    def properties(self) -> ProximityProperties:
+        """The ProximityProperties of a geometry of this material."""
+        props = ProximityProperties()
+        friction = CoulombFriction(self.static_friction, self.dynamic_friction)
+        AddContactMaterial(dissipation=self.hunt_crossley_dissipation_s_per_m,
+                           point_stiffness=self.point_stiffness_N_per_m, friction=friction,
+                           properties=props)  # fmt: skip
+        props.AddProperty("material", "relaxation_time", self.relaxation_time_s)
+        if self.hydroelastic_modulus_Pa > 0:
+            AddCompliantHydroelasticProperties(self.resolution_hint_m, self.hydroelastic_modulus_Pa, props)
+        return props
+
+
+@dataclass
+class ContactBody:
+    """A box welded to the world: `size_m` its sides, its centre and orientation in W."""
+
+    name: str = "plate"
+    size_m: list[float] = field(default_factory=lambda: [0.2, 0.2, 0.01])
+    xyz_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    material: ContactMaterial = field(default_factory=ContactMaterial)
+
+    def validate(self, where: str) -> None:
+        """Check the body's fields; `where` names it in errors."""
+        if not self.name or not self.name.replace("_", "").isalnum():
+            raise scenario_error(f"{where}.name", f"expected a name of letters, digits and _, got {self.name!r}")
+        scenario_numbers(f"{where}.size_m", self.size_m, length=3)
+        if not all(MIN_SIZE_M <= s <= MAX_SIZE_M for s in self.size_m):
+            raise scenario_error(
+                f"{where}.size_m", f"each side in [{MIN_SIZE_M:g}, {MAX_SIZE_M:g}] m, got {self.size_m}"
+            )
+        scenario_numbers(f"{where}.xyz_m", self.xyz_m, length=3)
+        scenario_numbers(f"{where}.rpy_deg", self.rpy_deg, length=3)
+        self.material.validate(f"{where}.material")
+
+    @property
+    def X_WB(self) -> RigidTransform:
+        """The box's pose in W."""
+        return RigidTransform(RollPitchYaw(np.radians(self.rpy_deg)), np.asarray(self.xyz_m, float))
+
+    def signed_distance_m(self, p_W) -> float:
+        """The signed distance (m) of the point p_W from the box's surface (< 0 inside)."""
+        p_B = self.X_WB.inverse().multiply(np.asarray(p_W, float))
+        q = np.abs(p_B) - 0.5 * np.asarray(self.size_m, float)
+        return float(np.linalg.norm(np.maximum(q, 0.0)) + min(q.max(), 0.0))
+
+
+@dataclass
+class ToolTip:
+    """The tool's tip sphere: its radius and its centre in the tool frame T."""
+
+    radius_m: float = 0.005
+    offset_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    material: ContactMaterial = field(default_factory=lambda: ContactMaterial(point_stiffness_N_per_m=1e8))
+
+    def validate(self) -> None:
+        """Check the tip's fields."""
+        scenario_number("contact.tool_tip.radius_m", self.radius_m, positive=True)
+        if not 1e-4 <= self.radius_m <= 0.1:
+            raise scenario_error("contact.tool_tip.radius_m", f"expected 0.1 mm to 100 mm, got {self.radius_m:g} m")
+        scenario_numbers("contact.tool_tip.offset_m", self.offset_m, length=3)
+        if np.linalg.norm(self.offset_m) > 0.5:
+            raise scenario_error("contact.tool_tip.offset_m", "more than 0.5 m from the tool frame")
+        self.material.validate("contact.tool_tip.material")
+
+
+@dataclass
+class ContactConfig:
+    """The contact world (module docstring): off without bodies."""
+
+    bodies: list[ContactBody] = field(default_factory=list)
+    tool_tip: ToolTip = field(default_factory=ToolTip)
+
+    @property
+    def enabled(self) -> bool:
+        return bool(self.bodies)
+
+    def validate(self) -> None:
+        """Check every field of the `contact` section; raises ScenarioError naming the field."""
+        if len(self.bodies) > MAX_BODIES:
+            raise scenario_error("contact.bodies", f"{len(self.bodies)} bodies, more than {MAX_BODIES}")
+        names = set()
+        for i, body in enumerate(self.bodies):
+            body.validate(f"contact.bodies[{i}]")
+            if body.name in names:
+                raise scenario_error(f"contact.bodies[{i}].name", f"{body.name!r} is used by another body")
+            names.add(body.name)
+        self.tool_tip.validate()
+
+
+def combined_point_stiffness_N_per_m(a: ContactMaterial, b: ContactMaterial) -> float:
+    """Drake's point-contact stiffness of a pair: the two sides in series, k₁k₂/(k₁ + k₂)."""
+    k1, k2 = a.point_stiffness_N_per_m, b.point_stiffness_N_per_m
+    return k1 * k2 / (k1 + k2)
+
+
+def tip_pose(config: ContactConfig) -> RigidTransform:
+    """X_TG: the tip sphere's pose in the tool frame."""
+    return RigidTransform(np.asarray(config.tool_tip.offset_m, float))
+
+
+def add_contact_world(plant, tool_frame, config: ContactConfig) -> dict:
+    """Register the bodies (on the world body) and the tool's tip sphere (on the tool frame's body)
+    with collision geometry and their ProximityProperties, and visual geometry, in `plant` (before
+    Finalize, with a SceneGraph). Returns {name: GeometryId} of the collision geometries, "tool_tip"
+    for the tip."""
+    world, ids = plant.world_body(), {}
+    for body in config.bodies:
+        box = Box(*body.size_m)
+        ids[body.name] = plant.RegisterCollisionGeometry(world, body.X_WB, box, body.name,
+                                                         body.material.properties())  # fmt: skip
+        plant.RegisterVisualGeometry(world, body.X_WB, box, f"{body.name}.visual", BODY_COLOR)
+    tip = config.tool_tip
+    X_BG = tool_frame.GetFixedPoseInBodyFrame().multiply(tip_pose(config))
+    sphere = Sphere(tip.radius_m)
+    ids["tool_tip"] = plant.RegisterCollisionGeometry(tool_frame.body(), X_BG, sphere, "tool_tip",
+                                                      tip.material.properties())  # fmt: skip
+    plant.RegisterVisualGeometry(tool_frame.body(), X_BG, sphere, "tool_tip.visual", TIP_COLOR)
+    return ids
+
+
+def check_contact_world(config: ContactConfig, *, p_base_W, X_WT_start) -> None:
+    """No body holds the arm's base origin `p_base_W`, and the tip sphere (centre at X_WT_start·offset)
+    does not start inside one; raises ScenarioError naming the body."""
+    p_tip_W = X_WT_start.multiply(np.asarray(config.tool_tip.offset_m, float))
+    for i, body in enumerate(config.bodies):
+        where = f"contact.bodies[{i}]"
+        if body.signed_distance_m(p_base_W) <= 0:
+            raise scenario_error(where, f"{body.name!r} holds the arm's base (its surface is inside the base)")
+        gap = body.signed_distance_m(p_tip_W) - config.tool_tip.radius_m
+        if gap < 0 and not math.isclose(gap, 0.0, abs_tol=1e-12):
+            raise scenario_error(where, f"the tool's tip starts {-gap * 1e3:.3g} mm inside {body.name!r}")
+
+
+class ToolContactWrench(LeafSystem):
+    """The plant's contact forces on the tool side of the sensor, the ground truth beside the sensor.
+
+    Input `contact_results` (the plant's ContactResults) and `x` (2n, the plant state); outputs
+    `force_W` (3, N: the sum of the contact forces on the bodies beyond the sensor, or on the tool's
+    body without one, in W) and `wrench_S` (6: torque N·m about the sensor frame's origin, then
+    force N, in S; the layout of `ForceSensorModel`'s reading). Point contacts count by the pair's
+    bodies, hydroelastic ones by their surface's geometries (the force on the body of geometry M).
+    """
+
+    def __init__(self, arm):
+        super().__init__()
+        plant = arm.plant
+        self._plant, self._context = plant, plant.CreateDefaultContext()
+        self._frame_S = arm.sensor_frame if arm.sensor_frame is not None else arm.tool_frame
+        bodies = arm.bodies_outboard_of_sensor() or [arm.last_body]
+        self._bodies = {body.index() for body in bodies}
+        self._geometries = {g for body in bodies for g in plant.GetCollisionGeometriesForBody(body)}
+        self._results_port = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
+        self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W)
+        self.DeclareVectorOutputPort("wrench_S", 6, self._calc_wrench_S)
+
+    def forces_W(self, results) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """[(p_WC, f_W, m_W)]: each contact's force on the tool side, its point of application and its
+        moment about that point (zero for a point contact; a hydroelastic surface's about its centroid), in W."""
+        forces, zero = [], np.zeros(3)
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            sign = (info.bodyB_index() in self._bodies) - (info.bodyA_index() in self._bodies)
+            if sign:
+                forces.append((np.asarray(info.contact_point()), sign * np.asarray(info.contact_force()), zero))
+        for i in range(results.num_hydroelastic_contacts()):
+            info = results.hydroelastic_contact_info(i)
+            surface = info.contact_surface()
+            sign = (surface.id_M() in self._geometries) - (surface.id_N() in self._geometries)
+            if sign:  # F_Ac_W: on the body of geometry M, at the surface's centroid
+                F = info.F_Ac_W()
+                forces.append((np.asarray(surface.centroid()), sign * F.translational(), sign * F.rotational()))
+        return forces
+
+    def _calc_force_W(self, context, output) -> None:
+        forces = self.forces_W(self._results_port.Eval(context))
+        output.SetFromVector(sum((f for _, f, _ in forces), np.zeros(3)))
+
+    def _calc_wrench_S(self, context, output) -> None:
+        forces = self.forces_W(self._results_port.Eval(context))
+        self._plant.SetPositions(self._context, self._x_port.Eval(context)[: self._plant.num_positions()])
+        X_WS = self._frame_S.CalcPoseInWorld(self._context)
+        p_WSo, R_SW = X_WS.translation(), X_WS.rotation().inverse().matrix()
+        torque_W, force_W = np.zeros(3), np.zeros(3)
+        for p_WC, f_W, m_W in forces:
+            torque_W += m_W + np.cross(p_WC - p_WSo, f_W)
+            force_W += f_W
+        output.SetFromVector(np.concatenate([R_SW @ torque_W, R_SW @ force_W]))

@@ -1,0 +1,152 @@
+"""A force task: approach a surface along the tool axis, then press it with a desired normal force.
+
+A scenario's `task:` section (off while `approach_speed_m_per_s` is 0; with a `contact:` world) runs
+the paper's method with a force loop: the kernel source keeps its SF_0 self-motion (the scenario's
+kernel law) and moves the tool along its axis a_W (the tool's x axis at the start) without turning
+it, through SF_p0 — the drill's feed of `kernel_drake.systems.feed_source` — with the feed rate the
+force loop's output. At each anchor t_k (every `kernel.period_s`) the source reads the sensor:
+
+* the normal force F_n = −a_W · f_W (N; f_W the sensor's force on the tool, in W: the surface
+  pushes back along −a_W);
+* *approach* until F_n ≥ `contact_threshold_N` (the contact instant t_c, state): v̄ = the approach speed;
+* *press*: the explicit (integral) force law v̄ = K_f·(F_d(t_k − t_c) − F_n), clamped to
+  ±`max_feed_m_per_s`: the commanded normal position s(t) in SF_p0 moves until the sensed force
+  is the desired one. F_d is the `phases` profile from t_c: each phase ramps from the previous
+  force (0 at t_c) to its `force_N` over `ramp_s` (0: a step), then holds it for `hold_s`; the
+  last force holds after the last phase.
+
+The loop's gain: with a contact of stiffness k (surface and arm in series) the force error falls by
+the factor 1 − K_f·k·T per anchor period T, so K_f·k·T of about 0.2 settles in ~20 periods.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kernel_drake.config import scenario_error, scenario_number
+from kernel_drake.kinematics.force_aware import tool_wrench_W
+from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource
+
+MAX_PHASES = 100
+MAX_FORCE_N = 1000.0
+
+
+@dataclass
+class ForcePhase:
+    """One phase of the desired normal force: a ramp to `force_N` over `ramp_s`, then a hold."""
+
+    force_N: float = 20.0
+    ramp_s: float = 0.1
+    hold_s: float = 0.5
+
+
+@dataclass
+class TaskConfig:
+    """The force task (module docstring); off while `approach_speed_m_per_s` is 0."""
+
+    approach_speed_m_per_s: float = 0.0
+    contact_threshold_N: float = 1.0
+    phases: list[ForcePhase] = field(default_factory=list)
+    force_gain_m_per_s_per_N: float = 1e-3  # K_f of the explicit force law
+    max_feed_m_per_s: float = 0.02
+
+    @property
+    def enabled(self) -> bool:
+        return self.approach_speed_m_per_s > 0
+
+    def validate(self) -> None:
+        """Check every field of the `task` section; raises ScenarioError naming the field."""
+        scenario_number("task.approach_speed_m_per_s", self.approach_speed_m_per_s, non_negative=True)
+        if not self.enabled:
+            if self.phases:
+                raise scenario_error("task.phases", "a force profile needs task.approach_speed_m_per_s > 0")
+            return
+        scenario_number("task.contact_threshold_N", self.contact_threshold_N, positive=True)
+        scenario_number("task.force_gain_m_per_s_per_N", self.force_gain_m_per_s_per_N, positive=True)
+        scenario_number("task.max_feed_m_per_s", self.max_feed_m_per_s, positive=True)
+        if self.approach_speed_m_per_s > self.max_feed_m_per_s:
+            raise scenario_error("task.approach_speed_m_per_s", "faster than task.max_feed_m_per_s")
+        if not 1 <= len(self.phases) <= MAX_PHASES:
+            raise scenario_error("task.phases", f"expected 1 to {MAX_PHASES} phases, got {len(self.phases)}")
+        for i, phase in enumerate(self.phases):
+            scenario_number(f"task.phases[{i}].force_N", phase.force_N, positive=True)
+            if phase.force_N > MAX_FORCE_N:
+                raise scenario_error(f"task.phases[{i}].force_N", f"more than {MAX_FORCE_N:g} N")
+            scenario_number(f"task.phases[{i}].ramp_s", phase.ramp_s, non_negative=True)
+            scenario_number(f"task.phases[{i}].hold_s", phase.hold_s, non_negative=True)
+
+    def desired_force_N(self, tau_s: float) -> float:
+        """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
+        if tau_s < 0:
+            return 0.0
+        previous, start = 0.0, 0.0
+        for phase in self.phases:
+            if tau_s < start + phase.ramp_s:
+                return previous + (phase.force_N - previous) * (tau_s - start) / phase.ramp_s
+            start += phase.ramp_s + phase.hold_s
+            if tau_s < start:
+                return phase.force_N
+            previous = phase.force_N
+        return previous
+
+    def step_times_s(self) -> list[float]:
+        """The start of each phase after the contact instant (s)."""
+        times, start = [], 0.0
+        for phase in self.phases:
+            times.append(start)
+            start += phase.ramp_s + phase.hold_s
+        return times
+
+    @staticmethod
+    def commanded_depth_m(t_s: float) -> float:
+        """No open-loop feed (`FeedProfile`'s hook): the task's feed is the force loop's output."""
+        return 0.0
+
+
+def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
+    """F_n = −a_W·f_W (N): the sensed force on the tool against the axis (a surface pushing back)."""
+    return -float(np.dot(axis_W, tool_wrench_W(arm, q_rad, wrench_S)[3:]))
+
+
+class ForceTaskFeedSource(FeedTrajectorySource):
+    """The feed source whose feed rate is the force loop's (module docstring): the ports of
+    `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, in S) and the
+    output `task` (2: the contact instant t_c, s, −1 before contact; the desired force F_d, N)."""
+
+    def __init__(self, law, *, q0, X_ref, task: TaskConfig, period_s: float, anchor: str = "planned",
+                 integration: str = "euler"):  # fmt: skip
+        if law.arm.sensor_frame is None:
+            raise ValueError(f"{law.arm.model_path.name}: a force task reads the 'ft_sensor' weld")
+        self._task = task
+        super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
+                         integration=integration)  # fmt: skip
+        self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
+        self._contact = self.DeclareDiscreteState([-1.0])
+        self.DeclareVectorOutputPort("task", 2, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+
+    def _loop(self, context) -> tuple[float, float]:
+        """(v̄ m/s, t_c s) at the context's instant, from the sensed force and the contact state."""
+        task, t = self._task, context.get_time()
+        t_c = context.get_discrete_state(self._contact).get_value()[0]
+        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self._wrench_port.Eval(context),
+                             self._feed.axis_W)  # fmt: skip
+        if t_c < 0:
+            if F_n < task.contact_threshold_N:
+                return task.approach_speed_m_per_s, -1.0
+            t_c = t
+        v = task.force_gain_m_per_s_per_N * (task.desired_force_N(t - t_c) - F_n)
+        return float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s)), t_c
+
+    def _feed_rate_m_per_s(self, t_s: float, context) -> float:
+        return self._task.approach_speed_m_per_s if context is None else self._loop(context)[0]
+
+    def _update_anchor(self, context, state):
+        """The anchor update, and the contact instant once the threshold is crossed."""
+        t_c = self._loop(context)[1]
+        super()._update_anchor(context, state)
+        state.get_mutable_discrete_state(self._contact).set_value([t_c])
+
+    def _calc_task(self, context, output) -> None:
+        t_c = context.get_discrete_state(self._contact).get_value()[0]
+        desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
+        output.SetFromVector([t_c, desired])
