@@ -23,6 +23,7 @@ nav:
       - Studies on Dask: studies.md
       - The force envelope: envelope.md
       - Drilling: drilling.md
+      - Contact tasks: contact.md
       - Realistic hardware: hardware.md
       - Performance: performance.md
       - Architecture: architecture.md
