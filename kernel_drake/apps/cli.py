@@ -1,4 +1,4 @@
-"""What the `kernel-drake` commands share: one line on stderr and one exit code for everything that can go wrong.
+r"""What the `kernel-drake` commands share: one line on stderr and one exit code for everything that can go wrong.
 
 | exit | meaning |
 |---|---|
@@ -7,11 +7,13 @@
 | 3 | the run started but stopped early (blew up, left the joint ranges, failed in Drake): its outputs up to then are written |
 | 4 | an output could not be written (a path that is not ours, read-only, full): the previous outputs are kept |
 | 130, 143 | interrupted (Ctrl-C) or terminated (SIGTERM): the previous outputs are kept, no temporary file is left |
+| 141 | the reader of stdout went away (`kernel-drake run … --json \| head`): the outputs are written, the rest of the printout is dropped quietly |
 
 `ArgumentParser` reports a bad argument in the same one-line form as a bad file.
 """
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -29,6 +31,7 @@ EXIT_RUN_FAILED = 3
 EXIT_OUTPUT_FAILED = 4
 
 EXIT_TERMINATED = 128 + signal.SIGTERM
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE  # what a shell reports for a tool that a closed pipe stopped
 
 
 class Terminated(BaseException):
@@ -56,13 +59,26 @@ def _one_line(prog: str, message) -> None:
     print(f"{prog}: {' '.join(str(message).split())}", file=sys.stderr)
 
 
+def _drop_stdout() -> None:
+    """Point stdout at the null device, so that nothing more (not even the flush at exit) writes to
+    a pipe whose reader has gone (Python's documented answer to SIGPIPE)."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+
+
 def run_guarded(prog: str, body: Callable[[], int]) -> int:
     """Run `body()` and return its exit code; every failure of the table above becomes one line
     `prog: <message>` on stderr and its exit code. SIGTERM is handled for the call."""
     main_thread = threading.current_thread() is threading.main_thread()  # signals go to the main thread
     previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
-        return body()
+        code = body()
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's flush at exit
+        return code
+    except BrokenPipeError:
+        _drop_stdout()
+        return EXIT_BROKEN_PIPE
     except INPUT_ERRORS as error:
         _one_line(prog, error)
         return EXIT_BAD_INPUT

@@ -1,11 +1,14 @@
 """`kernel-drake run` end to end, in a subprocess: outputs, and bad input."""
 
 import json
+import subprocess
 
 import numpy as np
 import pytest
 
-from helpers import DIAGRAMS, ROOT
+from kernel_drake.apps.cli import EXIT_BROKEN_PIPE
+
+from helpers import DIAGRAMS, ROOT, app_command
 from helpers import run_script as run_named_script
 
 
@@ -136,3 +139,15 @@ def test_overrides_are_checked_like_the_file(tmp_path):
         result = run_script("paper_frontal_push", "--out", tmp_path / "out", "--set", override)
         assert result.returncode == 2 and expected in result.stderr, result.stderr
         assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
+
+
+def test_a_reader_that_closes_the_pipe_early_is_no_traceback(tmp_path):
+    """`kernel-drake run … --json | head`: the reader is gone before the summary is printed."""
+    command = [*app_command("run_scenario"), "paper_frontal_push", "--out", str(tmp_path / "out"), "--json",
+               "--set", "duration_s=0.05"]  # fmt: skip
+    with subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as process:
+        process.stdout.close()  # the reader goes away at once; every write of the run meets a closed pipe
+        stderr = process.stderr.read()
+        code = process.wait(timeout=120)
+    assert code == EXIT_BROKEN_PIPE and stderr == "", stderr
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["duration_s"] == pytest.approx(0.05)
