@@ -191,11 +191,18 @@ def field_names(schema) -> list[str]:
     return list(fields) if fields is not None else [f.name for f in schema.__fields__]
 
 
+def unknown_field_hint(name: str, names) -> str:
+    """What follows "unknown field" for `name`: the closest of `names` (" (did you mean 'x'?)"), else
+    all of them ("; fields: a, b")."""
+    names = list(names)
+    close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+    close = close or [f for f in names if f.lower() == name.lower()]
+    return f" (did you mean {close[0]!r}?)" if close else f"; fields: {', '.join(names)}"
+
+
 def _unknown(where, names, schema, error) -> ConfigError:
     name = names[0]
-    close = difflib.get_close_matches(name, field_names(schema), n=1, cutoff=0.6)
-    close = close or [f for f in field_names(schema) if f.lower() == name.lower()]
-    hint = f" (did you mean {close[0]!r}?)" if close else f"; fields: {', '.join(field_names(schema))}"
+    hint = unknown_field_hint(name, field_names(schema))
     return field_error(f"{where}.{name}" if where else name, f"unknown field{hint}", error)
 
 

@@ -7,12 +7,19 @@ before it is typed and validated, so an override is checked exactly like the fil
 field names the closest valid one) — the way Drake's hardware_sim takes `--scenario_text`. An
 index one past a list's end appends an item (``pushes[0].peak_N=20`` on a file without pushes
 adds a default push with that peak).
+
+Given the schema (`loads_scenario` passes the Scenario dataclass), each PATH is first checked
+against it (`schema_problem`), so a misspelt field is an error naming the ``--set`` argument, not
+the file: ``--set pushes[0].peak_n=20: unknown field (did you mean 'peak_N'?)``.
 """
 
+import dataclasses
 import itertools
 import re
+import typing
+from dataclasses import dataclass
 
-from kernel_drake.config import ScenarioError, excerpt, parse_yaml
+from kernel_drake.config import ScenarioError, excerpt, parse_yaml, unknown_field_hint
 
 _STEP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
 MAX_OVERRIDES = 100
@@ -28,6 +35,51 @@ def parse_path(path: str) -> list:
         steps.append(match.group(1))
         steps += [int(i) for i in re.findall(r"\[(\d+)\]", match.group(2))]
     return steps
+
+
+@dataclass(frozen=True)
+class PathProblem:
+    """Where a field path leaves its schema: the path `done` so far cannot take `step` — an index
+    into something that is not a list, or a name: `fields` are then the fields `done` has (None when
+    `done` is no dataclass or Drake config type, so it has no fields at all)."""
+
+    done: str
+    step: str | int
+    fields: dict | None
+
+
+def field_types(kind) -> dict | None:
+    """{field: type} of a dataclass or a Drake config type; None for anything else."""
+    if dataclasses.is_dataclass(kind):
+        return typing.get_type_hints(kind)
+    fields = getattr(kind, "__fields__", None)
+    return {f.name: f.type for f in fields} if isinstance(fields, tuple) else None
+
+
+def schema_problem(steps: list, schema) -> PathProblem | None:
+    """None if the steps of a field path (`parse_path`) name a field of `schema` (a dataclass),
+    else where they leave it."""
+    kind, done = schema, ""
+    for step in steps:
+        if isinstance(step, int):
+            if typing.get_origin(kind) is not list:
+                return PathProblem(done, step, None)
+            kind, done = typing.get_args(kind)[0], f"{done}[{step}]"
+            continue
+        fields = field_types(kind)
+        if fields is None or step not in fields:
+            return PathProblem(done, step, fields)
+        kind, done = fields[step], f"{done}.{step}" if done else step
+    return None
+
+
+def _check_against(schema, override: str, steps: list) -> None:
+    """A misspelt field name of `override` is an error whose source is the ``--set`` argument (other
+    problems are left to the loader, which says them as for the file)."""
+    problem = schema_problem(steps, schema)
+    if problem is not None and problem.fields is not None:
+        shown = override if len(override) <= 80 else override[:72] + " …"
+        raise ScenarioError(f"unknown field{unknown_field_hint(problem.step, problem.fields)}", source=f"--set {shown}")
 
 
 def _child(node, key, path: str):
@@ -48,9 +100,10 @@ def _child(node, key, path: str):
     return node
 
 
-def apply(tree, overrides):
+def apply(tree, overrides, *, schema=None):
     """The YAML tree `tree` (a dict, or None for an empty file) with the overrides applied; an error
-    names the override (the loader attaches the file)."""
+    names the override (the loader attaches the file). With `schema` (a dataclass) every field path
+    is checked against it first: an unknown field is an error of the ``--set`` argument alone."""
     if len(overrides) > MAX_OVERRIDES:
         raise ScenarioError(f"--set: {len(overrides)} overrides, more than {MAX_OVERRIDES}")
     tree = {} if tree is None else tree
@@ -59,6 +112,8 @@ def apply(tree, overrides):
         if not equals:
             raise ScenarioError(f"--set {excerpt(override)}: expected PATH=VALUE")
         steps = parse_path(path.strip())
+        if schema is not None:
+            _check_against(schema, override, steps)
         value = parse_yaml(text, source=f"--set {path}", error=ScenarioError)
         node = tree
         for step, following in itertools.pairwise(steps):

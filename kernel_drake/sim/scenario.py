@@ -238,7 +238,7 @@ def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scen
     tree = parse_yaml(text, source=source, error=ScenarioError)
     with attached(source):
         if overrides:
-            tree = apply_overrides(tree, list(overrides))
+            tree = apply_overrides(tree, list(overrides), schema=Scenario)
         scenario = _typed(tree)
     scenario.source = source
     scenario.validate()

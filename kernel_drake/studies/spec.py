@@ -39,7 +39,7 @@ from pathlib import Path
 
 from kernel_drake.config import ConfigError, attached, check_choice, check_number, load_typed, parse_yaml, read_text
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.sim.overrides import parse_path
+from kernel_drake.sim.overrides import parse_path, schema_problem
 from kernel_drake.sim.scenario import Scenario, ScenarioError, load_scenario
 from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
 
@@ -127,34 +127,22 @@ class Study:
         return list(self.metrics)
 
 
-def _field_types(kind) -> dict | None:
-    """{field: type} of a dataclass or a Drake config type; None for anything else."""
-    if dataclasses.is_dataclass(kind):
-        return typing.get_type_hints(kind)
-    fields = getattr(kind, "__fields__", None)
-    return {f.name: f.type for f in fields} if isinstance(fields, tuple) else None
-
-
 def check_field_path(path: str, *, where: str) -> None:
     """`path` names a field of the Scenario schema (``pushes[0].peak_N``, ``arm.q0_rad[6]``)."""
     try:
         steps = parse_path(path)
     except ScenarioError:
         raise study_error(where, f"{path[:60]!r} is not a field path (e.g. pushes[0].peak_N)") from None
-    kind, done = Scenario, ""
-    for step in steps:
-        if isinstance(step, int):
-            if typing.get_origin(kind) is not list:
-                raise study_error(where, f"{done or path} is not a list; [{step}] cannot index it")
-            kind, done = typing.get_args(kind)[0], f"{done}[{step}]"
-            continue
-        fields = _field_types(kind)
-        if fields is None:
-            raise study_error(where, f"{done} has no field {step!r}")
-        if step not in fields:
-            raise study_error(where, f"{path}: unknown field {step!r}; fields of {done or 'a scenario'}: "
-                         f"{', '.join(fields)}")  # fmt: skip
-        kind, done = fields[step], f"{done}.{step}" if done else step
+    problem = schema_problem(steps, Scenario)
+    if problem is None:
+        return
+    done, step = problem.done, problem.step
+    if isinstance(step, int):
+        raise study_error(where, f"{done or path} is not a list; [{step}] cannot index it")
+    if problem.fields is None:
+        raise study_error(where, f"{done} has no field {step!r}")
+    raise study_error(where, f"{path}: unknown field {step!r}; fields of {done or 'a scenario'}: "
+                     f"{', '.join(problem.fields)}")  # fmt: skip
 
 
 def _load_axis(node, where: str) -> Axis:

@@ -133,7 +133,7 @@ def test_the_anchor_count_comes_from_the_source_even_between_log_samples(tmp_pat
 
 
 def test_overrides_are_checked_like_the_file(tmp_path):
-    for override, expected in [("kernel.anchr=projected", "kernel.anchr: unknown field (did you mean 'anchor'?)"),
+    for override, expected in [("kernel.anchr=projected", "--set kernel.anchr=projected: unknown field (did you mean 'anchor'?)"),
                                ("pushes[0].peak_N=abc", "pushes[0].peak_N: expected a float"),
                                ("kernel.anchor", "expected PATH=VALUE")]:  # fmt: skip
         result = run_script("paper_frontal_push", "--out", tmp_path / "out", "--set", override)
@@ -151,3 +151,9 @@ def test_a_reader_that_closes_the_pipe_early_is_no_traceback(tmp_path):
         code = process.wait(timeout=120)
     assert code == EXIT_BROKEN_PIPE and stderr == "", stderr
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["duration_s"] == pytest.approx(0.05)
+
+
+def test_a_misspelt_set_field_names_the_argument_not_the_file(tmp_path):
+    result = run_script("paper_frontal_push", "--out", tmp_path / "out", "--set", "pushes[0].peak_n=20")
+    assert result.returncode == 2 and not (tmp_path / "out").exists()
+    assert result.stderr == "kernel-drake run: --set pushes[0].peak_n=20: unknown field (did you mean 'peak_N'?)\n"
