@@ -265,10 +265,13 @@ def _build(plant: MultibodyPlant, path: Path, **kwargs) -> Arm:
         model = prepare(path)
         log.rename = lambda text: named_source(text, path, model)
         try:
-            return _assemble(plant, path, model, **kwargs)
+            arm = _assemble(plant, path, model, **kwargs)
         except RuntimeError as error:
             first = (str(error).strip().splitlines() or ["Drake refused the model"])[0]
             raise ArmModelError(f"{path}: {named_source(first, path, model)}") from None
+    for warning in model.warnings:
+        logging.getLogger("kernel_drake").warning(f"{path}: {warning}")
+    return arm
 
 
 def _assemble(

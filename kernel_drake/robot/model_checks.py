@@ -12,7 +12,10 @@ first, each with one line `<link or joint>: <field>: <reason>` (`ModelProblem`, 
   `MAX_MAGNITUDE` (joint limits excepted); axes are directions; lower limit ≤ upper limit;
 * a given inertial has mass > 0 (or exactly zero mass and zero inertia: a massless link) and a
   physically valid rotational inertia: symmetric positive semi-definite, its principal moments
-  satisfying the triangle inequality (within `INERTIA_RTOL` of the largest moment);
+  satisfying the triangle inequality (within `INERTIA_RTOL` of the largest moment); the exception
+  is a link welded to the world (the root and what fixed joints attach to it), which cannot move:
+  mass 0 with a non-zero inertia (a common way to mark a fixed base in models written for other
+  simulators) is let through and returned by `check_model`, whose caller drops the inertia;
 * the kinematic tree: at most `MAX_LINKS` links and joints, every joint's parent and child
   exist, no link is the child of two joints, no cycle (a walk with a visited set);
 * SDFormat `<include>` is refused (Drake would read another file, unchecked and unbounded).
@@ -234,6 +237,10 @@ def _check_limits(joint: ET.Element, found: dict, lower_key, upper_key) -> None:
 # -- inertias -------------------------------------------------------------------------------------
 
 
+def _massless_with_inertia(mass: float, entries: dict) -> bool:
+    return mass == 0 and any(entries[m] != 0 for m in MOMENTS)
+
+
 def _check_inertia(link: ET.Element, mass: float, entries: dict) -> None:
     """Mass > 0 (or zero mass with zero inertia) and a physically valid rotational inertia."""
     inertia = np.array(
@@ -306,6 +313,34 @@ def _check_tree(links, edges) -> None:
         reaches_root.update(walked)
 
 
+def welded_to_world(links, edges, fixed) -> set:
+    """The links that cannot move: the roots of the tree (the arm's loader welds its base to the
+    world), "world" itself, and every link that fixed joints attach to one of them. `edges` as for
+    `_check_tree`; `fixed`: the joints (elements) that are welds."""
+    children = {child for _, _, child in edges}
+    welded = {name for name in links if name not in children} | {"world"}
+    grown = True
+    while grown:
+        grown = False
+        for joint, parent, child in edges:
+            if joint in fixed and parent in welded and child not in welded:
+                welded.add(child)
+                grown = True
+    return welded
+
+
+def _check_masses(pending, links, edges, fixed) -> list:
+    """`pending`: (link, mass, entries) of the inertials with mass 0 and a non-zero inertia: those
+    of links welded to the world are returned, any other is refused (`_check_inertia`)."""
+    welded, let_through = welded_to_world(links, edges, fixed), []
+    for link, mass, entries in pending:
+        if link.get("name") in welded:
+            let_through.append(link)
+        else:
+            _check_inertia(link, mass, entries)
+    return let_through
+
+
 def _joint_end(joint: ET.Element, end: str, *, in_text: bool) -> str:
     element = joint.find(end)
     name = None if element is None else (element.text or "").strip() if in_text else element.get("link")
@@ -317,13 +352,17 @@ def _joint_end(joint: ET.Element, end: str, *, in_text: bool) -> str:
 # -- the formats ----------------------------------------------------------------------------------
 
 
-def _check_urdf(robot: ET.Element) -> None:
-    links = _unique_links(robot)
+def _check_urdf(robot: ET.Element) -> list:
+    links, pending = _unique_links(robot), []
     for link in links.values():
         found = _check_fields(link, _URDF_LINK, in_text=False)
         if link.find("inertial") is not None:  # URDF's defaults: zero mass, zero inertia
             entries = {m: found.get(("inertial/inertia", m), [0.0])[0] for m in MOMENTS}
-            _check_inertia(link, found.get(("inertial/mass", "value"), [0.0])[0], entries)
+            mass = found.get(("inertial/mass", "value"), [0.0])[0]
+            if _massless_with_inertia(mass, entries):
+                pending.append((link, mass, entries))
+            else:
+                _check_inertia(link, mass, entries)
     edges = []
     for joint in robot.findall("joint"):
         found = _check_fields(joint, _URDF_JOINT, in_text=False)
@@ -337,10 +376,12 @@ def _check_urdf(robot: ET.Element) -> None:
     for tag, fields in _URDF_OTHER.items():
         for element in robot.findall(tag):
             _check_fields(element, fields, in_text=False)
+    fixed = {joint for joint, _, _ in edges if joint.get("type") == "fixed"}
+    return _check_masses(pending, links, edges, fixed)
 
 
-def _check_sdf_model(model: ET.Element) -> None:
-    links = _unique_links(model)
+def _check_sdf_model(model: ET.Element) -> list:
+    links, pending = _unique_links(model), []
     _check_fields(model, _pose("pose", in_text=True), in_text=True)
     for link in links.values():
         found = _check_fields(link, _SDF_LINK, in_text=True)
@@ -349,7 +390,11 @@ def _check_sdf_model(model: ET.Element) -> None:
                 m: found.get((f"inertial/inertia/{m}", ""), [1.0 if m in ("ixx", "iyy", "izz") else 0.0])[0]
                 for m in MOMENTS
             }
-            _check_inertia(link, found.get(("inertial/mass", ""), [1.0])[0], entries)
+            mass = found.get(("inertial/mass", ""), [1.0])[0]
+            if _massless_with_inertia(mass, entries):
+                pending.append((link, mass, entries))
+            else:
+                _check_inertia(link, mass, entries)
     frames = {frame.get("name") for frame in model.findall("frame")}
     for frame in model.findall("frame"):
         _check_fields(frame, _pose("pose", in_text=True), in_text=True)
@@ -365,14 +410,15 @@ def _check_sdf_model(model: ET.Element) -> None:
         if child in links:  # frames and nested models' links are Drake's to resolve
             edges.append((joint, parent if parent in links else "world", child))
     _check_tree(links, edges)
+    fixed = {joint for joint, _, _ in edges if joint.get("type") == "fixed"}
+    return _check_masses(pending, links, edges, fixed)
 
 
-def check_model(root: ET.Element, file_type: str) -> None:
-    """Every check of the module docstring on a URDF (`robot`) or SDFormat (`sdf`) tree."""
+def check_model(root: ET.Element, file_type: str) -> list:
+    """Every check of the module docstring on a URDF (`robot`) or SDFormat (`sdf`) tree; returns the
+    links welded to the world whose mass is 0 with a non-zero inertia (harmless: they cannot move)."""
     if file_type == "urdf":
-        _check_urdf(root)
-        return
+        return _check_urdf(root)
     if root.find(".//include") is not None:
         raise ModelProblem("include: not supported (Drake would read another file, unchecked): merge it into this one")
-    for model in root.iter("model"):
-        _check_sdf_model(model)
+    return [link for model in root.iter("model") for link in _check_sdf_model(model)]

@@ -43,7 +43,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
 from kernel_drake.config import InputError, excerpt
-from kernel_drake.robot.model_checks import DRAKE, ModelProblem, check_model, owner_name
+from kernel_drake.robot.model_checks import DRAKE, MOMENTS, ModelProblem, check_model, owner_name
 
 MAX_MODEL_BYTES = 20_000_000  # a model file (20 MB)
 MAX_MESH_BYTES = 50_000_000  # one visual mesh, or one file it names (.mtl, texture, buffer)
@@ -71,6 +71,25 @@ class ModelFile:
     effort_limits: dict = field(default_factory=dict)  # joint name -> effort limit (N·m), > 0 only
     packages: set = field(default_factory=set)  # package names that package:// URIs refer to
     meshes: list = field(default_factory=list)  # (owner, field, URI) of each visual mesh
+    warnings: list = field(default_factory=list)  # one line each, said once the arm is loaded
+
+
+def _drop_inertia(link: ET.Element, file_type: str) -> str:
+    """Zero the rotational inertia of a massless link welded to the world (Drake would otherwise
+    replace it with its own, with a warning); the one-line warning that says so."""
+    inertia = link.find("inertial/inertia")
+    if inertia is None:  # SDFormat: unit moments by default
+        inertia = ET.SubElement(link.find("inertial"), "inertia")
+    for moment in MOMENTS:
+        if file_type == "urdf":
+            inertia.set(moment, "0")
+        elif inertia.find(moment) is not None:
+            inertia.find(moment).text = "0"
+    if file_type == "sdf":  # SDFormat's missing diagonal moments default to 1
+        for moment in ("ixx", "iyy", "izz"):
+            if inertia.find(moment) is None:
+                ET.SubElement(inertia, moment).text = "0"
+    return f"{owner_name(link)}: mass 0 with a non-zero inertia, welded to the world: its inertia is ignored"
 
 
 # -- bounded files ------------------------------------------------------------------------------
@@ -225,7 +244,9 @@ def prepare(path: Path) -> ModelFile:
             raise ModelProblem(f"root element {excerpt(root.tag)}: must be <robot> (URDF) or <sdf> (SDFormat)")
         model = ModelFile(file_type)
         model.rewritten = (_rewrite_urdf if file_type == "urdf" else _rewrite_sdf)(root, path.parent, model)
-        check_model(root, file_type)
+        for link in check_model(root, file_type):
+            model.warnings.append(_drop_inertia(link, file_type))
+            model.rewritten = True
     except ModelProblem as problem:
         raise ArmModelError(f"{path}: {problem}") from None
     model.packages.discard(None)

@@ -146,6 +146,25 @@ class ServoConfig:
             raise scenario_error("servo.m3", "a continuous-time servo (period_s = 0) has no sampled Δq̈; set m3 to 0")
 
 
+# How far Ī_j may exceed the inertia joint j has while the others are free, 1/(M⁻¹)_jj.
+MAX_INERTIA_OVERSTATEMENT = 2.0
+
+
+def servo_inertia(M: np.ndarray) -> np.ndarray:
+    """Ī: the diagonal of the mass matrix M, each entry capped at `MAX_INERTIA_OVERSTATEMENT`/(M⁻¹)_jj.
+
+    A diagonal PD scaled by Ī gives the coupled arm modes of bandwidth ω·√λ, λ the eigenvalues of
+    M⁻¹Ī. Where the joints' inertias are barely coupled, M_jj·(M⁻¹)_jj ≈ 1 and λ ≈ 1 (1.15 at most
+    for the paper arm, where the cap changes nothing); along a long chain of light links the
+    diagonal overstates what each joint moves by far more (48× for joint 5 of the procedural
+    20-joint arm), λ_max reaches 88, and the damping gives a mode at −7000 1/s, beyond the servo's
+    sample rate and the fixed-step integrator's stability (it is unstable from t = 0). The cap keeps
+    λ_max ≤ 5 there."""
+    diagonal = np.diagonal(M).copy()
+    free = 1.0 / np.diagonal(np.linalg.inv(M))
+    return np.minimum(diagonal, MAX_INERTIA_OVERSTATEMENT * free)
+
+
 @dataclass(frozen=True)
 class ServoGains:
     """Per-joint gains (arrays of n): K1 (1/s²), K2 (1/s), inertia Ī (kg·m²); scalars K, M1-M3."""
@@ -169,9 +188,9 @@ class ServoGains:
 
     @staticmethod
     def from_rule(arm, q0, *, bandwidth_rad_per_s, damping_ratio, correction_gain, m1_per_s2, m2_per_s, m3):
-        """K1 = ω², K2 = 2ζω for every joint; Ī = diag M(q0) of the plant (rotor inertia included)."""
+        """K1 = ω², K2 = 2ζω for every joint; Ī = `servo_inertia` of M(q0) of the plant (rotor inertia included)."""
         arm.plant.SetPositions(arm.context, q0)
-        inertia = arm.plant.CalcMassMatrix(arm.context).diagonal().copy()
+        inertia = servo_inertia(arm.plant.CalcMassMatrix(arm.context))
         n = arm.n
         return ServoGains(
             K1=np.full(n, bandwidth_rad_per_s**2),

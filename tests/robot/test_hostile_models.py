@@ -313,6 +313,39 @@ def test_drakes_log_is_dropped_when_loading_fails_and_passed_on_when_it_succeeds
     assert logger.handlers == handlers and logger.propagate == propagate
 
 
+@pytest.mark.parametrize("file_type", ["urdf", "sdf"])
+def test_a_massless_base_welded_to_the_world_with_an_inertia_loads_with_one_warning_line(tmp_path, file_type):
+    """Mass 0 and a non-zero inertia on the base (how models for other simulators mark a fixed base):
+    harmless, it cannot move; one warning line, none of Drake's, and the arm's dynamics unchanged.
+    The same on a moving link is still refused."""
+    if file_type == "urdf":
+        text, name = edit(PAPER_TEXT, set_attribute("link", "base_link", "inertial/mass", "value", "0")), "arm.urdf"
+        moving = edit(PAPER_TEXT, set_attribute("link", "link5", "inertial/mass", "value", "0"))
+    else:
+        text, name = edit(PAPER_SDF, set_text("link", "base_link", "inertial/mass", "0")), "arm.sdf"
+        moving = edit(PAPER_SDF, set_text("link", "link5", "inertial/mass", "0"))
+    logger, records = logging.getLogger(), Records()
+    logger.addHandler(records)
+    try:
+        arm = load_arm(write(tmp_path, text, name))
+    finally:
+        logger.removeHandler(records)
+    lines = [r.getMessage() for r in records.records if r.levelno >= logging.WARNING]
+    assert len(lines) == 1 and "link 'base_link': mass 0 with a non-zero inertia, welded to the world" in lines[0], (
+        lines
+    )
+    assert "\n" not in lines[0] and lines[0].startswith(str(tmp_path / name))
+    paper = load_arm()
+    q = np.linspace(-0.5, 0.5, 7)
+    M, M_paper = (a.plant.CreateDefaultContext() for a in (arm, paper))
+    arm.plant.SetPositions(M, q)
+    paper.plant.SetPositions(M_paper, q)
+    assert np.allclose(arm.plant.CalcMassMatrix(M), paper.plant.CalcMassMatrix(M_paper), rtol=1e-12, atol=1e-12)
+    refused(
+        write(tmp_path, moving, "moving." + file_type), "link 'link5': inertial/mass: 0 is zero with a non-zero inertia"
+    )
+
+
 # -- through the script -----------------------------------------------------------------------------
 
 
