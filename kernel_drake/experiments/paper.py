@@ -236,9 +236,9 @@ def _experiments_table(summaries: dict) -> str:
             (
                 name,
                 s["kernel"]["anchors"],
-                f"{s['theoretical']['orientation_error_rad']['max']:.4f}",
-                f"{s['measured']['orientation_error_rad']['max']:.4f}",
-                f"{s['deviation']['orientation_rad']['max']:.4f}",
+                f"{s['theoretical']['orientation_error_rad']['max']:.4g}",
+                f"{s['measured']['orientation_error_rad']['max']:.4g}",
+                f"{s['deviation']['orientation_rad']['max']:.4g}",
                 xyz(s["theoretical"]["position_error_mm"]["max_abs_xyz"]),
                 xyz(s["measured"]["position_error_mm"]["max_abs_xyz"]),
                 xyz(s["deviation"]["position_mm"]["max_abs_xyz"]),
@@ -285,7 +285,7 @@ def ordering_checks(summaries: dict) -> dict:
             "theoretical"
         ]["orientation_error_rad"]["final"]
         < s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"],
-        "the below push without re-anchoring deviates more than the frontal one with": s["paper_push_below"][
+        "the push from below without re-anchoring deviates more than the frontal push with re-anchoring": s["paper_push_below"][
             "measured"
         ]["orientation_error_rad"]["max"]
         > s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
