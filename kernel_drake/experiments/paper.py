@@ -285,9 +285,9 @@ def ordering_checks(summaries: dict) -> dict:
             "theoretical"
         ]["orientation_error_rad"]["final"]
         < s["paper_single_kernel"]["theoretical"]["orientation_error_rad"]["final"],
-        "the push from below without re-anchoring deviates more than the frontal push with re-anchoring": s["paper_push_below"][
-            "measured"
-        ]["orientation_error_rad"]["max"]
+        "the push from below without re-anchoring deviates more than the frontal push with re-anchoring": s[
+            "paper_push_below"
+        ]["measured"]["orientation_error_rad"]["max"]
         > s["paper_frontal_push"]["measured"]["orientation_error_rad"]["max"]
         and s["paper_push_below"]["deviation"]["orientation_rad"]["max"]
         > s["paper_frontal_push"]["deviation"]["orientation_rad"]["max"],
