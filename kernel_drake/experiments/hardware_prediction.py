@@ -18,7 +18,6 @@ shipped) by `kernel-drake predict-hardware` and read by `kernel-drake reproduce`
 import ast
 import hashlib
 import inspect
-import json
 
 import numpy as np
 import yaml
@@ -26,6 +25,7 @@ import yaml
 from kernel_drake import outputs as report
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.experiments import paper
+from kernel_drake.readback import ReadBackError, read_json
 from kernel_drake.studies.runner import run_study
 from kernel_drake.studies.spec import loads_study
 from kernel_drake.studies.store import StudyStore
@@ -125,11 +125,24 @@ def predict(*, draws: int = 50, ablation_draws: int = 10, out_dir, client, log=p
 
 
 def load_cache(path=CACHE) -> dict | None:
-    """The cached prediction, or None if there is none."""
+    """The cached prediction, or None if there is none or it is not what `predict` writes (read
+    bounded: `kernel_drake.readback`)."""
     try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError):
+        return read_json(path, _check_prediction)
+    except ReadBackError:
         return None
+
+
+ROW_KEYS = {"experiment", "quantity", "median", "p05", "p95", "paper_inside_band"}
+
+
+def _check_prediction(value) -> None:
+    if not isinstance(value, dict) or not isinstance(value.get("experiments"), dict) or "draws" not in value:
+        raise TypeError("not a prediction (a mapping with draws and the mapping experiments)")
+    for experiment in value["experiments"].values():
+        rows = experiment.get("rows") if isinstance(experiment, dict) else None
+        if not isinstance(rows, list) or not all(isinstance(r, dict) and set(r) >= ROW_KEYS for r in rows):
+            raise TypeError("an experiment's rows are not rows of the prediction")
 
 
 def _by_row(prediction: dict) -> dict:

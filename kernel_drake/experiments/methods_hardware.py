@@ -48,9 +48,9 @@ def _values(base: Path, name: str, seeds: list[int], realistic: bool, out_dir: P
     table = run_study(study, out_dir=out_dir / "studies" / name, client=client, plots=False, log=log)
     store, push = StudyStore(table.attrs["out_dir"]), []
     for key in table.loc[table["status"] == "ok", "key"]:
-        with np.load(store.path(key, ".npz")) as logs:
-            error, t = logs["orientation_error_rad.measured"], logs["t_s"]
-            push.append(float(error[t >= PUSH_START_S].max()))
+        logs = store.logs(key)
+        error, t = logs["orientation_error_rad.measured"], logs["t_s"]
+        push.append(float(error[t >= PUSH_START_S].max()))
     return {"run": table.loc[table["status"] == "ok", METRIC].to_numpy(float), "push": np.array(push)}
 
 

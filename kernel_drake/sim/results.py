@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-import json
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -11,6 +11,7 @@ import numpy as np
 
 from kernel_drake.kinematics.kernel_law import Anchor, HoldReason
 from kernel_drake.kinematics.pose import angle_between
+from kernel_drake.readback import ReadBackError, read_json, read_npz
 from kernel_drake.systems.force_sensor import ideal_reading
 
 
@@ -241,21 +242,46 @@ class Run:
     @staticmethod
     def load(path) -> Run:
         """A run's logs back from its `logs.npz` (or the directory holding it), for one's own plots;
-        `stats` come from the `summary.json` beside it when there is one."""
+        `stats` come from the `summary.json` beside it when there is one. Read back as untrusted
+        input (`kernel_drake.readback`): a file that is not what `arrays` wrote is a `ReadBackError`."""
         path = Path(path)
         npz = path / "logs.npz" if path.is_dir() else path
-        with np.load(npz, allow_pickle=False) as data:
-            arrays = {key: data[key] for key in data.files}
-        fields, grouped = {}, {}
-        for key, value in arrays.items():
-            if "." in key:
-                group, kind = key.split(".", 1)
-                grouped.setdefault(group, {})[kind] = value
-            elif key not in ("joint_names", "name"):
-                fields[key] = value
+        arrays = read_npz(npz)
+        fields, grouped = _run_fields(npz, arrays)
         summary = npz.with_name("summary.json")
-        stats = json.loads(summary.read_text()).get("stats", {}) if summary.is_file() else {}
+        stats = read_json(summary, _check_summary)["stats"] if summary.exists() or summary.is_symlink() else {}
         name = str(arrays["name"]) if "name" in arrays else npz.parent.name
         return Run(
             name=name, joint_names=tuple(str(j) for j in arrays["joint_names"]), **fields, **grouped, stats=stats
         )
+
+
+def _check_summary(summary) -> None:
+    if not isinstance(summary, dict) or not isinstance(summary.get("stats", {}), dict):
+        raise TypeError("not a run's summary (a mapping with the mapping stats)")
+    summary.setdefault("stats", {})
+
+
+def _run_fields(npz: Path, arrays: dict) -> tuple[dict, dict]:
+    """The arrays of a logs.npz by `Run` field: plain ones, and the grouped ones (``group.kind``)."""
+    known = {f.name: f for f in dataclasses.fields(Run)}
+    needed = {
+        n for n, f in known.items() if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    }
+    fields, grouped = {}, {}
+    for key, value in arrays.items():
+        group = key.split(".", 1)[0]
+        if group not in known or group == "stats" or ("." in key) != (known[group].type == "dict"):
+            raise ReadBackError(npz, f"holds {key[:60]!r}, no array of a run's logs")
+        if key not in ("joint_names", "name") and value.dtype.kind not in "biuf":
+            raise ReadBackError(npz, f"{key[:60]} holds {value.dtype} values, not numbers")
+        if "." in key:
+            grouped.setdefault(group, {})[key.split(".", 1)[1]] = value
+        elif key not in ("joint_names", "name"):
+            fields[key] = value
+    missing = sorted(needed - {"name"} - set(fields) - set(grouped) - ({"joint_names"} & set(arrays)))
+    if missing:
+        raise ReadBackError(npz, f"misses {', '.join(missing)[:200]}, not a run's logs")
+    if arrays["t_s"].ndim != 1 or arrays["joint_names"].ndim != 1 or arrays["joint_names"].dtype.kind != "U":
+        raise ReadBackError(npz, "t_s or joint_names is not a list, not a run's logs")
+    return fields, grouped

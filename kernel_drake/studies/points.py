@@ -33,11 +33,12 @@ import yaml
 
 from kernel_drake.config import ConfigError, InputError, attached, read_text
 from kernel_drake.kinematics.postures import paper_style_postures, regular
+from kernel_drake.readback import check_fields
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.overrides import parse_path
 from kernel_drake.sim.scenario import Scenario, ScenarioError, as_dict, loads_scenario
 from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
-from kernel_drake.studies.spec import KEY_CHARS, MAX_POINTS, Axis, Postures, Study, StudyError, study_error
+from kernel_drake.studies.spec import KEY_CHARS, MAX_POINTS, STATUSES, Axis, Postures, Study, StudyError, study_error
 
 
 def sphere_directions(count: int) -> list[list[float]]:
@@ -197,6 +198,51 @@ def record(key: str, evaluate: str, overrides, status: str, reason: str, summary
     """The JSON of a point file (points/<key>.json): what it is, how it ended, its summary."""
     return {"key": key, "evaluate": evaluate, "overrides": list(overrides), "status": status, "reason": reason,
             "summary": summary}  # fmt: skip
+
+
+RECORD_FIELDS = {"key": str, "evaluate": str, "overrides": list, "status": str, "reason": str,
+                 "summary": (dict, type(None))}  # fmt: skip
+TIMING_FIELDS = {"wall_s": (float, int, type(None)), "worker": (str, type(None))}
+MAX_REASON_CHARS = 1000  # `_one_line` and `last_line` cut a reason there
+
+
+def check_record(data, key: str) -> None:
+    """`data` is a point file of point `key` as `record` writes it (TypeError/ValueError: why not)."""
+    check_fields(data, RECORD_FIELDS, where="the point file")
+    if data["key"] != key:
+        raise ValueError(f"the point file holds key {data['key'][:40]!r}, not {key!r}")
+    if data["status"] not in STATUSES:
+        raise ValueError(f"status {data['status'][:40]!r} is none of {', '.join(STATUSES)}")
+    if len(data["reason"]) > MAX_REASON_CHARS or "\n" in data["reason"]:
+        raise ValueError(f"the reason is not one line of at most {MAX_REASON_CHARS} characters")
+    if not all(isinstance(o, str) for o in data["overrides"]):
+        raise TypeError("an override is not a string")
+    if data["status"] in ("ok", "blew_up", "stopped"):
+        _check_outcome(data)
+
+
+STOP_FIELDS = {"at_s": (float, int), "criterion": str, "reason": str}
+
+
+def _check_outcome(data: dict) -> None:
+    """A run point's summary says how it ended, and its status and reason say the same."""
+    summary = data["summary"]
+    if summary is None:
+        raise ValueError(f"a point of status {data['status']} has no summary")
+    stats = summary.get("stats", {})
+    if not isinstance(stats, dict):
+        raise TypeError("the summary's stats are not a mapping")
+    if stats.get("stopped_early"):
+        check_fields(stats["stopped_early"], STOP_FIELDS, where="stats.stopped_early")
+    if status_of(summary) != (data["status"], data["reason"]):
+        raise ValueError(f"status {data['status']} is not what its summary says ({status_of(summary)[0]})")
+
+
+def check_timing(data) -> None:
+    """`data` is a point's timing file as `run_point` writes it (TypeError/ValueError: why not)."""
+    check_fields(data, TIMING_FIELDS, where="the timing file")
+    if data["wall_s"] is not None and data["wall_s"] < 0:
+        raise ValueError("wall_s is negative")
 
 
 def run_point(task: PointTask) -> dict:

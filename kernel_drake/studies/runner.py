@@ -211,6 +211,7 @@ def _plan(points, store: StudyStore, study: Study, fresh: bool) -> tuple[list[Po
         if point.key in seen:
             continue
         seen.add(point.key)
+        store.check_replaceable(point.key)  # a rerun writes over nothing it did not write
         if not fresh and store.done(point.key, logs=study.logs):
             reused += 1
         elif point.task is None:
@@ -255,6 +256,11 @@ def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str
     tasks, invalid, reused = _plan(points, store, study, fresh)
     log(f"study {study.name}: {len(points)} points, {reused} on disk, {len(tasks)} to run"
         + (f", {len(invalid)} invalid" if invalid else "") + f"; out {store.directory}")  # fmt: skip
+    if store.rejected:
+        first = next(iter(store.rejected.values()))
+        log(
+            f"{len(store.rejected)} point files on disk are not as a study writes them and run again; the first: {first}"
+        )
     cluster, ran = {}, 0
 
     def keep(result):

@@ -6,15 +6,20 @@
   beside it `points/<key>.time.json` (its wall time in s and the worker, host:pid, that ran it:
   what differs from run to run) and, for a study with `logs: true`, `points/<key>.npz` (its logs).
   The timing and the logs are written before the point file, so a point file on disk is a point
-  done: a rerun does not run it again (`StudyStore.done`).
+  done: a rerun does not run it again (`StudyStore.done`). Read back, they are untrusted input
+  (`kernel_drake.readback`: a regular file, bounded, checked against what wrote it:
+  `kernel_drake.studies.points.check_record`, `check_timing`); a point whose files fail the check is
+  not done: the rerun runs it again (`StudyStore.rejected` says why), and one whose file is no
+  regular file at all (a FIFO, a link) is refused before anything runs.
 * `results.csv`: one row per point of the study, in its order: one column per axis (named by its
   field path; a list value as JSON), `status`, `reason`, one column per metric (a list as JSON),
   `wall_s`, `key` (its point file).
 * `study.json`: the study file (its fields and text), the base scenario's text, the environment
   (versions, host, CPUs, the cluster) and the counts of the last run.
 
-The directory may be absent, empty, or one a study wrote (it holds `MARKER`); anything else is
-refused with an `OutputError` before anything is written (exit code 4).
+The directory may be absent, empty, or one a study wrote (it holds `MARKER`, a regular file, and
+points/ is a directory, neither a link); anything else is refused with an `OutputError` before
+anything is written (exit code 4).
 """
 
 from __future__ import annotations
@@ -25,17 +30,32 @@ import json
 import os
 import platform
 import socket
+import stat
 import time
 from pathlib import Path
 
 import pandas as pd
 
+from kernel_drake.config import ConfigError, read_text
 from kernel_drake.outputs import OutputError, write_file, write_json, write_npz
-from kernel_drake.studies.points import Point, metric, record
+from kernel_drake.readback import ReadBackError, read_json, read_npz
+from kernel_drake.studies.points import Point, check_record, check_timing, metric, record
 from kernel_drake.studies.spec import STATUSES, Study
 
 MARKER = ".kernel_drake_study"
 PACKAGES = ("kernel_drake", "drake", "dask", "distributed", "numpy", "pandas")
+MAX_TIMING_BYTES = 10_000  # {"wall_s": ..., "worker": "host:pid"}
+
+
+def _kind(path: Path) -> str | None:
+    """None for a regular file or nothing at all; else what is there instead."""
+    try:
+        mode = path.lstat().st_mode
+    except FileNotFoundError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    return "a symbolic link" if stat.S_ISLNK(mode) else "not a regular file"
 
 
 def _cell(value):
@@ -49,14 +69,21 @@ class StudyStore:
     def __init__(self, directory):
         self.directory = Path(directory).absolute()
         self.points = self.directory / "points"
+        self.rejected: dict[str, ReadBackError] = {}  # key: why its files on disk were not used
 
     def check(self) -> StudyStore:
         """Refuse (OutputError) a directory that is not a study's; writes nothing; returns self."""
         d = self.directory
         if d.is_symlink() or (d.exists() and not d.is_dir()):
             raise OutputError(f"{d}: exists and is not a directory; give a directory for the study")
-        if d.is_dir() and any(d.iterdir()) and not (d / MARKER).is_file():
+        if not d.is_dir() or not any(d.iterdir()):
+            return self
+        if not (d / MARKER).exists() and _kind(d / MARKER) is None:
             raise OutputError(f"{d}: a directory no study wrote (no {MARKER}); give a new or empty one")
+        if _kind(d / MARKER):
+            raise OutputError(f"{d / MARKER}: is {_kind(d / MARKER)}, not the marker a study writes; remove it")
+        if self.points.is_symlink() or (self.points.exists() and not self.points.is_dir()):
+            raise OutputError(f"{self.points}: is not a directory (a link, a file); remove it")
         return self
 
     def open(self) -> StudyStore:
@@ -64,23 +91,38 @@ class StudyStore:
         d = self.check().directory
         try:
             self.points.mkdir(parents=True, exist_ok=True)
-            (d / MARKER).write_text("a kernel_drake study: points/ are kept and reused by a rerun\n")
         except OSError as error:
             raise OutputError(f"{d}: cannot write here: {error.strerror or error}") from None
+        if not (d / MARKER).is_file():  # written once, atomically, never through a link (`write_file`)
+            write_file(
+                d / MARKER, lambda p: p.write_text("a kernel_drake study: points/ are kept and reused by a rerun\n")
+            )
         return self
 
     def path(self, key: str, suffix: str = ".json") -> Path:
         """The file of point `key` in points/, with `suffix`."""
         return self.points / f"{key}{suffix}"
 
+    def check_replaceable(self, key: str) -> None:
+        """Refuse (OutputError) a point whose files are there but not regular files (a FIFO, a link):
+        writing the point would replace what a study did not write."""
+        for suffix in (".json", ".time.json", ".npz"):
+            if _kind(self.path(key, suffix)) is not None:
+                path = self.path(key, suffix)
+                raise OutputError(
+                    f"{path}: is {_kind(path)}, not a file a study writes; remove it, or give a new directory"
+                )
+
     def done(self, key: str, *, logs: bool = False) -> bool:
-        """Whether a point is on disk (with its logs, if they are asked for and it ran)."""
-        if not self.path(key).is_file():
+        """Whether a point is on disk, as written (with its logs, if they are asked for and it ran)."""
+        found = self.read(key)
+        if found is None or not logs or found[0]["summary"] is None:  # no summary: no logs to keep
+            return found is not None
+        npz = self.path(key, ".npz")
+        if _kind(npz) is not None:
+            self.rejected[key] = ReadBackError(npz, f"is {_kind(npz)}", regular=False)
             return False
-        if not logs or self.path(key, ".npz").is_file():
-            return True
-        found = self.read(key)  # no logs: done if it has none to keep (it did not run)
-        return found is not None and found[0]["summary"] is None
+        return npz.exists()
 
     def write_point(self, result: dict) -> None:
         """One point's result (`kernel_drake.studies.points.run_point`): its logs and timing, then its file."""
@@ -96,16 +138,23 @@ class StudyStore:
         self.write_point({**result, "timing": {"wall_s": 0.0, "worker": None}})
 
     def read(self, key: str) -> tuple[dict, dict] | None:
-        """(point file, timing) of a point on disk, or None."""
-        try:
-            data = json.loads(self.path(key).read_text())
-        except (OSError, ValueError):
+        """(point file, timing) of a point on disk, both as written; None if there is no point file,
+        or if they are not as written (then `rejected[key]` says why)."""
+        self.rejected.pop(key, None)
+        path = self.path(key)
+        if not path.exists() and not path.is_symlink():
             return None
         try:
-            timing = json.loads(self.path(key, ".time.json").read_text())
-        except (OSError, ValueError):
-            timing = {}
+            data = read_json(path, lambda value: check_record(value, key))
+            timing = read_json(self.path(key, ".time.json"), check_timing, max_bytes=MAX_TIMING_BYTES)
+        except ReadBackError as error:
+            self.rejected[key] = error
+            return None
         return data, timing
+
+    def logs(self, key: str) -> dict:
+        """The logs of a point on disk ({name: array}), read back bounded (ReadBackError if they are not as written)."""
+        return read_npz(self.path(key, ".npz"))
 
     def table(self, study: Study, points: list[Point]) -> pd.DataFrame:
         """The results table of the study's points on disk (a point not on disk has no row)."""
@@ -130,10 +179,17 @@ class StudyStore:
     def write_study(self, study: Study, *, cluster: dict, counts: dict) -> Path:
         """study.json: the study, its files' text, the environment and `counts` (points by status, run, reused)."""
         fields = dataclasses.asdict(study)
-        texts = {name: Path(path).read_text() if Path(path).is_file() else None
-                 for name, path in (("study", study.path), ("base", study.base_path))}  # fmt: skip
+        texts = {name: _text(path) for name, path in (("study", study.path), ("base", study.base_path))}
         return write_json(self.directory / "study.json", {"study": fields, "files": texts, "counts": counts,
                                                            "environment": environment(cluster)})  # fmt: skip
+
+
+def _text(path) -> str | None:
+    """The text of a study's file for study.json (bounded, as it was read), or None if it cannot be read now."""
+    try:
+        return read_text(path)
+    except ConfigError:
+        return None
 
 
 def environment(cluster: dict) -> dict:
