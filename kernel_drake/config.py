@@ -18,9 +18,13 @@ loaded or its configuration is used (`attached(source)`), not passed through eve
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import difflib
+import functools
 import math
 import sys
+import types
+import typing
 from pathlib import Path
 
 import yaml
@@ -216,21 +220,118 @@ def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigErr
         names = _unknown_fields(message)
         if names:
             raise _unknown(where, names, schema, error) from None
-        leaf = _drake_field(message) or _failing_key(schema, node)
-        value = node.get(leaf, node) if leaf is not None else node
-        name = f"{where}.{leaf}" if where and leaf else (leaf or where)
-        raise field_error(name, _reason(failure, value), error) from None
+        raise _failing_field(schema, node, where, error, failure) from None
 
 
-def _failing_key(schema, node) -> str | None:
-    """The key of `node` that `yaml_load_typed` fails on when loaded alone (for its errors that
-    name no field, e.g. a float field given "soon")."""
-    for key, value in node.items():
-        try:
-            yaml_load_typed(schema=schema, data=yaml.safe_dump({key: value}), defaults=schema())
-        except Exception:
-            return str(key)
+def _field_type(schema, name: str):
+    """The declared type of field `name` of a dataclass or a Drake config type (None if unknown)."""
+    try:
+        if hasattr(schema, "__dataclass_fields__"):
+            return typing.get_type_hints(schema).get(name)
+        return next((f.type for f in schema.__fields__ if f.name == name), None)
+    except Exception:  # an annotation that does not resolve: no nested path
+        return None
+
+
+def _has_fields(kind) -> bool:
+    return isinstance(kind, type) and (hasattr(kind, "__dataclass_fields__") or hasattr(kind, "__fields__"))
+
+
+def _load_alone(schema, key, value) -> Exception | None:
+    """The failure of loading `{key: value}` alone into `schema`, or None."""
+    try:
+        yaml_load_typed(schema=schema, data=yaml.safe_dump({key: value}), defaults=schema())
+    except Exception as failure:
+        return failure
     return None
+
+
+def _failing_field(schema, node: dict, where: str, error, failure: Exception) -> ConfigError:
+    """The error naming the innermost field of `node` that fails (a nested section's field, a
+    list's entry), found by loading one key, then one entry, at a time."""
+    for key, value in node.items():
+        inner = _load_alone(schema, key, value)
+        if inner is None:
+            continue
+        name, kind = f"{where}.{key}" if where else str(key), _field_type(schema, key)
+        if isinstance(value, dict) and _has_fields(kind):
+            try:
+                load_typed(kind, value, where=name, error=error)
+            except ConfigError as nested:
+                return nested
+        if isinstance(value, list) and typing.get_origin(kind) is list:
+            items = typing.get_args(kind)
+            for i, item in enumerate(value):
+                entry = _load_alone(schema, key, [item])
+                if entry is None:
+                    continue
+                if isinstance(item, dict) and items and _has_fields(items[0]):
+                    try:
+                        load_typed(items[0], item, where=f"{name}[{i}]", error=error)
+                    except ConfigError as nested:
+                        return nested
+                return field_error(f"{name}[{i}]", _reason(entry, item), error)
+        return field_error(name, _reason(inner, value), error)
+    leaf = _drake_field(" ".join(str(failure).split()))
+    value = node.get(leaf, node) if leaf is not None else node
+    name = f"{where}.{leaf}" if where and leaf else (leaf or where)
+    return field_error(name, _reason(failure, value), error)
+
+
+@functools.cache
+def _hints(kind) -> dict:
+    return typing.get_type_hints(kind)
+
+
+def _type_text(kind) -> str:
+    return getattr(kind, "__name__", None) or str(kind).replace("typing.", "")
+
+
+def _mismatch(value, kind, name: str) -> tuple[str, str] | None:
+    """(field path, reason) of the first place where `value` is not of the declared type `kind`, or None."""
+    origin, args = typing.get_origin(kind), typing.get_args(kind)
+    if kind is typing.Any:
+        return None
+    if origin in (typing.Union, types.UnionType):
+        found = [_mismatch(value, arg, name) for arg in args]
+        return None if None in found else (name, f"expected {' or '.join(map(_type_text, args))}, got {excerpt(value)}")
+    if origin in (list, tuple, dict):
+        if not isinstance(value, origin):
+            return name, f"expected a {origin.__name__}, got {excerpt(value)}"
+        if origin is dict:
+            items = [(f"{name}.{k}", v, args[1] if args else typing.Any) for k, v in value.items()]
+        else:
+            item = args[0] if args and (origin is list or args[-1] is Ellipsis) else typing.Any
+            items = [(f"{name}[{i}]", v, item) for i, v in enumerate(value)]
+        return next(filter(None, (_mismatch(v, k, n) for n, v, k in items)), None)
+    if kind is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    elif kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    else:
+        ok = not isinstance(kind, type) or isinstance(value, kind)
+    if not ok:
+        return name, f"expected {_type_text(kind)}, got {excerpt(value)}"
+    return _field_mismatch(value, name) if dataclasses.is_dataclass(kind) else None
+
+
+def _field_mismatch(obj, where: str) -> tuple[str, str] | None:
+    for f in dataclasses.fields(obj):
+        name = f"{where}.{f.name}" if where else f.name
+        found = _mismatch(getattr(obj, f.name), _hints(type(obj)).get(f.name, typing.Any), name)
+        if found:
+            return found
+    return None
+
+
+def check_types(obj, *, where: str = "", error: type[ConfigError] = ConfigError) -> None:
+    """Every field of the dataclass `obj`, nested ones and list entries too, holds a value of its
+    declared type (what the file loader would have made of YAML; a float field takes an int, no
+    field takes a bool it did not declare): for fields set from Python. Drake's config types check
+    their own fields when set."""
+    found = _field_mismatch(obj, where)
+    if found:
+        raise field_error(*found, error)
 
 
 def check_number(name, value, *, positive=False, non_negative=False, error=ConfigError) -> None:

@@ -3,6 +3,7 @@ needs), short examples, and importing the package changes nothing about the user
 logging."""
 
 import ast
+import inspect
 import subprocess
 import sys
 
@@ -87,10 +88,12 @@ def test_importing_the_package_has_no_side_effects():
 
 def test_the_readme_states_the_bounds_the_code_enforces():
     """The README's "Bad input" paragraph says every bound; this keeps its numbers the code's."""
-    from kernel_drake import config
+    from kernel_drake import config, readback
     from kernel_drake.robot import model_file
     from kernel_drake.sim import scenario
+    from kernel_drake.studies import spec
     from kernel_drake.systems import watchdog
+    from kernel_drake.systems.hardware import config as hardware
 
     readme = (ROOT / "README.md").read_text()
     stated = [
@@ -105,7 +108,12 @@ def test_the_readme_states_the_bounds_the_code_enforces():
         f"{scenario.MAX_STEPS:,} integrator steps",
         f"±{config.MAX_MAGNITUDE:.0e}".replace("e+", "e"),
         "at most one hour" if watchdog.MAX_WALL_TIME_S == 3600 else f"{watchdog.MAX_WALL_TIME_S:g} s",
+        f"of 0 or at least {hardware.MIN_RESOLUTION:g}",
+        f"a point file at most {readback.MAX_JSON_BYTES / 1e6:g} MB",
     ]
+    for module in (spec, scenario, hardware):  # the seeds' range, as the README states it
+        assert "[0, 2^32)" in inspect.getsource(module), f"{module.__name__} states no seed range [0, 2^32)"
+    stated.append("a whole number in [0, 2^32)")
     flat = " ".join(readme.split())
     missing = [text for text in stated if " ".join(text.split()) not in flat]
     assert not missing, f"README.md does not state: {missing}"

@@ -251,6 +251,8 @@ def run_round(client, store, pending: list, *, progress=None) -> list:
     """Evaluate one trial per pending search: `pending` holds (case, overrides, …); returns the
     outcomes in order and how many ran. Points on disk in `store` are read, the others run on the cluster."""
     tasks = [_task(case, overrides) for case, overrides, *_ in pending]
+    for _, task in tasks:
+        store.check_replaceable(task.key)  # a trial's file that is a FIFO or a link: refused, never written over
     todo = [task for _, task in tasks if not store.done(task.key)]
     unique = list({task.key: task for task in todo}.values())
     if unique:

@@ -16,6 +16,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from kernel_drake.config import (
     ScenarioError,
     attached,
+    check_types,
     load_typed,
     parse_yaml,
     read_text,
@@ -126,6 +127,7 @@ class Scenario:
         """Every field that does not need the arm model (that is checked when building); an error
         names the scenario's `source`."""
         with attached(self.source):
+            check_types(self, error=ScenarioError)  # fields set from Python: the types the loader makes
             self._validate_fields()
 
     def _validate_fields(self) -> None:

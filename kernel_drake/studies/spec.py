@@ -186,6 +186,9 @@ def _validate_axis(axis: Axis, where: str) -> None:
         raise study_error(f"{where}.{given[0]}", f"between 1 and {MAX_AXIS_VALUES:,} values, got {counted}")
     if axis.postures is not None:
         check_choice(f"{where}.postures.kind", axis.postures.kind, POSTURE_KINDS, error=StudyError)
+        seed = axis.postures.seed
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+            raise study_error(f"{where}.postures.seed", f"must be a whole number in [0, 2^32), got {seed!r}")
 
 
 def validate(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> None:

@@ -17,6 +17,7 @@ restricts a profile to some parts (the one-at-a-time ablation). A profile and ex
 not mix (one says where a number comes from).
 """
 
+import math
 from dataclasses import dataclass, field, fields
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
@@ -24,6 +25,9 @@ from kernel_drake.config import scenario_choice, scenario_error, scenario_number
 PROFILES = ("", "realistic")
 PARTS = ("model_error", "friction", "sensor", "actuators", "encoders")
 MAX_LATENCY_SAMPLES = 100
+# A quantisation step is 0 (none) or at least this (N·m, N, rad): y / step stays far from overflow for
+# any value within ±1e12, and a step below it rounds nothing a double can hold anyway.
+MIN_RESOLUTION = 1e-9
 
 
 @dataclass
@@ -89,6 +93,13 @@ class FrictionConfig:
         return not (any(self.coulomb_Nm) or any(self.stribeck_Nm) or any(self.viscous_Nm_s_per_rad))
 
 
+def _check_steps(name: str, steps) -> None:
+    """Quantisation steps: each 0 (none) or at least MIN_RESOLUTION."""
+    small = [v for v in steps if 0 < v < MIN_RESOLUTION]
+    if small:
+        raise scenario_error(name, f"a step is 0 (none) or at least {MIN_RESOLUTION:g}, got {small[0]:g}")
+
+
 def _check_samples(name: str, value) -> None:
     """A delay in whole samples, 0 to MAX_LATENCY_SAMPLES."""
     if isinstance(value, bool) or not isinstance(value, int):
@@ -115,6 +126,7 @@ class SensorImperfectionsConfig:
             scenario_numbers(f"{p}.{name}", values, length=6, allow_empty=True)
             if any(v < 0 for v in values):
                 raise scenario_error(f"{p}.{name}", "must not be negative")
+        _check_steps(f"{p}.resolution", self.resolution)
 
     def is_ideal(self) -> bool:
         """True when this part adds nothing to the ideal arm."""
@@ -140,6 +152,7 @@ class ActuatorConfig:
         scenario_numbers(f"{p}.torque_resolution_Nm", self.torque_resolution_Nm, allow_empty=True)
         if any(v < 0 for v in self.torque_resolution_Nm):
             raise scenario_error(f"{p}.torque_resolution_Nm", "must not be negative")
+        _check_steps(f"{p}.torque_resolution_Nm", self.torque_resolution_Nm)
 
     def is_ideal(self) -> bool:
         """True when this part adds nothing to the ideal arm."""
@@ -158,6 +171,10 @@ class EncoderConfig:
         scenario_numbers(p, self.counts_per_revolution, allow_empty=True)
         if any(c < 4 or c != int(c) for c in self.counts_per_revolution):
             raise scenario_error(p, "whole numbers of counts, at least 4")
+        if any(2 * math.pi / c < MIN_RESOLUTION for c in self.counts_per_revolution):
+            raise scenario_error(
+                p, f"at most {2 * math.pi / MIN_RESOLUTION:.3g} counts (a step of at least {MIN_RESOLUTION:g} rad)"
+            )
 
     def is_ideal(self) -> bool:
         """True when this part adds nothing to the ideal arm."""
