@@ -7,7 +7,9 @@ sections together. `load_scenario(path)` returns a validated `Scenario` or raise
 `ScenarioError`, whose message is one line: ``<file>: <field>: <reason>``.
 """
 
+import copy
 import dataclasses
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -229,6 +231,11 @@ def _typed(tree) -> Scenario:
     return scenario
 
 
+@functools.lru_cache(maxsize=16)
+def _parsed(text: str, source: str):
+    return parse_yaml(text, source=source, error=ScenarioError)
+
+
 def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scenario:
     """Parse and validate scenario YAML text; `source` names it in errors; `overrides` are
     ``PATH=VALUE`` strings applied first (`kernel_drake.sim.overrides`).
@@ -237,7 +244,7 @@ def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scen
     file's folder (as `load_scenario` does); otherwise against the working directory. A model
     given as a URI (``package://…``) is left to the arm's loader.
     """
-    tree = parse_yaml(text, source=source, error=ScenarioError)
+    tree = copy.deepcopy(_parsed(text, source))  # a study resolves thousands of points of one base text
     with attached(source):
         if overrides:
             tree = apply_overrides(tree, list(overrides))

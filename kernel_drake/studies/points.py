@@ -143,22 +143,41 @@ class Point:
     reason: str = ""
 
 
-def expand(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> list[Point]:
+PROGRESS_EVERY_S = 1.0  # expanding a large study says how far it is, once a second
+
+
+def expand(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS, *, log=None) -> list[Point]:
     """The points of the study, each resolved (and so validated) here, in the study's order;
-    `evaluations` holds the study's `evaluate`."""
+    `evaluations` holds the study's `evaluate`. `log` (if given) gets a progress line each second
+    while it takes longer than one."""
     evaluation = evaluations[study.evaluate]
     base_text = read_text(study.base_path, error=ScenarioError)
     with attached(study.path):
-        return _points(study, evaluation, base_text)
+        return _points(study, evaluation, base_text, log)
 
 
-def _points(study: Study, evaluation: Evaluation, base_text: str) -> list[Point]:
+def _ticker(study: Study, total: int, log):
+    """A callable `tick(i)` that logs how far the expansion is, at most once per PROGRESS_EVERY_S."""
+    start = [time.perf_counter()] * 2
+
+    def tick(i: int) -> None:
+        now = time.perf_counter()
+        if log is not None and now - start[1] >= PROGRESS_EVERY_S:
+            start[1] = now
+            log(f"study {study.name}: resolved {i:,} of {total:,} points in {now - start[0]:.0f} s")
+
+    return tick
+
+
+def _points(study: Study, evaluation: Evaluation, base_text: str, log=None) -> list[Point]:
     try:  # the arm that postures are drawn for: the base's, as `set` may change it
         base = loads_scenario(base_text, source=study.base_path, overrides=study.set)
     except ConfigError:  # `set` may need the axes' values to be valid (direction: vector)
         base = loads_scenario(base_text, source=study.base_path)
-    points = []
-    for combo in combinations(study, base):
+    points, combos = [], combinations(study, base)
+    tick = _ticker(study, len(combos), log)
+    for i, combo in enumerate(combos):
+        tick(i)
         overrides = (*study.set, *(f"{a.field}={yaml_value(v)}" for a, v in zip(study.axes, combo)))
         try:
             scenario = loads_scenario(base_text, source=study.base_path, overrides=overrides)

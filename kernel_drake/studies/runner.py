@@ -27,6 +27,7 @@ import math
 import os
 import shutil
 import signal
+import socket
 import sys
 import time
 import warnings
@@ -36,6 +37,8 @@ from pathlib import Path
 import dask
 import pandas as pd
 from distributed import Client, KilledWorker, LocalCluster, as_completed
+from distributed.comm import parse_address
+from distributed.comm.addressing import parse_host_port
 from distributed.diagnostics.plugin import WorkerPlugin
 from tqdm import tqdm
 
@@ -54,7 +57,7 @@ LOCAL_CONFIG = {
     "distributed.worker.profile.enabled": False,
 }
 FAILED = ("invalid", "blew_up", "error")  # `stopped` is an outcome (a stop criterion was met), not a failure
-CONNECT_TIMEOUT_S = 20.0
+CONNECT_TIMEOUT_S = 10.0  # the scheduler's connect and handshake, and then the first worker
 LOCAL_DASHBOARD = "127.0.0.1:8787"  # a LocalCluster's dashboard listens on this machine only
 PROGRESS_LINES = 20  # one plain line per 5 %
 
@@ -76,7 +79,30 @@ class IgnoreInterrupts(WorkerPlugin):
             signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _probe(scheduler: str, timeout_s: float) -> None:
+    """A TCP scheduler answers (Dask's handshake: the server writes first) within `timeout_s`
+    of the connect; Dask's own timeout covers the connect only, not a server that never answers."""
+    try:
+        protocol, location = parse_address(scheduler)
+        host, port = parse_host_port(location)
+    except (ValueError, TypeError):
+        return  # Dask says why, on connecting
+    if protocol != "tcp":
+        return
+    deadline = time.monotonic() + timeout_s
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s) as probe:
+            probe.settimeout(max(deadline - time.monotonic(), 0.01))
+            if not probe.recv(1):
+                raise StudyError(f"--scheduler {scheduler[:80]}: closed the connection without a handshake")
+    except TimeoutError:
+        raise StudyError(f"--scheduler {scheduler[:80]}: no Dask handshake within {timeout_s:g} s") from None
+    except OSError as error:
+        raise StudyError(f"--scheduler {scheduler[:80]}: cannot connect: {error.strerror or error}") from None
+
+
 def _connect(scheduler: str, timeout_s: float) -> Client:
+    _probe(scheduler, timeout_s)
     try:
         client = Client(scheduler, timeout=f"{timeout_s}s")
     except Exception as error:  # an address Dask cannot parse, refused, timed out
@@ -249,7 +275,7 @@ def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str
     `evaluations` holds the study's `evaluate` (`kernel_drake.studies.evaluations`).
     """
     study = study if isinstance(study, Study) else load_study(study, evaluations)
-    points = expand(study, evaluations)
+    points = expand(study, evaluations, log=log)
     if not any(point.task for point in points):
         raise StudyError(f"no point is a valid scenario; the first: {points[0].reason}", source=study.path)
     store = StudyStore(out_dir or Path("out") / "studies" / study.name).check()

@@ -1,0 +1,145 @@
+"""Hostile studies: expansions at the bounds, seeds out of range, schedulers that never answer.
+
+Generated cases (hypothesis): study files with one to three axes of any kind (values, range,
+logrange, directions) whose sizes sit at and around the bounds (0, 1, 2, `MAX_AXIS_VALUES`, one
+more), in every mode; each is one `StudyError` line naming the field, or it expands — small ones
+here, point by point, to exactly the number of points the mode says. Then the regressions: a
+negative `postures.seed`, a progress line while a study expands, and a scheduler on 127.0.0.1
+that accepts the connection and never answers (bounded: the server is closed by the test).
+"""
+
+import socket
+import threading
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from kernel_drake.config import attached
+from kernel_drake.studies import points as study_points
+from kernel_drake.studies.points import combinations, expand
+from kernel_drake.studies.runner import cluster_client
+from kernel_drake.studies.spec import MAX_AXIS_VALUES, MAX_POINTS, StudyError, loads_study
+
+from helpers import DIAGRAMS, run_script
+
+SEEDED = settings(deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
+BASE = DIAGRAMS / "paper_frontal_push.yaml"
+FIELDS = ["pushes[0].peak_N", "servo.bandwidth_rad_per_s", "kernel.rate_rad_per_s", "duration_s", "pushes[0].vector"]
+SCENARIO = study_points.loads_scenario(BASE.read_text(), source=str(BASE))
+SIZES = st.sampled_from([0, 1, 2, 3, MAX_AXIS_VALUES, MAX_AXIS_VALUES + 1, -1])
+
+
+@st.composite
+def axes(draw):
+    count = draw(st.integers(1, 3))
+    fields = draw(st.permutations(FIELDS))[:count]
+    out = []
+    for field in fields:
+        kind, size = draw(st.sampled_from(["values", "range", "logrange", "directions"])), draw(SIZES)
+        if kind == "values":
+            values = (
+                draw(st.lists(st.floats(-1e3, 1e3) | st.text(max_size=3), min_size=max(size, 0), max_size=max(size, 0)))
+                if size <= 3
+                else [1.0] * size
+            )
+            out.append({"field": field, "values": values})
+        elif kind == "directions":
+            out.append({"field": field, "directions": {"count": size}})
+        else:
+            start, stop = draw(st.sampled_from([(1.0, 10.0), (0.0, 1.0), (-1.0, 1.0), (1e-12, 1e12)]))
+            out.append({"field": field, kind: {"start": start, "stop": stop, "num": size}})
+    return out
+
+
+def _expected(mode: str, sizes: list[int], samples: int) -> int:
+    if mode == "random":
+        return samples
+    return min(sizes) if mode == "zip" else __import__("math").prod(sizes)
+
+
+@settings(SEEDED, max_examples=250)
+@given(axes=axes(), mode=st.sampled_from(["grid", "zip", "random"]), samples=st.sampled_from([0, 1, 3, MAX_POINTS, MAX_POINTS + 1]),
+       seed=st.sampled_from([0, 2**32 - 1, 2**32, -1]))  # fmt: skip
+def test_a_study_at_its_bounds_is_one_line_or_expands_to_its_points(tmp_path_factory, axes, mode, samples, seed):
+    tree = {"name": "bounds", "base": str(BASE), "mode": mode, "seed": seed, "axes": axes,
+            "set": ["duration_s=0.05", "log_period_s=0.01"]}  # fmt: skip
+    if mode == "random":
+        tree["samples"] = samples
+    try:
+        study = loads_study(yaml.safe_dump(tree), source="<bounds>", directory=tmp_path_factory.getbasetemp())
+        with attached("<bounds>"):  # as `expand` reads it
+            combos = combinations(study, SCENARIO) if mode != "random" or samples <= 3 else None
+    except StudyError as error:
+        assert "\n" not in str(error) and str(error).startswith("<bounds>: "), str(error)
+        return
+    sizes = [len(study_points.axis_values(a, SCENARIO)) for a in study.axes]
+    assert all(1 <= n <= MAX_AXIS_VALUES for n in sizes) and 0 <= seed < 2**32
+    if combos is None:
+        return
+    assert len(combos) == _expected(mode, sizes, samples) <= MAX_POINTS
+    if len(combos) <= 4:
+        found = expand(study)
+        assert len(found) == len(combos)
+        assert all(p.task is not None or (p.reason and "\n" not in p.reason) for p in found)
+
+
+def test_a_negative_postures_seed_is_one_line_exit_2(tmp_path):
+    study = tmp_path / "seed.yaml"
+    study.write_text(f"name: seed\nbase: {BASE}\naxes:\n  - field: arm.q0_rad\n    postures: {{count: 2, seed: -1}}\n")
+    result = run_script("run_study", study, "--out", tmp_path / "out")
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, result.stderr[-2000:]
+    assert "axes[0].postures.seed: must be a whole number in [0, 2^32), got -1" in lines[0], lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_expanding_a_study_says_how_far_it_is(monkeypatch, tmp_path):
+    monkeypatch.setattr(study_points, "PROGRESS_EVERY_S", 0.0)
+    text = f"name: long\nbase: {BASE}\naxes:\n  - field: pushes[0].peak_N\n    range: {{start: 1, stop: 20, num: 5}}\n"
+    lines = []
+    found = expand(loads_study(text, source="<long>", directory=tmp_path), log=lines.append)
+    assert len(found) == 5 and len(lines) >= 4, lines
+    assert lines[-1].startswith("study long: resolved 4 of 5 points in "), lines
+
+
+@pytest.fixture
+def silent_server():
+    """A TCP server on 127.0.0.1 that accepts connections and never answers; closed after the test."""
+    server = socket.create_server(("127.0.0.1", 0))
+    accepted, stop = [], threading.Event()
+
+    def serve():
+        server.settimeout(0.1)
+        while not stop.is_set():
+            try:
+                accepted.append(server.accept()[0])
+            except OSError:
+                continue
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    stop.set()
+    thread.join(timeout=5)
+    for conn in accepted:
+        conn.close()
+    server.close()
+
+
+def test_a_scheduler_that_accepts_and_never_answers_is_one_line_within_the_deadline(silent_server):
+    with pytest.raises(StudyError) as caught, cluster_client(scheduler=silent_server, timeout_s=1.0):
+        pass
+    assert str(caught.value) == f"--scheduler {silent_server}: no Dask handshake within 1 s"
+
+
+def test_a_closed_port_is_one_line(silent_server):
+    probe = socket.create_server(("127.0.0.1", 0))
+    address = f"tcp://127.0.0.1:{probe.getsockname()[1]}"
+    probe.close()
+    with (
+        pytest.raises(StudyError, match="cannot connect: Connection refused"),
+        cluster_client(scheduler=address, timeout_s=1.0),
+    ):
+        pass
