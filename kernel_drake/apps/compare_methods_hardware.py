@@ -2,7 +2,9 @@
 under the paper's three pushes, ideal and on realistic hardware (--draws seeded draws of
 `hardware: {profile: realistic}`): does the ranking of the ideal world survive? On the study engine
 (a LocalCluster of --workers processes, or --scheduler); writes --out/summary.md and results.json
-(default out/methods_hardware/); the points are kept in --out/studies/ for a rerun.
+(default out/methods_hardware/); the points are kept in --out/studies/ for a rerun. --out is a
+study's directory (absent, empty, or one this command wrote: its marker); every scenario is checked
+before anything is written, and no file is written through a link.
 """
 
 import sys
@@ -13,13 +15,17 @@ from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
 from kernel_drake.experiments import methods_hardware
 from kernel_drake.outputs import write_file, write_json
 from kernel_drake.studies.runner import cluster_client
+from kernel_drake.studies.store import StudyStore
 
 
 def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None, log=print) -> dict:
     """Rank the methods ideal and on `draws` realistic draws on a Dask cluster; writes results.json and summary.md in
     `out_dir`, logs the summary and returns the result."""
     out = Path(out_dir)
+    store = StudyStore(out).check()  # absent, empty or ours (its marker), never a file or a link
+    methods_hardware.check_inputs(duration_s)  # nothing is written before the inputs are valid
     with cluster_client(workers=workers, scheduler=scheduler) as client:
+        store.open()
         result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=out, client=client, log=log)
     text = methods_hardware.markdown(result)
     write_json(out / "results.json", result)

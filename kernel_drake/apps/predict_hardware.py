@@ -15,13 +15,18 @@ from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
 from kernel_drake.experiments import hardware_prediction
 from kernel_drake.experiments.paper import realistic_band
-from kernel_drake.outputs import write_json
+from kernel_drake.outputs import OutputError, write_json
 from kernel_drake.studies.runner import cluster_client
+from kernel_drake.studies.store import StudyStore
 
 
 def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, scheduler=None, log=print) -> dict:
     """Compute the prediction, write it to `cache`, return it."""
+    StudyStore(out_dir).check()  # absent, empty or ours (its marker), never a file or a link
+    if Path(cache).is_symlink() or (Path(cache).exists() and not Path(cache).is_file()):
+        raise OutputError(f"{cache}: exists and is not a regular file; give a file path")
     with cluster_client(workers=workers, scheduler=scheduler) as client:
+        StudyStore(out_dir).open()
         prediction = hardware_prediction.predict(draws=draws, ablation_draws=ablation_draws, out_dir=Path(out_dir),
                                                  client=client, log=log)  # fmt: skip
     write_json(Path(cache), prediction)

@@ -16,7 +16,8 @@ import numpy as np
 import yaml
 
 from kernel_drake.experiments import methods
-from kernel_drake.outputs import markdown_table
+from kernel_drake.outputs import markdown_table, write_file
+from kernel_drake.sim.scenario import loads_scenario
 from kernel_drake.studies.runner import run_study
 from kernel_drake.studies.spec import loads_study
 from kernel_drake.studies.store import StudyStore
@@ -28,14 +29,26 @@ PUSH_START_S = 0.5  # methods.PUSH_YAML's start
 KINDS = ("run", "push")  # the max over the whole run, over the push
 
 
-def _base(method: str, push: str, duration_s: float, directory: Path) -> Path:
-    """The scenario file of `method` under `push` (the text `methods.scenario_for` loads)."""
+def _text(method: str, push: str, duration_s: float) -> str:
+    """The scenario text of `method` under `push` (the text `methods.scenario_for` loads)."""
     text = methods.METHODS[method].yaml + f"\nname: {method}.{push}\nduration_s: {duration_s}\n"
-    text += methods.PUSH_YAML % push + "\n"
-    path = directory / "scenarios" / f"{method}.{push}.yaml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
-    return path
+    return text + methods.PUSH_YAML % push + "\n"
+
+
+def check_inputs(duration_s: float) -> None:
+    """Every scenario of the comparison, ideal and realistic, is valid (ScenarioError, one line,
+    if not): checked before anything is written or a cluster starts."""
+    for method in CHOSEN:
+        for push in PUSHES:
+            text = _text(method, push, duration_s)
+            loads_scenario(text, source=f"<{method}.{push}>")
+            loads_scenario(text, source=f"<{method}.{push}>", overrides=["hardware.profile=realistic"])
+
+
+def _base(method: str, push: str, duration_s: float, directory: Path) -> Path:
+    """The scenario file of `method` under `push`, written atomically, never through a link (`write_file`)."""
+    text = _text(method, push, duration_s)
+    return write_file(directory / "scenarios" / f"{method}.{push}.yaml", lambda p: p.write_text(text))
 
 
 def _values(base: Path, name: str, seeds: list[int], realistic: bool, out_dir: Path, client, log) -> dict:
