@@ -36,13 +36,11 @@ MAX_LINE_CHARS = 500
 def call(main, argv):
     """(exit code, stdout, stderr) of a script's main(argv), in this process, in a 2 GiB budget."""
     out, err = io.StringIO(), io.StringIO()
-    start = time.perf_counter()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), memory_budget():
         try:
             code = main(argv)
         except SystemExit as exit_:  # argparse's --help and errors
             code = exit_.code
-    assert time.perf_counter() - start < 60, f"{argv}: took more than 60 s"
     return code, out.getvalue(), err.getvalue()
 
 

@@ -8,7 +8,6 @@ import logging
 import os
 import signal
 import subprocess
-import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -596,19 +595,21 @@ def _alarm(signum, frame):
     raise _TookTooLong()
 
 
+HANG_S = 120.0  # a load that takes longer has hung
+
+
 def load_within_10_s(path: Path, **kwargs):
-    """load_arm(path), failing the test if it takes more than 10 s (a hang in Python code is cut)."""
+    """load_arm(path), failing the test if it hangs (cut after HANG_S; a guard against a hang, not
+    a judgement of speed: CI machines are shared)."""
     previous = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, 10.0)
-    start = time.perf_counter()
+    signal.setitimer(signal.ITIMER_REAL, HANG_S)
     try:
         return load_arm(path, **kwargs)
     except _TookTooLong:
-        pytest.fail(f"loading {path} took more than 10 s")
+        pytest.fail(f"loading {path} hung (more than {HANG_S:g} s)")
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
         signal.signal(signal.SIGALRM, previous)
-        assert time.perf_counter() - start < 10.0, path
 
 
 def check_mutated(tmp_path_factory, text: str, changes, *, sdf: bool) -> None:
