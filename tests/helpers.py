@@ -14,6 +14,7 @@ from pathlib import Path
 
 import matplotlib.image
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from kernel_drake.apps import COMMANDS
 from kernel_drake.kinematics.sensibility import kernel_svd
@@ -116,3 +117,40 @@ def screenshot(html: Path, png: Path, profile: Path, budget_ms: int = 1500) -> n
     subprocess.run(command, capture_output=True, timeout=90)
     assert png.exists(), f"chromium wrote no screenshot of {html.name}"
     return matplotlib.image.imread(png)[..., :3]
+
+
+def text_boxes(fig) -> list:
+    """(text, window extent) of every non-empty, visible text a drawn `fig` shows: the tick labels
+    that are drawn, axis labels, offset texts, titles, legend texts and titles, annotations and the
+    figure's own texts (`fig.canvas.draw()` first)."""
+    canvas = FigureCanvasAgg(fig)  # a Figure made without pyplot has a base canvas
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    texts = [*fig.texts, fig._suptitle, fig._supxlabel, fig._supylabel, *(leg.texts for leg in fig.legends)]
+    for ax in fig.axes:
+        texts += [ax.title, ax._left_title, ax._right_title, *ax.texts]
+        if ax.get_legend() is not None:
+            texts += [*ax.get_legend().texts, ax.get_legend().get_title()]
+        shown_axes = [a for a in ax._axis_map.values() if a.get_visible()] if ax.axison else []
+        for axis in shown_axes:
+            for tick in axis._update_ticks():  # the ticks the axis draws (inside its view)
+                texts += [tick.label1, tick.label2]
+            texts += [axis.label, axis.get_offset_text()]
+    flat = []
+    for t in texts:
+        flat.extend(t if isinstance(t, list) else [t])
+    shown = [t for t in flat if t is not None and t.get_visible() and t.get_text().strip()]
+    return [(t.get_text(), t.get_window_extent(renderer)) for t in dict.fromkeys(shown)]
+
+
+def overlapping_texts(fig, *, tolerance_px: float = 1.0) -> list:
+    """The pairs of texts in `fig` whose boxes overlap by more than `tolerance_px` both ways."""
+    boxes = text_boxes(fig)
+    found = []
+    for i, (a, box_a) in enumerate(boxes):
+        for b, box_b in boxes[i + 1 :]:
+            dx = min(box_a.x1, box_b.x1) - max(box_a.x0, box_b.x0)
+            dy = min(box_a.y1, box_b.y1) - max(box_a.y0, box_b.y0)
+            if dx > tolerance_px and dy > tolerance_px:
+                found.append((a, b))
+    return found

@@ -30,7 +30,7 @@ from kernel_drake.outputs import write_file
 from kernel_drake.systems.drilling import COLUMNS, CuttingLaw
 from kernel_drake.systems.pushes import PushConfig
 from kernel_drake.viz import recording as rec
-from kernel_drake.viz.plots import save
+from kernel_drake.viz.plots import goal_line, save
 
 LAYER_SHADES = {"cortical": "0.82", "cancellous": "0.93", "explicit": "0.88"}
 STYLES = ("-", "--", ":", "-.")  # lines that coincide (methods that hold alike) stay visible
@@ -58,7 +58,7 @@ def _depth_panels(results, scenario, path, panels, title) -> None:
             p = result["profile"]
             ax.plot(1e3 * p["depth_m"], scale * p[key], STYLES[i % len(STYLES)], label=_label(result), lw=1.4)
         if goal is not None:
-            ax.axhline(goal, color="r", ls="--", lw=1, label=f"goal ≤ {goal:g}")
+            goal_line(ax, goal, f"goal ≤ {goal:g}")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     ax.set_xlabel("tool-point depth below the surface (mm)")
@@ -92,8 +92,8 @@ def plot_breakthrough(results, path, *, hardware="ideal") -> None:
         if t_b is not None:
             ax.plot(p["t_s"] - t_b, 1e3 * p["lead_m"], STYLES[i % len(STYLES)], label=_label(result), lw=1.4)
     ax.axvline(0.0, color="k", lw=0.8)
-    ax.axhline(2.0, color="r", ls="--", lw=1, label="goal: plunge ≤ 2 mm")
     ax.set_xlim(-3.0, None)
+    goal_line(ax, 2.0, "goal: plunge ≤ 2 mm")  # an arrow at the edge when the plunge is far smaller
     ax.set_xlabel("time from the breakthrough of the last layer (s)")
     ax.set_ylabel("tip depth − commanded depth (mm)")
     ax.grid(alpha=0.3)

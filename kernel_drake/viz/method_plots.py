@@ -143,6 +143,11 @@ def methods_orientation(path, push: str, runs: dict, methods):
 
 
 def online_stability(path, runs: dict):
+    """`online_stability_figure` written as a PNG at `path`."""
+    return save(online_stability_figure(runs), path)
+
+
+def online_stability_figure(runs: dict) -> Figure:
     """Tracking error q − q_d (mrad) of the redundant joints q7 (solid) and q5 (dotted) under a
     push from the left; `runs[anchor]` = [(anchor every N samples, run)], one panel per anchor
     source (`kernel_drake.experiments.online`)."""
@@ -161,7 +166,7 @@ def online_stability(path, runs: dict):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     axes[-1].set_xlabel("time [s]")
-    return save(fig, path)
+    return fig
 
 
 def _singular_axes(fig, run, min_singular_value, v_limit_rad_per_s):
@@ -187,7 +192,12 @@ def _singular_axes(fig, run, min_singular_value, v_limit_rad_per_s):
     return axes, (ax_dim, None, None, ax_push)
 
 
-def singular_push(path, run, *, name: str, kernel: dict, min_singular_value: float, v_limit_rad_per_s):
+def singular_push(path, run, **options):
+    """`singular_push_figure(run, **options)` written as a PNG at `path`."""
+    return save(singular_push_figure(run, **options), path)
+
+
+def singular_push_figure(run, *, name: str, kernel: dict, min_singular_value: float, v_limit_rad_per_s) -> Figure:
     """A run towards a singular configuration: σ_min and dim SF_0 at the anchor, the joints, the
     desired rates of joints 4 and 6 against their limits with torque saturation, and the measured
     orientation error with the push; `kernel` is the run summary's "kernel" block."""
@@ -203,4 +213,4 @@ def singular_push(path, run, *, name: str, kernel: dict, min_singular_value: flo
         x = 1.01 if twin is None else 1.1  # beyond the right axis of a twin
         ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(x, 1.0), borderaxespad=0)
     fig.suptitle(f"{name}: {kernel['status']}" + (f" at t = {held:.3f} s" if held is not None else ""), fontsize=10)
-    return save(fig, path)
+    return fig

@@ -5,7 +5,8 @@ paper's section 5, for any run (`kernel_drake.sim.builder.simulate(...)`, or one
 Each `*_figure` function returns a `matplotlib.figure.Figure` (no pyplot: drawing one changes
 neither the user's backend nor pyplot's open figures); `save(fig, path)` writes it as a PNG, or use
 `fig.savefig`. Time is on the x axis (s, `run.t_s`); every figure has one legend, outside the axes,
-at its right; dotted vertical lines are the anchors (a new kernel trajectory begins, `run.anchor_times`;
+at its right; a pale gold band on every time panel is the push window (`shade_push`; the deviation
+panel shows |push| itself); dotted vertical lines are the anchors (a new kernel trajectory begins, `run.anchor_times`;
 not drawn beyond 20 of them). A solid line under a dashed one of the same colour is a measured
 signal and its reference (the solid is drawn wide and pale, so both show where they coincide).
 
@@ -28,12 +29,15 @@ signal and its reference (the solid is drawn wide and pale, so both show where t
 * `tool_position_figure(run, *, title, note="", paper_deviation=None)`: the tool position from
   the start per world axis (mm), measured solid and theoretical dashed, one panel per axis, each
   titled with the max |measured − theoretical| and, from `paper_deviation` ({"x": "1-2", ...},
-  mm), the paper's (Fig. 9).
+  mm), the paper's; below them the difference measured − theoretical per axis (µm, mm from a
+  millimetre), which the overlaid curves hide (Fig. 9).
 * `sensor_figure(run, *, title, note="")`: the force/torque sensor's reading (`run.wrench_sensor`)
   in the sensor frame S: forces (N) and torques about the sensor origin (N·m), solid; beside it,
   dashed, the applied push expressed in S (`run.applied_wrench_S`: what an ideal sensor would read
   in static equilibrium), only if the run was pushed. S turns with the wrist, so a push fixed in
   the world changes its components in S along a kernel trajectory (Figs. 10, 12, 15).
+* `goal_line(ax, value, label)`: a goal drawn without setting the axis scale: a dashed line inside
+  the data's range, an arrow with its value at the panel's edge beyond it.
 * `figure_set(run, out_dir, *, title=None)`: the figure set of the paper's Figs. 7-10 for any run,
   as PNG files (what `kernel-drake run FILE --plots` writes): its joints with q − q_d, its
   orientation error (measured, theoretical) and their deviation, its tool position per axis, its
@@ -52,6 +56,8 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 
 from kernel_drake.outputs import write_file
 from kernel_drake.viz import plots
@@ -135,10 +141,46 @@ def push_text(run) -> str:
     """The run's push, e.g. "10 N, 0.5-2.6 s" (peak and span), or "" without one."""
     if not has_push(run):
         return ""
+    start, end = push_window(run)
+    return f"{np.linalg.norm(run.push_W_N, axis=1).max():.3g} N, {start:.3g}-{end:.3g} s"
+
+
+def push_window(run) -> tuple[float, float] | None:
+    """(start, end) of the run's push (s): the samples at zero either side of it; None without one."""
+    if not has_push(run):
+        return None
     magnitude = np.linalg.norm(run.push_W_N, axis=1)
     on = np.flatnonzero(magnitude > 1e-9 * magnitude.max())
-    start, end = run.t_s[max(on[0] - 1, 0)], run.t_s[min(on[-1] + 1, len(run.t_s) - 1)]  # the samples at zero
-    return f"{magnitude.max():.3g} N, {start:.3g}-{end:.3g} s"
+    return float(run.t_s[max(on[0] - 1, 0)]), float(run.t_s[min(on[-1] + 1, len(run.t_s) - 1)])
+
+
+def shade_push(axes, run) -> list:
+    """The push window as a pale band (gid "push_window") on each of `axes`, if the run was pushed;
+    returns its legend entry (none without a push)."""
+    window = push_window(run)
+    if window is None:
+        return []
+    for ax in axes:
+        ax.axvspan(*window, color="gold", alpha=0.13, lw=0, gid="push_window", label="_push_window")
+    return [Patch(color="gold", alpha=0.3, label="push window")]
+
+
+def goal_line(ax, value: float, label: str, *, color="r"):
+    """A goal (a bound the data should stay under) as a dashed line that does not set the axis
+    scale: inside the data's range a line, outside it an arrow at the panel's edge with its value
+    (gid "goal"); returns the artist."""
+    low, high = ax.get_ylim()  # the data's autoscaled range, fixed before the goal is drawn
+    if low <= value <= high:
+        artist = ax.axhline(value, color=color, ls="--", lw=1, label=label, gid="goal")
+        ax.set_ylim(low, high)
+        return artist
+    up = value > high
+    artist = ax.annotate(
+        f"{label} {'↑' if up else '↓'}", xy=(0.99, 0.97 if up else 0.03), xycoords="axes fraction",
+        ha="right", va="top" if up else "bottom", color=color, fontsize=8, gid="goal",
+    )  # fmt: skip
+    ax.set_ylim(low, high)
+    return artist
 
 
 def applied_wrench_S(run):
@@ -205,7 +247,9 @@ def _draw_joints(ax, run, joints, *, scale, desired_only):
 def _tracking_panel(ax, run, highlight):
     for j in range(run.q_rad.shape[1]):
         width = 2.2 if j in highlight else 1.0
-        ax.plot(run.t_s, run.tracking_error_rad[:, j] * 1e3, color=TAB10[j % 10], lw=width, label="_track")
+        ax.plot(
+            run.t_s, run.tracking_error_rad[:, j] * 1e3, color=TAB10[j % 10], lw=width, label="_track", gid="difference"
+        )
     ax.set_ylabel("q − q_d [mrad]")
     ax.set_title("tracking error q − q_d: measured − desired" + _highlight_text(highlight), fontsize=9)
     draw_anchors(ax, run)
@@ -226,6 +270,8 @@ def joints_figure(run, *, title, note="", desired_only=False, highlight=()):
         _draw_joints(axes["zoom"], run, small, scale=1e3, desired_only=desired_only)
         axes["zoom"].set_title(f"zoom: {_joint_names(small)} [mrad]", fontsize=9)
         axes["zoom"].tick_params(labelbottom=True)
+        axes["zoom"].xaxis.set_major_locator(MaxNLocator(nbins=4))  # a narrow panel: few ticks
+        axes["zoom"].yaxis.set_major_locator(MaxNLocator(nbins=5))
     if not desired_only:
         _tracking_panel(axes["track"], run, highlight)
     for name, ax in axes.items():
@@ -236,7 +282,8 @@ def joints_figure(run, *, title, note="", desired_only=False, highlight=()):
         Line2D([], [], color="0.3", ls="--", lw=1.0, label="desired q_d"),
     ]  # fmt: skip
     joints = [Line2D([], [], color=TAB10[j % 10], lw=2, label=joint_label(run, j)) for j in range(n)]
-    handles = joints + styles + anchor_handle(run)
+    window = shade_push([ax for name, ax in axes.items() if name != "key"], run)
+    handles = joints + styles + anchor_handle(run) + window
     if "key" in axes:  # the cell beside the tracking panel holds the legend
         axes["key"].axis("off")
         legend(fig, handles, ax=axes["key"], loc="center left", bbox_to_anchor=(0.0, 0.5), ncol=2)
@@ -262,7 +309,9 @@ def _deviation_panel(ax, run, marks):
     top = max([deviation.max(initial=0.0), *(abs(m.value) for m in marks)])
     log = _log_scale_needed(deviation.max(initial=0.0), marks)
     shown = np.maximum(deviation, 1e-3 * top) if log else deviation
-    ax.plot(run.t_s, shown, color="C3", lw=1.4, label="deviation: angle between measured and theoretical")
+    ax.plot(
+        run.t_s, shown, color="C3", lw=1.4, label="deviation: angle between measured and theoretical", gid="difference"
+    )
     draw_marks(ax, marks)
     if log:
         ax.set_yscale("log")
@@ -305,7 +354,9 @@ def orientation_figure(curves, *, title, note="", deviation_of=None, marks=(), d
         draw_anchors(axes["deviation"], deviation_of)
     list(axes.values())[-1].set_xlabel("time [s]")
     handles = labelled(fig.axes)
-    legend(fig, handles + pushed + anchor_handle(*(c.run for c in curves)))
+    shaded = [ax for name, ax in axes.items() if name != "deviation" or not pushed]  # |push| shows it there
+    window = shade_push(shaded, deviation_of if deviation_of is not None else curves[0].run)
+    legend(fig, handles + pushed + window + anchor_handle(*(c.run for c in curves)))
     return fig
 
 
@@ -319,13 +370,13 @@ def position_error_figure(run, *, kind, title, note="", marks=()):
     draw_anchors(ax, run)
     ax.set_ylabel(f"{kind} position error, world frame [mm]")
     ax.set_xlabel("time [s]")
-    legend(fig, [*labelled([ax]), *anchor_handle(run)])
+    legend(fig, [*labelled([ax]), *shade_push([ax], run), *anchor_handle(run)])
     return fig
 
 
 def tool_position_figure(run, *, title, note="", paper_deviation=None):
     """Tool position from the start per world axis (mm), measured and theoretical, one panel each."""
-    fig, axes = new_figure(title, note, mosaic=[[a] for a in AXES], height=8.0)
+    fig, axes = new_figure(title, note, mosaic=[*([a] for a in AXES), ["difference"]], height=9.5)
     deviation = run.deviation()[1] * 1e3
     for i, axis in enumerate(AXES):
         ax = axes[axis]
@@ -337,9 +388,30 @@ def tool_position_figure(run, *, title, note="", paper_deviation=None):
         if paper_deviation and axis in paper_deviation:
             text += f"; the paper's: {paper_deviation[axis]} mm"
         ax.set_title(text, fontsize=9, loc="left")
-    axes["z"].set_xlabel("time [s]")
-    legend(fig, [*labelled([axes["x"]]), *anchor_handle(run)])
+    _difference_panel(axes["difference"], run)
+    window = shade_push(axes.values(), run)
+    legend(fig, [*labelled([axes["x"]]), *window, *anchor_handle(run)])
+    legend(fig, labelled([axes["difference"]]), ax=axes["difference"])
     return fig
+
+
+def position_unit(values_m) -> tuple[float, str]:
+    """(scale, unit) to show lengths `values_m` (m): µm below a millimetre, else mm."""
+    return (1e6, "µm") if np.abs(values_m).max(initial=0.0) < 1e-3 else (1e3, "mm")
+
+
+def _difference_panel(ax, run):
+    """measured − theoretical tool position per world axis, in µm (mm when it reaches a millimetre)."""
+    difference = run.deviation()[1]
+    scale, unit = position_unit(difference)
+    for i, axis in enumerate(AXES):
+        ax.plot(run.t_s, difference[:, i] * scale, color=TAB10[i], **THIN, label=f"{axis}: measured − theoretical",
+                gid="difference")  # fmt: skip
+    draw_anchors(ax, run)
+    ax.axhline(0.0, color="0.3", lw=0.6)
+    ax.set_ylabel(f"measured − theoretical [{unit}]")
+    ax.set_title("the difference, which the curves above hide", fontsize=9, loc="left")
+    ax.set_xlabel("time [s]")
 
 
 def sensor_figure(run, *, title, note=""):
@@ -363,11 +435,12 @@ def sensor_figure(run, *, title, note=""):
     axes["torque"].set_xlabel("time [s]")
     for ax in axes.values():
         draw_anchors(ax, run)
+    window = shade_push(axes.values(), run)
     handles = [Line2D([], [], color=TAB10[i], lw=2, label=f"{axis}: F{axis}, M{axis}") for i, axis in enumerate(AXES)]
     handles.append(Line2D([], [], color="0.3", **WIDE, label="sensor reading"))
     if applied is not None:
         handles.append(Line2D([], [], color="0.3", ls="--", lw=1.1, label="applied push, expressed in S"))
-    legend(fig, handles + anchor_handle(run))
+    legend(fig, handles + window + anchor_handle(run))
     return fig
 
 

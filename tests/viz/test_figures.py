@@ -8,12 +8,15 @@ from types import SimpleNamespace
 import matplotlib.image
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 from matplotlib.text import Text
 
 from kernel_drake.experiments import paper, paper_figures
 from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.viz import method_plots, plots
+
+from helpers import overlapping_texts
 
 DURATION_S = 1.0
 
@@ -192,6 +195,77 @@ def test_the_figure_set_of_any_run(tmp_path, runs, unpushed):
 def test_legends_do_not_cover_data(paper_figs, runs, unpushed):
     for fig in [*paper_figs.values(), *plots.figures(unpushed).values()]:
         assert_legends_off_the_data(fig)
+
+
+def differences(fig) -> list:
+    return [line for ax in fig.axes for line in ax.get_lines() if line.get_gid() == "difference"]
+
+
+def test_each_overlay_of_measured_on_theoretical_has_a_difference_panel(paper_figs, runs):
+    frontal, below = runs["paper_frontal_push"], runs["paper_push_below"]
+    for fig, run in ((paper_figs["fig09_tool_position_frontal.png"], frontal),
+                     (plots.figures(below)["tool_position.png"], below)):  # fmt: skip
+        ax = panel(fig, "measured − theoretical")
+        difference = run.deviation()[1]
+        assert np.abs(difference).max() < 1e-3, "micrometres: the panel is in µm"
+        assert ax.get_ylabel() == "measured − theoretical [µm]"
+        lines = differences(fig)
+        assert len(lines) == 3 and all(line.axes is ax for line in lines)
+        for i, line in enumerate(lines):
+            np.testing.assert_allclose(line.get_ydata(), difference[:, i] * 1e6)
+        low, high = ax.get_ylim()
+        assert high - low < 5 * 1e6 * np.ptp(difference), "the panel is scaled to the difference"
+    for file, run in (("fig08_orientation_frontal.png", frontal), ("fig11_orientation_below.png", below)):
+        (line,) = differences(paper_figs[file])
+        floor = line.get_ydata().min()  # a log-scale panel draws zero at a floor
+        np.testing.assert_allclose(line.get_ydata(), np.maximum(run.deviation()[0] * 1e3, floor))
+    assert len(differences(paper_figs["fig07_measured_joints_frontal.png"])) == 7, "q − q_d"
+
+
+def time_panels(fig) -> list:
+    return [ax for ax in fig.axes if ax.axison and ax.get_label() != "twin" and ax.get_xlabel() != "depth"]
+
+
+def test_the_push_window_is_shaded_on_every_time_plot(paper_figs, runs, unpushed):
+    run = runs["paper_frontal_push"]
+    start, end = plots.push_window(run)
+    assert (start, end) == pytest.approx((0.1, 0.8), abs=2e-3)
+    pushed_figs = [fig for name, fig in paper_figs.items() if not name.startswith(("fig03", "fig04", "fig05", "fig06"))]
+    for fig in [*pushed_figs, *plots.figures(run).values()]:
+        for ax in time_panels(fig):
+            has_area = any(a.get_gid() == "push" for a in ax.figure.findobj()) and ax.get_ylabel().startswith("dev")
+            bands = [p for p in ax.patches if p.get_gid() == "push_window"]
+            assert has_area or len(bands) == 1, (fig.get_suptitle(), ax.get_ylabel())
+        assert "push window" in texts(fig) or any(t.startswith("|push|") for t in texts(fig))
+    for fig in plots.figures(unpushed).values():
+        assert not [a for a in fig.findobj() if a.get_gid() == "push_window"]
+
+
+def test_a_goal_outside_the_data_does_not_set_the_scale():
+    fig = Figure()
+    ax = fig.add_subplot()
+    ax.plot([0.0, 1.0], [0.0, 0.003])  # a 3 µm plunge, in mm
+    far = plots.goal_line(ax, 2.0, "goal: plunge ≤ 2 mm")
+    assert ax.get_ylim()[1] < 0.01 and far.get_gid() == "goal" and "2 mm" in far.get_text()
+    ax = fig.add_subplot()
+    ax.plot([0.0, 1.0], [0.0, 3.0])
+    near = plots.goal_line(ax, 2.0, "goal")
+    assert near.get_ydata()[0] == 2.0 and ax.get_ylim()[1] < 3.5
+
+
+def test_no_two_texts_of_a_figure_overlap(paper_figs, runs, unpushed):
+    figs = {**paper_figs, **{f"run {k}": f for k, f in plots.figures(runs["paper_frontal_push"]).items()}}
+    figs.update({f"unpushed {k}": f for k, f in plots.figures(unpushed).items()})
+    methods = ["paper_a", "paper_b", "online_a", "online_b", "online_c", "online_d", "pseudoinverse_a", "hold_still"]
+    figs["methods"] = method_plots.methods_figure("frontal", fake_runs(methods), methods)
+    left = runs["paper_push_left"]
+    figs["online"] = method_plots.online_stability_figure({"periodic": [(5, left), (50, left)], "online": [(5, left)]})
+    figs["singular"] = method_plots.singular_push_figure(
+        left, name="paper_push_left", kernel={"status": "held", "held_from_s": 0.5}, min_singular_value=0.01,
+        v_limit_rad_per_s=np.full(7, 3.0),
+    )  # fmt: skip
+    crowded = {name: pairs for name, fig in figs.items() if (pairs := overlapping_texts(fig))}
+    assert not crowded, crowded
 
 
 def fake_runs(methods, push="frontal"):
