@@ -3,7 +3,8 @@
 
 * `<metric>__vs__<axis>.png`: the metric against a numeric axis as lines, one line per value of
   a second axis (or per combination of the others, up to `MAX_LINES`); random studies: points;
-  a point that stopped early (`stopped`: its metric is up to the stop) is marked ×;
+  a point that stopped early (`stopped`: its metric is up to the stop) is marked ×, not joined to
+  the line, and a failed point (no value) is a red triangle on the panel's floor at its x;
 * `<metric>__map__<axis_x>__<axis_y>.png`: two numeric axes of a grid (and no third that varies)
   as a heat map, each cell one point (× : stopped early);
 * `<metric>__directions.png`: a directions axis (unit vectors) as an equal-area (Mollweide) map of
@@ -14,7 +15,9 @@
   `<metric>__histogram.png` where no axis can carry it (postures).
 
 Figures are `matplotlib.figure.Figure`s (no pyplot, the user's backend untouched), written with
-`kernel_drake.viz.plots.save`. A metric whose positive values spread over more than a factor 100 gets a
+`kernel_drake.viz.plots.save`. Titles, axes and colour bars carry the words of
+`kernel_drake.studies.labels` ("max deviation, measured vs theoretical (mrad)", "push peak (N)"),
+a metric drawn in the unit its label names. A metric whose positive values spread over more than a factor 100 gets a
 logarithmic scale.
 """
 
@@ -30,6 +33,7 @@ import pandas as pd
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
+from kernel_drake.studies.labels import label, metric_scale, title_text, words_and_unit
 from kernel_drake.studies.spec import Study
 from kernel_drake.viz.plots import TAB10, save
 
@@ -85,27 +89,49 @@ def _log_scale(values: pd.Series, ratio: float = 50.0) -> bool:
     return len(positive) == len(values) and len(values) > 2 and positive.max() / positive.min() > ratio
 
 
-def _lines(table, metric, x, others, *, scatter: bool) -> Figure | None:
+def _group_label(others, values) -> str:
+    values = values if isinstance(values, tuple) else (values,)
+    return ", ".join(f"{words_and_unit(o)[0]} = {v}" for o, v in zip(others, values))
+
+
+def _failed_marks(ax, failed, x) -> None:
+    """Points without a value (failed) as red triangles on the panel's floor, at their x."""
+    xs = pd.to_numeric(failed[x], errors="coerce").dropna() if x in failed else pd.Series(dtype=float)
+    if not xs.empty:
+        ax.plot(xs, np.zeros(len(xs)), ls="none", marker="v", ms=8, color="C3", transform=ax.get_xaxis_transform(),
+                clip_on=False, label="failed (no value)", gid="failed")  # fmt: skip
+
+
+def _lines(table, metric, x, others, *, scatter: bool, failed=None) -> Figure | None:
     fig = Figure(figsize=(7.5, 4.2), layout="constrained")
     ax = fig.add_subplot()
     groups = list(table.groupby(others, sort=True)) if others else [((), table)]
     if len(groups) > MAX_LINES:
         return None
-    for i, (label, rows) in enumerate(groups):
+    for i, (values, rows) in enumerate(groups):
         rows = rows.sort_values(x)
-        label = ", ".join(f"{o} = {v}" for o, v in zip(others, label if isinstance(label, tuple) else (label,)))
+        ok, stopped = rows[rows["status"] == "ok"], rows[rows["status"] == "stopped"]
         style = {"ls": "none", "marker": "."} if scatter else {"marker": "o", "ms": 3}
-        ax.plot(rows[x].astype(float), rows[metric].astype(float), color=TAB10[i % 10], label=label or None, **style)
-        stopped = rows[rows["status"] == "stopped"]
-        ax.plot(stopped[x].astype(float), stopped[metric].astype(float), ls="none", marker="x", ms=8,
-                color=TAB10[i % 10])  # fmt: skip
+        ax.plot(ok[x].astype(float), ok[metric].astype(float), color=TAB10[i % 10],
+                label=_group_label(others, values) or None, gid="ok", **style)  # fmt: skip
+        ax.plot(
+            stopped[x].astype(float),
+            stopped[metric].astype(float),
+            ls="none",
+            marker="x",
+            ms=8,
+            color=TAB10[i % 10],
+            gid="stopped",
+        )  # fmt: skip: a stopped point is not joined to the others
     if (table["status"] == "stopped").any():
-        ax.plot([], [], ls="none", marker="x", color="k", label="stopped early (up to the stop)")
+        ax.plot([], [], ls="none", marker="x", color="k", label="stopped early (value up to the stop)")
     if _log_scale(table[x].astype(float)):
         ax.set_xscale("log")
     if _log_scale(table[metric].astype(float), ratio=100):
         ax.set_yscale("log")
-    ax.set(xlabel=x, ylabel=metric, title=f"{metric} against {x}")
+    if failed is not None:
+        _failed_marks(ax, failed, x)
+    ax.set(xlabel=label(x), ylabel=label(metric), title=title_text(metric, x))
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
@@ -121,11 +147,13 @@ def _heat_map(table, metric, x, y) -> Figure:
     image = ax.imshow(grid.to_numpy(float), origin="lower", aspect="auto", cmap="viridis", norm=norm)
     ax.set_xticks(range(grid.shape[1]), [f"{v:.4g}" for v in grid.columns], rotation=45, fontsize=8)
     ax.set_yticks(range(grid.shape[0]), [f"{v:.4g}" for v in grid.index], fontsize=8)
-    ax.set(xlabel=x, ylabel=y, title=metric)
+    ax.set(xlabel=label(x), ylabel=label(y), title=label(metric))
     status = table.pivot_table(index=y, columns=x, values="status", aggfunc="first").reindex_like(grid)
     for i, j in zip(*np.nonzero(status.to_numpy() == "stopped")):
         ax.text(j, i, "×", ha="center", va="center", color="w", fontsize=12)
-    fig.colorbar(image, ax=ax, label=metric + (" (×: stopped early)" if (status == "stopped").any().any() else ""))
+    fig.colorbar(
+        image, ax=ax, label=label(metric) + (" (×: stopped early)" if (status == "stopped").any().any() else "")
+    )
     return fig
 
 
@@ -135,7 +163,7 @@ def _directions_map(table, metric, field, others) -> Figure:
     panels = panels or [("", table)]
     values = table[metric].astype(float)
     fig = Figure(figsize=(7.5, 3.6 * len(panels)), layout="constrained")
-    for i, (label, rows) in enumerate(panels):
+    for i, (value, rows) in enumerate(panels):
         rows = rows.assign(_d=rows[field].astype(str), _stopped=rows["status"] == "stopped")
         rows = rows.groupby("_d", sort=False).agg({metric: "max", "_stopped": "any"}).reset_index()
         vectors = np.array([json.loads(v) for v in rows["_d"]], dtype=float)
@@ -147,10 +175,10 @@ def _directions_map(table, metric, field, others) -> Figure:
                                 marker=marker, cmap="viridis", vmin=values.min(), vmax=values.max())  # fmt: skip
         ax.grid(alpha=0.4)
         ax.tick_params(labelsize=7)
-        if label != "":
-            ax.set_title(f"{others[0]} = {label}", fontsize=9)
-        fig.colorbar(points, ax=ax, shrink=0.8, label=metric)
-    fig.suptitle(f"{metric} by the direction {field}", fontsize=10)
+        if value != "":
+            ax.set_title(_group_label(others[:1], value), fontsize=9)
+        fig.colorbar(points, ax=ax, shrink=0.8, label=label(metric))
+    fig.suptitle(f"{words_and_unit(metric)[0]} by {words_and_unit(field)[0]}", fontsize=10)
     fig.supxlabel("equal-area (Mollweide) map: longitude atan2(y, x), latitude asin(z); X: stopped early", fontsize=8)
     return fig
 
@@ -169,7 +197,9 @@ def _bars(table, metric, field) -> Figure:
     ax.errorbar(x, means["median"], yerr=[means["median"] - means["min"], means["max"] - means["median"]],
                 fmt="none", color="k", capsize=4, label="min–max")  # fmt: skip
     ax.set_xticks(x, [str(v) for v in means.index])
-    ax.set(xlabel=field, ylabel=metric, title=f"{metric} by {field}")
+    ax.set(
+        xlabel=label(field), ylabel=label(metric), title=f"{words_and_unit(metric)[0]} by {words_and_unit(field)[0]}"
+    )
     ax.legend(fontsize=8)
     return fig
 
@@ -181,19 +211,20 @@ def _histogram(table, metric) -> Figure:
     ax.hist(values, bins=max(10, min(50, int(math.sqrt(len(values))) * 2)), color=TAB10[0])
     for q, style in ((5, ":"), (50, "--"), (95, ":")):
         ax.axvline(np.percentile(values, q), color="k", ls=style, lw=1)
-    ax.set(xlabel=metric, ylabel="points")
+    ax.set(xlabel=label(metric), ylabel="points")
     ax.set_title(f"{len(values)} points (dashed: median; dotted: 5th and 95th percentiles)", fontsize=9)
     return fig
 
 
-def _figures(table, study, metric, kinds):
+def _figures(table, study, metric, kinds, failed=None):
     """(file name, figure or None) of every view of one metric (module docstring)."""
     varying = [f for f in kinds if table[f].astype(str).nunique() > 1]
     numeric = [f for f in varying if kinds[f] == "numeric"]
     out = []
     for x in numeric:
         others = [f for f in varying if f != x]
-        out.append((f"{metric}__vs__{x}", _lines(table, metric, x, others, scatter=study.mode == "random")))
+        lines = _lines(table, metric, x, others, scatter=study.mode == "random", failed=failed)
+        out.append((f"{metric}__vs__{x}", lines))
     if study.mode == "grid" and len(numeric) == 2 and len(varying) == 2:
         out.append((f"{metric}__map__{numeric[0]}__{numeric[1]}", _heat_map(table, metric, *numeric)))
     for field in (f for f in varying if kinds[f] == "directions"):
@@ -209,6 +240,7 @@ def _figures(table, study, metric, kinds):
 def write_plots(table: pd.DataFrame, study: Study, out_dir) -> list[Path]:
     """Every figure of the module docstring for the study's metrics; the paths written."""
     rows = table[table["status"].isin(PLOTTED)]
+    failed = table[~table["status"].isin(PLOTTED)]
     if rows.empty:
         return []
     kinds = _kinds(rows, study)
@@ -217,8 +249,8 @@ def write_plots(table: pd.DataFrame, study: Study, out_dir) -> list[Path]:
         numbers = _numbers(rows[metric]) if metric in rows else None
         if numbers is None or numbers.isna().all():
             continue
-        usable = rows.assign(**{metric: numbers}).dropna(subset=[metric])
-        for name, fig in _figures(usable, study, metric, kinds):
+        usable = rows.assign(**{metric: numbers * metric_scale(metric)}).dropna(subset=[metric])
+        for name, fig in _figures(usable, study, metric, kinds, failed):
             if fig is not None:
                 written.append(save(fig, Path(out_dir) / f"{_file_part(name)}.png"))
     return written
