@@ -24,5 +24,12 @@ def test_the_notebook_executes_headless(tmp_path):
     ).execute()
     text = "\n".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
     assert "kernel direction:" in text and "Meshcat at http" in text, text[-2000:]
+    assert "re-anchored every 0.02 rad of q7" in text, "the drift experiment ran"
+    outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs]
+    svg = any("image/svg+xml" in o.get("data", {}) for o in outputs)
+    as_text = "(Graphviz's dot is not installed" in text and " -> " in text
+    assert svg or as_text, "the diagram, as SVG or its named connections"
+    assert "the longest period that keeps the turn under 5 mrad" in text and "our x deviation" in text, "exercises"
+    assert "under the push" in text and "of wall time" in text
     images = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs if "image/png" in o.get("data", {})]
     assert len(images) >= 4, "the figure set is displayed"
