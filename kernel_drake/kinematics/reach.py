@@ -1,0 +1,168 @@
+"""Where to stand: the reachable posture that holds a push best, and the widest path to it.
+
+A push F·d (F ≥ 0 N, d a unit direction in W) on the last link of an arm that holds its tool pose
+X_T(q0) is held, statically, by every posture q of the self-motion manifold whose static limit
+F*(q, d) (`kernel_drake.kinematics.capacity.static_limit_N`) is at least F. The postures the arm
+can reach while it holds the tool are those of the manifold's *connected component* through q0,
+sampled by `capacity.self_motion_postures` (a curve for 7 joints, a grid for 8, every sample
+pulled onto the tool pose) and joined by `SelfMotion.neighbours` (the curve's adjacent samples,
+the grid's eight).
+
+**The best reachable posture** is the sample of that component with the largest F*(q, d) among
+those a path reaches on which every posture still holds the current push with a margin:
+F*(q, d) ≥ `margin` × F for every sample after q0 on the path (q0 itself is where the arm stands:
+it holds the push or not, the path cannot avoid it). **The widest path** to it maximises the
+path's smallest limit (its bottleneck, q0 excluded): a maximin Dijkstra on the node-weighted graph,
+
+    width(q0) = ∞,   width(v) = max over neighbours u of min(width(u), F*(v, d)),
+
+settled in decreasing width (ties: fewer steps first), over the samples that pass the margin
+only. The target is the settled sample with the largest F* (ties: the widest, then the nearest
+in steps); when it does not improve q0's limit by more than `min_gain` (relative), the plan is to
+stand still (the path is q0 alone).
+
+**Why precomputed terms** (`ManifoldTerms`): the manifold through q0 depends on the tool pose
+only, not on the push; its samples' push Jacobians J_p (3×n) and gravity torques g (n) are
+computed once, and the limits along any direction are then one product, so a trajectory source
+replans in milliseconds under a turning push (`kernel_drake.systems.planned_source`).
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+
+from kernel_drake.kinematics import capacity
+
+MARGIN = 1.1  # every posture on the path holds the current push × this
+MIN_GAIN = 0.02  # the target improves q0's limit by more than this (relative), or the arm stands still
+
+
+@dataclass(frozen=True)
+class ManifoldTerms:
+    """The sampled manifold (`motion`), its neighbour table, and per sample the push Jacobian
+    (N×3×n, m/rad) and gravity torque (N×n, N·m) of the push point; the effort limits (n, N·m)."""
+
+    motion: capacity.SelfMotion
+    neighbours: np.ndarray
+    push_jacobians: np.ndarray
+    gravity_Nm: np.ndarray
+    effort_Nm: np.ndarray
+
+    @staticmethod
+    def of(arm, motion: capacity.SelfMotion, point_m) -> ManifoldTerms:
+        """The terms of `motion`'s samples for a push at `point_m` (last link's frame)."""
+        J = np.array([capacity.push_jacobian_W(arm, q, point_m) for q in motion.postures_rad])
+        g = np.array([arm.gravity_torque_Nm(q) for q in motion.postures_rad])
+        return ManifoldTerms(motion, motion.neighbours(), J, g, np.asarray(arm.effort_limit_Nm, float))
+
+    def limits_N(self, direction_W) -> np.ndarray:
+        """F* (N) of every sample for the unit direction `direction_W` (3, W): `capacity.limits_from_terms`
+        for all samples at once."""
+        a = np.einsum("skj,k->sj", self.push_jacobians, np.asarray(direction_W, float))  # τ_j(F) = g_j − a_j·F
+        g, tau = self.gravity_Nm, self.effort_Nm[None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(a > 0, (g + tau) / a, np.where(a < 0, (g - tau) / a, np.inf))
+        limit = np.maximum(np.nan_to_num(ratio, nan=np.inf, posinf=np.inf).min(axis=1), 0.0)
+        return np.where((np.abs(g) > tau).any(axis=1), 0.0, limit)
+
+
+def widest_paths(limits_N, neighbours, start: int, floor_N: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The maximin Dijkstra of the module docstring from `start` over the samples whose limit is at
+    least `floor_N`: per sample its width (N; −∞ unreached, ∞ at the start), its predecessor on
+    the widest path (−1: none) and the path's number of steps."""
+    count = len(limits_N)
+    width = np.full(count, -np.inf)
+    previous = np.full(count, -1, dtype=int)
+    steps = np.zeros(count, dtype=int)
+    width[start] = np.inf
+    done = np.zeros(count, dtype=bool)
+    heap = [(-np.inf, 0, start)]
+    while heap:
+        _, hops, u = heapq.heappop(heap)
+        if done[u]:
+            continue
+        done[u] = True
+        for v in neighbours[u]:
+            if v < 0 or done[v] or limits_N[v] < floor_N:
+                continue
+            w = min(width[u], limits_N[v])
+            if w > width[v] or (w == width[v] and hops + 1 < steps[v]):
+                width[v], previous[v], steps[v] = w, u, hops + 1
+                heapq.heappush(heap, (-w, hops + 1, int(v)))
+    return width, previous, steps
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Where to stand for a push: `path` (sample indices from the start to the target),
+    `path_limits_N` (F* along it, N), the target's `limit_N`, the start's `start_limit_N` and
+    the path's `bottleneck_N` (its smallest limit after the start; the target's own when the path
+    is the start alone)."""
+
+    path: np.ndarray
+    path_limits_N: np.ndarray
+    limit_N: float
+    start_limit_N: float
+    bottleneck_N: float
+
+    @property
+    def target(self) -> int:
+        """The sample index of the best reachable posture."""
+        return int(self.path[-1])
+
+    @property
+    def moves(self) -> bool:
+        """True when the plan leaves the start."""
+        return len(self.path) > 1
+
+
+def plan_path(limits_N, neighbours, start: int, force_N: float, *, margin: float = MARGIN,
+              min_gain: float = MIN_GAIN) -> Plan:  # fmt: skip
+    """The best reachable sample and the widest path to it (module docstring) for a push of
+    `force_N` whose limits on the samples are `limits_N`."""
+    limits_N = np.asarray(limits_N, float)
+    width, previous, steps = widest_paths(limits_N, neighbours, start, margin * force_N)
+    reached = np.flatnonzero(np.isfinite(width) | (np.arange(len(width)) == start))
+    # The largest limit, then the widest path, then the fewest steps.
+    order = np.lexsort((steps[reached], -width[reached], -limits_N[reached]))
+    target = int(reached[order[0]])
+    if limits_N[target] <= (1.0 + min_gain) * limits_N[start]:
+        target = start
+    path = [target]
+    while path[-1] != start:
+        path.append(int(previous[path[-1]]))
+    path = np.array(path[::-1])
+    bottleneck = float(limits_N[path[1:]].min()) if len(path) > 1 else float(limits_N[start])
+    return Plan(path, limits_N[path], float(limits_N[target]), float(limits_N[start]), bottleneck)
+
+
+@dataclass(frozen=True)
+class BestPosture:
+    """`best_posture`'s answer: the plan, the posture (n, rad), the path's postures (k×n, rad)
+    and the manifold terms it was searched on."""
+
+    plan: Plan
+    posture_rad: np.ndarray
+    path_rad: np.ndarray
+    terms: ManifoldTerms
+
+
+def best_posture(arm, q0, independent, force_W, point_m, *, margin: float = MARGIN, min_gain: float = MIN_GAIN,
+                 terms: ManifoldTerms | None = None, **walk_options) -> BestPosture:  # fmt: skip
+    """The best reachable posture for the push `force_W` (3, N, W: direction and magnitude) at
+    `point_m` of an arm holding its tool at X_T(q0), and the widest path to it (module
+    docstring); `terms` reuses a sampled manifold through q0, else `walk_options` go to
+    `capacity.self_motion_postures`."""
+    force_W = np.asarray(force_W, float)
+    magnitude = float(np.linalg.norm(force_W))
+    if magnitude == 0.0:
+        raise ValueError("the force has no direction (it is zero)")
+    if terms is None:
+        terms = ManifoldTerms.of(arm, capacity.self_motion_postures(arm, q0, independent, **walk_options), point_m)
+    limits = terms.limits_N(force_W / magnitude)
+    plan = plan_path(limits, terms.neighbours, terms.motion.start, magnitude, margin=margin, min_gain=min_gain)
+    postures = terms.motion.postures_rad
+    return BestPosture(plan, postures[plan.target], postures[plan.path], terms)

@@ -1,0 +1,99 @@
+"""The best reachable posture and the widest path to it (`kernel_drake.kinematics.reach`) against a
+brute-force scan of the 7-joint arm's self-motion arc, and on the 8-joint grid."""
+
+import numpy as np
+import pytest
+
+from kernel_drake.kinematics import capacity, reach
+from kernel_drake.robot.arm import load_arm
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.studies.points import sphere_directions
+
+from helpers import DIAGRAMS
+
+POINT_M = [0.1, 0.0, 0.0]
+
+
+def _arm(name):
+    scenario = load_scenario(DIAGRAMS / name)
+    arm = load_arm(**scenario.arm.model_arguments())
+    return arm, scenario.arm.start(arm), scenario.kernel.independent_indices(arm)
+
+
+@pytest.fixture(scope="module")
+def arc():
+    arm, q0, independent = _arm("paper_frontal_push.yaml")
+    motion = capacity.self_motion_postures(arm, q0, independent)
+    return arm, q0, independent, reach.ManifoldTerms.of(arm, motion, POINT_M)
+
+
+def _brute_force(limits, start, floor_N, min_gain):
+    """On the arc (samples in walk order) a path is the run of samples between the start and its
+    end: the end with the largest limit whose run (start excluded) stays at or above the floor."""
+    best = start
+    for end in range(len(limits)):
+        run = range(start + 1, end + 1) if end > start else range(end, start)
+        if all(limits[i] >= floor_N for i in run) and limits[end] > limits[best]:
+            best = end
+    if limits[best] <= (1 + min_gain) * limits[start]:
+        best = start
+    step = 1 if best >= start else -1
+    return list(range(start, best + step, step))
+
+
+def test_the_widest_path_on_the_7_joint_arc_is_the_brute_force_scans(arc):
+    arm, _, _, terms = arc
+    start = terms.motion.start
+    directions = np.array([*sphere_directions(40), [-1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])
+    moved = blocked = 0
+    for d in directions:
+        limits = np.array([capacity.static_limit_N(arm, q, d, POINT_M) for q in terms.motion.postures_rad])
+        assert np.allclose(terms.limits_N(d), limits, rtol=1e-12), d
+        for fraction in (0.5, 0.9):  # the push held at q0 by half or 0.9 of its limit, × the margin
+            force_N = fraction * limits[start]
+            plan = reach.plan_path(limits, terms.neighbours, start, force_N)
+            expected = _brute_force(limits, start, reach.MARGIN * force_N, reach.MIN_GAIN)
+            assert plan.path.tolist() == expected, (d, fraction)
+            assert plan.limit_N == limits[expected[-1]] and plan.start_limit_N == limits[start]
+            assert (plan.path_limits_N[1:] >= reach.MARGIN * force_N).all()
+            moved += plan.moves
+            whole = reach.plan_path(limits, terms.neighbours, start, 0.0)
+            blocked += plan.limit_N < whole.limit_N
+    assert moved > 10, f"only {moved} plans left q0"
+    assert blocked > 0, "no push was large enough for the margin to cut the arc"
+
+
+def test_best_posture_holds_the_tool_pose_and_beats_q0(arc):
+    arm, q0, independent, terms = arc
+    d = np.array([0.0, 0.0, 1.0])
+    force_N = 0.5 * capacity.static_limit_N(arm, q0, d, POINT_M)
+    best = reach.best_posture(arm, q0, independent, force_N * d, POINT_M, terms=terms)
+    assert best.plan.limit_N == pytest.approx(capacity.static_limit_N(arm, best.posture_rad, d, POINT_M), rel=1e-12)
+    assert best.plan.limit_N >= best.plan.start_limit_N
+    assert np.allclose(best.path_rad[0], q0) and np.allclose(best.path_rad[-1], best.posture_rad)
+    X = arm.tool_pose(q0)
+    for q in best.path_rad:
+        assert np.allclose(arm.tool_pose(q).GetAsMatrix4(), X.GetAsMatrix4(), atol=1e-6)
+    with pytest.raises(ValueError, match="no direction"):
+        reach.best_posture(arm, q0, independent, [0.0, 0.0, 0.0], POINT_M, terms=terms)
+
+
+def test_on_the_8_joint_grid_the_path_is_a_chain_of_neighbours_above_the_floor():
+    arm, q0, independent = _arm("arm8_frontal_push.yaml")
+    terms = reach.ManifoldTerms.of(arm, capacity.self_motion_postures(arm, q0, independent, step_rad=0.1,
+                                                                       max_steps=8), POINT_M)  # fmt: skip
+    start = terms.motion.start
+    for d in sphere_directions(12):
+        limits = terms.limits_N(d)
+        force_N = 0.6 * limits[start]
+        plan = reach.plan_path(limits, terms.neighbours, start, force_N)
+        for u, v in zip(plan.path[:-1], plan.path[1:]):
+            assert v in terms.neighbours[u]
+        assert (plan.path_limits_N[1:] >= reach.MARGIN * force_N).all()
+        # No sample above the floor that the floor's component reaches has a larger limit.
+        width, _, _ = reach.widest_paths(limits, terms.neighbours, start, reach.MARGIN * force_N)
+        reached = np.isfinite(width)
+        assert plan.limit_N >= limits[reached].max() or plan.limit_N == limits[start]
+        # The bottleneck is the widest: no reached sample's width at the target beats it.
+        if plan.moves:
+            assert plan.bottleneck_N == pytest.approx(width[plan.target])
