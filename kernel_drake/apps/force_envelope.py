@@ -8,7 +8,8 @@ Writes into --out (default out/envelope/): envelope.json (`rows`: arm, method, d
 static_q0_N, static_climb_N, static_best_N, held_N, stop_reason, the trials), envelope.md (the
 numbers and the goals), figures/ (equal-area maps of the held force per method, polar slices in the paper's three
 push planes with the static prediction) and points/ (every trial, reused by a rerun). --quick:
-9 directions on the sphere plus the paper's three, the 7-joint arm.
+9 directions on the sphere plus the paper's three. Each search bisects until its bracket is
+--resolution (0.2 %) of its held peak wide (or 0.05 N), at most --steps trials.
 
 Every trial runs the arm's scenario file (7: diagrams/paper_frontal_push.yaml, 8:
 diagrams/arm8_frontal_push.yaml, or FILE) with the envelope's overrides: the push a ramp along the
@@ -41,6 +42,17 @@ RECORDED = "force_aware"  # the method whose best hold is recorded (HTML)
 QUICK_DIRECTIONS = 9  # + the paper's three
 
 
+def fraction(text: str) -> float:
+    """The argparse type of `--resolution`: a number in (0, 0.5)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a fraction, got {text[:40]!r}") from None
+    if not 0 < value < 0.5:
+        raise argparse.ArgumentTypeError(f"must be in (0, 0.5), got {text[:40]!r}")
+    return value
+
+
 def method_list(text: str) -> list[str]:
     """The argparse type of `--methods`: a comma list of envelope methods, without repeats; a bad or empty list is an
     argument error."""
@@ -70,8 +82,11 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     parser.add_argument("--directions", type=count(0, MAX_DIRECTIONS, "directions"),
                         help="directions spread on the sphere, besides the paper's three (default 100)")  # fmt: skip
     parser.add_argument("--methods", type=method_list, help="comma list (default: all available)")
-    parser.add_argument("--steps", type=count(1, 10, "steps"), default=envelope.Settings.steps,
-                        help=f"trials per direction (default {envelope.Settings.steps})")  # fmt: skip
+    parser.add_argument("--steps", type=count(1, 30, "steps"), default=envelope.Settings.steps,
+                        help=f"at most this many trials per direction (default {envelope.Settings.steps})")  # fmt: skip
+    parser.add_argument("--resolution", type=fraction, default=envelope.Settings.resolution,
+                        help="a search stops on a bracket of at most this fraction of its held peak (default "
+                             f"{envelope.Settings.resolution:g}) or {envelope.Settings.floor_N:g} N")  # fmt: skip
     parser.add_argument("--ramp", type=positive_seconds, default=envelope.Settings.ramp_s,
                         help=f"the push's ramp to its peak (s, default {envelope.Settings.ramp_s:g})")  # fmt: skip
     parser.add_argument("--moving-ramp", type=positive_seconds, default=envelope.Settings.moving_ramp_s,
@@ -80,11 +95,12 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="an override of every trial's scenario (after the envelope's own)")  # fmt: skip
     parser.add_argument("--workers", type=worker_count, help="LocalCluster workers (default: one per core)")
-    parser.add_argument("--quick", action="store_true", help="9 + 3 directions, the 7-joint arm")
+    parser.add_argument("--quick", action="store_true", help="9 + 3 directions (both arms unless --arm)")
     args = parser.parse_args(argv)
-    arms = args.arm or (["7"] if args.quick else ["7", "8"])
+    arms = args.arm or ["7", "8"]
     n = args.directions if args.directions is not None else (QUICK_DIRECTIONS if args.quick else 100)
-    settings = envelope.Settings(ramp_s=args.ramp, steps=args.steps, moving_ramp_s=args.moving_ramp)
+    settings = envelope.Settings(ramp_s=args.ramp, steps=args.steps, moving_ramp_s=args.moving_ramp,
+                                 resolution=args.resolution)  # fmt: skip
     methods = args.methods or list(envelope.METHODS)
 
     def body() -> int:
@@ -126,7 +142,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
         store.open()
         ran = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])
-    timing = {"wall_s": time.perf_counter() - start, "trials": len(rows) * settings.steps, "ran": ran, "workers": n_workers,
+    timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "workers": n_workers,
               "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
               "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
     records = [envelope.row_record(r) for r in rows]

@@ -8,7 +8,10 @@ linearly over `ramp_s` to the trial's peak, held for `hold_s` — and the method
 (`METHODS`, overrides of the file); it holds when it runs to its end, and when it stops the
 criterion that stopped it and the push at that instant (the *failure force*) are kept.
 
-**The search** (`Bisection`), per arm × method × direction, `steps` trials:
+**The search** (`Bisection`), per arm × method × direction, until its bracket [largest held
+peak, upper end] is at most `Settings.resolution` (0.2 %) of the held peak wide, or
+`Settings.floor_N` (for a limit near 0), or after `Settings.steps` trials — so the held force is
+measured to that resolution whatever the first trial and the descent's factors:
 
 1. the first peak is `FIRST_FACTOR` × the static prediction at q0 (`kernel_drake.kinematics.capacity`);
    while no trial has failed the next peak doubles;
@@ -21,11 +24,12 @@ A method whose posture moves with the push (`Method.moves`: the force-aware law)
 otherwise: its limit depends on how fast the push grows, so a failure force is no bound (a trial
 ramped faster fails later: the 10 ms saturation allowance spans more force, and a ramp to a lower
 peak fails at that peak), and it can gain at most what ascent along the self-motion reaches (the
-static climb, `capacity.StaticEnvelope.climb_N`). Its first peak is `STILL_FACTOR` × the static
+static climb, `capacity.StaticEnvelope.climb_N`; the planned law, what its path reaches: at most
+the best posture, `best_N`). Its first peak is `STILL_FACTOR` × the static
 limit at q0 — where holding still's search ends: a law no worse than holding still holds it —,
-the bracket's upper end `CLIMB_FACTOR` × the static climb until a trial fails, then the smallest
+the bracket's upper end `CLIMB_FACTOR` × that static reach until a trial fails, then the smallest
 failed peak, and the next peak the bracket's midpoint (the descent above while nothing held).
-Its trials ramp more slowly (`Settings.moving_ramp_s`, default 3 s; `force-envelope --moving-ramp`):
+Their trials ramp more slowly (`Settings.moving_ramp_s`, default 3 s; `force-envelope --moving-ramp`):
 the quasi-static limit of the methods that do not move with the push does not depend on the ramp,
 the moving law's does (it has the ramp's time to self-move, at ≤ 0.5 rad/s).
 
@@ -74,6 +78,8 @@ class Method(NamedTuple):
     # the posture moves with the push (its limit depends on how fast the push grows): the moving
     # search of the module docstring
     moves: bool = False
+    # what a moving method can reach: the static climb ("climb") or the best posture ("best")
+    reaches: str = "climb"
 
 
 METHODS = {
@@ -95,6 +101,14 @@ METHODS = {
         rate_rad_per_s=0.5,
         moves=True,
     ),
+    "planned": Method(
+        "the planned kernel law: self-motion along the widest path to the best reachable posture for the sensed push "
+        "(rates capped at 0.5 rad/s, re-anchored every 50 ms)",
+        ("kernel.law=planned", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
+        rate_rad_per_s=0.5,
+        moves=True,
+        reaches="best",
+    ),
     "pseudoinverse": Method(
         "the pseudo-inverse baseline: J⁺ feedback on the measured pose + null-space self-motion",
         (
@@ -115,8 +129,10 @@ class Settings:
     start_s: float = 0.1
     ramp_s: float = 0.6
     hold_s: float = 0.1
-    steps: int = 3
+    steps: int = 14  # at most this many trials per search
     moving_ramp_s: float | None = 3.0
+    resolution: float = 0.002  # a search stops on a bracket ≤ this × its held peak …
+    floor_N: float = 0.05  # … or ≤ this many N (a limit near 0)
 
     def ramp_for(self, method: str) -> float:
         """The ramp (s) of `method`'s trials."""
@@ -174,7 +190,24 @@ class Bisection:
 
     @property
     def held_N(self) -> float:
+        """The largest peak held (N; 0 while none)."""
         return max((t["peak_N"] for t in self.trials if t["held"]), default=0.0)
+
+    def upper_N(self) -> float | None:
+        """The bracket's upper end (N; None while nothing failed): the smallest failed peak, or for a
+        method that does not move with the push the smallest failure force below it when that is
+        above the held peak (module docstring)."""
+        failed = self._failed()
+        if not failed:
+            return None
+        hi = min(t["peak_N"] for t in failed)
+        upper = min(hi, *(t["failure_N"] for t in failed)) if self.ramp_bound else hi
+        return upper if upper > self.held_N else hi
+
+    def converged(self, resolution: float, floor_N: float) -> bool:
+        """True when the bracket [held, upper] is at most `resolution` × the held peak or `floor_N` wide."""
+        upper = self.upper_N()
+        return upper is not None and upper - self.held_N <= max(resolution * self.held_N, floor_N)
 
     def _failed(self) -> list:
         return [t for t in self.trials if not t["held"]]
@@ -208,9 +241,8 @@ class Bisection:
         return f"{first['criterion']}: {first['reason']}"
 
     def bracket_N(self) -> list:
-        """The bracket (N): the largest held peak and the smallest failed peak (None while none failed)."""
-        failed = [t["peak_N"] for t in self._failed()]
-        return [self.held_N, min(failed) if failed else None]
+        """The bracket (N): the largest held peak and the upper end (`upper_N`, None while none failed)."""
+        return [self.held_N, self.upper_N()]
 
 
 def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings: Settings, extra=()) -> tuple:
@@ -275,9 +307,10 @@ def searches(cases, methods, labelled) -> list[Search]:
     rows = []
     for case in cases:
         for method in methods:
-            moves = METHODS[method].moves
+            moves, reaches = METHODS[method].moves, METHODS[method].reaches
             for i, (label, vector) in enumerate(labelled):
-                ceiling = CLIMB_FACTOR * float(case.static.climb_N[i]) if moves else None
+                reach_N = case.static.best_N[i] if reaches == "best" else case.static.climb_N[i]
+                ceiling = CLIMB_FACTOR * float(reach_N) if moves else None
                 bisection = Bisection(float(case.static.at_q0_N[i]), ramp_bound=not moves, ceiling_N=ceiling)
                 rows.append(Search(case, method, label, i, vector, bisection))
     return rows
@@ -300,15 +333,19 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
     (the others were on disk)."""
     ran = 0
     for step in range(settings.steps):
-        peaks = [r.bisection.next_peak_N() for r in rows]
+        open_rows = [r for r in rows if not r.bisection.converged(settings.resolution, settings.floor_N)]
+        if not open_rows:
+            break
+        peaks = [r.bisection.next_peak_N() for r in open_rows]
         pending = [(r.case, trial_overrides(r.case, r.method, r.vector, peak, settings, extra))
-                   for r, peak in zip(rows, peaks)]  # fmt: skip
+                   for r, peak in zip(open_rows, peaks)]  # fmt: skip
         outcomes, count = run_round(client, store, pending)
         ran += count
-        for row, peak, outcome in zip(rows, peaks, outcomes):
+        for row, peak, outcome in zip(open_rows, peaks, outcomes):
             row.bisection.trials.append({"peak_N": peak, **outcome})
         held = sum(o["held"] for o in outcomes)
-        log(f"step {step + 1}/{settings.steps}: {len(outcomes)} trials ({count} ran, the others on disk), {held} held")
+        log(f"step {step + 1}/{settings.steps}: {len(outcomes)} open searches ({count} ran, the others on disk), "
+            f"{held} held")  # fmt: skip
     return ran
 
 

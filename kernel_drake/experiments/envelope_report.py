@@ -107,7 +107,7 @@ def goals(table: pd.DataFrame) -> list[str]:
         verdict = "met" if share >= AGREEMENT_SHARE else "not met"
         out.append(f"- {arm}-joint arm, holding still: held within {AGREEMENT:.0%} of the static prediction at q0 "
                    f"in {share:.0%} of {len(rows)} directions (goal ≥ {AGREEMENT_SHARE:.0%}: {verdict}); "
-                   f"held / static q0: median {(rows['held_N'] / rows['static_q0_N']).median():.3f}, "
+                   f"held / static q0: {spread(rows['held_N'] / rows['static_q0_N'])}, "
                    f"worst |error| {error.max():.1%}")  # fmt: skip
     arms = list(dict.fromkeys(table["arm"]))
     if {"7", "8"} <= set(arms):
@@ -117,6 +117,25 @@ def goals(table: pd.DataFrame) -> list[str]:
                 out.append(f"- {method}: median held 8-joint {med['8']:.1f} N against 7-joint {med['7']:.1f} N "
                            f"(× {med['8'] / med['7']:.2f})")  # fmt: skip
     return out
+
+
+def spread(ratios: pd.Series) -> str:
+    """'median m (min a, 10 % b, 90 % c, max d)' of a series of ratios, to four decimals."""
+    q = ratios.quantile([0.0, 0.1, 0.5, 0.9, 1.0]).to_numpy()
+    return f"median {q[2]:.4f} (min {q[0]:.4f}, 10 % {q[1]:.4f}, 90 % {q[3]:.4f}, max {q[4]:.4f})"
+
+
+def _converged(table: pd.DataFrame, settings: dict) -> str:
+    """How many searches ended on a bracket within the resolution, and the widest relative bracket."""
+    if "bracket_N" not in table or table.empty:
+        return "no searches"
+    widths = [(hi - lo) / lo if hi is not None and lo > 0 else math.inf for lo, hi in table["bracket_N"]]
+    floor, resolution = settings.get("floor_N", 0.0), settings.get("resolution", 0.0)
+    done = sum(w <= resolution or (hi is not None and hi - lo <= floor)
+               for w, (lo, hi) in zip(widths, table["bracket_N"]))  # fmt: skip
+    finite = [w for w in widths if math.isfinite(w)]
+    widest = f"{100 * max(finite):.2f} %" if finite else "–"
+    return f"{done} of {len(widths)} searches converged (widest bracket {widest} of its held peak)"
 
 
 def stop_reasons(table: pd.DataFrame) -> str:
@@ -156,8 +175,10 @@ def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | N
         f"Held: `stop.criterion: held` (deviation ≤ {HELD_DEVIATION_RAD * 1e3:g} mrad and ≤ {HELD_DEVIATION_M * 1e3:g} mm "
         f"from the theoretical pose, no torque saturation > {HELD_SATURATION_S * 1e3:g} ms, no hold/limit stop of the "
         f"source). Trials: a ramp from {settings['start_s']:g} s over "
-        f"{settings['ramp_s']:g} s{_moving_ramp(settings)} to the peak, held {settings['hold_s']:g} s; {settings['steps']} trials per "
-        f"direction (bisection on pushes[0].peak_N bracketed from the static prediction).",
+        f"{settings['ramp_s']:g} s{_moving_ramp(settings)} to the peak, held {settings['hold_s']:g} s; bisection on "
+        f"pushes[0].peak_N bracketed from the static prediction until the bracket is ≤ "
+        f"{100 * settings.get('resolution', 0.0):g} % of the held peak (or {settings.get('floor_N', 0.0):g} N), at most "
+        f"{settings['steps']} trials per direction; {_converged(table, settings)}.",
         "## Static limits per arm",
         "Static climb: the local maximum of the static limit that ascent from q0 along the sampled self-motion "
         "manifold reaches (`kernel_drake.kinematics.capacity`): the most a law that climbs the posture's margin can hold, "

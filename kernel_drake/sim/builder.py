@@ -16,7 +16,9 @@ the servo is a diagram of C++ systems around its model's Jacobian (`kernel_drake
 `add_trajectory_source` adds the trajectory source a scenario asks for: the paper's kernel source (`kernel_drake.systems.kernel_source`), the pseudo-inverse baseline
 (`kernel_drake.systems.baselines`), the drill's feed (`kernel_drake.systems.feed_source`) or the force-aware
 kernel law (`kernel_drake.systems.force_aware_source`, with the sensor's wrench as an input; with a
-drilling section `kernel_drake.systems.feed_source.ForceAwareFeedSource`).
+drilling section `kernel_drake.systems.feed_source.ForceAwareFeedSource`) or the planned kernel law
+(`kernel_drake.systems.planned_source`, the sensor's wrench as an input too; its sampled manifold
+kept per process by `manifold_terms`).
 """
 
 from __future__ import annotations
@@ -33,8 +35,10 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
 
 from kernel_drake.config import attached
+from kernel_drake.kinematics import capacity, reach
 from kernel_drake.kinematics.force_aware import ForceAwareKernelLaw
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
+from kernel_drake.kinematics.planned_law import PlannedKernelLaw
 from kernel_drake.kinematics.sensibility import SingularConfigurationError
 from kernel_drake.robot.arm import Arm, ArmModelError, add_arm, quiet_continuous_joint_limits
 from kernel_drake.sim.hardware import HardwareParts, add_hardware, add_sensor_imperfections
@@ -47,7 +51,8 @@ from kernel_drake.systems.force_aware_source import ForceAwareTrajectorySource
 from kernel_drake.systems.force_sensor import ForceSensorModel
 from kernel_drake.systems.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.systems.monitor import OrientationErrorMonitor
-from kernel_drake.systems.pushes import PushSource
+from kernel_drake.systems.planned_source import PlannedTrajectorySource
+from kernel_drake.systems.pushes import PushConfig, PushSource
 from kernel_drake.systems.servo import ServoGains, ServoWithCorrections
 from kernel_drake.systems.watchdog import Watchdog
 from kernel_drake.viz.recording import add_visualization
@@ -378,13 +383,22 @@ def add_trajectory_source(
     connects), the pseudo-inverse baseline, or with a drilling section the feed source of either."""
     k = scenario.kernel
     hold = dict(min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)
+    if k.law in ("force_aware", "planned") and arm.sensor_joint is None:
+        raise ScenarioError(f"kernel.law: {k.law} reads the force sensor, and "
+                            f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
     if k.law == "force_aware":
-        if arm.sensor_joint is None:
-            raise ScenarioError(f"kernel.law: force_aware reads the force sensor, and "
-                                f"{arm.model_path.name} has no 'ft_sensor' weld (see arm.sensor_between)")  # fmt: skip
         law, kind = (
             ForceAwareKernelLaw(arm, independent, k.rate_rad_per_s, k.force_aware, **hold),
             ForceAwareTrajectorySource,
+        )
+    elif k.law == "planned":
+        if scenario.drilling.enabled or k.method == "pseudoinverse":
+            raise ScenarioError("kernel.law: planned is a kernel law without the drill's feed (no drilling section)")
+        point_m = scenario.pushes[0].point_m if scenario.pushes else PushConfig().point_m
+        terms = manifold_terms(arm, q0, independent, point_m, k.planned.step_rad, k.planned.max_steps)
+        law, kind = (
+            PlannedKernelLaw(arm, independent, k.rate_rad_per_s, k.planned, terms, q0, **hold),
+            PlannedTrajectorySource,
         )
     else:
         law, kind = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold), KernelTrajectorySource
@@ -411,7 +425,23 @@ def add_trajectory_source(
     return builder.AddNamedSystem("kernel_source", system)
 
 
+_MANIFOLDS: dict = {}  # manifold terms by (model, tool, q0, independent, point, step, steps): one per process
+
+
+def manifold_terms(arm: Arm, q0, independent, point_m, step_rad: float, max_steps: int) -> reach.ManifoldTerms:
+    """The sampled self-motion through q0 and its push terms (`kernel_drake.kinematics.reach`), kept
+    per process: a worker running many trials of one scenario samples its manifold once."""
+    key = (str(arm.model_path), arm.tool_frame.name(), tuple(map(float, q0)), tuple(independent),
+           tuple(map(float, point_m)), float(step_rad), int(max_steps), tuple(map(float, arm.effort_limit_Nm)))  # fmt: skip
+    if key not in _MANIFOLDS:
+        if len(_MANIFOLDS) > 16:
+            _MANIFOLDS.clear()
+        motion = capacity.self_motion_postures(arm, q0, independent, step_rad=step_rad, max_steps=max_steps)
+        _MANIFOLDS[key] = reach.ManifoldTerms.of(arm, motion, point_m)
+    return _MANIFOLDS[key]
+
+
 def connect_force_aware(*, builder: DiagramBuilder, source_system, wrench: OutputPort) -> None:
-    """The sensor's wrench to the force-aware source (no such input for the linear law)."""
-    if source_system.HasInputPort("wrench_sensor"):  # ForceAwareTrajectorySource, ForceAwareFeedSource
+    """The sensor's wrench to the force-aware or planned source (no such input for the linear law)."""
+    if source_system.HasInputPort("wrench_sensor"):  # ForceAware*Source, PlannedTrajectorySource
         builder.Connect(wrench, source_system.GetInputPort("wrench_sensor"))

@@ -57,12 +57,14 @@ from kernel_drake.config import scenario_choice, scenario_error, scenario_number
 from kernel_drake.kinematics.force_aware import KERNEL_LAWS, ForceAwareConfig
 from kernel_drake.kinematics.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S, Anchor, HoldReason, LinearKernelLaw
 from kernel_drake.kinematics.manifold import correct_to_pose, pseudo_inverse_step
+from kernel_drake.kinematics.planned_law import PlannedConfig
 from kernel_drake.kinematics.pose import error_vector_W
 from kernel_drake.kinematics.sensibility import SingularConfigurationError, jacobian
 from kernel_drake.systems.expressions import memoryless
 
 _T, _T_STOP = Anchor.T, Anchor.T_STOP
 ANCHOR_SOURCES = ("planned", "measured", "projected")
+LAWS = (*KERNEL_LAWS, "planned")  # kernel.law
 
 
 @dataclass
@@ -87,8 +89,11 @@ class KernelConfig:
     feedback: str = "desired"  # pseudoinverse only: pose error of the desired or the measured joints
     # linear: the paper's constant rates; force_aware: rates up the torque margin's gradient under
     # the measured wrench, capped at |rate_rad_per_s| (kernel_drake.kinematics.force_aware).
+    # planned: along the widest path to the best reachable posture for the sensed push
+    # (kernel_drake.kinematics.planned_law).
     law: str = "linear"
     force_aware: ForceAwareConfig = field(default_factory=ForceAwareConfig)
+    planned: PlannedConfig = field(default_factory=PlannedConfig)
 
     def validate(self) -> None:
         """Check every field of the `kernel` section, its law too; raises ScenarioError naming the field."""
@@ -124,18 +129,20 @@ class KernelConfig:
         self._validate_law()
 
     def _validate_law(self) -> None:
-        scenario_choice("kernel.law", self.law, KERNEL_LAWS)
+        scenario_choice("kernel.law", self.law, LAWS)
         self.force_aware.validate()
-        if self.law != "force_aware":
+        self.planned.validate()
+        if self.law == "linear":
             return
+        name = {"force_aware": "the force-aware law", "planned": "the planned law"}[self.law]
         if self.method == "pseudoinverse":
-            raise scenario_error("kernel.law", "force_aware is a kernel law: not with method pseudoinverse")
+            raise scenario_error("kernel.law", f"{self.law} is a kernel law: not with method pseudoinverse")
         if self.period_s == 0:
-            raise scenario_error("kernel.period_s", "the force-aware law re-anchors: needs period_s > 0")
+            raise scenario_error("kernel.period_s", f"{name} re-anchors: needs period_s > 0")
         if self.integration != "euler":
-            raise scenario_error("kernel.integration", "the force-aware law integrates at its anchor (euler)")
+            raise scenario_error("kernel.integration", f"{name} integrates at its anchor (euler)")
         if not any(self.rate_rad_per_s):
-            raise scenario_error("kernel.rate_rad_per_s", "the force-aware law's rate caps are all zero")
+            raise scenario_error("kernel.rate_rad_per_s", f"{name}'s rate caps are all zero")
 
     def independent_indices(self, arm) -> list[int]:
         """Position indices of the independent joints in `arm`, n − 6 of them."""

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from kernel_drake.apps import force_envelope
+from kernel_drake.experiments import envelope
 from kernel_drake.experiments.envelope import Bisection
 from kernel_drake.kinematics import capacity
 from kernel_drake.kinematics.pose import angle_between, angle_between_one
@@ -86,13 +87,30 @@ def test_bisection_brackets_from_the_static_prediction_and_the_failure_force():
     assert search.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 81.0))
     assert search.held_N == pytest.approx(0.97 * 81.0)
     assert search.stop_reason().startswith("saturation")
-    assert search.bracket_N() == [pytest.approx(0.97 * 81.0), 100.0]
+    assert search.bracket_N() == [pytest.approx(0.97 * 81.0), 81.0], "the failure force bounds the bracket"
+    assert not search.converged(0.002, 0.05)
     moving = Bisection(static_N=80.0, ramp_bound=False, trials=search.trials[:2])
     assert moving.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 100.0)), "a moving posture: plain bisection"
     rising = Bisection(static_N=10.0)
     rising.trials.append({"peak_N": 12.5, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
     assert rising.next_peak_N() == pytest.approx(25.0), "nothing failed yet: the peak doubles"
     assert rising.stop_reason().startswith("held at every peak")
+
+
+@pytest.mark.parametrize("first_factor", [0.5, 0.9, 1.0, 1.25, 3.0])
+def test_the_bisection_ends_on_a_bracket_of_0_2_percent_whatever_the_first_trial(first_factor, monkeypatch):
+    # A quasi-static ramp against a limit of 93.7 N: a trial holds up to it and fails at it.
+    monkeypatch.setattr(envelope, "FIRST_FACTOR", first_factor)
+    for ramp_bound in (True, False) if first_factor <= 1.25 else (True,):
+        search, limit_N = Bisection(static_N=90.0, ramp_bound=ramp_bound), 93.7
+        while not search.converged(0.002, 0.05) and len(search.trials) < 30:
+            peak = search.next_peak_N()
+            held = peak <= limit_N
+            search.trials.append({"peak_N": peak, "held": held, "criterion": "" if held else "saturation",
+                                  "reason": "", "failure_N": np.inf if held else limit_N})  # fmt: skip
+        lo, hi = search.bracket_N()
+        assert lo <= limit_N <= hi and hi - lo <= 0.002 * lo, (first_factor, ramp_bound, search.trials)
+        assert len(search.trials) <= 14, (first_factor, ramp_bound, len(search.trials))
 
 
 def test_a_moving_methods_search_starts_where_holding_still_ends_and_climbs_toward_the_static_climb():

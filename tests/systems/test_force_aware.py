@@ -167,7 +167,7 @@ def test_the_wrench_input_exists_only_for_the_force_aware_law():
 
 
 HOSTILE = {
-    "law: sideways": "kernel.law: unknown 'sideways'; one of linear, force_aware",
+    "law: sideways": "kernel.law: unknown 'sideways'; one of linear, force_aware, planned",
     "law: force_aware\n  method: pseudoinverse": "kernel.law: force_aware is a kernel law",
     "law: force_aware\n  period_s: 0.0": "kernel.period_s: the force-aware law re-anchors",
     "law: force_aware\n  integration: midpoint": "kernel.integration: the force-aware law",

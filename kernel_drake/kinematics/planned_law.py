@@ -1,0 +1,154 @@
+"""The planned kernel law (ours, beyond the paper): self-motion along the widest path to where to stand.
+
+Where the force-aware law (`kernel_drake.kinematics.force_aware`) climbs the torque margin from
+the current posture and stops on the first local maximum, this law plans: from the sensed push
+F·d it takes the best reachable posture of the sampled self-motion through q0 and the widest
+path to it (`kernel_drake.kinematics.reach`: every posture on the path holds the push × `margin`)
+and moves the independent joints along that path, the tool held by the servo and, at every
+anchor, the manifold correction (`kernel.manifold_iterations`).
+
+**The sensed push.** At each anchor (every `kernel.period_s`) the sensor's wrench, converted to
+the tool point in W at the measured configuration (`force_aware.tool_wrench_W`), is low-passed,
+
+    f ← f + α·(f_measured − f),   α = period / (`filter_time_constant_s` + period),
+
+and its force part f (N, W) is the push. Below `min_force_N` there is no push to plan for and the
+law holds still.
+
+**When it plans.** A plan (start sample, direction, magnitude) is kept until the filtered push
+turns by more than `replan_angle_rad` from its direction or grows beyond `replan_force_ratio` ×
+its magnitude (the margin on the path was checked for that magnitude); the new plan starts at the
+sample nearest the current anchor. A plan whose target does not beat its start by more than
+`min_gain` is standing still.
+
+**How it moves.** The independent joints' offsets from q0 of the path's samples are waypoints;
+the segment from an anchor heads for the waypoint after the path's sample nearest the anchor
+(the last: the target), at a speed (the norm of ω, rad/s)
+
+    v = min(|rate_rad_per_s|, √(2·a·r), r / period),   r the distance left along the path,
+
+scaled so that |ω_i| ≤ |rate_rad_per_s_i| and every joint's |D·ω|_j ≤ v_max,j, then within
+a·period of the previous segment's ω (a: `max_rate_change_rad_per_s2`, as the force-aware law:
+each anchor steps the desired joint rates). The √(2·a·r) term brakes so the motion ends at the
+target; within `arrive_rad` of it the law holds still. The segments move along D·ω exactly in the
+independent joints (D[independent] = I), so the path is followed in its own coordinates.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kernel_drake.config import scenario_error, scenario_number
+from kernel_drake.kinematics import capacity, reach
+from kernel_drake.kinematics.kernel_law import LinearKernelLaw
+
+
+@dataclass
+class PlannedConfig:
+    """Parameters of the planned kernel law (`kernel.law: planned`); see the module docstring."""
+
+    margin: float = reach.MARGIN  # every posture on the path holds the push × this
+    min_gain: float = reach.MIN_GAIN  # the target beats the start by more than this, or stand still
+    replan_angle_rad: float = 0.1  # replan when the filtered push turns by more than this
+    replan_force_ratio: float = 1.1  # … or grows beyond this × the planned magnitude
+    filter_time_constant_s: float = 0.1  # of the push's low-pass
+    min_force_N: float = 5.0  # below it no push is sensed: hold still
+    max_rate_change_rad_per_s2: float = 0.5  # a: each segment's ω within a·period of the previous one's
+    arrive_rad: float = 0.005  # within this of the target (independent joints, norm) the law holds still
+    step_rad: float = capacity.STEP_RAD  # the manifold's sampling step (`capacity.self_motion_postures`)
+    max_steps: int = capacity.MAX_STEPS  # per walk and sense
+
+    def validate(self) -> None:
+        """Check every field of the `kernel.planned` section; raises ScenarioError naming the field."""
+        for name in ("replan_angle_rad", "filter_time_constant_s", "max_rate_change_rad_per_s2", "arrive_rad",
+                     "step_rad"):  # fmt: skip
+            scenario_number(f"kernel.planned.{name}", getattr(self, name), positive=True)
+        for name in ("min_gain", "min_force_N"):
+            scenario_number(f"kernel.planned.{name}", getattr(self, name), non_negative=True)
+        for name in ("margin", "replan_force_ratio"):
+            scenario_number(f"kernel.planned.{name}", getattr(self, name))
+            if getattr(self, name) < 1.0:
+                raise scenario_error(f"kernel.planned.{name}", "must be at least 1")
+        if self.step_rad > 0.2:
+            raise scenario_error("kernel.planned.step_rad", "must be at most 0.2 rad")
+        if not 1 <= self.max_steps <= 200:
+            raise scenario_error("kernel.planned.max_steps", f"must be 1 to 200, got {self.max_steps}")
+
+
+def angle_rad(a, b) -> float:
+    """The angle (rad) between two nonzero vectors."""
+    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return float(np.arccos(min(1.0, max(-1.0, c))))
+
+
+class PlannedKernelLaw(LinearKernelLaw):
+    """The law of the module docstring on top of the linear law's hold rule; `rate_rad_per_s` are
+    the caps of |ω_i|, `terms` the sampled manifold through q0 (`reach.ManifoldTerms`)."""
+
+    def __init__(self, arm, independent, rate_rad_per_s, config: PlannedConfig, terms: reach.ManifoldTerms,
+                 q0, **hold):  # fmt: skip
+        super().__init__(arm, independent, np.abs(np.asarray(rate_rad_per_s, float)), **hold)
+        self.config, self.terms = config, terms
+        self.q0 = np.asarray(q0, float)
+        self._plans: dict = {}
+
+    def nearest_sample(self, q) -> int:
+        """The manifold sample whose independent joints are nearest those of q."""
+        offset = np.asarray(q, float)[self.independent] - self.q0[self.independent]
+        return int(np.argmin(np.linalg.norm(self.terms.motion.offsets_rad - offset, axis=1)))
+
+    def plan(self, start: int, direction_W, force_N: float) -> reach.Plan:
+        """The widest-path plan from sample `start` for a push of `force_N` along `direction_W`
+        (a pure function of its arguments, kept for the anchors that follow it)."""
+        key = (start, *map(float, direction_W), float(force_N))
+        if key not in self._plans:
+            if len(self._plans) > 256:
+                self._plans.clear()
+            limits = self.terms.limits_N(direction_W)
+            c = self.config
+            self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
+                                               min_gain=c.min_gain)  # fmt: skip
+        return self._plans[key]
+
+    def needs_plan(self, planned, push_W) -> bool:
+        """True when the filtered push `push_W` (N, W) calls for a new plan against `planned`
+        (direction, magnitude; magnitude 0: none yet)."""
+        direction, magnitude = planned
+        force = float(np.linalg.norm(push_W))
+        if force < self.config.min_force_N:
+            return False
+        if magnitude == 0.0:
+            return True
+        turned = angle_rad(push_W, direction) > self.config.replan_angle_rad
+        return turned or force > self.config.replan_force_ratio * magnitude
+
+    def target_rates(self, q, D, plan: reach.Plan | None, period_s: float) -> np.ndarray:
+        """ω (rad/s) toward the next waypoint of `plan` (module docstring), before the rate-change limit."""
+        if plan is None or not plan.moves:
+            return np.zeros(self.m)
+        offsets = self.terms.motion.offsets_rad[plan.path]
+        here = np.asarray(q, float)[self.independent] - self.q0[self.independent]
+        k = int(np.argmin(np.linalg.norm(offsets - here, axis=1)))
+        waypoint = offsets[min(k + 1, len(offsets) - 1)]
+        left = np.linalg.norm(waypoint - here) + np.linalg.norm(np.diff(offsets[min(k + 1, len(offsets) - 1):], axis=0),
+                                                               axis=1).sum()  # fmt: skip
+        heading = waypoint - here
+        if left <= self.config.arrive_rad or not np.linalg.norm(heading) > 0:
+            return np.zeros(self.m)
+        a = self.config.max_rate_change_rad_per_s2
+        speed = min(float(np.linalg.norm(self.omega)), np.sqrt(2.0 * a * left), left / period_s)
+        omega = speed * heading / np.linalg.norm(heading)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = min(1.0, np.min(self.omega / np.abs(omega)), np.min(self.v_limit / np.abs(D @ omega)))
+        return omega * scale if np.isfinite(scale) else np.zeros(self.m)
+
+    def rates(self, q, D, plan, period_s: float, omega_previous) -> np.ndarray:
+        """`target_rates` within `max_rate_change_rad_per_s2` × `period_s` of `omega_previous`."""
+        omega = self.target_rates(q, D, plan, period_s)
+        limit = self.config.max_rate_change_rad_per_s2 * period_s
+        previous = np.asarray(omega_previous, float)
+        return previous + np.clip(omega - previous, -limit, limit)
+
+    def within_velocity_limits(self, D) -> bool:
+        """True when D is finite: the planned rates are scaled into the velocity limits themselves."""
+        return bool(np.isfinite(D).all())
