@@ -26,6 +26,7 @@ COMMANDS = {
     "predict-hardware": ("predict_hardware", "the paper's push deviations predicted on realistic hardware (cached)"),
     "drill": ("drill", "drilling through bone-like layers with the tool's axis held: deviations, breakthrough, plunge"),
     "force-envelope": ("force_envelope", "which pushes can the arm hold? static and simulated force envelopes"),
+    "best-posture": ("best_posture", "where to stand for a known force: the best posture on the start's self-motion"),
     "force-aware": ("force_aware_push", "holding still, the linear and the force-aware kernel law under a large push"),
 }
 

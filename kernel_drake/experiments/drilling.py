@@ -122,8 +122,8 @@ def feed_drift(scenario, periods_s, *, rate_rad_per_s=None) -> list[dict]:
     theoretical orientation error (rad) and position error (m) against the moving reference over
     the scenario's duration; `rate_rad_per_s` replaces the kernel rates (e.g. [0.0]: the feed alone)."""
     arm = load_arm(**scenario.arm.model_arguments())
-    q0 = scenario.arm.start(arm)
     independent = scenario.kernel.independent_indices(arm)
+    q0 = scenario.arm.start_q(arm, independent)
     k = scenario.kernel
     law = LinearKernelLaw(arm, independent, k.rate_rad_per_s if rate_rad_per_s is None else rate_rad_per_s,
                           min_singular_value=k.min_singular_value, limit_margin_rad=k.limit_margin_rad)  # fmt: skip

@@ -168,7 +168,8 @@ class ArmCase:
         scenario = load_scenario(path)
         arm = load_arm(**scenario.arm.model_arguments())
         with attached(path):
-            q0, independent = scenario.arm.start(arm), scenario.kernel.independent_indices(arm)
+            independent = scenario.kernel.independent_indices(arm)
+            q0 = scenario.arm.start_q(arm, independent)
         point = list(scenario.pushes[0].point_m) if scenario.pushes else [0.1, 0.0, 0.0]
         case = ArmCase(name, path, read_text(path, error=ScenarioError), arm, q0, independent, point)
         if len(independent) > 2:

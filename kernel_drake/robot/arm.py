@@ -37,8 +37,9 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex, RevoluteJoint
 
-from kernel_drake.config import scenario_error, scenario_numbers
+from kernel_drake.config import scenario_choice, scenario_error, scenario_numbers
 from kernel_drake.data import MODELS_DIR  # the shipped models (package data)
+from kernel_drake.kinematics import reach
 from kernel_drake.kinematics.sensibility import sensibility
 from kernel_drake.robot.chain import (
     check_actuators,
@@ -59,6 +60,7 @@ DEFAULT_MODEL = MODELS_DIR / "vs6354b_7dof.urdf"
 # `kernel-drake choose-start` reproduces the choice (tool in front at working height, the kernel
 # pairing the paper reports, the best-conditioned such posture). See models/README.md.
 PAPER_START_Q_RAD = (0.0, 0.35, 0.7, 0.4, -1.2, 0.65, 0.3)
+START_CHOICES = ("q0", "best_for_force")  # arm.start_at
 
 
 @dataclass
@@ -71,10 +73,24 @@ class ArmConfig:
     base_frame: str = ""  # "" = the model's root body
     q0_rad: list[float] = field(default_factory=lambda: list(PAPER_START_Q_RAD))
     sensor_between: list[str] = field(default_factory=list)  # [PARENT, CHILD] links: an ft_sensor weld; [] = none
+    # start_at q0: at q0_rad; best_for_force: at the posture of q0_rad's self-motion (the same tool pose)
+    # that holds the force start_force_N (N, W; on the point start_point_m of the last link) best
+    # (kernel_drake.kinematics.reach)
+    start_at: str = "q0"
+    start_force_N: list[float] = field(default_factory=list)
+    start_point_m: list[float] = field(default_factory=lambda: [0.1, 0.0, 0.0])
 
     def validate(self) -> None:
         """Check every field of the `arm` section; raises ScenarioError naming the field."""
         scenario_numbers("arm.q0_rad", self.q0_rad)
+        scenario_choice("arm.start_at", self.start_at, START_CHOICES)
+        scenario_numbers("arm.start_point_m", self.start_point_m, length=3)
+        if self.start_at == "best_for_force":
+            scenario_numbers("arm.start_force_N", self.start_force_N, length=3)
+            if not np.linalg.norm(self.start_force_N) > 0:
+                raise scenario_error("arm.start_force_N", "best_for_force needs a nonzero force")
+        elif self.start_force_N:
+            raise scenario_error("arm.start_force_N", "only with arm.start_at: best_for_force")
         if not self.tool_frame:
             raise scenario_error("arm.tool_frame", "must not be empty")
         links = self.sensor_between
@@ -87,6 +103,18 @@ class ArmConfig:
         base = self.base_frame or None
         return {"model_path": model, "tool_frame": self.tool_frame, "base_frame": base,
                 "sensor_between": list(self.sensor_between)}  # fmt: skip
+
+    def start_q(self, arm, independent=None) -> np.ndarray:
+        """The start configuration (rad): q0_rad checked against the model (`start`), then with
+        `start_at: best_for_force` the best posture for `start_force_N` on its self-motion
+        (`independent`: the kernel's independent joints, position indices)."""
+        q0 = self.start(arm)
+        if self.start_at == "q0":
+            return q0
+        if independent is None:
+            raise scenario_error("arm.start_at", "best_for_force needs the kernel's independent joints")
+        best = reach.best_posture(arm, q0, independent, self.start_force_N, self.start_point_m, margin=0.0)
+        return best.posture_rad
 
     def start(self, arm) -> np.ndarray:
         """q0 checked against the model: its size, the joint limits, a non-singular start."""

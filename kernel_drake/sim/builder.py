@@ -276,8 +276,8 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     """`build_diagram` past the validation."""
     builder = DiagramBuilder()
     arm = _add_arm(builder=builder, scenario=scenario, parts=parts)
-    q0 = scenario.arm.start(arm)
     independent = scenario.kernel.independent_indices(arm)
+    q0 = scenario.arm.start_q(arm, independent)
     X_ref = arm.tool_pose(q0)
     kernel = add_trajectory_source(
         builder=builder, scenario=scenario, arm=arm, q0=q0, independent=independent, X_ref=X_ref
