@@ -14,6 +14,7 @@ import numpy as np
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.config import InputError, attached
+from kernel_drake.data import scenario_file
 from kernel_drake.kinematics import capacity, reach
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.scenario import load_scenario
@@ -23,7 +24,7 @@ from kernel_drake.systems.pushes import PushConfig
 def main(argv=None, prog: str = "best_posture") -> int:
     """The `kernel-drake best-posture` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("scenario", help="a scenario file")
+    parser.add_argument("scenario", help="a scenario file or a shipped scenario's name")
     parser.add_argument("--force", type=float, nargs=3, required=True, metavar=("FX", "FY", "FZ"),
                         help="the force on the last link (N, world frame)")  # fmt: skip
     parser.add_argument("--margin", type=float, default=reach.MARGIN,
@@ -39,7 +40,7 @@ def report(path, force_W, margin: float) -> int:
         raise InputError(f"--force: expected a finite, nonzero force, got {list(force_W)}")
     if not (np.isfinite(margin) and margin >= 1.0):
         raise InputError(f"--margin: must be at least 1, got {margin}")
-    scenario = load_scenario(path)
+    scenario = load_scenario(scenario_file(path))
     arm = load_arm(**scenario.arm.model_arguments())
     with attached(scenario.source):
         independent = scenario.kernel.independent_indices(arm)
