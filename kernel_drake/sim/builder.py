@@ -395,7 +395,8 @@ def add_trajectory_source(
         if scenario.drilling.enabled or k.method == "pseudoinverse":
             raise ScenarioError("kernel.law: planned is a kernel law without the drill's feed (no drilling section)")
         point_m = scenario.pushes[0].point_m if scenario.pushes else PushConfig().point_m
-        terms = manifold_terms(arm, q0, independent, point_m, k.planned.step_rad, k.planned.max_steps)
+        terms = manifold_terms(arm, q0, independent, point_m, k.planned.step_rad, k.planned.max_steps,
+                               margin_rad=k.limit_margin_rad + capacity.MARGIN_RAD)  # fmt: skip
         law, kind = (
             PlannedKernelLaw(arm, independent, k.rate_rad_per_s, k.planned, terms, q0, **hold),
             PlannedTrajectorySource,
@@ -428,15 +429,20 @@ def add_trajectory_source(
 _MANIFOLDS: dict = {}  # manifold terms by (model, tool, q0, independent, point, step, steps): one per process
 
 
-def manifold_terms(arm: Arm, q0, independent, point_m, step_rad: float, max_steps: int) -> reach.ManifoldTerms:
+def manifold_terms(arm: Arm, q0, independent, point_m, step_rad: float, max_steps: int, *,
+                   margin_rad: float = capacity.MARGIN_RAD) -> reach.ManifoldTerms:  # fmt: skip
     """The sampled self-motion through q0 and its push terms (`kernel_drake.kinematics.reach`), kept
-    per process: a worker running many trials of one scenario samples its manifold once."""
+    per process: a worker running many trials of one scenario samples its manifold once. The
+    planned law samples `margin_rad` short of the joint limits: beyond its own stop margin
+    (`kernel.limit_margin_rad`), so a path's last sample is not where its segments stop."""
     key = (str(arm.model_path), arm.tool_frame.name(), tuple(map(float, q0)), tuple(independent),
-           tuple(map(float, point_m)), float(step_rad), int(max_steps), tuple(map(float, arm.effort_limit_Nm)))  # fmt: skip
+           tuple(map(float, point_m)), float(step_rad), int(max_steps), float(margin_rad),
+           tuple(map(float, arm.effort_limit_Nm)))  # fmt: skip
     if key not in _MANIFOLDS:
         if len(_MANIFOLDS) > 16:
             _MANIFOLDS.clear()
-        motion = capacity.self_motion_postures(arm, q0, independent, step_rad=step_rad, max_steps=max_steps)
+        motion = capacity.self_motion_postures(arm, q0, independent, step_rad=step_rad, max_steps=max_steps,
+                                               margin_rad=margin_rad)  # fmt: skip
         _MANIFOLDS[key] = reach.ManifoldTerms.of(arm, motion, point_m)
     return _MANIFOLDS[key]
 
