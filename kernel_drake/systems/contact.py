@@ -1,7 +1,8 @@
 """The contact world: bodies the tool can touch, and the tool's tip, with Drake's contact properties.
 
 A scenario's `contact:` section (off without bodies; the paper's scenarios have none) places boxes
-(a plate, a block, a wall) welded to the world at a pose in W, each with collision geometry whose
+(a plate, a block, a wall) welded to the world at a pose in W — or a block of `layers` (stacked boxes of different
+materials, the paper's "variable density") — each with collision geometry whose
 `ProximityProperties` carry
 
 * the point-contact stiffness k (N/m) and Hunt–Crossley dissipation d (s/m)
@@ -40,6 +41,7 @@ from pydrake.systems.framework import LeafSystem
 from kernel_drake.config import scenario_error, scenario_number, scenario_numbers
 
 MAX_BODIES = 20
+MAX_LAYERS = 20
 MAX_SIZE_M = 10.0  # a box's side; beyond it a body is no plate, block or wall of an arm's cell
 MIN_SIZE_M = 1e-4
 BODY_COLOR = np.array([0.55, 0.6, 0.7, 0.6])
@@ -85,14 +87,25 @@ class ContactMaterial:
 
 
 @dataclass
+class ContactLayer:
+    """One layer of a layered body: its thickness along the body's z axis and its material."""
+
+    thickness_m: float = 0.001
+    material: ContactMaterial = field(default_factory=ContactMaterial)
+
+
+@dataclass
 class ContactBody:
-    """A box welded to the world: `size_m` its sides, its centre and orientation in W."""
+    """A box welded to the world: `size_m` its sides, its centre and orientation in W; with `layers`,
+    a stack of boxes filling it from its +z face down (layer 0 the face the tool meets), each with
+    its own material (the thicknesses sum to the box's z side; the body's `material` is then unused)."""
 
     name: str = "plate"
     size_m: list[float] = field(default_factory=lambda: [0.2, 0.2, 0.01])
     xyz_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     material: ContactMaterial = field(default_factory=ContactMaterial)
+    layers: list[ContactLayer] = field(default_factory=list)
 
     def validate(self, where: str) -> None:
         """Check the body's fields; `where` names it in errors."""
@@ -106,6 +119,33 @@ class ContactBody:
         scenario_numbers(f"{where}.xyz_m", self.xyz_m, length=3)
         scenario_numbers(f"{where}.rpy_deg", self.rpy_deg, length=3)
         self.material.validate(f"{where}.material")
+        self._validate_layers(where)
+
+    def _validate_layers(self, where: str) -> None:
+        """Each layer's thickness and material; together they fill the box's z side."""
+        if len(self.layers) > MAX_LAYERS:
+            raise scenario_error(f"{where}.layers", f"{len(self.layers)} layers, more than {MAX_LAYERS}")
+        for i, layer in enumerate(self.layers):
+            scenario_number(f"{where}.layers[{i}].thickness_m", layer.thickness_m, positive=True)
+            if layer.thickness_m < MIN_SIZE_M:
+                raise scenario_error(f"{where}.layers[{i}].thickness_m", f"thinner than {MIN_SIZE_M:g} m")
+            layer.material.validate(f"{where}.layers[{i}].material")
+        total = sum(layer.thickness_m for layer in self.layers)
+        if self.layers and not math.isclose(total, self.size_m[2], rel_tol=1e-6):
+            raise scenario_error(f"{where}.layers", f"the thicknesses sum to {total:g} m, the box's z side is "
+                                 f"{self.size_m[2]:g} m")  # fmt: skip
+
+    def pieces(self) -> list[tuple[str, RigidTransform, Box, "ContactMaterial"]]:
+        """[(geometry name, X_WG, box, material)]: the box itself, or one box per layer from the +z face."""
+        if not self.layers:
+            return [(self.name, self.X_WB, Box(*self.size_m), self.material)]
+        pieces, top = [], 0.5 * self.size_m[2]
+        for i, layer in enumerate(self.layers):
+            X_BL = RigidTransform([0.0, 0.0, top - 0.5 * layer.thickness_m])
+            box = Box(self.size_m[0], self.size_m[1], layer.thickness_m)
+            pieces.append((f"{self.name}_layer{i}", self.X_WB.multiply(X_BL), box, layer.material))
+            top -= layer.thickness_m
+        return pieces
 
     @property
     def X_WB(self) -> RigidTransform:
@@ -176,14 +216,14 @@ def tip_pose(config: ContactConfig) -> RigidTransform:
 def add_contact_world(plant, tool_frame, config: ContactConfig) -> dict:
     """Register the bodies (on the world body) and the tool's tip sphere (on the tool frame's body)
     with collision geometry and their ProximityProperties, and visual geometry, in `plant` (before
-    Finalize, with a SceneGraph). Returns {name: GeometryId} of the collision geometries, "tool_tip"
-    for the tip."""
+    Finalize, with a SceneGraph). Returns {name: GeometryId} of the collision geometries (a layered
+    body's as NAME_layerI), "tool_tip" for the tip."""
     world, ids = plant.world_body(), {}
     for body in config.bodies:
-        box = Box(*body.size_m)
-        ids[body.name] = plant.RegisterCollisionGeometry(world, body.X_WB, box, body.name,
-                                                         body.material.properties())  # fmt: skip
-        plant.RegisterVisualGeometry(world, body.X_WB, box, f"{body.name}.visual", BODY_COLOR)
+        for i, (name, X_WG, box, material) in enumerate(body.pieces()):
+            ids[name] = plant.RegisterCollisionGeometry(world, X_WG, box, name, material.properties())
+            color = BODY_COLOR * [1.0 - 0.25 * (i % 2), 1.0 - 0.25 * (i % 2), 1.0, 1.0]
+            plant.RegisterVisualGeometry(world, X_WG, box, f"{name}.visual", color)
     tip = config.tool_tip
     X_BG = tool_frame.GetFixedPoseInBodyFrame().multiply(tip_pose(config))
     sphere = Sphere(tip.radius_m)

@@ -17,18 +17,31 @@ force loop's output. At each anchor t_k (every `kernel.period_s`) the source rea
 
 The loop's gain: with a contact of stiffness k (surface and arm in series) the force error falls by
 the factor 1 − K_f·k·T per anchor period T, so K_f·k·T of about 0.2 settles in ~20 periods.
+On a ramp the explicit law lags by Ḟ_d/(K_f·k), and one K_f cannot suit a soft and a hard layer
+alike. `force_law: adaptive` normalizes by the stiffness it measures: the secant
+k̂ = ΔF_n/Δs over each anchor period that moved the tool (≥ 0.5 µm, a positive sample, clamped to
+`stiffness_bounds_N_per_m`, filtered by ½; k̂ starts at the upper bound), and the feed moves by
+
+    Δs = (F_d(τ + T) − F_d(τ) + γ·(F_d(τ) − F_n)) / k̂,    v̄ = Δs/T,
+
+the profile's own increase (feedforward) plus the fraction γ (`correction_per_period`) of the error.
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from kernel_drake.config import scenario_error, scenario_number
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
 from kernel_drake.kinematics.force_aware import tool_wrench_W
 from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource
 
 MAX_PHASES = 100
 MAX_FORCE_N = 1000.0
+FORCE_LAWS = ("explicit", "adaptive")
+MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
+STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
+# the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂
+T_C, F_PREVIOUS, V_PREVIOUS, K_HAT = range(4)
 
 
 @dataclass
@@ -49,6 +62,10 @@ class TaskConfig:
     phases: list[ForcePhase] = field(default_factory=list)
     force_gain_m_per_s_per_N: float = 1e-3  # K_f of the explicit force law
     max_feed_m_per_s: float = 0.02
+    # explicit: v̄ = K_f·(F_d − F_n); adaptive: the stiffness-normalized law with the profile's feedforward
+    force_law: str = "explicit"
+    correction_per_period: float = 0.3  # adaptive: γ, the fraction of the force error corrected per period
+    stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
 
     @property
     def enabled(self) -> bool:
@@ -66,6 +83,7 @@ class TaskConfig:
         scenario_number("task.max_feed_m_per_s", self.max_feed_m_per_s, positive=True)
         if self.approach_speed_m_per_s > self.max_feed_m_per_s:
             raise scenario_error("task.approach_speed_m_per_s", "faster than task.max_feed_m_per_s")
+        self._validate_law()
         if not 1 <= len(self.phases) <= MAX_PHASES:
             raise scenario_error("task.phases", f"expected 1 to {MAX_PHASES} phases, got {len(self.phases)}")
         for i, phase in enumerate(self.phases):
@@ -74,6 +92,17 @@ class TaskConfig:
                 raise scenario_error(f"task.phases[{i}].force_N", f"more than {MAX_FORCE_N:g} N")
             scenario_number(f"task.phases[{i}].ramp_s", phase.ramp_s, non_negative=True)
             scenario_number(f"task.phases[{i}].hold_s", phase.hold_s, non_negative=True)
+
+    def _validate_law(self) -> None:
+        """The force law and its adaptive parameters."""
+        scenario_choice("task.force_law", self.force_law, FORCE_LAWS)
+        scenario_number("task.correction_per_period", self.correction_per_period, positive=True)
+        if self.correction_per_period > 1:
+            raise scenario_error("task.correction_per_period", "more than 1 (the whole error in one period)")
+        scenario_numbers("task.stiffness_bounds_N_per_m", self.stiffness_bounds_N_per_m, length=2)
+        low, high = self.stiffness_bounds_N_per_m
+        if not 0 < low < high:
+            raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
@@ -121,32 +150,49 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-        self._contact = self.DeclareDiscreteState([-1.0])
+        initial = np.zeros(4)
+        initial[T_C], initial[K_HAT] = -1.0, task.stiffness_bounds_N_per_m[1]
+        self._contact = self.DeclareDiscreteState(initial)
         self.DeclareVectorOutputPort("task", 2, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
 
-    def _loop(self, context) -> tuple[float, float]:
-        """(v̄ m/s, t_c s) at the context's instant, from the sensed force and the contact state."""
+    def _loop(self, context) -> tuple[float, np.ndarray]:
+        """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
         task, t = self._task, context.get_time()
-        t_c = context.get_discrete_state(self._contact).get_value()[0]
+        state = context.get_discrete_state(self._contact).get_value().copy()
         F_n = normal_force_N(self._arm, self._q_port.Eval(context), self._wrench_port.Eval(context),
                              self._feed.axis_W)  # fmt: skip
-        if t_c < 0:
-            if F_n < task.contact_threshold_N:
-                return task.approach_speed_m_per_s, -1.0
-            t_c = t
-        v = task.force_gain_m_per_s_per_N * (task.desired_force_N(t - t_c) - F_n)
-        return float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s)), t_c
+        step_m = state[V_PREVIOUS] * self._period
+        if abs(step_m) >= MIN_ESTIMATE_STEP_M and (F_n - state[F_PREVIOUS]) / step_m > 0:
+            sample = np.clip((F_n - state[F_PREVIOUS]) / step_m, *task.stiffness_bounds_N_per_m)
+            state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
+        if state[T_C] < 0 and F_n >= task.contact_threshold_N:
+            state[T_C] = t
+        if state[T_C] < 0:
+            v = task.approach_speed_m_per_s
+        else:
+            v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
+        v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
+        state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
+        return v, state
+
+    def _press_rate_m_per_s(self, tau_s: float, F_n: float, k_hat: float) -> float:
+        """v̄ of the force law (module docstring) at tau_s after the contact instant."""
+        task, F_d = self._task, self._task.desired_force_N(tau_s)
+        if task.force_law == "explicit":
+            return task.force_gain_m_per_s_per_N * (F_d - F_n)
+        feedforward_N = task.desired_force_N(tau_s + self._period) - F_d
+        return (feedforward_N + task.correction_per_period * (F_d - F_n)) / (k_hat * self._period)
 
     def _feed_rate_m_per_s(self, t_s: float, context) -> float:
         return self._task.approach_speed_m_per_s if context is None else self._loop(context)[0]
 
     def _update_anchor(self, context, state):
         """The anchor update, and the contact instant once the threshold is crossed."""
-        t_c = self._loop(context)[1]
+        loop = self._loop(context)[1]
         super()._update_anchor(context, state)
-        state.get_mutable_discrete_state(self._contact).set_value([t_c])
+        state.get_mutable_discrete_state(self._contact).set_value(loop)
 
     def _calc_task(self, context, output) -> None:
-        t_c = context.get_discrete_state(self._contact).get_value()[0]
+        t_c = context.get_discrete_state(self._contact).get_value()[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
         output.SetFromVector([t_c, desired])

@@ -1,0 +1,69 @@
+"""The contact tasks beyond the press, on Drake's contact physics: a layered block (a 10× stiffness
+change at a depth, diagrams/contact_layers.yaml)."""
+
+import numpy as np
+import pytest
+
+from kernel_drake.sim.builder import build_diagram, simulate
+from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
+from tests.helpers import DIAGRAMS
+
+LAYERS = DIAGRAMS / "contact_layers.yaml"
+
+
+def normal_force_and_depth(scenario, run):
+    """F_n = −a_W·f (ContactResults, N) and the tip's depth below the first body's face (m)."""
+    body, radius = scenario.contact.bodies[0], scenario.contact.tool_tip.radius_m
+    a_W = -np.asarray(body.X_WB.rotation().matrix()[:, 2])
+    F_n = -run.extra_logs["contact_force_W"] @ a_W
+    depth = np.array([radius - body.signed_distance_m(p) for p in run.tool_position_m["measured"]])
+    return F_n, depth
+
+
+def test_layers_are_stacked_boxes_with_their_own_properties():
+    scenario = load_scenario(LAYERS)
+    _, handles = build_diagram(scenario)
+    inspector = handles.arm.scene_graph.model_inspector()
+    stiffness = {}
+    for g in inspector.GetAllGeometryIds():
+        props = inspector.GetProximityProperties(g)
+        if props is not None:
+            stiffness[inspector.GetName(g).split("::")[-1]] = props.GetProperty("material", "point_contact_stiffness")
+    assert stiffness == {"plate_layer0": 1e4, "plate_layer1": 1e5, "tool_tip": 1e8}, stiffness
+    top, below = scenario.contact.bodies[0].pieces()[:2]
+    gap = np.linalg.norm(top[1].translation() - below[1].translation())
+    assert gap == pytest.approx(0.5 * (0.002 + 0.008)), "the layers touch, layer 0 at the +z face"
+
+
+def test_normal_force_stays_within_five_percent_across_the_stiffness_change():
+    """After the first hold (soft layer) the ramp to 25 N takes the tip past the layer's 2 mm; the
+    adaptive force law keeps the force within 5 % of the desired (measured: 3.6 % at the crossing)."""
+    scenario = load_scenario(LAYERS)
+    run = simulate(scenario)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    F_n, depth = normal_force_and_depth(scenario, run)
+    t_c, F_d = run.extra_logs["task"][-1, 0], run.extra_logs["task"][:, 1]
+    phase = scenario.task.phases[0]
+    window = run.t_s >= t_c + phase.ramp_s + phase.hold_s
+    thickness = scenario.contact.bodies[0].layers[0].thickness_m
+    assert depth[window].min() < thickness < depth[window].max(), "the tip crosses into the stiff layer"
+    error = np.abs(F_n[window] - F_d[window]) / F_d[window]
+    assert error.max() <= 0.05, f"largest force error {100 * error.max():.2f} % across the change"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "reason"),
+    [
+        ("thickness_m: 0.002", "thickness_m: 0.003", "contact.bodies[0].layers", "sum to 0.011"),
+        ("thickness_m: 0.002", "thickness_m: -0.002", "contact.bodies[0].layers[0].thickness_m", "must be positive"),
+        ("force_law: adaptive", "force_law: adaptiv", "task.force_law", "did you mean 'adaptive'"),
+        ("1.0e4,", ".nan,", "contact.bodies[0].layers[0].material.point_stiffness_N_per_m", "must be finite"),
+    ],
+)
+def test_bad_layers_are_one_error_line(old, new, field, reason):
+    text = LAYERS.read_text().replace(old, new, 1)
+    with pytest.raises(ScenarioError) as caught:
+        loads_scenario(text, source="layers.yaml")
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith(f"layers.yaml: {field}"), message
+    assert reason in message, message
