@@ -42,7 +42,7 @@ from kernel_drake.sim.hardware import HardwareParts, add_hardware, add_sensor_im
 from kernel_drake.sim.results import KINDS, Run
 from kernel_drake.sim.scenario import Scenario, ScenarioError
 from kernel_drake.systems.baselines import PseudoInverseNullSpaceSource
-from kernel_drake.systems.contact import ToolContactWrench, add_contact_world, check_contact_world
+from kernel_drake.systems.contact import Breakaway, ToolContactWrench, add_contact_world, check_contact_world
 from kernel_drake.systems.drilling import DrillingResistance
 from kernel_drake.systems.feed_source import FeedProfile, make_feed_source
 from kernel_drake.systems.force_aware_source import ForceAwareTrajectorySource
@@ -69,6 +69,7 @@ class Parts:
 
 
 DEFAULT_PARTS = Parts()
+BREAKAWAY_PERIOD_S = 1e-3  # a breakable body's check on the continuous plant (the discrete one: its step)
 
 
 @dataclass(kw_only=True)
@@ -200,6 +201,33 @@ def _add_contact_truth(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm,
     return logs
 
 
+def _add_contact_parts(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, source_system, loggers) -> dict:
+    """The contact world's systems and logs: the contact truth, the force task's log "log.task", the
+    bodies that give way (their log "log.breakaway"), into `loggers`; returns the extra handles."""
+    loggers |= _add_contact_truth(builder=builder, scenario=scenario, arm=arm, log_period_s=scenario.log_period_s)
+    if source_system.HasOutputPort("task"):  # the force task's contact instant, desired force, loss instant
+        loggers["task"] = LogVectorOutput(source_system.GetOutputPort("task"), builder,
+                                          publish_period=scenario.log_period_s)  # fmt: skip
+        loggers["task"].set_name("log.task")
+    extra = _add_breakaway(builder=builder, scenario=scenario, arm=arm)
+    if extra:
+        loggers["breakaway"] = extra["breakaway_log"]  # Run.extra_logs["breakaway"]
+    return extra
+
+
+def _add_breakaway(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> dict:
+    """The bodies that give way (named "breakaway", `Breakaway`, checked every plant step) and the
+    log of their breaking instants, "log.breakaway"; {} without a breakable body."""
+    if not any(body.breakaway_force_N > 0 for body in scenario.contact.bodies):
+        return {}
+    period_s = arm.plant.time_step() or BREAKAWAY_PERIOD_S
+    breakaway = builder.AddNamedSystem("breakaway", Breakaway(arm.plant, arm.scene_graph, scenario.contact, period_s))
+    builder.Connect(arm.plant.get_contact_results_output_port(), breakaway.GetInputPort("contact_results"))
+    log = LogVectorOutput(breakaway.GetOutputPort("broken_at_s"), builder, publish_period=scenario.log_period_s)
+    log.set_name("log.breakaway")
+    return {"breakaway": breakaway, "breakaway_log": log}
+
+
 def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> None:
     """The `spatial_forces` of the systems (pushes, drilling; None: absent) into the plant, through an
     ExternallyAppliedSpatialForceMultiplexer when there are two or more."""
@@ -324,11 +352,8 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
                            push_W=push_W, period_s=scenario.log_period_s)  # fmt: skip
     if drilling:
         loggers["drilling"] = drilling["drilling_log"]  # Run.extra_logs["drilling"] (drilling.COLUMNS)
-    loggers |= _add_contact_truth(builder=builder, scenario=scenario, arm=arm, log_period_s=scenario.log_period_s)
-    if kernel.HasOutputPort("task"):  # the force task's contact instant and desired force
-        loggers["task"] = LogVectorOutput(kernel.GetOutputPort("task"), builder, publish_period=scenario.log_period_s)
-        loggers["task"].set_name("log.task")
-    extra = dict(drilling)
+    extra = dict(drilling) | _add_contact_parts(builder=builder, scenario=scenario, arm=arm, source_system=kernel,
+                                                loggers=loggers)  # fmt: skip
     if meshcat is not None:
         extra |= add_visualization(
             builder=builder, arm=arm, meshcat=meshcat, push_W=push_W, X_ref=X_ref, scenario=scenario
@@ -376,7 +401,7 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     """
     simulator = make_simulator(scenario, diagram, handles)
     watchdog = Watchdog(diagram, handles, scenario.stop)
-    simulator.set_monitor(watchdog)
+    simulator.set_monitor(_with_breakaway(watchdog, handles.extra.get("breakaway")))
     start = time.perf_counter()
     watchdog.start()
     failure = None
@@ -391,6 +416,18 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     stop = failure or watchdog.stop or None
     stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop}
     return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
+
+
+def _with_breakaway(watchdog: Watchdog, breakaway: Breakaway | None):
+    """The simulator's monitor: the watchdog, after letting the broken bodies give way (if any)."""
+    if breakaway is None:
+        return watchdog
+
+    def monitor(root_context):
+        breakaway.give_way(root_context)
+        return watchdog(root_context)
+
+    return monitor
 
 
 def simulate(scenario: Scenario, *, meshcat=None, parts: Parts = DEFAULT_PARTS):

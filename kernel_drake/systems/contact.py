@@ -31,12 +31,14 @@ from pydrake.geometry import (
     AddCompliantHydroelasticProperties,
     AddContactMaterial,
     Box,
+    CollisionFilterDeclaration,
+    GeometrySet,
     ProximityProperties,
     Sphere,
 )
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import ContactResults, CoulombFriction
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from kernel_drake.config import scenario_error, scenario_number, scenario_numbers
 
@@ -106,6 +108,7 @@ class ContactBody:
     rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     material: ContactMaterial = field(default_factory=ContactMaterial)
     layers: list[ContactLayer] = field(default_factory=list)
+    breakaway_force_N: float = 0.0  # > 0: the body gives way once the tool presses it harder (`Breakaway`)
 
     def validate(self, where: str) -> None:
         """Check the body's fields; `where` names it in errors."""
@@ -120,6 +123,7 @@ class ContactBody:
         scenario_numbers(f"{where}.rpy_deg", self.rpy_deg, length=3)
         self.material.validate(f"{where}.material")
         self._validate_layers(where)
+        scenario_number(f"{where}.breakaway_force_N", self.breakaway_force_N, non_negative=True)
 
     def _validate_layers(self, where: str) -> None:
         """Each layer's thickness and material; together they fill the box's z side."""
@@ -301,3 +305,68 @@ class ToolContactWrench(LeafSystem):
             torque_W += m_W + np.cross(p_WC - p_WSo, f_W)
             force_W += f_W
         output.SetFromVector(np.concatenate([R_SW @ torque_W, R_SW @ force_W]))
+
+
+class Breakaway(LeafSystem):
+    """Bodies that give way (breakthrough): a body with `breakaway_force_N` > 0 breaks at the first
+    plant step at which the tool's tip presses it with more than that force (the sum of their
+    contact forces in ContactResults, their norm), and from the next step on the tip passes through
+    it — the plate's resistance drops to zero, as a cortical shell's does when a drill breaks
+    through. Its pieces stay in the scene (drawn), their contact with the tip is filtered out in
+    the SceneGraph's context (`give_way`, called by the simulator's monitor after each step).
+
+    Input `contact_results`; output `broken_at_s` (one per breakable body, in the config's order:
+    the instant it broke, s, −1 while it holds); its discrete state, updated every `period_s`.
+    """
+
+    def __init__(self, plant, scene_graph, config: ContactConfig, period_s: float):
+        super().__init__()
+        self._scene_graph = scene_graph
+        inspector = scene_graph.model_inspector()
+        by_name = {inspector.GetName(g).split("::")[-1]: g for g in inspector.GetAllGeometryIds()}
+        self._tip = by_name["tool_tip"]
+        breakable = [body for body in config.bodies if body.breakaway_force_N > 0]
+        self._thresholds_N = [body.breakaway_force_N for body in breakable]
+        self._pieces = [{by_name[name] for name, *_ in body.pieces()} for body in breakable]
+        self._results_port = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._broken = self.DeclareDiscreteState(-np.ones(len(breakable)))
+        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+        self.DeclareStateOutputPort("broken_at_s", self._broken)
+
+    def pressing_forces_N(self, results) -> np.ndarray:
+        """The norm of the tip's contact force on each breakable body (N)."""
+        totals = [np.zeros(3) for _ in self._pieces]
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            pair = {info.point_pair().id_A, info.point_pair().id_B}
+            for total, pieces in zip(totals, self._pieces):
+                if self._tip in pair and pair & pieces:
+                    total += np.asarray(info.contact_force())
+        for i in range(results.num_hydroelastic_contacts()):
+            surface = results.hydroelastic_contact_info(i).contact_surface()
+            pair = {surface.id_M(), surface.id_N()}
+            for total, pieces in zip(totals, self._pieces):
+                if self._tip in pair and pair & pieces:
+                    total += results.hydroelastic_contact_info(i).F_Ac_W().translational()
+        return np.array([np.linalg.norm(total) for total in totals])
+
+    def _update(self, context, discrete_state) -> EventStatus:
+        broken = context.get_discrete_state(self._broken).get_value().copy()
+        forces = self.pressing_forces_N(self._results_port.Eval(context))
+        newly = (broken < 0) & (forces > np.asarray(self._thresholds_N))
+        broken[newly] = context.get_time()
+        discrete_state.get_mutable_vector(self._broken).SetFromVector(broken)
+        return EventStatus.Succeeded()
+
+    def give_way(self, root_context) -> None:
+        """Filter out the contact of the tip with each broken body (the SceneGraph's context in
+        `root_context`, the simulator's); a body already filtered stays so."""
+        broken = self.GetMyContextFromRoot(root_context).get_discrete_state(self._broken).get_value()
+        sg_context = self._scene_graph.GetMyMutableContextFromRoot(root_context)
+        inspector = self._scene_graph.get_query_output_port().Eval(sg_context).inspector()
+        for at_s, pieces in zip(broken, self._pieces):
+            if at_s >= 0 and not all(inspector.CollisionFiltered(self._tip, g) for g in pieces):
+                declaration = CollisionFilterDeclaration().ExcludeBetween(
+                    GeometrySet(self._tip), GeometrySet(list(pieces))
+                )
+                self._scene_graph.collision_filter_manager(sg_context).Apply(declaration)

@@ -25,6 +25,10 @@ k̂ = ΔF_n/Δs over each anchor period that moved the tool (≥ 0.5 µm, a posi
     Δs = (F_d(τ + T) − F_d(τ) + γ·(F_d(τ) − F_n)) / k̂,    v̄ = Δs/T,
 
 the profile's own increase (feedforward) plus the fraction γ (`correction_per_period`) of the error.
+
+*Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
+sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
+threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
 """
 
 from dataclasses import dataclass, field
@@ -40,8 +44,9 @@ MAX_FORCE_N = 1000.0
 FORCE_LAWS = ("explicit", "adaptive")
 MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
-# the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂
-T_C, F_PREVIOUS, V_PREVIOUS, K_HAT = range(4)
+# the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
+# the instant the force was lost (s, −1 while it holds)
+T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 
 
 @dataclass
@@ -66,6 +71,8 @@ class TaskConfig:
     force_law: str = "explicit"
     correction_per_period: float = 0.3  # adaptive: γ, the fraction of the force error corrected per period
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
+    # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
+    loss_fraction: float = 0.5
 
     @property
     def enabled(self) -> bool:
@@ -103,6 +110,9 @@ class TaskConfig:
         low, high = self.stiffness_bounds_N_per_m
         if not 0 < low < high:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
+        scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
+        if self.loss_fraction >= 1:
+            raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
@@ -140,7 +150,8 @@ def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
 class ForceTaskFeedSource(FeedTrajectorySource):
     """The feed source whose feed rate is the force loop's (module docstring): the ports of
     `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, in S) and the
-    output `task` (2: the contact instant t_c, s, −1 before contact; the desired force F_d, N)."""
+    output `task` (3: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
+    instant the force was lost, s, −1 while it holds)."""
 
     def __init__(self, law, *, q0, X_ref, task: TaskConfig, period_s: float, anchor: str = "planned",
                  integration: str = "euler"):  # fmt: skip
@@ -150,10 +161,10 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-        initial = np.zeros(4)
-        initial[T_C], initial[K_HAT] = -1.0, task.stiffness_bounds_N_per_m[1]
+        initial = np.zeros(5)
+        initial[T_C], initial[K_HAT], initial[T_LOST] = -1.0, task.stiffness_bounds_N_per_m[1], -1.0
         self._contact = self.DeclareDiscreteState(initial)
-        self.DeclareVectorOutputPort("task", 2, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("task", 3, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
 
     def _loop(self, context) -> tuple[float, np.ndarray]:
         """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
@@ -167,13 +178,25 @@ class ForceTaskFeedSource(FeedTrajectorySource):
             state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
         if state[T_C] < 0 and F_n >= task.contact_threshold_N:
             state[T_C] = t
-        if state[T_C] < 0:
+        if self._lost(state, F_n, task.desired_force_N(t - state[T_C])):
+            state[T_LOST] = t
+        if state[T_LOST] >= 0:
+            v = 0.0  # the surface gave way: stop feeding
+        elif state[T_C] < 0:
             v = task.approach_speed_m_per_s
         else:
             v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
         v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
         state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
         return v, state
+
+    def _lost(self, state, F_n: float, F_d: float) -> bool:
+        """The force is lost at this anchor: pressing, the last anchor's force at least twice the
+        contact threshold, and the force fell below `loss_fraction` of it and of the desired F_d."""
+        task = self._task
+        return (task.loss_fraction > 0 and state[T_C] >= 0 and state[T_LOST] < 0
+                and state[F_PREVIOUS] >= 2 * task.contact_threshold_N
+                and F_n < task.loss_fraction * min(state[F_PREVIOUS], F_d))  # fmt: skip
 
     def _press_rate_m_per_s(self, tau_s: float, F_n: float, k_hat: float) -> float:
         """v̄ of the force law (module docstring) at tau_s after the contact instant."""
@@ -193,6 +216,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         state.get_mutable_discrete_state(self._contact).set_value(loop)
 
     def _calc_task(self, context, output) -> None:
-        t_c = context.get_discrete_state(self._contact).get_value()[T_C]
+        state = context.get_discrete_state(self._contact).get_value()
+        t_c = state[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
-        output.SetFromVector([t_c, desired])
+        output.SetFromVector([t_c, desired, state[T_LOST]])

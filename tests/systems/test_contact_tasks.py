@@ -1,5 +1,6 @@
 """The contact tasks beyond the press, on Drake's contact physics: a layered block (a 10× stiffness
-change at a depth, diagrams/contact_layers.yaml)."""
+change at a depth, diagrams/contact_layers.yaml) and a plate that gives way (breakthrough,
+diagrams/contact_breakthrough.yaml)."""
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenar
 from tests.helpers import DIAGRAMS
 
 LAYERS = DIAGRAMS / "contact_layers.yaml"
+BREAKTHROUGH = DIAGRAMS / "contact_breakthrough.yaml"
 
 
 def normal_force_and_depth(scenario, run):
@@ -57,6 +59,7 @@ def test_normal_force_stays_within_five_percent_across_the_stiffness_change():
         ("thickness_m: 0.002", "thickness_m: 0.003", "contact.bodies[0].layers", "sum to 0.011"),
         ("thickness_m: 0.002", "thickness_m: -0.002", "contact.bodies[0].layers[0].thickness_m", "must be positive"),
         ("force_law: adaptive", "force_law: adaptiv", "task.force_law", "did you mean 'adaptive'"),
+        ("force_law: adaptive", "loss_fraction: 1.5", "task.loss_fraction", "below 1"),
         ("1.0e4,", ".nan,", "contact.bodies[0].layers[0].material.point_stiffness_N_per_m", "must be finite"),
     ],
 )
@@ -67,3 +70,28 @@ def test_bad_layers_are_one_error_line(old, new, field, reason):
     message = str(caught.value)
     assert "\n" not in message and message.startswith(f"layers.yaml: {field}"), message
     assert reason in message, message
+
+
+def test_breakthrough_stops_the_feed_within_two_millimetres():
+    """The plate breaks at 30 N on the ramp to 40 N; the task senses the loss of force at its next
+    anchor and stops feeding: the tool moves ≤ 2 mm past the point where the plate gave way
+    (measured: 0.06 mm; 4.7 mm by the run's end without the loss detection), no joint leaves its range."""
+    scenario = load_scenario(BREAKTHROUGH)
+    run = simulate(scenario)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    F_n, _ = normal_force_and_depth(scenario, run)
+    broke_s, lost_s = run.extra_logs["breakaway"][-1, 0], run.extra_logs["task"][-1, 2]
+    assert broke_s > 0, "the plate gave way"
+    assert broke_s <= lost_s <= broke_s + scenario.kernel.period_s + 1e-9, (broke_s, lost_s)
+    before = run.t_s < broke_s
+    assert F_n[before].max() <= 30.0 + 1.0, "it held up to its breakaway force"
+    after = run.t_s > broke_s + 0.002
+    assert np.abs(F_n[after]).max() < 1e-9, "no contact force once it gave way"
+    a_W = -np.asarray(scenario.contact.bodies[0].X_WB.rotation().matrix()[:, 2])
+    advance = run.tool_position_m["measured"] @ a_W
+    at_break = advance[np.searchsorted(run.t_s, broke_s)]
+    lunge_mm = 1e3 * (advance[run.t_s >= broke_s].max() - at_break)
+    assert lunge_mm <= 2.0, f"the tool moved {lunge_mm:.3f} mm past the break"
+    _, handles = build_diagram(scenario)
+    arm = handles.arm
+    assert ((run.q_rad >= arm.q_lower_rad) & (run.q_rad <= arm.q_upper_rad)).all(), "a joint left its range"
