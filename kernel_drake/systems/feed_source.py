@@ -103,8 +103,16 @@ class FeedTrajectorySource(KernelTrajectorySource):
         v = self._feed_rate_m_per_s(t_s, context)
         if v:
             qdot = qdot + v * feed_direction(self._arm, q_a, self._feed.axis_W)
+        extra_W = self._extra_feed_W(q_a, t_s, context)
+        if extra_W is not None:
+            qdot = qdot + feed_direction(self._arm, q_a, extra_W)
         t_stop = self._law.time_to_limit(q_a, qdot) if qdot.any() else math.inf
         return Anchor(np.asarray(q_a, float), qdot, t_s, count, HoldReason(status), t_stop, *metrics)
+
+    def _extra_feed_W(self, q_a, t_s: float, context):
+        """A velocity of the tool point (m/s, W) added to the feed over the segment from t_s, moved
+        in SF_p0 as the feed is (a force task's slide along the surface); None: none (the drill's)."""
+        return None
 
     def _feed_rate_m_per_s(self, t_s: float, context) -> float:
         """v̄ of the segment from t_s (m/s): the commanded feed's mean rate (`context`: the anchor

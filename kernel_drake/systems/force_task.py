@@ -42,6 +42,8 @@ from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource
 MAX_PHASES = 100
 MAX_FORCE_N = 1000.0
 FORCE_LAWS = ("explicit", "adaptive")
+MAX_SLIDE_M = 1.0
+MIN_TANGENT = 0.2  # the slide's direction at least ~11.5° off the tool axis
 MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
@@ -59,6 +61,68 @@ class ForcePhase:
 
 
 @dataclass
+class SlideConfig:
+    """A straight tangential path while pressing: `distance_m` along `direction_W` (projected on the
+    surface, across the tool axis) at `speed_m_per_s`, from `start_s` after the contact instant."""
+
+    direction_W: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    distance_m: float = 0.0  # 0: no slide
+    speed_m_per_s: float = 0.01
+    start_s: float = 0.3
+    ramp_s: float = 0.2  # the speed rises (and falls) at a constant acceleration over this time
+
+    @property
+    def enabled(self) -> bool:
+        return self.distance_m > 0
+
+    def validate(self) -> None:
+        """Check the slide's fields; raises ScenarioError naming the field."""
+        scenario_number("task.slide.distance_m", self.distance_m, non_negative=True)
+        if not self.enabled:
+            return
+        if self.distance_m > MAX_SLIDE_M:
+            raise scenario_error("task.slide.distance_m", f"more than {MAX_SLIDE_M:g} m")
+        scenario_numbers("task.slide.direction_W", self.direction_W, length=3)
+        if np.linalg.norm(self.direction_W) == 0:
+            raise scenario_error("task.slide.direction_W", "a slide needs a direction (got the zero vector)")
+        scenario_number("task.slide.speed_m_per_s", self.speed_m_per_s, positive=True)
+        scenario_number("task.slide.start_s", self.start_s, non_negative=True)
+        scenario_number("task.slide.ramp_s", self.ramp_s, non_negative=True)
+        if self.ramp_s * self.speed_m_per_s > self.distance_m:
+            raise scenario_error("task.slide.ramp_s", "longer than half the slide (ramp_s·speed > distance_m)")
+
+    @property
+    def duration_s(self) -> float:
+        """The slide's duration (s): the distance at the speed, plus one ramp."""
+        return self.distance_m / self.speed_m_per_s + self.ramp_s
+
+    def advance_m(self, tau_s: float) -> float:
+        """u(τ): the distance slid at τ after the contact instant (m): a constant acceleration over
+        `ramp_s`, the speed, a constant deceleration over `ramp_s` to `distance_m`."""
+        v, T_a, s = self.speed_m_per_s, self.ramp_s, tau_s - self.start_s
+        end = self.duration_s
+        if s <= 0:
+            return 0.0
+        if s >= end:
+            return self.distance_m
+        if T_a > 0 and s < T_a:
+            return 0.5 * v * s * s / T_a
+        if T_a > 0 and s > end - T_a:
+            return self.distance_m - 0.5 * v * (end - s) ** 2 / T_a
+        return v * (s - 0.5 * T_a)
+
+    def tangent_W(self, axis_W) -> np.ndarray:
+        """t_W: the direction projected across the tool axis a_W, unit; raises ScenarioError when it
+        is (nearly) along the axis."""
+        d = np.asarray(self.direction_W, float) / np.linalg.norm(self.direction_W)
+        t = d - np.dot(d, axis_W) * np.asarray(axis_W)
+        if np.linalg.norm(t) < MIN_TANGENT:
+            raise scenario_error("task.slide.direction_W", f"{self.direction_W} is nearly along the tool axis "
+                                 f"{np.round(axis_W, 4).tolist()} (the surface normal)")  # fmt: skip
+        return t / np.linalg.norm(t)
+
+
+@dataclass
 class TaskConfig:
     """The force task (module docstring); off while `approach_speed_m_per_s` is 0."""
 
@@ -73,6 +137,7 @@ class TaskConfig:
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
+    slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
     def enabled(self) -> bool:
@@ -91,6 +156,7 @@ class TaskConfig:
         if self.approach_speed_m_per_s > self.max_feed_m_per_s:
             raise scenario_error("task.approach_speed_m_per_s", "faster than task.max_feed_m_per_s")
         self._validate_law()
+        self.slide.validate()
         if not 1 <= len(self.phases) <= MAX_PHASES:
             raise scenario_error("task.phases", f"expected 1 to {MAX_PHASES} phases, got {len(self.phases)}")
         for i, phase in enumerate(self.phases):
@@ -158,6 +224,8 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         if law.arm.sensor_frame is None:
             raise ValueError(f"{law.arm.model_path.name}: a force task reads the 'ft_sensor' weld")
         self._task = task
+        axis_W = X_ref.rotation().col(0).copy()
+        self._tangent_W = task.slide.tangent_W(axis_W) if task.slide.enabled else np.zeros(3)
         super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
@@ -205,6 +273,24 @@ class ForceTaskFeedSource(FeedTrajectorySource):
             return task.force_gain_m_per_s_per_N * (F_d - F_n)
         feedforward_N = task.desired_force_N(tau_s + self._period) - F_d
         return (feedforward_N + task.correction_per_period * (F_d - F_n)) / (k_hat * self._period)
+
+    def _extra_feed_W(self, q_a, t_s: float, context):
+        """With a slide: the tangential velocity that takes the anchor's tool point (q_a through the
+        model) to the path's point at the segment's end, u(τ + T)·t_W from the start point, within
+        the plane across a_W (it also holds the start point before the slide)."""
+        slide = self._task.slide
+        if not slide.enabled or context is None:
+            return None
+        t_c = context.get_discrete_state(self._contact).get_value()[T_C]
+        u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 else 0.0
+        gap_W = self._feed.X_start.translation() + u_m * self._tangent_W - self._arm.tool_pose(q_a).translation()
+        a_W = self._feed.axis_W
+        return (gap_W - np.dot(gap_W, a_W) * a_W) / self._period
+
+    def path_point_W(self, t_s: float, t_c: float) -> np.ndarray:
+        """The slide's commanded point in the surface plane at t_s (the start point plus u·t_W)."""
+        u_m = self._task.slide.advance_m(t_s - t_c) if t_c >= 0 and self._task.slide.enabled else 0.0
+        return self._feed.X_start.translation() + u_m * self._tangent_W
 
     def _feed_rate_m_per_s(self, t_s: float, context) -> float:
         return self._task.approach_speed_m_per_s if context is None else self._loop(context)[0]

@@ -1,16 +1,17 @@
 """The contact tasks beyond the press, on Drake's contact physics: a layered block (a 10× stiffness
 change at a depth, diagrams/contact_layers.yaml) and a plate that gives way (breakthrough,
-diagrams/contact_breakthrough.yaml)."""
+diagrams/contact_breakthrough.yaml), a slide while pressing (diagrams/contact_slide.yaml)."""
 
 import numpy as np
 import pytest
 
-from kernel_drake.sim.builder import build_diagram, simulate
+from kernel_drake.sim.builder import build_diagram, run_built, simulate
 from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
 from tests.helpers import DIAGRAMS
 
 LAYERS = DIAGRAMS / "contact_layers.yaml"
 BREAKTHROUGH = DIAGRAMS / "contact_breakthrough.yaml"
+SLIDE = DIAGRAMS / "contact_slide.yaml"
 
 
 def normal_force_and_depth(scenario, run):
@@ -95,3 +96,40 @@ def test_breakthrough_stops_the_feed_within_two_millimetres():
     _, handles = build_diagram(scenario)
     arm = handles.arm
     assert ((run.q_rad >= arm.q_lower_rad) & (run.q_rad <= arm.q_upper_rad)).all(), "a joint left its range"
+
+
+def tangential_path_error_m(scenario, run, source) -> np.ndarray:
+    """The tool point's distance from the slide's commanded point, across the surface normal (m)."""
+    t_c = run.extra_logs["task"][-1, 0]
+    a_W = -np.asarray(scenario.contact.bodies[0].X_WB.rotation().matrix()[:, 2])
+    error = run.tool_position_m["measured"] - np.array([source.path_point_W(t, t_c) for t in run.t_s])
+    return np.linalg.norm(error - np.outer(error @ a_W, a_W), axis=1)
+
+
+def test_slide_keeps_the_force_and_the_path():
+    """15 N while sliding 50 mm at 10 mm/s against μ = 0.5: the normal force's RMS error over the
+    slide ≤ 5 % (measured: 4.1 %), the tangential path error ≤ 0.5 mm (measured: 0.08 mm)."""
+    scenario = load_scenario(SLIDE)
+    diagram, handles = build_diagram(scenario)
+    run = run_built(scenario, diagram, handles)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    assert (run.anchor_status == 0).all(), "the source moved throughout (no hold, no joint-limit stop)"
+    F_n, _ = normal_force_and_depth(scenario, run)
+    t_c, F_d = run.extra_logs["task"][-1, 0], run.extra_logs["task"][:, 1]
+    slide = scenario.task.slide
+    window = (run.t_s >= t_c + slide.start_s) & (run.t_s <= t_c + slide.start_s + slide.duration_s)
+    rms = np.sqrt(np.mean((F_n[window] - F_d[window]) ** 2)) / 15.0
+    assert rms <= 0.05, f"normal-force RMS error {100 * rms:.2f} % over the slide"
+    path_m = tangential_path_error_m(scenario, run, handles.source)[run.t_s >= t_c]
+    assert path_m.max() <= 5e-4, f"tangential path error {1e3 * path_m.max():.3f} mm"
+    tangent = handles.source.path_point_W(run.t_s[-1], t_c) - handles.source.path_point_W(0.0, t_c)
+    assert np.linalg.norm(tangent) == pytest.approx(0.05), "the commanded path is the 50 mm"
+    assert run.orientation_error_rad["measured"].max() <= 2e-3
+
+
+def test_slide_along_the_normal_is_one_error_line():
+    text = SLIDE.read_text().replace("direction_W: [0.0, 1.0, 0.0]", "direction_W: [0.98505, -0.14882, -0.08682]")
+    with pytest.raises(ScenarioError) as caught:
+        build_diagram(loads_scenario(text, source="slide.yaml"))
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith("slide.yaml: task.slide.direction_W"), message
