@@ -1,17 +1,20 @@
 """The contact tasks beyond the press, on Drake's contact physics: a layered block (a 10× stiffness
 change at a depth, diagrams/contact_layers.yaml) and a plate that gives way (breakthrough,
-diagrams/contact_breakthrough.yaml), a slide while pressing (diagrams/contact_slide.yaml)."""
+diagrams/contact_breakthrough.yaml), a slide while pressing (diagrams/contact_slide.yaml), the press under the paper's frontal push
+(diagrams/contact_press_pushed.yaml)."""
 
 import numpy as np
 import pytest
 
 from kernel_drake.sim.builder import build_diagram, run_built, simulate
 from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
+from kernel_drake.systems.force_task import normal_force_N
 from tests.helpers import DIAGRAMS
 
 LAYERS = DIAGRAMS / "contact_layers.yaml"
 BREAKTHROUGH = DIAGRAMS / "contact_breakthrough.yaml"
 SLIDE = DIAGRAMS / "contact_slide.yaml"
+PUSHED = DIAGRAMS / "contact_press_pushed.yaml"
 
 
 def normal_force_and_depth(scenario, run):
@@ -133,3 +136,31 @@ def test_slide_along_the_normal_is_one_error_line():
         build_diagram(loads_scenario(text, source="slide.yaml"))
     message = str(caught.value)
     assert "\n" not in message and message.startswith("slide.yaml: task.slide.direction_W"), message
+
+
+def test_press_while_pushed_keeps_the_tip_and_the_orientation():
+    """The frontal push on link 7 (10 N, across both holds): tangential tip deviation ≤ 0.2 mm
+    (measured: 0.035 mm), orientation ≤ 2 mrad (measured: 0.24 mrad). Link 7 is beyond the sensor,
+    so the sensor reads the push with the contact: the loop holds the *sensed* normal force at the
+    desired (within 1 % at each hold's end) and the contact force is the desired less the push's
+    normal part (about 10 N less)."""
+    scenario = load_scenario(PUSHED)
+    run = simulate(scenario)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    F_n, _ = normal_force_and_depth(scenario, run)
+    a_W = -np.asarray(scenario.contact.bodies[0].X_WB.rotation().matrix()[:, 2])
+    t_c = run.extra_logs["task"][-1, 0]
+    p = run.tool_position_m["measured"]
+    e = p - p[0]
+    tangential = np.linalg.norm(e - np.outer(e @ a_W, a_W), axis=1)[run.t_s >= t_c]
+    assert tangential.max() <= 2e-4, f"tangential tip deviation {1e3 * tangential.max():.3f} mm"
+    orientation = run.orientation_error_rad["measured"]
+    assert orientation.max() <= 2e-3, f"orientation deviation {1e3 * orientation.max():.3f} mrad"
+    _, handles = build_diagram(scenario)
+    sensed = np.array([normal_force_N(handles.arm, q, w, a_W) for q, w in zip(run.q_rad, run.wrench_sensor)])
+    end = t_c
+    for phase in scenario.task.phases:
+        end += phase.ramp_s + phase.hold_s
+        hold = (run.t_s >= end - 0.2) & (run.t_s < end)
+        assert np.abs(sensed[hold] - phase.force_N).max() <= 0.01 * phase.force_N, "the sensed force is held"
+        assert 5.0 < (phase.force_N - F_n[hold]).mean() < 11.0, "the push's normal part is not in the contact"
