@@ -1,12 +1,12 @@
 # Breakthrough: the press's plate gives way at 30 N (kernel_drake.systems.contact.Breakaway: from the
 # step it is pressed harder, the tip passes through it, as a drill through a cortical shell). The tip
-# approaches at 10 mm/s, presses 20 N (a 0.1 s ramp, a 0.3 s hold), then ramps to 40 N over 0.5 s; at
+# approaches at 10 mm/s, presses 20 N (a 0.1 s ramp, a 0.5 s hold), then ramps to 40 N over 0.5 s; at
 # 30 N the plate breaks, the sensed force drops, the task detects the loss (below half the last
 # anchor's) and stops feeding. Goals: the tool moves <= 2 mm past where the plate gave way, no joint
 # leaves its range; the paper's kernel self-motion runs.
 name: contact_breakthrough
 description: Press a plate that gives way at 30 N; the task stops feeding when the force is lost
-duration_s: 1.5
+duration_s: 1.7
 plant:
   time_step: 0.001
   discrete_contact_approximation: sap
@@ -35,5 +35,5 @@ task:
   force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
   max_feed_m_per_s: 0.02
   phases:
-    - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.3}
+    - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.5}
     - {force_N: 40.0, ramp_s: 0.5, hold_s: 0.3}

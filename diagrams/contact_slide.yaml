@@ -7,7 +7,7 @@
 # path error <= 0.5 mm.
 name: contact_slide
 description: Press a plate with 15 N while sliding 50 mm along it at 10 mm/s
-duration_s: 6.0
+duration_s: 6.4
 plant:
   time_step: 0.001
   discrete_contact_approximation: sap
@@ -38,5 +38,5 @@ task:
   force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
   max_feed_m_per_s: 0.02
   phases:
-    - {force_N: 15.0, ramp_s: 0.1, hold_s: 5.5}
+    - {force_N: 15.0, ramp_s: 0.1, hold_s: 5.9}
   slide: {direction_W: [0.0, 1.0, 0.0], distance_m: 0.05, speed_m_per_s: 0.01, start_s: 0.4, ramp_s: 0.2}

@@ -26,6 +26,7 @@ COMMANDS = {
     "compare-hardware": ("compare_methods_hardware", "the methods ranked ideal and on realistic hardware"),
     "predict-hardware": ("predict_hardware", "the paper's push deviations predicted on realistic hardware (cached)"),
     "drill": ("drill", "drilling through bone-like layers with the tool's axis held: deviations, breakthrough, plunge"),
+    "contact": ("contact", "contact tasks on Drake's contact physics: press, pushed, layers, breakthrough, slide"),
     "force-envelope": ("force_envelope", "which pushes can the arm hold? static and simulated force envelopes"),
     "force-aware": ("force_aware_push", "holding still, the linear and the force-aware kernel law under a large push"),
     "list": ("catalogue", "what is shipped: scenarios, studies, arms and methods, one line each"),

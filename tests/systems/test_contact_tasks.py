@@ -79,7 +79,7 @@ def test_bad_layers_are_one_error_line(old, new, field, reason):
 def test_breakthrough_stops_the_feed_within_two_millimetres():
     """The plate breaks at 30 N on the ramp to 40 N; the task senses the loss of force at its next
     anchor and stops feeding: the tool moves ≤ 2 mm past the point where the plate gave way
-    (measured: 0.06 mm; 4.7 mm by the run's end without the loss detection), no joint leaves its range."""
+    (measured: 0.056 mm; 4.7 mm by the run's end without the loss detection), no joint leaves its range."""
     scenario = load_scenario(BREAKTHROUGH)
     run = simulate(scenario)
     assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
@@ -140,7 +140,7 @@ def test_slide_along_the_normal_is_one_error_line():
 
 def test_press_while_pushed_keeps_the_tip_and_the_orientation():
     """The frontal push on link 7 (10 N, across both holds): tangential tip deviation ≤ 0.2 mm
-    (measured: 0.035 mm), orientation ≤ 2 mrad (measured: 0.24 mrad). Link 7 is beyond the sensor,
+    (measured: 0.035 mm), orientation ≤ 2 mrad (measured: 0.32 mrad). Link 7 is beyond the sensor,
     so the sensor reads the push with the contact: the loop holds the *sensed* normal force at the
     desired (within 1 % at each hold's end) and the contact force is the desired less the push's
     normal part (about 10 N less)."""

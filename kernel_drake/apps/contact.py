@@ -1,0 +1,99 @@
+"""Contact tasks on Drake's contact physics (docs/contact.md): every contact scenario
+(diagrams/contact_*.yaml: press, press while pushed, layers, breakthrough, slide) simulated one
+after another, each reduced to one row of figures (`kernel_drake.experiments.contact`).
+
+Writes into --out (default out/contact/): contact.md (the table and the goals), contact.json
+(`rows`: scenario, method, hardware, ss_error_pct, overshoot_pct, settling_s, contact_losses,
+tangential_mm, orientation_mrad, min_torque_margin, lunge_mm, sensor_vs_contact_pct, and
+force_rms_pct (over a slide), force_max_error_pct (after the first phase), wall_s, stopped_early) and contact_<scenario>.png (the normal force against the
+desired, the tangential and orientation deviation, the smallest torque margin).
+"""
+
+import sys
+from pathlib import Path
+
+from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.data import DIAGRAMS_DIR, scenario_file
+from kernel_drake.experiments.contact import METRICS, measure_contact
+from kernel_drake.outputs import OutputDirectory, write_json
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.viz.contact import plot_contact
+
+# The contact tasks' goals (docs/contact.md): (scenario, figure, limit); a figure above its limit is "NOT met".
+GOALS = (
+    ("contact_press", "ss_error_pct", 1.0), ("contact_press", "overshoot_pct", 10.0),
+    ("contact_press", "settling_s", 0.3), ("contact_press", "contact_losses", 0),
+    ("contact_press", "tangential_mm", 0.2), ("contact_press", "orientation_mrad", 2.0),
+    ("contact_press", "sensor_vs_contact_pct", 1.0),
+    ("contact_press_pushed", "tangential_mm", 0.2), ("contact_press_pushed", "orientation_mrad", 2.0),
+    ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
+    ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
+)  # fmt: skip
+COLUMNS = ("scenario", "method", "hardware", *METRICS, "wall_s")
+
+
+def scenario_files() -> list[Path]:
+    """The shipped contact scenarios, diagrams/contact_*.yaml."""
+    return sorted(DIAGRAMS_DIR.glob("contact_*.yaml"))
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "–"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _table(rows) -> str:
+    lines = ["# Contact tasks (kernel_drake.apps.contact)", "",
+             "Normal force: the plant's ContactResults at the tool. ss_error: the worst hold's last 0.2 s; "
+             "overshoot, settling (2 % band): after each ramp; tangential: the tool point from its commanded "
+             "path; lunge: past the point where the plate gave way; force_rms: over the slide; force_max_error: from "
+             "the first phase's end (across a layered block's stiffness change).", "",
+             "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]  # fmt: skip
+    lines += ["| " + " | ".join(_cell(row[c]) for c in COLUMNS) + " |" for row in rows]
+    lines += ["", "## Goals", ""]
+    for scenario, key, limit in GOALS:
+        for row in (r for r in rows if r["scenario"] == scenario):
+            value = row[key]
+            verdict = "met" if value is not None and value <= limit else "NOT met"
+            lines.append(f"* {scenario} ({row['hardware']}): {key} = {_cell(value)} ≤ {limit:g}: {verdict}")
+    stopped = [f"* {r['scenario']}: {r['stopped_early']}" for r in rows if r["stopped_early"]]
+    return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
+
+
+def run(*, out_dir="out/contact", paths=None, overrides=()) -> dict:
+    """Simulate the contact scenarios one after another and write the outputs; returns contact.json's content."""
+    scenarios = [load_scenario(scenario_file(p), overrides=list(overrides)) for p in (paths or scenario_files())]
+    results = []
+    for scenario in scenarios:
+        result = measure_contact(scenario)
+        print(f"{scenario.name} ({result['hardware']}): {result['wall_s']:.1f} s wall", flush=True)
+        results.append(result)
+    rows = [{key: value for key, value in r.items() if key != "profile"} for r in results]
+    summary = {"rows": rows}
+    text = _table(rows)
+    with OutputDirectory(out_dir) as staging:
+        write_json(staging / "contact.json", summary)
+        (staging / "contact.md").write_text(text)
+        for r in results:
+            suffix = "" if r["hardware"] == "ideal" else f"_{r['hardware']}"
+            plot_contact(r["profile"], staging / f"{r['scenario']}{suffix}.png",
+                         title=f"{r['scenario']}: {r['method']} ({r['hardware']} hardware)")  # fmt: skip
+    print(text)
+    return summary
+
+
+def main(argv=None, prog: str = "contact") -> int:
+    """The `kernel-drake contact` command: parse `argv`, run, return the exit code."""
+    parser = ArgumentParser(prog=prog, description=__doc__)
+    parser.add_argument("--out", default="out/contact", help="output directory (default: out/contact)")
+    parser.add_argument(
+        "--scenarios", nargs="+", help="contact scenario files or shipped names (default: diagrams/contact_*.yaml)"
+    )
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
+    args = parser.parse_args(argv)
+    return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set) and 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
