@@ -5,7 +5,7 @@ after another, each reduced to one row of figures (`kernel_drake.experiments.con
 Writes into --out (default out/contact/): contact.md (the table and the goals), contact.json
 (`rows`: scenario, method, hardware, ss_error_pct, overshoot_pct, settling_s, contact_losses,
 tangential_mm, orientation_mrad, min_torque_margin, lunge_mm, sensor_vs_contact_pct, and
-force_rms_pct (over a slide), force_max_error_pct (after the first phase), wall_s, stopped_early) and contact_<scenario>.png (the normal force against the
+force_rms_pct (over a slide), force_max_error_pct (after the first phase, on a layered block), wall_s, stopped_early) and contact_<scenario>.png (the normal force against the
 desired, the tangential and orientation deviation, the smallest torque margin).
 """
 
@@ -29,6 +29,7 @@ GOALS = (
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
     ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
 )  # fmt: skip
+REALISTIC_LIMITS = {"ss_error_pct": 3.0}  # what the realistic hardware is allowed beyond the ideal goals
 COLUMNS = ("scenario", "method", "hardware", *METRICS, "wall_s")
 
 
@@ -52,11 +53,12 @@ def _table(rows) -> str:
              "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]  # fmt: skip
     lines += ["| " + " | ".join(_cell(row[c]) for c in COLUMNS) + " |" for row in rows]
     lines += ["", "## Goals", ""]
-    for scenario, key, limit in GOALS:
-        for row in (r for r in rows if r["scenario"] == scenario):
+    for scenario, key, ideal_limit in GOALS:
+        for row in (r for r in rows if r["scenario"].removesuffix(f"_{r['hardware']}") == scenario):
+            limit = ideal_limit if row["hardware"] == "ideal" else REALISTIC_LIMITS.get(key, ideal_limit)
             value = row[key]
             verdict = "met" if value is not None and value <= limit else "NOT met"
-            lines.append(f"* {scenario} ({row['hardware']}): {key} = {_cell(value)} ≤ {limit:g}: {verdict}")
+            lines.append(f"* {row['scenario']} ({row['hardware']}): {key} = {_cell(value)} ≤ {limit:g}: {verdict}")
     stopped = [f"* {r['scenario']}: {r['stopped_early']}" for r in rows if r["stopped_early"]]
     return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
 

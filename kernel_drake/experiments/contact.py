@@ -118,10 +118,11 @@ def _slide_rms_pct(scenario, profile):
     return float(100 * np.sqrt(np.mean((profile["force_N"][window] - F_d) ** 2)) / F_d.mean())
 
 
-def _force_max_error_pct(profile, windows):
+def _force_max_error_pct(scenario, profile, windows):
     """The largest |F − F_d|/F_d (%) from the end of the first phase to the end of the last window
-    (a layered block's goal: across the stiffness change), None with fewer than two phases."""
-    if len(windows) < 2:
+    (a layered block's goal: across the stiffness change); None without a layered body or with
+    fewer than two phases."""
+    if len(windows) < 2 or not any(body.layers for body in scenario.contact.bodies):
         return None
     t = profile["t_s"]
     span = (t >= windows[0]["end_s"]) & (t < windows[-1]["end_s"])
@@ -145,7 +146,7 @@ def contact_metrics(scenario, profile) -> dict:
         "min_torque_margin": float(profile["torque_margin"].min()),
         "lunge_mm": lunge,
         "force_rms_pct": _slide_rms_pct(scenario, profile),
-        "force_max_error_pct": _force_max_error_pct(profile, windows),
+        "force_max_error_pct": _force_max_error_pct(scenario, profile, windows),
     }
 
 

@@ -79,7 +79,7 @@ def test_bad_layers_are_one_error_line(old, new, field, reason):
 def test_breakthrough_stops_the_feed_within_two_millimetres():
     """The plate breaks at 30 N on the ramp to 40 N; the task senses the loss of force at its next
     anchor and stops feeding: the tool moves ≤ 2 mm past the point where the plate gave way
-    (measured: 0.056 mm; 4.7 mm by the run's end without the loss detection), no joint leaves its range."""
+    (measured: 0.056 mm; 4.6 mm by the run's end without the loss detection), no joint leaves its range."""
     scenario = load_scenario(BREAKTHROUGH)
     run = simulate(scenario)
     assert run.stats["stopped_early"] is None, run.stats["stopped_early"]

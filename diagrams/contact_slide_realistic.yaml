@@ -1,0 +1,38 @@
+# The realistic-hardware variant of contact_slide.yaml (hardware: {profile: realistic}: the drives, encoders,
+# sensor imperfections and model error drawn from published ranges; models/README.md), otherwise the same.
+name: contact_slide_realistic
+description: Press a plate with 15 N while sliding 50 mm along it at 10 mm/s (realistic hardware)
+duration_s: 6.4
+hardware: {profile: realistic}
+plant:
+  time_step: 0.001
+  discrete_contact_approximation: sap
+  contact_model: point
+contact:
+  bodies:
+    - name: plate
+      size_m: [0.2, 0.2, 0.01]
+      xyz_m: [0.422552, -0.020297, 0.126022]
+      rpy_deg: [85.019, 0.0, -98.5911]
+      material:
+        point_stiffness_N_per_m: 1.0e5
+        relaxation_time_s: 0.01
+        static_friction: 0.5
+        dynamic_friction: 0.5
+  tool_tip:
+    radius_m: 0.005
+    offset_m: [0.0, 0.0, 0.0]
+servo:
+  force_feedforward: last_link  # the friction drag fed forward on all 7 joints (joint 7 too)
+kernel:
+  period_s: 0.01
+  anchor: planned
+  rate_rad_per_s: [0.1]  # q7's self-motion slower than the paper's 0.259 rad/s: at that rate joint 5 reaches its limit margin after ~3.7 s
+task:
+  approach_speed_m_per_s: 0.01
+  contact_threshold_N: 1.0
+  force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
+  max_feed_m_per_s: 0.02
+  phases:
+    - {force_N: 15.0, ramp_s: 0.1, hold_s: 5.9}
+  slide: {direction_W: [0.0, 1.0, 0.0], distance_m: 0.05, speed_m_per_s: 0.01, start_s: 0.4, ramp_s: 0.2}
