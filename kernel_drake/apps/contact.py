@@ -6,7 +6,9 @@ Writes into --out (default out/contact/): contact.md (the table and the goals), 
 (`rows`: scenario, method, hardware, ss_error_pct, overshoot_pct, settling_s, contact_losses,
 tangential_mm, orientation_mrad, min_torque_margin, lunge_mm, sensor_vs_contact_pct, and
 force_rms_pct (over a slide), force_max_error_pct (after the first phase, on a layered block), wall_s, stopped_early) and contact_<scenario>.png (the normal force against the
-desired, the tangential and orientation deviation, the smallest torque margin).
+desired, the tangential and orientation deviation, the smallest torque margin); with --record,
+<scenario>.html: a live recording (a second simulation with Meshcat) showing the contact bodies,
+the tip and the contact forces (Drake's ContactVisualizer).
 """
 
 import sys
@@ -14,7 +16,7 @@ from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.contact import METRICS, measure_contact
+from kernel_drake.experiments.contact import METRICS, measure_contact, record_contact
 from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.viz.contact import plot_contact
@@ -63,7 +65,7 @@ def _table(rows) -> str:
     return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
 
 
-def run(*, out_dir="out/contact", paths=None, overrides=()) -> dict:
+def run(*, out_dir="out/contact", paths=None, overrides=(), record=False) -> dict:
     """Simulate the contact scenarios one after another and write the outputs; returns contact.json's content."""
     scenarios = [load_scenario(scenario_file(p), overrides=list(overrides)) for p in (paths or scenario_files())]
     results = []
@@ -81,6 +83,8 @@ def run(*, out_dir="out/contact", paths=None, overrides=()) -> dict:
             suffix = "" if r["hardware"] == "ideal" else f"_{r['hardware']}"
             plot_contact(r["profile"], staging / f"{r['scenario']}{suffix}.png",
                          title=f"{r['scenario']}: {r['method']} ({r['hardware']} hardware)")  # fmt: skip
+        for scenario in scenarios if record else ():
+            record_contact(scenario, staging / f"{scenario.name}.html")
     print(text)
     return summary
 
@@ -93,8 +97,11 @@ def main(argv=None, prog: str = "contact") -> int:
         "--scenarios", nargs="+", help="contact scenario files or shipped names (default: diagrams/contact_*.yaml)"
     )
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
+    parser.add_argument("--record", action="store_true",
+                        help="also write <scenario>.html, a live 3-D recording with the contact forces")  # fmt: skip
     args = parser.parse_args(argv)
-    return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set) and 0)
+    return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
+                                         record=args.record) and 0)  # fmt: skip
 
 
 if __name__ == "__main__":

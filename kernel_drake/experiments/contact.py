@@ -13,7 +13,9 @@ import time
 
 import numpy as np
 
-from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.outputs import write_file
+from kernel_drake.sim.builder import build_diagram, run_built, simulate
+from kernel_drake.viz.recording import FRAMES_PER_SECOND, quiet_meshcat
 
 END_WINDOW_S = 0.2  # the steady-state window at the end of each hold
 SETTLING_BAND = 0.02  # settling: the last exit from ±2 % of the phase's force
@@ -162,3 +164,16 @@ def measure_contact(scenario) -> dict:
     stopped = run.stats.get("stopped_early")
     return {"scenario": scenario.name, "method": method, "hardware": hardware, **contact_metrics(scenario, profile),
             "wall_s": wall_s, "stopped_early": stopped["reason"] if stopped else None, "profile": profile}  # fmt: skip
+
+
+def record_contact(scenario, path) -> None:
+    """A live recording of the scenario (a second simulation with Meshcat attached, as standalone
+    HTML at `path`): the arm, the contact bodies and the tool's tip, the push arrow and Drake's
+    `ContactVisualizer` drawing the contact forces (`kernel_drake.viz.recording.add_visualization`)."""
+    meshcat = quiet_meshcat()
+    meshcat.StartRecording(frames_per_second=FRAMES_PER_SECOND)
+    simulate(scenario, meshcat=meshcat)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    html = meshcat.StaticHtml()
+    write_file(path, lambda p: p.write_text(html))

@@ -35,6 +35,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from kernel_drake.outputs import write_file
@@ -44,6 +45,8 @@ from kernel_drake.viz import recording_scene as scene
 FRAMES_PER_SECOND = 30.0
 MAX_ANIMATION_KEYS = 12_000  # ~1 MB of animation: long runs get fewer frames per second
 ARROW_M_PER_N = 0.02
+CONTACT_N_PER_M = 1.0 / ARROW_M_PER_N  # the contact force arrows, as long per newton as the push arrow
+CONTACT_THRESHOLD_N = 0.5  # contact forces below this are not drawn
 PATH_SCALE = 100.0
 PATH_RADIUS_M = 0.0045  # the measured path's; the theoretical one's is 1.7 times that
 PATH_DASH_M = 0.02
@@ -93,7 +96,8 @@ class PushArrowVisualizer(LeafSystem):
 
 def add_visualization(*, builder, arm, meshcat: Meshcat, push_W, X_ref, scenario) -> dict:
     """Live visualization of a diagram being built: the arm, the push arrow (from the output port
-    `push_W`, the total push force in W), the reference triad."""
+    `push_W`, the total push force in W), the reference triad; with a contact world, the contact
+    forces (Drake's `ContactVisualizer`, `CONTACT_N_PER_M` newtons per metre of arrow)."""
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, arm.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
     )
@@ -102,7 +106,12 @@ def add_visualization(*, builder, arm, meshcat: Meshcat, push_W, X_ref, scenario
     builder.Connect(push_W, arrow.GetInputPort("force_W"))
     builder.Connect(arm.plant.get_body_poses_output_port(), arrow.GetInputPort("body_poses"))
     scene.create_triad(meshcat, "reference_pose", X_ref)
-    return {"visualizer": visualizer, "push_arrow": arrow}
+    parts = {"visualizer": visualizer, "push_arrow": arrow}
+    if scenario.contact.enabled:  # the contact forces, Drake's ContactVisualizer on the plant's ContactResults
+        params = ContactVisualizerParams()
+        params.newtons_per_meter, params.force_threshold = CONTACT_N_PER_M, CONTACT_THRESHOLD_N
+        parts["contact_visualizer"] = ContactVisualizer.AddToBuilder(builder, arm.plant, meshcat, params)
+    return parts
 
 
 # The joint readout: one bar per joint, side by side, on a light panel whose edges are ±full rad.

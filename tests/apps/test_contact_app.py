@@ -1,12 +1,12 @@
 """`kernel-drake contact` end to end, in a subprocess, on a shortened press: contact.md, contact.json
-with its rows, a figure per scenario; bad input is one line, exit 2, nothing written."""
+with its rows, a figure and a recording (with the contact forces) per scenario; bad input is one line, exit 2, nothing written."""
 
 import json
 
 import matplotlib.image
 import pytest
 
-from helpers import DIAGRAMS, run_script
+from helpers import DIAGRAMS, recording_blobs, run_script
 
 PRESS = DIAGRAMS / "contact_press.yaml"
 ROW_KEYS = {"scenario", "method", "hardware", "ss_error_pct", "overshoot_pct", "settling_s", "contact_losses",
@@ -24,7 +24,7 @@ def short_press(tmp_path):
 
 def test_contact_writes_the_table_the_rows_and_a_figure_per_scenario(tmp_path):
     out = tmp_path / "out"
-    result = run_script("contact", "--out", out, "--scenarios", short_press(tmp_path), timeout=300)
+    result = run_script("contact", "--out", out, "--scenarios", short_press(tmp_path), "--record", timeout=300)
     assert result.returncode == 0, result.stderr
     rows = json.loads((out / "contact.json").read_text())["rows"]
     assert len(rows) == 1 and set(rows[0]) >= ROW_KEYS, rows
@@ -36,6 +36,9 @@ def test_contact_writes_the_table_the_rows_and_a_figure_per_scenario(tmp_path):
     text = (out / "contact.md").read_text()
     assert "| contact_press | kernel/linear/explicit | ideal |" in text
     assert f"contact_press (ideal): ss_error_pct = {row['ss_error_pct']:.4g} ≤ 1: met" in text
+    blobs = recording_blobs((out / "contact_press.html").read_text())
+    assert any(b"contact_forces" in blob for blob in blobs), "Drake's ContactVisualizer draws in the recording"
+    assert any(b"plate" in blob for blob in blobs), "the plate is in the scene"
     image = matplotlib.image.imread(out / "contact_press.png")
     assert image.shape[0] > 500 and image.std() > 0.05, "a drawn figure"
 
