@@ -17,18 +17,38 @@ force loop's output. At each anchor t_k (every `kernel.period_s`) the source rea
 
 The loop's gain: with a contact of stiffness k (surface and arm in series) the force error falls by
 the factor 1 − K_f·k·T per anchor period T, so K_f·k·T of about 0.2 settles in ~20 periods.
+On a ramp the explicit law lags by Ḟ_d/(K_f·k), and one K_f cannot suit a soft and a hard layer
+alike. `force_law: adaptive` normalizes by the stiffness it measures: the secant
+k̂ = ΔF_n/Δs over each anchor period that moved the tool (≥ 0.5 µm, a positive sample, clamped to
+`stiffness_bounds_N_per_m`, filtered by ½; k̂ starts at the upper bound), and the feed moves by
+
+    Δs = (F_d(τ + T) − F_d(τ) + γ·(F_d(τ) − F_n)) / k̂,    v̄ = Δs/T,
+
+the profile's own increase (feedforward) plus the fraction γ (`correction_per_period`) of the error.
+
+*Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
+sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
+threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from kernel_drake.config import scenario_error, scenario_number
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
 from kernel_drake.kinematics.force_aware import tool_wrench_W
 from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource
 
 MAX_PHASES = 100
 MAX_FORCE_N = 1000.0
+FORCE_LAWS = ("explicit", "adaptive")
+MAX_SLIDE_M = 1.0
+MIN_TANGENT = 0.2  # the slide's direction at least ~11.5° off the tool axis
+MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
+STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
+# the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
+# the instant the force was lost (s, −1 while it holds)
+T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 
 
 @dataclass
@@ -41,6 +61,68 @@ class ForcePhase:
 
 
 @dataclass
+class SlideConfig:
+    """A straight tangential path while pressing: `distance_m` along `direction_W` (projected on the
+    surface, across the tool axis) at `speed_m_per_s`, from `start_s` after the contact instant."""
+
+    direction_W: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    distance_m: float = 0.0  # 0: no slide
+    speed_m_per_s: float = 0.01
+    start_s: float = 0.3
+    ramp_s: float = 0.2  # the speed rises (and falls) at a constant acceleration over this time
+
+    @property
+    def enabled(self) -> bool:
+        return self.distance_m > 0
+
+    def validate(self) -> None:
+        """Check the slide's fields; raises ScenarioError naming the field."""
+        scenario_number("task.slide.distance_m", self.distance_m, non_negative=True)
+        if not self.enabled:
+            return
+        if self.distance_m > MAX_SLIDE_M:
+            raise scenario_error("task.slide.distance_m", f"more than {MAX_SLIDE_M:g} m")
+        scenario_numbers("task.slide.direction_W", self.direction_W, length=3)
+        if np.linalg.norm(self.direction_W) == 0:
+            raise scenario_error("task.slide.direction_W", "a slide needs a direction (got the zero vector)")
+        scenario_number("task.slide.speed_m_per_s", self.speed_m_per_s, positive=True)
+        scenario_number("task.slide.start_s", self.start_s, non_negative=True)
+        scenario_number("task.slide.ramp_s", self.ramp_s, non_negative=True)
+        if self.ramp_s * self.speed_m_per_s > self.distance_m:
+            raise scenario_error("task.slide.ramp_s", "longer than half the slide (ramp_s·speed > distance_m)")
+
+    @property
+    def duration_s(self) -> float:
+        """The slide's duration (s): the distance at the speed, plus one ramp."""
+        return self.distance_m / self.speed_m_per_s + self.ramp_s
+
+    def advance_m(self, tau_s: float) -> float:
+        """u(τ): the distance slid at τ after the contact instant (m): a constant acceleration over
+        `ramp_s`, the speed, a constant deceleration over `ramp_s` to `distance_m`."""
+        v, T_a, s = self.speed_m_per_s, self.ramp_s, tau_s - self.start_s
+        end = self.duration_s
+        if s <= 0:
+            return 0.0
+        if s >= end:
+            return self.distance_m
+        if T_a > 0 and s < T_a:
+            return 0.5 * v * s * s / T_a
+        if T_a > 0 and s > end - T_a:
+            return self.distance_m - 0.5 * v * (end - s) ** 2 / T_a
+        return v * (s - 0.5 * T_a)
+
+    def tangent_W(self, axis_W) -> np.ndarray:
+        """t_W: the direction projected across the tool axis a_W, unit; raises ScenarioError when it
+        is (nearly) along the axis."""
+        d = np.asarray(self.direction_W, float) / np.linalg.norm(self.direction_W)
+        t = d - np.dot(d, axis_W) * np.asarray(axis_W)
+        if np.linalg.norm(t) < MIN_TANGENT:
+            raise scenario_error("task.slide.direction_W", f"{self.direction_W} is nearly along the tool axis "
+                                 f"{np.round(axis_W, 4).tolist()} (the surface normal)")  # fmt: skip
+        return t / np.linalg.norm(t)
+
+
+@dataclass
 class TaskConfig:
     """The force task (module docstring); off while `approach_speed_m_per_s` is 0."""
 
@@ -49,6 +131,13 @@ class TaskConfig:
     phases: list[ForcePhase] = field(default_factory=list)
     force_gain_m_per_s_per_N: float = 1e-3  # K_f of the explicit force law
     max_feed_m_per_s: float = 0.02
+    # explicit: v̄ = K_f·(F_d − F_n); adaptive: the stiffness-normalized law with the profile's feedforward
+    force_law: str = "explicit"
+    correction_per_period: float = 0.3  # adaptive: γ, the fraction of the force error corrected per period
+    stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
+    # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
+    loss_fraction: float = 0.5
+    slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
     def enabled(self) -> bool:
@@ -66,6 +155,8 @@ class TaskConfig:
         scenario_number("task.max_feed_m_per_s", self.max_feed_m_per_s, positive=True)
         if self.approach_speed_m_per_s > self.max_feed_m_per_s:
             raise scenario_error("task.approach_speed_m_per_s", "faster than task.max_feed_m_per_s")
+        self._validate_law()
+        self.slide.validate()
         if not 1 <= len(self.phases) <= MAX_PHASES:
             raise scenario_error("task.phases", f"expected 1 to {MAX_PHASES} phases, got {len(self.phases)}")
         for i, phase in enumerate(self.phases):
@@ -74,6 +165,20 @@ class TaskConfig:
                 raise scenario_error(f"task.phases[{i}].force_N", f"more than {MAX_FORCE_N:g} N")
             scenario_number(f"task.phases[{i}].ramp_s", phase.ramp_s, non_negative=True)
             scenario_number(f"task.phases[{i}].hold_s", phase.hold_s, non_negative=True)
+
+    def _validate_law(self) -> None:
+        """The force law and its adaptive parameters."""
+        scenario_choice("task.force_law", self.force_law, FORCE_LAWS)
+        scenario_number("task.correction_per_period", self.correction_per_period, positive=True)
+        if self.correction_per_period > 1:
+            raise scenario_error("task.correction_per_period", "more than 1 (the whole error in one period)")
+        scenario_numbers("task.stiffness_bounds_N_per_m", self.stiffness_bounds_N_per_m, length=2)
+        low, high = self.stiffness_bounds_N_per_m
+        if not 0 < low < high:
+            raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
+        scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
+        if self.loss_fraction >= 1:
+            raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
@@ -111,42 +216,93 @@ def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
 class ForceTaskFeedSource(FeedTrajectorySource):
     """The feed source whose feed rate is the force loop's (module docstring): the ports of
     `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, in S) and the
-    output `task` (2: the contact instant t_c, s, −1 before contact; the desired force F_d, N)."""
+    output `task` (3: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
+    instant the force was lost, s, −1 while it holds)."""
 
     def __init__(self, law, *, q0, X_ref, task: TaskConfig, period_s: float, anchor: str = "planned",
                  integration: str = "euler"):  # fmt: skip
         if law.arm.sensor_frame is None:
             raise ValueError(f"{law.arm.model_path.name}: a force task reads the 'ft_sensor' weld")
         self._task = task
+        axis_W = X_ref.rotation().col(0).copy()
+        self._tangent_W = task.slide.tangent_W(axis_W) if task.slide.enabled else np.zeros(3)
         super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-        self._contact = self.DeclareDiscreteState([-1.0])
-        self.DeclareVectorOutputPort("task", 2, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+        initial = np.zeros(5)
+        initial[T_C], initial[K_HAT], initial[T_LOST] = -1.0, task.stiffness_bounds_N_per_m[1], -1.0
+        self._contact = self.DeclareDiscreteState(initial)
+        self.DeclareVectorOutputPort("task", 3, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
 
-    def _loop(self, context) -> tuple[float, float]:
-        """(v̄ m/s, t_c s) at the context's instant, from the sensed force and the contact state."""
+    def _loop(self, context) -> tuple[float, np.ndarray]:
+        """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
         task, t = self._task, context.get_time()
-        t_c = context.get_discrete_state(self._contact).get_value()[0]
+        state = context.get_discrete_state(self._contact).get_value().copy()
         F_n = normal_force_N(self._arm, self._q_port.Eval(context), self._wrench_port.Eval(context),
                              self._feed.axis_W)  # fmt: skip
-        if t_c < 0:
-            if F_n < task.contact_threshold_N:
-                return task.approach_speed_m_per_s, -1.0
-            t_c = t
-        v = task.force_gain_m_per_s_per_N * (task.desired_force_N(t - t_c) - F_n)
-        return float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s)), t_c
+        step_m = state[V_PREVIOUS] * self._period
+        if abs(step_m) >= MIN_ESTIMATE_STEP_M and (F_n - state[F_PREVIOUS]) / step_m > 0:
+            sample = np.clip((F_n - state[F_PREVIOUS]) / step_m, *task.stiffness_bounds_N_per_m)
+            state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
+        if state[T_C] < 0 and F_n >= task.contact_threshold_N:
+            state[T_C] = t
+        if self._lost(state, F_n, task.desired_force_N(t - state[T_C])):
+            state[T_LOST] = t
+        if state[T_LOST] >= 0:
+            v = 0.0  # the surface gave way: stop feeding
+        elif state[T_C] < 0:
+            v = task.approach_speed_m_per_s
+        else:
+            v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
+        v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
+        state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
+        return v, state
+
+    def _lost(self, state, F_n: float, F_d: float) -> bool:
+        """The force is lost at this anchor: pressing, the last anchor's force at least twice the
+        contact threshold, and the force fell below `loss_fraction` of it and of the desired F_d."""
+        task = self._task
+        return (task.loss_fraction > 0 and state[T_C] >= 0 and state[T_LOST] < 0
+                and state[F_PREVIOUS] >= 2 * task.contact_threshold_N
+                and F_n < task.loss_fraction * min(state[F_PREVIOUS], F_d))  # fmt: skip
+
+    def _press_rate_m_per_s(self, tau_s: float, F_n: float, k_hat: float) -> float:
+        """v̄ of the force law (module docstring) at tau_s after the contact instant."""
+        task, F_d = self._task, self._task.desired_force_N(tau_s)
+        if task.force_law == "explicit":
+            return task.force_gain_m_per_s_per_N * (F_d - F_n)
+        feedforward_N = task.desired_force_N(tau_s + self._period) - F_d
+        return (feedforward_N + task.correction_per_period * (F_d - F_n)) / (k_hat * self._period)
+
+    def _extra_feed_W(self, q_a, t_s: float, context):
+        """With a slide: the tangential velocity that takes the anchor's tool point (q_a through the
+        model) to the path's point at the segment's end, u(τ + T)·t_W from the start point, within
+        the plane across a_W (it also holds the start point before the slide)."""
+        slide = self._task.slide
+        if not slide.enabled or context is None:
+            return None
+        t_c = context.get_discrete_state(self._contact).get_value()[T_C]
+        u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 else 0.0
+        gap_W = self._feed.X_start.translation() + u_m * self._tangent_W - self._arm.tool_pose(q_a).translation()
+        a_W = self._feed.axis_W
+        return (gap_W - np.dot(gap_W, a_W) * a_W) / self._period
+
+    def path_point_W(self, t_s: float, t_c: float) -> np.ndarray:
+        """The slide's commanded point in the surface plane at t_s (the start point plus u·t_W)."""
+        u_m = self._task.slide.advance_m(t_s - t_c) if t_c >= 0 and self._task.slide.enabled else 0.0
+        return self._feed.X_start.translation() + u_m * self._tangent_W
 
     def _feed_rate_m_per_s(self, t_s: float, context) -> float:
         return self._task.approach_speed_m_per_s if context is None else self._loop(context)[0]
 
     def _update_anchor(self, context, state):
         """The anchor update, and the contact instant once the threshold is crossed."""
-        t_c = self._loop(context)[1]
+        loop = self._loop(context)[1]
         super()._update_anchor(context, state)
-        state.get_mutable_discrete_state(self._contact).set_value([t_c])
+        state.get_mutable_discrete_state(self._contact).set_value(loop)
 
     def _calc_task(self, context, output) -> None:
-        t_c = context.get_discrete_state(self._contact).get_value()[0]
+        state = context.get_discrete_state(self._contact).get_value()
+        t_c = state[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
-        output.SetFromVector([t_c, desired])
+        output.SetFromVector([t_c, desired, state[T_LOST]])
