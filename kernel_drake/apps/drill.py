@@ -12,14 +12,16 @@ drill_drift.png and drill_<method>.html, the recording of --record (default: ker
 """
 
 import itertools
+import math
 import sys
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, run_guarded
+from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.experiments.drilling import drill_metrics, drill_profile, feed_drift, method_and_hardware
-from kernel_drake.outputs import OutputDirectory, write_json
+from kernel_drake.outputs import MARKER, OutputDirectory, write_json
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
@@ -37,19 +39,69 @@ def scenario_files() -> list[Path]:
     return sorted(DIAGRAMS_DIR.glob("drill_*.yaml"))
 
 
-def _simulate_all(paths, overrides) -> list[dict]:
-    results = []
+def rounded(value, digits: int = 3) -> str:
+    """`value` to `digits` significant digits, without an exponent (0.0031075 → "0.00311"); "–" for None or NaN."""
+    if value is None or not math.isfinite(value):
+        return "–"
+    if value == 0:
+        return "0"
+    decimals = max(0, digits - 1 - math.floor(math.log10(abs(value))))
+    return f"{value:.{decimals}f}"
+
+
+def duration(seconds: float) -> str:
+    """A duration a person reads: "14.8 s", "1 min 30 s"."""
+    if seconds < 60.0:
+        return f"{rounded(seconds, 3) if seconds < 10.0 else f'{seconds:.0f}'} s"
+    minutes, rest = divmod(round(seconds), 60)
+    return f"{minutes} min {rest} s" if minutes < 60 else f"{minutes // 60} h {minutes % 60} min"
+
+
+def check_drilling_run(scenario) -> None:
+    """Raise ScenarioError unless `scenario` is a drilling run: it has drilling layers and lasts into the feed."""
+    d = scenario.drilling
+    if not d.enabled:
+        raise scenario_error("drilling.layers", "not a drilling run: the scenario has no drilling section or no layers")
+    if scenario.duration_s <= d.feed_start_s:
+        raise scenario_error("duration_s", f"the run ends at {scenario.duration_s:g} s, before the feed starts "
+                                           f"(drilling.feed_start_s = {d.feed_start_s:g} s)")  # fmt: skip
+
+
+def _load_all(paths, overrides) -> list[tuple[Path, object]]:
+    """Every scenario loaded and checked before any runs (one error line naming the file)."""
+    loaded = []
     for path in paths:
         scenario = load_scenario(path, overrides=overrides)
+        with attached(path):
+            check_drilling_run(scenario)
+        loaded.append((path, scenario))
+    return loaded
+
+
+def _progress(n, total, name, wall_s, left_s, metrics, stopped) -> str:
+    """`[n/total] name: wall; about … left (the run's figures)`."""
+    m = metrics
+    plunge = "no breakthrough" if m["plunge_mm"] is None else f"plunge {rounded(m['plunge_mm'], 2)} mm"
+    figures = f"lateral {rounded(m['max_lateral_mm'], 2)} mm, tilt {rounded(m['max_tilt_mrad'], 2)} mrad, {plunge}"
+    if m["max_lateral_mm"] is None:
+        figures = "before the feed started"
+    left = f"about {duration(left_s)} left" if n < total else "the drift runs and the figures next"
+    line = f"[{n}/{total}] {name}: {duration(wall_s)}; {left} ({figures})"
+    return line + (f"; stopped early: {stopped['reason']}" if stopped else "")
+
+
+def _simulate_all(loaded) -> list[dict]:
+    results, start = [], time.perf_counter()
+    for n, (path, scenario) in enumerate(loaded, 1):
         method, hardware = method_and_hardware(scenario)
-        start = time.perf_counter()
+        t0 = time.perf_counter()
         run = simulate(scenario)
-        wall = time.perf_counter() - start
+        wall = time.perf_counter() - t0
         profile = drill_profile(run, scenario)
         metrics = drill_metrics(profile, scenario)
         stopped = run.stats.get("stopped_early")
-        print(f"{method} ({hardware}): {wall:.1f} s wall, lateral {metrics['max_lateral_mm']:.3f} mm, "
-              f"tilt {metrics['max_tilt_mrad']:.3f} mrad, plunge {metrics['plunge_mm']} mm", flush=True)  # fmt: skip
+        left = (time.perf_counter() - start) / n * (len(loaded) - n)
+        print(_progress(n, len(loaded), scenario.name, wall, left, metrics, stopped), flush=True)
         results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": run, "path": path,
                         "profile": profile, "metrics": metrics, "wall_s": wall,
                         "stopped_early": stopped["reason"] if stopped else None})  # fmt: skip
@@ -57,9 +109,13 @@ def _simulate_all(paths, overrides) -> list[dict]:
 
 
 def _best(rows, hardware="ideal") -> dict | None:
-    """The row on `hardware` with the smallest lateral deviation (then tilt)."""
+    """The row on `hardware` with the smallest lateral deviation (then tilt); a run without them comes last."""
     group = [r for r in rows if r["hardware"] == hardware]
-    return min(group, key=lambda r: (r["max_lateral_mm"], r["max_tilt_mrad"])) if group else None
+    return min(group, key=lambda r: (_known(r["max_lateral_mm"]), _known(r["max_tilt_mrad"]))) if group else None
+
+
+def _known(value) -> float:
+    return math.inf if value is None else value
 
 
 def _by_hardware(items) -> dict:
@@ -68,49 +124,60 @@ def _by_hardware(items) -> dict:
     return {h: [i for i in items if i["hardware"] == h] for h in hardware}
 
 
-def _number(value, digits=3) -> str:
-    return "–" if value is None else f"{value:.{digits}f}"
+COLUMNS = (("max lateral (mm)", "max_lateral_mm"), ("max tilt (mrad)", "max_tilt_mrad"),
+           ("max thrust (N)", "max_thrust_N"), ("max torque (N·mm)", "max_torque_Nmm"), ("max lag (mm)", "max_lag_mm"),
+           ("breakthrough (s)", "breakthrough_s"), ("plunge (mm)", "plunge_mm"), ("jump (mm)", "jump_mm"),
+           ("overshoot (mm)", "overshoot_mm"), ("wall (s)", "wall_s"))  # fmt: skip
 
 
 def _table(rows, base, drift) -> str:
     lines = ["# Drilling through cortical – cancellous – cortical bone (kernel_drake.apps.drill)", "",
-             "| method | hardware | max lateral (mm) | max tilt (mrad) | max thrust (N) | max torque (N·mm) | "
-             "max lag (mm) | breakthrough (s) | plunge (mm) | jump (mm) | overshoot (mm) | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "| method | hardware | " + " | ".join(label for label, _ in COLUMNS) + " |",
+             "|---|---|" + "---|" * len(COLUMNS)]  # fmt: skip
     for r in rows:
-        lines.append(f"| {r['method']} | {r['hardware']} | {_number(r['max_lateral_mm'])} | "
-                     f"{_number(r['max_tilt_mrad'])} | {_number(r['max_thrust_N'], 1)} | "
-                     f"{_number(r['max_torque_Nmm'], 1)} | {_number(r['max_lag_mm'])} | "
-                     f"{_number(r['breakthrough_s'], 2)} | {_number(r['plunge_mm'])} | {_number(r['jump_mm'])} | "
-                     f"{_number(r['overshoot_mm'])} | {r['wall_s']:.1f} |")  # fmt: skip
+        lines.append(f"| {r['method']} | {r['hardware']} | " + " | ".join(rounded(r[key]) for _, key in COLUMNS) + " |")
+    stopped = [f"{r['method']} ({r['hardware']}): {r['stopped_early']}" for r in rows if r["stopped_early"]]
+    if stopped:
+        lines += ["", "Stopped early (its figures up to then; – where the run did not get that far): "
+                  + "; ".join(stopped) + "."]  # fmt: skip
     lines += ["", "Thrust per layer (front in the middle half of the layer) against the law at the commanded feed "
-              f"({base['method']}, {base['hardware']} hardware):", "", "| layer | material | thrust (N) | law (N) |",
-              "|---|---|---|---|"]  # fmt: skip
-    lines += [
-        f"| {x['layer']} | {x['material']} | {x['thrust_N']:.2f} | {x['law_thrust_N']:.2f} |" for x in base["layers"]
-    ]
+              f"({base['method']}, {base['hardware']} hardware; –: the front did not get there):", "",
+              "| layer | material | thrust (N) | law (N) |", "|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {x['layer']} | {x['material']} | {rounded(x['thrust_N'])} | {rounded(x['law_thrust_N'])} |"
+              for x in base["layers"]]  # fmt: skip
     lines += ["", "The feed's orientation drift (max theoretical orientation error, planned anchors) against T:", "",
               "| case | " + " | ".join(f"T = {T:g} s" for T in DRIFT_PERIODS_S) + " |",
               "|---|" + "---|" * len(DRIFT_PERIODS_S)]  # fmt: skip
     for label, cases in drift.items():
-        lines.append(f"| {label} | " + " | ".join(f"{1e3 * c['max_orientation_rad']:.4g} mrad" for c in cases) + " |")
+        lines.append(f"| {label} | " + " | ".join(f"{rounded(1e3 * c['max_orientation_rad'])} mrad" for c in cases)
+                     + " |")  # fmt: skip
     return "\n".join(lines) + "\n"
+
+
+def _goal(key, limit, hardware, group) -> str:
+    """One sentence: whether the best run on `hardware` meets `key` ≤ `limit`, and which runs do."""
+    unit, best = key.rsplit("_", 1)[1], _best(group, hardware)
+    value = "not reached" if best[key] is None else f"{rounded(best[key])} {unit}"
+    verdict = "met" if best[key] is not None and best[key] <= limit else "NOT met"
+    met = [r["method"] for r in group if r[key] is not None and r[key] <= limit]
+    missed = [r["method"] for r in group if r[key] is None or r[key] > limit]
+    if not missed:
+        others = "every run meets it" if len(group) > 1 else "it is the only run"
+    elif not met:
+        others = "no run meets it"
+    else:
+        others = f"met by {', '.join(met)}, not by {', '.join(missed)}"
+    return (f"* {key} ≤ {limit:g} {unit}: {verdict} by the best run ({hardware} hardware: {best['method']}, "
+            f"{value}); {others}.")  # fmt: skip
 
 
 def _goals(rows, drift) -> list[str]:
     lines = ["", "## Goals", ""]
     for hardware, group in _by_hardware(rows).items():
-        best = _best(group, hardware)
-        for key, limit in GOALS.items():
-            met = [r["method"] for r in group if r[key] is not None and r[key] <= limit]
-            missed = [r["method"] for r in group if r[key] is None or r[key] > limit]
-            verdict = "met" if best[key] is not None and best[key] <= limit else "NOT met"
-            lines.append(f"* {key} ≤ {limit:g} for the best ({hardware} hardware: {best['method']}, "
-                         f"{_number(best[key])}): {verdict}; met by {', '.join(met) or 'none'}; "
-                         f"not by {', '.join(missed) or 'none'}")  # fmt: skip
+        lines += [_goal(key, limit, hardware, group) for key, limit in GOALS.items()]
     for label, cases in drift.items():
         falling = all(b["max_orientation_rad"] < a["max_orientation_rad"] for a, b in itertools.pairwise(cases))
-        lines.append(f"* drift falls as T falls ({label}): {'yes' if falling else 'NO'}")
+        lines.append(f"* The drift falls as T falls ({label}): {'yes' if falling else 'NO'}.")
     return lines
 
 
@@ -124,14 +191,19 @@ def _plots(results, base, staging) -> None:
 
 
 def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
-    """Simulate the drilling scenarios and write the outputs; returns drill.json's content."""
-    paths = [scenario_file(p) for p in paths] if paths else scenario_files()
-    results = [r for group in _by_hardware(_simulate_all(paths, list(overrides))).values() for r in group]
+    """Simulate the drilling scenarios and write the outputs; returns drill.json's content. Every scenario is
+    loaded and checked (`check_drilling_run`) before any runs; a run that stops early is reported with what it
+    reached (its row's `stopped_early` says why)."""
+    loaded = _load_all([scenario_file(p) for p in paths] if paths else scenario_files(), list(overrides))
+    results = [r for group in _by_hardware(_simulate_all(loaded)).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
     first = next((i for i, r in enumerate(rows) if (r["method"], r["hardware"]) == BASE), 0)  # layers, drift
     base = results[first]["scenario"]
+    start = time.perf_counter()
     drift = {label: feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
+    print(f"drift against T: {len(DRIFT_CASES) * len(DRIFT_PERIODS_S)} runs of the feed source, "
+          f"{duration(time.perf_counter() - start)}", flush=True)  # fmt: skip
     summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[first]["path"])}
     text = _table(rows, rows[first], drift) + "\n".join(_goals(rows, drift)) + "\n"
     with OutputDirectory(out_dir) as staging:
@@ -143,8 +215,19 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
             if r["method"] == record and r["hardware"] == "ideal":
                 arm = load_arm(**r["scenario"].arm.model_arguments())
                 write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
+        written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
     print(text)
+    print(f"wrote {Path(out_dir).absolute()}/: {', '.join(written)}", flush=True)
     return summary
+
+
+def status(prog: str, summary: dict) -> int:
+    """0, or (some runs stopped early) one line naming each and why, and EXIT_RUN_FAILED."""
+    stopped = [f"{r['scenario']}: {r['stopped_early']}" for r in summary["rows"] if r["stopped_early"]]
+    if not stopped:
+        return 0
+    print(f"{prog}: stopped early (outputs written up to then): {'; '.join(stopped)}", file=sys.stderr)
+    return EXIT_RUN_FAILED
 
 
 def main(argv=None, prog: str = "drill") -> int:
@@ -157,8 +240,8 @@ def main(argv=None, prog: str = "drill") -> int:
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
     parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
     args = parser.parse_args(argv)
-    return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
-                                         record=args.record) and 0)  # fmt: skip
+    return run_guarded(prog, lambda: status(prog, run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
+                                                      record=args.record)))  # fmt: skip
 
 
 if __name__ == "__main__":

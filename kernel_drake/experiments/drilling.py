@@ -20,8 +20,6 @@ the model, against R_ref) for re-anchoring periods T, the source alone (no plant
 do not read it).
 """
 
-import math
-
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -72,8 +70,8 @@ def drill_profile(run, scenario) -> dict:
 
 
 def _layer_thrusts(profile, scenario) -> list[dict]:
-    """Per layer: the mean thrust while the front is in its middle half, and the law's thrust at
-    the commanded feed there (N)."""
+    """Per layer: the mean thrust while the front is in its middle half (None: the front never got there),
+    and the law's thrust at the commanded feed there (N)."""
     d, law = scenario.drilling, CuttingLaw(scenario.drilling)
     f_cmd = d.feed_m_per_s / law.rev_per_s
     rows = []
@@ -81,23 +79,29 @@ def _layer_thrusts(profile, scenario) -> list[dict]:
         mid = (profile["front_m"] >= top + law.h_p + 0.25 * (bottom - top - law.h_p)) & (
             profile["front_m"] <= bottom - 0.25 * (bottom - top - law.h_p)
         )
-        measured = float(profile["thrust_N"][mid].mean()) if mid.any() else math.nan
+        measured = float(profile["thrust_N"][mid].mean()) if mid.any() else None  # the front never got there
         law_N = law.thrust_N(f_cmd, 0.5 * (top + bottom + law.h_p))
         rows.append({"layer": i, "material": d.layers[i].material, "thrust_N": measured, "law_thrust_N": law_N})
     return rows
 
 
+def _largest(values, scale: float = 1.0) -> float | None:
+    """scale × the largest of `values`; None when there are none (a run that stopped before the feed)."""
+    return scale * float(values.max()) if values.size else None
+
+
 def drill_metrics(profile, scenario) -> dict:
-    """The figures of one run (units in the names; the module docstring defines them)."""
+    """The figures of one run (units in the names; the module docstring defines them); a figure the run
+    did not reach (it stopped before the feed started, or before the breakthrough) is None."""
     d = scenario.drilling
     feeding = profile["t_s"] >= d.feed_start_s
     through = np.flatnonzero(profile["front_m"] >= d.stack_m)
     row = {
-        "max_lateral_mm": 1e3 * float(profile["lateral_m"][feeding].max()),
-        "max_tilt_mrad": 1e3 * float(profile["tilt_rad"][feeding].max()),
-        "max_thrust_N": float(profile["thrust_N"].max()),
-        "max_torque_Nmm": 1e3 * float(profile["torque_Nm"].max()),
-        "max_lag_mm": -1e3 * float(profile["lead_m"][feeding].min()),
+        "max_lateral_mm": _largest(profile["lateral_m"][feeding], 1e3),
+        "max_tilt_mrad": _largest(profile["tilt_rad"][feeding], 1e3),
+        "max_thrust_N": _largest(profile["thrust_N"]),
+        "max_torque_Nmm": _largest(profile["torque_Nm"], 1e3),
+        "max_lag_mm": _largest(-profile["lead_m"][feeding], 1e3),
         "breakthrough_s": None,
         "plunge_mm": None,
         "jump_mm": None,
@@ -112,7 +116,7 @@ def drill_metrics(profile, scenario) -> dict:
         window = (profile["t_s"] >= profile["t_s"][i]) & (profile["t_s"] <= profile["t_s"][i] + JUMP_WINDOW_S)
         row["jump_mm"] = 1e3 * float((lead[window] - lead[i]).max())
     final = d.stack_m + d.overtravel_m
-    if profile["commanded_m"][-1] >= final - 1e-12:
+    if profile["commanded_m"].size and profile["commanded_m"][-1] >= final - 1e-12:
         row["overshoot_mm"] = 1e3 * float(profile["depth_m"].max() - final)
     return row
 

@@ -97,7 +97,10 @@ def plot_breakthrough(results, path, *, hardware="ideal") -> None:
     ax.set_xlabel("time from the breakthrough of the last layer (s)")
     ax.set_ylabel("tip depth − commanded depth (mm)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no run broke through the last layer", transform=ax.transAxes, ha="center")
     ax.set_title(f"Breakthrough: the tip's lead over the commanded depth (negative: lag; {hardware} hardware)",
                  fontsize=10)  # fmt: skip
     save(fig, path)
