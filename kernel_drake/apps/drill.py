@@ -9,6 +9,11 @@ one per method × hardware: method, hardware, max_lateral_mm, max_tilt_mrad, plu
 max_thrust_N, and more; `drift`), drill_forces.png, drill_deviation.png, drill_breakthrough.png
 (ideal hardware; drill_forces_<hardware>.png etc. for each other hardware, e.g. realistic),
 drill_drift.png and drill_<method>.html, the recording of --record (default: kernel, ideal).
+
+Prints a line per scenario as it finishes (`[3/9] drill_kernel_realistic: 14.8 s; about 1 min 30 s left (…)`),
+the report and, last, the output folder and its files. Exit 2 (one line, nothing run or written): a scenario
+that is not a drilling run (no drilling layers, or it ends before the feed starts); exit 3 (one line): a run
+stopped early, the outputs written with what it reached ("–" / null where it did not get that far).
 """
 
 import itertools

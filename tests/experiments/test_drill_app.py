@@ -48,18 +48,23 @@ def test_a_scenario_that_is_not_a_drilling_run_is_one_line_and_exit_2_with_nothi
     assert captured.out == "" and not out.exists()
 
 
-def test_a_run_that_stops_early_writes_its_outputs_and_exits_3(tmp_path, small, capsys):
+@pytest.mark.parametrize(("limit_m", "fed"), [(1e-6, False), (2e-5, True)], ids=["before_the_feed", "in_the_feed"])
+def test_a_run_that_stops_early_writes_its_outputs_and_exits_3(tmp_path, small, capsys, limit_m, fed):
     out = tmp_path / "out"
-    code = drill.main(["--out", str(out), "--scenarios", str(small), "--set", "stop.max_deviation_m=1e-6"])
+    code = drill.main(["--out", str(out), "--scenarios", str(small), "--set", f"stop.max_deviation_m={limit_m}"])
     captured = capsys.readouterr()
     assert code == 3
     assert captured.err.count("\n") == 1 and "stopped early (outputs written up to then)" in captured.err
     assert str(small) in captured.err and "stop.max_deviation_m" in captured.err
     row = json.loads((out / "drill.json").read_text())["rows"][0]
-    assert row["stopped_early"] and row["max_lateral_mm"] is None and row["plunge_mm"] is None
-    assert "Stopped early" in (out / "drill.md").read_text()
-    assert "[1/1] drill_kernel: " in captured.out and "before the feed started" in captured.out
+    assert row["stopped_early"] and row["plunge_mm"] is None and row["breakthrough_s"] is None
+    assert (row["max_lateral_mm"] is not None) == fed
+    text = (out / "drill.md").read_text()
+    assert "Stopped early" in text and "not reached" in text
+    assert "[1/1] drill_kernel: " in captured.out and ("before the feed started" in captured.out) != fed
     assert captured.out.rstrip().splitlines()[-1].startswith(f"wrote {out}/: drill.json, drill.md")
+    for name in ("drill_forces.png", "drill_deviation.png", "drill_breakthrough.png", "drill_kernel.html"):
+        assert (out / name).stat().st_size > 1000, name
 
 
 def test_numbers_are_rounded_and_durations_read_as_a_person_would():

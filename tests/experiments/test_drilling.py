@@ -4,6 +4,7 @@ the real diagram, the feed's drift against T, and hostile drilling sections."""
 import copy
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -228,7 +229,7 @@ def test_hostile_drilling_values_run_or_fail_in_one_line(tmp_path_factory, mutat
 
 
 @pytest.mark.slow
-def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path):
+def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path, capsys):
     from kernel_drake.apps import drill
     from kernel_drake.data import DIAGRAMS_DIR
 
@@ -244,6 +245,11 @@ def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path):
         assert {"method", "hardware", "max_lateral_mm", "max_tilt_mrad", "plunge_mm", "max_thrust_N"} <= set(row)
         assert row["max_thrust_N"] == returned["max_thrust_N"] > 30.0
     text = (out / "drill.md").read_text()
+    assert not re.search(r"\d\.0*[1-9]\d{4}", text) and "none" not in text, "rounded numbers, whole sentences"
+    progress = capsys.readouterr().out
+    assert re.search(r"^\[1/2\] drill_kernel_realistic: [\d.]+ s; about [\d.]+ s left \(lateral ", progress, re.M)
+    assert re.search(r"^\[2/2\] drill_kernel: .*plunge -?\d\.\d+ mm\)$", progress, re.M), progress
+    assert progress.rstrip().splitlines()[-1].startswith(f"wrote {out}/: drill.json, drill.md, drill_breakthrough.png")
     assert "## Goals" in text and "(realistic hardware: kernel," in text and "(ideal hardware: kernel," in text
     for name in ("drill_forces", "drill_deviation", "drill_breakthrough"):
         for suffix in ("", "_realistic"):
