@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_hostile_input import BASE, check_mutated, hostile
 
 from kernel_drake.experiments.drilling import drill_metrics, drill_profile, feed_drift, method_and_hardware
 from kernel_drake.kinematics.force_aware import tool_wrench_W
@@ -21,6 +20,8 @@ from kernel_drake.sim.builder import build_diagram, simulate
 from kernel_drake.sim.scenario import ScenarioError, loads_scenario
 from kernel_drake.systems.drilling import F_REF_M_PER_REV, MATERIALS, CuttingLaw, DrillingConfig, LayerConfig
 from kernel_drake.systems.feed_source import ForceAwareFeedSource, feed_direction
+
+from hostile import BASE, check_mutated, hostile
 
 STACK = """
 drilling:
