@@ -10,6 +10,9 @@ site-packages path. The package NAME is found, first match wins:
    for each prefix of `AMENT_PREFIX_PATH` and the `cmeel.prefix` of each `sys.path` folder;
 3. the installed Python distribution called NAME: the folder called NAME holding its package.xml.
 
+A package that none of these find is refused in one line; for the packages our shipped scenarios
+name (`EXTRAS`), that line names the `pip install 'kernel_drake[EXTRA]'` that provides it.
+
 The model is PATH in that folder (PATH may not leave it with `..`), and NAME → folder is added to
 the package map, so that the model's own `package://NAME/…` meshes resolve the same way.
 """
@@ -29,6 +32,8 @@ MODEL_SUFFIXES = (".urdf", ".sdf", ".xml")
 # A package URI as given, or as a path: Path() folds "//" to "/", and a scenario loader that
 # joins a relative `arm.model` to its folder gives "<folder>/package:/NAME/PATH".
 _URI = re.compile(r"(?:^|.*/)package:/+([^/]+)/(.+)$")
+# The extra of kernel_drake (pyproject.toml) that installs each package the shipped scenarios name.
+EXTRAS = {"example-robot-data": "arms"}
 
 
 def package_uri(model_path) -> str | None:
@@ -41,10 +46,10 @@ def package_uri(model_path) -> str | None:
     return f"{SCHEME}{match.group(1)}/{match.group(2)}" if match else text
 
 
-def _indexed(name: str) -> Path | None:
+def _indexed(name: str, search_path) -> Path | None:
     """The package's folder from an ament resource index (AMENT_PREFIX_PATH, cmeel prefixes)."""
     prefixes = [Path(p) for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
-    prefixes += [Path(p) / "cmeel.prefix" for p in sys.path if p]
+    prefixes += [Path(p) / "cmeel.prefix" for p in search_path if p]
     for prefix in prefixes:
         if (prefix / "share" / "ament_index" / "resource_index" / "packages" / name).is_file():
             folder = prefix / "share" / name
@@ -53,31 +58,40 @@ def _indexed(name: str) -> Path | None:
     return None
 
 
-def _distribution(name: str) -> Path | None:
+def _distribution(name: str, search_path) -> Path | None:
     """The folder called `name` with a package.xml in the Python distribution called `name`."""
     try:
-        files = importlib.metadata.distribution(name).files or []
-    except (importlib.metadata.PackageNotFoundError, ValueError):
+        found = next(iter(importlib.metadata.distributions(name=name, path=list(search_path))), None)
+    except ValueError:
         return None
-    for file in files:
+    for file in (found.files or []) if found is not None else []:
         if file.name == "package.xml" and file.parent.name == name:
             return Path(file.locate()).parent
     return None
 
 
-def package_folder(name: str, package_paths=None) -> Path:
-    """The folder of package `name` (see the module docstring); ArmModelError if none."""
+def missing_package(name: str) -> str:
+    """The one-line reason that package `name` was not found, naming how to install it."""
+    if name in EXTRAS:
+        return f"package {name!r} is not installed (pip install 'kernel_drake[{EXTRAS[name]}]')"
+    return (
+        f"{SCHEME}{name}: unknown package {name!r} (install the Python package that provides it, "
+        f"e.g. pip install {name}, or give package_paths={{{name!r}: folder}})"
+    )
+
+
+def package_folder(name: str, package_paths=None, search_path=None) -> Path:
+    """The folder of package `name` (see the module docstring), looked for in the folders
+    `search_path` (default: sys.path); ArmModelError if none."""
     if package_paths and name in package_paths:
         folder = Path(package_paths[name])
         if not folder.is_dir():
             raise ArmModelError(f"{SCHEME}{name}: package {name!r}: no folder {folder}")
         return folder
-    folder = _indexed(name) or _distribution(name)
+    search_path = sys.path if search_path is None else search_path
+    folder = _indexed(name, search_path) or _distribution(name, search_path)
     if folder is None:
-        raise ArmModelError(
-            f"{SCHEME}{name}: unknown package {name!r} (install the Python package that provides it, "
-            f"e.g. pip install {name}, or give package_paths={{{name!r}: folder}})"
-        )
+        raise ArmModelError(missing_package(name))
     return folder
 
 

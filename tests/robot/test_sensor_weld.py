@@ -219,6 +219,20 @@ def test_package_uris_name_the_installed_package_not_its_folder(tmp_path):
         assert "\n" not in str(error.value)
 
 
+def test_a_missing_package_of_the_shipped_scenarios_names_the_extra_that_installs_it(tmp_path, monkeypatch):
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    nowhere = [str(tmp_path)]  # a search path without example-robot-data: as after a plain `pip install .`
+    with pytest.raises(ArmModelError) as error:
+        package_folder("example-robot-data", search_path=nowhere)
+    assert str(error.value) == "package 'example-robot-data' is not installed (pip install 'kernel_drake[arms]')"
+    with pytest.raises(ArmModelError, match=re.escape("unknown package 'no_such_package_xyz' (install the Python")):
+        package_folder("no_such_package_xyz", search_path=nowhere)
+    # The scenario's error line attaches the file and the field to it.
+    text = (DIAGRAMS / "panda_frontal_push.yaml").read_text().replace("example-robot-data", "no-such-robot-data")
+    with pytest.raises(ScenarioError, match=r"^my\.yaml: arm\.model: .*unknown package 'no-such-robot-data'"):
+        build_diagram(loads_scenario(text, source="my.yaml"))
+
+
 # -- the sensor reads the push; the feedforward holds it -----------------------------------------
 
 
