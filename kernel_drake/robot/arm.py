@@ -292,6 +292,7 @@ def _build(plant: MultibodyPlant, path: Path, **kwargs) -> Arm:
     with drake_log_held() as log:
         model = prepare(path)
         log.rename = lambda text: named_source(text, path, model)
+        log.model = (path.name, model.file_type.upper())
         try:
             arm = _assemble(plant, path, model, **kwargs)
         except RuntimeError as error:

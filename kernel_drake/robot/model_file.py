@@ -377,15 +377,60 @@ def parse(plant: MultibodyPlant, path: Path, model: ModelFile, package_paths) ->
 
 # -- Drake's log --------------------------------------------------------------------------------
 
+# Drake's parser warning that it ignores a tag (or an attribute) of the model: the tag's name.
+_IGNORED_TAGS = (
+    re.compile(r"contains a (\w+) element .* not currently support"),
+    re.compile(r"'(\w+)' attribute of a joint/dynamics tag\. MultibodyPlant does not currently support"),
+    re.compile(r"The (?:tag|attribute) '([\w:]+)' found .* currently unsupported and will be ignored"),
+    re.compile(r"specifies a (mimic) element that will be ignored"),
+)
+_PARSER_WARNING = re.compile(r"^(?P<source>.*?):\d+: warning: (?P<text>.*)$", re.S)
+
 
 class _Held(logging.Handler):
     def __init__(self):
         super().__init__()
         self.records = []
         self.rename = None  # text -> text, applied to the messages passed on
+        self.model = None  # (file name, "URDF" or "SDF"): the summary of ignored tags names them
 
     def emit(self, record: logging.LogRecord) -> None:
         self.records.append(record)
+
+
+def _ignored_tag(record: logging.LogRecord) -> str | None:
+    """The tag that a parser warning says Drake ignores, or None (any other record)."""
+    found = _PARSER_WARNING.match(record.getMessage()) if record.levelno == logging.WARNING else None
+    for pattern in _IGNORED_TAGS if found else ():
+        tag = pattern.search(found.group("text"))
+        if tag:
+            return tag.group(1)
+    return None
+
+
+def summarised(records: list, model: tuple[str, str]) -> list:
+    """`records` with Drake's warnings that it ignores a tag of `model` (file name, type) made one
+    warning where the first was: "arm.urdf: Drake ignored 14 URDF tags it does not support
+    (friction ×7, mechanicalReduction ×7)"; the ignored ones themselves go down to DEBUG.
+    Errors and every other warning are kept as they are."""
+    counts, kept, first = {}, [], None
+    for record in records:
+        tag = _ignored_tag(record)
+        if tag is None:
+            kept.append(record)
+            continue
+        counts[tag] = counts.get(tag, 0) + 1
+        record.levelno, record.levelname = logging.DEBUG, "DEBUG"
+        kept.append(record)
+        first = len(kept) - 1 if first is None else first
+    if first is not None:
+        total, name = sum(counts.values()), model[0]
+        tags = ", ".join(f"{tag} ×{n}" for tag, n in counts.items())
+        line = f"{name}: Drake ignored {total} {model[1]} tag{'s' if total > 1 else ''} it does not support ({tags})"
+        summary = logging.makeLogRecord({**vars(kept[first]), "msg": line, "args": None})
+        summary.levelno, summary.levelname = logging.WARNING, "WARNING"
+        kept.insert(first, summary)
+    return kept
 
 
 @contextlib.contextmanager
@@ -393,7 +438,9 @@ def drake_log_held():
     """Within the block, records of Drake's logger ("drake") reach neither its handlers nor the
     root's: they are held, dropped if the block raises (its one-line error says what is wrong)
     and passed on, in order, once the logger is restored if it succeeds (renamed by the held
-    handler's `rename`, which the block may set: Drake names a model parsed from a string so)."""
+    handler's `rename`, which the block may set: Drake names a model parsed from a string so;
+    and, if the block sets the held handler's `model`, Drake's warnings that it ignores tags
+    of it as one line, see `summarised`)."""
     logger, held = logging.getLogger("drake"), _Held()
     handlers, propagate = list(logger.handlers), logger.propagate
     for handler in handlers:
@@ -410,4 +457,7 @@ def drake_log_held():
     for record in held.records:
         if held.rename is not None:
             record.msg, record.args = held.rename(record.getMessage()), None
-        logger.handle(record)
+    records = held.records if held.model is None else summarised(held.records, held.model)
+    for record in records:
+        if logger.isEnabledFor(record.levelno):
+            logger.handle(record)

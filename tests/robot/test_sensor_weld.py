@@ -3,6 +3,8 @@
 and the shipped scenarios of two third-party arms with the paper's sensor feedforward."""
 
 import importlib.metadata
+import logging
+import logging.handlers
 import re
 
 import numpy as np
@@ -231,6 +233,19 @@ def test_a_missing_package_of_the_shipped_scenarios_names_the_extra_that_install
     text = (DIAGRAMS / "panda_frontal_push.yaml").read_text().replace("example-robot-data", "no-such-robot-data")
     with pytest.raises(ScenarioError, match=r"^my\.yaml: arm\.model: .*unknown package 'no-such-robot-data'"):
         build_diagram(loads_scenario(text, source="my.yaml"))
+
+
+def test_drakes_warnings_about_the_tags_it_ignores_come_as_one_line_per_model():
+    logger, held = logging.getLogger("drake"), logging.handlers.BufferingHandler(10_000)
+    logger.addHandler(held)
+    try:
+        load_arm(f"{ROBOTS}/xarm_description/urdf/xarm7.urdf", tool_frame="link_eef")
+    finally:
+        logger.removeHandler(held)
+    warnings = [r.getMessage() for r in held.buffer if r.levelno >= logging.WARNING]
+    assert warnings == [
+        "xarm7.urdf: Drake ignored 14 URDF tags it does not support (friction ×7, mechanicalReduction ×7)"
+    ]
 
 
 # -- the sensor reads the push; the feedforward holds it -----------------------------------------
