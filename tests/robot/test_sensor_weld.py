@@ -3,6 +3,8 @@
 and the shipped scenarios of two third-party arms with the paper's sensor feedforward."""
 
 import importlib.metadata
+import logging
+import logging.handlers
 import re
 
 import numpy as np
@@ -217,6 +219,33 @@ def test_package_uris_name_the_installed_package_not_its_folder(tmp_path):
         with pytest.raises(ArmModelError, match=re.escape(expected)) as error:
             load_arm(uri)
         assert "\n" not in str(error.value)
+
+
+def test_a_missing_package_of_the_shipped_scenarios_names_the_extra_that_installs_it(tmp_path, monkeypatch):
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    nowhere = [str(tmp_path)]  # a search path without example-robot-data: as after a plain `pip install .`
+    with pytest.raises(ArmModelError) as error:
+        package_folder("example-robot-data", search_path=nowhere)
+    assert str(error.value) == "package 'example-robot-data' is not installed (pip install 'kernel_drake[arms]')"
+    with pytest.raises(ArmModelError, match=re.escape("unknown package 'no_such_package_xyz' (install the Python")):
+        package_folder("no_such_package_xyz", search_path=nowhere)
+    # The scenario's error line attaches the file and the field to it.
+    text = (DIAGRAMS / "panda_frontal_push.yaml").read_text().replace("example-robot-data", "no-such-robot-data")
+    with pytest.raises(ScenarioError, match=r"^my\.yaml: arm\.model: .*unknown package 'no-such-robot-data'"):
+        build_diagram(loads_scenario(text, source="my.yaml"))
+
+
+def test_drakes_warnings_about_the_tags_it_ignores_come_as_one_line_per_model():
+    logger, held = logging.getLogger("drake"), logging.handlers.BufferingHandler(10_000)
+    logger.addHandler(held)
+    try:
+        load_arm(f"{ROBOTS}/xarm_description/urdf/xarm7.urdf", tool_frame="link_eef")
+    finally:
+        logger.removeHandler(held)
+    warnings = [r.getMessage() for r in held.buffer if r.levelno >= logging.WARNING]
+    assert warnings == [
+        "xarm7.urdf: Drake ignored 14 URDF tags it does not support (friction ×7, mechanicalReduction ×7)"
+    ]
 
 
 # -- the sensor reads the push; the feedforward holds it -----------------------------------------
