@@ -14,10 +14,14 @@ from pathlib import Path
 
 import matplotlib.image
 import numpy as np
+import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from kernel_drake.apps import COMMANDS
+from kernel_drake.config import ScenarioError
 from kernel_drake.kinematics.sensibility import kernel_svd
+from kernel_drake.sim.builder import build_diagram
+from kernel_drake.sim.scenario import loads_scenario
 
 KERNEL_TOL = 1e-10
 ROOT = Path(__file__).resolve().parent.parent  # the checkout: tests run from any directory
@@ -154,3 +158,14 @@ def overlapping_texts(fig, *, tolerance_px: float = 1.0) -> list:
             if dx > tolerance_px and dy > tolerance_px:
                 found.append((a, b))
     return found
+
+
+def kernel_field_error(kernel_yaml: str) -> str:
+    """The one-line ScenarioError of a short scenario whose kernel section holds `kernel_yaml`
+    (a `period_s` of 0.05 s added unless it sets one), raised by build_diagram; fails if none."""
+    period = "" if "period_s" in kernel_yaml else "  period_s: 0.05\n"
+    with pytest.raises(ScenarioError) as error:
+        build_diagram(loads_scenario(f"duration_s: 0.1\nkernel:\n{period}  {kernel_yaml}\n", source="bad.yaml"))
+    message = str(error.value)
+    assert "\n" not in message and message.startswith("bad.yaml: "), message
+    return message

@@ -140,3 +140,14 @@ def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str =
     parser.add_argument("--samples", type=samples_type, default=samples, help=f"{samples_help} (default: %(default)s)")
     parser.add_argument("--seed", type=int, default=seed, help="seed of the random search (default: %(default)s)")
     return parser
+
+
+def add_scenario_set_arguments(parser, *, kind: str, out: str):
+    """--out, --scenarios and --set, the options of the commands that run a set of shipped
+    scenarios (diagrams/<kind>_*.yaml by default); returns `parser`."""
+    parser.add_argument("--out", default=out, help=f"output directory (default: {out})")
+    parser.add_argument(
+        "--scenarios", nargs="+", help=f"{kind} scenario files or shipped names (default: diagrams/{kind}_*.yaml)"
+    )
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
+    return parser

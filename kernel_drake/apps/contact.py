@@ -14,7 +14,7 @@ the tip and the contact forces (Drake's ContactVisualizer).
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, add_scenario_set_arguments, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.experiments.contact import METRICS, measure_contact, record_contact
 from kernel_drake.outputs import OutputDirectory, write_json
@@ -91,12 +91,9 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False) -> dic
 
 def main(argv=None, prog: str = "contact") -> int:
     """The `kernel-drake contact` command: parse `argv`, run, return the exit code."""
-    parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/contact", help="output directory (default: out/contact)")
-    parser.add_argument(
-        "--scenarios", nargs="+", help="contact scenario files or shipped names (default: diagrams/contact_*.yaml)"
+    parser = add_scenario_set_arguments(
+        ArgumentParser(prog=prog, description=__doc__), kind="contact", out="out/contact"
     )
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
     parser.add_argument("--record", action="store_true",
                         help="also write <scenario>.html, a live 3-D recording with the contact forces")  # fmt: skip
     args = parser.parse_args(argv)

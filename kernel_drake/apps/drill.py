@@ -22,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, run_guarded
+from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, add_scenario_set_arguments, run_guarded
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.experiments.drilling import drill_metrics, drill_profile, feed_drift, method_and_hardware
@@ -237,12 +237,7 @@ def status(prog: str, summary: dict) -> int:
 
 def main(argv=None, prog: str = "drill") -> int:
     """The `kernel-drake drill` command: parse `argv`, run, return the exit code."""
-    parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/drill", help="output directory (default: out/drill)")
-    parser.add_argument(
-        "--scenarios", nargs="+", help="drilling scenario files or shipped names (default: diagrams/drill_*.yaml)"
-    )
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
+    parser = add_scenario_set_arguments(ArgumentParser(prog=prog, description=__doc__), kind="drill", out="out/drill")
     parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: status(prog, run(out_dir=args.out, paths=args.scenarios, overrides=args.set,

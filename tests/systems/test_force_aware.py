@@ -25,7 +25,7 @@ from kernel_drake.studies.points import sphere_directions
 from kernel_drake.systems.force_aware_source import ForceAwareTrajectorySource
 from kernel_drake.systems.pushes import push_direction_W
 
-from helpers import panda_urdf
+from helpers import kernel_field_error, panda_urdf
 
 SEVEN = DIAGRAMS_DIR / "force_aware_push.yaml"
 EIGHT = DIAGRAMS_DIR / "force_aware_push_arm8.yaml"
@@ -186,12 +186,8 @@ HOSTILE = {
 
 @pytest.mark.parametrize("kernel", sorted(HOSTILE))
 def test_hostile_force_aware_fields_are_one_line_errors(kernel):
-    period = "" if "period_s" in kernel else "  period_s: 0.05\n"
-    text = f"duration_s: 0.1\nkernel:\n{period}  {kernel}\n"
-    with pytest.raises(ScenarioError) as error:
-        build_diagram(loads_scenario(text, source="bad.yaml"))
-    message = str(error.value)
-    assert "\n" not in message and message.startswith("bad.yaml: ") and HOSTILE[kernel] in message, message
+    message = kernel_field_error(kernel)
+    assert HOSTILE[kernel] in message, message
 
 
 def test_the_cli_refuses_an_unknown_law_with_exit_2(tmp_path, capsys):

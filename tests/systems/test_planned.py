@@ -7,11 +7,11 @@ import pytest
 from kernel_drake.kinematics import reach
 from kernel_drake.kinematics.capacity import static_limit_N
 from kernel_drake.sim.builder import build_diagram, run_built
-from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
+from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems.planned_source import PlannedTrajectorySource
 from kernel_drake.systems.watchdog import HELD_DEVIATION_M, HELD_DEVIATION_RAD
 
-from helpers import DIAGRAMS
+from helpers import DIAGRAMS, kernel_field_error
 
 EIGHT = DIAGRAMS / "force_aware_push_arm8.yaml"
 BELOW = np.array([0.0, 0.0, 1.0])
@@ -64,9 +64,5 @@ HOSTILE = {
 
 @pytest.mark.parametrize("kernel", sorted(HOSTILE))
 def test_hostile_planned_fields_are_one_line_errors(kernel):
-    period = "" if "period_s" in kernel else "  period_s: 0.05\n"
-    text = f"duration_s: 0.1\nkernel:\n{period}  {kernel}\n"
-    with pytest.raises(ScenarioError) as error:
-        build_diagram(loads_scenario(text, source="bad.yaml"))
-    message = str(error.value)
-    assert "\n" not in message and message.startswith("bad.yaml: ") and HOSTILE[kernel] in message, message
+    message = kernel_field_error(kernel)
+    assert HOSTILE[kernel] in message, message
