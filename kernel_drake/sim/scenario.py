@@ -361,4 +361,14 @@ def as_dict(scenario: Scenario) -> dict:
         del d["plant"]
     else:
         d["plant"] = plant_fields(scenario.plant)
+    _drop_defaults(d["arm"], ArmConfig(), ("start_at", "start_force_N", "start_point_m"))
+    _drop_defaults(d["kernel"], KernelConfig(), ("planned",))
     return d
+
+
+def _drop_defaults(section: dict, defaults, names) -> None:
+    """Leave out of `section` the optional fields `names` that hold their defaults, so a scenario
+    that does not use them has the summary (and the study key) it had before they existed."""
+    for name in names:
+        if section.get(name) == dataclasses.asdict(defaults).get(name):
+            del section[name]
