@@ -81,22 +81,17 @@ def _reference(scenario, run, *, push, sensor, profile: bool) -> tuple:
 
 
 def _ratios(ours: dict, references: dict) -> dict:
-    """Ours over each reference (medians; `_min`: fastest runs; `_cpu`: CPU times), and our
-    sensor's own cost."""
+    """Ours over each reference and the floor (medians; `_min`: fastest runs; `_cpu`: CPU times),
+    and the floor's and our sensor's own cost over the reference with the push."""
     out = {}
-    for label in ("push", "no_push", "sensor"):
-        reference = references[f"reference_{label}"]
-        out[f"ours_over_reference_{label}"] = ours["wall_s_median"] / reference["wall_s_median"]
-        out[f"ours_over_reference_{label}_min"] = ours["wall_s_min"] / reference["wall_s_min"]
-        out[f"ours_over_reference_{label}_cpu"] = ours["cpu_s_median"] / reference["cpu_s_median"]
-    floor = references["floor"]
-    out["ours_over_floor"] = ours["wall_s_median"] / floor["wall_s_median"]
-    out["ours_over_floor_min"] = ours["wall_s_min"] / floor["wall_s_min"]
-    out["ours_over_floor_cpu"] = ours["cpu_s_median"] / floor["cpu_s_median"]
-    out["floor_over_reference_push"] = floor["wall_s_median"] / references["reference_push"]["wall_s_median"]
-    out["python_sensor_over_reference_push"] = (
-        references["reference_python_sensor"]["wall_s_median"] / references["reference_push"]["wall_s_median"]
-    )
+    for name in ("reference_push", "reference_no_push", "reference_sensor", "floor"):
+        reference = references[name]
+        out[f"ours_over_{name}"] = ours["wall_s_median"] / reference["wall_s_median"]
+        out[f"ours_over_{name}_min"] = ours["wall_s_min"] / reference["wall_s_min"]
+        out[f"ours_over_{name}_cpu"] = ours["cpu_s_median"] / reference["cpu_s_median"]
+    push_s = references["reference_push"]["wall_s_median"]
+    out["floor_over_reference_push"] = references["floor"]["wall_s_median"] / push_s
+    out["python_sensor_over_reference_push"] = references["reference_python_sensor"]["wall_s_median"] / push_s
     return out
 
 

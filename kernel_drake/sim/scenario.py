@@ -369,6 +369,7 @@ def as_dict(scenario: Scenario) -> dict:
 def _drop_defaults(section: dict, defaults, names) -> None:
     """Leave out of `section` the optional fields `names` that hold their defaults, so a scenario
     that does not use them has the summary (and the study key) it had before they existed."""
+    default = dataclasses.asdict(defaults)
     for name in names:
-        if section.get(name) == dataclasses.asdict(defaults).get(name):
+        if section.get(name) == default[name]:
             del section[name]
