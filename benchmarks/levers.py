@@ -86,10 +86,10 @@ class ExactCorrectionsServo(Diagram):
     the ζ of the sample). Outputs `z` (ζ after the sample: the value at the next one), `tau`, `saturated`."""
 
     def __init__(self, arm, gains, *, period_s, gravity_compensation=True, force_feedforward="sensor_frame",
-                 null_space_stiffness_ratio=1.0, kernel_basis=None):  # fmt: skip
+                 null_space_stiffness_ratio=1.0, kernel_basis=None, damping_feedforward=False):  # fmt: skip
         super().__init__()
         if not (period_s > 0 and gravity_compensation and force_feedforward == "sensor_frame"
-                and null_space_stiffness_ratio == 1 and gains.M3 == 0):  # fmt: skip
+                and null_space_stiffness_ratio == 1 and gains.M3 == 0 and not damping_feedforward):  # fmt: skip
             raise ValueError("the exact-corrections lever covers the paper's servo only")
         n, builder = arm.n, DiagramBuilder()
         inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, 2 * n, n, n, n]))

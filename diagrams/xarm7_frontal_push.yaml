@@ -8,8 +8,12 @@
 #   follow, joint 7 barely moves).
 # * The URDF's joint damping (2 N·m·s on joint 7, whose link has 1.4e-4 kg·m² about its axis, and
 #   no rotor inertia: a 70 µs time constant) is stiff for the default 1 ms RK2 step: 0.1 ms here.
-#   The servo does not feed that damping forward, so joint 7 (the softest servo joint, its gain
-#   scaled by that inertia) lags by a few mrad.
+# * That damping (10, 10, 5, 5, 5, 2, 2 N·m·s on joints 1-7) against the servo's stiffness Ī·K1, with
+#   Ī the links' inertia alone (Drake ignores the URDF's mechanicalReduction: no reflected rotor
+#   inertia), lags every joint the self-motion moves by B·q̇_d/(Ī·K1): without feedforward the tool's
+#   orientation drifts steadily to 9.6 mrad over the 3 s, with or without the push (0.49 mrad with
+#   the damping set to 0). The servo feeds its model's damping forward (servo.damping_feedforward,
+#   B·q̇_d): 0.44 mrad, the paper arm's order.
 # A frontal push of 10 N, 0.1 m in front of the flange, with the paper experiments' timing.
 name: xarm7_frontal_push
 description: UFACTORY xArm 7 (example-robot-data) with an F/T sensor before joint 7, kernel on joint 1, frontal push
@@ -28,6 +32,7 @@ kernel:
   anchor: planned
 servo:
   force_feedforward: sensor_frame
+  damping_feedforward: true   # the URDF's joint damping, at the desired rates
 pushes:
   - direction: frontal
     peak_N: 10.0

@@ -136,6 +136,7 @@ def _add_servo(
             force_feedforward=v.force_feedforward,
             null_space_stiffness_ratio=v.null_space_stiffness_ratio,
             kernel_basis=source_system.law.solve,
+            damping_feedforward=v.damping_feedforward,
         ),
     )
     return servo, gains
