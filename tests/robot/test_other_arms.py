@@ -466,3 +466,23 @@ def test_deep_copies_of_an_arm8_scenario_give_identical_runs():
     a, b = simulate(scenario), simulate(copy.deepcopy(scenario))
     for key, value in a.arrays().items():
         assert np.array_equal(value, b.arrays()[key]), key
+
+
+XARM = ROOT / "diagrams" / "xarm7_frontal_push.yaml"
+XARM_HOLD_BOUND_RAD = 1.0e-3  # the paper arm's frontal push: 0.49 mrad
+
+
+@needs_panda  # the xArm 7 comes in the same wheel, example-robot-data
+def test_the_xarm_holds_its_orientation_with_its_damping_fed_forward():
+    """The xArm 7's URDF damps its joints (2-10 N·m·s) and has no rotor inertia, so a servo that
+    does not feed the damping forward lags every joint the self-motion moves and the tool's
+    orientation drifts (3.5 mrad by 1 s, 9.6 mrad by 3 s); with `servo.damping_feedforward` (the
+    shipped scenario's) it stays within 1 mrad through the push's rise and hold."""
+    held = simulate(load_scenario(XARM, overrides=["duration_s=1.2"]))
+    drift = simulate(load_scenario(XARM, overrides=["duration_s=1.2", "servo.damping_feedforward=false"]))
+    assert held.stats["stopped_early"] is None and drift.stats["stopped_early"] is None
+    held_rad, drift_rad = held.deviation()[0].max(), drift.deviation()[0].max()
+    assert held_rad < XARM_HOLD_BOUND_RAD, f"the xArm's orientation deviated {held_rad * 1e3:.3f} mrad"
+    assert drift_rad > 3 * held_rad, (
+        f"without the damping feedforward {drift_rad * 1e3:.3f} mrad, with it {held_rad * 1e3:.3f} mrad"
+    )
