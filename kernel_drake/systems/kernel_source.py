@@ -40,6 +40,9 @@ every anchor applies the hold rule of `kernel_drake.kinematics.kernel_law` (sing
 velocity limit; once held, the source stays held) and each segment stops `limit_margin_rad`
 short of the first joint position limit.
 
+A numeric parameter switches the self-motion off and on (`KernelTrajectorySource.set_self_motion`,
+the live command's switch): off, each new segment has rates zero, holding q_d still.
+
 State (discrete, written only by the anchor update, a periodic unrestricted-update event that
 is also declared as a forced one, so `CalcForcedUnrestrictedUpdate` takes one anchor by hand):
 the anchor (`kernel_drake.kinematics.kernel_law.Anchor`, packed) and the direction D (n×m, column-major).
@@ -296,6 +299,21 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
         if status == HoldReason.SINGULAR:
             raise SingularConfigurationError(_start_error(law, metrics))
         super().__init__(law, self._first_anchor(q0, status, D0, metrics), D0, update_period_s=period_s)
+        self._self_motion_on = self.DeclareNumericParameter(BasicVector([1.0]))
+
+    def self_motion_on(self, context) -> bool:
+        """Whether the self-motion runs (the numeric parameter `set_self_motion` writes; on by default)."""
+        return bool(context.get_numeric_parameter(self._self_motion_on).GetAtIndex(0))
+
+    def set_self_motion(self, context, on: bool) -> None:
+        """Switch the self-motion on or off in `context` (this source's) and take an anchor at once:
+        off, the new segment holds still at q_d (its rates zero, not a hold: it can resume); on, it
+        moves along the kernel again at the law's rates. Between simulator steps (a live run)."""
+        context.get_mutable_numeric_parameter(self._self_motion_on).SetAtIndex(0, 1.0 if on else 0.0)
+        scratch = self.CreateDefaultContext()  # the update's output: the current state, then the new anchor
+        scratch.SetStateAndParametersFrom(context)
+        self.CalcForcedUnrestrictedUpdate(context, scratch.get_mutable_state())
+        context.get_mutable_discrete_state().SetFrom(scratch.get_discrete_state())
 
     def _first_anchor(self, q0, status, D0, metrics) -> Anchor:
         """The anchor at t = 0 from q0 along D0 (before any input)."""
@@ -355,4 +373,6 @@ class KernelTrajectorySource(AnchoredTrajectorySource):
         if status != HoldReason.MOVING:
             q_new = q_d
         omega = self._self_motion_rates(q_new, D_new, context) if status == HoldReason.MOVING else None
+        if omega is not None and not self.self_motion_on(context):
+            omega = np.zeros(self._law.m)  # switched off: a still segment at q_d
         return self._law.anchor(q_new, t, a.count + (status == HoldReason.MOVING), status, D_new, metrics, omega), D_new
