@@ -5,10 +5,10 @@ and off, the tool's deviation shown as it happens.
 `kernel_drake.systems.live_push.LivePushSource` (its sliders: azimuth, elevation, magnitude) and
 adds to the page's control panel
 
-* the switch ``kernel law (1 on, 0 still)``: a 0/1 slider; 1 runs the scenario's kernel law, 0
+* the switch ``kernel law (1/0)``: a 0/1 slider; 1 runs the scenario's kernel law, 0
   holds the arm still where it is (`KernelTrajectorySource.set_self_motion`, taken at once);
-* two read-outs, sliders the run moves itself: ``tool position deviation (mm)`` and ``tool
-  orientation deviation (mrad)``, the measured tool pose against the theoretical one (the desired
+* two read-outs, sliders the run moves itself: ``deviation (mm)`` (the tool point's) and
+  ``deviation (mrad)`` (the tool's orientation), the measured tool pose against the theoretical one (the desired
   joints through the model), as a run's deviation: what the push does to the pose.
 
 `LiveRun.advance(dt_s)` reads the switch, advances the simulator by dt_s (at the scenario's
@@ -31,9 +31,11 @@ from kernel_drake.sim.builder import Handles, Parts, build_diagram, make_simulat
 from kernel_drake.sim.scenario import Scenario
 from kernel_drake.systems.live_push import LivePushSource
 from kernel_drake.systems.pushes import PushConfig
+from kernel_drake.viz.recording import BODY_PAD_M, frame_camera
+from kernel_drake.viz.recording_scene import create_floor
 
-SWITCH = "kernel law (1 on, 0 still)"
-POSITION_READOUT, ORIENTATION_READOUT = "tool position deviation (mm)", "tool orientation deviation (mrad)"
+SWITCH = "kernel law (1/0)"  # labels of about 16 characters: what the control panel shows
+POSITION_READOUT, ORIENTATION_READOUT = "deviation (mm)", "deviation (mrad)"
 READOUT_MAX = 1000.0  # mm and mrad: a read-out holds values up to this
 READOUT_STEP = 0.001
 MIN_MAX_PUSH_N = 20.0  # the magnitude slider reaches at least this, or twice the scenario's peak push
@@ -110,6 +112,20 @@ class LiveRun:
         return deviation
 
 
+def frame_view(meshcat, handles: Handles) -> None:
+    """The camera on the arm at its start (its body origins, padded) and a floor grid under its base
+    (as a recording's: `kernel_drake.viz.recording`)."""
+    arm, plant = handles.arm, handles.plant
+    plant.SetPositions(arm.context, handles.q0)
+    origins = np.array([plant.EvalBodyPoseInWorld(arm.context, body).translation()
+                        for body in (plant.get_body(i) for i in plant.GetBodyIndices(arm.model_instance))])  # fmt: skip
+    pads = BODY_PAD_M * np.concatenate([np.eye(3), -np.eye(3)])
+    frame_camera(meshcat, (origins[:, None, :] + pads[None]).reshape(-1, 3))
+    base = arm.base_frame.CalcPoseInWorld(arm.context).translation()
+    reach = float(np.linalg.norm(origins[:, :2] - base[:2], axis=1).max())
+    create_floor(meshcat, "floor", base, max(0.5, np.ceil((reach + 0.2) / 0.1) * 0.1))
+
+
 def check_live(scenario: Scenario) -> None:
     """A live run switches a kernel law: not the pseudo-inverse baseline, a drill's feed or a force
     task (their sources have no switch); raises ScenarioError naming the field and the file."""
@@ -136,6 +152,7 @@ def build_live(scenario: Scenario, meshcat, *, realtime_rate: float = 1.0) -> Li
     for name in (SWITCH, POSITION_READOUT, ORIENTATION_READOUT):
         if name in meshcat.GetSliderNames():
             meshcat.DeleteSlider(name)
+    frame_view(meshcat, handles)
     meshcat.AddSlider(SWITCH, 0.0, 1.0, 1.0, 1.0)
     meshcat.AddSlider(POSITION_READOUT, 0.0, READOUT_MAX, READOUT_STEP, 0.0)
     meshcat.AddSlider(ORIENTATION_READOUT, 0.0, READOUT_MAX, READOUT_STEP, 0.0)

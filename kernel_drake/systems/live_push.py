@@ -2,10 +2,10 @@
 
 The sliders (Drake's `Meshcat.AddSlider`, in the page's control panel) give the push's
 
-* ``push azimuth (deg)``: about the world's z, 0 = frontal (the force along −x, towards the base),
+* ``azimuth (deg)``: about the world's z, 0 = frontal (the force along −x, towards the base),
   90 = from the arm's left (along −y), as `kernel_drake.systems.pushes` names them;
-* ``push elevation (deg)``: above the horizontal plane, 90 = from below (along +z);
-* ``push magnitude (N)``: 0 to the source's maximum (the arrow keys up and down step it).
+* ``elevation (deg)``: above the horizontal plane, 90 = from below (along +z);
+* ``push (N)``: its magnitude, 0 to the source's maximum (the arrow keys up and down step it).
 
 The unit direction is u = (−cos e·cos a, −cos e·sin a, sin e). The source samples the sliders into
 its discrete state every `period_s` (a periodic discrete update: the outputs are functions of the
@@ -20,7 +20,8 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-AZIMUTH, ELEVATION, MAGNITUDE = "push azimuth (deg)", "push elevation (deg)", "push magnitude (N)"
+# Short labels: Meshcat's control panel shows about 16 characters of a label.
+AZIMUTH, ELEVATION, MAGNITUDE = "azimuth (deg)", "elevation (deg)", "push (N)"
 SLIDERS = (AZIMUTH, ELEVATION, MAGNITUDE)
 SAMPLE_PERIOD_S = 0.02  # the sliders' sampling: 50 Hz, faster than a hand moves them
 ANGLE_STEP_DEG = 5.0

@@ -159,7 +159,7 @@ def _view_axes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return right, np.cross(back, right), back
 
 
-def _frame_camera(meshcat: Meshcat, points, aspect: float = 4 / 3) -> None:
+def frame_camera(meshcat: Meshcat, points, aspect: float = 4 / 3) -> None:
     """Look from VIEW_DIRECTION at the centre of `points` (k×3, W), from just far enough that
     they fit the lower 85 % of a 4:3 view (the caption is at the top; wider windows show more
     at the sides)."""
@@ -352,7 +352,7 @@ def record_run(
     meshcat.DeleteRecording()
     replay = _replay(run, scenario, fps=fps, path_scale=path_scale, arrow_m_per_N=arrow_m_per_N)
     _draw_scene(meshcat, replay)
-    _frame_camera(meshcat, replay["layout"]["frame"])
+    frame_camera(meshcat, replay["layout"]["frame"])
     _animate(meshcat, replay, arrow_m_per_N)
     n = len(run.joint_names)
     return _caption(
