@@ -19,6 +19,7 @@ nav:
       - Scenario files: scenarios.md
       - The kernel-drake command: commands.md
       - Recordings: recordings.md
+      - Push the arm yourself (live): live.md
       - The force-aware law in use: force_aware.md
       - Studies on Dask: studies.md
       - The force envelope: envelope.md
