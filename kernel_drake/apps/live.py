@@ -18,7 +18,6 @@ from kernel_drake.sim.live import build_live, check_live, run_live
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.viz.recording import quiet_meshcat
 
-
 MIN_RATE, MAX_RATE = 0.1, 1000.0  # as the scenario's simulator.target_realtime_rate
 
 
