@@ -13,7 +13,8 @@ adds to the page's control panel
 
 `LiveRun.advance(dt_s)` reads the switch, advances the simulator by dt_s (at the scenario's
 real-time rate, `Simulator.set_target_realtime_rate`: 1 by default, the arm moves as fast as it
-would) and updates the read-outs; a test calls it with `Meshcat.SetSliderValue` in between, as a
+would), empties the diagram's logs (a live run keeps no history, however long it runs) and updates
+the read-outs; a test calls it with `Meshcat.SetSliderValue` in between, as a
 hand on the page would move the sliders. The run has no end of its own: its caller stops it.
 """
 
@@ -106,6 +107,9 @@ class LiveRun:
         self._read_switch()
         with quiet_continuous_joint_limits():
             self.simulator.AdvanceTo(self.simulator.get_context().get_time() + dt_s)
+        root = self.simulator.get_mutable_context()
+        for logger in self.handles.loggers.values():  # a live run keeps no history: its memory stays flat
+            logger.FindMutableLog(root).Clear()
         deviation = self.deviation()
         self.meshcat.SetSliderValue(POSITION_READOUT, min(deviation.position_mm, READOUT_MAX))
         self.meshcat.SetSliderValue(ORIENTATION_READOUT, min(deviation.orientation_mrad, READOUT_MAX))

@@ -60,6 +60,8 @@ def test_a_slider_push_deflects_the_tool_and_the_servo_takes_it_back(meshcat):
     meshcat.SetSliderValue(MAGNITUDE, 0.0)
     _, released = advance(live, 0.5)
     assert released.orientation_mrad < 0.5 * pushed, f"released: {released.orientation_mrad:.3f} mrad"
+    root = live.simulator.get_context()  # no history kept: the logs are emptied every frame
+    assert all(logger.FindLog(root).num_samples() == 0 for logger in live.handles.loggers.values())
     meshcat.SetSliderValue(AZIMUTH, 0.0)
 
 
