@@ -21,5 +21,6 @@ def test_ctrl_c_stops_the_live_run_with_one_line(tmp_path):
     assert first.startswith("live: paper_frontal_push at http://localhost:"), first
     assert status.startswith("t    1.00 s   push   0.0 N   deviation") and "kernel law on" in status, status
     lines = [line for line in stderr.splitlines() if not line.startswith("WARNING:drake")]
-    assert process.returncode == 130 and len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0], (process.returncode, stderr)
+    assert process.returncode == 130, (process.returncode, stderr)
+    assert len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0], stderr
     assert not any(tmp_path.iterdir()), "a live run writes nothing"
