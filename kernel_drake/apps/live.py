@@ -5,16 +5,17 @@ the page's control panel ("Open Controls") for the push's azimuth, elevation (de
 deviation from the theoretical pose, as they happen. The push acts where the scenario's first push
 does (its point in the last link). Prints the page's address, then one status line a second.
 
-Runs until Ctrl-C (exit 130) or --duration seconds of simulated time. --set PATH=VALUE overrides a
-field of the scenario, as for `kernel-drake run`.
+Runs until Ctrl-C (exit 130) or --duration seconds of simulated time (exit 0); a push the arm
+cannot take (a joint out of its range, a blow-up: the scenario's `stop` rules) ends it with one
+line, exit 3. --set PATH=VALUE overrides a field of the scenario, as for `kernel-drake run`.
 """
 
 import argparse
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.data import scenario_file
-from kernel_drake.sim.live import build_live, check_live, run_live
+from kernel_drake.sim.live import LiveRunStopped, build_live, check_live, run_live
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.viz.recording import quiet_meshcat
 
@@ -55,7 +56,11 @@ def main(argv=None, prog: str = "live") -> int:
     args = parser.parse_args(argv)
 
     def body() -> int:
-        run(scenario_path=args.scenario, overrides=args.set, duration_s=args.duration, realtime_rate=args.rate)
+        try:
+            run(scenario_path=args.scenario, overrides=args.set, duration_s=args.duration, realtime_rate=args.rate)
+        except LiveRunStopped as stopped:
+            print(f"{prog}: {args.scenario}: {stopped}", file=sys.stderr)
+            return EXIT_RUN_FAILED
         return 0
 
     return run_guarded(prog, body)

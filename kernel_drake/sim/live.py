@@ -15,7 +15,8 @@ adds to the page's control panel
 real-time rate, `Simulator.set_target_realtime_rate`: 1 by default, the arm moves as fast as it
 would), empties the diagram's logs (a live run keeps no history, however long it runs) and updates
 the read-outs; a test calls it with `Meshcat.SetSliderValue` in between, as a
-hand on the page would move the sliders. The run has no end of its own: its caller stops it.
+hand on the page would move the sliders. The run has no end of its own: its caller stops it, or
+the scenario's `stop` rules do (a blow-up, a joint pushed out of its range: `LiveRunStopped`).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from kernel_drake.sim.builder import Handles, Parts, build_diagram, make_simulat
 from kernel_drake.sim.scenario import Scenario
 from kernel_drake.systems.live_push import LivePushSource
 from kernel_drake.systems.pushes import PushConfig
+from kernel_drake.systems.watchdog import Watchdog
 from kernel_drake.viz.recording import BODY_PAD_M, frame_camera
 from kernel_drake.viz.recording_scene import create_floor
 
@@ -41,6 +43,12 @@ READOUT_MAX = 1000.0  # mm and mrad: a read-out holds values up to this
 READOUT_STEP = 0.001
 MIN_MAX_PUSH_N = 20.0  # the magnitude slider reaches at least this, or twice the scenario's peak push
 FRAME_S = 1.0 / 30.0  # simulated time between read-out updates in `run_live`
+
+
+class LiveRunStopped(Exception):
+    """The live run stopped: a rule of the scenario's `stop` section (`kernel_drake.systems.watchdog`:
+    a blow-up, a joint beyond its range or velocity limit, ...; not the wall-time budget) or a failure
+    inside Drake; the message says when and why, in one line."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +83,7 @@ class LiveRun:
     simulator: Simulator
     meshcat: object
     push: LivePushSource
+    watchdog: Watchdog
     law_on: bool = True
 
     def deviation(self) -> Deviation:
@@ -105,8 +114,16 @@ class LiveRun:
     def advance(self, dt_s: float) -> Deviation:
         """Read the switch, simulate dt_s more (at the real-time rate) and update the read-outs."""
         self._read_switch()
-        with quiet_continuous_joint_limits():
-            self.simulator.AdvanceTo(self.simulator.get_context().get_time() + dt_s)
+        t = self.simulator.get_context().get_time()
+        try:
+            with quiet_continuous_joint_limits():
+                self.simulator.AdvanceTo(t + dt_s)
+        except RuntimeError as error:
+            first = (str(error).strip().splitlines() or ["unknown error"])[0]
+            at_s = self.simulator.get_context().get_time()
+            raise LiveRunStopped(f"the simulation failed at t = {at_s:.4g} s: {first}") from None
+        if self.watchdog.stop:
+            raise LiveRunStopped(self.watchdog.stop["reason"])
         root = self.simulator.get_mutable_context()
         for logger in self.handles.loggers.values():  # a live run keeps no history: its memory stays flat
             logger.FindMutableLog(root).Clear()
@@ -162,9 +179,12 @@ def build_live(scenario: Scenario, meshcat, *, realtime_rate: float = 1.0) -> Li
     meshcat.AddSlider(ORIENTATION_READOUT, 0.0, READOUT_MAX, READOUT_STEP, 0.0)
     simulator = make_simulator(scenario, diagram, handles)
     simulator.set_target_realtime_rate(realtime_rate)
+    watchdog = Watchdog(diagram, handles, scenario.stop)  # not started: no wall-time budget
+    simulator.set_monitor(watchdog)
     with quiet_continuous_joint_limits():
         simulator.Initialize()
-    return LiveRun(scenario=scenario, handles=handles, simulator=simulator, meshcat=meshcat, push=pushes[0])
+    return LiveRun(scenario=scenario, handles=handles, simulator=simulator, meshcat=meshcat, push=pushes[0],
+                   watchdog=watchdog)  # fmt: skip
 
 
 def status_line(live: LiveRun, deviation: Deviation) -> str:

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from kernel_drake.apps import live as live_app
-from kernel_drake.sim.live import ORIENTATION_READOUT, POSITION_READOUT, SWITCH, build_live, max_push_N
+from kernel_drake.sim.live import (
+    ORIENTATION_READOUT,
+    POSITION_READOUT,
+    SWITCH,
+    LiveRunStopped,
+    build_live,
+    max_push_N,
+)
 from kernel_drake.sim.scenario import ScenarioError, load_scenario
 from kernel_drake.systems.live_push import AZIMUTH, ELEVATION, MAGNITUDE, push_unit_W
 from kernel_drake.viz.recording import quiet_meshcat
@@ -104,3 +111,15 @@ def test_a_scenario_without_a_kernel_law_is_one_line():
     with pytest.raises(ScenarioError, match=r"paper_frontal_push.yaml: kernel.method: live switches a kernel law"):
         live_app.run(scenario_path=PAPER, overrides=["kernel.method=pseudoinverse", "kernel.period_s=0"],
                      meshcat=object())  # fmt: skip
+
+
+def test_the_scenarios_stop_rules_end_a_live_run_with_a_reason(meshcat):
+    """A push beyond the scenario's tolerance (here stop.max_deviation_rad = 0.2 mrad, a 10 N push:
+    about 0.43 mrad) ends the run: `LiveRunStopped` saying when and why."""
+    meshcat.SetSliderValue(MAGNITUDE, 0.0)
+    live = build_live(load_scenario(PAPER, overrides=["stop.max_deviation_rad=0.0002"]), meshcat, realtime_rate=0.0)
+    advance(live, 0.1)
+    meshcat.SetSliderValue(MAGNITUDE, 10.0)
+    with pytest.raises(LiveRunStopped, match=r"at t = 0\.1\d* s .*deviat"):
+        advance(live, 0.5)
+    meshcat.SetSliderValue(MAGNITUDE, 0.0)
