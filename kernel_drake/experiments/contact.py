@@ -27,8 +27,11 @@ METRICS = ("ss_error_pct", "overshoot_pct", "settling_s", "contact_losses", "tan
 
 def method_and_hardware(scenario) -> tuple[str, str]:
     """(method, hardware): the trajectory source's method and law with the force law, e.g.
-    "kernel/linear/explicit"; the hardware profile ("ideal" without one)."""
+    "kernel/linear/explicit", or the conventional controller (`task.method`: "impedance",
+    "parallel"); the hardware profile ("ideal" without one)."""
     hardware = scenario.hardware.profile or HARDWARE_DEFAULT
+    if scenario.task.method != "kernel":
+        return scenario.task.method, hardware
     return f"{scenario.kernel.method}/{scenario.kernel.law}/{scenario.task.force_law}", hardware
 
 

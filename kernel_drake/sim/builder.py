@@ -47,11 +47,12 @@ from kernel_drake.sim.results import KINDS, Run
 from kernel_drake.sim.scenario import Scenario, ScenarioError
 from kernel_drake.systems.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.systems.contact import Breakaway, ToolContactWrench, add_contact_world, check_contact_world
+from kernel_drake.systems.contact_control import CartesianForceController
 from kernel_drake.systems.drilling import DrillingResistance
 from kernel_drake.systems.feed_source import FeedProfile, make_feed_source
 from kernel_drake.systems.force_aware_source import ForceAwareTrajectorySource
 from kernel_drake.systems.force_sensor import ForceSensorModel
-from kernel_drake.systems.force_task import ForceTaskFeedSource
+from kernel_drake.systems.force_task import ForceAwareTaskSource, ForceTaskFeedSource
 from kernel_drake.systems.kernel_source import AnchoredTrajectorySource, KernelTrajectorySource
 from kernel_drake.systems.monitor import OrientationErrorMonitor
 from kernel_drake.systems.planned_source import PlannedTrajectorySource
@@ -126,6 +127,11 @@ def _add_servo(
     `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`)."""
     v = scenario.servo
     gains = ServoGains.from_config(model, q0, v)
+    if scenario.task.enabled and scenario.task.method != "kernel":  # kernel_drake.systems.contact_control
+        axis_W = source_system.feed.axis_W
+        controller = CartesianForceController(model, scenario.task.cartesian, q0=q0, axis_W=axis_W,
+                                              period_s=v.period_s)  # fmt: skip
+        return builder.AddNamedSystem("servo", controller), gains
     servo = builder.AddNamedSystem(
         "servo",
         parts.servo(
@@ -266,6 +272,8 @@ def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, s
     builder.Connect(source_system.GetOutputPort("a_desired"), servo.GetInputPort("a_desired"))
     builder.Connect(servo.GetOutputPort("tau"), hardware.actuation)
     builder.Connect(wrench, servo.GetInputPort("wrench_sensor"))
+    if servo.HasInputPort("task"):  # a Cartesian controller of the force task
+        builder.Connect(source_system.GetOutputPort("task"), servo.GetInputPort("task"))
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(state, split.get_input_port())
     builder.Connect(split.get_output_port(0), source_system.GetInputPort("q_measured"))
@@ -467,12 +475,14 @@ def add_trajectory_source(
             PlannedKernelLaw(arm, independent, k.rate_rad_per_s, k.planned, terms, q0, **hold),
             PlannedTrajectorySource,
         )
-    else:
-        law, kind = LinearKernelLaw(arm, independent, k.rate_rad_per_s, **hold), KernelTrajectorySource
+    else:  # a Cartesian controller of the force task holds the posture: its law has no rate
+        rate = k.rate_rad_per_s if scenario.task.method == "kernel" else 0.0 * np.asarray(k.rate_rad_per_s, float)
+        law, kind = LinearKernelLaw(arm, independent, rate, **hold), KernelTrajectorySource
     try:
         if scenario.task.enabled:  # the force task's loop drives the feed (kernel_drake.systems.force_task)
-            system = ForceTaskFeedSource(law, q0=q0, X_ref=X_ref, task=scenario.task, period_s=k.period_s,
-                                         anchor=k.anchor, integration=k.integration)  # fmt: skip
+            task_kind = ForceAwareTaskSource if k.law == "force_aware" else ForceTaskFeedSource
+            system = task_kind(law, q0=q0, X_ref=X_ref, task=scenario.task, period_s=k.period_s,
+                               anchor=k.anchor, integration=k.integration)  # fmt: skip
         elif scenario.drilling.enabled:  # the drill's feed along the tool axis (kernel_drake.systems.feed_source)
             system = make_feed_source(scenario, law, q0=q0, X_ref=X_ref)
         elif k.method == "pseudoinverse":

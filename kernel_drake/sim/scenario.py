@@ -210,8 +210,14 @@ class Scenario:
             raise scenario_error("task", "a force task needs a contact world (contact.bodies)")
         if self.drilling.enabled:
             raise scenario_error("task", "not with a drilling section (both drive the feed)")
-        if k.method != "kernel" or k.law != "linear":
-            raise scenario_error("kernel.method", "a force task runs the paper's method (method kernel, law linear)")
+        if k.method != "kernel" or k.law not in ("linear", "force_aware"):
+            raise scenario_error("kernel.method", "a force task runs the kernel source (method kernel, "
+                                 "law linear or force_aware)")  # fmt: skip
+        if self.task.method != "kernel" and k.law != "linear":
+            raise scenario_error("task.method", f"{self.task.method} holds the posture: no kernel law but linear "
+                                 "(its self-motion does not run)")  # fmt: skip
+        if self.task.method != "kernel" and self.servo.period_s == 0:
+            raise scenario_error("task.method", f"{self.task.method} is a sampled controller: servo.period_s > 0")
         if k.period_s == 0:
             raise scenario_error("kernel.period_s", "the force loop runs at the anchors: must be positive")
 

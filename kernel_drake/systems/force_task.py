@@ -29,6 +29,13 @@ the profile's own increase (feedforward) plus the fraction γ (`correction_per_p
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
 sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
 threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
+
+*Who presses* (`method`): ``kernel``, the above; ``impedance`` or ``parallel``, a conventional
+Cartesian torque law in place of the servo (`kernel_drake.systems.contact_control`), which reads the
+`task` output (t_c, F_d, the loss instant): the source approaches as above, then holds its set-point
+(v̄ = 0) and the controller presses; the self-motion does not run (the builder gives the law no rate).
+With the force-aware kernel law (`kernel.law: force_aware`) the source is `ForceAwareTaskSource`:
+the kernel self-motion redistributes the joint torques under the sensed wrench while the loop presses.
 """
 
 from dataclasses import dataclass, field
@@ -37,7 +44,9 @@ import numpy as np
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
 from kernel_drake.kinematics.force_aware import tool_wrench_W
-from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource
+from kernel_drake.systems.contact_control import METHODS, CartesianControlConfig
+from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource, feed_direction
+from kernel_drake.systems.force_aware_source import ForceAwareRates
 
 MAX_PHASES = 100
 MAX_FORCE_N = 1000.0
@@ -127,6 +136,10 @@ class TaskConfig:
     """The force task (module docstring); off while `approach_speed_m_per_s` is 0."""
 
     approach_speed_m_per_s: float = 0.0
+    # who presses: kernel (the paper's servo, the force loop in SF_p0), impedance or parallel (the
+    # conventional Cartesian torque laws of kernel_drake.systems.contact_control, with `cartesian`'s gains)
+    method: str = "kernel"
+    cartesian: CartesianControlConfig = field(default_factory=CartesianControlConfig)
     contact_threshold_N: float = 1.0
     phases: list[ForcePhase] = field(default_factory=list)
     force_gain_m_per_s_per_N: float = 1e-3  # K_f of the explicit force law
@@ -156,6 +169,8 @@ class TaskConfig:
         if self.approach_speed_m_per_s > self.max_feed_m_per_s:
             raise scenario_error("task.approach_speed_m_per_s", "faster than task.max_feed_m_per_s")
         self._validate_law()
+        scenario_choice("task.method", self.method, METHODS)
+        self.cartesian.validate("task.cartesian")
         self.slide.validate()
         if not 1 <= len(self.phases) <= MAX_PHASES:
             raise scenario_error("task.phases", f"expected 1 to {MAX_PHASES} phases, got {len(self.phases)}")
@@ -252,6 +267,8 @@ class ForceTaskFeedSource(FeedTrajectorySource):
             v = 0.0  # the surface gave way: stop feeding
         elif state[T_C] < 0:
             v = task.approach_speed_m_per_s
+        elif task.method != "kernel":
+            v = 0.0  # a Cartesian controller presses (kernel_drake.systems.contact_control): the set-point stays
         else:
             v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
         v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
@@ -306,3 +323,28 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         t_c = state[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
         output.SetFromVector([t_c, desired, state[T_LOST]])
+
+
+class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
+    """The force task with the force-aware law's self-motion (`kernel_drake.systems.force_aware_source`):
+    the ports of `ForceTaskFeedSource`; each segment's ω is `ForceAwareKernelLaw.rates` under the
+    wrench sensed at its anchor instant, within the rate change of the current segment's ω."""
+
+    def __init__(self, law, **kwargs):
+        self.check(law, kwargs)
+        super().__init__(law, **kwargs)  # declares the input `wrench_sensor` the law reads
+
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        """ω of the segment from q_a (rad/s); at rest for the first anchor (`context` None). The
+        current segment's ω: its joint rates less the loop's feed and the slide (as `_feed_anchor`
+        added them at its anchor)."""
+        if context is None:
+            return np.zeros(self._law.m)
+        a = self.anchor(context)
+        v = context.get_discrete_state(self._contact).get_value()[V_PREVIOUS]
+        qdot = a.qdot_rad_per_s - v * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
+        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context)
+        if extra_W is not None:
+            qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
+        previous = qdot[self._law.independent]
+        return self._law.rates(q_a, D, self.tool_wrench(context), self.update_period_s, previous)

@@ -108,7 +108,8 @@ class Watchdog:
         self._diagram, self._config = diagram, config
         arm = handles.arm
         self._arm, self._n, self._names = arm, arm.n, arm.joint_names
-        self._q = _state_offset(diagram, arm.plant)
+        self._discrete = arm.plant.time_step() > 0
+        self._q = 0 if self._discrete else _state_offset(diagram, arm.plant)
         margin = config.joint_range_margin_rad
         self._lower, self._upper = arm.q_lower_rad - margin, arm.q_upper_rad + margin
         self._v_max = config.velocity_limit_factor * arm.v_limit_rad_per_s
@@ -128,7 +129,7 @@ class Watchdog:
 
     def __call__(self, root_context):
         x = root_context.get_continuous_state_vector().CopyToVector()
-        reason = (self._blown_up(x) or self._limits(x) or self._tool(root_context) or self._deviated(root_context)
+        reason = (self._blown_up(x) or self._limits(self._plant_state(root_context, x)) or self._tool(root_context) or self._deviated(root_context)
                   or self._saturation(root_context) or self._source_held(root_context) or self._wall_time())  # fmt: skip
         if reason is None:
             return EventStatus.Succeeded()
@@ -145,9 +146,16 @@ class Watchdog:
         return "blew_up", (f"the simulation blew up ({what}): the closed loop is unstable for these gains, "
                            "pushes and integrator step")  # fmt: skip
 
+    def _plant_state(self, root_context, x):
+        """The plant's [q, v]: from the continuous state `x`, or a discrete plant's own state."""
+        if self._discrete:
+            plant = self._arm.plant
+            return plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root_context))
+        return x[self._q : self._q + 2 * self._n]
+
     def _limits(self, x):
         n, c = self._n, self._config
-        q, v = x[self._q : self._q + n], x[self._q + n : self._q + 2 * n]
+        q, v = x[:n], x[n : 2 * n]
         if c.joint_ranges and np.logical_or.reduce((q < self._lower) | (q > self._upper)):
             j = int(np.argmax(np.maximum(self._lower - q, q - self._upper)))
             return "joint_range", (f"{self._names[j]} left its position range ({q[j]:.4g} rad, range "

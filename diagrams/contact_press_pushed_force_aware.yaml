@@ -1,0 +1,47 @@
+# contact_press_pushed.yaml with the force-aware kernel law (kernel.law: force_aware): the kernel self-motion
+# redistributes the joint torques for the sensed contact force (kernel_drake.systems.force_task).
+# Press while pushed: the press (20 N, then a step to 40 N at ~1.01 s; diagrams/contact_press.yaml)
+# with the paper's frontal push on the 7th link (10 N along -x at [0.1, 0, 0] in the last link's frame,
+# as paper_frontal_push.yaml) rising over 0.4-0.6 s and held to the run's end: across the 20 N hold,
+# the step and the 40 N hold. Link 7 is beyond the sensor: the sensor reads the push with the contact. The kernel self-motion runs. Goals: tangential tip deviation <= 0.2 mm,
+# orientation deviation <= 2 mrad, the force within its press goals.
+name: contact_press_pushed_force_aware
+description: Press a plate with 20 N then 40 N while the 7th link is pushed frontally (10 N) (the force-aware kernel law)
+duration_s: 1.8
+plant:
+  time_step: 0.001
+  discrete_contact_approximation: sap
+  contact_model: point
+contact:
+  bodies:
+    - name: plate
+      size_m: [0.1, 0.1, 0.01]
+      xyz_m: [0.422552, -0.020297, 0.126022]
+      rpy_deg: [85.019, 0.0, -98.5911]
+      material:
+        point_stiffness_N_per_m: 1.0e5
+        relaxation_time_s: 0.01
+        static_friction: 0.5
+        dynamic_friction: 0.5
+  tool_tip:
+    radius_m: 0.005
+    offset_m: [0.0, 0.0, 0.0]
+kernel:
+  period_s: 0.01
+  anchor: planned
+  law: force_aware
+task:
+  approach_speed_m_per_s: 0.01
+  contact_threshold_N: 1.0
+  force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
+  max_feed_m_per_s: 0.02
+  phases:
+    - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}
+    - {force_N: 40.0, ramp_s: 0.0, hold_s: 0.7}
+pushes:
+  - direction: frontal
+    peak_N: 10.0
+    start_s: 0.4
+    rise_s: 0.2
+    hold_s: 1.4
+    fall_s: 0.2
