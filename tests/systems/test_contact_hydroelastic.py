@@ -11,6 +11,8 @@ surface is the disk at the plane, h = R − d from the centre, of radius a = √
 At rest (no normal velocity) Hunt–Crossley's factor (1 + d·v) is 1: the continuous plant's
 ContactResults give this integral over the mesh's contact polygons."""
 
+import itertools
+
 import numpy as np
 import pytest
 from pydrake.geometry import AddContactMaterial, AddRigidHydroelasticProperties, Box, ProximityProperties, Sphere
@@ -54,12 +56,12 @@ def hydroelastic_force_N(d_m: float, resolution_hint_m: float) -> float:
 def test_sphere_into_half_space_within_five_percent_of_the_closed_form(d_m):
     """A mesh of R/10 (hint 0.5 mm): measured −3.2 % at 0.5 mm, −1.6 % at 1 mm."""
     F, expected = hydroelastic_force_N(d_m, RADIUS_M / 10), closed_form_N(d_m)
-    assert F == pytest.approx(expected, rel=0.05), f"d = {1e3 * d_m} mm: {F:.4g} N against {expected:.4g} N"
+    assert abs(F / expected - 1) <= 0.05, f"d = {1e3 * d_m} mm: {F:.4g} N against {expected:.4g} N"
 
 
 def test_the_mesh_converges_to_the_closed_form():
     """The piecewise-linear field under-reads near the surface (the boundary vertices hold p = 0): the
     error falls as the mesh is refined (−71 %, −23 %, −6.1 %, −1.6 % at hints R, R/2, R/5, R/10, d = 1 mm)."""
     errors = [abs(hydroelastic_force_N(1e-3, RADIUS_M / k) / closed_form_N(1e-3) - 1) for k in (1, 2, 5, 10)]
-    assert all(later < earlier for earlier, later in zip(errors, errors[1:])), errors
+    assert all(later < earlier for earlier, later in itertools.pairwise(errors)), errors
     assert errors[-1] < 0.02, errors
