@@ -130,7 +130,7 @@ def _add_servo(
     if scenario.task.enabled and scenario.task.method != "kernel":  # kernel_drake.systems.contact_control
         axis_W = source_system.feed.axis_W
         controller = CartesianForceController(model, scenario.task.cartesian, q0=q0, axis_W=axis_W,
-                                              period_s=v.period_s)  # fmt: skip
+                                              period_s=v.period_s, known_push=scenario.task.known_push)  # fmt: skip
         return builder.AddNamedSystem("servo", controller), gains
     servo = builder.AddNamedSystem(
         "servo",
@@ -359,6 +359,9 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware, x_desired=x_desired)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
+    for system in (kernel, servo):  # the force task's known push (task.known_push)
+        if system.HasInputPort("push_W"):
+            builder.Connect(push_W, system.GetInputPort("push_W"))
     reference_at = drilling["feed"].reference if drilling else None
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, x_desired=x_desired, reference_at=reference_at)
     loggers = _add_loggers(builder=builder, arm=arm, source_system=kernel, x_desired=x_desired, servo=servo, wrench=wrench,

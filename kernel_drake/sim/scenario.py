@@ -216,6 +216,8 @@ class Scenario:
         if self.task.method != "kernel" and k.law != "linear":
             raise scenario_error("task.method", f"{self.task.method} holds the posture: no kernel law but linear "
                                  "(its self-motion does not run)")  # fmt: skip
+        if self.task.known_push and not self.pushes:
+            raise scenario_error("task.known_push", "no pushes to know (the scenario has no pushes section)")
         if self.task.method != "kernel" and self.servo.period_s == 0:
             raise scenario_error("task.method", f"{self.task.method} is a sampled controller: servo.period_s > 0")
         if k.period_s == 0:

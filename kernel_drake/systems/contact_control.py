@@ -32,7 +32,8 @@ The two methods are the law with different gains (`CartesianControlConfig`, one 
   dynamics: the redundancy's null space gets the posture term above.
 
 Outputs as the servo's: `tau` (n, N·m, clipped at the effort limits), `saturated` (n, 0/1) and `z`
-(2n, zeros: no corrections); its inputs are the servo's plus `task` (3).
+(2n, zeros: no corrections); its inputs are the servo's plus `task` (3) and, with the task's
+`known_push`, `push_W` (3, N, W: the prescribed push, taken out of the sensed normal force).
 """
 
 from dataclasses import dataclass
@@ -80,7 +81,7 @@ class CartesianForceController(LeafSystem):
     [τ (n), ∫(F_d − F_n) dt (1)]; inputs `x_measured` (2n), `x_desired` (2n), `a_desired` (n,
     unused: the law has no joint acceleration feedforward), `wrench_sensor` (6, S), `task` (3)."""
 
-    def __init__(self, arm, gains: CartesianControlConfig, *, q0, axis_W, period_s: float):
+    def __init__(self, arm, gains: CartesianControlConfig, *, q0, axis_W, period_s: float, known_push: bool = False):
         super().__init__()
         n = self.n = arm.n
         self._arm, self._gains, self._period = arm, gains, period_s
@@ -91,6 +92,7 @@ class CartesianForceController(LeafSystem):
         self.DeclareVectorInputPort("a_desired", n)
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
         self._task_port = self.DeclareVectorInputPort("task", 3)
+        self._push_port = self.DeclareVectorInputPort("push_W", 3) if known_push else None
         self._state = self.DeclareDiscreteState(n + 1)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._update)
         self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc={self.xd_ticket()})
@@ -126,6 +128,8 @@ class CartesianForceController(LeafSystem):
         t_c, F_d, t_lost = self._task_port.Eval(context)
         if t_c >= 0 and t_lost < 0:
             F_n = -float(self._axis_W @ tool_wrench_W(arm, q, self._wrench_port.Eval(context))[3:])
+            if self._push_port is not None:  # the task's known push (kernel_drake.systems.force_task)
+                F_n += float(self._axis_W @ self._push_port.Eval(context))
             integral += (F_d - F_n) * self._period
             F_c = F_d + g.force_proportional_gain * (F_d - F_n) + g.force_integral_gain_per_s * integral
             wrench[3:] += self._axis_W * max(F_c, 0.0)

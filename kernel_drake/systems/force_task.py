@@ -26,6 +26,11 @@ k̂ = ΔF_n/Δs over each anchor period that moved the tool (≥ 0.5 µm, a posi
 
 the profile's own increase (feedforward) plus the fraction γ (`correction_per_period`) of the error.
 
+*A known push* (`known_push`, with the scenario's `pushes`): a push on the links beyond the sensor is
+read with the contact, F_n = F_contact − a_W·f_push; the loop (and a Cartesian controller) adds
+a_W·f_push back, f_push the prescribed push force in W (input `push_W`), and so regulates the contact's
+force. Without it the loop regulates the sum: the contact force falls short by the push's normal part.
+
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
 sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
 threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
@@ -150,6 +155,9 @@ class TaskConfig:
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
+    # the scenario's pushes are known (a prescribed profile, input push_W): the loop takes their part out
+    # of the sensed normal force, so that the contact's force tracks F_d (the sensor reads push + contact)
+    known_push: bool = False
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -244,6 +252,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
+        self._push_port = self.DeclareVectorInputPort("push_W", 3) if task.known_push else None
         initial = np.zeros(5)
         initial[T_C], initial[K_HAT], initial[T_LOST] = -1.0, task.stiffness_bounds_N_per_m[1], -1.0
         self._contact = self.DeclareDiscreteState(initial)
@@ -255,6 +264,8 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         state = context.get_discrete_state(self._contact).get_value().copy()
         F_n = normal_force_N(self._arm, self._q_port.Eval(context), self._wrench_port.Eval(context),
                              self._feed.axis_W)  # fmt: skip
+        if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
+            F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
         step_m = state[V_PREVIOUS] * self._period
         if abs(step_m) >= MIN_ESTIMATE_STEP_M and (F_n - state[F_PREVIOUS]) / step_m > 0:
             sample = np.clip((F_n - state[F_PREVIOUS]) / step_m, *task.stiffness_bounds_N_per_m)

@@ -71,6 +71,7 @@ def test_rotation_vector_is_the_angle_axis():
             "finite",
         ),
         ("  anchor: planned", "  anchor: planned\n  law: force_aware", "task.method", "holds the posture"),
+        ("  method: impedance", "  method: impedance\n  known_push: true", "task.known_push", "no pushes"),
     ],
 )
 def test_bad_method_sections_are_one_error_line(old, new, field, reason):
@@ -80,3 +81,16 @@ def test_bad_method_sections_are_one_error_line(old, new, field, reason):
     message = str(caught.value)
     assert "\n" not in message and message.startswith(f"impedance.yaml: {field}"), message
     assert reason in message, message
+
+
+@pytest.mark.parametrize("name", ["contact_press_pushed_impedance.yaml", "contact_press_pushed_parallel.yaml"])
+def test_conventional_methods_press_while_pushed_with_the_known_push(name):
+    """The push (rising over 0.4–0.6 s) taken out of the reading: the contact force at the desired."""
+    overrides = ["duration_s=1.0", "task.phases=[{force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}]"]
+    scenario = load_scenario(DIAGRAMS / name, overrides=overrides)
+    diagram, handles = build_diagram(scenario)
+    run = run_built(scenario, diagram, handles)
+    profile = contact_profile(run, scenario, handles.source, handles.arm)
+    window = run.t_s >= 0.8
+    error = np.abs(profile["force_N"][window] - 20.0).max() / 20.0
+    assert error <= 0.01, f"{scenario.task.method}: contact force within {100 * error:.3g} % of 20 N under the push"

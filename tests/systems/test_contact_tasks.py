@@ -140,11 +140,12 @@ def test_slide_along_the_normal_is_one_error_line():
 
 def test_press_while_pushed_keeps_the_tip_and_the_orientation():
     """The frontal push on link 7 (10 N, across both holds): tangential tip deviation ≤ 0.2 mm
-    (measured: 0.035 mm), orientation ≤ 2 mrad (measured: 0.32 mrad). Link 7 is beyond the sensor,
-    so the sensor reads the push with the contact: the loop holds the *sensed* normal force at the
-    desired (within 1 % at each hold's end) and the contact force is the desired less the push's
-    normal part (about 10 N less)."""
+    (measured: 0.035 mm), orientation ≤ 2 mrad (measured: 0.26 mrad). Link 7 is beyond the sensor,
+    so the sensor reads the push with the contact; with `task.known_push` the loop takes the
+    prescribed push out of the reading, and the *contact* force is the desired within 1 % at each
+    hold's end (measured: 0.096 %), the sensed one the desired plus the push's normal part (~10 N)."""
     scenario = load_scenario(PUSHED)
+    assert scenario.task.known_push
     run = simulate(scenario)
     assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
     F_n, _ = normal_force_and_depth(scenario, run)
@@ -162,5 +163,17 @@ def test_press_while_pushed_keeps_the_tip_and_the_orientation():
     for phase in scenario.task.phases:
         end += phase.ramp_s + phase.hold_s
         hold = (run.t_s >= end - 0.2) & (run.t_s < end)
-        assert np.abs(sensed[hold] - phase.force_N).max() <= 0.01 * phase.force_N, "the sensed force is held"
-        assert 5.0 < (phase.force_N - F_n[hold]).mean() < 11.0, "the push's normal part is not in the contact"
+        assert np.abs(F_n[hold] - phase.force_N).max() <= 0.01 * phase.force_N, "the contact force is held"
+        assert 5.0 < (sensed[hold] - phase.force_N).mean() < 11.0, "the sensor reads the push's normal part too"
+
+
+def test_press_while_pushed_without_the_known_push_regulates_the_sum():
+    """Without `task.known_push` the loop holds the sensed force, push and contact together: the
+    contact force falls short of the desired by about the push's normal part (10 N·0.985)."""
+    scenario = load_scenario(PUSHED, overrides=["task.known_push=false", "duration_s=1.0",
+                                                "task.phases=[{force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}]"])  # fmt: skip
+    run = simulate(scenario)
+    F_n, _ = normal_force_and_depth(scenario, run)
+    end = run.extra_logs["task"][-1, 0] + 0.8
+    hold = (run.t_s >= min(end, scenario.duration_s) - 0.15) & (run.t_s < end)
+    assert 8.0 < (20.0 - F_n[hold]).mean() < 11.0, f"contact force {F_n[hold].mean():.3f} N"
