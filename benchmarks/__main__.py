@@ -32,7 +32,8 @@ Writes benchmark.json and benchmark.md into --out (default out/benchmark/):
    ours within 2.5x the reference, Python calls per simulated second, the study point), first in the report;
 9. arrangements measured and not kept (benchmarks.levers): the push held per servo sample, a discrete
    plant (SAP, TAMSI), eq. (7) solved exactly per sample;
-10. an ideal and a realistic-hardware run side by side (benchmarks.hardware).
+10. an ideal and a realistic-hardware run side by side (benchmarks.hardware);
+11. a 5 s contact scenario against a 5 s paper push scenario (benchmarks.contact).
 
 --quick takes 2 timed runs instead of 5, one instead of 3 in the scaling runs and fewer random
 configurations (about 10 minutes with --no-reproduce on two cores shared with other work, the

@@ -33,6 +33,7 @@ import numpy as np
 from benchmarks import goals as benchmark_goals
 from benchmarks import levers, scaling
 from benchmarks.accuracy import bench_accuracy, integrator_text
+from benchmarks.contact import bench_contact
 from benchmarks.hardware import bench_hardware
 from benchmarks.profiling import (
     advance,
@@ -257,6 +258,7 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
         "exact_corrections": levers.bench_exact_corrections(reps=2 if quick else 5, log=log),
     }
     result["hardware"] = bench_realistic_hardware(log)
+    result["contact"] = bench_contact(reps=1 if quick else 3, log=log)
     result["meta"]["wall_s"] = time.perf_counter() - start
     result["meta"]["load_average_at_end"] = os.getloadavg()
     return result

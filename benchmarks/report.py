@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from benchmarks.contact import markdown_section as contact_section
 from benchmarks.goals import goals
 from benchmarks.hardware import markdown_section as hardware_section
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json
@@ -414,6 +415,7 @@ def markdown(result: dict) -> str:
             _study_section(result.get("study")),
             _levers_section(result.get("levers")),
             hardware_section(result.get("hardware")),
+            contact_section(result.get("contact")),
         )
         + "\n"
     )

@@ -17,6 +17,7 @@ from pathlib import Path
 from kernel_drake.apps.cli import ArgumentParser, add_scenario_set_arguments, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.experiments.contact import METRICS, measure_contact, record_contact
+from kernel_drake.experiments.contact_methods import comparison_lines
 from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.viz.contact import plot_contact
@@ -28,6 +29,7 @@ GOALS = (
     ("contact_press", "tangential_mm", 0.2), ("contact_press", "orientation_mrad", 2.0),
     ("contact_press", "sensor_vs_contact_pct", 1.0),
     ("contact_press_pushed", "tangential_mm", 0.2), ("contact_press_pushed", "orientation_mrad", 2.0),
+    ("contact_press_pushed", "ss_error_pct", 1.0),
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
     ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
 )  # fmt: skip
@@ -61,6 +63,7 @@ def _table(rows) -> str:
             value = row[key]
             verdict = "met" if value is not None and value <= limit else "NOT met"
             lines.append(f"* {row['scenario']} ({row['hardware']}): {key} = {_cell(value)} ≤ {limit:g}: {verdict}")
+    lines += comparison_lines(rows)
     stopped = [f"* {r['scenario']}: {r['stopped_early']}" for r in rows if r["stopped_early"]]
     return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
 

@@ -18,11 +18,13 @@ from kernel_drake.sim.builder import build_diagram, run_built, simulate
 from kernel_drake.viz.recording import FRAMES_PER_SECOND, quiet_meshcat
 
 END_WINDOW_S = 0.2  # the steady-state window at the end of each hold
+LOWPASS_S = 0.05  # the moving mean of the sensor against the contact results (a reading's usual low-pass)
 SETTLING_BAND = 0.02  # settling: the last exit from ±2 % of the phase's force
 HARDWARE_DEFAULT = "ideal"
 # one row's figures, in contact.json's order (None where the scenario has no such thing)
 METRICS = ("ss_error_pct", "overshoot_pct", "settling_s", "contact_losses", "tangential_mm", "orientation_mrad",
-           "min_torque_margin", "lunge_mm", "sensor_vs_contact_pct", "force_rms_pct", "force_max_error_pct")  # fmt: skip
+           "min_torque_margin", "lunge_mm", "sensor_vs_contact_pct", "sensor_vs_contact_lowpass_pct", "force_rms_pct",
+           "force_max_error_pct")  # fmt: skip
 
 
 def method_and_hardware(scenario) -> tuple[str, str]:
@@ -42,7 +44,8 @@ def surface_normal_W(scenario) -> np.ndarray:
 
 def contact_profile(run, scenario, source, arm) -> dict:
     """Arrays over the run's log samples (SI units): t_s, force_N (normal, ContactResults),
-    desired_N, sensed_N (the sensor's force along the normal), tangential_m (the tool point from the
+    desired_N, sensor_error and contact_S_N (|sensor − contact| and |contact|, N, in S; with
+    their `LOWPASS_S` moving means), tangential_m (the tool point from the
     commanded path point, across the normal), orientation_rad, torque_margin (per joint:
     1 − |τ|/τ_max); and t_c_s, lost_s, broke_s (−1: none)."""
     a_W, task = surface_normal_W(scenario), run.extra_logs["task"]
@@ -56,6 +59,8 @@ def contact_profile(run, scenario, source, arm) -> dict:
         "desired_N": task[:, 1],
         "sensor_error": np.linalg.norm(run.wrench_sensor[:, 3:] - truth_S, axis=1),
         "contact_S_N": np.linalg.norm(truth_S, axis=1),
+        "sensor_error_lowpass": np.linalg.norm(moving_mean(run.wrench_sensor[:, 3:] - truth_S, run.t_s), axis=1),
+        "contact_S_lowpass_N": np.linalg.norm(moving_mean(truth_S, run.t_s), axis=1),
         "tangential_m": np.linalg.norm(error - np.outer(error @ a_W, a_W), axis=1),
         "orientation_rad": run.orientation_error_rad["measured"],
         "torque_margin": 1.0 - np.abs(run.tau_Nm) / arm.effort_limit_Nm,
@@ -64,6 +69,15 @@ def contact_profile(run, scenario, source, arm) -> dict:
         "lost_s": float(task[-1, 2]),
         "broke_s": float(breakaway[-1].min()) if breakaway is not None and (breakaway[-1] >= 0).any() else -1.0,
     }
+
+
+def moving_mean(x, t_s, span_s: float = LOWPASS_S) -> np.ndarray:
+    """The centred moving mean of the rows of x over `span_s` (samples t_s, evenly spaced), per column;
+    the first and last half-span use what they have."""
+    k = max(1, round(span_s / (t_s[1] - t_s[0]))) if len(t_s) > 1 else 1
+    kernel = np.ones(k)
+    counts = np.convolve(np.ones(len(x)), kernel, mode="same")
+    return np.column_stack([np.convolve(column, kernel, mode="same") / counts for column in np.asarray(x).T])
 
 
 def phase_windows(scenario, profile) -> list[dict]:
@@ -80,9 +94,10 @@ def phase_windows(scenario, profile) -> list[dict]:
 
 def _hold_figures(profile, windows) -> dict:
     """The steady-state error, overshoot and settling (each the worst over the holds), and the
-    sensor against the contact results in the end windows."""
+    sensor against the contact results in the end windows (each sample, and their `LOWPASS_S` moving
+    means centred at least half a span inside the window)."""
     t, F = profile["t_s"], profile["force_N"]
-    ss, over, settle, sensor = [], [], [], []
+    ss, over, settle, sensor, lowpass = [], [], [], [], []
     for w in windows:
         hold = (t >= w["ramp_end_s"]) & (t < w["end_s"])
         end = (t >= w["end_s"] - END_WINDOW_S) & (t < w["end_s"])
@@ -96,9 +111,12 @@ def _hold_figures(profile, windows) -> dict:
         settle.append(float(t[hold][outside[-1]] - w["ramp_end_s"]) if outside.size else 0.0)
         truth = profile["contact_S_N"][end]
         sensor.append(100 * (profile["sensor_error"][end] / np.maximum(truth, 1e-9)).max())
+        inner = (t >= w["end_s"] - END_WINDOW_S + LOWPASS_S / 2) & (t < w["end_s"] - LOWPASS_S / 2)  # means within
+        smooth = np.maximum(profile["contact_S_lowpass_N"][inner], 1e-9)
+        lowpass.append(100 * (profile["sensor_error_lowpass"][inner] / smooth).max())
     worst = lambda values: float(max(values)) if values else None  # noqa: E731
     return {"ss_error_pct": worst(ss), "overshoot_pct": worst(over), "settling_s": worst(settle),
-            "sensor_vs_contact_pct": worst(sensor)}  # fmt: skip
+            "sensor_vs_contact_pct": worst(sensor), "sensor_vs_contact_lowpass_pct": worst(lowpass)}  # fmt: skip
 
 
 def _contact_losses(scenario, profile, windows) -> int:
