@@ -1,0 +1,42 @@
+# The realistic-hardware variant of contact_press_impedance.yaml (hardware: {profile: realistic}; models/README.md).
+name: contact_press_impedance_realistic
+description: Press a plate with 20 N then 40 N by impedance control (the conventional method; docs/contact.md) (realistic hardware)
+duration_s: 1.8
+hardware: {profile: realistic}
+plant:
+  time_step: 0.001
+  discrete_contact_approximation: sap
+  contact_model: point
+contact:
+  bodies:
+    - name: plate
+      size_m: [0.1, 0.1, 0.01]
+      xyz_m: [0.422552, -0.020297, 0.126022]
+      rpy_deg: [85.019, 0.0, -98.5911]
+      material:
+        point_stiffness_N_per_m: 1.0e5
+        relaxation_time_s: 0.01
+        static_friction: 0.5
+        dynamic_friction: 0.5
+  tool_tip:
+    radius_m: 0.005
+    offset_m: [0.0, 0.0, 0.0]
+kernel:
+  period_s: 0.01
+  anchor: planned
+task:
+  approach_speed_m_per_s: 0.01
+  contact_threshold_N: 1.0
+  force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
+  max_feed_m_per_s: 0.02
+  phases:
+    - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}
+    - {force_N: 40.0, ramp_s: 0.0, hold_s: 0.7}
+  method: impedance
+  cartesian:
+    stiffness_N_per_m: 2000.0
+    rotational_stiffness_Nm_per_rad: 200.0
+    damping_ratio: 1.0
+    null_space_stiffness_Nm_per_rad: 20.0
+    force_proportional_gain: 0.0
+    force_integral_gain_per_s: 20.0
