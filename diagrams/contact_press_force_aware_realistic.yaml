@@ -30,6 +30,7 @@ task:
   contact_threshold_N: 1.0
   force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
   max_feed_m_per_s: 0.02
+  tare_s: 0.1  # the sensor zeroed over the approach's first 0.1 s (kernel_drake.systems.force_task)
   phases:
     - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}
     - {force_N: 40.0, ramp_s: 0.0, hold_s: 0.7}

@@ -27,7 +27,7 @@ GOALS = (
     ("contact_press", "ss_error_pct", 1.0), ("contact_press", "overshoot_pct", 10.0),
     ("contact_press", "settling_s", 0.3), ("contact_press", "contact_losses", 0),
     ("contact_press", "tangential_mm", 0.2), ("contact_press", "orientation_mrad", 2.0),
-    ("contact_press", "sensor_vs_contact_pct", 1.0),
+    ("contact_press", "sensor_vs_contact_pct", 1.0), ("contact_press", "sensor_vs_contact_lowpass_pct", 1.0),
     ("contact_press_pushed", "tangential_mm", 0.2), ("contact_press_pushed", "orientation_mrad", 2.0),
     ("contact_press_pushed", "ss_error_pct", 1.0),
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),

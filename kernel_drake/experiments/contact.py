@@ -44,7 +44,8 @@ def surface_normal_W(scenario) -> np.ndarray:
 
 def contact_profile(run, scenario, source, arm) -> dict:
     """Arrays over the run's log samples (SI units): t_s, force_N (normal, ContactResults),
-    desired_N, sensor_error and contact_S_N (|sensor − contact| and |contact|, N, in S; with
+    desired_N, sensor_error and contact_S_N (|sensor − contact| and |contact|, N, in S, the sensor's
+    reading less the task's tare (`task.tare_s`); with
     their `LOWPASS_S` moving means), tangential_m (the tool point from the
     commanded path point, across the normal), orientation_rad, torque_margin (per joint:
     1 − |τ|/τ_max); and t_c_s, lost_s, broke_s (−1: none)."""
@@ -52,14 +53,15 @@ def contact_profile(run, scenario, source, arm) -> dict:
     t_c = float(task[-1, 0])
     error = run.tool_position_m["measured"] - np.array([source.path_point_W(t, t_c) for t in run.t_s])
     truth_S = run.extra_logs["contact_wrench_S"][:, 3:]
+    sensed_S = run.wrench_sensor[:, 3:] - task[:, 6:9]  # the reading less the task's tare (zeros without one)
     breakaway = run.extra_logs.get("breakaway")
     return {
         "t_s": run.t_s,
         "force_N": -run.extra_logs["contact_force_W"] @ a_W,
         "desired_N": task[:, 1],
-        "sensor_error": np.linalg.norm(run.wrench_sensor[:, 3:] - truth_S, axis=1),
+        "sensor_error": np.linalg.norm(sensed_S - truth_S, axis=1),
         "contact_S_N": np.linalg.norm(truth_S, axis=1),
-        "sensor_error_lowpass": np.linalg.norm(moving_mean(run.wrench_sensor[:, 3:] - truth_S, run.t_s), axis=1),
+        "sensor_error_lowpass": np.linalg.norm(moving_mean(sensed_S - truth_S, run.t_s), axis=1),
         "contact_S_lowpass_N": np.linalg.norm(moving_mean(truth_S, run.t_s), axis=1),
         "tangential_m": np.linalg.norm(error - np.outer(error @ a_W, a_W), axis=1),
         "orientation_rad": run.orientation_error_rad["measured"],

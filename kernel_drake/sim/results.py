@@ -39,8 +39,8 @@ def _final_anchor(source, root_context) -> np.ndarray:
 KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q_d's through the model
 # The optional systems' logs a Run keeps in `extra_logs`: "drilling" (kernel_drake.systems.drilling.COLUMNS);
 # "contact_force_W" (3, N, W) and "contact_wrench_S" (6: torque, force, in S): the plant's contact forces on the tool;
-# "task" (3: the contact instant s, -1 before; the desired normal force N; the instant the force was lost,
-# s, -1 while it holds): kernel_drake.systems.force_task.
+# "task" (9: the contact instant s, -1 before; the desired normal force N; the instant the force was lost,
+# s, -1 while it holds; the sensor's tare, 6 in S): kernel_drake.systems.force_task.
 # "breakaway" (one per breakable body: the instant it gave way, s, -1 while it holds): kernel_drake.systems.contact.
 EXTRA_LOGS = ("drilling", "contact_force_W", "contact_wrench_S", "task", "breakaway")
 

@@ -19,7 +19,7 @@ drives and encoders (the hardware profile) and the same model of the arm (gravit
   I − Jᵀ J⁺ᵀ so that it exerts no force at the tool;
 * the force along the surface normal a_W (the tool's approach axis), from the contact instant t_c
   until the force is lost (the source's `task` output: t_c, F_d, the loss instant), F_n the sensed
-  normal force: F_c = F_d + K_pf·(F_d − F_n) + K_if·∫(F_d − F_n) dt, at least 0 (the tool only pushes).
+  normal force (the reading less the task's tare): F_c = F_d + K_pf·(F_d − F_n) + K_if·∫(F_d − F_n) dt, at least 0 (the tool only pushes).
 
 The two methods are the law with different gains (`CartesianControlConfig`, one set per method):
 
@@ -32,7 +32,8 @@ The two methods are the law with different gains (`CartesianControlConfig`, one 
   dynamics: the redundancy's null space gets the posture term above.
 
 Outputs as the servo's: `tau` (n, N·m, clipped at the effort limits), `saturated` (n, 0/1) and `z`
-(2n, zeros: no corrections); its inputs are the servo's plus `task` (3) and, with the task's
+(2n, zeros: no corrections); its inputs are the servo's plus `task` (9: t_c, F_d, the loss instant,
+the sensor's tare in S; `kernel_drake.systems.force_task`) and, with the task's
 `known_push`, `push_W` (3, N, W: the prescribed push, taken out of the sensed normal force).
 """
 
@@ -91,7 +92,7 @@ class CartesianForceController(LeafSystem):
         self._xd_port = self.DeclareVectorInputPort("x_desired", 2 * n)
         self.DeclareVectorInputPort("a_desired", n)
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-        self._task_port = self.DeclareVectorInputPort("task", 3)
+        self._task_port = self.DeclareVectorInputPort("task", 9)
         self._push_port = self.DeclareVectorInputPort("push_W", 3) if known_push else None
         self._state = self.DeclareDiscreteState(n + 1)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._update)
@@ -125,9 +126,10 @@ class CartesianForceController(LeafSystem):
                             X_T.translation() - X_S.translation()])  # fmt: skip
         J = jacobian(arm, q)
         wrench = -self._K @ e - self._D @ (J @ (v - v_s))
-        t_c, F_d, t_lost = self._task_port.Eval(context)
-        if t_c >= 0 and t_lost < 0:
-            F_n = -float(self._axis_W @ tool_wrench_W(arm, q, self._wrench_port.Eval(context))[3:])
+        task = self._task_port.Eval(context)
+        t_c, F_d, t_lost = task[:3]
+        if t_c >= 0 and t_lost < 0:  # the reading less the task's tare (task[3:])
+            F_n = -float(self._axis_W @ tool_wrench_W(arm, q, self._wrench_port.Eval(context) - task[3:])[3:])
             if self._push_port is not None:  # the task's known push (kernel_drake.systems.force_task)
                 F_n += float(self._axis_W @ self._push_port.Eval(context))
             integral += (F_d - F_n) * self._period

@@ -31,6 +31,11 @@ read with the contact, F_n = F_contact − a_W·f_push; the loop (and a Cartesia
 a_W·f_push back, f_push the prescribed push force in W (input `push_W`), and so regulates the contact's
 force. Without it the loop regulates the sum: the contact force falls short by the push's normal part.
 
+*A tare* (`tare_s` > 0): the mean of the readings at the anchors within the run's first `tare_s`
+(before contact, the tool on its approach) is taken off every reading the task uses (the loop, the
+force-aware law, a Cartesian controller; output `task`), as an F/T sensor is biased before a task:
+a bias the sensor's gravity tare leaves (the model's masses beyond the sensor, a payload) goes.
+
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
 sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
 threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
@@ -61,8 +66,10 @@ MIN_TANGENT = 0.2  # the slide's direction at least ~11.5° off the tool axis
 MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
-# the instant the force was lost (s, −1 while it holds)
+# the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
+TARE, TARE_COUNT = slice(5, 11), 11
+STATE_SIZE = 12
 
 
 @dataclass
@@ -158,6 +165,9 @@ class TaskConfig:
     # the scenario's pushes are known (a prescribed profile, input push_W): the loop takes their part out
     # of the sensed normal force, so that the contact's force tracks F_d (the sensor reads push + contact)
     known_push: bool = False
+    # the sensor zeroed on the approach: the mean reading at the anchors of the run's first tare_s
+    # (before contact) is taken off every reading the task uses, as an F/T sensor is biased before a task
+    tare_s: float = 0.0
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -200,6 +210,7 @@ class TaskConfig:
         if not 0 < low < high:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
+        scenario_number("task.tare_s", self.tare_s, non_negative=True)
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
 
@@ -239,8 +250,8 @@ def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
 class ForceTaskFeedSource(FeedTrajectorySource):
     """The feed source whose feed rate is the force loop's (module docstring): the ports of
     `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, in S) and the
-    output `task` (3: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
-    instant the force was lost, s, −1 while it holds)."""
+    output `task` (9: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
+    instant the force was lost, s, −1 while it holds; the tare, 6 in S, zeros without `tare_s`)."""
 
     def __init__(self, law, *, q0, X_ref, task: TaskConfig, period_s: float, anchor: str = "planned",
                  integration: str = "euler"):  # fmt: skip
@@ -253,16 +264,28 @@ class ForceTaskFeedSource(FeedTrajectorySource):
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
         self._push_port = self.DeclareVectorInputPort("push_W", 3) if task.known_push else None
-        initial = np.zeros(5)
+        initial = np.zeros(STATE_SIZE)
         initial[T_C], initial[K_HAT], initial[T_LOST] = -1.0, task.stiffness_bounds_N_per_m[1], -1.0
         self._contact = self.DeclareDiscreteState(initial)
-        self.DeclareVectorOutputPort("task", 3, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("task", 9, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+
+    @staticmethod
+    def tare_S(state) -> np.ndarray:
+        """The tare (6, S: torque N·m, force N) of a loop state: the mean of its readings (zeros before any)."""
+        count = state[TARE_COUNT]
+        return state[TARE] / count if count > 0 else np.zeros(6)
+
+    def reading_S(self, context, state=None) -> np.ndarray:
+        """The sensor's reading less the tare (6, S), as the task uses it."""
+        if state is None:
+            state = context.get_discrete_state(self._contact).get_value()
+        return self._wrench_port.Eval(context) - self.tare_S(state)
 
     def _loop(self, context) -> tuple[float, np.ndarray]:
         """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
         task, t = self._task, context.get_time()
         state = context.get_discrete_state(self._contact).get_value().copy()
-        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self._wrench_port.Eval(context),
+        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
                              self._feed.axis_W)  # fmt: skip
         if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
             F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
@@ -272,6 +295,9 @@ class ForceTaskFeedSource(FeedTrajectorySource):
             state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
         if state[T_C] < 0 and F_n >= task.contact_threshold_N:
             state[T_C] = t
+        if state[T_C] < 0 and t <= task.tare_s:  # a reading for the tare, at rest on the approach
+            state[TARE] += self._wrench_port.Eval(context)
+            state[TARE_COUNT] += 1
         if self._lost(state, F_n, task.desired_force_N(t - state[T_C])):
             state[T_LOST] = t
         if state[T_LOST] >= 0:
@@ -333,7 +359,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         state = context.get_discrete_state(self._contact).get_value()
         t_c = state[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
-        output.SetFromVector([t_c, desired, state[T_LOST]])
+        output.SetFromVector(np.concatenate([[t_c, desired, state[T_LOST]], self.tare_S(state)]))
 
 
 class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
@@ -359,3 +385,7 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
             qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
         previous = qdot[self._law.independent]
         return self._law.rates(q_a, D, self.tool_wrench(context), self.update_period_s, previous)
+
+    def tool_wrench(self, context) -> np.ndarray:
+        """F_T (about the tool point, in W) from the reading less the tare."""
+        return tool_wrench_W(self._law.arm, self._q_port.Eval(context), self.reading_S(context))

@@ -94,3 +94,16 @@ def test_conventional_methods_press_while_pushed_with_the_known_push(name):
     window = run.t_s >= 0.8
     error = np.abs(profile["force_N"][window] - 20.0).max() / 20.0
     assert error <= 0.01, f"{scenario.task.method}: contact force within {100 * error:.3g} % of 20 N under the push"
+
+
+def test_the_tare_takes_the_realistic_sensors_bias_off():
+    """Realistic hardware: the sensor's gravity tare takes the masses beyond it from the model, so the
+    model error and the payload leave a bias (the 50 ms means of sensor and contact 0.84 % apart at
+    20 N without a tare); zeroed over the approach's first 0.1 s (`task.tare_s`) they are within 1 %
+    (measured 0.45 % over the full press; the instantaneous noise, 1.3 %, stays)."""
+    name = "contact_press_realistic.yaml"
+    _, _, tared = short_run(name)
+    _, _, raw = short_run(name, ["task.tare_s=0"])
+    assert tared["sensor_vs_contact_lowpass_pct"] <= 1.0, tared["sensor_vs_contact_lowpass_pct"]
+    assert tared["sensor_vs_contact_lowpass_pct"] < 0.8 * raw["sensor_vs_contact_lowpass_pct"], (tared, raw)
+    assert tared["ss_error_pct"] <= 3.0, tared["ss_error_pct"]
