@@ -72,6 +72,7 @@ def test_rotation_vector_is_the_angle_axis():
         ),
         ("  anchor: planned", "  anchor: planned\n  law: force_aware", "task.method", "holds the posture"),
         ("  method: impedance", "  method: impedance\n  known_push: true", "task.known_push", "no pushes"),
+        ("  method: impedance", "  method: impedance\n  tare_s: -0.1", "task.tare_s", "must not be negative"),
     ],
 )
 def test_bad_method_sections_are_one_error_line(old, new, field, reason):
