@@ -80,7 +80,8 @@ def rotation_vector(R) -> np.ndarray:
 class CartesianForceController(LeafSystem):
     """The Cartesian torque law of the module docstring, sampled every `period_s`: discrete state
     [τ (n), ∫(F_d − F_n) dt (1)]; inputs `x_measured` (2n), `x_desired` (2n), `a_desired` (n,
-    unused: the law has no joint acceleration feedforward), `wrench_sensor` (6, S), `task` (3)."""
+    unused: the law has no joint acceleration feedforward), `wrench_sensor` (6, S), `task` (9), with a
+    known push `push_W` (3, W)."""
 
     def __init__(self, arm, gains: CartesianControlConfig, *, q0, axis_W, period_s: float, known_push: bool = False):
         super().__init__()
