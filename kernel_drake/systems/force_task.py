@@ -42,7 +42,7 @@ threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the ker
 
 *Who presses* (`method`): ``kernel``, the above; ``impedance`` or ``parallel``, a conventional
 Cartesian torque law in place of the servo (`kernel_drake.systems.contact_control`), which reads the
-`task` output (t_c, F_d, the loss instant): the source approaches as above, then holds its set-point
+`task` output (t_c, F_d, the loss instant, the tare): the source approaches as above, then holds its set-point
 (v̄ = 0) and the controller presses; the self-motion does not run (the builder gives the law no rate).
 With the force-aware kernel law (`kernel.law: force_aware`) the source is `ForceAwareTaskSource`:
 the kernel self-motion redistributes the joint torques under the sensed wrench while the loop presses.
