@@ -4,12 +4,15 @@
 import base64
 import contextlib
 import importlib.metadata
+import json
 import os
 import re
 import resource
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import matplotlib.image
@@ -169,3 +172,38 @@ def kernel_field_error(kernel_yaml: str) -> str:
     message = str(error.value)
     assert "\n" not in message and message.startswith("bad.yaml: "), message
     return message
+
+
+@pytest.fixture
+def dask_processes(tmp_path):
+    """A `dask scheduler` and two `dask worker` processes on 127.0.0.1 (the scheduler retries a
+    point whose worker dies once); its address. Stopped (SIGTERM, then SIGKILL) at the end."""
+    file, log = tmp_path / "scheduler.json", open(tmp_path / "dask.log", "w")  # noqa: SIM115
+    env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"}
+    processes = []
+
+    def start(*args):
+        processes.append(subprocess.Popen([sys.executable, "-m", "dask", *args], env=env, stdout=log, stderr=log,
+                                          start_new_session=True))  # fmt: skip
+
+    try:
+        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file))
+        deadline = time.monotonic() + 60
+        while not file.is_file() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:"), address
+        for _ in range(2):
+            start("worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard")
+        yield address
+    finally:
+        for group in (processes[1:], processes[:1]):  # the workers, then the scheduler
+            for process in group:
+                process.terminate()
+            for process in group:
+                try:
+                    process.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    os.killpg(process.pid, signal.SIGKILL)
+                    process.wait(timeout=10)
+        log.close()

@@ -1,6 +1,7 @@
 """Contact tasks on Drake's contact physics (docs/contact.md): every contact scenario
-(diagrams/contact_*.yaml: press, press while pushed, layers, breakthrough, slide) simulated one
-after another, each reduced to one row of figures (`kernel_drake.experiments.contact`).
+(diagrams/contact_*.yaml: press, press while pushed, layers, breakthrough, slide) simulated on the
+study engine (Dask: a LocalCluster of --workers processes, default one per core, or the running
+scheduler at --scheduler tcp://HOST:PORT; the study's progress display while they run), each reduced to one row of figures (`kernel_drake.experiments.contact`).
 
 Writes into --out (default out/contact/): contact.md (the table and the goals), contact.json
 (`rows`: scenario, method, hardware, ss_error_pct, overshoot_pct, settling_s, contact_losses,
@@ -8,17 +9,20 @@ tangential_mm, orientation_mrad, min_torque_margin, lunge_mm, sensor_vs_contact_
 force_rms_pct (over a slide), force_max_error_pct (after the first phase, on a layered block), wall_s, stopped_early) and contact_<scenario>.png (the normal force against the
 desired, the tangential and orientation deviation, the smallest torque margin); with --record,
 <scenario>.html: a live recording (a second simulation with Meshcat) showing the contact bodies,
-the tip and the contact forces (Drake's ContactVisualizer).
+the tip and the contact forces (Drake's ContactVisualizer). The last line names the output folder
+and what it holds.
 """
 
 import sys
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, add_scenario_set_arguments, run_guarded
+from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.contact import METRICS, measure_contact, record_contact
-from kernel_drake.outputs import OutputDirectory, write_json
+from kernel_drake.experiments.contact import CONTACT, METRICS, record_contact
+from kernel_drake.outputs import MARKER, OutputDirectory, write_json
 from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.studies.scenario_set import run_scenarios
 from kernel_drake.viz.contact import plot_contact
 
 # The contact tasks' goals (docs/contact.md): (scenario, figure, limit); a figure above its limit is "NOT met".
@@ -65,14 +69,15 @@ def _table(rows) -> str:
     return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
 
 
-def run(*, out_dir="out/contact", paths=None, overrides=(), record=False) -> dict:
-    """Simulate the contact scenarios one after another and write the outputs; returns contact.json's content."""
-    scenarios = [load_scenario(scenario_file(p), overrides=list(overrides)) for p in (paths or scenario_files())]
-    results = []
-    for scenario in scenarios:
-        result = measure_contact(scenario)
-        print(f"{scenario.name} ({result['hardware']}): {result['wall_s']:.1f} s wall", flush=True)
-        results.append(result)
+def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, workers=None, scheduler=None) -> dict:
+    """Simulate the contact scenarios (on the study engine: a LocalCluster of `workers`, or the
+    scheduler at `scheduler`) and write the outputs; returns contact.json's content."""
+    files = [scenario_file(p) for p in (paths or scenario_files())]
+    loaded = [(path, load_scenario(path, overrides=list(overrides))) for path in files]
+    scenarios = [scenario for _, scenario in loaded]
+    points = run_scenarios(loaded, CONTACT, overrides=list(overrides), workers=workers, scheduler=scheduler,
+                           label="contact")  # fmt: skip
+    results = [{**p["record"]["summary"]["row"], "profile": p["arrays"]["profile"]} for p in points]
     rows = [{key: value for key, value in r.items() if key != "profile"} for r in results]
     summary = {"rows": rows}
     text = _table(rows)
@@ -85,7 +90,11 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False) -> dic
                          title=f"{r['scenario']}: {r['method']} ({r['hardware']} hardware)")  # fmt: skip
         for scenario in scenarios if record else ():
             record_contact(scenario, staging / f"{scenario.name}.html")
+        written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
     print(text)
+    figures = sum(name.endswith(".png") for name in written)
+    print(f"wrote {Path(out_dir).absolute()}/ ({', '.join(n for n in written if not n.endswith('.png'))}, "
+          f"{figures} figures)", flush=True)  # fmt: skip
     return summary
 
 
@@ -96,9 +105,11 @@ def main(argv=None, prog: str = "contact") -> int:
     )
     parser.add_argument("--record", action="store_true",
                         help="also write <scenario>.html, a live 3-D recording with the contact forces")  # fmt: skip
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
     return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
-                                         record=args.record) and 0)  # fmt: skip
+                                         record=args.record, workers=args.workers, scheduler=args.scheduler) and 0)  # fmt: skip
 
 
 if __name__ == "__main__":

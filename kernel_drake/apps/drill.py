@@ -10,8 +10,10 @@ max_thrust_N, and more; `drift`), drill_forces.png, drill_deviation.png, drill_b
 (ideal hardware; drill_forces_<hardware>.png etc. for each other hardware, e.g. realistic),
 drill_drift.png and drill_<method>.html, the recording of --record (default: kernel, ideal).
 
-Prints a line per scenario as it finishes (`[3/9] drill_kernel_realistic: 14.8 s; about 1 min 30 s left (…)`),
-the report and, last, the output folder and its files. Exit 2 (one line, nothing run or written): a scenario
+The scenarios run on the study engine (Dask: a LocalCluster of --workers processes, default one per
+core, or the running scheduler at --scheduler tcp://HOST:PORT), the study's progress display
+while they run (`drill: 3/9 scenarios (33 %), 0 failed, 6 remaining, ETA 95 s`); then the report
+and, last, one line naming the output folder and what it holds. Exit 2 (one line, nothing run or written): a scenario
 that is not a drilling run (no drilling layers, or it ends before the feed starts); exit 3 (one line): a run
 stopped early, the outputs written with what it reached ("–" / null where it did not get that far).
 """
@@ -23,13 +25,14 @@ import time
 from pathlib import Path
 
 from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, add_scenario_set_arguments, run_guarded
+from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.drilling import drill_metrics, drill_profile, feed_drift, method_and_hardware
+from kernel_drake.experiments.drilling import DRILL, feed_drift, method_and_hardware
 from kernel_drake.outputs import MARKER, OutputDirectory, write_json
 from kernel_drake.robot.arm import load_arm
-from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.studies.scenario_set import run_scenarios
 from kernel_drake.viz.drilling import plot_breakthrough, plot_deviation, plot_drift, plot_forces, write_drill_recording
 
 DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
@@ -83,33 +86,18 @@ def _load_all(paths, overrides) -> list[tuple[Path, object]]:
     return loaded
 
 
-def _progress(n, total, name, wall_s, left_s, metrics, stopped) -> str:
-    """`[n/total] name: wall; about … left (the run's figures)`."""
-    m = metrics
-    plunge = "no breakthrough" if m["plunge_mm"] is None else f"plunge {rounded(m['plunge_mm'], 2)} mm"
-    figures = f"lateral {rounded(m['max_lateral_mm'], 2)} mm, tilt {rounded(m['max_tilt_mrad'], 2)} mrad, {plunge}"
-    if m["max_lateral_mm"] is None:
-        figures = "before the feed started"
-    left = f"about {duration(left_s)} left" if n < total else "the drift runs and the figures next"
-    line = f"[{n}/{total}] {name}: {duration(wall_s)}; {left} ({figures})"
-    return line + (f"; stopped early: {stopped['reason']}" if stopped else "")
-
-
-def _simulate_all(loaded) -> list[dict]:
-    results, start = [], time.perf_counter()
-    for n, (path, scenario) in enumerate(loaded, 1):
+def _simulate_all(loaded, overrides, *, workers=None, scheduler=None) -> list[dict]:
+    """Every scenario as a study point (`run_scenarios`: the study engine's progress, --workers,
+    --scheduler); one result per scenario in the order of `loaded`."""
+    points = run_scenarios(loaded, DRILL, overrides=overrides, workers=workers, scheduler=scheduler, label="drill")
+    results = []
+    for (path, scenario), point in zip(loaded, points):
         method, hardware = method_and_hardware(scenario)
-        t0 = time.perf_counter()
-        run = simulate(scenario)
-        wall = time.perf_counter() - t0
-        profile = drill_profile(run, scenario)
-        metrics = drill_metrics(profile, scenario)
-        stopped = run.stats.get("stopped_early")
-        left = (time.perf_counter() - start) / n * (len(loaded) - n)
-        print(_progress(n, len(loaded), scenario.name, wall, left, metrics, stopped), flush=True)
-        results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": run, "path": path,
-                        "profile": profile, "metrics": metrics, "wall_s": wall,
-                        "stopped_early": stopped["reason"] if stopped else None})  # fmt: skip
+        summary, arrays = point["record"]["summary"], point["arrays"]
+        stopped = summary["stats"]["stopped_early"]
+        results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": arrays["run"],
+                        "path": path, "profile": arrays["profile"], "metrics": summary["metrics"],
+                        "wall_s": summary["wall_s"], "stopped_early": stopped["reason"] if stopped else None})  # fmt: skip
     return results
 
 
@@ -195,12 +183,14 @@ def _plots(results, base, staging) -> None:
         plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
 
 
-def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
-    """Simulate the drilling scenarios and write the outputs; returns drill.json's content. Every scenario is
+def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel", workers=None, scheduler=None) -> dict:
+    """Simulate the drilling scenarios (on the study engine: a LocalCluster of `workers`, or the
+    scheduler at `scheduler`) and write the outputs; returns drill.json's content. Every scenario is
     loaded and checked (`check_drilling_run`) before any runs; a run that stops early is reported with what it
     reached (its row's `stopped_early` says why)."""
     loaded = _load_all([scenario_file(p) for p in paths] if paths else scenario_files(), list(overrides))
-    results = [r for group in _by_hardware(_simulate_all(loaded)).values() for r in group]
+    simulated = _simulate_all(loaded, list(overrides), workers=workers, scheduler=scheduler)
+    results = [r for group in _by_hardware(simulated).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
     first = next((i for i, r in enumerate(rows) if (r["method"], r["hardware"]) == BASE), 0)  # layers, drift
@@ -222,7 +212,9 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
                 write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
         written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
     print(text)
-    print(f"wrote {Path(out_dir).absolute()}/: {', '.join(written)}", flush=True)
+    figures = sum(name.endswith(".png") for name in written)
+    print(f"wrote {Path(out_dir).absolute()}/ ({', '.join(n for n in written if not n.endswith('.png'))}, "
+          f"{figures} figures)", flush=True)  # fmt: skip
     return summary
 
 
@@ -239,9 +231,12 @@ def main(argv=None, prog: str = "drill") -> int:
     """The `kernel-drake drill` command: parse `argv`, run, return the exit code."""
     parser = add_scenario_set_arguments(ArgumentParser(prog=prog, description=__doc__), kind="drill", out="out/drill")
     parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
     return run_guarded(prog, lambda: status(prog, run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
-                                                      record=args.record)))  # fmt: skip
+                                                      record=args.record, workers=args.workers,
+                                                      scheduler=args.scheduler)))  # fmt: skip
 
 
 if __name__ == "__main__":

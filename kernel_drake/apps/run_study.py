@@ -38,6 +38,12 @@ def add_cluster_arguments(parser) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
 
 
+def check_cluster_arguments(parser, args) -> None:
+    """--workers and --scheduler together are an argument error (a running cluster has its own workers)."""
+    if args.scheduler and args.workers:
+        parser.error("--workers: a running cluster (--scheduler) has its own workers")
+
+
 def report(table, study) -> str:
     """The status counts and, per metric, the range over the points that ran to the end."""
     counts = status_counts(table)
@@ -58,8 +64,7 @@ def main(argv=None, prog: str = "run_study") -> int:
     parser.add_argument("--fresh", action="store_true", help="run every point again, even those on disk")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
     args = parser.parse_args(argv)
-    if args.scheduler and args.workers:
-        parser.error("--workers: a running cluster (--scheduler) has its own workers")
+    check_cluster_arguments(parser, args)
 
     def body() -> int:
         study = load_study(args.study, STUDY_EVALUATIONS)

@@ -15,6 +15,7 @@ import numpy as np
 
 from kernel_drake.outputs import write_file
 from kernel_drake.sim.builder import build_diagram, run_built, simulate
+from kernel_drake.studies.evaluations import Evaluation
 from kernel_drake.viz.recording import FRAMES_PER_SECOND, quiet_meshcat
 
 END_WINDOW_S = 0.2  # the steady-state window at the end of each hold
@@ -153,8 +154,9 @@ def contact_metrics(scenario, profile) -> dict:
 
 
 def measure_contact(scenario) -> dict:
-    """Simulate a contact scenario: {scenario, method, hardware, METRICS..., wall_s, stopped_early}
-    and its profile (under "profile", for the figures)."""
+    """Simulate a contact scenario: {scenario, method, hardware, METRICS..., wall_s, stopped_early (its
+    reason)}, the run's stop record (under "stop": None, or criterion, reason, at_s) and its profile
+    (under "profile", for the figures)."""
     diagram, handles = build_diagram(scenario)
     start = time.perf_counter()
     run = run_built(scenario, diagram, handles)
@@ -163,7 +165,19 @@ def measure_contact(scenario) -> dict:
     method, hardware = method_and_hardware(scenario)
     stopped = run.stats.get("stopped_early")
     return {"scenario": scenario.name, "method": method, "hardware": hardware, **contact_metrics(scenario, profile),
-            "wall_s": wall_s, "stopped_early": stopped["reason"] if stopped else None, "profile": profile}  # fmt: skip
+            "wall_s": wall_s, "stopped_early": stopped["reason"] if stopped else None, "profile": profile,
+            "stop": stopped}  # fmt: skip
+
+
+def contact_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
+    """The "contact" evaluation (a study point: `kernel_drake.studies.scenario_set`): ({"row": the
+    row of `measure_contact` without its profile, "stats": {"stopped_early": …}}, {"profile": …})."""
+    measured = measure_contact(scenario)
+    profile = measured.pop("profile")
+    return {"row": measured, "stats": {"stopped_early": measured.pop("stop")}}, {"profile": profile}
+
+
+CONTACT = Evaluation("contact", contact_point, tuple(f"row.{name}" for name in METRICS))
 
 
 def record_contact(scenario, path) -> None:

@@ -15,10 +15,15 @@ From a `kernel_drake.sim.results.Run` of a scenario with a `drilling` section (`
   advance in the `JUMP_WINDOW_S` after the breakthrough (the lag under thrust released at once);
   overshoot (m): the deepest tip depth beyond the feed's final commanded depth.
 
+`drill_point` is the "drill" evaluation (`DRILL`, a study point: `kernel_drake.studies.scenario_set`):
+one run, its profile and its figures.
+
 `feed_drift` measures the feed's orientation drift (the theoretical orientation error: q_d through
 the model, against R_ref) for re-anchoring periods T, the source alone (no plant: planned anchors
 do not read it).
 """
+
+import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -27,6 +32,8 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
 from kernel_drake.robot.arm import load_arm
+from kernel_drake.sim.builder import simulate
+from kernel_drake.studies.evaluations import Evaluation
 from kernel_drake.systems.drilling import COLUMNS, CuttingLaw
 from kernel_drake.systems.feed_source import make_feed_source
 from kernel_drake.systems.monitor import OrientationErrorMonitor
@@ -119,6 +126,22 @@ def drill_metrics(profile, scenario) -> dict:
     if profile["commanded_m"].size and profile["commanded_m"][-1] >= final - 1e-12:
         row["overshoot_mm"] = 1e3 * float(profile["depth_m"].max() - final)
     return row
+
+
+def drill_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
+    """The "drill" evaluation of a drilling scenario: ({"metrics": `drill_metrics`, "wall_s": the
+    simulation's wall time, "stats": {"stopped_early": …}}, {"profile": `drill_profile`, "run": the Run});
+    `logs` is the evaluation's signature (the run comes back whatever it says: the recording replays it)."""
+    start = time.perf_counter()
+    run = simulate(scenario)
+    wall_s = time.perf_counter() - start
+    profile = drill_profile(run, scenario)
+    summary = {"metrics": drill_metrics(profile, scenario), "wall_s": wall_s,
+               "stats": {"stopped_early": run.stats.get("stopped_early")}}  # fmt: skip
+    return summary, {"profile": profile, "run": run}
+
+
+DRILL = Evaluation("drill", drill_point, ("metrics.max_lateral_mm", "metrics.max_tilt_mrad", "metrics.plunge_mm"))
 
 
 def feed_drift(scenario, periods_s, *, rate_rad_per_s=None) -> list[dict]:

@@ -164,14 +164,14 @@ def _cluster_line(cluster: dict) -> str:
 class Progress:
     """Done, failed and remaining points with an ETA: a tqdm bar on a terminal, else a line per ~5 %."""
 
-    def __init__(self, total: int, *, done: int = 0, stream=None, label: str = "study"):
-        self.total, self.done, self.failed, self.label = total, done, 0, label
+    def __init__(self, total: int, *, done: int = 0, stream=None, label: str = "study", unit: str = "points"):
+        self.total, self.done, self.failed, self.label, self.unit = total, done, 0, label, unit
         self.stream = stream or sys.stdout
         self.start, self.first = time.perf_counter(), done
         self.bar = None
         if self.stream.isatty():
             wide = shutil.get_terminal_size((0, 0)).columns > 0  # else (a terminal of no size) tqdm draws nothing
-            self.bar = tqdm(total=total, initial=done, file=self.stream, desc=label, unit="point",
+            self.bar = tqdm(total=total, initial=done, file=self.stream, desc=label, unit=unit.removesuffix("s"),
                             dynamic_ncols=wide, ncols=None if wide else 100)  # fmt: skip
         self._shown = self._step()
 
@@ -191,7 +191,7 @@ class Progress:
             self._shown = self._step()
             elapsed = time.perf_counter() - self.start
             eta = elapsed / (self.done - self.first) * remaining
-            print(f"{self.label}: {self.done}/{self.total} points ({100 * self.done / self.total:.0f} %), "
+            print(f"{self.label}: {self.done}/{self.total} {self.unit} ({100 * self.done / self.total:.0f} %), "
                   f"{self.failed} failed, {remaining} remaining, ETA {eta:.0f} s", file=self.stream, flush=True)  # fmt: skip
 
     def close(self) -> None:

@@ -1,12 +1,19 @@
 """The `kernel-drake drill` command on runs that are not complete drilling runs: one stderr line and the
 promised exit code (2 before anything runs or is written, 3 with the outputs written), rounded text and
-its progress lines."""
+its progress lines (the study engine's) and the line naming the outputs."""
 
 import json
 
 import pytest
+from distributed import Client
 
 from kernel_drake.apps import drill
+from kernel_drake.experiments.drilling import drill_point
+from kernel_drake.sim.scenario import load_scenario
+
+import helpers
+
+dask_processes = helpers.dask_processes  # the fixture: a `dask scheduler` and two `dask worker`s
 
 SMALL = """name: drill_kernel
 duration_s: 0.4
@@ -51,7 +58,8 @@ def test_a_scenario_that_is_not_a_drilling_run_is_one_line_and_exit_2_with_nothi
 @pytest.mark.parametrize(("limit_m", "fed"), [(1e-6, False), (2e-5, True)], ids=["before_the_feed", "in_the_feed"])
 def test_a_run_that_stops_early_writes_its_outputs_and_exits_3(tmp_path, small, capsys, limit_m, fed):
     out = tmp_path / "out"
-    code = drill.main(["--out", str(out), "--scenarios", str(small), "--set", f"stop.max_deviation_m={limit_m}"])
+    argv = ["--out", str(out), "--scenarios", str(small), "--set", f"stop.max_deviation_m={limit_m}", "--workers", "1"]
+    code = drill.main(argv)
     captured = capsys.readouterr()
     assert code == 3
     assert captured.err.count("\n") == 1 and "stopped early (outputs written up to then)" in captured.err
@@ -61,8 +69,10 @@ def test_a_run_that_stops_early_writes_its_outputs_and_exits_3(tmp_path, small, 
     assert (row["max_lateral_mm"] is not None) == fed
     text = (out / "drill.md").read_text()
     assert "Stopped early" in text and "not reached" in text
-    assert "[1/1] drill_kernel: " in captured.out and ("before the feed started" in captured.out) != fed
-    assert captured.out.rstrip().splitlines()[-1].startswith(f"wrote {out}/: drill.json, drill.md")
+    assert "drill: 1/1 scenarios (100 %), 0 failed, 0 remaining" in captured.out
+    assert (
+        captured.out.rstrip().splitlines()[-1] == f"wrote {out}/ (drill.json, drill.md, drill_kernel.html, 4 figures)"
+    )
     for name in ("drill_forces.png", "drill_deviation.png", "drill_breakthrough.png", "drill_kernel.html"):
         assert (out / name).stat().st_size > 1000, name
 
@@ -72,3 +82,37 @@ def test_numbers_are_rounded_and_durations_read_as_a_person_would():
     assert drill.rounded(14.83) == "14.8" and drill.rounded(None) == "–" and drill.rounded(-0.01234) == "-0.0123"
     assert drill.duration(14.83) == "15 s" and drill.duration(90.2) == "1 min 30 s"
     assert drill.duration(3.21) == "3.21 s"
+
+
+@pytest.mark.slow
+def test_drill_on_a_dask_scheduler_with_two_workers_gives_the_serial_rows(tmp_path, small, capsys, dask_processes):
+    """Two drilling scenarios submitted to a running `dask scheduler` with two `dask worker`s: the rows
+    are the figures of the same runs simulated here, one after another, in the order given; the
+    study engine's progress lines and the line naming the outputs are printed."""
+    pseudo = tmp_path / "drill_pseudoinverse.yaml"
+    pseudo.write_text(SMALL.replace("name: drill_kernel", "name: drill_pseudoinverse").replace(
+        "period_s: 0.01}", "method: pseudoinverse}"))  # fmt: skip
+    out, paths = tmp_path / "out", [small, pseudo]
+    with Client(dask_processes, timeout="30s") as client:
+        client.wait_for_workers(2, timeout=60)
+    argv = [
+        "--out",
+        str(out),
+        "--scenarios",
+        *map(str, paths),
+        "--set",
+        "duration_s=0.3",
+        "--scheduler",
+        dask_processes,
+    ]
+    assert drill.main(argv) == 0
+    printed = capsys.readouterr().out
+    rows = json.loads((out / "drill.json").read_text())["rows"]
+    assert [(r["method"], r["scenario"]) for r in rows] == [("kernel", str(small)), ("pseudoinverse", str(pseudo))]
+    for row, path in zip(rows, paths):
+        summary, _ = drill_point(load_scenario(path, overrides=["duration_s=0.3"]))
+        assert {key: row[key] for key in summary["metrics"]} == summary["metrics"], path.name
+    assert f"drill: 2 scenarios on the cluster at {dask_processes} of 2 workers" in printed
+    assert "drill: 1/2 scenarios (50 %), 0 failed, 1 remaining, ETA " in printed
+    assert "drill: 2/2 scenarios (100 %), 0 failed, 0 remaining, ETA 0 s" in printed
+    assert printed.rstrip().splitlines()[-1] == f"wrote {out}/ (drill.json, drill.md, drill_kernel.html, 4 figures)"

@@ -9,7 +9,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import threading
 import time
 
@@ -24,7 +23,10 @@ from kernel_drake.studies.runner import cluster_client, run_study
 from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study
 from kernel_drake.studies.store import StudyStore
 
+import helpers
 from helpers import DIAGRAMS, app_command
+
+dask_processes = helpers.dask_processes  # the fixture (tests/helpers.py), shared with the commands' tests
 
 BASE = DIAGRAMS / "paper_frontal_push.yaml"
 # A short version of the frontal push (0.4 s, a push of 0.1-0.4 s): about 0.1 s per point.
@@ -257,41 +259,6 @@ def test_start_sensitivity_through_the_study_gives_the_serial_numbers(client, tm
     for key, q in (("p5", 5), ("median", 50), ("p95", 95)):
         np.testing.assert_array_equal(result[key], np.percentile(np.array(rows), q, axis=0), err_msg=key)
     assert load_study(STUDIES_DIR / "start_sensitivity.yaml", STUDY_EVALUATIONS).axes[0].postures.count == 200
-
-
-@pytest.fixture
-def dask_processes(tmp_path):
-    """A `dask scheduler` and two `dask worker` processes on 127.0.0.1 (the scheduler retries a
-    point whose worker dies once); its address. Stopped (SIGTERM, then SIGKILL) at the end."""
-    file, log = tmp_path / "scheduler.json", open(tmp_path / "dask.log", "w")  # noqa: SIM115
-    env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"}
-    processes = []
-
-    def start(*args):
-        processes.append(subprocess.Popen([sys.executable, "-m", "dask", *args], env=env, stdout=log, stderr=log,
-                                          start_new_session=True))  # fmt: skip
-
-    try:
-        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file))
-        deadline = time.monotonic() + 60
-        while not file.is_file() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        assert address.startswith("tcp://127.0.0.1:"), address
-        for _ in range(2):
-            start("worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard")
-        yield address
-    finally:
-        for group in (processes[1:], processes[:1]):  # the workers, then the scheduler
-            for process in group:
-                process.terminate()
-            for process in group:
-                try:
-                    process.wait(timeout=20)
-                except subprocess.TimeoutExpired:
-                    os.killpg(process.pid, signal.SIGKILL)
-                    process.wait(timeout=10)
-        log.close()
 
 
 @pytest.mark.slow
