@@ -28,11 +28,11 @@ from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_g
 from kernel_drake.apps.run_study import worker_count
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.experiments import envelope, envelope_report
-from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.outputs import MARKER, OutputDirectory, write_file, write_json
 from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import ScenarioError, loads_scenario
 from kernel_drake.studies.runner import cluster_client
-from kernel_drake.studies.store import StudyStore
+from kernel_drake.studies.store import StudyStore, ran_sentence
 from kernel_drake.viz.recording import quiet_meshcat, write_recording
 
 ARMS = {"7": DIAGRAMS_DIR / "paper_frontal_push.yaml", "8": DIAGRAMS_DIR / "arm8_frontal_push.yaml"}
@@ -140,9 +140,9 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
     load_start, start = os.getloadavg(), time.perf_counter()
     with cluster_client(workers=workers, dashboard_address=None) as client:
         store.open()
-        ran = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
+        ran, reused = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])
-    timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "workers": n_workers,
+    timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "reused": reused, "workers": n_workers,
               "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
               "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
     records = [envelope.row_record(r) for r in rows]
@@ -157,6 +157,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
     text = envelope_report.markdown(records, methods=methods, timing=timing, settings=data["settings"],
                                     recording=data.get("recording"))  # fmt: skip
     write_file(out / "envelope.md", lambda p: p.write_text(text))
-    log(f"{len(records)} rows, {timing['trials']} trials in {timing['wall_s']:.0f} s; wrote {out}/envelope.json, "
-        f"{out}/envelope.md, {out}/figures/")  # fmt: skip
+    figures = sorted(p.name for p in (out / "figures").iterdir() if p.name != MARKER)
+    log(f"{len(records)} searches, {ran_sentence(timing['trials'], ran, reused)} in {timing['wall_s']:.0f} s; "
+        f"wrote {out}/ (envelope.json, envelope.md, figures/: {', '.join(figures)})")  # fmt: skip
     return data

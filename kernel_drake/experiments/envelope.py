@@ -54,7 +54,8 @@ from kernel_drake.sim.builder import build_diagram
 from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
 from kernel_drake.studies.evaluations import SIMULATE
 from kernel_drake.studies.points import PointTask, point_key, sphere_directions, yaml_value
-from kernel_drake.studies.runner import evaluate_points
+from kernel_drake.studies.runner import Progress, evaluate_points
+from kernel_drake.studies.store import ran_sentence
 from kernel_drake.systems.pushes import DIRECTIONS_W, push_magnitude_N
 
 FIRST_FACTOR = 1.25  # first peak / static prediction
@@ -280,17 +281,23 @@ def _task(case: ArmCase, overrides: tuple):
     return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE, SIMULATE.function)
 
 
-def run_round(client, store, pending: list, *, progress=None) -> list:
+def run_round(client, store, pending: list, *, label: str | None = None) -> tuple[list, int, int]:
     """Evaluate one trial per pending search: `pending` holds (case, overrides, …); returns the
-    outcomes in order and how many ran. Points on disk in `store` are read, the others run on the cluster."""
+    outcomes in order, how many ran and how many were on disk. Points on disk in `store` are read,
+    the others run on the cluster (with the study engine's progress display, labelled `label`, if given)."""
     tasks = [_task(case, overrides) for case, overrides, *_ in pending]
     for _, task in tasks:
         store.check_replaceable(task.key)  # a trial's file that is a FIFO or a link: refused, never written over
-    todo = [task for _, task in tasks if not store.done(task.key)]
-    unique = list({task.key: task for task in todo}.values())
+    done = [store.done(task.key) for _, task in tasks]
+    unique = list({task.key: task for (_, task), on_disk in zip(tasks, done) if not on_disk}.values())
     if unique:
-        evaluate_points(client, unique, store.write_point, progress=progress)
-    return [_outcome(store.read(task.key)[0], scenario) for scenario, task in tasks], len(unique)
+        progress = Progress(len(unique), label=label, unit="trials") if label else None
+        try:
+            evaluate_points(client, unique, store.write_point, progress=progress)
+        finally:
+            if progress is not None:
+                progress.close()
+    return [_outcome(store.read(task.key)[0], scenario) for scenario, task in tasks], len(unique), sum(done)
 
 
 @dataclass
@@ -331,10 +338,10 @@ def check_trials(rows: list[Search], settings: Settings, extra=()) -> None:
         build_diagram(_task(r.case, overrides)[0])
 
 
-def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> int:
+def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> tuple[int, int]:
     """`settings.steps` rounds of trials, one per search per round, on the cluster; returns how many ran
-    (the others were on disk)."""
-    ran = 0
+    and how many were on disk."""
+    ran = reused = 0
     for step in range(settings.steps):
         open_rows = [r for r in rows if not r.bisection.converged(settings.resolution, settings.floor_N)]
         if not open_rows:
@@ -342,14 +349,14 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
         peaks = [r.bisection.next_peak_N() for r in open_rows]
         pending = [(r.case, trial_overrides(r.case, r.method, r.vector, peak, settings, extra))
                    for r, peak in zip(open_rows, peaks)]  # fmt: skip
-        outcomes, count = run_round(client, store, pending)
-        ran += count
+        label = f"step {step + 1} of at most {settings.steps}"
+        outcomes, count, on_disk = run_round(client, store, pending, label=label)
+        ran, reused = ran + count, reused + on_disk
         for row, peak, outcome in zip(open_rows, peaks, outcomes):
             row.bisection.trials.append({"peak_N": peak, **outcome})
         held = sum(o["held"] for o in outcomes)
-        log(f"step {step + 1}/{settings.steps}: {len(outcomes)} open searches ({count} ran, the others on disk), "
-            f"{held} held")  # fmt: skip
-    return ran
+        log(f"{label}: {ran_sentence(len(outcomes), count, on_disk)}, {held} held, {len(outcomes) - held} failed")
+    return ran, reused
 
 
 def row_record(row: Search) -> dict:

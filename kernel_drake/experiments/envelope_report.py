@@ -7,26 +7,28 @@ and the figures.
   minus 1); the paper's three directions (static predictions and held force per method); the
   goals measured (holding still within 10 % of the static prediction at q0; the 8-joint arm
   against the 7-joint one per method); why the searches stopped; the run's time and load.
-* `held_map_<arm>.png`: the held force over the sphere, one equal-area (Mollweide) map per method
-  (`kernel_drake.studies.plots.directions_map`);
+* `held_map_<arm>.png`: the held force over the sphere on equal-area (Mollweide) maps: holding
+  still's (N), and each other method's difference from it in the same direction (N, one diverging
+  scale centred on 0), so a method that holds more or less than holding still shows;
 * `polar_<arm>.png`: the paper's three push planes (horizontal x-y: frontal and left; sagittal
   x-z: frontal and below; frontal y-z: below and left), the static limit at q0, the one ascent
   from q0 reaches and the best along the self-motion manifold drawn for every in-plane direction, and the held force of the
-  directions within `PLANE_BAND_DEG` of the plane (their in-plane angle) per method.
+  directions within `PLANE_BAND_DEG` of the plane (their in-plane angle) per method; the radial
+  tick labels at the angle farthest from every marker.
 """
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from kernel_drake.kinematics import capacity
 from kernel_drake.outputs import markdown_table
-from kernel_drake.studies.plots import directions_map
+from kernel_drake.studies.store import ran_sentence
 from kernel_drake.systems.watchdog import HELD_DEVIATION_M, HELD_DEVIATION_RAD, HELD_SATURATION_S
 from kernel_drake.viz.plots import TAB10, save
 
@@ -155,10 +157,12 @@ def recording_line(recording: dict | None) -> list[str]:
         return ["## Recording", recording["why"]]
     stop = recording["stopped_early"]
     held = "held to the end" if not stop else f"stopped: {stop['reason']}"
+    ratio = recording["ratio_to_static_q0"]
+    limit = (f" = {ratio:.2f} × the start posture's static limit ({recording['static_q0_N']:.1f} N)"
+             if ratio is not None else " (the start posture's static limit is 0 N)")  # fmt: skip
     return ["## Recording", f"`{recording['file']}`: the force-aware law, arm {recording['arm']}, push "
             f"{recording['direction_label']} {[round(x, 3) for x in recording['direction']]} ramped to "
-            f"{recording['peak_N']:.1f} N = {recording['ratio_to_static_q0']:.2f} × the start posture's static limit "
-            f"({recording['static_q0_N']:.1f} N); {held}."]  # fmt: skip
+            f"{recording['peak_N']:.1f} N{limit}; {held}."]  # fmt: skip
 
 
 def _moving_ramp(settings: dict) -> str:
@@ -190,20 +194,99 @@ def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | N
         "## Why the searches stopped", stop_reasons(table),
         *recording_line(recording),
         "## Time",
-        f"{timing['trials']} trials ({timing['ran']} ran, the others on disk) in {timing['wall_s']:.0f} s wall on "
+        f"{_trials(timing)} in {timing['wall_s']:.0f} s wall on "
         f"{timing['workers']} workers "
         f"({timing['cpus']} CPUs; load average {timing['load_start']} at the start, {timing['load_end']} at the end).",
     ]  # fmt: skip
     return "\n\n".join(parts) + "\n"
 
 
-def held_map(rows, arm: str):
-    """The Mollweide maps of the held force of one arm, one panel per method."""
+def _trials(timing: dict) -> str:
+    """The time section's count: "180 trials ran", "180 trials (120 ran, 60 reused from disk)" (an
+    envelope.json without `reused`: the trials that did not run were on disk)."""
+    reused = timing.get("reused", timing["trials"] - timing["ran"])
+    return ran_sentence(timing["trials"], timing["ran"], reused)
+
+
+REFERENCE = "hold_still"  # the method the others' held forces are drawn against
+METHOD_WORDS = {"hold_still": "holding still", "paper_planned_1s": "paper's planned (1 s)",
+                "online_projected": "online projected", "force_aware": "force-aware", "planned": "planned",
+                "pseudoinverse": "pseudo-inverse"}  # fmt: skip
+MIN_SPAN_N = 0.05  # the difference colour scale spans at least ±this (a map of zeros is not drawn as noise)
+MAP_LONGITUDES_DEG = (-120, -60, 0, 60, 120)
+MAP_LATITUDES_DEG = (-60, -30, 0, 30, 60)
+
+
+def method_words(method: str) -> str:
+    """A method as the figures name it ("holding still", "force-aware")."""
+    return METHOD_WORDS.get(method, method.replace("_", " "))
+
+
+def held_differences(rows, arm: str) -> tuple[str, pd.DataFrame, dict]:
+    """(the reference method, its rows by direction label, {other method: its held force − the
+    reference's in the same direction (N), by direction label}) of one arm."""
     table = _frame([r for r in rows if r["arm"] == arm])
-    table = table.assign(direction=[json.dumps(v) for v in table["direction"]], status="ok")
-    fig = directions_map(table, "held_N", "direction", ["method"])
-    fig.suptitle(f"{arm}-joint arm: the held push force (N) by its direction", fontsize=10)
+    methods = list(dict.fromkeys(table["method"]))
+    reference = REFERENCE if REFERENCE in methods else methods[0]
+    ref = table[table["method"] == reference].set_index("direction_label")
+    diffs = {m: table[table["method"] == m].set_index("direction_label")["held_N"].reindex(ref.index) - ref["held_N"]
+             for m in methods if m != reference}  # fmt: skip
+    return reference, ref, diffs
+
+
+def _map_axes(fig, n: int) -> list:
+    cols = 1 if n == 1 else 2
+    axes = []
+    for i in range(n):
+        ax = fig.add_subplot(math.ceil(n / cols), cols, i + 1, projection="mollweide")
+        ax.set_xticks(np.radians(MAP_LONGITUDES_DEG), [])  # meridians without labels: they would sit on the markers
+        ax.set_yticks(np.radians(MAP_LATITUDES_DEG), [f"{d}°" for d in MAP_LATITUDES_DEG])
+        ax.tick_params(labelsize=6)
+        ax.grid(alpha=0.4)
+        axes.append(ax)
+    return axes
+
+
+def held_map(rows, arm: str):
+    """One arm's held force on equal-area (Mollweide) maps: the reference method's (holding still's)
+    in N, and each other method's difference from it in the same direction (N, a diverging scale
+    centred on 0, one scale for all), titled with the differences' median and range."""
+    reference, ref, diffs = held_differences(rows, arm)
+    vectors = np.array(list(ref["direction"]), dtype=float)
+    lon, lat = np.arctan2(vectors[:, 1], vectors[:, 0]), np.arcsin(np.clip(vectors[:, 2], -1.0, 1.0))
+    n = 1 + len(diffs)
+    fig = Figure(figsize=(4.6 if n == 1 else 9.6, 0.9 + 2.5 * math.ceil(n / 2)), layout="constrained")
+    axes = _map_axes(fig, n)
+    points = axes[0].scatter(lon, lat, c=ref["held_N"].to_numpy(float), s=36, cmap="viridis", clip_on=False)
+    axes[0].set_title(f"{method_words(reference)}: held force", fontsize=9)
+    fig.colorbar(points, ax=axes[0], shrink=0.85, label="held push force (N)")
+    values = np.concatenate([d.to_numpy(float) for d in diffs.values()]) if diffs else np.zeros(0)
+    span = max(float(np.nanmax(np.abs(values))) if np.isfinite(values).any() else 0.0, MIN_SPAN_N)
+    for ax, (method, diff) in zip(axes[1:], diffs.items()):
+        d = diff.to_numpy(float)
+        points = ax.scatter(lon, lat, c=d, s=36, cmap="RdBu", vmin=-span, vmax=span, edgecolors="0.5", linewidths=0.3,
+                            clip_on=False)  # fmt: skip
+        ax.set_title(f"{method_words(method)} − {method_words(reference)}: median {np.nanmedian(d):+.3g} N\n"
+                     f"(from {np.nanmin(d):+.3g} to {np.nanmax(d):+.3g} N)", fontsize=8)  # fmt: skip
+    if diffs:
+        fig.colorbar(points, ax=axes[1:], shrink=0.6, label=f"held force − {method_words(reference)}'s (N)")
+    fig.suptitle(f"{arm}-joint arm: the push force held, by the push's direction", fontsize=10)
+    fig.supxlabel("equal-area (Mollweide) maps of the push direction: centre +x, edges −x (frontal), right +y, "
+                  "left −y (left), top +z (below), bottom −z; meridians every 60°, parallels every 30°\n"
+                  f"blue: holds more than {method_words(reference)}, red: less", fontsize=7)  # fmt: skip
     return fig
+
+
+def quiet_angle_deg(thetas_rad) -> float:
+    """The angle (deg, a whole number) farthest from every marker's angle: where a polar plot's radial
+    tick labels go so that no marker lies on them; at least 30° from the horizontal (there the
+    labels, side by side, would run into each other)."""
+    marks = np.degrees(np.asarray(thetas_rad, float)) % 360.0
+    candidates = np.array([a for a in range(360) if abs(math.sin(math.radians(a))) >= 0.5], dtype=float)
+    if marks.size == 0:
+        return 60.0
+    gap = np.abs((candidates[:, None] - marks[None, :] + 180.0) % 360.0 - 180.0).min(axis=1)
+    return float(candidates[int(np.argmax(gap))])
 
 
 def _in_plane(vectors, e1, e2):
@@ -225,11 +308,13 @@ def polar_slices(rows, case, methods, samples: int = 180):
         ax.plot(angles, dense.at_q0_N, color="black", lw=1.5, label="static limit at q0")
         ax.plot(angles, dense.best_N, color="black", lw=1.0, ls="--", label="static limit, best posture")
         ax.plot(angles, dense.climb_N, color="0.45", lw=1.0, ls=":", label="static limit, ascent from q0")
+        marked = []
         for k, method in enumerate(methods):
             mine = table[table["method"] == method]
             near, theta = _in_plane(list(mine["direction"]), e1, e2) if len(mine) else ([], [])
             if len(mine) and np.any(near):
                 theta = np.asarray(theta)[near]
+                marked.extend(theta)
                 if k == 0:  # each direction's own static limit at q0 (it is off the plane by up to the band)
                     ax.scatter(theta, mine["static_q0_N"].to_numpy()[near], s=70, facecolors="none",
                                edgecolors="black", linewidths=0.8, label="its static limit at q0", zorder=2)  # fmt: skip
@@ -239,6 +324,8 @@ def polar_slices(rows, case, methods, samples: int = 180):
             f"{title}\nangle from +{'xyz'[int(np.argmax(e1))]} towards +{'xyz'[int(np.argmax(e2))]}", fontsize=9
         )
         ax.tick_params(labelsize=7)
+        ax.set_rlabel_position(quiet_angle_deg(marked))  # the radial tick labels clear of the markers
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=4))
     handles, labels = fig.axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle(f"{case.name}-joint arm: push limits (N) in the paper's push planes; held: directions within "

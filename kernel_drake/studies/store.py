@@ -215,3 +215,17 @@ def status_counts(table: pd.DataFrame) -> dict:
     """{status: number of rows} over STATUSES (zeros included)."""
     counts = table["status"].value_counts().to_dict() if len(table) else {}
     return {status: int(counts.get(status, 0)) for status in STATUSES}
+
+
+def ran_sentence(total: int, ran: int, reused: int, what: str = "trials") -> str:
+    """How many of `total` ran and how many came from disk, saying only what is true: "60 trials ran",
+    "60 trials, all reused from disk", "60 trials (40 ran, 20 reused from disk)"; the rest (a scenario
+    that two of them share) "the same scenario as another"."""
+    shared = total - ran - reused
+    if ran == total:
+        return f"{total} {what} ran"
+    if reused == total:
+        return f"{total} {what}, all reused from disk"
+    parts = [f"{ran} ran"] * bool(ran) + [f"{reused} reused from disk"] * bool(reused)
+    parts += [f"{shared} the same scenario as another"] * bool(shared)
+    return f"{total} {what} ({', '.join(parts)})"

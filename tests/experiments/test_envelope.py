@@ -1,16 +1,19 @@
 """The force envelope: the "held" criterion (stop.criterion: held) in real runs — a push beyond the
 static limit stops on saturation at that limit, a source stopping short of a joint limit stops the
 run, the criterion fills only what the scenario leaves at its defaults —, the bisection's steps, a
-tiny envelope run through the script (Dask, 2 workers), and hostile arguments of the script."""
+tiny envelope run through the script (Dask, 2 workers), its report's sentences, its figures (the
+held-force map of the differences from holding still, the polar slices' labels clear of the markers)
+and hostile arguments of the script."""
 
 import json
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from kernel_drake.apps import force_envelope
-from kernel_drake.experiments import envelope
+from kernel_drake.experiments import envelope, envelope_report
 from kernel_drake.experiments.envelope import Bisection
 from kernel_drake.kinematics import capacity
 from kernel_drake.kinematics.pose import angle_between, angle_between_one
@@ -19,8 +22,9 @@ from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems.pushes import push_magnitude_N
 from kernel_drake.systems.watchdog import CRITERIA, StopConfig
+from kernel_drake.viz.plots import DPI
 
-from helpers import DIAGRAMS, run_script
+from helpers import DIAGRAMS, overlapping_texts, run_script
 
 BASE = DIAGRAMS / "paper_frontal_push.yaml"
 RAMP = ["duration_s=0.8", "pushes[0].start_s=0.1", "pushes[0].rise_s=0.6", "pushes[0].hold_s=0.1",
@@ -162,8 +166,19 @@ def test_a_tiny_envelope_run(tmp_path):
     assert "| 7 | hold_still | 3 |" in text and "in 100% of 3 directions" in text, text
     assert "## Static limits per arm" in text and "static climb N (median)" in text, text
     assert {p.name for p in (out / "figures").glob("*.png")} == {"held_map_7.png", "polar_7.png"}
+    trials = json.loads((out / "envelope.json").read_text())["timing"]["trials"]
+    assert f"{trials} trials ran in " in text and "on disk" not in text and "None" not in text, text
+    assert (
+        "step 1 of at most 3: 3 trials ran, " in result.stdout
+        and "step 1 of at most 3: 3/3 trials (100 %)" in result.stdout
+    )
+    last = result.stdout.rstrip().splitlines()[-1]
+    assert last.startswith(f"3 searches, {trials} trials ran in "), last
+    assert last.endswith(f"; wrote {out}/ (envelope.json, envelope.md, figures/: held_map_7.png, polar_7.png)"), last
     again = run_script("force_envelope", *args, "--out", out, timeout=300)  # every trial is on disk
     assert again.returncode == 0 and json.loads((out / "envelope.json").read_text())["rows"] == rows
+    assert f"{trials} trials, all reused from disk in " in (out / "envelope.md").read_text()
+    assert "step 1 of at most 3: 3 trials, all reused from disk, " in again.stdout
 
 
 @pytest.mark.parametrize(
@@ -208,3 +223,53 @@ def _main(argv) -> int:
         return force_envelope.main(argv)
     except SystemExit as exit_:  # argparse's errors
         return exit_.code
+
+
+FIGURE_METHODS = ("hold_still", "force_aware", "pseudoinverse")
+
+
+def figure_rows(labelled, arm="7") -> list[dict]:
+    """Envelope rows of three methods in the `labelled` directions: holding still holds 60 + 10 i N in
+    direction i, the force-aware law 0.4 N more in the even directions, the pseudo-inverse 1.5 N less."""
+    rows = []
+    for method, change in zip(FIGURE_METHODS, (lambda i: 0.0, lambda i: 0.4 * (i % 2 == 0), lambda i: -1.5)):
+        for i, (label, vector) in enumerate(labelled):
+            rows.append({"arm": arm, "method": method, "direction_label": label, "direction": vector,
+                         "static_q0_N": 60.0 + 10.0 * i, "held_N": 60.0 + 10.0 * i + change(i)})  # fmt: skip
+    return rows
+
+
+def test_the_held_map_shows_holding_still_and_each_methods_difference_from_it():
+    labelled = envelope.directions(9)
+    fig = envelope_report.held_map(figure_rows(labelled), "7")
+    maps = [ax for ax in fig.axes if ax.name == "mollweide"]
+    assert len(maps) == 3 and fig.get_size_inches()[1] * DPI < 1000, "one map per method, compact"
+    held = 60.0 + 10.0 * np.arange(len(labelled))
+    np.testing.assert_allclose(maps[0].collections[0].get_array(), held)
+    expected = {1: 0.4 * (np.arange(len(labelled)) % 2 == 0), 2: np.full(len(labelled), -1.5)}
+    for i, difference in expected.items():
+        points = maps[i].collections[0]
+        np.testing.assert_allclose(points.get_array(), difference, atol=1e-12)
+        assert points.get_cmap().name == "RdBu" and points.norm.vmin == -points.norm.vmax == -1.5, "centred on 0"
+    assert maps[1].get_title() == "force-aware − holding still: median +0.2 N\n(from +0 to +0.4 N)"
+    assert "from -1.5 to -1.5 N" in maps[2].get_title()
+    labels = {ax.get_ylabel() for ax in fig.axes if ax.name != "mollweide"}
+    assert labels == {"held push force (N)", "held force − holding still's (N)"}, labels
+    assert not overlapping_texts(fig)
+
+
+def test_the_polar_slices_tick_labels_clear_the_markers():
+    labelled = envelope.directions(9)
+    case = envelope.ArmCase.load("7", BASE, [v for _, v in labelled])
+    fig = envelope_report.polar_slices(figure_rows(labelled), case, list(FIGURE_METHODS), samples=36)
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in (a for a in fig.axes if a.name == "polar"):
+        marks = np.concatenate([ax.transData.transform(c.get_offsets()) for c in ax.collections])
+        assert len(marks), "held markers in every plane"
+        for tick in ax.yaxis.get_major_ticks():
+            if tick.label1.get_visible() and tick.label1.get_text():
+                box = tick.label1.get_window_extent(renderer).expanded(1.2, 1.2)
+                assert not box.count_contains(marks), (ax.get_title(), tick.label1.get_text())
+    assert not overlapping_texts(fig)
+    assert envelope_report.quiet_angle_deg(np.radians([0.0, 90.0, 180.0])) == 270.0
