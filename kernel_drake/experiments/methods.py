@@ -22,6 +22,8 @@ import numpy as np
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json
 from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import loads_scenario
+from kernel_drake.studies.evaluations import Evaluation
+from kernel_drake.studies.scenario_set import run_scenarios
 from kernel_drake.viz import method_plots
 
 PUSHES = ("none", "frontal", "below", "left")
@@ -80,12 +82,15 @@ MAX_ERROR_RATIO_TO_PAPER = 1 / 5  # the goal: our best method's error under a pu
 ERROR = "max_measured_orientation_error_rad"
 
 
+def scenario_text(method: str, push: str, duration_s: float) -> str:
+    """The scenario text of `method` under `push` (one of PUSHES) for `duration_s` seconds."""
+    text = METHODS[method].yaml + f"\nname: {method}.{push}\nduration_s: {duration_s}\n"
+    return text + (PUSH_YAML % push + "\n" if push != "none" else "")
+
+
 def scenario_for(method: str, push: str, duration_s: float):
     """The scenario of `method` under `push` (one of PUSHES) for `duration_s` seconds."""
-    text = METHODS[method].yaml + f"\nname: {method}.{push}\nduration_s: {duration_s}\n"
-    if push != "none":
-        text += PUSH_YAML % push + "\n"
-    return loads_scenario(text, source=f"compare_methods:{method}")
+    return loads_scenario(scenario_text(method, push, duration_s), source=f"compare_methods:{method}")
 
 
 def _timed_us(fn, repeats: int) -> float:
@@ -145,41 +150,45 @@ def cost_per_control_step_us(scenario, repeats: int = 300) -> float:
     return per_update * servo_period / period + _timed_us(output, repeats)
 
 
-def run_row(method: str, push: str, duration_s: float, cost_us: float):
-    """(row of the table, the run) of `method` under `push`."""
-    scenario = scenario_for(method, push, duration_s)
+def method_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
+    """The "compare" evaluation (a study point: `kernel_drake.studies.scenario_set`): ({"row": the
+    run's figures of the table, "stats": {"stopped_early": …}}, {"run": the Run, for the figures})."""
     start = time.perf_counter()
     result = run_built(scenario, *build_diagram(scenario))
     s = result.summary()
     q7 = result.q_rad[:, -1]
     row = {
-        "method": method,
-        "push": push,
         ERROR: s["measured"]["orientation_error_rad"]["max"],
         "max_theoretical_orientation_error_rad": s["theoretical"]["orientation_error_rad"]["max"],
         "max_position_error_mm": s["measured"]["position_error_mm"]["max_norm"],
         "peak_torque_Nm": float(max(s["torque_Nm"]["peak_abs"])),
         "saturated": s["torque_Nm"]["saturated"],
         "self_motion_q7_travel_rad": float(abs(q7[-1] - q7[0])),
-        "cost_per_control_step_us": cost_us,
         "kernel_status": s["kernel"]["status"],
         "wall_time_s": time.perf_counter() - start,
     }
-    return row, result
+    return {"row": row, "stats": {"stopped_early": result.stats.get("stopped_early")}}, {"run": result}
 
 
-def run_rows(methods, duration_s: float, log=print):
-    """(rows, runs by (method, push)) of every method under every push."""
+COMPARE = Evaluation("compare", method_point, (f"row.{ERROR}",))
+
+
+def run_rows(methods, duration_s: float, log=print, *, workers=None, scheduler=None):
+    """(rows, runs by (method, push)) of every method under every push, the runs as study points
+    (`run_scenarios`: the study engine's progress, a LocalCluster of `workers` or the scheduler at
+    `scheduler`); each method's cost per control step measured here, one after another."""
+    cost = {method: cost_per_control_step_us(scenario_for(method, "none", duration_s)) for method in methods}
+    cases = [(method, push) for method in methods for push in PUSHES]
+    loaded = [(f"compare_methods:{m}", scenario_for(m, p, duration_s)) for m, p in cases]
+    texts = [scenario_text(m, p, duration_s) for m, p in cases]
+    points = run_scenarios(loaded, COMPARE, texts=texts, workers=workers, scheduler=scheduler, label="compare", log=log)
     rows, runs = [], {}
-    for method in methods:
-        cost = cost_per_control_step_us(scenario_for(method, "none", duration_s))
-        for push in PUSHES:
-            row, runs[(method, push)] = run_row(method, push, duration_s, cost)
-            rows.append(row)
-            log(
-                f"{method:36s} {push:8s} measured {row[ERROR]:.2e} rad, "
-                f"q7 travel {row['self_motion_q7_travel_rad']:.3f} rad, {cost:.1f} µs/step"
-            )
+    for (method, push), point in zip(cases, points):
+        row = dict(point["record"]["summary"]["row"])
+        status, wall = row.pop("kernel_status"), row.pop("wall_time_s")  # the table's order: cost first
+        rows.append({"method": method, "push": push, **row, "cost_per_control_step_us": cost[method],
+                     "kernel_status": status, "wall_time_s": wall})  # fmt: skip
+        runs[(method, push)] = point["arrays"]["run"]
     return rows, runs
 
 
@@ -259,11 +268,12 @@ def markdown(rows, goals: dict, comparisons: dict) -> str:
     return table + "\n\n" + "\n".join(lines) + "\n"
 
 
-def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print) -> dict:
-    """Run the comparison; write compare.json, compare.md and orientation_<push>.png into out_dir."""
+def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print, workers=None, scheduler=None) -> dict:
+    """Run the comparison (on the study engine: a LocalCluster of `workers`, or the scheduler at
+    `scheduler`); write compare.json, compare.md and orientation_<push>.png into out_dir."""
     out = Path(out_dir)
     methods = list(methods or METHODS)
-    rows, runs = run_rows(methods, duration_s, log)
+    rows, runs = run_rows(methods, duration_s, log, workers=workers, scheduler=scheduler)
     figures = [f"orientation_{push}.png" for push in PUSHES]
     result = {
         "methods": {m: METHODS[m].description for m in methods},
@@ -280,5 +290,5 @@ def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print) -> dic
         write_json(staging / "compare.json", result)
         write_file(staging / "compare.md", lambda p: p.write_text(text))
     log("\n" + text)
-    log(f"wrote {out}/compare.md, {out}/compare.json, {len(figures)} figures")
+    log(f"wrote {out.absolute()}/ (compare.json, compare.md, {len(figures)} figures)")
     return result

@@ -2,9 +2,10 @@
 (`kernel-drake drill`, `kernel-drake contact`) run them on the study engine, so ``--workers`` and
 ``--scheduler`` work on them as on a study.
 
-* `scenario_tasks(loaded, evaluation, overrides)`: one `PointTask` per (path, scenario), carrying the
-  file's text, its path and the overrides (a worker resolves it as `run_point` does; its key is the
-  scenario's `point_key`).
+* `scenario_tasks(loaded, evaluation, overrides, texts)`: one `PointTask` per (path, scenario),
+  carrying the file's text (or the scenario text given in `texts`, for a scenario made in code),
+  its path and the overrides (a worker resolves it as `run_point` does; its key is the scenario's
+  `point_key`).
 * `run_scenarios(loaded, evaluation, ...)`: the tasks on a Dask cluster (`cluster_client`: a
   LocalCluster of `workers` processes, or the scheduler at `scheduler`), the runner's `Progress`
   (count, failed, ETA) while they run, and the results (`run_point`'s: record, arrays, timing) in
@@ -31,11 +32,12 @@ class ScenarioSetError(RuntimeError):
     """A scenario of the set raised on its worker (not an input error): its file and the last line."""
 
 
-def scenario_tasks(loaded, evaluation: Evaluation, overrides=()) -> list[PointTask]:
-    """One task per (path, scenario) of `loaded`, the scenario as `path` with `overrides` resolves it."""
+def scenario_tasks(loaded, evaluation: Evaluation, overrides=(), texts=None) -> list[PointTask]:
+    """One task per (path, scenario) of `loaded`, the scenario as `path` (or the text of `texts` in the
+    same place, loaded as from `path`) with `overrides` resolves it."""
     tasks = []
-    for path, scenario in loaded:
-        text = read_text(path, error=ScenarioError)
+    for i, (path, scenario) in enumerate(loaded):
+        text = read_text(path, error=ScenarioError) if texts is None else texts[i]
         key = point_key(scenario, evaluation.name)
         tasks.append(PointTask(key, text, str(path), tuple(overrides), evaluation.name, evaluation.function))
     return tasks
@@ -51,9 +53,10 @@ def _checked(result: dict, path) -> dict:
 
 
 def run_scenarios(loaded, evaluation: Evaluation, *, overrides=(), workers: int | None = None,
-                  scheduler: str | None = None, label: str = "scenarios", log=print, stream=None) -> list[dict]:  # fmt: skip
+                  scheduler: str | None = None, label: str = "scenarios", log=print, stream=None,
+                  texts=None) -> list[dict]:  # fmt: skip
     """Run every (path, scenario) of `loaded` on the study engine; their results in that order (module docstring)."""
-    tasks = scenario_tasks(loaded, evaluation, overrides)
+    tasks = scenario_tasks(loaded, evaluation, overrides, texts)
     unique = list({task.key: task for task in tasks}.values())
     results = {}
     with cluster_client(workers=workers, scheduler=scheduler, dashboard_address=None) as client:

@@ -153,6 +153,9 @@ def test_compare_methods_has_every_row_and_the_goals_hold(tmp_path):
     }
     assert all(len(list((tmp_path / "all").glob(f"orientation_{p}.png"))) == 1 for p in methods.PUSHES)
     assert all(r["cost_per_control_step_us"] > 0 for r in table["rows"])
+    n = len(methods.METHODS) * len(methods.PUSHES)
+    assert f"compare: {n}/{n} scenarios (100 %), 0 failed, 0 remaining" in quick.stdout, quick.stdout[-2000:]
+    assert quick.stdout.rstrip().splitlines()[-1].endswith("/all/ (compare.json, compare.md, 4 figures)")
     subset = [methods.PAPER_METHOD, methods.BEST_METHOD, methods.BASELINE_METHOD]
     full = run_compare_methods("--out", str(tmp_path / "full"), "--methods", *subset)
     assert full.returncode == 0, full.stderr[-2000:]
