@@ -21,7 +21,9 @@ from kernel_drake.kinematics.capacity import static_limit_N
 from kernel_drake.kinematics.force_aware import margins_along
 from kernel_drake.kinematics.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.outputs import markdown_table
+from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.studies.evaluations import Evaluation
 from kernel_drake.systems.pushes import push_direction_W
 from kernel_drake.systems.watchdog import HELD_DEVIATION_M, HELD_DEVIATION_RAD, HELD_SATURATION_S
 from kernel_drake.viz.plots import TAB10, save
@@ -45,9 +47,25 @@ def method_overrides(method: str, m: int) -> list[str]:
 
 def load_method(path, method: str, overrides=()):
     """The scenario at `path` (with `overrides`, PATH=VALUE) run with `method`."""
-    base = load_scenario(path, overrides=overrides)
-    m = len(base.kernel.independent_joints)
-    return load_scenario(path, overrides=[*overrides, *method_overrides(method, m)])
+    return load_scenario(path, overrides=method_scenario_overrides(path, method, overrides))
+
+
+def method_scenario_overrides(path, method: str, overrides=()) -> list[str]:
+    """The overrides of the scenario at `path` that run it with `method`: `overrides`, then the method's."""
+    m = len(load_scenario(path, overrides=overrides).kernel.independent_joints)
+    return [*overrides, *method_overrides(method, m)]
+
+
+def force_aware_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
+    """The "force_aware" evaluation (a study point: `kernel_drake.studies.scenario_set`): ({"result":
+    `evaluate`'s numbers, "stats": {"stopped_early": …}}, {"series": what `figure` draws of the run})."""
+    diagram, handles = build_diagram(scenario)
+    run = run_built(scenario, diagram, handles)
+    summary = {
+        "result": evaluate(scenario, run, handles.arm),
+        "stats": {"stopped_early": run.stats.get("stopped_early")},
+    }
+    return summary, {"series": run_series(scenario, run, handles.arm)}
 
 
 def _longest_true_s(flags: np.ndarray, t_s: np.ndarray) -> tuple[float, float]:
@@ -112,6 +130,9 @@ def table(results: dict) -> str:
               "max orientation dev. [mrad]", "max position dev. [mm]", "longest saturation [ms]", "final margin",
               "static limit at end [N]"]  # fmt: skip
     return markdown_table(header, rows)
+
+
+FORCE_AWARE = Evaluation("force_aware", force_aware_point, ("result.held",))
 
 
 def figure(path: Path, series: dict) -> Path:

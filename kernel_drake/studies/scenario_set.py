@@ -4,8 +4,8 @@
 
 * `scenario_tasks(loaded, evaluation, overrides, texts)`: one `PointTask` per (path, scenario),
   carrying the file's text (or the scenario text given in `texts`, for a scenario made in code),
-  its path and the overrides (a worker resolves it as `run_point` does; its key is the scenario's
-  `point_key`).
+  its path and the overrides (`overrides`, or an item's own as its third element: (path, scenario,
+  overrides)); a worker resolves it as `run_point` does; its key is the scenario's `point_key`.
 * `run_scenarios(loaded, evaluation, ...)`: the tasks on a Dask cluster (`cluster_client`: a
   LocalCluster of `workers` processes, or the scheduler at `scheduler`), the runner's `Progress`
   (count, failed, ETA) while they run, and the results (`run_point`'s: record, arrays, timing) in
@@ -34,12 +34,13 @@ class ScenarioSetError(RuntimeError):
 
 def scenario_tasks(loaded, evaluation: Evaluation, overrides=(), texts=None) -> list[PointTask]:
     """One task per (path, scenario) of `loaded`, the scenario as `path` (or the text of `texts` in the
-    same place, loaded as from `path`) with `overrides` resolves it."""
+    same place, loaded as from `path`) with `overrides` (or the item's own, a third element) resolves it."""
     tasks = []
-    for i, (path, scenario) in enumerate(loaded):
+    for i, (path, scenario, *own) in enumerate(loaded):
         text = read_text(path, error=ScenarioError) if texts is None else texts[i]
         key = point_key(scenario, evaluation.name)
-        tasks.append(PointTask(key, text, str(path), tuple(overrides), evaluation.name, evaluation.function))
+        mine = tuple(own[0] if own else overrides)
+        tasks.append(PointTask(key, text, str(path), mine, evaluation.name, evaluation.function))
     return tasks
 
 
@@ -69,4 +70,4 @@ def run_scenarios(loaded, evaluation: Evaluation, *, overrides=(), workers: int 
             evaluate_points(client, unique, lambda r: results.__setitem__(r["record"]["key"], r), progress=progress)
         finally:
             progress.close()
-    return [_checked(results[task.key], Path(path)) for task, (path, _) in zip(tasks, loaded)]
+    return [_checked(results[task.key], Path(task.source)) for task in tasks]
