@@ -14,6 +14,7 @@
 * `write_json`: JSON without NaN or infinity (they become null: JSON has no such numbers).
 * `write_npz`: named arrays as one compressed .npz (a run's logs, a study point's).
 * `markdown_table`: a GitHub-flavoured Markdown table (summary.md, compare.md and the other reports).
+* `wrote_line`: the one line a command ends on, naming the folder and what it holds.
 
 Every failure is an `OutputError`, one line naming the path and the reason (exit code 4).
 """
@@ -204,3 +205,12 @@ def markdown_table(header: Sequence[str], rows: Iterable[Sequence[object]]) -> s
     lines = [line(header), "|" + "---|" * len(header)]
     lines += [line(row) for row in rows]
     return "\n".join(lines)
+
+
+def wrote_line(directory, names: Iterable[str]) -> str:
+    """ "wrote /abs/out/drill/ (drill.json, drill.md, drill_kernel.html, 7 figures)": the folder and the
+    files `names` (the PNG figures counted, the marker left out)."""
+    names = sorted(n for n in names if n != MARKER)
+    figures = sum(n.endswith(".png") for n in names)
+    listed = [n for n in names if not n.endswith(".png")] + [f"{figures} figure{'s' * (figures != 1)}"] * bool(figures)
+    return f"wrote {Path(directory).absolute()}/ ({', '.join(listed)})"

@@ -20,7 +20,7 @@ from kernel_drake.apps.cli import ArgumentParser, add_scenario_set_arguments, ru
 from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.experiments.contact import CONTACT, METRICS, record_contact
-from kernel_drake.outputs import MARKER, OutputDirectory, write_json
+from kernel_drake.outputs import OutputDirectory, write_json, wrote_line
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies.scenario_set import run_scenarios
 from kernel_drake.viz.contact import plot_contact
@@ -90,11 +90,9 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, worker
                          title=f"{r['scenario']}: {r['method']} ({r['hardware']} hardware)")  # fmt: skip
         for scenario in scenarios if record else ():
             record_contact(scenario, staging / f"{scenario.name}.html")
-        written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
+        written = [f.name for f in staging.iterdir()]
     print(text)
-    figures = sum(name.endswith(".png") for name in written)
-    print(f"wrote {Path(out_dir).absolute()}/ ({', '.join(n for n in written if not n.endswith('.png'))}, "
-          f"{figures} figures)", flush=True)  # fmt: skip
+    print(wrote_line(out_dir, written), flush=True)
     return summary
 
 

@@ -29,7 +29,7 @@ from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arg
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.experiments.drilling import DRILL, feed_drift, method_and_hardware
-from kernel_drake.outputs import MARKER, OutputDirectory, write_json
+from kernel_drake.outputs import OutputDirectory, write_json, wrote_line
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies.scenario_set import run_scenarios
@@ -210,11 +210,9 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel", worke
             if r["method"] == record and r["hardware"] == "ideal":
                 arm = load_arm(**r["scenario"].arm.model_arguments())
                 write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
-        written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
+        written = [f.name for f in staging.iterdir()]
     print(text)
-    figures = sum(name.endswith(".png") for name in written)
-    print(f"wrote {Path(out_dir).absolute()}/ ({', '.join(n for n in written if not n.endswith('.png'))}, "
-          f"{figures} figures)", flush=True)  # fmt: skip
+    print(wrote_line(out_dir, written), flush=True)
     return summary
 
 

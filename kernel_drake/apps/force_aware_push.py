@@ -17,7 +17,7 @@ from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.experiments import force_aware_compare as compare
-from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.outputs import OutputDirectory, write_file, write_json, wrote_line
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies.scenario_set import run_scenarios
 
@@ -58,7 +58,7 @@ def run(*, scenarios, out: Path, overrides=(), workers=None, scheduler=None) -> 
         write_json(staging / "comparison.json", [{"scenario": n, "method": m, **r} for (n, m), r in results.items()])
         compare.figure(staging / "force_aware_push.png", series)
     print(text)
-    print(f"wrote {out.absolute()}/ (comparison.json, comparison.md, 1 figure)")
+    print(wrote_line(out, ["comparison.json", "comparison.md", "force_aware_push.png"]))
     return 0
 
 

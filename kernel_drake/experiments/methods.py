@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json
+from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, wrote_line
 from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import loads_scenario
 from kernel_drake.studies.evaluations import Evaluation
@@ -290,5 +290,5 @@ def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print, worker
         write_json(staging / "compare.json", result)
         write_file(staging / "compare.md", lambda p: p.write_text(text))
     log("\n" + text)
-    log(f"wrote {out.absolute()}/ (compare.json, compare.md, {len(figures)} figures)")
+    log(wrote_line(out, ["compare.json", "compare.md", *figures]))
     return result

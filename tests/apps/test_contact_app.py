@@ -24,8 +24,15 @@ def short_press(tmp_path):
 
 def test_contact_writes_the_table_the_rows_and_a_figure_per_scenario(tmp_path):
     out = tmp_path / "out"
-    result = run_script("contact", "--out", out, "--scenarios", short_press(tmp_path), "--record", "--workers", "1", timeout=300)
+    result = run_script(
+        "contact", "--out", out, "--scenarios", short_press(tmp_path), "--record", "--workers", "1", timeout=300
+    )
     assert result.returncode == 0, result.stderr
+    assert "contact: 1/1 scenarios (100 %), 0 failed, 0 remaining" in result.stdout, result.stdout
+    assert (
+        result.stdout.rstrip().splitlines()[-1]
+        == f"wrote {out}/ (contact.json, contact.md, contact_press.html, 1 figure)"
+    )
     rows = json.loads((out / "contact.json").read_text())["rows"]
     assert len(rows) == 1 and set(rows[0]) >= ROW_KEYS, rows
     row = rows[0]
