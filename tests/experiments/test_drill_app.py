@@ -7,7 +7,7 @@ import json
 import pytest
 from distributed import Client
 
-from kernel_drake.apps import drill
+from kernel_drake.apps import contact, drill
 from kernel_drake.experiments.drilling import drill_point
 from kernel_drake.sim.scenario import load_scenario
 
@@ -116,3 +116,12 @@ def test_drill_on_a_dask_scheduler_with_two_workers_gives_the_serial_rows(tmp_pa
     assert "drill: 1/2 scenarios (50 %), 0 failed, 1 remaining, ETA " in printed
     assert "drill: 2/2 scenarios (100 %), 0 failed, 0 remaining, ETA 0 s" in printed
     assert printed.rstrip().splitlines()[-1] == f"wrote {out}/ (drill.json, drill.md, drill_kernel.html, 4 figures)"
+
+
+@pytest.mark.parametrize("main", [drill.main, contact.main], ids=["drill", "contact"])
+def test_workers_and_a_scheduler_together_are_one_line_and_exit_2(tmp_path, capsys, main):
+    with pytest.raises(SystemExit) as stop:
+        main(["--out", str(tmp_path / "out"), "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.count("\n") == 1 and "--workers: a running cluster (--scheduler)" in err
+    assert not (tmp_path / "out").exists()
