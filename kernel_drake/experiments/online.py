@@ -88,6 +88,8 @@ def run_table(duration_s: float = 10.0, log=print, *, workers=None, scheduler=No
         rows.append({"anchor": anchor, "every_samples": samples, "oscillation_early_rad": early,
                      "oscillation_late_rad": late,
                      "max_abs_tracking_error_rad": float(np.abs(run.tracking_error_rad).max())})  # fmt: skip
+        log(f"{anchor:9s} every {samples:4d} samples: oscillation {early:.2e} -> {late:.2e} rad, "
+            f"max |q - q_d| {rows[-1]['max_abs_tracking_error_rad']:.2e} rad")  # fmt: skip
     return rows, runs
 
 
