@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 import pandas as pd
+from matplotlib.colors import SymLogNorm
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
@@ -213,6 +214,9 @@ METHOD_WORDS = {"hold_still": "holding still", "paper_planned_1s": "paper's plan
                 "online_projected": "online projected", "force_aware": "force-aware", "planned": "planned",
                 "pseudoinverse": "pseudo-inverse"}  # fmt: skip
 MIN_SPAN_N = 0.05  # the difference colour scale spans at least ±this (a map of zeros is not drawn as noise)
+# the difference scale is linear within ±this and logarithmic beyond (when it spans more than 10× it), so
+# that a few newtons in one direction do not wash out tenths of a newton elsewhere
+LINEAR_WITHIN_N = 0.1
 MAP_LONGITUDES_DEG = (-120, -60, 0, 60, 120)
 MAP_LATITUDES_DEG = (-60, -30, 0, 30, 60)
 
@@ -250,7 +254,8 @@ def _map_axes(fig, n: int) -> list:
 def held_map(rows, arm: str):
     """One arm's held force on equal-area (Mollweide) maps: the reference method's (holding still's)
     in N, and each other method's difference from it in the same direction (N, a diverging scale
-    centred on 0, one scale for all), titled with the differences' median and range."""
+    centred on 0, one scale for all: linear within ±`LINEAR_WITHIN_N`, logarithmic beyond when it
+    spans more), titled with the differences' median and range."""
     reference, ref, diffs = held_differences(rows, arm)
     vectors = np.array(list(ref["direction"]), dtype=float)
     lon, lat = np.arctan2(vectors[:, 1], vectors[:, 0]), np.arcsin(np.clip(vectors[:, 2], -1.0, 1.0))
@@ -264,16 +269,21 @@ def held_map(rows, arm: str):
     span = max(float(np.nanmax(np.abs(values))) if np.isfinite(values).any() else 0.0, MIN_SPAN_N)
     for ax, (method, diff) in zip(axes[1:], diffs.items()):
         d = diff.to_numpy(float)
-        points = ax.scatter(lon, lat, c=d, s=36, cmap="RdBu", vmin=-span, vmax=span, edgecolors="0.5", linewidths=0.3,
-                            clip_on=False)  # fmt: skip
+        norm = SymLogNorm(LINEAR_WITHIN_N, vmin=-span, vmax=span) if span > 10 * LINEAR_WITHIN_N else None
+        points = ax.scatter(lon, lat, c=d, s=36, cmap="RdBu", norm=norm, vmin=None if norm else -span,
+                            vmax=None if norm else span, edgecolors="0.5", linewidths=0.3, clip_on=False)  # fmt: skip
         ax.set_title(f"{method_words(method)} − {method_words(reference)}: median {np.nanmedian(d):+.3g} N\n"
                      f"(from {np.nanmin(d):+.3g} to {np.nanmax(d):+.3g} N)", fontsize=8)  # fmt: skip
     if diffs:
-        fig.colorbar(points, ax=axes[1:], shrink=0.6, label=f"held force − {method_words(reference)}'s (N)")
+        bar = fig.colorbar(points, ax=axes[1:], shrink=0.6, label=f"held force − {method_words(reference)}'s (N)")
+        if span > 10 * LINEAR_WITHIN_N:  # plain numbers, not powers of ten
+            ticks = [v for v in (-100.0, -10.0, -1.0, -0.1, 0.0, 0.1, 1.0, 10.0, 100.0) if abs(v) <= span]
+            bar.set_ticks(ticks, labels=[f"{v:+g}" if v else "0" for v in ticks])
     fig.suptitle(f"{arm}-joint arm: the push force held, by the push's direction", fontsize=10)
     fig.supxlabel("equal-area (Mollweide) maps of the push direction: centre +x, edges −x (frontal), right +y, "
                   "left −y (left), top +z (below), bottom −z; meridians every 60°, parallels every 30°\n"
-                  f"blue: holds more than {method_words(reference)}, red: less", fontsize=7)  # fmt: skip
+                  f"blue: holds more than {method_words(reference)}, red: less (the scale linear within "
+                  f"±{LINEAR_WITHIN_N:g} N, logarithmic beyond)", fontsize=7)  # fmt: skip
     return fig
 
 
