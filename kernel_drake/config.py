@@ -18,6 +18,7 @@ loaded or its configuration is used (`attached(source)`), not passed through eve
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import difflib
 import functools
@@ -329,6 +330,23 @@ def _field_mismatch(obj, where: str) -> tuple[str, str] | None:
         if found:
             return found
     return None
+
+
+def plain(obj):
+    """`dataclasses.asdict(obj)`, the same dict, made faster: nested dataclasses as dicts, lists,
+    tuples and mappings walked, numbers, strings and None as they are, anything else deep-copied."""
+    if obj is None or isinstance(obj, (str, int, float)):
+        return obj
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, list):
+        return [plain(value) for value in obj]
+    if isinstance(obj, tuple):
+        values = [plain(value) for value in obj]
+        return type(obj)(*values) if hasattr(obj, "_fields") else type(obj)(values)
+    if isinstance(obj, dict):
+        return type(obj)((plain(key), plain(value)) for key, value in obj.items())
+    return copy.deepcopy(obj)
 
 
 def check_types(obj, *, where: str = "", error: type[ConfigError] = ConfigError) -> None:

@@ -5,6 +5,7 @@ start was chosen (`kernel-drake choose-start`, `kernel-drake start-sensitivity`)
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 
 import numpy as np
@@ -26,14 +27,17 @@ def uniform(arm, count: int, rng: np.random.Generator, *, fraction: float = 1.0)
 
 def regular(arm, count: int, seed: int, *, min_sigma: float = 1e-3) -> list[np.ndarray]:
     """`count` configurations uniform in the joint limits whose 6×n Jacobian has σ_min > min_sigma."""
+    return list(itertools.islice(regular_postures(arm, seed, min_sigma=min_sigma), count))
+
+
+def regular_postures(arm, seed: int, *, min_sigma: float = 1e-3) -> Iterator[np.ndarray]:
+    """The configurations of `regular`, one at a time, without end (the first `count` are `regular`'s)."""
     rng = np.random.default_rng(seed)
     lo, hi = arm.q_lower_rad, arm.q_upper_rad
-    found = []
-    while len(found) < count:
+    while True:
         q = lo + (hi - lo) * rng.random(arm.n)
         if sensibility(arm, q).sigma_min > min_sigma:
-            found.append(q)
-    return found
+            yield q
 
 
 def paper_style_candidate(rng: np.random.Generator) -> np.ndarray:

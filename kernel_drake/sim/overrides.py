@@ -14,6 +14,7 @@ the file: ``--set pushes[0].peak_n=20: unknown field (did you mean 'peak_N'?)``.
 """
 
 import dataclasses
+import functools
 import itertools
 import re
 import typing
@@ -48,8 +49,9 @@ class PathProblem:
     fields: dict | None
 
 
+@functools.cache
 def field_types(kind) -> dict | None:
-    """{field: type} of a dataclass or a Drake config type; None for anything else."""
+    """{field: type} of a dataclass or a Drake config type; None for anything else (read it, never change it)."""
     if dataclasses.is_dataclass(kind):
         return typing.get_type_hints(kind)
     fields = getattr(kind, "__fields__", None)
@@ -101,12 +103,13 @@ def _child(node, key, path: str):
 
 
 def apply(tree, overrides, *, schema=None):
-    """The YAML tree `tree` (a dict, or None for an empty file) with the overrides applied; an error
+    """A copy of the YAML tree `tree` (a dict, or None for an empty file) with the overrides applied
+    (`tree` is not changed: the mappings and lists on the overrides' paths are copied); an error
     names the override (the loader attaches the file). With `schema` (a dataclass) every field path
     is checked against it first: an unknown field is an error of the ``--set`` argument alone."""
     if len(overrides) > MAX_OVERRIDES:
         raise ScenarioError(f"--set: {len(overrides)} overrides, more than {MAX_OVERRIDES}")
-    tree = {} if tree is None else tree
+    tree = {} if tree is None else _copy(tree)  # `tree` itself is left as it is: what changes is copied
     for override in overrides:
         path, equals, text = override.partition("=")
         if not equals:
@@ -114,12 +117,25 @@ def apply(tree, overrides, *, schema=None):
         steps = parse_path(path.strip())
         if schema is not None:
             _check_against(schema, override, steps)
-        value = parse_yaml(text, source=f"--set {path}", error=ScenarioError)
+        value = _value(text, path)
         node = tree
         for step, following in itertools.pairwise(steps):
             node = _child(node, step, path)
             if isinstance(step, str) and step not in node:
                 node[step] = [] if isinstance(following, int) else {}
+            node[step] = _copy(node[step])
             node = node[step]
         _child(node, steps[-1], path)[steps[-1]] = value
     return tree
+
+
+@functools.lru_cache(maxsize=4096)
+def _value(text: str, path: str):
+    """The YAML value of an override, parsed once per text (shared: the tree copies what it changes,
+    the loader changes nothing)."""
+    return parse_yaml(text, source=f"--set {path}", error=ScenarioError)
+
+
+def _copy(node):
+    """A shallow copy of a mapping or a list on an override's path (anything else as it is)."""
+    return dict(node) if isinstance(node, dict) else list(node) if isinstance(node, list) else node

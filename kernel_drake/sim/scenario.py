@@ -22,6 +22,7 @@ from kernel_drake.config import (
     check_types,
     load_typed,
     parse_yaml,
+    plain,
     read_text,
     scenario_choice,
     scenario_error,
@@ -185,11 +186,11 @@ class Scenario:
             raise scenario_error("log_period_s", "longer than duration_s")
         for section in (self.arm, self.kernel, self.servo, self.sensor, self.stop, self.hardware, self.contact,
                         self.task):  # fmt: skip
-            section.validate()
+            _validate_once(section, section.validate)
         if len(self.pushes) > MAX_PUSHES:
             raise scenario_error("pushes", f"{len(self.pushes)} pushes, more than {MAX_PUSHES}")
         for i, push in enumerate(self.pushes):
-            push.validate(f"pushes[{i}]")
+            _validate_once(push, functools.partial(push.validate, f"pushes[{i}]"))
         self._validate_samples()
         validate_drilling(self)
         self._validate_across_sections()
@@ -270,30 +271,111 @@ SECTIONS = {
 }
 
 
-def _typed(tree) -> Scenario:
+def _typed(tree, share: bool = False) -> Scenario:
     """The Scenario of a YAML tree: each section loaded by `yaml_load_typed` on its own, so an
-    error names its field."""
+    error names its field; with `share`, sections typed before are shared, not copied."""
     if tree is None:
         return Scenario()
     if not isinstance(tree, dict):
         raise scenario_error("<root>", f"expected a mapping of scenario fields, got {type(tree).__name__}")
     nested = set(SECTIONS) | {"pushes", "contact"}
     top = {key: value for key, value in tree.items() if key not in nested}
-    scenario = load_typed(Scenario, top, where="", error=ScenarioError)
+    scenario = _section(Scenario, top, "", share)
+    scenario = copy.copy(scenario) if share else scenario  # its sections are set here
     for key, schema in SECTIONS.items():
         if key in tree:  # over the scenario's defaults (ours for the simulator, not Drake's)
-            setattr(scenario, key, load_typed(schema, tree[key], where=key, error=ScenarioError,
-                                              defaults=getattr(scenario, key)))  # fmt: skip
+            setattr(scenario, key, _section(schema, tree[key], key, share))
     if "contact" in tree:
         scenario.contact = _contact(tree["contact"])
     if "pushes" in tree:
         pushes = tree["pushes"]
         if not isinstance(pushes, list):
             raise scenario_error("pushes", f"expected a list of pushes, got {type(pushes).__name__}")
-        scenario.pushes = [
-            load_typed(PushConfig, push, where=f"pushes[{i}]", error=ScenarioError) for i, push in enumerate(pushes)
-        ]
+        scenario.pushes = [_section(PushConfig, push, f"pushes[{i}]", share) for i, push in enumerate(pushes)]
     return scenario
+
+
+SECTION_CACHE = 4096  # sections typed once per distinct YAML node (a study's points share most of theirs)
+
+
+def _section(schema, node, where: str, share: bool):
+    """`load_typed(schema, node)` over the scenario's default for the field `where` (a section's
+    name, a push's index or "" for the top level): typed once per distinct node (its `repr`: the
+    types of its values too) and copied (unless `share`), so a study's thousands of points of one
+    base type each section once."""
+    try:
+        text = repr(node)
+    except RecursionError:  # a node nested beyond repr's depth: the loader says what is wrong with it
+        text = None
+    if text is None or len(text) > 100_000:
+        return _load_section(schema, node, where)
+    typed = _section_once(schema, where, text, _Node(node))
+    return typed if share else copy.deepcopy(typed)
+
+
+class _Node:
+    """A YAML node carried into the cache without taking part in its key (its `repr` is the key)."""
+
+    def __init__(self, node):
+        self.node = node
+
+    def __eq__(self, other):
+        return isinstance(other, _Node)
+
+    def __hash__(self):
+        return 0
+
+
+@functools.lru_cache(maxsize=SECTION_CACHE)
+def _section_once(schema, where: str, text: str, node: _Node):
+    typed = _load_section(schema, node.node, where)
+    check_types(typed, where=where, error=ScenarioError)  # as `Scenario.validate` does: once per node
+    if len(_SHARED) > 4 * SECTION_CACHE:
+        _SHARED.clear()  # then they are validated and made plain again, once more each
+    for obj in [typed, *(vars(typed).values() if schema is Scenario else ())]:
+        if dataclasses.is_dataclass(obj):  # a section a shared scenario holds as it is
+            _SHARED[id(obj)] = [obj, None, False]
+    return typed
+
+
+# The sections of the shared scenarios (`resolve_shared`), never changed: id -> [the section, its
+# `plain` dict once made, whether it validated]. Holding the section keeps its id from being reused.
+_SHARED: dict[int, list] = {}
+
+
+def _shared(obj) -> list | None:
+    entry = _SHARED.get(id(obj))
+    return entry if entry is not None and entry[0] is obj else None
+
+
+def _validate_once(section, validate) -> None:
+    """`validate()` of a section, once for a shared one (`resolve_shared`: it does not change)."""
+    entry = _shared(section)
+    if entry is not None and entry[2]:
+        return
+    validate()
+    if entry is not None:
+        entry[2] = True
+
+
+def _plain_shared(value):
+    """`plain(value)`, a shared section's made once (a copy of its top level: `as_dict` edits that)."""
+    if isinstance(value, list):
+        return [_plain_shared(item) for item in value]
+    entry = _shared(value) if dataclasses.is_dataclass(value) else None
+    if entry is None:
+        return plain(value)
+    if entry[1] is None:
+        entry[1] = plain(value)
+    return dict(entry[1])
+
+
+def _load_section(schema, node, where: str):
+    defaults = None if schema is Scenario or schema is PushConfig else getattr(_DEFAULT, where)
+    return load_typed(schema, node, where=where, error=ScenarioError, defaults=defaults)
+
+
+_DEFAULT = Scenario()  # the sections' defaults (never changed: `load_typed` types over a copy)
 
 
 def _contact(node) -> ContactConfig:
@@ -323,16 +405,33 @@ def loads_scenario(text: str, *, source: str = "<string>", overrides=()) -> Scen
     file's folder (as `load_scenario` does); otherwise against the working directory. A model
     given as a URI (``package://…``) is left to the arm's loader.
     """
-    tree = copy.deepcopy(_parsed(text, source))  # a study resolves thousands of points of one base text
+    return _loads(text, source, overrides, share=False)
+
+
+def resolve_shared(text: str, *, source: str, overrides=()) -> Scenario:
+    """`loads_scenario`, its sections shared with the other scenarios resolved from the same YAML
+    (not copied): for reading only, as a study's expansion does for thousands of points (its key,
+    `as_dict`); never change it, never hand it on."""
+    return _loads(text, source, overrides, share=True)
+
+
+def _loads(text: str, source: str, overrides, *, share: bool) -> Scenario:
+    tree = _parsed(text, source)  # never changed: the overrides copy what they change
     with attached(source):
         if overrides:
             tree = apply_overrides(tree, list(overrides), schema=Scenario)
-        scenario = _typed(tree)
+        scenario = _typed(tree, share)
     scenario.source = source
-    scenario.validate()
+    if share:  # its sections' types were checked when they were typed (`_section_once`), the contact's here
+        with attached(source):
+            check_types(scenario.contact, where="contact", error=ScenarioError)
+            scenario._validate_fields()
+    else:
+        scenario.validate()
     model = scenario.arm.model
     if model and "://" not in model and not Path(model).is_absolute() and Path(source).is_file():
-        scenario.arm.model = str((Path(source).resolve().parent / model).resolve())
+        resolved = str((Path(source).resolve().parent / model).resolve())
+        scenario.arm = dataclasses.replace(scenario.arm, model=resolved)  # a shared section is not changed
     return scenario
 
 
@@ -344,7 +443,8 @@ def load_scenario(path, *, overrides=()) -> Scenario:
 
 def as_dict(scenario: Scenario) -> dict:
     """Plain dict of a scenario (for summaries)."""
-    d = dataclasses.asdict(dataclasses.replace(scenario, simulator=None, plant=None))
+    d = {f.name: None if f.name in ("simulator", "plant") else _plain_shared(getattr(scenario, f.name))
+         for f in dataclasses.fields(scenario)}  # fmt: skip
     if scenario.hardware.is_ideal():  # the ideal arm: as before the section existed (same study keys)
         del d["hardware"]
     d["simulator"] = {
@@ -361,15 +461,20 @@ def as_dict(scenario: Scenario) -> dict:
         del d["plant"]
     else:
         d["plant"] = plant_fields(scenario.plant)
-    _drop_defaults(d["arm"], ArmConfig(), ("start_at", "start_force_N", "start_point_m"))
-    _drop_defaults(d["kernel"], KernelConfig(), ("planned",))
+    _drop_defaults(d["arm"], ArmConfig, ("start_at", "start_force_N", "start_point_m"))
+    _drop_defaults(d["kernel"], KernelConfig, ("planned",))
     return d
 
 
-def _drop_defaults(section: dict, defaults, names) -> None:
+@functools.cache
+def _defaults_dict(schema) -> dict:
+    return plain(schema())
+
+
+def _drop_defaults(section: dict, schema, names) -> None:
     """Leave out of `section` the optional fields `names` that hold their defaults, so a scenario
     that does not use them has the summary (and the study key) it had before they existed."""
-    default = dataclasses.asdict(defaults)
+    default = _defaults_dict(schema)
     for name in names:
         if section.get(name) == default[name]:
             del section[name]

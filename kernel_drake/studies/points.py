@@ -32,11 +32,11 @@ import numpy as np
 import yaml
 
 from kernel_drake.config import ConfigError, InputError, attached, read_text
-from kernel_drake.kinematics.postures import paper_style_postures, regular
+from kernel_drake.kinematics.postures import paper_style_postures, regular_postures
 from kernel_drake.readback import check_fields
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.overrides import parse_path
-from kernel_drake.sim.scenario import Scenario, ScenarioError, as_dict, loads_scenario
+from kernel_drake.sim.scenario import Scenario, ScenarioError, as_dict, loads_scenario, resolve_shared
 from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
 from kernel_drake.studies.spec import KEY_CHARS, MAX_POINTS, STATUSES, Axis, Postures, Study, StudyError, study_error
 
@@ -49,21 +49,28 @@ def sphere_directions(count: int) -> list[list[float]]:
     return np.column_stack([r * np.cos(phi), r * np.sin(phi), z]).tolist()
 
 
-def _postures(spec: Postures, base: Scenario) -> list[list[float]]:
+def _postures(spec: Postures, base: Scenario, tick=None) -> list[list[float]]:
+    """The axis's postures, `tick(found)` after each (a `Ticker`: progress once a second)."""
     arm = load_arm(**base.arm.model_arguments())
-    if spec.kind == "regular":
-        return [q.tolist() for q in regular(arm, spec.count, spec.seed)]
     tries = 1000 * spec.count
-    drawn = paper_style_postures(arm, np.random.default_rng(spec.seed), tries=tries)
-    found = [q.tolist() for q in itertools.islice(drawn, spec.count)]
+    if spec.kind == "regular":
+        drawn = regular_postures(arm, spec.seed)
+    else:
+        drawn = paper_style_postures(arm, np.random.default_rng(spec.seed), tries=tries)
+    found = []
+    for q in itertools.islice(drawn, spec.count):
+        found.append(q.tolist())
+        if tick is not None:
+            tick(len(found))
     if len(found) < spec.count:
         raise StudyError(f"postures: only {len(found)} of {tries:,} candidates are paper-style postures "
                          f"of {arm.model_path.name}, fewer than {spec.count}")  # fmt: skip
     return found
 
 
-def axis_values(axis: Axis, base: Scenario) -> list:
-    """The values of an axis in grid and zip modes (JSON-able: floats, strings, lists)."""
+def axis_values(axis: Axis, base: Scenario, log=None, label: str = "study") -> list:
+    """The values of an axis in grid and zip modes (JSON-able: floats, strings, lists); drawing
+    postures, `log` (if given) gets a progress line each second while it takes longer than one."""
     if axis.values is not None:
         return list(axis.values)
     if axis.range is not None:
@@ -72,7 +79,7 @@ def axis_values(axis: Axis, base: Scenario) -> list:
         return np.geomspace(axis.logrange.start, axis.logrange.stop, axis.logrange.num).tolist()
     if axis.directions is not None:
         return sphere_directions(axis.directions.count)
-    return _postures(axis.postures, base)
+    return _postures(axis.postures, base, Ticker(f"{label}: drew", axis.postures.count, "postures", log))
 
 
 def _draw(axis: Axis, rng: np.random.Generator, values: list | None):
@@ -88,14 +95,14 @@ def _draw(axis: Axis, rng: np.random.Generator, values: list | None):
     return values[int(rng.integers(len(values)))]
 
 
-def combinations(study: Study, base: Scenario) -> list[tuple]:
-    """One tuple of axis values per point, in the study's order."""
-    axes = study.axes
+def combinations(study: Study, base: Scenario, log=None) -> list[tuple]:
+    """One tuple of axis values per point, in the study's order (`log`: as for `axis_values`)."""
+    axes, label = study.axes, f"study {study.name}"
     if study.mode == "random":
-        discrete = [axis_values(a, base) if a.values is not None or a.postures else None for a in axes]
+        discrete = [axis_values(a, base, log, label) if a.values is not None or a.postures else None for a in axes]
         rng = np.random.default_rng(study.seed)
         return [tuple(_draw(a, rng, v) for a, v in zip(axes, discrete)) for _ in range(study.samples)]
-    values = [axis_values(a, base) for a in axes]
+    values = [axis_values(a, base, log, label) for a in axes]
     lengths = [len(v) for v in values]
     if study.mode == "zip":
         if len(set(lengths)) != 1:
@@ -156,17 +163,21 @@ def expand(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS, *,
         return _points(study, evaluation, base_text, log)
 
 
-def _ticker(study: Study, total: int, log):
-    """A callable `tick(i)` that logs how far the expansion is, at most once per PROGRESS_EVERY_S."""
-    start = [time.perf_counter()] * 2
+class Ticker:
+    """`tick(i)`: logs "<what> i of total <noun> in t s" (`log`, if not None), at most once per
+    PROGRESS_EVERY_S and only once the work has taken longer than that: the progress of the work
+    before a study's first point runs (drawing postures, resolving points)."""
 
-    def tick(i: int) -> None:
+    def __init__(self, what: str, total: int, noun: str, log):
+        self.what, self.total, self.noun, self.log = what, total, noun, log
+        self.start = self.shown = time.perf_counter()
+
+    def __call__(self, i: int) -> None:
+        """Count `i` done (of `total`); log a line if a second has passed since the last."""
         now = time.perf_counter()
-        if log is not None and now - start[1] >= PROGRESS_EVERY_S:
-            start[1] = now
-            log(f"study {study.name}: resolved {i:,} of {total:,} points in {now - start[0]:.0f} s")
-
-    return tick
+        if self.log is not None and now - self.shown >= PROGRESS_EVERY_S:
+            self.shown = now
+            self.log(f"{self.what} {i:,} of {self.total:,} {self.noun} in {now - self.start:.0f} s")
 
 
 def _points(study: Study, evaluation: Evaluation, base_text: str, log=None) -> list[Point]:
@@ -174,13 +185,21 @@ def _points(study: Study, evaluation: Evaluation, base_text: str, log=None) -> l
         base = loads_scenario(base_text, source=study.base_path, overrides=study.set)
     except ConfigError:  # `set` may need the axes' values to be valid (direction: vector)
         base = loads_scenario(base_text, source=study.base_path)
-    points, combos = [], combinations(study, base)
-    tick = _ticker(study, len(combos), log)
+    points, combos = [], combinations(study, base, log)
+    tick = Ticker(f"study {study.name}: resolved", len(combos), "points", log)
+    texts = {}  # the override of each axis value, written once: (axis, repr) -> text
+
+    def override(i: int, axis: Axis, value) -> str:
+        key = (i, repr(value))
+        if key not in texts:
+            texts[key] = f"{axis.field}={yaml_value(value)}"
+        return texts[key]
+
     for i, combo in enumerate(combos):
         tick(i)
-        overrides = (*study.set, *(f"{a.field}={yaml_value(v)}" for a, v in zip(study.axes, combo)))
+        overrides = (*study.set, *(override(j, a, v) for j, (a, v) in enumerate(zip(study.axes, combo))))
         try:
-            scenario = loads_scenario(base_text, source=study.base_path, overrides=overrides)
+            scenario = resolve_shared(base_text, source=study.base_path, overrides=overrides)
         except ConfigError as error:
             blob = json.dumps({"evaluate": study.evaluate, "base": base_text, "overrides": overrides})
             key = hashlib.sha256(blob.encode()).hexdigest()[:KEY_CHARS]

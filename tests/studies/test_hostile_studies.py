@@ -16,7 +16,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from kernel_drake.config import attached
+from kernel_drake.config import ConfigError, attached
 from kernel_drake.studies import points as study_points
 from kernel_drake.studies.points import combinations, expand
 from kernel_drake.studies.runner import cluster_client
@@ -102,6 +102,38 @@ def test_expanding_a_study_says_how_far_it_is(monkeypatch, tmp_path):
     found = expand(loads_study(text, source="<long>", directory=tmp_path), log=lines.append)
     assert len(found) == 5 and len(lines) >= 4, lines
     assert lines[-1].startswith("study long: resolved 4 of 5 points in "), lines
+
+
+def test_drawing_postures_says_how_far_it_is(monkeypatch, tmp_path):
+    monkeypatch.setattr(study_points, "PROGRESS_EVERY_S", 0.0)
+    text = f"name: drawn\nbase: {BASE}\naxes:\n  - field: arm.q0_rad\n    postures: {{kind: regular, count: 3}}\n"
+    lines = []
+    found = expand(loads_study(text, source="<drawn>", directory=tmp_path), log=lines.append)
+    assert len(found) == 3 and all(p.task is not None for p in found), [p.reason for p in found]
+    drawn = [line for line in lines if " drew " in line]
+    assert [line.split(" in ")[0] for line in drawn] == [f"study drawn: drew {i} of 3 postures" for i in (1, 2, 3)]
+
+
+def test_a_point_s_key_and_reason_are_the_full_loader_s(tmp_path):
+    """The expansion shares the sections its points have in common; each point's key and reason are
+    still those of the scenario a worker loads on its own, and a scenario loaded after it is its own."""
+    axes = [{"field": "pushes[0].peak_N", "values": [5.0, -1.0, 10, 5.0]},
+            {"field": "kernel.anchor", "values": ["planned", "projected", "nowhere"]},
+            {"field": "arm.q0_rad", "values": [[0.0, 0.3, 0.5, 0.6, 0.8, 0.5, 0.5], [0.1] * 7, [0.1] * 3]}]  # fmt: skip
+    tree = {"name": "shared", "base": str(BASE), "axes": axes, "set": ["duration_s=0.05", "log_period_s=0.01"]}
+    found = expand(loads_study(yaml.safe_dump(tree), source="<shared>", directory=tmp_path))
+    assert len(found) == 36 and 0 < sum(p.task is None for p in found) < 36
+    for point in found:
+        try:
+            scenario = study_points.loads_scenario(BASE.read_text(), source=str(BASE), overrides=point.overrides)
+        except ConfigError as error:  # the reason the point holds
+            assert point.task is None and point.reason == " ".join(str(error).split())[:1000], point.reason
+            continue
+        assert point.task is not None and point.key == study_points.point_key(scenario, "simulate"), point.values
+    loaded = study_points.loads_scenario(BASE.read_text(), source=str(BASE), overrides=found[0].overrides)
+    loaded.pushes[0].peak_N, loaded.arm.q0_rad[0] = 99.0, 9.0  # a loaded scenario is a copy: the next is not changed
+    again = expand(loads_study(yaml.safe_dump(tree), source="<shared>", directory=tmp_path))
+    assert [p.key for p in again] == [p.key for p in found]
 
 
 @pytest.fixture
