@@ -9,6 +9,9 @@
 * The target may be absent, an empty directory, or a directory of outputs we wrote (it holds the
   marker `MARKER`); anything else — a regular file, a FIFO, a device, someone else's directory —
   is refused with an `OutputError` before anything is written.
+* `OutputDirectory(path, carry=("studies",))`: the regular files of the previous outputs' `studies/`
+  start in the staging directory too, hard-linked (the previous outputs stay as they are): a
+  command's point store (`compare-hardware`), reused by a rerun and replaced with the rest.
 * `write_file(path, write)`: one file, written beside its target and renamed over it; the
   target may be absent or a regular file, nothing else (never a FIFO or a device).
 * `write_json`: JSON without NaN or infinity (they become null: JSON has no such numbers).
@@ -97,12 +100,45 @@ def _commit(staging: Path, target: Path) -> None:
     shutil.rmtree(staging, ignore_errors=True)  # the previous outputs, now at the staging path
 
 
-class OutputDirectory:
-    """`with OutputDirectory(path) as staging:` write the outputs into `staging` (a Path)."""
+def _carry(target: Path, staging: Path, names: Sequence[str]) -> None:
+    """The regular files under `target/<name>` (each of `names`) into `staging/<name>`, hard-linked
+    (copied where the filesystem has no links): a link, a FIFO or a device there is left behind."""
+    for name in names:
+        source = target / name
+        try:
+            if not stat.S_ISDIR(source.lstat().st_mode):
+                continue
+        except FileNotFoundError:
+            continue
+        for folder, dirs, files in os.walk(source):  # never into a link to a directory
+            here = Path(folder)
+            into = staging / here.relative_to(target)
+            into.mkdir(exist_ok=True)
+            dirs[:] = [d for d in dirs if stat.S_ISDIR((here / d).lstat().st_mode)]
+            for file in files:
+                if stat.S_ISREG((here / file).lstat().st_mode):
+                    try:
+                        os.link(here / file, into / file, follow_symlinks=False)
+                    except OSError:
+                        shutil.copyfile(here / file, into / file, follow_symlinks=False)
 
-    def __init__(self, path):
+
+class OutputDirectory:
+    """`with OutputDirectory(path) as staging:` write the outputs into `staging` (a Path).
+
+    `carry`: subdirectories of the previous outputs (a study's point store, `studies`) whose
+    regular files start in `staging` too (hard links: the previous outputs stay as they are), so
+    that a rerun reuses them; what the run writes there replaces its link, never the file."""
+
+    def __init__(self, path, *, carry: Sequence[str] = ()):
         self.target = Path(path).absolute()
         self.staging: Path | None = None
+        self.carry = tuple(carry)
+
+    def check(self) -> OutputDirectory:
+        """Refuse (OutputError) a target that is not absent, empty or ours; writes nothing; returns self."""
+        _check_target_directory(self.target)
+        return self
 
     def __enter__(self) -> Path:
         _check_target_directory(self.target)
@@ -112,6 +148,8 @@ class OutputDirectory:
             prefix = f".{self.target.name}{_STAGING}{os.getpid()}-"
             self.staging = Path(tempfile.mkdtemp(prefix=prefix, dir=self.target.parent))
             (self.staging / MARKER).write_text("outputs of kernel_drake; the directory is replaced as a whole\n")
+            if self.target.is_dir():
+                _carry(self.target, self.staging, self.carry)
         except OSError as error:
             self._discard()
             raise OutputError(f"{self.target}: cannot write here: {_reason(error)}") from None

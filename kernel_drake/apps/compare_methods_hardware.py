@@ -2,34 +2,35 @@
 under the paper's three pushes, ideal and on realistic hardware (--draws seeded draws of
 `hardware: {profile: realistic}`): does the ranking of the ideal world survive? On the study engine
 (a LocalCluster of --workers processes, or --scheduler); writes --out/summary.md and results.json
-(default out/methods_hardware/); the points are kept in --out/studies/ for a rerun. --out is a
-study's directory (absent, empty, or one this command wrote: its marker); every scenario is checked
-before anything is written, and no file is written through a link.
+(default out/methods_hardware/), the scenarios in --out/scenarios/ and the points in --out/studies/,
+which a rerun reuses. --out is written as a whole (`kernel_drake.outputs.OutputDirectory`: absent,
+empty or one this command wrote; staged beside it and swapped in at the end, the previous points
+carried over): every scenario is checked and the cluster reached before anything is written, a
+failed or interrupted run leaves the previous outputs as they were, and no file is written through
+a link.
 """
 
 import sys
-from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
 from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
 from kernel_drake.experiments import methods_hardware
-from kernel_drake.outputs import write_file, write_json
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.studies.runner import cluster_client
-from kernel_drake.studies.store import StudyStore
+
+KEPT = ("studies",)  # the point store, carried over into the next run's outputs
 
 
 def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None, log=print) -> dict:
     """Rank the methods ideal and on `draws` realistic draws on a Dask cluster; writes results.json and summary.md in
     `out_dir`, logs the summary and returns the result."""
-    out = Path(out_dir)
-    store = StudyStore(out).check()  # absent, empty or ours (its marker), never a file or a link
+    out = OutputDirectory(out_dir, carry=KEPT).check()  # absent, empty or ours (its marker), never a file or a link
     methods_hardware.check_inputs(duration_s)  # nothing is written before the inputs are valid
-    with cluster_client(workers=workers, scheduler=scheduler) as client:
-        store.open()
-        result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=out, client=client, log=log)
-    text = methods_hardware.markdown(result)
-    write_json(out / "results.json", result)
-    write_file(out / "summary.md", lambda p: p.write_text(text))
+    with cluster_client(workers=workers, scheduler=scheduler) as client, out as staging:
+        result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=staging, client=client, log=log)
+        text = methods_hardware.markdown(result)
+        write_json(staging / "results.json", result)
+        write_file(staging / "summary.md", lambda p: p.write_text(text))
     log(text)
     return result
 

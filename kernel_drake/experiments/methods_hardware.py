@@ -17,7 +17,7 @@ import yaml
 
 from kernel_drake.experiments import methods
 from kernel_drake.outputs import markdown_table, write_file
-from kernel_drake.sim.scenario import loads_scenario
+from kernel_drake.sim.scenario import ScenarioError, loads_scenario
 from kernel_drake.studies.runner import run_study
 from kernel_drake.studies.spec import loads_study
 from kernel_drake.studies.store import StudyStore
@@ -36,8 +36,10 @@ def _text(method: str, push: str, duration_s: float) -> str:
 
 
 def check_inputs(duration_s: float) -> None:
-    """Every scenario of the comparison, ideal and realistic, is valid (ScenarioError, one line,
-    if not): checked before anything is written or a cluster starts."""
+    """Every scenario of the comparison, ideal and realistic, is valid and lasts into the push
+    (ScenarioError, one line, if not): checked before anything is written or a cluster starts."""
+    if not duration_s > PUSH_START_S:
+        raise ScenarioError(f"--duration {duration_s:g}: the runs end before the push starts at {PUSH_START_S:g} s")
     for method in CHOSEN:
         for push in PUSHES:
             text = _text(method, push, duration_s)

@@ -5,8 +5,11 @@ line, and the folder tree — link targets included — is byte for byte what it
 
 import contextlib
 import io
+import json
+import math
 import os
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -89,3 +92,29 @@ def test_every_command_refuses_a_hostile_out_or_bad_input_in_one_line_and_change
     lines = stderr.getvalue().strip().splitlines()
     assert code in (2, 4) and len(lines) == 1, (code, stderr.getvalue()[-2000:])
     assert _tree(root) == before, (kind, command)
+
+
+@pytest.mark.slow
+def test_compare_hardware_swaps_its_outputs_in_whole_reuses_its_points_and_writes_through_no_link(tmp_path):
+    """compare-hardware writes --out the one way `run` does: staged, swapped in at the end, the point
+    store carried over (a rerun runs nothing again); a link in the previous outputs is replaced, its
+    target untouched; a FIFO in the point store is left behind, never opened."""
+    out, users = tmp_path / "out", tmp_path / "users.txt"
+    users.write_text("a user's file\n")
+    argv = ["--out", str(out), "--draws", "1", "--duration", "0.55", "--workers", "1"]
+    with contextlib.redirect_stdout(io.StringIO()) as first:
+        assert compare_methods_hardware.main(argv) == 0
+    result = json.loads((out / "results.json").read_text())
+    assert len(result["rows"]) == 9 and all(math.isfinite(r["push_ideal_rad"]) for r in result["rows"]), result
+    assert "0 on disk, 1 to run" in first.getvalue()
+    os.unlink(out / "summary.md")
+    os.symlink(users, out / "summary.md")
+    study = next((out / "studies").iterdir())
+    os.mkfifo(study / "points" / "stray.json")
+    with contextlib.redirect_stdout(io.StringIO()) as second:
+        assert compare_methods_hardware.main(argv) == 0
+    assert second.getvalue().count("1 on disk, 0 to run") == 18, second.getvalue()[-2000:]
+    assert users.read_text() == "a user's file\n" and not (out / "summary.md").is_symlink()
+    assert not (study / "points" / "stray.json").exists()
+    assert json.loads((out / "results.json").read_text()) == result
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "users.txt"]  # no staging left beside it
