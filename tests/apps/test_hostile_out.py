@@ -1,6 +1,7 @@
-"""Every command's --out, hostile (generated): absent, empty, a regular file, a FIFO, a link to a
-directory or to a file, a directory someone else wrote, a path under a file, a study's own
-directory; with bad inputs (so nothing runs). Each ends in exit 2 or 4 with exactly one stderr
+"""Every command's --out (compare-hardware, predict-hardware, study, force-envelope, drill, contact),
+hostile (generated): absent, empty, a regular file, a FIFO, a link to a directory or to a file, a
+directory someone else wrote, a path under a file, a study's own directory; with bad inputs (so
+nothing runs). Each ends in exit 2 or 4 with exactly one stderr
 line, and the folder tree — link targets included — is byte for byte what it was."""
 
 import contextlib
@@ -13,7 +14,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from kernel_drake.apps import compare_methods_hardware, predict_hardware, run_study
+from kernel_drake.apps import compare_methods_hardware, contact, drill, force_envelope, predict_hardware, run_study
 
 SEEDED = settings(deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
 KINDS = ["absent", "empty", "file", "fifo", "link_dir", "link_file", "foreign", "under_file", "study"]
@@ -71,11 +72,17 @@ def _commands(out, root):
             ["--out", str(out), "--draws", "0", "--cache", str(root / "c.json")],
         ),
         "study": (run_study.main, [str(bad_study), "--out", str(out)]),
+        "force-envelope": (force_envelope.main, ["--out", str(out), "--quick", "--set", "pushes[0].peak_N=-1"]),
+        "drill": (drill.main, ["--out", str(out), "--set", "drilling.layers=[]"]),
+        "contact": (contact.main, ["--out", str(out), "--set", "kernel.nonsense=1"]),
     }
 
 
-@settings(SEEDED, max_examples=120)
-@given(kind=st.sampled_from(KINDS), command=st.sampled_from(["compare-hardware", "predict-hardware", "study"]))
+COMMANDS = ["compare-hardware", "predict-hardware", "study", "force-envelope", "drill", "contact"]
+
+
+@settings(SEEDED, max_examples=160)
+@given(kind=st.sampled_from(KINDS), command=st.sampled_from(COMMANDS))
 def test_every_command_refuses_a_hostile_out_or_bad_input_in_one_line_and_changes_nothing(
     tmp_path_factory, kind, command
 ):
