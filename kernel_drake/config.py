@@ -60,6 +60,11 @@ class ScenarioError(ConfigError):
     """A scenario that cannot be run; the message names the file, the field and the reason."""
 
 
+class StoppedEarly(RuntimeError):
+    """Work that started and could not finish (a study whose cluster stopped answering); the message
+    is one line saying why. What was done is written; the command line turns it into exit code 3."""
+
+
 def excerpt(value) -> str:
     """repr(value), cut to a short excerpt."""
     text = repr(value)

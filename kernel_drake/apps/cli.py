@@ -4,7 +4,7 @@ r"""What the `kernel-drake` commands share: one line on stderr and one exit code
 |---|---|
 | 0 | done; every output written |
 | 2 | bad input (a file, a field, an argument): nothing run, nothing written |
-| 3 | the run started but stopped early (blew up, left the joint ranges, failed in Drake): its outputs up to then are written |
+| 3 | the run started but stopped early (blew up, left the joint ranges, failed in Drake; a study's cluster stopped answering): its outputs up to then are written |
 | 4 | an output could not be written (a path that is not ours, read-only, full): the previous outputs are kept |
 | 130, 143 | interrupted (Ctrl-C) or terminated (SIGTERM): the previous outputs are kept, no temporary file is left |
 | 141 | the reader of stdout went away (`kernel-drake run … --json \| head`): the outputs are written, the rest of the printout is dropped quietly |
@@ -20,7 +20,7 @@ import threading
 from collections.abc import Callable
 
 from kernel_drake.apps.launch import interrupted
-from kernel_drake.config import InputError
+from kernel_drake.config import InputError, StoppedEarly
 from kernel_drake.outputs import OutputError
 
 # Errors that mean "the input cannot be run", each with a message naming file, field and reason
@@ -85,6 +85,9 @@ def run_guarded(prog: str, body: Callable[[], int]) -> int:
     except OutputError as error:
         _one_line(prog, error)
         return EXIT_OUTPUT_FAILED
+    except StoppedEarly as error:
+        _one_line(prog, error)
+        return EXIT_RUN_FAILED
     except KeyboardInterrupt:
         return interrupted(prog)
     except Terminated:

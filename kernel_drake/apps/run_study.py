@@ -16,12 +16,13 @@ the scheduler starts makes a point whose worker dies run again once, as on a Loc
 A rerun resumes: a point whose file is on disk is not run again (--fresh runs every point again).
 A point that is invalid, blows up, stops on a criterion of its scenario or raises is a row with its
 status and reason, not a failure of the study (exit 0). A bad study file or argument exits 2 with
-one line, an output that cannot be written 4, Ctrl-C 130 (the points finished so far kept).
+one line, an output that cannot be written 4, a cluster that stops answering (no point finished
+for --point-timeout) 3, Ctrl-C 130 (the points finished so far kept, in results.csv too).
 """
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, count, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_guarded
 from kernel_drake.apps.launch import EXIT_INTERRUPTED
 from kernel_drake.experiments.starts import STUDY_EVALUATIONS
 from kernel_drake.outputs import markdown_table
@@ -57,6 +58,9 @@ def main(argv=None, prog: str = "run_study") -> int:
     add_cluster_arguments(parser)
     parser.add_argument("--fresh", action="store_true", help="run every point again, even those on disk")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
+    parser.add_argument("--point-timeout", type=positive_seconds, metavar="SECONDS",
+                        help="stop (exit 3, the points done kept) if no point finishes for this long (default: the "
+                             "longest stop.max_wall_time_s of the points + 60 s)")  # fmt: skip
     args = parser.parse_args(argv)
     if args.scheduler and args.workers:
         parser.error("--workers: a running cluster (--scheduler) has its own workers")
@@ -65,7 +69,7 @@ def main(argv=None, prog: str = "run_study") -> int:
         study = load_study(args.study, STUDY_EVALUATIONS)
         try:
             table = run_study(study, out_dir=args.out, evaluations=STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
-                              fresh=args.fresh, plots=not args.no_plots)  # fmt: skip
+                              fresh=args.fresh, plots=not args.no_plots, point_timeout_s=args.point_timeout)  # fmt: skip
         except KeyboardInterrupt:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",
                   file=sys.stderr)  # fmt: skip

@@ -277,7 +277,8 @@ def _outcome(result_record: dict, scenario) -> dict:
 def _task(case: ArmCase, overrides: tuple):
     scenario = loads_scenario(case.text, source=case.path, overrides=overrides)
     key = point_key(scenario, EVALUATE)
-    return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE, SIMULATE.function)
+    return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE, SIMULATE.function,
+                               wall_budget_s=scenario.stop.max_wall_time_s)  # fmt: skip
 
 
 def run_round(client, store, pending: list, *, progress=None) -> list:

@@ -39,6 +39,7 @@ from kernel_drake.sim.overrides import parse_path
 from kernel_drake.sim.scenario import Scenario, ScenarioError, as_dict, loads_scenario, resolve_shared
 from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
 from kernel_drake.studies.spec import KEY_CHARS, MAX_POINTS, STATUSES, Axis, Postures, Study, StudyError, study_error
+from kernel_drake.systems.watchdog import MAX_WALL_TIME_S
 
 
 def sphere_directions(count: int) -> list[list[float]]:
@@ -136,6 +137,7 @@ class PointTask:
     evaluate: str
     function: Callable[..., tuple[dict, dict | None]]  # the evaluation's (`Evaluation.function`)
     logs: bool = False
+    wall_budget_s: float = MAX_WALL_TIME_S  # its scenario's stop.max_wall_time_s: a run ends within it
 
 
 @dataclass(frozen=True)
@@ -206,7 +208,8 @@ def _points(study: Study, evaluation: Evaluation, base_text: str, log=None) -> l
             points.append(Point(combo, overrides, key, None, _one_line(error)))
             continue
         key = point_key(scenario, study.evaluate)
-        task = PointTask(key, base_text, study.base_path, overrides, study.evaluate, evaluation.function, study.logs)
+        task = PointTask(key, base_text, study.base_path, overrides, study.evaluate, evaluation.function, study.logs,
+                         scenario.stop.max_wall_time_s)  # fmt: skip
         points.append(Point(combo, overrides, key, task))
     return points
 

@@ -12,7 +12,11 @@
   on another worker once by the scheduler (`LOCAL_CONFIG`: allowed-failures 1; a cluster of your
   own: set ``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=1`` where the scheduler starts, Dask's
   default is 3) and then recorded as `error`. Each worker holds only the point it runs
-  (worker-saturation 1.0), so a dying worker takes no other point with it.
+  (worker-saturation 1.0), so a dying worker takes no other point with it. A worker that stops
+  answering (stopped, hung, cut off) does not hang the study: if no point finishes within the
+  deadline (`point_deadline_s`: the longest wall-time budget of the points, stop.max_wall_time_s,
+  plus a minute; `--point-timeout`), it stops with `StudyStalled` (one line, exit code 3), the
+  points finished so far kept.
 * `Progress`: a bar (tqdm: done, failed, remaining, ETA) on a terminal, else one line per ~5 %.
 * `run_study(study, ...)`: all of it, with the store (`kernel_drake.studies.store`) and the plots
   (`kernel_drake.studies.plots`); returns the results table as a pandas DataFrame.
@@ -42,6 +46,7 @@ from distributed.comm.addressing import parse_host_port
 from distributed.diagnostics.plugin import WorkerPlugin
 from tqdm import tqdm
 
+from kernel_drake.config import StoppedEarly
 from kernel_drake.outputs import OutputDirectory
 from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
 from kernel_drake.studies.plots import write_plots
@@ -60,6 +65,8 @@ FAILED = ("invalid", "blew_up", "error")  # `stopped` is an outcome (a stop crit
 CONNECT_TIMEOUT_S = 10.0  # the scheduler's connect and handshake, and then the first worker
 LOCAL_DASHBOARD = "127.0.0.1:8787"  # a LocalCluster's dashboard listens on this machine only
 PROGRESS_LINES = 20  # one plain line per 5 %
+STALL_MARGIN_S = 60.0  # beyond a point's wall-time budget: its start, the transfer of its result
+POLL_S = 0.05  # how often a study looks for finished points
 
 
 def default_workers() -> int:
@@ -214,12 +221,44 @@ def _result(future, task: PointTask) -> dict:
         return _failed(task, last_line(error))
 
 
-def evaluate_points(client: Client, tasks: list[PointTask], on_result, *, progress: Progress | None = None) -> None:
-    """Run `tasks` on the cluster; `on_result(result)` for each as it finishes (module docstring)."""
+class StudyStalled(StoppedEarly):
+    """No point finished within the deadline (`point_deadline_s`): a worker stopped answering (it
+    was stopped, hangs, its machine went away) or a point ran far past its wall-time budget."""
+
+
+def point_deadline_s(tasks) -> float:
+    """How long a study waits for its next point to finish: the longest wall-time budget of its
+    points (their scenarios' stop.max_wall_time_s: a run stops itself there) and STALL_MARGIN_S."""
+    return max((task.wall_budget_s for task in tasks), default=0.0) + STALL_MARGIN_S
+
+
+def _completed(futures, timeout_s: float, total: int):
+    """The futures as they finish; StudyStalled if none finishes for `timeout_s` while some run."""
+    pending, done, last = as_completed(futures), 0, time.monotonic()
+    while not pending.is_empty():
+        batch = pending.next_batch(block=False)
+        if not batch:
+            if time.monotonic() - last > timeout_s:
+                raise StudyStalled(
+                    f"no point finished in {timeout_s:g} s (--point-timeout): a worker stopped answering, or a point "
+                    f"ran past its wall-time budget; {done} of the {total} points to run finished and are kept; "
+                    "rerun to continue"
+                )
+            time.sleep(POLL_S)
+            continue
+        last, done = time.monotonic(), done + len(batch)
+        yield from batch
+
+
+def evaluate_points(client: Client, tasks: list[PointTask], on_result, *, progress: Progress | None = None,
+                    timeout_s: float | None = None) -> None:  # fmt: skip
+    """Run `tasks` on the cluster; `on_result(result)` for each as it finishes (module docstring).
+    StudyStalled if no point finishes for `timeout_s` (default `point_deadline_s(tasks)`)."""
     futures = client.map(run_point, tasks, key=[f"point-{t.key}" for t in tasks])
     by_key = {future.key: task for future, task in zip(futures, tasks)}
+    timeout_s = point_deadline_s(tasks) if timeout_s is None else timeout_s
     try:
-        for future in as_completed(futures):
+        for future in _completed(futures, timeout_s, len(tasks)):
             result = _result(future, by_key[future.key])
             on_result(result)
             if progress is not None:
@@ -247,13 +286,13 @@ def _plan(points, store: StudyStore, study: Study, fresh: bool) -> tuple[list[Po
     return tasks, invalid, reused
 
 
-def _on_cluster(client: Client, study: Study, tasks, keep, *, done: int, stream, log) -> dict:
+def _on_cluster(client: Client, study: Study, tasks, keep, *, done: int, stream, log, timeout_s) -> dict:
     """Run `tasks` on `client` with a progress display; the cluster as study.json records it."""
     cluster = describe(client)
     log(_cluster_line(cluster))
     progress = Progress(done + len(tasks), done=done, stream=stream, label=study.name)
     try:
-        evaluate_points(client, tasks, keep, progress=progress)
+        evaluate_points(client, tasks, keep, progress=progress, timeout_s=timeout_s)
     finally:
         progress.close()
     return cluster
@@ -262,7 +301,7 @@ def _on_cluster(client: Client, study: Study, tasks, keep, *, done: int, stream,
 def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str | None = None,
               client: Client | None = None, fresh: bool = False, plots: bool = True, log=print,
               stream=None, dashboard_address: str | None = LOCAL_DASHBOARD,
-              evaluations: Mapping[str, Evaluation] = EVALUATIONS) -> pd.DataFrame:  # fmt: skip
+              evaluations: Mapping[str, Evaluation] = EVALUATIONS, point_timeout_s: float | None = None) -> pd.DataFrame:  # fmt: skip
     """Run a study (a `Study` or a study file) and return its results table (results.csv's rows).
 
     `out_dir` (default out/studies/<name>/) keeps every point as it finishes; a point on disk is
@@ -272,7 +311,9 @@ def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str
     (KeyboardInterrupt) stops it; the points finished so far are kept and results.csv lists them.
     `log` prints the lines that say what runs where; `stream` takes the progress (default stdout).
     The table's `attrs` hold the counts: points, ran, reused, and the output directory.
-    `evaluations` holds the study's `evaluate` (`kernel_drake.studies.evaluations`).
+    `evaluations` holds the study's `evaluate` (`kernel_drake.studies.evaluations`). If no point
+    finishes for `point_timeout_s` (default `point_deadline_s`: the longest wall-time budget of its
+    points and a minute), it stops with StudyStalled, the points finished so far kept and listed.
     """
     study = study if isinstance(study, Study) else load_study(study, evaluations)
     points = expand(study, evaluations, log=log)
@@ -304,7 +345,8 @@ def run_study(study, *, out_dir=None, workers: int | None = None, scheduler: str
             store.write_invalid(point, study.evaluate)
         try:
             if tasks:
-                cluster = _on_cluster(c, study, tasks, keep, done=reused + len(invalid), stream=stream, log=log)
+                cluster = _on_cluster(c, study, tasks, keep, done=reused + len(invalid), stream=stream, log=log,
+                                      timeout_s=point_timeout_s)  # fmt: skip
         finally:
             table = store.table(study, points)
             store.write_table(table)

@@ -4,13 +4,22 @@ Generated cases (hypothesis): study files with one to three axes of any kind (va
 logrange, directions) whose sizes sit at and around the bounds (0, 1, 2, `MAX_AXIS_VALUES`, one
 more), in every mode; each is one `StudyError` line naming the field, or it expands — small ones
 here, point by point, to exactly the number of points the mode says. Then the regressions: a
-negative `postures.seed`, a progress line while a study expands, and a scheduler on 127.0.0.1
-that accepts the connection and never answers (bounded: the server is closed by the test).
+negative `postures.seed`, a progress line while a study expands or draws postures, the keys of
+the shared expansion against the full loader, a scheduler on 127.0.0.1 that accepts the connection
+and never answers (bounded: the server is closed by the test), and a real `dask worker` stopped
+(SIGSTOP) under a study (bounded by --point-timeout; the processes are killed by the fixture).
 """
 
+import json
+import os
+import signal
 import socket
+import subprocess
+import sys
 import threading
+import time
 
+import pandas as pd
 import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
@@ -19,7 +28,7 @@ from hypothesis import strategies as st
 from kernel_drake.config import ConfigError, attached
 from kernel_drake.studies import points as study_points
 from kernel_drake.studies.points import combinations, expand
-from kernel_drake.studies.runner import cluster_client
+from kernel_drake.studies.runner import cluster_client, run_study
 from kernel_drake.studies.spec import MAX_AXIS_VALUES, MAX_POINTS, StudyError, loads_study
 
 from helpers import DIAGRAMS, run_script
@@ -175,3 +184,52 @@ def test_a_closed_port_is_one_line(silent_server):
         cluster_client(scheduler=address, timeout_s=1.0),
     ):
         pass
+
+
+@pytest.fixture
+def one_worker(tmp_path):
+    """A `dask scheduler` and one `dask worker` (in a session of its own, so that SIGSTOP reaches its
+    nanny and its worker process) on 127.0.0.1; (address, the worker's process group). Killed at the end."""
+    file, log = tmp_path / "scheduler.json", open(tmp_path / "dask.log", "w")  # noqa: SIM115
+    processes = []
+
+    def start(*args):
+        processes.append(subprocess.Popen([sys.executable, "-m", "dask", *args], stdout=log, stderr=log,
+                                          start_new_session=True))  # fmt: skip
+
+    try:
+        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file))
+        deadline = time.monotonic() + 60
+        while not file.is_file() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        start("worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard")
+        yield address, processes[1].pid
+    finally:
+        for process in processes:
+            os.killpg(process.pid, signal.SIGCONT)
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait(timeout=30)
+        log.close()
+
+
+@pytest.mark.slow
+def test_a_stopped_worker_ends_the_study_within_its_point_timeout_in_one_line_exit_3(one_worker, tmp_path):
+    address, worker_group = one_worker
+    short = ["duration_s=0.2", "log_period_s=0.01", "kernel.period_s=0.1"]
+    axes = "axes:\n  - field: pushes[0].peak_N\n    values: [%s]\n"
+    head = f"name: stall\nbase: {BASE}\nset: {json.dumps(short)}\n"
+    first, study = tmp_path / "first.yaml", tmp_path / "stall.yaml"
+    first.write_text(head + axes % "5.0, 6.0")
+    study.write_text(head + axes % "5.0, 6.0, 7.0, 8.0")
+    quiet = {"log": lambda *_: None, "stream": open(os.devnull, "w")}  # noqa: SIM115
+    done = run_study(first, scheduler=address, out_dir=tmp_path / "out", plots=False, **quiet)
+    assert list(done["status"]) == ["ok", "ok"]
+    os.killpg(worker_group, signal.SIGSTOP)  # the worker (and its nanny) stop answering
+    result = run_script("run_study", study, "--out", tmp_path / "out", "--scheduler", address, "--point-timeout", 3,
+                        "--no-plots", timeout=120)  # fmt: skip
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 3 and len(lines) == 1, result.stderr[-2000:]
+    assert "no point finished in 3 s (--point-timeout)" in lines[0] and "0 of the 2 points" in lines[0], lines[0]
+    table = pd.read_csv(tmp_path / "out" / "results.csv")
+    assert sorted(table["pushes[0].peak_N"]) == [5.0, 6.0] and set(table["status"]) == {"ok"}
