@@ -91,7 +91,7 @@ def test_the_readme_states_the_bounds_the_code_enforces():
     from kernel_drake import config, readback
     from kernel_drake.robot import model_file
     from kernel_drake.sim import scenario
-    from kernel_drake.studies import spec
+    from kernel_drake.studies import runner, spec
     from kernel_drake.systems import watchdog
     from kernel_drake.systems.hardware import config as hardware
 
@@ -110,6 +110,9 @@ def test_the_readme_states_the_bounds_the_code_enforces():
         "at most one hour" if watchdog.MAX_WALL_TIME_S == 3600 else f"{watchdog.MAX_WALL_TIME_S:g} s",
         f"of 0 or at least {hardware.MIN_RESOLUTION:g}",
         f"a point file at most {readback.MAX_JSON_BYTES / 1e6:g} MB",
+        f"a study of at most {spec.MAX_POINTS:,} points (an axis of at most {spec.MAX_AXIS_VALUES:,} values)",
+        f"handshake within {runner.CONNECT_TIMEOUT_S:g} s",
+        f"its points + {runner.STALL_MARGIN_S:g} s",
     ]
     for module in (spec, scenario, hardware):  # the seeds' range, as the README states it
         assert "[0, 2^32)" in inspect.getsource(module), f"{module.__name__} states no seed range [0, 2^32)"
