@@ -216,6 +216,14 @@ def _unknown(where, names, schema, error) -> ConfigError:
     return field_error(f"{where}.{name}" if where else name, f"unknown field{hint}", error)
 
 
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's emitter where PyYAML has it: the same YAML
+
+
+def _dump(node) -> str:
+    """`yaml.safe_dump(node)`, by libyaml where it is there (a study types thousands of sections)."""
+    return yaml.dump(node, Dumper=_DUMPER)
+
+
 def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigError, defaults=None):
     """`schema` loaded from the mapping `node` (at the field path `where`) by Drake's
     `yaml_load_typed`, over `defaults` (default: `schema()`); errors as one line naming the field."""
@@ -226,7 +234,7 @@ def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigErr
             raise field_error(where, f"a key must be a field name, got {excerpt(key)}", error)
     try:
         return yaml_load_typed(
-            schema=schema, data=yaml.safe_dump(node), defaults=schema() if defaults is None else defaults
+            schema=schema, data=_dump(node), defaults=schema() if defaults is None else defaults
         )
     except Exception as failure:
         message = " ".join(str(failure).split())

@@ -424,7 +424,8 @@ def _loads(text: str, source: str, overrides, *, share: bool) -> Scenario:
     scenario.source = source
     if share:  # its sections' types were checked when they were typed (`_section_once`), the contact's here
         with attached(source):
-            check_types(scenario.contact, where="contact", error=ScenarioError)
+            if _shared(scenario.contact) is None:  # typed here, not shared
+                check_types(scenario.contact, where="contact", error=ScenarioError)
             scenario._validate_fields()
     else:
         scenario.validate()
