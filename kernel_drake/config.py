@@ -233,9 +233,7 @@ def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigErr
         if not isinstance(key, str):
             raise field_error(where, f"a key must be a field name, got {excerpt(key)}", error)
     try:
-        return yaml_load_typed(
-            schema=schema, data=_dump(node), defaults=schema() if defaults is None else defaults
-        )
+        return yaml_load_typed(schema=schema, data=_dump(node), defaults=schema() if defaults is None else defaults)
     except Exception as failure:
         message = " ".join(str(failure).split())
         names = _unknown_fields(message)
