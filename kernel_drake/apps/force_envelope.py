@@ -7,7 +7,9 @@ generating the self-motion, on the 7- and the 8-joint arm.
 Writes into --out (default out/envelope/): envelope.json (`rows`: arm, method, direction,
 static_q0_N, static_climb_N, static_best_N, held_N, stop_reason, the trials), envelope.md (the
 numbers and the goals), figures/ (equal-area maps of the held force per method, polar slices in the paper's three
-push planes with the static prediction) and points/ (every trial, reused by a rerun). --quick:
+push planes with the static prediction) and points/ (every trial, reused by a rerun). --out is written
+as a whole (staged beside it and swapped in at the end, the previous trials carried over; absent,
+empty or one this command wrote), so an interrupted search leaves the previous outputs as they were. --quick:
 9 directions on the sphere plus the paper's three. Each search bisects until its bracket is
 --resolution (0.2 %) of its held peak wide (or 0.05 N), at most --steps trials.
 
@@ -39,6 +41,7 @@ ARMS = {"7": DIAGRAMS_DIR / "paper_frontal_push.yaml", "8": DIAGRAMS_DIR / "arm8
 BASE_OVERRIDES = ("servo.force_feedforward=last_link",)
 MAX_DIRECTIONS = 1000
 RECORDED = "force_aware"  # the method whose best hold is recorded (HTML)
+KEPT = ("points",)  # the trials, carried over into the next run's outputs
 QUICK_DIRECTIONS = 9  # + the paper's three
 
 
@@ -131,32 +134,32 @@ def record_best(rows, settings, extra, path) -> dict:
 
 def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERRIDES, workers=None, log=print) -> dict:
     """The envelope (module docstring); returns envelope.json's content."""
-    store = StudyStore(out).check()
+    target = OutputDirectory(out, carry=KEPT).check()  # absent, empty or ours, never a file or a link
     labelled = envelope.directions(directions)
     vectors = [v for _, v in labelled]
     cases = [envelope.ArmCase.load(label, path, vectors) for label, path in map(arm_path, arms)]
     rows = envelope.searches(cases, methods, labelled)
     envelope.check_trials(rows, settings, extra)
     load_start, start = os.getloadavg(), time.perf_counter()
-    with cluster_client(workers=workers, dashboard_address=None) as client:
-        store.open()
+    with cluster_client(workers=workers, dashboard_address=None) as client, target as staging:
+        store = StudyStore(staging).open()
         ran = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])
-    timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "workers": n_workers,
-              "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
-              "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
-    records = [envelope.row_record(r) for r in rows]
-    data = {"rows": records, "methods": {m: envelope.METHODS[m].description for m in methods},
-            "arms": {c.name: c.path for c in cases}, "settings": vars(settings) | {"overrides": list(extra)},
-            "timing": timing}  # fmt: skip
-    with OutputDirectory(out / "figures") as staging:
-        envelope_report.write_figures(records, cases, methods, staging)
+        timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "workers": n_workers,
+                  "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
+                  "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
+        records = [envelope.row_record(r) for r in rows]
+        data = {"rows": records, "methods": {m: envelope.METHODS[m].description for m in methods},
+                "arms": {c.name: c.path for c in cases}, "settings": vars(settings) | {"overrides": list(extra)},
+                "timing": timing}  # fmt: skip
+        (staging / "figures").mkdir()
+        envelope_report.write_figures(records, cases, methods, staging / "figures")
         if RECORDED in methods:
-            data["recording"] = record_best(rows, settings, extra, staging / f"{RECORDED}_hold.html")
-    write_json(out / "envelope.json", data)
-    text = envelope_report.markdown(records, methods=methods, timing=timing, settings=data["settings"],
-                                    recording=data.get("recording"))  # fmt: skip
-    write_file(out / "envelope.md", lambda p: p.write_text(text))
+            data["recording"] = record_best(rows, settings, extra, staging / "figures" / f"{RECORDED}_hold.html")
+        write_json(staging / "envelope.json", data)
+        text = envelope_report.markdown(records, methods=methods, timing=timing, settings=data["settings"],
+                                        recording=data.get("recording"))  # fmt: skip
+        write_file(staging / "envelope.md", lambda p: p.write_text(text))
     log(f"{len(records)} rows, {timing['trials']} trials in {timing['wall_s']:.0f} s; wrote {out}/envelope.json, "
         f"{out}/envelope.md, {out}/figures/")  # fmt: skip
     return data

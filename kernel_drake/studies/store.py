@@ -18,7 +18,8 @@
   (versions, host, CPUs, the cluster) and the counts of the last run.
 
 The directory may be absent, empty, or one a study wrote (it holds `MARKER`, a regular file, and
-points/ is a directory, neither a link); anything else is refused with an `OutputError` before
+points/ is a directory, neither a link), or a command's output directory (`kernel_drake.outputs`:
+its marker; `force-envelope` keeps its trials in one); anything else is refused with an `OutputError` before
 anything is written (exit code 4).
 """
 
@@ -37,6 +38,7 @@ from pathlib import Path
 import pandas as pd
 
 from kernel_drake.config import ConfigError, read_text
+from kernel_drake.outputs import MARKER as OUTPUTS_MARKER
 from kernel_drake.outputs import OutputError, write_file, write_json, write_npz
 from kernel_drake.readback import ReadBackError, read_json, read_npz
 from kernel_drake.studies.points import Point, check_record, check_timing, metric, record
@@ -78,10 +80,12 @@ class StudyStore:
             raise OutputError(f"{d}: exists and is not a directory; give a directory for the study")
         if not d.is_dir() or not any(d.iterdir()):
             return self
-        if not (d / MARKER).exists() and _kind(d / MARKER) is None:
+        markers = [d / m for m in (MARKER, OUTPUTS_MARKER) if (d / m).exists() or (d / m).is_symlink()]
+        if not markers:
             raise OutputError(f"{d}: a directory no study wrote (no {MARKER}); give a new or empty one")
-        if _kind(d / MARKER):
-            raise OutputError(f"{d / MARKER}: is {_kind(d / MARKER)}, not the marker a study writes; remove it")
+        for marker in markers:
+            if _kind(marker):
+                raise OutputError(f"{marker}: is {_kind(marker)}, not the marker kernel_drake writes; remove it")
         if self.points.is_symlink() or (self.points.exists() and not self.points.is_dir()):
             raise OutputError(f"{self.points}: is not a directory (a link, a file); remove it")
         return self
