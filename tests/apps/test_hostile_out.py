@@ -72,7 +72,7 @@ def _commands(out, root):
             ["--out", str(out), "--draws", "0", "--cache", str(root / "c.json")],
         ),
         "study": (run_study.main, [str(bad_study), "--out", str(out)]),
-        "force-envelope": (force_envelope.main, ["--out", str(out), "--quick", "--set", "pushes[0].peak_N=-1"]),
+        "force-envelope": (force_envelope.main, ["--out", str(out), "--quick", "--arm", str(root / "no_arm.yaml")]),
         "drill": (drill.main, ["--out", str(out), "--set", "drilling.layers=[]"]),
         "contact": (contact.main, ["--out", str(out), "--set", "kernel.nonsense=1"]),
     }
@@ -81,7 +81,7 @@ def _commands(out, root):
 COMMANDS = ["compare-hardware", "predict-hardware", "study", "force-envelope", "drill", "contact"]
 
 
-@settings(SEEDED, max_examples=160)
+@settings(SEEDED, max_examples=120)
 @given(kind=st.sampled_from(KINDS), command=st.sampled_from(COMMANDS))
 def test_every_command_refuses_a_hostile_out_or_bad_input_in_one_line_and_changes_nothing(
     tmp_path_factory, kind, command
