@@ -147,6 +147,35 @@ def test_an_os_error_inside_the_transaction_is_one_line_and_leaves_nothing(tmp_p
     no_temporaries(tmp_path)
 
 
+def test_carried_files_start_in_the_staging_directory_as_links_never_links_fifos_or_changes(tmp_path):
+    """`OutputDirectory(carry=...)`: the previous outputs' regular files under a carried folder start
+    in the staging directory (a rerun reuses them); a symbolic link or a FIFO there is left behind; what
+    the run writes replaces its own name, never the previous file; a failed run changes nothing."""
+    target, users = tmp_path / "out", tmp_path / "users.txt"
+    users.write_text("a user's file\n")
+    with outputs.OutputDirectory(target) as staging:
+        (staging / "studies" / "a" / "points").mkdir(parents=True)
+        (staging / "studies" / "a" / "points" / "k.json").write_text("{}\n")
+        (staging / "summary.md").write_text("old\n")
+    points = target / "studies" / "a" / "points"
+    os.symlink(users, points / "link.json")
+    os.mkfifo(points / "fifo.json")
+    os.symlink(tmp_path, target / "studies" / "elsewhere")
+    with pytest.raises(RuntimeError), outputs.OutputDirectory(target, carry=["studies"]) as staging:
+        outputs.write_file(staging / "studies" / "a" / "points" / "k.json", lambda p: p.write_text("new\n"))
+        raise RuntimeError("the run fails")
+    assert (points / "k.json").read_text() == "{}\n" and (target / "summary.md").read_text() == "old\n"
+    with outputs.OutputDirectory(target, carry=["studies"]) as staging:
+        carried = sorted(p.name for p in (staging / "studies" / "a" / "points").iterdir())
+        assert carried == ["k.json"] and not (staging / "studies" / "elsewhere").exists(), carried
+        assert not (staging / "summary.md").exists()  # only the carried folder
+        before = (points / "k.json").read_text()
+        outputs.write_file(staging / "studies" / "a" / "points" / "k.json", lambda p: p.write_text("new\n"))
+        assert (points / "k.json").read_text() == before  # the previous file is not written through the link
+    assert (target / "studies" / "a" / "points" / "k.json").read_text() == "new\n"
+    assert users.read_text() == "a user's file\n" and sorted(p.name for p in tmp_path.iterdir()) == ["out", "users.txt"]
+
+
 def test_a_killed_run_leaves_a_staging_directory_that_the_next_run_removes(tmp_path, scenario_file, previous):
     out, before = previous
     stale = tmp_path / f".out{outputs._STAGING}999999999-abc"
