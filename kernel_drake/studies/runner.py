@@ -16,7 +16,9 @@
   answering (stopped, hung, cut off) does not hang the study: if no point finishes within the
   deadline (`point_deadline_s`: the longest wall-time budget of the points, stop.max_wall_time_s,
   plus a minute; `--point-timeout`), it stops with `StudyStalled` (one line, exit code 3), the
-  points finished so far kept.
+  points finished so far kept. While other workers still finish points, Dask's own deadline
+  applies: the scheduler drops a worker whose heartbeats stop for its worker-ttl (5 minutes by
+  default, ``distributed.scheduler.worker-ttl``) and runs its point on another (a retry, as above).
 * `Progress`: a bar (tqdm: done, failed, remaining, ETA) on a terminal, else one line per ~5 %.
 * `run_study(study, ...)`: all of it, with the store (`kernel_drake.studies.store`) and the plots
   (`kernel_drake.studies.plots`); returns the results table as a pandas DataFrame.
