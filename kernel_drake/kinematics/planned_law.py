@@ -18,19 +18,24 @@ law holds still.
 **When it plans.** A plan (start sample, direction, magnitude) is kept until the filtered push
 turns by more than `replan_angle_rad` from its direction or grows beyond `replan_force_ratio` ×
 its magnitude (the margin on the path was checked for that magnitude); the new plan starts at the
-sample nearest the current anchor. A plan whose target does not beat its start by more than
+sample nearest the current anchor. A path keeps clear of the joint limits: the samples whose
+clearance (`reach.ManifoldTerms.clearance_rad`: the room to the nearest limit less the largest
+joint change to a neighbour) is below the source's stop margin `kernel.limit_margin_rad` are
+left out of every plan, so the motion between samples does not stop short of a limit. A plan whose target does not beat its start by more than
 `min_gain` is standing still.
 
 **How it moves.** The independent joints' offsets from q0 of the path's samples are waypoints;
 the segment from an anchor heads for the waypoint after the path's sample nearest the anchor
 (the last: the target), at a speed (the norm of ω, rad/s)
 
-    v = min(|rate_rad_per_s|, √(2·a·r), r / period),   r the distance left along the path,
+    v = min(|rate_rad_per_s|, √(2·a·r), r / period, v_corner),   r the distance left along the path,
 
 scaled so that |ω_i| ≤ |rate_rad_per_s_i| and every joint's |D·ω|_j ≤ v_max,j, then within
 a·period of the previous segment's ω (a: `max_rate_change_rad_per_s2`, as the force-aware law:
 each anchor steps the desired joint rates). The √(2·a·r) term brakes so the motion ends at the
-target; within `arrive_rad` of it the law holds still. The segments move along D·ω exactly in the
+target, and a turn of the path ahead caps the speed too (`corner_speed`: slow enough to turn at
+the rate-change limit, braking toward it), so the motion stays on the path where it bends instead
+of running on past the corner; within `arrive_rad` of the target the law holds still. The segments move along D·ω exactly in the
 independent joints (D[independent] = I), so the path is followed in its own coordinates.
 """
 
@@ -81,6 +86,28 @@ def angle_rad(a, b) -> float:
     return float(np.arccos(min(1.0, max(-1.0, c))))
 
 
+def corner_speed(points, a: float, step_rad: float) -> float:
+    """The largest speed (rad/s, norm) at `points[0]` from which the motion along the polyline
+    `points` (k×m: here, then the path's waypoints ahead) can turn at each of its vertices with the
+    rates changing by at most `a` (rad/s²): at a vertex where the heading turns by θ (the chords
+    over two waypoints each side, so a grid's staircase is straight) the speed is at most
+    v_θ = √(a·step / (2·sin(θ/2))) (the turn's rate change 2·v·sin(θ/2) within one step's time), and
+    before it, braking at a over the distance r to it, √(v_θ² + 2·a·r); ∞ without a turn."""
+    points = np.asarray(points, float)
+    if len(points) < 3:
+        return np.inf
+    r = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    j = np.arange(1, len(points) - 1)
+    before = points[j] - points[np.maximum(j - 2, 0)]
+    after = points[np.minimum(j + 2, len(points) - 1)] - points[j]
+    norms = np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos = np.clip(np.einsum("ij,ij->i", before, after) / norms, -1.0, 1.0)
+        half = np.sin(0.5 * np.arccos(np.where(norms > 0, cos, 1.0)))
+        v_turn_sq = np.where(half > 1e-3, a * step_rad / (2.0 * half), np.inf)
+    return float(np.sqrt(v_turn_sq + 2.0 * a * r[j]).min())
+
+
 class PlannedKernelLaw(LinearKernelLaw):
     """The law of the module docstring on top of the linear law's hold rule; `rate_rad_per_s` are
     the caps of |ω_i|, `terms` the sampled manifold through q0 (`reach.ManifoldTerms`)."""
@@ -105,6 +132,11 @@ class PlannedKernelLaw(LinearKernelLaw):
             if len(self._plans) > 256:
                 self._plans.clear()
             limits = self.terms.limits_N(direction_W)
+            clearance = self.terms.clearance_rad
+            if clearance is not None:  # a sample whose way to a neighbour passes the stop margin: off every path
+                blocked = clearance < self.limit_margin_rad
+                blocked[start] = False
+                limits = np.where(blocked, 0.0, limits)
             c = self.config
             self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
                                                min_gain=c.min_gain)  # fmt: skip
@@ -136,7 +168,8 @@ class PlannedKernelLaw(LinearKernelLaw):
         if left <= self.config.arrive_rad or not np.linalg.norm(heading) > 0:
             return np.zeros(self.m)
         a = self.config.max_rate_change_rad_per_s2
-        speed = min(float(np.linalg.norm(self.omega)), np.sqrt(2.0 * a * left), left / period_s)
+        corner = corner_speed(np.vstack([here, offsets[min(k + 1, len(offsets) - 1):]]), a, self.terms.motion.step_rad)
+        speed = min(float(np.linalg.norm(self.omega)), np.sqrt(2.0 * a * left), left / period_s, corner)
         omega = speed * heading / np.linalg.norm(heading)
         with np.errstate(divide="ignore", invalid="ignore"):
             scale = min(1.0, np.min(self.omega / np.abs(omega)), np.min(self.v_limit / np.abs(D @ omega)))

@@ -25,6 +25,16 @@ stand still (the path is q0 alone).
 only, not on the push; its samples' push Jacobians J_p (3×n) and gravity torques g (n) are
 computed once, and the limits along any direction are then one product, so a trajectory source
 replans in milliseconds under a turning push (`kernel_drake.systems.planned_source`).
+
+**Clearance from the joint limits** (`ManifoldTerms.clearance_rad`): a law that follows a path
+moves between its samples, not through them (toward the next sample from wherever it is, across a
+grid cell, and a segment between two anchors may overshoot the sample it heads for), so a
+dependent joint that changes fast with the independent ones comes nearer its limit than any sample
+does. A sample's clearance is its room to the nearest joint limit less twice the largest change of
+any joint to a neighbour (the way across a cell, and a segment overshooting by up to a step: at
+0.5 rad/s and 50 ms anchors a segment is 0.035 rad of the independent joints, the step 0.05 rad);
+a path-following law keeps only the samples whose clearance is at least its own stop margin
+(`planned_law.PlannedKernelLaw.plan`).
 """
 
 from __future__ import annotations
@@ -43,20 +53,24 @@ MIN_GAIN = 0.02  # the target improves q0's limit by more than this (relative), 
 @dataclass(frozen=True)
 class ManifoldTerms:
     """The sampled manifold (`motion`), its neighbour table, and per sample the push Jacobian
-    (N×3×n, m/rad) and gravity torque (N×n, N·m) of the push point; the effort limits (n, N·m)."""
+    (N×3×n, m/rad) and gravity torque (N×n, N·m) of the push point; the effort limits (n, N·m);
+    per sample the clearance from the joint limits (rad, module docstring; None: not known)."""
 
     motion: capacity.SelfMotion
     neighbours: np.ndarray
     push_jacobians: np.ndarray
     gravity_Nm: np.ndarray
     effort_Nm: np.ndarray
+    clearance_rad: np.ndarray | None = None
 
     @staticmethod
     def of(arm, motion: capacity.SelfMotion, point_m) -> ManifoldTerms:
         """The terms of `motion`'s samples for a push at `point_m` (last link's frame)."""
         J = np.array([capacity.push_jacobian_W(arm, q, point_m) for q in motion.postures_rad])
         g = np.array([arm.gravity_torque_Nm(q) for q in motion.postures_rad])
-        return ManifoldTerms(motion, motion.neighbours(), J, g, np.asarray(arm.effort_limit_Nm, float))
+        neighbours = motion.neighbours()
+        clearance = limit_clearance_rad(motion.postures_rad, neighbours, arm.q_lower_rad, arm.q_upper_rad)
+        return ManifoldTerms(motion, neighbours, J, g, np.asarray(arm.effort_limit_Nm, float), clearance)
 
     def limits_N(self, direction_W) -> np.ndarray:
         """F* (N) of every sample for the unit direction `direction_W` (3, W): `capacity.limits_from_terms`
@@ -67,6 +81,18 @@ class ManifoldTerms:
             ratio = np.where(a > 0, (g + tau) / a, np.where(a < 0, (g - tau) / a, np.inf))
         limit = np.maximum(np.nan_to_num(ratio, nan=np.inf, posinf=np.inf).min(axis=1), 0.0)
         return np.where((np.abs(g) > tau).any(axis=1), 0.0, limit)
+
+
+def limit_clearance_rad(postures_rad, neighbours, lower_rad, upper_rad) -> np.ndarray:
+    """Per sample (rad): its room to the nearest joint position limit less twice the largest change
+    of any joint to one of its `neighbours` (N×K, −1 padded) — the room left, to first order,
+    anywhere within a step of the sample and a step more (module docstring)."""
+    postures = np.asarray(postures_rad, float)
+    room = np.minimum(postures - np.asarray(lower_rad, float), np.asarray(upper_rad, float) - postures).min(axis=1)
+    others = postures[np.maximum(neighbours, 0)]  # N×K×n (−1: the sample itself, no change)
+    others = np.where((neighbours >= 0)[..., None], others, postures[:, None, :])
+    change = np.abs(others - postures[:, None, :]).max(axis=(1, 2))
+    return room - 2.0 * change
 
 
 def widest_paths(limits_N, neighbours, start: int, floor_N: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
