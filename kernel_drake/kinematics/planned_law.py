@@ -168,7 +168,8 @@ class PlannedKernelLaw(LinearKernelLaw):
         if left <= self.config.arrive_rad or not np.linalg.norm(heading) > 0:
             return np.zeros(self.m)
         a = self.config.max_rate_change_rad_per_s2
-        corner = corner_speed(np.vstack([here, offsets[min(k + 1, len(offsets) - 1):]]), a, self.terms.motion.step_rad)
+        ahead = offsets[min(k + 1, len(offsets) - 1) :]
+        corner = corner_speed(np.vstack([here, ahead]), a, self.terms.motion.step_rad)
         speed = min(float(np.linalg.norm(self.omega)), np.sqrt(2.0 * a * left), left / period_s, corner)
         omega = speed * heading / np.linalg.norm(heading)
         with np.errstate(divide="ignore", invalid="ignore"):
