@@ -31,7 +31,7 @@ the bracket's upper end `CLIMB_FACTOR` × that static reach until a trial fails,
 failed peak, and the next peak the bracket's midpoint (the descent above while nothing held).
 Their trials ramp more slowly (`Settings.moving_ramp_s`, default 3 s; `force-envelope --moving-ramp`):
 the quasi-static limit of the methods that do not move with the push does not depend on the ramp,
-the moving law's does (it has the ramp's time to self-move, at ≤ 0.5 rad/s).
+the moving law's does (it has the ramp's time to self-move, the force-aware law at ≤ 0.5 rad/s, the planned law at ≤ 1 rad/s).
 
 `held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
 smallest failed peak: why the next step up failed. Each round of trials (one per open search) is
@@ -103,9 +103,15 @@ METHODS = {
     ),
     "planned": Method(
         "the planned kernel law: self-motion along the widest path to the best reachable posture for the sensed push "
-        "(rates capped at 0.5 rad/s, re-anchored every 50 ms)",
-        ("kernel.law=planned", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
-        rate_rad_per_s=0.5,
+        "(rates capped at 1 rad/s, their changes at 2 rad/s², re-anchored every 50 ms)",
+        (
+            "kernel.law=planned",
+            "kernel.period_s=0.05",
+            "kernel.anchor=planned",
+            "kernel.manifold_iterations=1",
+            "kernel.planned.max_rate_change_rad_per_s2=2.0",
+        ),
+        rate_rad_per_s=1.0,
         moves=True,
         reaches="best",
     ),

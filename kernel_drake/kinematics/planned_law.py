@@ -89,22 +89,23 @@ def angle_rad(a, b) -> float:
 def corner_speed(points, a: float, step_rad: float) -> float:
     """The largest speed (rad/s, norm) at `points[0]` from which the motion along the polyline
     `points` (k×m: here, then the path's waypoints ahead) can turn at each of its vertices with the
-    rates changing by at most `a` (rad/s²): at a vertex where the heading turns by θ (the chords
-    over two waypoints each side, so a grid's staircase is straight) the speed is at most
-    v_θ = √(a·step / (2·sin(θ/2))) (the turn's rate change 2·v·sin(θ/2) within one step's time), and
-    before it, braking at a over the distance r to it, √(v_θ² + 2·a·r); ∞ without a turn."""
+    rates changing by at most `a` (rad/s²) and leaving the path by at most a step: at a vertex where
+    the heading turns by θ (the chords over three waypoints each side, so a grid's staircase is
+    straight) the speed is at most v_θ = √(a·step / sin(θ/2)) (the turn's rate change 2·v·sin(θ/2)
+    takes 2·v·sin(θ/2)/a, over which the motion runs on about v²·sin(θ/2)/a ≤ step past the
+    corner), and before it, braking at a over the distance r to it, √(v_θ² + 2·a·r); ∞ without a turn."""
     points = np.asarray(points, float)
     if len(points) < 3:
         return np.inf
     r = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
     j = np.arange(1, len(points) - 1)
-    before = points[j] - points[np.maximum(j - 2, 0)]
-    after = points[np.minimum(j + 2, len(points) - 1)] - points[j]
+    before = points[j] - points[np.maximum(j - 3, 0)]
+    after = points[np.minimum(j + 3, len(points) - 1)] - points[j]
     norms = np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         cos = np.clip(np.einsum("ij,ij->i", before, after) / norms, -1.0, 1.0)
         half = np.sin(0.5 * np.arccos(np.where(norms > 0, cos, 1.0)))
-        v_turn_sq = np.where(half > 1e-3, a * step_rad / (2.0 * half), np.inf)
+        v_turn_sq = np.where(half > 1e-3, a * step_rad / half, np.inf)
     return float(np.sqrt(v_turn_sq + 2.0 * a * r[j]).min())
 
 
