@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from kernel_drake.kinematics import capacity, reach
+from kernel_drake.kinematics.planned_law import PlannedConfig, PlannedKernelLaw, corner_speed
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies.points import sphere_directions
@@ -97,3 +98,42 @@ def test_on_the_8_joint_grid_the_path_is_a_chain_of_neighbours_above_the_floor()
         # The bottleneck is the widest: no reached sample's width at the target beats it.
         if plan.moves:
             assert plan.bottleneck_N == pytest.approx(width[plan.target])
+
+
+def test_a_samples_clearance_is_its_room_to_the_limits_less_twice_its_largest_step(arc):
+    arm, _, _, terms = arc
+    postures, neighbours = terms.motion.postures_rad, terms.neighbours
+    lo, hi = arm.q_lower_rad, arm.q_upper_rad
+    for i in (0, terms.motion.start, len(postures) - 1):
+        room = min(np.min(postures[i] - lo), np.min(hi - postures[i]))
+        steps = [np.max(np.abs(postures[j] - postures[i])) for j in neighbours[i] if j >= 0]
+        assert terms.clearance_rad[i] == pytest.approx(room - 2.0 * max(steps), abs=1e-12), i
+    # a toy: two joints, limits ±1; the sample at 0.9 steps 0.1 to its neighbour, so 0.1 − 2·0.1
+    toy = reach.limit_clearance_rad(np.array([[0.8, 0.0], [0.9, 0.0]]), np.array([[1], [0]]), [-1, -1], [1, 1])
+    assert toy == pytest.approx([0.2 - 0.2, 0.1 - 0.2])
+
+
+def test_the_planned_law_keeps_its_paths_clear_of_its_own_stop_margin(arc):
+    arm, q0, independent, terms = arc
+    margin = 0.1
+    law = PlannedKernelLaw(arm, independent, [0.5], PlannedConfig(), terms, q0, limit_margin_rad=margin)
+    for d in np.array([*sphere_directions(40), [-1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]):
+        plan = law.plan(terms.motion.start, d, 1.0)
+        assert (terms.clearance_rad[plan.path[1:]] >= margin).all(), d
+
+
+def test_the_speed_before_a_turn_lets_the_motion_turn_within_its_rate_change():
+    a, step = 2.0, 0.05
+    straight = np.outer(np.arange(10), [step, 0.0])
+    assert corner_speed(straight, a, step) == np.inf
+    right_angle = np.sqrt(a * step / np.sin(np.pi / 4))  # v_90 at the corner itself
+    # a grid's straight line at 18.4° (steps E, E, NE): its waypoints' three-step chords are one line
+    # inside it, only its ends' shorter chords see a turn, a slight one
+    staircase = np.cumsum([[0, 0]] + [[step, 0.0], [step, 0.0], [step, step]] * 4, axis=0)
+    assert corner_speed(staircase, a, step) > 2.0 * right_angle
+    corner = np.vstack([straight, straight[-1] + np.outer(np.arange(1, 10), [0.0, step])])  # 90° at r = 0.45
+    r = 9 * step
+    # braking toward the turn, which the three-step chords see from two waypoints before the corner
+    cap = corner_speed(corner, a, step)
+    assert np.sqrt(right_angle**2 + 2 * a * (r - 2 * step)) <= cap <= np.sqrt(right_angle**2 + 2 * a * r), cap
+    assert corner_speed(corner[8:], a, step) < cap  # nearer the turn, slower
