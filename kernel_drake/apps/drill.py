@@ -131,6 +131,7 @@ def _by_hardware(items) -> dict:
 
 COLUMNS = (("max lateral (mm)", "max_lateral_mm"), ("max tilt (mrad)", "max_tilt_mrad"),
            ("max thrust (N)", "max_thrust_N"), ("max torque (N·mm)", "max_torque_Nmm"), ("max lag (mm)", "max_lag_mm"),
+           ("min torque margin", "min_torque_margin"),
            ("breakthrough (s)", "breakthrough_s"), ("plunge (mm)", "plunge_mm"), ("jump (mm)", "jump_mm"),
            ("overshoot (mm)", "overshoot_mm"), ("wall (s)", "wall_s"))  # fmt: skip
 

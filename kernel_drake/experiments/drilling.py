@@ -13,7 +13,9 @@ From a `kernel_drake.sim.results.Run` of a scenario with a `drilling` section (`
 * plunge (m): the largest lead of the tip over the commanded depth after the breakthrough
   (negative: it stays behind the command); jump (m): the tip's advance beyond the commanded
   advance in the `JUMP_WINDOW_S` after the breakthrough (the lag under thrust released at once);
-  overshoot (m): the deepest tip depth beyond the feed's final commanded depth.
+  overshoot (m): the deepest tip depth beyond the feed's final commanded depth;
+* torque margin: 1 − the largest |τ_j| / effort limit_j over the joints, its smallest while feeding
+  (`min_torque_margin`): how much of the weakest joint's torque the drilling leaves in reserve.
 
 `feed_drift` measures the feed's orientation drift (the theoretical orientation error: q_d through
 the model, against R_ref) for re-anchoring periods T, the source alone (no plant: planned anchors
@@ -46,11 +48,13 @@ def method_and_hardware(scenario) -> tuple[str, str]:
 
 def drill_profile(run, scenario) -> dict:
     """Arrays over the run's log samples (SI units): t_s, depth_m, commanded_m, front_m, thrust_N,
-    torque_Nm, tilt_rad, lateral_m, lead_m (tip depth − commanded depth)."""
+    torque_Nm, tilt_rad, lateral_m, lead_m (tip depth − commanded depth), torque_margin (1 − the
+    largest |τ_j| / effort limit_j over the joints: the arm's reserve)."""
     d, log = scenario.drilling, run.extra_logs["drilling"]
     k = min(len(run.t_s), len(log))
     t = run.t_s[:k]
-    X_ref = load_arm(**scenario.arm.model_arguments()).tool_pose(run.q_rad[0])
+    arm = load_arm(**scenario.arm.model_arguments())
+    X_ref = arm.tool_pose(run.q_rad[0])
     axis = X_ref.rotation().matrix()[:, 0]
     e = run.euler_parameters["measured"][:k]
     e_p = run.position_error_m["measured"][:k]
@@ -66,6 +70,7 @@ def drill_profile(run, scenario) -> dict:
         "tilt_rad": 2.0 * np.arcsin(np.clip(np.hypot(e[:, 2], e[:, 3]), 0.0, 1.0)),
         "lateral_m": np.linalg.norm(e_p - axial[:, None] * axis, axis=1),
         "lead_m": log[:k, _COL["depth_m"]] - commanded,
+        "torque_margin": 1.0 - (np.abs(run.tau_Nm[:k]) / np.asarray(arm.effort_limit_Nm, float)).max(axis=1),
     }
 
 
@@ -90,6 +95,11 @@ def _largest(values, scale: float = 1.0) -> float | None:
     return scale * float(values.max()) if values.size else None
 
 
+def _smallest(values) -> float | None:
+    """The smallest of `values`; None when there are none."""
+    return float(values.min()) if values.size else None
+
+
 def drill_metrics(profile, scenario) -> dict:
     """The figures of one run (units in the names; the module docstring defines them); a figure the run
     did not reach (it stopped before the feed started, or before the breakthrough) is None."""
@@ -102,6 +112,7 @@ def drill_metrics(profile, scenario) -> dict:
         "max_thrust_N": _largest(profile["thrust_N"]),
         "max_torque_Nmm": _largest(profile["torque_Nm"], 1e3),
         "max_lag_mm": _largest(-profile["lead_m"][feeding], 1e3),
+        "min_torque_margin": _smallest(profile["torque_margin"][feeding]),
         "breakthrough_s": None,
         "plunge_mm": None,
         "jump_mm": None,
