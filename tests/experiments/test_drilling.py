@@ -114,6 +114,12 @@ def test_a_short_drilling_run_holds_the_axis_and_the_thrust_follows_the_layers()
     assert np.linalg.norm(run.position_error_m["theoretical"], axis=1).max() < 1e-5
     assert np.linalg.norm(run.tool_position_m["theoretical"][-1] - run.tool_position_m["theoretical"][0]) > 2.5e-3
     assert method_and_hardware(s) == ("test", "ideal")
+    # The torque margin: 1 − the largest |τ_j| / effort limit_j, its smallest while feeding.
+    effort = np.asarray(load_arm(**s.arm.model_arguments()).effort_limit_Nm)
+    feeding = profile["t_s"] >= s.drilling.feed_start_s
+    k = len(profile["t_s"])
+    expected = 1.0 - (np.abs(run.tau_Nm[:k][feeding]) / effort).max()
+    assert m["min_torque_margin"] == pytest.approx(expected, rel=1e-12) and 0.0 < expected < 1.0, m
 
 
 def test_a_short_drilling_run_on_realistic_hardware_reads_the_encoders_and_holds_the_axis():
