@@ -122,10 +122,13 @@ def _add_servo(
     source_system: AnchoredTrajectorySource,
     model: Arm,
     parts: Parts,
+    friction=None,
 ) -> tuple[ServoWithCorrections, ServoGains]:
     """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
-    `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`)."""
+    `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`),
+    `friction` its model of the joint friction (`HardwareParts.friction`), fed forward with `servo.friction_feedforward`."""
     v = scenario.servo
+    extra = {"friction": friction} if v.friction_feedforward and friction is not None else {}
     gains = ServoGains.from_config(model, q0, v)
     if scenario.task.enabled and scenario.task.method != "kernel":  # kernel_drake.systems.contact_control
         axis_W = source_system.feed.axis_W
@@ -143,6 +146,7 @@ def _add_servo(
             null_space_stiffness_ratio=v.null_space_stiffness_ratio,
             kernel_basis=source_system.law.solve,
             damping_feedforward=v.damping_feedforward,
+            **extra,
         ),
     )
     return servo, gains
@@ -356,7 +360,7 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     # After every system that draws in Diagram.SetRandomContext (the noise sources, the hardware's):
     # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
-                              model=hardware.model, parts=parts)  # fmt: skip
+                              model=hardware.model, parts=parts, friction=hardware.friction)  # fmt: skip
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware, x_desired=x_desired)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)

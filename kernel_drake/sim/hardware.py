@@ -39,7 +39,9 @@ from kernel_drake.systems.hardware.sensor_imperfections import SensorImperfectio
 @dataclass(kw_only=True)
 class HardwareParts:
     """What `add_hardware` added: the explicit config, the servo's model, the controller's state
-    port, the servo torque's destination, the systems by name, the model errors drawn."""
+    port, the servo torque's destination, the systems by name, the model errors drawn, and the
+    joint friction's law (`JointFriction`, None without friction): the friction the servo's model
+    knows (`servo.friction_feedforward`), the values the plant's friction has (identified friction)."""
 
     config: HardwareConfig
     model: Arm
@@ -47,6 +49,7 @@ class HardwareParts:
     actuation: InputPort
     systems: dict = field(default_factory=dict)
     model_errors: dict = field(default_factory=dict)
+    friction: JointFriction | None = None
 
     def set_true_parameters(self, arm: Arm, plant_context) -> None:
         """The unmodelled payload in the true plant's context (before a run)."""
@@ -80,12 +83,13 @@ def _add_friction(builder, scenario, arm: Arm, q0, config):
         raise scenario_error("hardware.friction.smoothing_velocity_rad_per_s", f"the friction's slope "
                              f"is too stiff for the integrator step (h·λ_max(M⁻¹D) = {ratio:.3g} > "
                              f"{MAX_STEP_FRACTION:g}): a larger ε, or 0 to choose it")  # fmt: skip
-    friction = builder.AddNamedSystem("hardware.friction", compiled(JointFriction(
-        coulomb_Nm=coulomb, stribeck_Nm=breakaway - coulomb, stribeck_velocity_rad_per_s=f.stribeck_velocity_rad_per_s,
-        viscous_Nm_s_per_rad=viscous, smoothing_rad_per_s=eps)))  # fmt: skip
+    law = JointFriction(coulomb_Nm=coulomb, stribeck_Nm=breakaway - coulomb,
+                        stribeck_velocity_rad_per_s=f.stribeck_velocity_rad_per_s, viscous_Nm_s_per_rad=viscous,
+                        smoothing_rad_per_s=eps)  # fmt: skip
+    friction = builder.AddNamedSystem("hardware.friction", compiled(law))
     builder.Connect(arm.plant.get_state_output_port(), friction.get_input_port())
     builder.Connect(friction.get_output_port(), arm.plant.get_applied_generalized_force_input_port())
-    return friction
+    return friction, law
 
 
 def _check(scenario, arm: Arm, config: HardwareConfig) -> None:
@@ -117,7 +121,7 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0) -> Hardware
                                 counts_per_revolution=config.encoders.counts_per_revolution, period_s=T)  # fmt: skip
         parts.x_measured, parts.systems["encoders"] = encoders.get_output_port(), encoders
     if not config.friction.is_ideal():
-        parts.systems["friction"] = _add_friction(builder, scenario, arm, q0, config)
+        parts.systems["friction"], parts.friction = _add_friction(builder, scenario, arm, q0, config)
     a = config.actuators
     if not a.is_ideal():
         # The servo's torque at the start, at rest: its model's weight (N·m).

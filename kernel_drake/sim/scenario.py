@@ -371,7 +371,7 @@ def as_dict(scenario: Scenario) -> dict:
         d["plant"] = plant_fields(scenario.plant)
     _drop_defaults(d["arm"], ArmConfig(), ("start_at", "start_force_N", "start_point_m"))
     _drop_defaults(d["kernel"], KernelConfig(), ("planned",))
-    _drop_defaults(d["servo"], ServoConfig(), ("damping_feedforward",))
+    _drop_defaults(d["servo"], ServoConfig(), ("damping_feedforward", "friction_feedforward"))
     return d
 
 

@@ -37,8 +37,12 @@ force-aware law, a Cartesian controller; output `task`), as an F/T sensor is bia
 a bias the sensor's gravity tare leaves (the model's masses beyond the sensor, a payload) goes.
 
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
-sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
-threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
+sensed force falls below `loss_fraction` of the last anchor's before the drop (that one at least twice
+the contact threshold) and of the desired, and stays below for `loss_persistence_s`, the loop stops
+feeding for good (v̄ = 0; the kernel self-motion goes on); while the drop lasts less it holds the feed
+(v̄ = 0) and takes up the force law again if the force comes back. The rule is armed only once the sensed
+force has reached `loss_armed_fraction` of the first phase's force: the bounce of the first impact
+(the tool lifting off the surface for a few ms while the desired force still ramps) is no breakthrough.
 
 *Who presses* (`method`): ``kernel``, the above; ``impedance`` or ``parallel``, a conventional
 Cartesian torque law in place of the servo (`kernel_drake.systems.contact_control`), which reads the
@@ -66,10 +70,12 @@ MIN_TANGENT = 0.2  # the slide's direction at least ~11.5° off the tool axis
 MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
-# the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count
+# the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count,
+# the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1)
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 TARE, TARE_COUNT = slice(5, 11), 11
-STATE_SIZE = 12
+T_DROP, F_BEFORE_DROP, ARMED = 12, 13, 14
+STATE_SIZE = 15
 
 
 @dataclass
@@ -162,6 +168,10 @@ class TaskConfig:
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
+    # ... and stays below for this long (s; 0: at the first anchor below), the loop holding its feed meanwhile
+    loss_persistence_s: float = 0.02
+    # the loss rule is armed once the sensed force has reached this fraction of the first phase's force (0: at contact)
+    loss_armed_fraction: float = 0.9
     # the scenario's pushes are known (a prescribed profile, input push_W): the loop takes their part out
     # of the sensed normal force, so that the contact's force tracks F_d (the sensor reads push + contact)
     known_push: bool = False
@@ -213,6 +223,11 @@ class TaskConfig:
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
+        scenario_number("task.loss_persistence_s", self.loss_persistence_s, non_negative=True)
+        scenario_number("task.loss_armed_fraction", self.loss_armed_fraction, non_negative=True)
+        if self.loss_armed_fraction > 1:
+            raise scenario_error("task.loss_armed_fraction", f"expected a fraction up to 1, got "
+                                 f"{self.loss_armed_fraction:g}")  # fmt: skip
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
@@ -251,7 +266,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
     """The feed source whose feed rate is the force loop's (module docstring): the ports of
     `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, in S) and the
     output `task` (9: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
-    instant the force was lost, s, −1 while it holds; the tare, 6 in S, zeros without `tare_s`)."""
+    instant the force was lost or a drop began, s, −1 while it holds (a bounce's drop returns to −1); the tare, 6 in S, zeros without `tare_s`)."""
 
     def __init__(self, law, *, q0, X_ref, task: TaskConfig, period_s: float, anchor: str = "planned",
                  integration: str = "euler"):  # fmt: skip
@@ -266,6 +281,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         self._push_port = self.DeclareVectorInputPort("push_W", 3) if task.known_push else None
         initial = np.zeros(STATE_SIZE)
         initial[T_C], initial[K_HAT], initial[T_LOST] = -1.0, task.stiffness_bounds_N_per_m[1], -1.0
+        initial[T_DROP] = -1.0
         self._contact = self.DeclareDiscreteState(initial)
         self.DeclareVectorOutputPort("task", 9, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
 
@@ -298,10 +314,9 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         if state[T_C] < 0 and t <= task.tare_s:  # a reading for the tare, at rest on the approach
             state[TARE] += self._wrench_port.Eval(context)
             state[TARE_COUNT] += 1
-        if self._lost(state, F_n, task.desired_force_N(t - state[T_C])):
-            state[T_LOST] = t
-        if state[T_LOST] >= 0:
-            v = 0.0  # the surface gave way: stop feeding
+        dropping = self._update_loss(state, t, F_n, task.desired_force_N(t - state[T_C]))
+        if state[T_LOST] >= 0 or dropping:
+            v = 0.0  # the surface gave way: stop feeding (for good once the drop has lasted)
         elif state[T_C] < 0:
             v = task.approach_speed_m_per_s
         elif task.method != "kernel":
@@ -312,13 +327,25 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
         return v, state
 
-    def _lost(self, state, F_n: float, F_d: float) -> bool:
-        """The force is lost at this anchor: pressing, the last anchor's force at least twice the
-        contact threshold, and the force fell below `loss_fraction` of it and of the desired F_d."""
+    def _update_loss(self, state, t: float, F_n: float, F_d: float) -> bool:
+        """The loss rule at this anchor (module docstring), in `state`: arms it, starts, ends or confirms
+        a drop (T_LOST = its start once it has lasted `loss_persistence_s`); True while a drop is pending."""
         task = self._task
-        return (task.loss_fraction > 0 and state[T_C] >= 0 and state[T_LOST] < 0
-                and state[F_PREVIOUS] >= 2 * task.contact_threshold_N
-                and F_n < task.loss_fraction * min(state[F_PREVIOUS], F_d))  # fmt: skip
+        if task.loss_fraction <= 0 or state[T_C] < 0 or state[T_LOST] >= 0:
+            return False
+        if F_n >= task.loss_armed_fraction * task.phases[0].force_N:
+            state[ARMED] = 1.0
+        if state[T_DROP] < 0:  # no drop pending: one starts when the force falls below the last anchor's share
+            if not (state[ARMED] and state[F_PREVIOUS] >= 2 * task.contact_threshold_N
+                    and F_n < task.loss_fraction * min(state[F_PREVIOUS], F_d)):  # fmt: skip
+                return False
+            state[T_DROP], state[F_BEFORE_DROP] = t, state[F_PREVIOUS]
+        if F_n >= task.loss_fraction * min(state[F_BEFORE_DROP], F_d):  # the force came back: a bounce
+            state[T_DROP] = -1.0
+            return False
+        if t - state[T_DROP] >= task.loss_persistence_s - 1e-9:
+            state[T_LOST] = state[T_DROP]  # the loss dates from the drop's start
+        return state[T_LOST] < 0
 
     def _press_rate_m_per_s(self, tau_s: float, F_n: float, k_hat: float) -> float:
         """v̄ of the force law (module docstring) at tau_s after the contact instant."""
@@ -359,7 +386,8 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         state = context.get_discrete_state(self._contact).get_value()
         t_c = state[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
-        output.SetFromVector(np.concatenate([[t_c, desired, state[T_LOST]], self.tare_S(state)]))
+        lost = state[T_LOST] if state[T_LOST] >= 0 else state[T_DROP]  # pending too: a controller stops pressing
+        output.SetFromVector(np.concatenate([[t_c, desired, lost], self.tare_S(state)]))
 
 
 class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):

@@ -59,6 +59,12 @@ joint damping of the servo's model at the desired rates. A model with damped joi
 inertia (the xArm 7 of example-robot-data: 2-10 N·m·s, no rotor inertia) otherwise lags each
 moving joint by B·q̇_d/(Ī·K1) and the tool pose drifts along the self-motion.
 
+**Friction feedforward** (`friction_feedforward`, off by default as in eq. 8): + τ̂_f(q̇_d), the
+servo's model of the joint friction (`kernel_drake.systems.hardware.friction`: Coulomb, Stribeck,
+viscous, the tanh of the model) at the desired rates. Without it the kernel self-motion drags every
+moving joint through its Coulomb friction and the PD pays it with a lag F_c/(Ī·K1); that lag is
+not along the kernel, so the tool pose moves.
+
 Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
 
 **The Python parts**, what Drake has no system for:
@@ -93,6 +99,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number
 from kernel_drake.kinematics.sensibility import kernel_svd
+from kernel_drake.systems.hardware.friction import JointFriction, compiled
 
 FEEDFORWARD_FRAMES = ("sensor_frame", "last_link", "none")
 
@@ -119,6 +126,10 @@ class ServoConfig:
     # joints are damped (a URDF's <dynamics damping>) otherwise lags every moving joint by
     # B·q̇_d / stiffness. Off: the paper's eq. (8), which has no such term.
     damping_feedforward: bool = False
+    # Add the servo model's joint friction at the desired rates (`hardware.friction`'s law and values,
+    # the friction the servo's model knows): the self-motion otherwise drags each joint through its
+    # Coulomb friction, with a lag F_c / stiffness. Off: the paper's eq. (8); nothing without friction.
+    friction_feedforward: bool = False
 
     def validate(self) -> None:
         """Check every field of the `servo` section, and that the corrections are stable; raises ScenarioError naming
@@ -242,6 +253,16 @@ def add_damping_feedforward(builder, arm):
     return gain.get_output_port()
 
 
+def add_friction_feedforward(builder, friction: JointFriction):
+    """τ̂_f(q̇_d) (N·m): the servo model's joint friction at the desired rates (`compiled(friction)`,
+    C++, negated: the torque that pays it), on the exported input "x_desired"; returns its output port."""
+    model = builder.AddNamedSystem("friction_model", compiled(friction))
+    builder.ConnectInput("x_desired", model.get_input_port())
+    pay = builder.AddNamedSystem("friction_feedforward", Gain(-1.0, friction.size))
+    builder.Connect(model.get_output_port(), pay.get_input_port())
+    return pay.get_output_port()
+
+
 def add_saturation(builder, raw, effort_Nm) -> None:
     """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
     it was clipped."""
@@ -266,13 +287,16 @@ class ServoWithCorrections(Diagram):
     holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
     needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
 
+    `friction` (a `JointFriction`, or None) is the servo's model of the joint friction, fed forward
+    at the desired rates (`friction_feedforward`).
+
     A sampled servo's holds start from the law at the initial state: `make_simulator` calls
     `latch(context)` (a Simulator built elsewhere starts them at zero until the sample at t = 0)."""
 
     def __init__(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
                  force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
                  kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None,
-                 damping_feedforward: bool = False):  # fmt: skip
+                 damping_feedforward: bool = False, friction: JointFriction | None = None):  # fmt: skip
         super().__init__()
         self.n, self.period_s, self._holds = arm.n, period_s, []
         builder = DiagramBuilder()
@@ -282,6 +306,8 @@ class ServoWithCorrections(Diagram):
                                        null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
         if damping_feedforward:
             terms.append(add_damping_feedforward(builder, arm))
+        if friction is not None:
+            terms.append(add_friction_feedforward(builder, friction))
         total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
         for i, port in enumerate(terms):
             builder.Connect(port, total.get_input_port(i))

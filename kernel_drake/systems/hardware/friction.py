@@ -55,6 +55,11 @@ class JointFriction:
         # Terms whose coefficients are all zero are left out of the expression.
         self._stribeck, self._viscous = bool(np.any(self._Fs)), bool(np.any(self._b))
 
+    @property
+    def size(self) -> int:
+        """The number of joints n."""
+        return self._n
+
     def torque(self, v: np.ndarray) -> np.ndarray:
         """τ_f (N·m) at joint velocities v (rad/s)."""
         level = self._Fc + self._Fs * np.exp(-((v / self._vs) ** 2)) if self._stribeck else self._Fc

@@ -1,0 +1,79 @@
+"""The realistic press's two corrections, on short runs of diagrams/contact_press_realistic.yaml with
+one part of the hardware profile at a time: the servo's friction feedforward (`servo.friction_feedforward`)
+against the drag of the kernel self-motion through the joints' Coulomb friction, and the loss-of-force
+rule's persistence and arming (`task.loss_persistence_s`, `task.loss_armed_fraction`) against the bounce
+of the first impact."""
+
+import numpy as np
+import pytest
+
+from kernel_drake.sim.builder import build_diagram, simulate
+from kernel_drake.sim.scenario import ScenarioError, as_dict, load_scenario
+from tests.helpers import DIAGRAMS
+
+PRESS = DIAGRAMS / "contact_press_realistic.yaml"
+
+
+def test_friction_feedforward_takes_out_the_friction_drag_before_contact():
+    """Friction alone (`hardware.only=[friction]`): the self-motion drags the joints through their
+    Coulomb friction and the orientation drifts before the tip touches (measured: 2.8 mrad by the
+    contact at 0.22 s); the servo's model of the friction fed forward at the desired rates takes it
+    out (measured: 0.20 mrad)."""
+    drift = {}
+    for on in (False, True):
+        scenario = load_scenario(PRESS, overrides=["duration_s=0.25", "hardware.only=[friction]",
+                                                   f"servo.friction_feedforward={str(on).lower()}"])  # fmt: skip
+        run = simulate(scenario)
+        assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+        drift[on] = float(np.max(run.orientation_error_rad["measured"]))
+    assert drift[False] > 2e-3, f"the friction drag this corrects: {1e3 * drift[False]:.3f} mrad"
+    assert drift[True] < 0.5e-3 and drift[True] < drift[False] / 5, drift
+
+
+def test_friction_feedforward_is_the_plants_friction_law_in_the_servo():
+    """The servo gets the plant friction's law (one C++ SymbolicVectorSystem, negated) only when
+    asked, and the option off leaves a scenario's summary (its study key) as it was."""
+    scenario = load_scenario(PRESS, overrides=["servo.friction_feedforward=true"])
+    _, handles = build_diagram(scenario)
+    names = {s.get_name() for s in handles.servo.GetSystems()}
+    assert {"friction_model", "friction_feedforward"} <= names, names
+    _, plain = build_diagram(load_scenario(PRESS))
+    assert "friction_model" not in {s.get_name() for s in plain.servo.GetSystems()}
+    assert "friction_feedforward" not in as_dict(load_scenario(PRESS))["servo"]
+    assert as_dict(scenario)["servo"]["friction_feedforward"] is True
+
+
+def first_contact(overrides):
+    """A short run of the press with the model error alone, to past the first impact's bounce."""
+    scenario = load_scenario(PRESS, overrides=["duration_s=0.4", "hardware.only=[model_error]", *overrides])
+    run = simulate(scenario)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    return run.extra_logs["task"]
+
+
+def test_a_bounce_at_first_contact_is_no_breakthrough():
+    """The model error alone: the first impact (16 N at 10 mm/s) bounces the tip off the plate for
+    a few ms while the desired force still ramps. Without persistence and arming (the former rule:
+    `loss_persistence_s: 0`, `loss_armed_fraction: 0`) that is taken for a breakthrough and the task
+    stops feeding; with the defaults (20 ms, 0.9 of the first phase's force) it presses on to 20 N."""
+    task = first_contact(["task.loss_persistence_s=0", "task.loss_armed_fraction=0"])
+    assert task[-1, 2] > 0, "the bounce taken for a loss of force"
+    task = first_contact([])
+    t_c, lost = task[-1, 0], task[-1, 2]
+    assert t_c > 0 and lost == -1.0, (t_c, lost)
+
+
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("task.loss_persistence_s=-0.01", "task.loss_persistence_s"),
+        ("task.loss_persistence_s=nan", "task.loss_persistence_s"),
+        ("task.loss_armed_fraction=1.5", "task.loss_armed_fraction"),
+        ("task.loss_armed_fraction=-1", "task.loss_armed_fraction"),
+    ],
+)
+def test_bad_loss_rule_fields_are_one_error_line(override, field):
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(PRESS, overrides=[override])
+    message = str(error.value)
+    assert field in message and "\n" not in message, message
