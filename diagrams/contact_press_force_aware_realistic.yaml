@@ -21,6 +21,8 @@ contact:
   tool_tip:
     radius_m: 0.005
     offset_m: [0.0, 0.0, 0.0]
+servo:
+  friction_feedforward: true  # the profile's joint friction at the desired rates (docs/contact.md)
 kernel:
   period_s: 0.01
   anchor: planned

@@ -23,6 +23,7 @@ contact:
     radius_m: 0.005
     offset_m: [0.0, 0.0, 0.0]
 servo:
+  friction_feedforward: true  # the profile's joint friction at the desired rates (docs/contact.md)
   force_feedforward: last_link  # the friction drag fed forward on all 7 joints (joint 7 too)
 kernel:
   period_s: 0.01
