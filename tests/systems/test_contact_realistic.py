@@ -56,7 +56,7 @@ def first_contact(overrides):
 
 def test_a_bounce_at_first_contact_is_no_breakthrough():
     """The model error alone: the first impact (16 N at 10 mm/s) bounces the tip off the plate for
-    a few ms while the desired force still ramps. Without persistence and arming (the former rule:
+    a few ms while the desired force still ramps. Without persistence and arming (
     `loss_persistence_s: 0`, `loss_armed_fraction: 0`) that is taken for a breakthrough and the task
     stops feeding; with the defaults (20 ms, 0.9 of the first phase's force) it presses on to 20 N."""
     task = first_contact(["task.loss_persistence_s=0", "task.loss_armed_fraction=0"])
