@@ -42,10 +42,12 @@ The measurements are benchmarks.benchmark, the report benchmarks.report.
 """
 
 import sys
+from pathlib import Path
 
 from benchmarks import benchmark
 from benchmarks import report as benchmark_report
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.outputs import OutputDirectory, write_file, write_json
 from kernel_drake.robot.arm import quiet_continuous_joint_limits
 
 
@@ -53,10 +55,17 @@ def main(argv=None, prog: str = "python -m benchmarks") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples")
     parser.add_argument("--out", default="out/benchmark", help="output directory (default: out/benchmark)")
+    parser.add_argument(
+        "--profile-only",
+        action="store_true",
+        help="only the per-system profile (benchmarks.system_profile) of PROFILED, into system_profile.md/.json",
+    )
     parser.add_argument("--no-reproduce", action="store_true", help="skip timing python -m kernel_drake reproduce")
     args = parser.parse_args(argv)
 
     def body() -> int:
+        if args.profile_only:
+            return _profile_only(args)
         with quiet_continuous_joint_limits():  # Drake warns at every timed simulator's first step
             result = benchmark.run(quick=args.quick, reproduce=not args.no_reproduce)
         text = benchmark_report.markdown(result)
@@ -65,6 +74,19 @@ def main(argv=None, prog: str = "python -m benchmarks") -> int:
         return 0
 
     return run_guarded(prog, body)
+
+
+def _profile_only(args) -> int:
+    """Write the per-system profile of the profiled scenarios into --out."""
+    with quiet_continuous_joint_limits():
+        profiles = benchmark.bench_system_profiles(reps=2 if args.quick else 3, log=print)
+    text = benchmark_report.system_profile_section(profiles) + "\n"
+    out = Path(args.out)
+    with OutputDirectory(out) as staging:
+        write_json(staging / "system_profile.json", profiles)
+        write_file(staging / "system_profile.md", lambda p: p.write_text(text))
+    print(f"\n{text}\nwrote {out / 'system_profile.json'} and {out / 'system_profile.md'}")
+    return 0
 
 
 if __name__ == "__main__":

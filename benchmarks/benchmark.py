@@ -45,12 +45,14 @@ from benchmarks.profiling import (
 )
 from benchmarks.reference import build_reference, desired_trajectory, make_reference_simulator
 from benchmarks.study import bench_study
+from benchmarks.system_profile import system_profile
 from kernel_drake.experiments import paper
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import build_diagram, make_simulator, run_built
 from kernel_drake.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
+PROFILED = ("paper_three_kernels", "paper_frontal_push")  # scenarios with a per-system profile
 WHERE_TIME_GOES = ("paper_single_kernel", "paper_frontal_push")  # scenarios with an entry-point breakdown
 # (label, with the push, sensor) of each reference diagram timed beside ours.
 REFERENCES = (
@@ -128,6 +130,16 @@ def bench_paper_scenario(name: str, *, reps: int) -> dict:
         **references,
         **_ratios(ours, references),
     }
+
+
+def bench_system_profiles(*, reps: int, log) -> list:
+    """The per-system profile (`benchmarks.system_profile`) of each of PROFILED."""
+    profiles = []
+    for name in PROFILED:
+        profile = system_profile(load_scenario(paper.scenario_path(name)), reps=reps)
+        log(f"  {name}: whole {profile['whole_s']:.3f} s, rows sum to {100 * profile['sum_over_whole']:.0f} %")
+        profiles.append(profile)
+    return profiles
 
 
 def bench_paper_scenarios(*, reps, log) -> list:
@@ -225,6 +237,8 @@ def run(*, quick: bool = False, reproduce: bool = True, log=print) -> dict:
     result = {"meta": _meta(quick, reps)}
     log("1-2. paper scenarios, ours and the all-C++ reference")
     result["paper_scenarios"] = bench_paper_scenarios(reps=reps, log=log)
+    log("   the per-system profile")
+    result["system_profile"] = bench_system_profiles(reps=2 if quick else 3, log=log)
     log("3. one kernel update")
     k = result["kernel_update"] = scaling.kernel_update_costs(load_arm(), [6], count=500 if quick else 5000)
     log(

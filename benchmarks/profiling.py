@@ -29,7 +29,7 @@ from kernel_drake.systems.force_sensor import ForceSensorModel
 from kernel_drake.systems.kernel_source import KernelTrajectorySource
 from kernel_drake.systems.monitor import OrientationErrorMonitor
 from kernel_drake.systems.pushes import PushSource
-from kernel_drake.systems.servo import ServoModelTerms_
+from kernel_drake.systems.servo import SaturationFlags_, ServoModelTerms_
 
 SYSTEMS_DIR = Path(kernel_drake.__file__).resolve().parent / "systems"
 # Module of each of our Python systems (cProfile groups its functions by file).
@@ -44,6 +44,7 @@ SYSTEM_MODULES = {
 # method the class does not have is skipped (names change as the systems do).
 ENTRY_POINTS = {
     "servo": (ServoModelTerms_[float], ("_calc_tau_model",)),
+    "servo.saturated": (SaturationFlags_[float], ("_calc_saturated",)),
     "force_sensor": (ForceSensorModel, ("_sample",)),
     "kernel_source": (KernelTrajectorySource, ("_calc_x_desired", "_update_anchor")),
     "monitor": (OrientationErrorMonitor, ("_calc_pose_error",)),
@@ -254,7 +255,7 @@ def count_per_instance(make, duration_s, handles, entry_keys) -> dict:
 # --------------------------------------------------------------------------------------------
 # Where the wall time goes: timers around the entry points Drake calls
 # --------------------------------------------------------------------------------------------
-def _timed(function, label, totals: dict):
+def timed_call(function, label, totals: dict):
     """function, adding its wall time and calls to totals[label] (a row of its own)."""
     clock = time.perf_counter_ns
 
@@ -271,7 +272,7 @@ def _timed(function, label, totals: dict):
 
 
 @contextlib.contextmanager
-def _timers_on_entry_points(totals: dict):
+def timers_on_entry_points(totals: dict):
     """Patch every method of ENTRY_POINTS with an exclusive wall-clock timer: totals[label] =
     [ns, calls], label "system.method"; the classes are restored on exit."""
     clock = time.perf_counter_ns
@@ -322,9 +323,9 @@ def entry_point_wall_times(scenario: Scenario) -> dict:
     their methods at construction).
     """
     totals = {}
-    with _timers_on_entry_points(totals):
+    with timers_on_entry_points(totals):
         diagram, handles = build_diagram(scenario)
-        after = _timed(after_run(handles), "after the run: the monitors' pose errors from the logs", totals)
+        after = timed_call(after_run(handles), "after the run: the monitors' pose errors from the logs", totals)
         advance(make_simulator(scenario, diagram, handles), scenario.duration_s, after)  # warm-up
         totals.clear()
         wall = advance(make_simulator(scenario, diagram, handles), scenario.duration_s, after)

@@ -395,6 +395,44 @@ def _floor_section(scenarios: list, meta: dict) -> str:
     )
 
 
+SYSTEM_PROFILE_HEADER = _cells("part | measured by | calls / sim s | µs per call | s per run | share of the whole")
+SYSTEM_PROFILE_TEXT = (
+    "What each system of the diagram costs in one run (`benchmarks.system_profile`): our Python systems by "
+    "exclusive timers around the entry points Drake calls (a row includes the C++ work it triggers: the "
+    "sensor's sample evaluates the plant's reaction forces, which the floor's minimal sensor pays too); the "
+    "C++ systems by removing or replacing one at a time (interleaved medians against the full diagram); the "
+    "plant and integrator alone; the rest by difference. The rows sum to the instrumented run's wall time."
+)
+
+
+def _system_profile(p: dict) -> str:
+    rows = [
+        _cells(
+            f"{r['part']} | {r['how']} | {r['calls_per_sim_s']:.0f} | {r['us_per_call']:.1f} | "
+            f"{r['s_per_run']:.3f} | {100 * r['s_per_run'] / p['whole_s']:.0f} %"
+            if "calls_per_sim_s" in r
+            else f"{r['part']} | {r['how']} | – | – | {r['s_per_run']:.3f} | {100 * r['s_per_run'] / p['whole_s']:.0f} %"
+        )
+        for r in p["rows"]
+    ]
+    return _paragraphs(
+        f"### {p['scenario']} ({p['duration_s']:g} s simulated, medians of {p['reps']}, "
+        f"load {p['load_average'][0]:.2f})",
+        markdown_table(SYSTEM_PROFILE_HEADER, rows),
+        f"Whole (uninstrumented, the simulation and the pose errors after it): {p['whole_s']:.3f} s; the rows sum "
+        f"to {p['instrumented_s']:.3f} s ({100 * p['sum_over_whole']:.0f} % of the whole); measured directly "
+        f"(timers and removals, without the difference row): {p['measured_s']:.3f} s "
+        f"({100 * p['measured_over_whole']:.0f} %).",
+    )
+
+
+def system_profile_section(profiles: list | None) -> str:
+    """The per-system profile section (`benchmarks.system_profile`), or "" without one."""
+    if not profiles:
+        return ""
+    return _paragraphs("## Per-system profile", SYSTEM_PROFILE_TEXT, *(_system_profile(p) for p in profiles))
+
+
 def markdown(result: dict) -> str:
     """benchmark.md: every section, in the order of the measurements (the goals first)."""
     scenarios, scaling = result["paper_scenarios"], result["scaling"]
@@ -403,6 +441,7 @@ def markdown(result: dict) -> str:
             _header(result["meta"]),
             _goals_section(result),
             _floor_section(scenarios, result["meta"]),
+            system_profile_section(result.get("system_profile")),
             _paper_section(scenarios),
             _python_calls_section(scenarios),
             _where_time_goes_section(scenarios),
