@@ -121,11 +121,13 @@ def _add_servo(
     source_system: AnchoredTrajectorySource,
     model: Arm,
     parts: Parts,
+    feedforward_input: bool = False,
 ) -> tuple[ServoWithCorrections, ServoGains]:
     """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
     `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`)."""
     v = scenario.servo
     gains = ServoGains.from_config(model, q0, v)
+    merged = {"feedforward_input": True} if feedforward_input else {}
     servo = builder.AddNamedSystem(
         "servo",
         parts.servo(
@@ -136,16 +138,34 @@ def _add_servo(
             force_feedforward=v.force_feedforward,
             null_space_stiffness_ratio=v.null_space_stiffness_ratio,
             kernel_basis=source_system.law.solve,
+            **merged,
         ),
     )
     return servo, gains
 
 
+def _sensor_feeds_forward(*, scenario: Scenario, arm: Arm, hardware: HardwareParts, parts: Parts) -> bool:
+    """Whether the sensor computes the servo's force feedforward in its sample (one Python entry
+    point per sample for both): the design's servo, sampled at the sensor's period, the sensor-frame
+    feedforward with r = 1, and the reading reaching the servo as the sensor gives it."""
+    v = scenario.servo
+    return (
+        parts.servo is ServoWithCorrections
+        and arm.sensor_joint is not None
+        and v.period_s > 0
+        and v.period_s == scenario.sensor.period_s
+        and v.force_feedforward == "sensor_frame"
+        and v.null_space_stiffness_ratio == 1
+        and hardware.config.sensor.is_ideal()
+    )
+
+
 def _add_sensor(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, x_measured: OutputPort
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, x_measured: OutputPort, feedforward_model=None
 ) -> tuple[ForceSensorModel | None, OutputPort]:
     """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one; its
-    tare reads the joints from `x_measured` (the plant's state, or the encoders')."""
+    tare reads the joints from `x_measured` (the plant's state, or the encoders'); with
+    `feedforward_model` (the servo's model) it also writes the servo's force feedforward."""
     c, plant = scenario.sensor, arm.plant
     if arm.sensor_joint is None:
         if scenario.servo.force_feedforward != "none":
@@ -154,7 +174,9 @@ def _add_sensor(
                 "(insert one with arm.sensor_between: [PARENT_LINK, CHILD_LINK], or set servo.force_feedforward: none)"
             )
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
-    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))
+    sensor = builder.AddNamedSystem(
+        "force_sensor", ForceSensorModel.from_config(arm, c, feedforward_model=feedforward_model)
+    )
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(x_measured, sensor.GetInputPort("x_measured"))
     if c.noise_std:
@@ -337,7 +359,9 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     )
     x_desired = _add_x_desired(builder=builder, source_system=kernel)
     hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0)
-    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, x_measured=hardware.x_measured)
+    feeds_forward = _sensor_feeds_forward(scenario=scenario, arm=arm, hardware=hardware, parts=parts)
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, x_measured=hardware.x_measured,
+                                 feedforward_model=hardware.model if feeds_forward else None)  # fmt: skip
     wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm, parts=parts)
     drilling = _add_drilling(
@@ -347,7 +371,9 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     # After every system that draws in Diagram.SetRandomContext (the noise sources, the hardware's):
     # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
-                              model=hardware.model, parts=parts)  # fmt: skip
+                              model=hardware.model, parts=parts, feedforward_input=feeds_forward)  # fmt: skip
+    if feeds_forward:
+        builder.Connect(sensor.GetOutputPort("tau_feedforward"), servo.GetInputPort("tau_feedforward"))
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
                           hardware=hardware, x_desired=x_desired)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialAcceleration, SpatialForce
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
@@ -73,7 +74,8 @@ class SensorConfig:
 class ForceSensorModel(LeafSystem):
     """Inputs `reaction_forces` (from the plant), `x_measured` (2n: the plant state, for the
     tare's weight in S) and, with noise, `noise` (6, unit Gaussian); output `wrench_sensor`
-    (6: torque N·m, force N, in S)."""
+    (6: torque N·m, force N, in S); with `feedforward_model` also `tau_feedforward` (n, N·m),
+    the servo's −J_Sᵀ F of the reading, written in the same sample (`_declare_feedforward`)."""
 
     def __init__(
         self,
@@ -87,6 +89,7 @@ class ForceSensorModel(LeafSystem):
         range_=(),
         fault: str = "",
         fault_window_s=(),
+        feedforward_model=None,
     ):
         super().__init__()
         if arm.sensor_joint is None:
@@ -119,15 +122,36 @@ class ForceSensorModel(LeafSystem):
         self._noise_port = self.DeclareVectorInputPort("noise", 6) if self._noise_std is not None else None
         self._state = self.DeclareDiscreteState(6)
         self.DeclareStateOutputPort("wrench_sensor", self._state)
+        self._feedforward = None if feedforward_model is None else self._declare_feedforward(feedforward_model)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
+    def _declare_feedforward(self, model) -> tuple:
+        """The servo's force feedforward, computed at each sample with the reading (one Python entry
+        point per sample for both): state and output `tau_feedforward` (n, N·m) = −J_Sᵀ F, J_S the
+        spatial Jacobian of the sensor frame S of the servo's `model` (an Arm: the plant, or its
+        perturbed copy) at the sample's x_measured, expressed in S, and F the reading before the
+        sample (the one the servo holds over the sample period); (state index, model's plant,
+        its scratch context, S, world frame)."""
+        index = self.DeclareDiscreteState(model.n)
+        self.DeclareStateOutputPort("tau_feedforward", index)
+        S = model.plant.get_frame(model.sensor_frame.index())
+        return index, model.plant, model.context.Clone(), S, model.plant.world_frame()
+
+    def _write_feedforward(self, context, discrete_state) -> None:
+        """tau_feedforward = −J_Sᵀ F of the current reading at the current x_measured."""
+        index, plant, model_context, S, W = self._feedforward
+        plant.SetPositions(model_context, self._x_port.Eval(context)[: self._n])
+        J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
+        discrete_state.set_value(index, -(context.get_discrete_state(self._state).get_value() @ J))
+
     @staticmethod
-    def from_config(arm, config: SensorConfig) -> "ForceSensorModel":
-        """The sensor of a scenario's `sensor` section."""
+    def from_config(arm, config: SensorConfig, *, feedforward_model=None) -> "ForceSensorModel":
+        """The sensor of a scenario's `sensor` section (with `feedforward_model`, an Arm: also the
+        servo's force feedforward, output `tau_feedforward`)."""
         c = config
         return ForceSensorModel(
             arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias, noise_std=c.noise_std,
-            range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s,
+            range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s, feedforward_model=feedforward_model,
         )  # fmt: skip
 
     def weight_S(self, q) -> np.ndarray:
@@ -148,6 +172,8 @@ class ForceSensorModel(LeafSystem):
         return -reaction
 
     def _sample(self, context, discrete_state):
+        if self._feedforward is not None:
+            self._write_feedforward(context, discrete_state)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:

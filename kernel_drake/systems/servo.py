@@ -247,23 +247,39 @@ class ServoWithCorrections(Diagram):
     holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
     needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
 
+    With `feedforward_input` (a sampled servo, the sensor-frame feedforward, r = 1) the servo has no
+    Python part: −J_Fᵀ F comes in on the input `tau_feedforward` (n, N·m), written at each sample by
+    the force sensor with its reading (`ForceSensorModel`'s `feedforward_model`), and is added to the
+    held law: the same torque, sum for sum, with one Python entry point per sample fewer.
+
     A sampled servo's holds start from the law at the initial state: `make_simulator` calls
     `latch(context)` (a Simulator built elsewhere starts them at zero until the sample at t = 0)."""
 
     def __init__(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
                  force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
-                 kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None):  # fmt: skip
+                 kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None,
+                 feedforward_input: bool = False):  # fmt: skip
         super().__init__()
         self.n, self.period_s, self._holds = arm.n, period_s, []
+        if feedforward_input and not (period_s > 0 and force_feedforward == "sensor_frame"
+                                      and null_space_stiffness_ratio == 1):  # fmt: skip
+            raise ValueError("feedforward_input: for a sampled servo with the sensor-frame feedforward and r = 1")
         builder = DiagramBuilder()
         error, z = self._add_corrections(builder, gains)
         terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
-                                       force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                       force_feedforward="none" if feedforward_input else force_feedforward,
+                                       kernel_basis=kernel_basis,
                                        null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
         total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
         for i, port in enumerate(terms):
             builder.Connect(port, total.get_input_port(i))
-        add_saturation(builder, self._held(builder, "hold_tau", total.get_output_port()), arm.effort_limit_Nm)
+        raw = self._held(builder, "hold_tau", total.get_output_port())
+        if feedforward_input:  # −J_Sᵀ F, written by the sensor at each sample: added to the held law
+            with_feedforward = builder.AddNamedSystem("law_with_feedforward", Adder(2, self.n))
+            builder.Connect(raw, with_feedforward.get_input_port(0))
+            builder.ExportInput(with_feedforward.get_input_port(1), "tau_feedforward")
+            raw = with_feedforward.get_output_port()
+        add_saturation(builder, raw, arm.effort_limit_Nm)
         builder.BuildInto(self)
 
     def _held(self, builder, name: str, port):
