@@ -135,14 +135,19 @@ class ForceSensorModel(LeafSystem):
         index = self.DeclareDiscreteState(model.n)
         self.DeclareStateOutputPort("tau_feedforward", index)
         S = model.plant.get_frame(model.sensor_frame.index())
-        return index, model.plant, model.context.Clone(), S, model.plant.world_frame()
+        # The servo's model is this plant (ideal hardware): one scratch context, one kinematics pass
+        # for the Jacobian and the tare.
+        model_context = self._context if model.plant is self._plant else model.context.Clone()
+        return index, model.plant, model_context, S, model.plant.world_frame()
 
-    def _write_feedforward(self, context, discrete_state) -> None:
-        """tau_feedforward = −J_Sᵀ F of the current reading at the current x_measured."""
+    def _write_feedforward(self, context, discrete_state) -> bool:
+        """tau_feedforward = −J_Sᵀ F of the current reading at the current x_measured; whether the
+        tare's scratch context is now at x_measured."""
         index, plant, model_context, S, W = self._feedforward
         plant.SetPositions(model_context, self._x_port.Eval(context)[: self._n])
         J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
         discrete_state.set_value(index, -(context.get_discrete_state(self._state).get_value() @ J))
+        return model_context is self._context  # the tare's scratch context is at x_measured already
 
     @staticmethod
     def from_config(arm, config: SensorConfig, *, feedforward_model=None) -> "ForceSensorModel":
@@ -158,29 +163,38 @@ class ForceSensorModel(LeafSystem):
         """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
         configuration q (rad), about the origin of S and expressed in S: their spatial inertia
         about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (one C++ product)."""
+        self._plant.SetPositions(self._context, q)
+        return self._weight_S_at_scratch()
+
+    def _weight_S_at_scratch(self) -> np.ndarray:
+        """`weight_S` at the configuration of the scratch context."""
         plant, context = self._plant, self._context
-        plant.SetPositions(context, q)
         g_S = self._g_W @ self._frame_S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
         M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
         return (M * SpatialAcceleration(self._zero_3, g_S)).get_coeffs()
 
     def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
+        return self._true_wrench(context, positions_set=False)
+
+    def _true_wrench(self, context, *, positions_set: bool) -> np.ndarray:
+        """`true_wrench`; with `positions_set`, the scratch context is at x_measured already."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
-        if self._tare:
-            return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))  # = −F_C_S − G_S exactly
-        return -reaction
+        if not self._tare:
+            return -reaction
+        if positions_set:
+            return -(reaction + self._weight_S_at_scratch())  # = −F_C_S − G_S exactly
+        return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))
 
     def _sample(self, context, discrete_state):
-        if self._feedforward is not None:
-            self._write_feedforward(context, discrete_state)
+        positions_set = self._feedforward is not None and self._write_feedforward(context, discrete_state)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:
                 if self._fault == "dropout":
                     discrete_state.set_value(self._state, np.zeros(6))
                 return  # stuck: the reading keeps its last value
-        reading = self.true_wrench(context)
+        reading = self._true_wrench(context, positions_set=positions_set)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:
