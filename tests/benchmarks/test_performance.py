@@ -152,3 +152,30 @@ def test_the_held_push_arrangement_holds_each_samples_mean(built):
         t = np.linspace(t0, t0 + T, 100_001)
         mean = np.trapezoid([pushes.push_magnitude_N(push, ti) for ti in t], t) / T
         assert levers.mean_magnitude_N(push, t0, t0 + T) == pytest.approx(mean, rel=1e-8), f"t0 = {t0} s"
+
+
+def test_the_sensor_writing_the_feedforward_is_the_servos_own_law_bit_for_bit():
+    # The sensor computes −J_Sᵀ F in its sample and the servo adds it after its hold (one Python
+    # entry point per sample for both); any other servo factory keeps the servo's own model terms.
+    import functools
+
+    from kernel_drake.sim.builder import Parts
+    from kernel_drake.systems.servo import ServoWithCorrections
+
+    scenario = frontal_push(duration_s=0.3)
+    merged, separate = simulate(scenario), simulate(scenario, parts=Parts(servo=functools.partial(ServoWithCorrections)))
+    diagram, handles = build_diagram(scenario)
+    assert [s.get_name() for s in handles.servo.python_parts()] == ["saturated"]
+    assert handles.sensor.HasOutputPort("tau_feedforward")
+    assert np.abs(merged.wrench_sensor).max() > 0.5, "the push is felt and fed forward"
+    for key, value in merged.arrays().items():
+        assert np.array_equal(value, separate.arrays()[key], equal_nan=value.dtype.kind == "f"), key
+
+
+def test_the_sensor_feeds_forward_only_where_the_servo_would_read_its_reading_as_it_is():
+    for changes in ({"servo__force_feedforward": "last_link"}, {"servo__null_space_stiffness_ratio": 0.5},
+                    {"sensor__period_s": 0.002}, {"servo__period_s": 0.0}):  # fmt: skip
+        scenario = frontal_push(duration_s=0.1, **changes)
+        _, handles = build_diagram(scenario)
+        assert not handles.sensor.HasOutputPort("tau_feedforward"), changes
+        assert not handles.servo.HasInputPort("tau_feedforward"), changes
