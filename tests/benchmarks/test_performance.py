@@ -163,8 +163,11 @@ def test_the_sensor_writing_the_feedforward_is_the_servos_own_law_bit_for_bit():
     from kernel_drake.systems.servo import ServoWithCorrections
 
     scenario = frontal_push(duration_s=0.3)
-    merged, separate = simulate(scenario), simulate(scenario, parts=Parts(servo=functools.partial(ServoWithCorrections)))
-    diagram, handles = build_diagram(scenario)
+    merged, separate = (
+        simulate(scenario),
+        simulate(scenario, parts=Parts(servo=functools.partial(ServoWithCorrections))),
+    )
+    _, handles = build_diagram(scenario)
     assert [s.get_name() for s in handles.servo.python_parts()] == ["saturated"]
     assert handles.sensor.HasOutputPort("tau_feedforward")
     assert np.abs(merged.wrench_sensor).max() > 0.5, "the push is felt and fed forward"
