@@ -277,10 +277,12 @@ def _add_x_desired(*, builder: DiagramBuilder, source_system) -> OutputPort:
 
 
 def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort,
-                          hardware: HardwareParts, x_desired: OutputPort) -> None:  # fmt: skip
+                          hardware: HardwareParts, x_desired: OutputPort, sensor=None) -> None:  # fmt: skip
     """source → servo → plant, the plant state back to both, the sensor's wrench to the servo
     (through `hardware`: the state as the encoders read it, the torque through the drives; the
-    plant's own ports when it is ideal)."""
+    plant's own ports when it is ideal), and the sensor's force feedforward when it writes it."""
+    if servo.HasInputPort("tau_feedforward"):
+        builder.Connect(sensor.GetOutputPort("tau_feedforward"), servo.GetInputPort("tau_feedforward"))
     n = arm.n
     state = hardware.x_measured
     builder.Connect(state, servo.GetInputPort("x_measured"))
@@ -372,10 +374,8 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
                               model=hardware.model, parts=parts, feedforward_input=feeds_forward)  # fmt: skip
-    if feeds_forward:
-        builder.Connect(sensor.GetOutputPort("tau_feedforward"), servo.GetInputPort("tau_feedforward"))
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
-                          hardware=hardware, x_desired=x_desired)  # fmt: skip
+                          hardware=hardware, x_desired=x_desired, sensor=sensor)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
     reference_at = drilling["feed"].reference if drilling else None
     monitors = _add_monitors(builder=builder, arm=arm, X_ref=X_ref, x_desired=x_desired, reference_at=reference_at)
