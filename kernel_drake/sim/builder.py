@@ -123,6 +123,7 @@ def _add_servo(
     model: Arm,
     parts: Parts,
     friction=None,
+    feedforward_input: bool = False,
 ) -> tuple[ServoWithCorrections, ServoGains]:
     """The servo with corrections, named "servo", and its gains (from the bandwidth rule at q0);
     `model` is the servo's model of the arm (the arm itself, or its perturbed copy: `kernel_drake.systems.hardware.model_error`),
@@ -135,6 +136,7 @@ def _add_servo(
         controller = CartesianForceController(model, scenario.task.cartesian, q0=q0, axis_W=axis_W,
                                               period_s=v.period_s, known_push=scenario.task.known_push)  # fmt: skip
         return builder.AddNamedSystem("servo", controller), gains
+    merged = {"feedforward_input": True} if feedforward_input else {}
     servo = builder.AddNamedSystem(
         "servo",
         parts.servo(
@@ -147,16 +149,35 @@ def _add_servo(
             kernel_basis=source_system.law.solve,
             damping_feedforward=v.damping_feedforward,
             **extra,
+            **merged,
         ),
     )
     return servo, gains
 
 
+def _sensor_feeds_forward(*, scenario: Scenario, arm: Arm, hardware: HardwareParts, parts: Parts) -> bool:
+    """Whether the sensor computes the servo's force feedforward in its sample (one Python entry
+    point per sample for both): the design's servo, sampled at the sensor's period, the sensor-frame
+    feedforward with r = 1, and the reading reaching the servo as the sensor gives it."""
+    v = scenario.servo
+    return (
+        parts.servo is ServoWithCorrections
+        and not (scenario.task.enabled and scenario.task.method != "kernel")  # a Cartesian law replaces it
+        and arm.sensor_joint is not None
+        and v.period_s > 0
+        and v.period_s == scenario.sensor.period_s
+        and v.force_feedforward == "sensor_frame"
+        and v.null_space_stiffness_ratio == 1
+        and hardware.config.sensor.is_ideal()
+    )
+
+
 def _add_sensor(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, x_measured: OutputPort
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, x_measured: OutputPort, feedforward_model=None
 ) -> tuple[ForceSensorModel | None, OutputPort]:
     """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one; its
-    tare reads the joints from `x_measured` (the plant's state, or the encoders')."""
+    tare reads the joints from `x_measured` (the plant's state, or the encoders'); with
+    `feedforward_model` (the servo's model) it also writes the servo's force feedforward."""
     c, plant = scenario.sensor, arm.plant
     if arm.sensor_joint is None:
         if scenario.servo.force_feedforward != "none":
@@ -165,7 +186,9 @@ def _add_sensor(
                 "(insert one with arm.sensor_between: [PARENT_LINK, CHILD_LINK], or set servo.force_feedforward: none)"
             )
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
-    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(arm, c))
+    sensor = builder.AddNamedSystem(
+        "force_sensor", ForceSensorModel.from_config(arm, c, feedforward_model=feedforward_model)
+    )
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(x_measured, sensor.GetInputPort("x_measured"))
     if c.noise_std:
@@ -266,10 +289,12 @@ def _add_x_desired(*, builder: DiagramBuilder, source_system) -> OutputPort:
 
 
 def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, servo, wrench: OutputPort,
-                          hardware: HardwareParts, x_desired: OutputPort) -> None:  # fmt: skip
+                          hardware: HardwareParts, x_desired: OutputPort, sensor=None) -> None:  # fmt: skip
     """source → servo → plant, the plant state back to both, the sensor's wrench to the servo
     (through `hardware`: the state as the encoders read it, the torque through the drives; the
-    plant's own ports when it is ideal)."""
+    plant's own ports when it is ideal), and the sensor's force feedforward when it writes it."""
+    if servo.HasInputPort("tau_feedforward"):
+        builder.Connect(sensor.GetOutputPort("tau_feedforward"), servo.GetInputPort("tau_feedforward"))
     n = arm.n
     state = hardware.x_measured
     builder.Connect(state, servo.GetInputPort("x_measured"))
@@ -350,7 +375,9 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     )
     x_desired = _add_x_desired(builder=builder, source_system=kernel)
     hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0)
-    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, x_measured=hardware.x_measured)
+    feeds_forward = _sensor_feeds_forward(scenario=scenario, arm=arm, hardware=hardware, parts=parts)
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, x_measured=hardware.x_measured,
+                                 feedforward_model=hardware.model if feeds_forward else None)  # fmt: skip
     wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm, parts=parts)
     drilling = _add_drilling(
@@ -360,9 +387,10 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     # After every system that draws in Diagram.SetRandomContext (the noise sources, the hardware's):
     # the servo's corrections (a LinearSystem) draw too, so a seed keeps its noise.
     servo, gains = _add_servo(builder=builder, scenario=scenario, arm=arm, q0=q0, source_system=kernel,
-                              model=hardware.model, parts=parts, friction=hardware.friction)  # fmt: skip
+                              model=hardware.model, parts=parts, friction=hardware.friction,
+                              feedforward_input=feeds_forward)  # fmt: skip
     _connect_control_loop(builder=builder, arm=arm, source_system=kernel, servo=servo, wrench=wrench,
-                          hardware=hardware, x_desired=x_desired)  # fmt: skip
+                          hardware=hardware, x_desired=x_desired, sensor=sensor)  # fmt: skip
     connect_force_aware(builder=builder, source_system=kernel, wrench=wrench)
     for system in (kernel, servo):  # the force task's known push (task.known_push)
         if system.HasInputPort("push_W"):
