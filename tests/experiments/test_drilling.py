@@ -254,9 +254,11 @@ def test_the_drill_app_writes_its_table_json_figures_and_recording(tmp_path, cap
     text = (out / "drill.md").read_text()
     assert not re.search(r"\d\.0*[1-9]\d{4}", text) and "none" not in text, "rounded numbers, whole sentences"
     progress = capsys.readouterr().out
-    assert re.search(r"^\[1/2\] drill_kernel_realistic: [\d.]+ s; about [\d.]+ s left \(lateral ", progress, re.M)
-    assert re.search(r"^\[2/2\] drill_kernel: .*plunge -?\d\.\d+ mm\)$", progress, re.M), progress
-    assert progress.rstrip().splitlines()[-1].startswith(f"wrote {out}/: drill.json, drill.md, drill_breakthrough.png")
+    assert re.search(r"^drill: 1/2 scenarios \(50 %\), 0 failed, 1 remaining, ETA [\d.]+ s$", progress, re.M), progress
+    assert (
+        progress.rstrip().splitlines()[-1]
+        == f"wrote {out.absolute()}/ (drill.json, drill.md, drill_kernel.html, 7 figures)"
+    )
     assert "## Goals" in text and "(realistic hardware: kernel," in text and "(ideal hardware: kernel," in text
     for name in ("drill_forces", "drill_deviation", "drill_breakthrough"):
         for suffix in ("", "_realistic"):
