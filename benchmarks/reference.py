@@ -186,7 +186,7 @@ def build_reference(
 def make_reference_simulator(scenario: Scenario, reference: Reference) -> Simulator:
     """A simulator of the reference diagram at the start q0, with the scenario's integrator."""
     simulator = Simulator(reference.diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
+    ApplySimulatorConfig(scenario.simulator.drake(), simulator)
     plant = reference.arm.plant
     plant.SetPositions(plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()), reference.q0)
     return simulator

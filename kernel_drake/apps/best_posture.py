@@ -13,12 +13,14 @@ import sys
 import numpy as np
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.launch import lazy
 from kernel_drake.config import InputError, attached
 from kernel_drake.data import scenario_file
-from kernel_drake.kinematics import capacity, reach
-from kernel_drake.robot.arm import load_arm
-from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.systems.pushes import PushConfig
+from kernel_drake.sim.scenario import PushConfig, load_scenario
+
+capacity = lazy("kernel_drake.kinematics.capacity")
+reach = lazy("kernel_drake.kinematics.reach")
+arms = lazy("kernel_drake.robot.arm")
 
 
 def main(argv=None, prog: str = "best_posture") -> int:
@@ -27,21 +29,22 @@ def main(argv=None, prog: str = "best_posture") -> int:
     parser.add_argument("scenario", help="a scenario file or a shipped scenario's name")
     parser.add_argument("--force", type=float, nargs=3, required=True, metavar=("FX", "FY", "FZ"),
                         help="the force on the last link (N, world frame)")  # fmt: skip
-    parser.add_argument("--margin", type=float, default=reach.MARGIN,
-                        help=f"the path's postures hold the force × this (default {reach.MARGIN:g})")  # fmt: skip
+    parser.add_argument("--margin", type=float,
+                        help="the path's postures hold the force × this (default: kernel_drake.kinematics.reach.MARGIN)")  # fmt: skip
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args.scenario, np.array(args.force), args.margin))
 
 
-def report(path, force_W, margin: float) -> int:
+def report(path, force_W, margin: float | None) -> int:
     """Print the best posture for `force_W` (N, W) on the start's self-motion of the scenario at
     `path`, its limit against the start's, and the widest path under the force; returns 0."""
     if not (np.isfinite(force_W).all() and np.linalg.norm(force_W) > 0):
         raise InputError(f"--force: expected a finite, nonzero force, got {list(force_W)}")
-    if not (np.isfinite(margin) and margin >= 1.0):
+    if margin is not None and not (np.isfinite(margin) and margin >= 1.0):
         raise InputError(f"--margin: must be at least 1, got {margin}")
     scenario = load_scenario(scenario_file(path))
-    arm = load_arm(**scenario.arm.model_arguments())
+    margin = reach.MARGIN if margin is None else margin
+    arm = arms.load_arm(**scenario.arm.model_arguments())
     with attached(scenario.source):
         independent = scenario.kernel.independent_indices(arm)
         q0 = scenario.arm.start(arm)

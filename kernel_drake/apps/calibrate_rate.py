@@ -9,7 +9,9 @@ rate to put in `kernel_drake.sim.scenario.CALIBRATED_Q7_RATE_RAD_PER_S`.
 import sys
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
-from kernel_drake.experiments.calibration import CALIBRATION_TARGET_RAD, calibrate_q7_rate
+from kernel_drake.apps.launch import lazy
+
+calibration = lazy("kernel_drake.experiments.calibration")
 
 
 def main(argv=None, prog: str = "calibrate_rate") -> int:
@@ -18,8 +20,7 @@ def main(argv=None, prog: str = "calibrate_rate") -> int:
     parser.add_argument(
         "--target-rad",
         type=float,
-        default=CALIBRATION_TARGET_RAD,
-        help="theoretical orientation error at 3 s to match (default: the paper's %(default)s)",
+        help="theoretical orientation error at 3 s to match (default: the paper's, Fig. 5)",
     )
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
@@ -27,8 +28,9 @@ def main(argv=None, prog: str = "calibrate_rate") -> int:
 
 def report(args) -> int:
     """Calibrate the q7 rate (rad/s) to `args.target_rad` and print it; returns 0."""
-    rate = calibrate_q7_rate(target_rad=args.target_rad)
-    print(f"q7 rate: {rate:.6f} rad/s (theoretical orientation error at 3 s: {args.target_rad} rad)")
+    target_rad = calibration.CALIBRATION_TARGET_RAD if args.target_rad is None else args.target_rad
+    rate = calibration.calibrate_q7_rate(target_rad=target_rad)
+    print(f"q7 rate: {rate:.6f} rad/s (theoretical orientation error at 3 s: {target_rad} rad)")
     return 0
 
 

@@ -9,7 +9,7 @@ import yaml
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, MODELS_DIR, shipped_scenarios
-from kernel_drake.systems.kernel_source import ANCHOR_SOURCES, KERNEL_LAWS
+from kernel_drake.sim.scenario import ANCHOR_SOURCES, KERNEL_LAWS
 
 METHODS = {
     "kernel.method: kernel": "the paper's kernel trajectories, re-anchored every kernel.period_s",

@@ -13,7 +13,9 @@ import sys
 import numpy as np
 
 from kernel_drake.apps.cli import ArgumentParser, add_search_arguments, run_guarded
-from kernel_drake.experiments.starts import choose_paper_start
+from kernel_drake.apps.launch import lazy
+
+starts = lazy("kernel_drake.experiments.starts")
 
 
 def main(argv=None, prog: str = "choose_start") -> int:
@@ -26,7 +28,7 @@ def main(argv=None, prog: str = "choose_start") -> int:
 def report(args) -> int:
     """Search the paper arm's start and print it (rad), the smallest singular value of [L; A] and the kernel
     direction; returns 0."""
-    _, q, s = choose_paper_start(samples=args.samples, seed=args.seed)
+    _, q, s = starts.choose_paper_start(samples=args.samples, seed=args.seed)
     print("start configuration (rad):", np.round(q, 3).tolist())
     print("smallest singular value of [L; A]:", round(s.sigma_min, 4))
     print("kernel direction (q7 at unit rate):", np.round(s.kernel_direction([6]).ravel(), 3).tolist())

@@ -22,7 +22,9 @@ import sys
 import numpy as np
 
 from kernel_drake.apps.cli import ArgumentParser, add_search_arguments, run_guarded
-from kernel_drake.experiments.starts import ARM8_INDEPENDENT, choose_arm8_start
+from kernel_drake.apps.launch import lazy
+
+starts = lazy("kernel_drake.experiments.starts")
 
 
 def main(argv=None, prog: str = "choose_start_arm8") -> int:
@@ -35,8 +37,8 @@ def main(argv=None, prog: str = "choose_start_arm8") -> int:
 def report(args) -> int:
     """Search the 8-joint arm's start and print it (rad), its rates (rad/s), the tool position in W (m), the singular
     values, the kernel directions and the drift (rad); returns 0."""
-    arm, q, omega, start = choose_arm8_start(samples=args.samples, seed=args.seed)
-    joints = ", ".join(ARM8_INDEPENDENT)
+    arm, q, omega, start = starts.choose_arm8_start(samples=args.samples, seed=args.seed)
+    joints = ", ".join(starts.ARM8_INDEPENDENT)
     print("start configuration (rad):", np.round(q, 3).tolist())
     print(f"rates of {joints} (rad/s):", np.round(omega, 5).tolist())
     print("tool position in W (m):", np.round(arm.tool_pose(q).translation(), 4).tolist())

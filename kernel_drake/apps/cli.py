@@ -131,6 +131,14 @@ def count(low: int, high: int, what: str) -> Callable[[str], int]:
 
 
 MAX_SEARCH_SAMPLES = 10_000_000
+worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker processes
+
+
+def add_cluster_arguments(parser) -> None:
+    """--workers N and --scheduler ADDRESS, the options of every command that runs its simulations on
+    Dask (`kernel_drake.studies.runner.cluster_client`): where they run."""
+    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
 
 
 def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str = "candidate postures drawn"):

@@ -10,7 +10,10 @@ orientation_<push>.png into --out (default out/compare/).
 import sys
 
 from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.experiments.methods import METHODS, compare
+from kernel_drake.apps.launch import lazy
+from kernel_drake.experiments.method_table import METHODS
+
+methods = lazy("kernel_drake.experiments.methods")
 
 
 def main(argv=None, prog: str = "compare_methods") -> int:
@@ -25,7 +28,7 @@ def main(argv=None, prog: str = "compare_methods") -> int:
 
 def report(args) -> int:
     """Compare the methods (all, or `args.methods`) under the pushes for `args.duration` s into `args.out`."""
-    compare(out_dir=args.out, duration_s=args.duration, methods=args.methods)
+    methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods)
     return 0
 
 

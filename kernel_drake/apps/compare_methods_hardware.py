@@ -10,22 +10,23 @@ before anything is written, and no file is written through a link.
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
-from kernel_drake.experiments import methods_hardware
+from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, positive_seconds, run_guarded, worker_count
+from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import write_file, write_json
-from kernel_drake.studies.runner import cluster_client
-from kernel_drake.studies.store import StudyStore
+
+methods_hardware = lazy("kernel_drake.experiments.methods_hardware")
+runner = lazy("kernel_drake.studies.runner")
+store = lazy("kernel_drake.studies.store")
 
 
 def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None, log=print) -> dict:
     """Rank the methods ideal and on `draws` realistic draws on a Dask cluster; writes results.json and summary.md in
     `out_dir`, logs the summary and returns the result."""
     out = Path(out_dir)
-    store = StudyStore(out).check()  # absent, empty or ours (its marker), never a file or a link
+    points = store.StudyStore(out).check()  # absent, empty or ours (its marker), never a file or a link
     methods_hardware.check_inputs(duration_s)  # nothing is written before the inputs are valid
-    with cluster_client(workers=workers, scheduler=scheduler) as client:
-        store.open()
+    with runner.cluster_client(workers=workers, scheduler=scheduler) as client:
+        points.open()
         result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=out, client=client, log=log)
     text = methods_hardware.markdown(result)
     write_json(out / "results.json", result)

@@ -11,10 +11,12 @@ import sys
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR
-from kernel_drake.experiments import force_aware_compare as compare
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.sim.builder import build_diagram, run_built
+
+compare = lazy("kernel_drake.experiments.force_aware_compare")
+builder = lazy("kernel_drake.sim.builder")
 
 DEFAULTS = [str(DIAGRAMS_DIR / "force_aware_push.yaml"), str(DIAGRAMS_DIR / "force_aware_push_arm8.yaml")]
 
@@ -36,8 +38,8 @@ def run(*, scenarios, out: Path, overrides=()) -> int:
     for path in scenarios:
         for method in compare.METHODS:
             scenario = compare.load_method(path, method, overrides)
-            diagram, handles = build_diagram(scenario)
-            result = run_built(scenario, diagram, handles)
+            diagram, handles = builder.build_diagram(scenario)
+            result = builder.run_built(scenario, diagram, handles)
             results[(scenario.name, method)] = compare.evaluate(scenario, result, handles.arm)
             series.setdefault(scenario.name, {})[method] = compare.run_series(scenario, result, handles.arm)
     text = compare.table(results)

@@ -24,16 +24,19 @@ import os
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_guarded
-from kernel_drake.apps.run_study import worker_count
+from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_guarded, worker_count
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR
-from kernel_drake.experiments import envelope, envelope_report
+from kernel_drake.experiments.envelope_methods import METHODS, Settings
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import ScenarioError, loads_scenario
-from kernel_drake.studies.runner import cluster_client
-from kernel_drake.studies.store import StudyStore
-from kernel_drake.viz.recording import quiet_meshcat, write_recording
+
+envelope = lazy("kernel_drake.experiments.envelope")
+envelope_report = lazy("kernel_drake.experiments.envelope_report")
+builder = lazy("kernel_drake.sim.builder")
+runner = lazy("kernel_drake.studies.runner")
+store_ = lazy("kernel_drake.studies.store")
+recording = lazy("kernel_drake.viz.recording")
 
 ARMS = {"7": DIAGRAMS_DIR / "paper_frontal_push.yaml", "8": DIAGRAMS_DIR / "arm8_frontal_push.yaml"}
 BASE_OVERRIDES = ("servo.force_feedforward=last_link",)
@@ -57,7 +60,7 @@ def method_list(text: str) -> list[str]:
     """The argparse type of `--methods`: a comma list of envelope methods, without repeats; a bad or empty list is an
     argument error."""
     names = [n.strip() for n in text.split(",") if n.strip()]
-    known = list(envelope.METHODS)
+    known = list(METHODS)
     unknown = [n for n in names if n not in known]
     if unknown or not names:
         raise argparse.ArgumentTypeError(f"{text[:60]!r}: methods are a comma list of {', '.join(known)}")
@@ -82,16 +85,16 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     parser.add_argument("--directions", type=count(0, MAX_DIRECTIONS, "directions"),
                         help="directions spread on the sphere, besides the paper's three (default 100)")  # fmt: skip
     parser.add_argument("--methods", type=method_list, help="comma list (default: all available)")
-    parser.add_argument("--steps", type=count(1, 30, "steps"), default=envelope.Settings.steps,
-                        help=f"at most this many trials per direction (default {envelope.Settings.steps})")  # fmt: skip
-    parser.add_argument("--resolution", type=fraction, default=envelope.Settings.resolution,
+    parser.add_argument("--steps", type=count(1, 30, "steps"), default=Settings.steps,
+                        help=f"at most this many trials per direction (default {Settings.steps})")  # fmt: skip
+    parser.add_argument("--resolution", type=fraction, default=Settings.resolution,
                         help="a search stops on a bracket of at most this fraction of its held peak (default "
-                             f"{envelope.Settings.resolution:g}) or {envelope.Settings.floor_N:g} N")  # fmt: skip
-    parser.add_argument("--ramp", type=positive_seconds, default=envelope.Settings.ramp_s,
-                        help=f"the push's ramp to its peak (s, default {envelope.Settings.ramp_s:g})")  # fmt: skip
-    parser.add_argument("--moving-ramp", type=positive_seconds, default=envelope.Settings.moving_ramp_s,
+                             f"{Settings.resolution:g}) or {Settings.floor_N:g} N")  # fmt: skip
+    parser.add_argument("--ramp", type=positive_seconds, default=Settings.ramp_s,
+                        help=f"the push's ramp to its peak (s, default {Settings.ramp_s:g})")  # fmt: skip
+    parser.add_argument("--moving-ramp", type=positive_seconds, default=Settings.moving_ramp_s,
                         help="the ramp of the force-aware law's trials (s, default "
-                             f"{envelope.Settings.moving_ramp_s:g}; the same as --ramp for the same ramp as the others)")  # fmt: skip
+                             f"{Settings.moving_ramp_s:g}; the same as --ramp for the same ramp as the others)")  # fmt: skip
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="an override of every trial's scenario (after the envelope's own)")  # fmt: skip
     parser.add_argument("--workers", type=worker_count, help="LocalCluster workers (default: one per core)")
@@ -99,9 +102,9 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     args = parser.parse_args(argv)
     arms = args.arm or ["7", "8"]
     n = args.directions if args.directions is not None else (QUICK_DIRECTIONS if args.quick else 100)
-    settings = envelope.Settings(ramp_s=args.ramp, steps=args.steps, moving_ramp_s=args.moving_ramp,
+    settings = Settings(ramp_s=args.ramp, steps=args.steps, moving_ramp_s=args.moving_ramp,
                                  resolution=args.resolution)  # fmt: skip
-    methods = args.methods or list(envelope.METHODS)
+    methods = args.methods or list(METHODS)
 
     def body() -> int:
         run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
@@ -120,8 +123,8 @@ def record_best(rows, settings, extra, path) -> dict:
     best = max(mine, key=lambda r: r.bisection.held_N / max(r.case.static.at_q0_N[r.index], 1e-9))
     overrides = envelope.trial_overrides(best.case, RECORDED, best.vector, best.bisection.held_N, settings, extra)
     scenario = loads_scenario(best.case.text, source=best.case.path, overrides=overrides)
-    run_ = run_built(scenario, *build_diagram(scenario))
-    write_recording(path, run_, scenario, quiet_meshcat())
+    run_ = builder.run_built(scenario, *builder.build_diagram(scenario))
+    recording.write_recording(path, run_, scenario, recording.quiet_meshcat())
     static = float(best.case.static.at_q0_N[best.index])
     return {"file": f"figures/{path.name}", "arm": best.case.name, "direction_label": best.label,
             "direction": best.vector, "peak_N": best.bisection.held_N, "static_q0_N": static,
@@ -131,14 +134,14 @@ def record_best(rows, settings, extra, path) -> dict:
 
 def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERRIDES, workers=None, log=print) -> dict:
     """The envelope (module docstring); returns envelope.json's content."""
-    store = StudyStore(out).check()
+    store = store_.StudyStore(out).check()
     labelled = envelope.directions(directions)
     vectors = [v for _, v in labelled]
     cases = [envelope.ArmCase.load(label, path, vectors) for label, path in map(arm_path, arms)]
     rows = envelope.searches(cases, methods, labelled)
     envelope.check_trials(rows, settings, extra)
     load_start, start = os.getloadavg(), time.perf_counter()
-    with cluster_client(workers=workers, dashboard_address=None) as client:
+    with runner.cluster_client(workers=workers, dashboard_address=None) as client:
         store.open()
         ran = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])
@@ -146,7 +149,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
               "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
               "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
     records = [envelope.row_record(r) for r in rows]
-    data = {"rows": records, "methods": {m: envelope.METHODS[m].description for m in methods},
+    data = {"rows": records, "methods": {m: METHODS[m].description for m in methods},
             "arms": {c.name: c.path for c in cases}, "settings": vars(settings) | {"overrides": list(extra)},
             "timing": timing}  # fmt: skip
     with OutputDirectory(out / "figures") as staging:

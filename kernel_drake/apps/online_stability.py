@@ -8,14 +8,18 @@ import argparse
 import sys
 
 from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.experiments.online import MIN_DURATION_S, stability
+from kernel_drake.apps.launch import lazy
+
+online = lazy("kernel_drake.experiments.online")
 
 
 def duration(text: str) -> float:
-    """The argparse type of `--duration`: seconds, more than `MIN_DURATION_S` (the early window)."""
+    """The argparse type of `--duration`: seconds, more than `online.MIN_DURATION_S` (the early window)."""
     value = positive_seconds(text)
-    if not value > MIN_DURATION_S:
-        raise argparse.ArgumentTypeError(f"must be more than {MIN_DURATION_S:g} s (the early window), got {text}")
+    if not value > online.MIN_DURATION_S:
+        raise argparse.ArgumentTypeError(
+            f"must be more than {online.MIN_DURATION_S:g} s (the early window), got {text}"
+        )
     return value
 
 
@@ -24,7 +28,7 @@ def main(argv=None, prog: str = "online_stability") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--out", default="out/online_stability", help="output directory")
     parser.add_argument(
-        "--duration", type=duration, default=10.0, help=f"duration of every run (s, more than {MIN_DURATION_S:g})"
+        "--duration", type=duration, default=10.0, help="duration of every run (s, longer than the early window)"
     )
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
@@ -32,7 +36,7 @@ def main(argv=None, prog: str = "online_stability") -> int:
 
 def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
-    stability(out_dir=args.out, duration_s=args.duration)
+    online.stability(out_dir=args.out, duration_s=args.duration)
     return 0
 
 

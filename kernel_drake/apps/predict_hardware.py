@@ -11,28 +11,32 @@ diagrams/predictions/hardware_realistic.json, shipped), which `kernel-drake repr
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
-from kernel_drake.experiments import hardware_prediction
-from kernel_drake.experiments.paper import realistic_band
+from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, run_guarded, worker_count
+from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import OutputError, write_json
-from kernel_drake.studies.runner import cluster_client
-from kernel_drake.studies.store import StudyStore
+
+hardware_prediction = lazy("kernel_drake.experiments.hardware_prediction")
+paper = lazy("kernel_drake.experiments.paper")
+runner = lazy("kernel_drake.studies.runner")
+store = lazy("kernel_drake.studies.store")
 
 
 def run(*, draws: int, ablation_draws: int, out_dir, cache, workers=None, scheduler=None, log=print) -> dict:
     """Compute the prediction, write it to `cache`, return it."""
-    StudyStore(out_dir).check()  # absent, empty or ours (its marker), never a file or a link
+    cache = hardware_prediction.CACHE if cache is None else cache
+    store.StudyStore(out_dir).check()  # absent, empty or ours (its marker), never a file or a link
     if Path(cache).is_symlink() or (Path(cache).exists() and not Path(cache).is_file()):
         raise OutputError(f"{cache}: exists and is not a regular file; give a file path")
-    with cluster_client(workers=workers, scheduler=scheduler) as client:
-        StudyStore(out_dir).open()
+    with runner.cluster_client(workers=workers, scheduler=scheduler) as client:
+        store.StudyStore(out_dir).open()
         prediction = hardware_prediction.predict(draws=draws, ablation_draws=ablation_draws, out_dir=Path(out_dir),
                                                  client=client, log=log)  # fmt: skip
     write_json(Path(cache), prediction)
     rows = [dict(r) for e in prediction["experiments"].values() for r in e["rows"]]
     for r in hardware_prediction.attach(rows, prediction):
-        log(f"{r['experiment']}: {r['quantity']}: paper {r['paper']:g} {r['unit']}, realistic {realistic_band(r)}")
+        log(
+            f"{r['experiment']}: {r['quantity']}: paper {r['paper']:g} {r['unit']}, realistic {paper.realistic_band(r)}"
+        )
     log(f"wrote {cache}")
     return prediction
 
@@ -43,7 +47,7 @@ def main(argv=None, prog: str = "predict_hardware") -> int:
     parser.add_argument("--draws", type=worker_count, default=50, help="seeded draws per experiment (default 50)")
     parser.add_argument("--ablation-draws", type=worker_count, default=10, help="seeds per ablation point (default 10)")
     parser.add_argument("--out", default="out/studies/hardware", help="the studies' point store")
-    parser.add_argument("--cache", default=str(hardware_prediction.CACHE), help="the result file to write")
+    parser.add_argument("--cache", help="the result file to write (default: the shipped cache, diagrams/predictions/)")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
 

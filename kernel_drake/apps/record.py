@@ -8,18 +8,20 @@ import sys
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import scenario_file
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz.recording import quiet_meshcat, write_recording
+
+builder = lazy("kernel_drake.sim.builder")
+recording = lazy("kernel_drake.viz.recording")
 
 
 def run(*, scenario_path, out_path) -> dict:
     """Simulate the scenario and write its recording; returns the run's summary."""
     scenario_path = scenario_file(scenario_path)
     scenario = load_scenario(scenario_path)
-    result = run_built(scenario, *build_diagram(scenario))
-    path = write_recording(out_path, result, scenario, quiet_meshcat())
+    result = builder.run_built(scenario, *builder.build_diagram(scenario))
+    path = recording.write_recording(out_path, result, scenario, recording.quiet_meshcat())
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, {result.t_s[-1]:.2f} s recorded)")
     return result.summary()
 

@@ -11,11 +11,15 @@ import time
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.experiments import hardware_prediction, paper, paper_figures
+from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import OutputDirectory, write_file, write_json, write_npz
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
-from kernel_drake.viz.recording import quiet_meshcat, write_recording
+
+hardware_prediction = lazy("kernel_drake.experiments.hardware_prediction")
+paper = lazy("kernel_drake.experiments.paper")
+paper_figures = lazy("kernel_drake.experiments.paper_figures")
+builder = lazy("kernel_drake.sim.builder")
+recording = lazy("kernel_drake.viz.recording")
 
 
 def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple[dict, dict, dict]:
@@ -27,7 +31,7 @@ def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple
         if duration_s is not None:
             scenario.duration_s = duration_s
         t0 = time.perf_counter()
-        result = run_built(scenario, *build_diagram(scenario))
+        result = builder.run_built(scenario, *builder.build_diagram(scenario))
         runs[name], summaries[name], scenarios[name] = result, result.summary(), scenario
         summaries[name]["scenario_file"] = str(path.relative_to(paper.DIAGRAMS_DIR.parent))
         summaries[name]["scenario_settings"] = as_dict(scenario)
@@ -40,12 +44,12 @@ def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple
 def write_outputs(staging: Path, runs: dict, scenarios: dict, *, record: bool, log=print) -> dict:
     """Logs, recordings and figures into `staging`; the written files, relative to it, by kind."""
     files = {"logs": [], "recordings": []}
-    meshcat = quiet_meshcat() if record else None
+    meshcat = recording.quiet_meshcat() if record else None
     for name, result in runs.items():
         files["logs"].append(str(write_npz(staging / "logs" / f"{name}.npz", result.arrays()).relative_to(staging)))
         if record:
             t0 = time.perf_counter()
-            path = write_recording(staging / "recordings" / f"{name}.html", result, scenarios[name], meshcat)
+            path = recording.write_recording(staging / "recordings" / f"{name}.html", result, scenarios[name], meshcat)
             files["recordings"].append(str(path.relative_to(staging)))
             log(f"{name}: recorded in {time.perf_counter() - t0:.2f} s")
     t0 = time.perf_counter()

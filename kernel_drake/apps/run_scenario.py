@@ -16,20 +16,22 @@ import sys
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import scenario_file
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, write_npz
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz import plots
-from kernel_drake.viz.recording import quiet_meshcat, write_recording
+
+builder = lazy("kernel_drake.sim.builder")
+plots = lazy("kernel_drake.viz.plots")
+recording = lazy("kernel_drake.viz.recording")
 
 
 def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, overrides=()) -> dict:
     """Simulate the scenario once; write its outputs together into `out_dir`; returns the summary."""
     path = scenario_file(scenario_path)
     scenario = load_scenario(path, overrides=overrides)
-    diagram, handles = build_diagram(scenario)
-    result = run_built(scenario, diagram, handles)
+    diagram, handles = builder.build_diagram(scenario)
+    result = builder.run_built(scenario, diagram, handles)
     summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}
     with OutputDirectory(out_dir) as staging:
         write_npz(staging / "logs.npz", result.arrays())
@@ -40,7 +42,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
         if plots_:
             plots.figure_set(result, staging / "figures")
         if record:
-            write_recording(staging / "recording.html", result, scenario, quiet_meshcat())
+            recording.write_recording(staging / "recording.html", result, scenario, recording.quiet_meshcat())
     return summary
 
 

@@ -21,27 +21,20 @@ one line, an output that cannot be written 4, Ctrl-C 130 (the points finished so
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, count, run_guarded
-from kernel_drake.apps.launch import EXIT_INTERRUPTED
-from kernel_drake.experiments.starts import STUDY_EVALUATIONS
+from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, run_guarded
+from kernel_drake.apps.launch import EXIT_INTERRUPTED, lazy
 from kernel_drake.outputs import markdown_table
-from kernel_drake.studies.runner import run_study
-from kernel_drake.studies.spec import STATUSES, load_study
-from kernel_drake.studies.store import status_counts
 
-worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker processes
-
-
-def add_cluster_arguments(parser) -> None:
-    """--workers N and --scheduler ADDRESS: where a sweep's points run (`study_dask.cluster_client`)."""
-    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
+starts = lazy("kernel_drake.experiments.starts")
+runner = lazy("kernel_drake.studies.runner")
+store = lazy("kernel_drake.studies.store")
+spec = lazy("kernel_drake.studies.spec")
 
 
 def report(table, study) -> str:
     """The status counts and, per metric, the range over the points that ran to the end."""
-    counts = status_counts(table)
-    lines = [markdown_table(("status", "points"), [(s, counts[s]) for s in STATUSES])]
+    counts = store.status_counts(table)
+    lines = [markdown_table(("status", "points"), [(s, counts[s]) for s in spec.STATUSES])]
     ok = table[table["status"] == "ok"]
     missing = [m for m in study.metric_paths() if len(ok) and ok[m].isna().all()]
     if missing:
@@ -62,9 +55,9 @@ def main(argv=None, prog: str = "run_study") -> int:
         parser.error("--workers: a running cluster (--scheduler) has its own workers")
 
     def body() -> int:
-        study = load_study(args.study, STUDY_EVALUATIONS)
+        study = spec.load_study(args.study, starts.STUDY_EVALUATIONS)
         try:
-            table = run_study(study, out_dir=args.out, evaluations=STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
+            table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
                               fresh=args.fresh, plots=not args.no_plots)  # fmt: skip
         except KeyboardInterrupt:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",

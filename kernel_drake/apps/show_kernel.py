@@ -4,7 +4,9 @@ four fibrations (paper, section 2 and eq. 3; `kernel_drake.experiments.kernel_at
 import sys
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
-from kernel_drake.experiments.kernel_at import describe_sensibility
+from kernel_drake.apps.launch import lazy
+
+kernel_at = lazy("kernel_drake.experiments.kernel_at")
 
 
 def main(argv=None, prog: str = "show_kernel") -> int:
@@ -19,7 +21,7 @@ def main(argv=None, prog: str = "show_kernel") -> int:
 
 def report(args) -> int:
     """Print A, L, the fibrations and the kernel direction of the arm at `args.q` (rad); returns 0."""
-    print(describe_sensibility(model=args.model, q=args.q, independent=args.independent))
+    print(kernel_at.describe_sensibility(model=args.model, q=args.q, independent=args.independent))
     return 0
 
 

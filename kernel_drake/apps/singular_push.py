@@ -8,11 +8,13 @@ import sys
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.outputs import OutputDirectory, write_json
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz import method_plots
+
+builder = lazy("kernel_drake.sim.builder")
+method_plots = lazy("kernel_drake.viz.method_plots")
 
 DEFAULT = DIAGRAMS_DIR / "singular_push.yaml"
 
@@ -32,8 +34,8 @@ def report(args, prog: str = "singular_push") -> int:
     """Simulate the scenario, plot it, write its summary and say what happened."""
     path = scenario_file(args.scenario)
     scenario = load_scenario(path)
-    diagram, handles = build_diagram(scenario)
-    result = run_built(scenario, diagram, handles)
+    diagram, handles = builder.build_diagram(scenario)
+    result = builder.run_built(scenario, diagram, handles)
     summary = result.summary()
     k = summary["kernel"]
     out = Path(args.out)

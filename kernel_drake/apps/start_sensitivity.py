@@ -15,9 +15,10 @@ out/studies/start_sensitivity/), so a rerun, or one with more --samples, compute
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, add_search_arguments, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments
-from kernel_drake.experiments import starts
+from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, add_search_arguments, run_guarded
+from kernel_drake.apps.launch import lazy
+
+starts = lazy("kernel_drake.experiments.starts")
 
 
 def main(argv=None, prog: str = "start_sensitivity") -> int:

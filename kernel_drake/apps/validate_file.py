@@ -7,13 +7,15 @@ is and that it is valid, or why not (exit 2)."""
 import sys
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.launch import lazy
 from kernel_drake.config import parse_yaml, read_text
 from kernel_drake.data import scenario_file
-from kernel_drake.experiments.starts import STUDY_EVALUATIONS
-from kernel_drake.sim.builder import build_diagram
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.studies.points import expand
-from kernel_drake.studies.spec import load_study, study_file
+
+starts = lazy("kernel_drake.experiments.starts")
+builder = lazy("kernel_drake.sim.builder")
+points_ = lazy("kernel_drake.studies.points")
+spec = lazy("kernel_drake.studies.spec")
 
 
 def _is_study(path) -> bool:
@@ -27,14 +29,14 @@ def validate(name_or_path) -> str:
     try:
         path = scenario_file(name_or_path)
     except ValueError:
-        path = study_file(name_or_path)
+        path = spec.study_file(name_or_path)
     if _is_study(path):
-        study = load_study(path, STUDY_EVALUATIONS)
-        points = expand(study, STUDY_EVALUATIONS)
+        study = spec.load_study(path, starts.STUDY_EVALUATIONS)
+        points = points_.expand(study, starts.STUDY_EVALUATIONS)
         invalid = sum(point.task is None for point in points)
         return f"{path}: a valid study of {len(points)} points ({invalid} of them invalid scenarios) on {study.base}"
     scenario = load_scenario(path)
-    _, handles = build_diagram(scenario)
+    _, handles = builder.build_diagram(scenario)
     return (f"{path}: a valid scenario ({handles.arm.n} joints, {scenario.duration_s:g} s, "
             f"{len(scenario.pushes)} push(es))")  # fmt: skip
 

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 
 from kernel_drake.kinematics.capacity import static_limit_N
 from kernel_drake.kinematics.force_aware import margins_along
-from kernel_drake.kinematics.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
+from kernel_drake.kinematics.law_config import CALIBRATED_Q7_RATE_RAD_PER_S
 from kernel_drake.outputs import markdown_table
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems.pushes import push_direction_W

@@ -46,11 +46,10 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from scipy.spatial import cKDTree
 
+from kernel_drake.kinematics.law_config import MAX_STEPS, STEP_RAD
 from kernel_drake.kinematics.manifold import correct_to_pose
 from kernel_drake.kinematics.sensibility import KernelSolver, SingularConfigurationError, jacobian, jacobian_metrics
 
-STEP_RAD = 0.05  # walk step of an independent joint along the manifold
-MAX_STEPS = 60  # per walk and sense (3 rad at the default step)
 MARGIN_RAD = 0.05  # stop this far short of a joint limit (the kernel law's default)
 MIN_SINGULAR_VALUE = 0.01  # stop where σ_min of the tool Jacobian drops below this (the kernel law's default)
 MAX_POSE_ERROR = 1e-6  # a sample off the tool pose by more than this (rad and m, norm) ends its walk

@@ -45,41 +45,13 @@ for no accuracy the law can use.
 limits); its velocity rule becomes the saturation above, so it holds only on a non-finite D.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from kernel_drake.config import scenario_error, scenario_number
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
+from kernel_drake.kinematics.law_config import ForceAwareConfig
 from kernel_drake.kinematics.sensibility import jacobian
 
-KERNEL_LAWS = ("linear", "force_aware")
 BACKTRACKS = 4  # halvings of a segment's rates that overshoot the margin's maximum
-
-
-@dataclass
-class ForceAwareConfig:
-    """Parameters of the force-aware kernel law (`kernel.law: force_aware`); see the module docstring."""
-
-    gain_rad2_per_s: float = 8.0  # k: rad/s of ω per unit of margin per rad along the kernel
-    comfortable_margin: float = 0.3  # m_c: at and above it the law commands zero rate
-    transition: float = 0.1  # w: the gate rises from 0 at m_c to 1 at m_c − w
-    softmin_sharpness: float = 40.0  # β of the soft-min over the joints
-    step_rad: float = 1e-3  # h: central-difference step along each kernel direction
-    # a: each segment's ω within a·period of the previous one's (rad/s²; 0: no limit)
-    max_rate_change_rad_per_s2: float = 0.5
-
-    def validate(self) -> None:
-        """Check every field of the `kernel.force_aware` section; raises ScenarioError naming the field."""
-        for name in ("gain_rad2_per_s", "transition", "softmin_sharpness", "step_rad"):
-            scenario_number(f"kernel.force_aware.{name}", getattr(self, name), positive=True)
-        scenario_number("kernel.force_aware.max_rate_change_rad_per_s2", self.max_rate_change_rad_per_s2,
-                        non_negative=True)  # fmt: skip
-        scenario_number("kernel.force_aware.comfortable_margin", self.comfortable_margin)
-        if not 0 < self.comfortable_margin <= 1:
-            raise scenario_error("kernel.force_aware.comfortable_margin", "must be in (0, 1]")
-        if self.step_rad > 0.1:
-            raise scenario_error("kernel.force_aware.step_rad", "must be at most 0.1 rad")
 
 
 def tool_wrench_W(arm, q_measured, wrench_S) -> np.ndarray:

@@ -38,11 +38,6 @@ from kernel_drake.kinematics.sensibility import (
     jacobian_metrics,
 )
 
-# The one calibrated number of the paper's reproduction: the q7 rate that makes the single
-# kernel trajectory's theoretical orientation error at 3 s equal the paper's 0.1846 rad.
-# `kernel-drake calibrate` recomputes it.
-CALIBRATED_Q7_RATE_RAD_PER_S = 0.25876
-
 
 class HoldReason(IntEnum):
     """Why the self-motion of a trajectory source holds (MOVING: it does not)."""

@@ -34,45 +34,11 @@ target; within `arrive_rad` of it the law holds still. The segments move along D
 independent joints (D[independent] = I), so the path is followed in its own coordinates.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from kernel_drake.config import scenario_error, scenario_number
-from kernel_drake.kinematics import capacity, reach
+from kernel_drake.kinematics import reach
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
-
-
-@dataclass
-class PlannedConfig:
-    """Parameters of the planned kernel law (`kernel.law: planned`); see the module docstring."""
-
-    margin: float = reach.MARGIN  # every posture on the path holds the push × this
-    min_gain: float = reach.MIN_GAIN  # the target beats the start by more than this, or stand still
-    replan_angle_rad: float = 0.1  # replan when the filtered push turns by more than this
-    replan_force_ratio: float = 1.1  # … or grows beyond this × the planned magnitude
-    filter_time_constant_s: float = 0.1  # of the push's low-pass
-    min_force_N: float = 5.0  # below it no push is sensed: hold still
-    max_rate_change_rad_per_s2: float = 0.5  # a: each segment's ω within a·period of the previous one's
-    arrive_rad: float = 0.005  # within this of the target (independent joints, norm) the law holds still
-    step_rad: float = capacity.STEP_RAD  # the manifold's sampling step (`capacity.self_motion_postures`)
-    max_steps: int = capacity.MAX_STEPS  # per walk and sense
-
-    def validate(self) -> None:
-        """Check every field of the `kernel.planned` section; raises ScenarioError naming the field."""
-        for name in ("replan_angle_rad", "filter_time_constant_s", "max_rate_change_rad_per_s2", "arrive_rad",
-                     "step_rad"):  # fmt: skip
-            scenario_number(f"kernel.planned.{name}", getattr(self, name), positive=True)
-        for name in ("min_gain", "min_force_N"):
-            scenario_number(f"kernel.planned.{name}", getattr(self, name), non_negative=True)
-        for name in ("margin", "replan_force_ratio"):
-            scenario_number(f"kernel.planned.{name}", getattr(self, name))
-            if getattr(self, name) < 1.0:
-                raise scenario_error(f"kernel.planned.{name}", "must be at least 1")
-        if self.step_rad > 0.2:
-            raise scenario_error("kernel.planned.step_rad", "must be at most 0.2 rad")
-        if not 1 <= self.max_steps <= 200:
-            raise scenario_error("kernel.planned.max_steps", f"must be 1 to 200, got {self.max_steps}")
+from kernel_drake.kinematics.law_config import PlannedConfig
 
 
 def angle_rad(a, b) -> float:

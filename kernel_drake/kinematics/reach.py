@@ -35,9 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kernel_drake.kinematics import capacity
-
-MARGIN = 1.1  # every posture on the path holds the current push × this
-MIN_GAIN = 0.02  # the target improves q0's limit by more than this (relative), or the arm stands still
+from kernel_drake.kinematics.law_config import MARGIN, MIN_GAIN
 
 
 @dataclass(frozen=True)

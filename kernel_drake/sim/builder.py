@@ -104,7 +104,7 @@ def _add_arm(*, builder: DiagramBuilder, scenario: Scenario, parts: Parts) -> Ar
     with the scenario's contact world (`kernel_drake.systems.contact`) if it has one; a model error
     names the `arm.model` field."""
     a, contact = scenario.arm, scenario.contact
-    config = parts.plant_config if parts.plant_config is not None else scenario.plant
+    config = parts.plant_config if parts.plant_config is not None else scenario.plant.drake()
     scene = partial(add_contact_world, config=contact) if contact.enabled else None
     try:
         return add_arm(builder=builder, plant_config=config, scene=scene, **a.model_arguments())
@@ -384,7 +384,7 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
 def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Simulator:
     """A simulator of the built diagram, at the start configuration, with the scenario's integrator."""
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
+    ApplySimulatorConfig(scenario.simulator.drake(), simulator)
     context = simulator.get_mutable_context()
     # The only random elements are the sensor noise sources: seeded from the scenario.
     diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))

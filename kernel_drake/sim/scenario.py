@@ -13,9 +13,6 @@ import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pydrake.multibody.plant import MultibodyPlantConfig
-from pydrake.systems.analysis import SimulatorConfig
-
 from kernel_drake.config import (
     ScenarioError,
     attached,
@@ -27,21 +24,24 @@ from kernel_drake.config import (
     scenario_error,
     scenario_number,
 )
-from kernel_drake.kinematics.kernel_law import CALIBRATED_Q7_RATE_RAD_PER_S
-from kernel_drake.robot.arm import ArmConfig
+from kernel_drake.kinematics.law_config import CALIBRATED_Q7_RATE_RAD_PER_S, KERNEL_LAWS
+from kernel_drake.robot.arm_config import ArmConfig
+from kernel_drake.sim.drake_configs import PlantSection, SimulatorSection, adopt
 from kernel_drake.sim.overrides import apply as apply_overrides
-from kernel_drake.systems.contact import ContactBody, ContactConfig
-from kernel_drake.systems.drilling import DrillingConfig, validate_drilling
-from kernel_drake.systems.force_sensor import SensorConfig
-from kernel_drake.systems.force_task import TaskConfig
+from kernel_drake.systems.contact_config import ContactBody, ContactConfig
+from kernel_drake.systems.drilling_config import DrillingConfig, validate_drilling
 from kernel_drake.systems.hardware.config import HardwareConfig
-from kernel_drake.systems.kernel_source import KernelConfig
-from kernel_drake.systems.pushes import PushConfig
-from kernel_drake.systems.servo import ServoConfig
-from kernel_drake.systems.watchdog import StopConfig
+from kernel_drake.systems.kernel_config import ANCHOR_SOURCES, KernelConfig
+from kernel_drake.systems.push_config import PushConfig
+from kernel_drake.systems.sensor_config import SensorConfig
+from kernel_drake.systems.servo_config import ServoConfig
+from kernel_drake.systems.stop_config import StopConfig
+from kernel_drake.systems.task_config import TaskConfig
 
 __all__ = [
+    "ANCHOR_SOURCES",
     "CALIBRATED_Q7_RATE_RAD_PER_S",
+    "KERNEL_LAWS",
     "ArmConfig",
     "KernelConfig",
     "PushConfig",
@@ -80,18 +80,18 @@ PLANT_FIELDS = ("time_step", "contact_model", "discrete_contact_approximation", 
                 "use_sampled_output_ports", "adjacent_bodies_collision_filters")  # fmt: skip
 
 
-def _default_plant() -> MultibodyPlantConfig:
+def _default_plant() -> PlantSection:
     # The continuous plant (time step 0) of the paper's scenarios; a contact scenario chooses
     # Drake's discrete SAP plant (docs/contact.md).
-    return MultibodyPlantConfig(time_step=0.0)
+    return PlantSection(time_step=0.0)
 
 
-def plant_fields(plant: MultibodyPlantConfig) -> dict:
+def plant_fields(plant: PlantSection) -> dict:
     """The fields of Drake's plant configuration, as a plain dict."""
     return {name: getattr(plant, name) for name in PLANT_FIELDS}
 
 
-def _validate_plant(plant: MultibodyPlantConfig, duration_s: float) -> None:
+def _validate_plant(plant: PlantSection, duration_s: float) -> None:
     """Drake's MultibodyPlantConfig, as far as a run here can use it."""
     scenario_number("plant.time_step", plant.time_step, non_negative=True)
     if plant.time_step and not MIN_PERIOD_S <= plant.time_step <= 0.01:
@@ -110,13 +110,13 @@ def _validate_plant(plant: MultibodyPlantConfig, duration_s: float) -> None:
         scenario_number(f"plant.{name}", getattr(plant, name), positive=True)
 
 
-def _default_simulator() -> SimulatorConfig:
+def _default_simulator() -> SimulatorSection:
     # Fixed-step RK2 at the servo period: between samples the plant sees held torques and is not
     # stiff; tests/test_accuracy.py bounds its error against RK5 at accuracy 1e-10.
-    return SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=0.001, use_error_control=False)
+    return SimulatorSection(integration_scheme="runge_kutta2", max_step_size=0.001, use_error_control=False)
 
 
-def _validate_simulator(sim: SimulatorConfig, duration_s: float) -> None:
+def _validate_simulator(sim: SimulatorSection, duration_s: float) -> None:
     """Drake's SimulatorConfig, as far as a run here can use it."""
     scenario_number("simulator.max_step_size", sim.max_step_size, positive=True)
     if sim.max_step_size < 1e-6:
@@ -162,8 +162,8 @@ class Scenario:
     hardware: HardwareConfig = field(
         default_factory=HardwareConfig
     )  # kernel_drake.systems.hardware.config; default: ideal
-    simulator: SimulatorConfig = field(default_factory=_default_simulator)
-    plant: MultibodyPlantConfig = field(default_factory=_default_plant)  # Drake's; default: continuous
+    simulator: SimulatorSection = field(default_factory=_default_simulator)  # Drake's SimulatorConfig
+    plant: PlantSection = field(default_factory=_default_plant)  # Drake's MultibodyPlantConfig; default: continuous
     contact: ContactConfig = field(default_factory=ContactConfig)  # off without bodies
     task: TaskConfig = field(default_factory=TaskConfig)  # off without an approach speed
     log_period_s: float = 0.005
@@ -172,6 +172,8 @@ class Scenario:
     def validate(self) -> None:
         """Every field that does not need the arm model (that is checked when building); an error
         names the scenario's `source`."""
+        self.simulator = adopt(SimulatorSection, self.simulator)  # Drake's SimulatorConfig set from Python
+        self.plant = adopt(PlantSection, self.plant)
         with attached(self.source):
             check_types(self, error=ScenarioError)  # fields set from Python: the types the loader makes
             self._validate_fields()
@@ -263,9 +265,9 @@ SECTIONS = {
     "servo": ServoConfig,
     "sensor": SensorConfig,
     "hardware": HardwareConfig,
-    "simulator": SimulatorConfig,
+    "simulator": SimulatorSection,
     "drilling": DrillingConfig,
-    "plant": MultibodyPlantConfig,
+    "plant": PlantSection,
     "task": TaskConfig,
 }
 

@@ -94,8 +94,8 @@ def test_run_with_plots_and_record_writes_both_from_one_simulation(tmp_path, mon
     from kernel_drake.apps import run_scenario
 
     simulations = []
-    real = run_scenario.run_built
-    monkeypatch.setattr(run_scenario, "run_built", lambda *a: simulations.append(1) or real(*a))
+    real = run_scenario.builder.run_built
+    monkeypatch.setattr(run_scenario.builder, "run_built", lambda *a: simulations.append(1) or real(*a))
     out = tmp_path / "out"
     argv = ["paper_push_left", "--out", str(out), "--plots", "--record", "--set", "duration_s=0.6",
             "--set", "pushes[0].start_s=0.1", "--set", "pushes[0].peak_N=20"]  # fmt: skip
