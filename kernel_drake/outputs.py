@@ -104,6 +104,12 @@ class OutputDirectory:
         self.target = Path(path).absolute()
         self.staging: Path | None = None
 
+    def check(self) -> OutputDirectory:
+        """Raise OutputError now if the target cannot take the outputs (a file, a link, a directory
+        kernel_drake did not write), before any work is done for them; returns self."""
+        _check_target_directory(self.target)
+        return self
+
     def __enter__(self) -> Path:
         _check_target_directory(self.target)
         try:

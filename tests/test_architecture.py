@@ -69,6 +69,32 @@ def test_no_import_of_our_own_modules_is_deferred_into_a_function():
     assert not deferred, deferred
 
 
+def _layer(module: str, layers: list[str]) -> int:
+    """The index of `module`'s wing in the contract's layers (0: the top, apps); the ground's last."""
+    wing = module.split(".")[1] if module.count(".") else ""
+    return next((i for i, layer in enumerate(layers) if wing in layer.split(" : ")), len(layers) - 1)
+
+
+def test_a_lazy_import_goes_downwards_like_an_import():
+    """`kernel_drake.imports.lazy("kernel_drake.X")` names a module the contracts do not see: it is
+    of the caller's wing or one below, and names a module that exists."""
+    layers = re.findall(r'^    "([\w :]+)",$', (ROOT / "pyproject.toml").read_text().split("layers = [")[1], re.M)
+    found, upward = 0, []
+    for path in modules():
+        caller = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "lazy" and node.args:
+                target = node.args[0].value
+                found += 1
+                if target.startswith("kernel_drake"):
+                    assert (ROOT / (target.replace(".", "/") + ".py")).is_file(), f"{caller}: {target}"
+                    if _layer(target, layers) < _layer(caller, layers):
+                        upward.append(f"{caller} -> {target}")
+                else:
+                    assert target.startswith("pydrake."), f"{caller}: {target}"
+    assert found > 20 and not upward, upward
+
+
 def _public_definitions(path: Path):
     tree = ast.parse(path.read_text())
     yield path.relative_to(ROOT).as_posix(), tree

@@ -15,11 +15,13 @@ import sys
 from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, add_scenario_set_arguments, run_guarded
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.contact import METRICS, measure_contact, record_contact
 from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz.contact import plot_contact
+
+tasks = lazy("kernel_drake.experiments.contact")
+figures = lazy("kernel_drake.viz.contact")
 
 # The contact tasks' goals (docs/contact.md): (scenario, figure, limit); a figure above its limit is "NOT met".
 GOALS = (
@@ -31,8 +33,14 @@ GOALS = (
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
     ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
 )  # fmt: skip
+
+
+def columns() -> tuple[str, ...]:
+    """The table's columns: the scenario, its method and hardware, every figure (`METRICS`), the wall time."""
+    return ("scenario", "method", "hardware", *tasks.METRICS, "wall_s")
+
+
 REALISTIC_LIMITS = {"ss_error_pct": 3.0}  # what the realistic hardware is allowed beyond the ideal goals
-COLUMNS = ("scenario", "method", "hardware", *METRICS, "wall_s")
 
 
 def scenario_files() -> list[Path]:
@@ -52,8 +60,8 @@ def _table(rows) -> str:
              "overshoot, settling (2 % band): after each ramp; tangential: the tool point from its commanded "
              "path; lunge: past the point where the plate gave way; force_rms: over the slide; force_max_error: from "
              "the first phase's end (across a layered block's stiffness change).", "",
-             "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]  # fmt: skip
-    lines += ["| " + " | ".join(_cell(row[c]) for c in COLUMNS) + " |" for row in rows]
+             "| " + " | ".join(columns()) + " |", "|" + "---|" * len(columns())]  # fmt: skip
+    lines += ["| " + " | ".join(_cell(row[c]) for c in columns()) + " |" for row in rows]
     lines += ["", "## Goals", ""]
     for scenario, key, ideal_limit in GOALS:
         for row in (r for r in rows if r["scenario"].removesuffix(f"_{r['hardware']}") == scenario):
@@ -70,7 +78,7 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False) -> dic
     scenarios = [load_scenario(scenario_file(p), overrides=list(overrides)) for p in (paths or scenario_files())]
     results = []
     for scenario in scenarios:
-        result = measure_contact(scenario)
+        result = tasks.measure_contact(scenario)
         print(f"{scenario.name} ({result['hardware']}): {result['wall_s']:.1f} s wall", flush=True)
         results.append(result)
     rows = [{key: value for key, value in r.items() if key != "profile"} for r in results]
@@ -81,10 +89,10 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False) -> dic
         (staging / "contact.md").write_text(text)
         for r in results:
             suffix = "" if r["hardware"] == "ideal" else f"_{r['hardware']}"
-            plot_contact(r["profile"], staging / f"{r['scenario']}{suffix}.png",
+            figures.plot_contact(r["profile"], staging / f"{r['scenario']}{suffix}.png",
                          title=f"{r['scenario']}: {r['method']} ({r['hardware']} hardware)")  # fmt: skip
         for scenario in scenarios if record else ():
-            record_contact(scenario, staging / f"{scenario.name}.html")
+            tasks.record_contact(scenario, staging / f"{scenario.name}.html")
     print(text)
     return summary
 

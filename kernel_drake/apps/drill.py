@@ -23,14 +23,16 @@ import time
 from pathlib import Path
 
 from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, add_scenario_set_arguments, run_guarded
+from kernel_drake.apps.launch import lazy
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.drilling import drill_metrics, drill_profile, feed_drift, method_and_hardware
 from kernel_drake.outputs import MARKER, OutputDirectory, write_json
-from kernel_drake.robot.arm import load_arm
-from kernel_drake.sim.builder import simulate
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz.drilling import plot_breakthrough, plot_deviation, plot_drift, plot_forces, write_drill_recording
+
+drilling = lazy("kernel_drake.experiments.drilling")
+arms = lazy("kernel_drake.robot.arm")
+builder = lazy("kernel_drake.sim.builder")
+figures = lazy("kernel_drake.viz.drilling")
 
 DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
 # The drift runs: (label, kernel rates replacing the scenario's; None: the scenario's own).
@@ -98,12 +100,12 @@ def _progress(n, total, name, wall_s, left_s, metrics, stopped) -> str:
 def _simulate_all(loaded) -> list[dict]:
     results, start = [], time.perf_counter()
     for n, (path, scenario) in enumerate(loaded, 1):
-        method, hardware = method_and_hardware(scenario)
+        method, hardware = drilling.method_and_hardware(scenario)
         t0 = time.perf_counter()
-        run = simulate(scenario)
+        run = builder.simulate(scenario)
         wall = time.perf_counter() - t0
-        profile = drill_profile(run, scenario)
-        metrics = drill_metrics(profile, scenario)
+        profile = drilling.drill_profile(run, scenario)
+        metrics = drilling.drill_metrics(profile, scenario)
         stopped = run.stats.get("stopped_early")
         left = (time.perf_counter() - start) / n * (len(loaded) - n)
         print(_progress(n, len(loaded), scenario.name, wall, left, metrics, stopped), flush=True)
@@ -190,9 +192,9 @@ def _plots(results, base, staging) -> None:
     """The figures per hardware: drill_<figure>.png (ideal), drill_<figure>_<hardware>.png (the others)."""
     for hardware, group in _by_hardware(results).items():
         suffix = "" if hardware == "ideal" else f"_{hardware}"
-        plot_forces(group, base, staging / f"drill_forces{suffix}.png", hardware=hardware)
-        plot_deviation(group, base, staging / f"drill_deviation{suffix}.png", hardware=hardware)
-        plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
+        figures.plot_forces(group, base, staging / f"drill_forces{suffix}.png", hardware=hardware)
+        figures.plot_deviation(group, base, staging / f"drill_deviation{suffix}.png", hardware=hardware)
+        figures.plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
 
 
 def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
@@ -206,7 +208,7 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
     first = next((i for i, r in enumerate(rows) if (r["method"], r["hardware"]) == BASE), 0)  # layers, drift
     base = results[first]["scenario"]
     start = time.perf_counter()
-    drift = {label: feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
+    drift = {label: drilling.feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
     print(f"drift against T: {len(DRIFT_CASES) * len(DRIFT_PERIODS_S)} runs of the feed source, "
           f"{duration(time.perf_counter() - start)}", flush=True)  # fmt: skip
     summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[first]["path"])}
@@ -215,11 +217,11 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
         write_json(staging / "drill.json", summary)
         (staging / "drill.md").write_text(text)
         _plots(results, base, staging)
-        plot_drift(drift, staging / "drill_drift.png")
+        figures.plot_drift(drift, staging / "drill_drift.png")
         for r in results:
             if r["method"] == record and r["hardware"] == "ideal":
-                arm = load_arm(**r["scenario"].arm.model_arguments())
-                write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
+                arm = arms.load_arm(**r["scenario"].arm.model_arguments())
+                figures.write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
         written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
     print(text)
     print(f"wrote {Path(out_dir).absolute()}/: {', '.join(written)}", flush=True)

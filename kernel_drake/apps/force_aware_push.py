@@ -12,8 +12,9 @@ from pathlib import Path
 
 from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.apps.launch import lazy
-from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
+from kernel_drake.sim.scenario import load_scenario
 
 compare = lazy("kernel_drake.experiments.force_aware_compare")
 builder = lazy("kernel_drake.sim.builder")
@@ -35,6 +36,9 @@ def main(argv=None, prog: str = "force_aware_push") -> int:
 def run(*, scenarios, out: Path, overrides=()) -> int:
     """Simulate every scenario (with `overrides`) with every method, write the comparison, print its table."""
     results, series = {}, {}
+    for path in scenarios:  # a bad file, field or --out: said before the simulation modules load
+        load_scenario(scenario_file(path), overrides=list(overrides))
+    OutputDirectory(out).check()
     for path in scenarios:
         for method in compare.METHODS:
             scenario = compare.load_method(path, method, overrides)

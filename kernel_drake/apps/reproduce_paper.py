@@ -64,6 +64,7 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
     summary (also in summary.json)."""
     start = time.perf_counter()
     out = Path(out_dir)
+    OutputDirectory(out).check()  # a bad --out is said before the simulations
     runs, summaries, scenarios = simulate_experiments(duration_s=duration_s, log=log)
     prediction = hardware_prediction.load_cache()  # None: no realistic-hardware column
     rows = hardware_prediction.attach(paper.compare(summaries), prediction)

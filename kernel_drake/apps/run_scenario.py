@@ -30,6 +30,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
     """Simulate the scenario once; write its outputs together into `out_dir`; returns the summary."""
     path = scenario_file(scenario_path)
     scenario = load_scenario(path, overrides=overrides)
+    OutputDirectory(out_dir).check()  # a bad --out is said before the simulation
     diagram, handles = builder.build_diagram(scenario)
     result = builder.run_built(scenario, diagram, handles)
     summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}

@@ -23,12 +23,13 @@ import sys
 
 from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, run_guarded
 from kernel_drake.apps.launch import EXIT_INTERRUPTED, lazy
+from kernel_drake.config import read_text
 from kernel_drake.outputs import markdown_table
+from kernel_drake.studies import spec
 
 starts = lazy("kernel_drake.experiments.starts")
 runner = lazy("kernel_drake.studies.runner")
 store = lazy("kernel_drake.studies.store")
-spec = lazy("kernel_drake.studies.spec")
 
 
 def report(table, study) -> str:
@@ -55,6 +56,9 @@ def main(argv=None, prog: str = "run_study") -> int:
         parser.error("--workers: a running cluster (--scheduler) has its own workers")
 
     def body() -> int:
+        read_text(
+            spec.study_file(args.study), error=spec.StudyError
+        )  # a missing file: said before the evaluations load
         study = spec.load_study(args.study, starts.STUDY_EVALUATIONS)
         try:
             table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,

@@ -34,6 +34,7 @@ def report(args, prog: str = "singular_push") -> int:
     """Simulate the scenario, plot it, write its summary and say what happened."""
     path = scenario_file(args.scenario)
     scenario = load_scenario(path)
+    OutputDirectory(args.out).check()
     diagram, handles = builder.build_diagram(scenario)
     result = builder.run_built(scenario, diagram, handles)
     summary = result.summary()

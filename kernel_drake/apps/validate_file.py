@@ -11,11 +11,11 @@ from kernel_drake.apps.launch import lazy
 from kernel_drake.config import parse_yaml, read_text
 from kernel_drake.data import scenario_file
 from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.studies import spec
 
 starts = lazy("kernel_drake.experiments.starts")
 builder = lazy("kernel_drake.sim.builder")
 points_ = lazy("kernel_drake.studies.points")
-spec = lazy("kernel_drake.studies.spec")
 
 
 def _is_study(path) -> bool:

@@ -11,8 +11,10 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from kernel_drake.sim.builder import build_diagram, run_built
+from kernel_drake.imports import lazy
 from kernel_drake.sim.scenario import Scenario
+
+builder = lazy("kernel_drake.sim.builder")  # a study's spec names its evaluations before any is run
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,7 @@ class Evaluation:
 def simulate_summary(scenario: Scenario, *, logs: bool):
     """The "simulate" evaluation: the run's summary (`Run.summary()` without its wall time, which
     `run_point` measures) and, with `logs`, its logged arrays."""
-    run = run_built(scenario, *build_diagram(scenario))
+    run = builder.run_built(scenario, *builder.build_diagram(scenario))
     summary = run.summary()
     summary["stats"] = {k: v for k, v in summary["stats"].items() if k != "simulation_wall_time_s"}
     return summary, (run.arrays() if logs else None)
