@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, add_set_argument, run_guarded
 from kernel_drake.apps.launch import lazy
 from kernel_drake.config import InputError, attached
 from kernel_drake.data import scenario_file
@@ -31,18 +31,19 @@ def main(argv=None, prog: str = "best_posture") -> int:
                         help="the force on the last link (N, world frame)")  # fmt: skip
     parser.add_argument("--margin", type=float,
                         help="the path's postures hold the force × this (default: kernel_drake.kinematics.reach.MARGIN)")  # fmt: skip
+    add_set_argument(parser)
     args = parser.parse_args(argv)
-    return run_guarded(prog, lambda: report(args.scenario, np.array(args.force), args.margin))
+    return run_guarded(prog, lambda: report(args.scenario, np.array(args.force), args.margin, overrides=args.set))
 
 
-def report(path, force_W, margin: float | None) -> int:
+def report(path, force_W, margin: float | None, *, overrides=()) -> int:
     """Print the best posture for `force_W` (N, W) on the start's self-motion of the scenario at
     `path`, its limit against the start's, and the widest path under the force; returns 0."""
     if not (np.isfinite(force_W).all() and np.linalg.norm(force_W) > 0):
         raise InputError(f"--force: expected a finite, nonzero force, got {list(force_W)}")
     if margin is not None and not (np.isfinite(margin) and margin >= 1.0):
         raise InputError(f"--margin: must be at least 1, got {margin}")
-    scenario = load_scenario(scenario_file(path))
+    scenario = load_scenario(scenario_file(path), overrides=overrides)
     margin = reach.MARGIN if margin is None else margin
     arm = arms.load_arm(**scenario.arm.model_arguments())
     with attached(scenario.source):

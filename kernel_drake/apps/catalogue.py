@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 
 import yaml
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, add_json_argument, json_text, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, MODELS_DIR, shipped_scenarios
 from kernel_drake.sim.scenario import ANCHOR_SOURCES, KERNEL_LAWS
 
@@ -75,9 +75,14 @@ def main(argv=None, prog: str = "catalogue") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("section", nargs="?", choices=("scenarios", "studies", "arms", "methods"),
                         help="only this section")  # fmt: skip
+    add_json_argument(parser, what="{section: {name: line}}")
     args = parser.parse_args(argv)
 
     def body() -> int:
+        if args.json:
+            chosen = {s: dict(rows) for s, rows in sections().items() if s == (args.section or s)}
+            print(json_text(chosen))
+            return 0
         print(text(args.section))
         return 0
 

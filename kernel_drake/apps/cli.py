@@ -13,6 +13,7 @@ r"""What the `kernel-drake` commands share: one line on stderr and one exit code
 """
 
 import argparse
+import json
 import os
 import signal
 import sys
@@ -21,7 +22,7 @@ from collections.abc import Callable
 
 from kernel_drake.apps.launch import interrupted
 from kernel_drake.config import InputError
-from kernel_drake.outputs import OutputError
+from kernel_drake.outputs import OutputError, finite_json
 
 # Errors that mean "the input cannot be run", each with a message naming file, field and reason
 # (the library's InputError: ConfigError and ScenarioError, ArmModelError, SingularConfigurationError).
@@ -133,12 +134,61 @@ def count(low: int, high: int, what: str) -> Callable[[str], int]:
 MAX_SEARCH_SAMPLES = 10_000_000
 worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker processes
 
+# The flags several commands share: one meaning, one help text (each command may add what it
+# applies to after the text). tests/apps/test_flags.py holds the commands and the README to them.
+SHARED_HELP = {
+    "--out": "the folder the outputs go into, all written together",
+    "--set": "PATH=VALUE: override a scenario field (repeatable), e.g. pushes[0].peak_N=20",
+    "--json": "print the result as JSON instead of the table",
+    "--workers": "run the simulations on a LocalCluster of this many worker processes (default: one per core)",
+    "--scheduler": "run the simulations on this running Dask scheduler (tcp://HOST:PORT) instead",
+    "--quick": "a shorter variant",
+}
+
+
+def add_out_argument(parser, default: str | None, *, shown: str | None = None) -> None:
+    """--out DIR: the folder the outputs go into (`default`; None: the command derives it, `shown` says how)."""
+    parser.add_argument("--out", metavar="DIR", default=default,
+                        help=f"{SHARED_HELP['--out']} (default: {shown or default})")  # fmt: skip
+
+
+def add_set_argument(parser, *, scope: str = "", dest: str = "set") -> None:
+    """--set PATH=VALUE (repeatable): an override of a scenario field; `scope` says of which scenarios."""
+    parser.add_argument("--set", dest=dest, action="append", default=[], metavar="PATH=VALUE",
+                        help=SHARED_HELP["--set"] + (f"; {scope}" if scope else ""))  # fmt: skip
+
+
+def add_json_argument(parser, *, what: str = "") -> None:
+    """--json: print the result (`what`) as JSON instead of the table."""
+    parser.add_argument("--json", action="store_true", help=SHARED_HELP["--json"] + (f" ({what})" if what else ""))
+
+
+def json_text(obj) -> str:
+    """`obj` as the indented JSON the commands print (NaN and infinities as null, as in their files)."""
+    return json.dumps(finite_json(obj), indent=2, allow_nan=False)
+
+
+def lines_to(json_: bool) -> Callable[..., None]:
+    """Where a command's lines go: stdout, or with --json stderr, so that stdout holds only the JSON."""
+    return print if not json_ else lambda *parts: print(*parts, file=sys.stderr)
+
+
+def add_quick_argument(parser, *, what: str) -> None:
+    """--quick: the command's shorter variant, `what` it is."""
+    parser.add_argument("--quick", action="store_true", help=f"{SHARED_HELP['--quick']}: {what}")
+
 
 def add_cluster_arguments(parser) -> None:
     """--workers N and --scheduler ADDRESS, the options of every command that runs its simulations on
     Dask (`kernel_drake.studies.runner.cluster_client`): where they run."""
-    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
+    parser.add_argument("--workers", type=worker_count, help=SHARED_HELP["--workers"])
+    parser.add_argument("--scheduler", metavar="ADDRESS", help=SHARED_HELP["--scheduler"])
+
+
+def check_cluster_arguments(parser, args) -> None:
+    """--workers and --scheduler are one or the other: a running cluster has its own workers."""
+    if getattr(args, "scheduler", None) and getattr(args, "workers", None):
+        parser.error("--workers: a running cluster (--scheduler) has its own workers")
 
 
 def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str = "candidate postures drawn"):
@@ -153,9 +203,9 @@ def add_search_arguments(parser, *, samples: int, seed: int, samples_help: str =
 def add_scenario_set_arguments(parser, *, kind: str, out: str):
     """--out, --scenarios and --set, the options of the commands that run a set of shipped
     scenarios (diagrams/<kind>_*.yaml by default); returns `parser`."""
-    parser.add_argument("--out", default=out, help=f"output directory (default: {out})")
+    add_out_argument(parser, out)
     parser.add_argument(
         "--scenarios", nargs="+", help=f"{kind} scenario files or shipped names (default: diagrams/{kind}_*.yaml)"
     )
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override in every scenario")
+    add_set_argument(parser, scope="in every scenario")
     return parser

@@ -9,7 +9,15 @@ orientation_<push>.png into --out (default out/compare/).
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.experiments.method_table import METHODS
 
@@ -19,16 +27,20 @@ methods = lazy("kernel_drake.experiments.methods")
 def main(argv=None, prog: str = "compare_methods") -> int:
     """The `kernel-drake compare` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
+    add_out_argument(parser, "out/compare")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="duration of every run (s)")
     parser.add_argument("--methods", nargs="+", choices=sorted(METHODS), help="a subset of the methods")
+    add_json_argument(parser, what="compare.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
 
 
 def report(args) -> int:
     """Compare the methods (all, or `args.methods`) under the pushes for `args.duration` s into `args.out`."""
-    methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods)
+    json_ = getattr(args, "json", False)
+    result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, log=lines_to(json_))
+    if json_:
+        print(json_text(result))
     return 0
 
 

@@ -10,7 +10,18 @@ before anything is written, and no file is written through a link.
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, positive_seconds, run_guarded, worker_count
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+    worker_count,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import write_file, write_json
 
@@ -40,13 +51,17 @@ def main(argv=None, prog: str = "compare_methods_hardware") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--draws", type=worker_count, default=10, help="realistic draws per method and push")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="seconds per run (default 3)")
-    parser.add_argument("--out", default="out/methods_hardware", help="output directory")
+    add_out_argument(parser, "out/methods_hardware")
     add_cluster_arguments(parser)
+    add_json_argument(parser, what="results.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
 
     def body() -> int:
-        run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
-            scheduler=args.scheduler)  # fmt: skip
+        result = run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
+                     scheduler=args.scheduler, log=lines_to(args.json))  # fmt: skip
+        if args.json:
+            print(json_text(result))
         return 0
 
     return run_guarded(prog, body)

@@ -10,7 +10,14 @@ longest saturation, the final torque margin and the final posture's static limit
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    json_text,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
@@ -26,14 +33,15 @@ def main(argv=None, prog: str = "force_aware_push") -> int:
     """The `kernel-drake force-aware` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenarios", nargs="*", default=DEFAULTS, help="force-aware scenario YAMLs (default: both)")
-    parser.add_argument("--out", default="out/force_aware_push", help="output directory (default: %(default)s)")
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="override a field of every scenario (before the methods' own kernel overrides)")  # fmt: skip
+    add_out_argument(parser, "out/force_aware_push")
+    add_set_argument(parser, scope="of every scenario, before the methods' own kernel overrides")
+    add_json_argument(parser, what="the rows of comparison.json")
     args = parser.parse_args(argv)
-    return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set))
+    return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set,
+                                         json_=args.json))  # fmt: skip
 
 
-def run(*, scenarios, out: Path, overrides=()) -> int:
+def run(*, scenarios, out: Path, overrides=(), json_: bool = False) -> int:
     """Simulate every scenario (with `overrides`) with every method, write the comparison, print its table."""
     results, series = {}, {}
     for path in scenarios:  # a bad file, field or --out: said before the simulation modules load
@@ -49,9 +57,10 @@ def run(*, scenarios, out: Path, overrides=()) -> int:
     text = compare.table(results)
     with OutputDirectory(out) as staging:
         write_file(staging / "comparison.md", lambda p: p.write_text(text + "\n"))
-        write_json(staging / "comparison.json", [{"scenario": n, "method": m, **r} for (n, m), r in results.items()])
+        rows = [{"scenario": n, "method": m, **r} for (n, m), r in results.items()]
+        write_json(staging / "comparison.json", rows)
         compare.figure(staging / "force_aware_push.png", series)
-    print(text)
+    print(json_text(rows) if json_ else text)
     print(f"wrote {out}/comparison.md, comparison.json, force_aware_push.png")
     return 0
 

@@ -24,7 +24,20 @@ import os
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_guarded, worker_count
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_quick_argument,
+    add_set_argument,
+    check_cluster_arguments,
+    count,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR
 from kernel_drake.experiments.envelope_methods import METHODS, Settings
@@ -80,7 +93,7 @@ def arm_path(name: str) -> tuple[str, Path]:
 def main(argv=None, prog: str = "force_envelope") -> int:
     """The `kernel-drake force-envelope` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/envelope", help="output directory (default: out/envelope)")
+    add_out_argument(parser, "out/envelope")
     parser.add_argument("--arm", action="append", help="7, 8 or a scenario FILE (repeatable; default 7 and 8)")
     parser.add_argument("--directions", type=count(0, MAX_DIRECTIONS, "directions"),
                         help="directions spread on the sphere, besides the paper's three (default 100)")  # fmt: skip
@@ -95,11 +108,12 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     parser.add_argument("--moving-ramp", type=positive_seconds, default=Settings.moving_ramp_s,
                         help="the ramp of the force-aware law's trials (s, default "
                              f"{Settings.moving_ramp_s:g}; the same as --ramp for the same ramp as the others)")  # fmt: skip
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="an override of every trial's scenario (after the envelope's own)")  # fmt: skip
-    parser.add_argument("--workers", type=worker_count, help="LocalCluster workers (default: one per core)")
-    parser.add_argument("--quick", action="store_true", help="9 + 3 directions (both arms unless --arm)")
+    add_set_argument(parser, scope="of every trial's scenario, after the envelope's own")
+    add_cluster_arguments(parser)
+    add_quick_argument(parser, what=f"{QUICK_DIRECTIONS} + 3 directions (both arms unless --arm)")
+    add_json_argument(parser, what="envelope.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
     arms = args.arm or ["7", "8"]
     n = args.directions if args.directions is not None else (QUICK_DIRECTIONS if args.quick else 100)
     settings = Settings(ramp_s=args.ramp, steps=args.steps, moving_ramp_s=args.moving_ramp,
@@ -107,8 +121,11 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     methods = args.methods or list(METHODS)
 
     def body() -> int:
-        run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
-            extra=(*BASE_OVERRIDES, *args.set), workers=args.workers)  # fmt: skip
+        data = run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
+                   extra=(*BASE_OVERRIDES, *args.set), workers=args.workers, scheduler=args.scheduler,
+                   log=lines_to(args.json))  # fmt: skip
+        if args.json:
+            print(json_text(data))
         return 0
 
     return run_guarded(prog, body)
@@ -132,7 +149,8 @@ def record_best(rows, settings, extra, path) -> dict:
             "stopped_early": run_.summary()["stats"]["stopped_early"]}  # fmt: skip
 
 
-def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERRIDES, workers=None, log=print) -> dict:
+def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERRIDES, workers=None, scheduler=None,
+        log=print) -> dict:  # fmt: skip
     """The envelope (module docstring); returns envelope.json's content."""
     store = store_.StudyStore(out).check()
     labelled = envelope.directions(directions)
@@ -141,7 +159,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
     rows = envelope.searches(cases, methods, labelled)
     envelope.check_trials(rows, settings, extra)
     load_start, start = os.getloadavg(), time.perf_counter()
-    with runner.cluster_client(workers=workers, dashboard_address=None) as client:
+    with runner.cluster_client(workers=workers, scheduler=scheduler, dashboard_address=None) as client:
         store.open()
         ran = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])

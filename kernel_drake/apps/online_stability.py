@@ -7,7 +7,15 @@ writes online_stability.png and online_stability.json into --out (default out/on
 import argparse
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 
 online = lazy("kernel_drake.experiments.online")
@@ -26,17 +34,21 @@ def duration(text: str) -> float:
 def main(argv=None, prog: str = "online_stability") -> int:
     """The `kernel-drake online` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/online_stability", help="output directory")
+    add_out_argument(parser, "out/online_stability")
     parser.add_argument(
         "--duration", type=duration, default=10.0, help="duration of every run (s, longer than the early window)"
     )
+    add_json_argument(parser, what="online_stability.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
 
 
 def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
-    online.stability(out_dir=args.out, duration_s=args.duration)
+    json_ = getattr(args, "json", False)
+    result = online.stability(out_dir=args.out, duration_s=args.duration, log=lines_to(json_))
+    if json_:
+        print(json_text(result))
     return 0
 
 

@@ -11,7 +11,17 @@ diagrams/predictions/hardware_realistic.json, shipped), which `kernel-drake repr
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, run_guarded, worker_count
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    run_guarded,
+    worker_count,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import OutputError, write_json
 
@@ -46,14 +56,18 @@ def main(argv=None, prog: str = "predict_hardware") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--draws", type=worker_count, default=50, help="seeded draws per experiment (default 50)")
     parser.add_argument("--ablation-draws", type=worker_count, default=10, help="seeds per ablation point (default 10)")
-    parser.add_argument("--out", default="out/studies/hardware", help="the studies' point store")
+    add_out_argument(parser, "out/studies/hardware", shown="out/studies/hardware, the studies' point store")
     parser.add_argument("--cache", help="the result file to write (default: the shipped cache, diagrams/predictions/)")
     add_cluster_arguments(parser)
+    add_json_argument(parser, what="the prediction written to the cache; the progress goes to stderr")
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
 
     def body() -> int:
-        run(draws=args.draws, ablation_draws=args.ablation_draws, out_dir=args.out, cache=args.cache,
-            workers=args.workers, scheduler=args.scheduler)  # fmt: skip
+        prediction = run(draws=args.draws, ablation_draws=args.ablation_draws, out_dir=args.out, cache=args.cache,
+                         workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json))  # fmt: skip
+        if args.json:
+            print(json_text(prediction))
         return 0
 
     return run_guarded(prog, body)

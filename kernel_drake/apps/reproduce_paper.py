@@ -10,7 +10,16 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import OutputDirectory, write_file, write_json, write_npz
 from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, load_scenario
@@ -22,12 +31,13 @@ builder = lazy("kernel_drake.sim.builder")
 recording = lazy("kernel_drake.viz.recording")
 
 
-def simulate_experiments(*, duration_s: float | None = None, log=print) -> tuple[dict, dict, dict]:
-    """Simulate the five experiments; returns their runs, summaries and scenarios by name."""
+def simulate_experiments(*, duration_s: float | None = None, overrides=(), log=print) -> tuple[dict, dict, dict]:
+    """Simulate the five experiments (with `overrides`, PATH=VALUE); returns their runs, summaries and
+    scenarios by name."""
     runs, summaries, scenarios = {}, {}, {}
-    for i, name in enumerate(paper.EXPERIMENTS, 1):
+    loaded = {name: load_scenario(paper.scenario_path(name), overrides=overrides) for name in paper.EXPERIMENTS}
+    for i, (name, scenario) in enumerate(loaded.items(), 1):
         path = paper.scenario_path(name)
-        scenario = load_scenario(path)
         if duration_s is not None:
             scenario.duration_s = duration_s
         t0 = time.perf_counter()
@@ -59,13 +69,13 @@ def write_outputs(staging: Path, runs: dict, scenarios: dict, *, record: bool, l
     return files
 
 
-def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=print) -> dict:
+def run(*, out_dir, duration_s: float | None = None, record: bool = True, overrides=(), log=print) -> dict:
     """Run the five experiments and write everything, all together, into `out_dir`; returns the
     summary (also in summary.json)."""
     start = time.perf_counter()
     out = Path(out_dir)
     OutputDirectory(out).check()  # a bad --out is said before the simulations
-    runs, summaries, scenarios = simulate_experiments(duration_s=duration_s, log=log)
+    runs, summaries, scenarios = simulate_experiments(duration_s=duration_s, overrides=overrides, log=log)
     prediction = hardware_prediction.load_cache()  # None: no realistic-hardware column
     rows = hardware_prediction.attach(paper.compare(summaries), prediction)
     summary = {
@@ -99,15 +109,20 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, log=pr
 def main(argv=None, prog: str = "reproduce_paper") -> int:
     """The `kernel-drake reproduce` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/paper", help="output directory (default: out/paper)")
+    add_out_argument(parser, "out/paper")
     parser.add_argument(
         "--duration", type=positive_seconds, help="override every experiment's duration (s), for quick checks"
     )
     parser.add_argument("--no-record", action="store_true", help="skip the 3-D recordings")
+    add_set_argument(parser, scope="in every experiment (the comparison is then with the changed scenarios)")
+    add_json_argument(parser, what="the summary, as in summary.json; the progress goes to stderr")
     args = parser.parse_args(argv)
 
     def body() -> int:
-        run(out_dir=args.out, duration_s=args.duration, record=not args.no_record)
+        summary = run(out_dir=args.out, duration_s=args.duration, record=not args.no_record, overrides=args.set,
+                      log=lines_to(args.json))  # fmt: skip
+        if args.json:
+            print(json_text(summary))
         return 0
 
     return run_guarded(prog, body)

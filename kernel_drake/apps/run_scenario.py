@@ -11,11 +11,18 @@ written. A run that stops early (it blew up, left the joint ranges, ...) writes 
 that moment, says why in one line and exits 3; an output that cannot be written exits 4.
 """
 
-import json
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    json_text,
+    run_guarded,
+    run_status,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.data import scenario_file
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, write_npz
@@ -69,19 +76,19 @@ def main(argv=None, prog: str = "run_scenario") -> int:
     """The `kernel-drake run` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (see diagrams/)")
-    parser.add_argument("--out", help="output directory (default: out/<scenario name>)")
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a field")
+    add_out_argument(parser, None, shown="out/<scenario name>")
+    add_set_argument(parser)
     parser.add_argument("--plots", action="store_true", help="also write the figures of this run (figures/)")
     parser.add_argument("--record", action="store_true", help="also write a 3-D recording (recording.html)")
     parser.add_argument("--graphviz", action="store_true", help="also write the diagram as diagram.dot")
-    parser.add_argument("--json", action="store_true", help="print the whole summary as JSON")
+    add_json_argument(parser, what="the whole summary, as in summary.json")
     args = parser.parse_args(argv)
     out = Path(args.out or Path("out") / Path(args.scenario).stem)
 
     def body() -> int:
         summary = run(scenario_path=args.scenario, out_dir=out, graphviz=args.graphviz, plots_=args.plots,
                       record=args.record, overrides=args.set)  # fmt: skip
-        print(json.dumps(summary, indent=2) if args.json else headline(summary))
+        print(json_text(summary) if args.json else headline(summary))
         print(f"wrote {out}/ (logs.npz, summary.json" + ", figures/" * args.plots + ", recording.html" * args.record
               + ", diagram.dot" * args.graphviz + ")")  # fmt: skip
         return run_status(prog, args.scenario, summary)

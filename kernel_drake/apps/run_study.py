@@ -21,10 +21,20 @@ one line, an output that cannot be written 4, Ctrl-C 130 (the points finished so
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, run_guarded
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    check_cluster_arguments,
+    json_text,
+    run_guarded,
+)
 from kernel_drake.apps.launch import EXIT_INTERRUPTED, lazy
 from kernel_drake.config import read_text
 from kernel_drake.outputs import markdown_table
+from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies import spec
 
 starts = lazy("kernel_drake.experiments.starts")
@@ -43,23 +53,33 @@ def report(table, study) -> str:
     return "\n".join(lines)
 
 
+def with_overrides(study, overrides):
+    """`study` with the command line's `overrides` (PATH=VALUE) after its own `set`; a bad one is an
+    error naming the --set argument, before any point runs."""
+    if overrides:
+        load_scenario(study.base_path, overrides=overrides)  # the --set checked on the base scenario
+        study.set = [*study.set, *overrides]
+    return study
+
+
 def main(argv=None, prog: str = "run_study") -> int:
     """The `kernel-drake study` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("study", help="study YAML file, or the name of a shipped study (diagrams/studies/)")
-    parser.add_argument("--out", help="output directory (default: out/studies/<name>)")
+    add_out_argument(parser, None, shown="out/studies/<name>")
     add_cluster_arguments(parser)
+    add_set_argument(parser, scope="of the base scenario, after the study's own set and before its axes")
     parser.add_argument("--fresh", action="store_true", help="run every point again, even those on disk")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
+    add_json_argument(parser, what="the status counts and where the results are")
     args = parser.parse_args(argv)
-    if args.scheduler and args.workers:
-        parser.error("--workers: a running cluster (--scheduler) has its own workers")
+    check_cluster_arguments(parser, args)
 
     def body() -> int:
         read_text(
             spec.study_file(args.study), error=spec.StudyError
         )  # a missing file: said before the evaluations load
-        study = spec.load_study(args.study, starts.STUDY_EVALUATIONS)
+        study = with_overrides(spec.load_study(args.study, starts.STUDY_EVALUATIONS), args.set)
         try:
             table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
                               fresh=args.fresh, plots=not args.no_plots)  # fmt: skip
@@ -67,8 +87,12 @@ def main(argv=None, prog: str = "run_study") -> int:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",
                   file=sys.stderr)  # fmt: skip
             return EXIT_INTERRUPTED
-        print(report(table, study))
         out = table.attrs["out_dir"]
+        if args.json:
+            print(json_text({"status_counts": store.status_counts(table), "ran": table.attrs["ran"],
+                             "reused": table.attrs["reused"], "out_dir": str(out)}))  # fmt: skip
+            return 0
+        print(report(table, study))
         print(f"ran {table.attrs['ran']} points, reused {table.attrs['reused']}; wrote {out}/results.csv, "
               f"{out}/study.json, {out}/points/" + (f", {out}/plots/" if not args.no_plots else ""))  # fmt: skip
         return 0

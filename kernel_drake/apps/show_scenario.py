@@ -9,7 +9,7 @@ import sys
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, add_set_argument, run_guarded
 from kernel_drake.data import scenario_file
 from kernel_drake.sim.scenario import Scenario, load_scenario
 
@@ -23,8 +23,7 @@ def main(argv=None, prog: str = "show_scenario") -> int:
     """The `kernel-drake show` command: parse `argv`, print the resolved scenario, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario")
-    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
-                        help="override a field (repeatable), e.g. --set pushes[0].peak_N=20")  # fmt: skip
+    add_set_argument(parser, dest="overrides")
     args = parser.parse_args(argv)
 
     def body() -> int:

@@ -7,7 +7,15 @@ push and the orientation error. Writes singular_push.png and summary.json into -
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    json_text,
+    run_guarded,
+    run_status,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.outputs import OutputDirectory, write_json
@@ -25,7 +33,9 @@ def main(argv=None, prog: str = "singular_push") -> int:
     parser.add_argument(
         "scenario", nargs="?", default=str(DEFAULT), help="scenario YAML file or shipped name (default: %(default)s)"
     )
-    parser.add_argument("--out", default="out/singular_push", help="output directory")
+    add_out_argument(parser, "out/singular_push")
+    add_set_argument(parser)
+    add_json_argument(parser, what="the run's summary, as in summary.json")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args, prog))
 
@@ -33,7 +43,7 @@ def main(argv=None, prog: str = "singular_push") -> int:
 def report(args, prog: str = "singular_push") -> int:
     """Simulate the scenario, plot it, write its summary and say what happened."""
     path = scenario_file(args.scenario)
-    scenario = load_scenario(path)
+    scenario = load_scenario(path, overrides=getattr(args, "set", ()))
     OutputDirectory(args.out).check()
     diagram, handles = builder.build_diagram(scenario)
     result = builder.run_built(scenario, diagram, handles)
@@ -43,6 +53,8 @@ def report(args, prog: str = "singular_push") -> int:
     with OutputDirectory(out) as staging:
         _write(staging, result, scenario, handles, summary)
     held = k["held_from_s"]
+    if getattr(args, "json", False):
+        print(json_text(summary))
     print(
         f"{scenario.name}: {k['status']}"
         + (f" from t = {held:.3f} s" if held is not None else "")

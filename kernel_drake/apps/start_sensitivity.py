@@ -15,7 +15,16 @@ out/studies/start_sensitivity/), so a rerun, or one with more --samples, compute
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, add_cluster_arguments, add_search_arguments, run_guarded
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_search_arguments,
+    check_cluster_arguments,
+    json_text,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 
 starts = lazy("kernel_drake.experiments.starts")
@@ -29,9 +38,11 @@ def main(argv=None, prog: str = "start_sensitivity") -> int:
         seed=5,
         samples_help="start configurations to calibrate",
     )
-    parser.add_argument("--out", help="the study's output directory (default: out/studies/start_sensitivity)")
+    add_out_argument(parser, None, shown="out/studies/start_sensitivity")
     add_cluster_arguments(parser)
+    add_json_argument(parser, what="the spread of the predicted numbers and each start's")
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
     return run_guarded(prog, lambda: report(args))
 
 
@@ -40,6 +51,9 @@ def report(args) -> int:
     result = starts.start_sensitivity(
         samples=args.samples, seed=args.seed, out_dir=args.out, workers=args.workers, scheduler=args.scheduler
     )
+    if getattr(args, "json", False):
+        print(json_text(result))
+        return 0
     print(f"{result['samples']} start configurations, each with its own calibrated q7 rate")
     print(starts.sensitivity_table(result))
     return 0

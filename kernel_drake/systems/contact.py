@@ -38,6 +38,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from kernel_drake.config import scenario_error
 from kernel_drake.systems.contact_config import ContactBody as ContactBody
 from kernel_drake.systems.contact_config import ContactConfig, ContactMaterial
+from kernel_drake.systems.contact_config import ToolTip as ToolTip
 
 BODY_COLOR = np.array([0.55, 0.6, 0.7, 0.6])
 TIP_COLOR = np.array([0.9, 0.2, 0.2, 1.0])

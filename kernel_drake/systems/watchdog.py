@@ -36,6 +36,7 @@ from pydrake.systems.framework import EventStatus
 from kernel_drake.kinematics.kernel_law import Anchor, HoldReason
 from kernel_drake.kinematics.pose import angle_between_one
 from kernel_drake.systems.stop_config import BLOW_UP_LIMIT, StopConfig
+from kernel_drake.systems.stop_config import CRITERIA as CRITERIA
 from kernel_drake.systems.stop_config import HELD_DEVIATION_M as HELD_DEVIATION_M
 from kernel_drake.systems.stop_config import HELD_DEVIATION_RAD as HELD_DEVIATION_RAD
 from kernel_drake.systems.stop_config import HELD_SATURATION_S as HELD_SATURATION_S

@@ -108,12 +108,20 @@ def test_record_never_replaces_a_fifo_a_device_or_a_directory(tmp_path, scenario
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
     folder = tmp_path / "folder"
-    folder.mkdir()
+    (folder / f"{scenario_file.stem}.html").mkdir(parents=True)  # where the recording would go
     for target in (fifo, Path("/dev/null"), folder):
         code, _, err = call(record.main, [str(scenario_file), "--out", str(target)])
         assert_one_line(code, err)
         assert code == EXIT_OUTPUT_FAILED, err
-    assert fifo.is_fifo() and Path("/dev/null").is_char_device() and folder.is_dir() and not any(folder.iterdir())
+    assert fifo.is_fifo() and Path("/dev/null").is_char_device()
+    assert [p.name for p in folder.iterdir()] == [f"{scenario_file.stem}.html"]
+    assert not any((folder / f"{scenario_file.stem}.html").iterdir())
+
+
+def test_record_out_is_a_folder_and_the_file_form_is_one_line(tmp_path, scenario_file):
+    code, _, err = call(record.main, [str(scenario_file), "--out", str(tmp_path / "x.html")])
+    assert_one_line(code, err)
+    assert code == 2 and "--out" in err and "a folder" in err and not (tmp_path / "x.html").exists()
 
 
 @pytest.mark.parametrize("fault", [errno.ENOSPC, errno.EROFS, errno.EACCES])
@@ -182,9 +190,9 @@ def test_a_stated_pose_tolerance_stops_the_run(tmp_path):
 def test_record_of_a_run_that_stops_early_exits_3(tmp_path):
     path = tmp_path / "unstable.yaml"
     path.write_text("duration_s: 0.5\nservo: {period_s: 0.0, bandwidth_rad_per_s: 5000.0}\n")
-    code, _, err = call(record.main, [str(path), "--out", str(tmp_path / "x.html")])
+    code, _, err = call(record.main, [str(path), "--out", str(tmp_path / "recordings")])
     assert_one_line(code, err)
-    assert code == 3 and (tmp_path / "x.html").is_file()
+    assert code == 3 and (tmp_path / "recordings" / "unstable.html").is_file()
 
 
 def test_no_json_file_holds_nan_or_infinity(tmp_path):
