@@ -45,14 +45,16 @@ import sys
 
 from benchmarks import benchmark
 from benchmarks import report as benchmark_report
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
+from kernel_drake.apps.cli import ArgumentParser, add_out_argument, add_quick_argument, run_guarded
 from kernel_drake.robot.arm import quiet_continuous_joint_limits
+
+QUICK = "2 timed runs instead of 5 and fewer samples: about 10 minutes on two cores"  # docs/performance.md: 10.5
 
 
 def main(argv=None, prog: str = "python -m benchmarks") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="fewer timed runs and samples")
-    parser.add_argument("--out", default="out/benchmark", help="output directory (default: out/benchmark)")
+    add_quick_argument(parser, what=QUICK)
+    add_out_argument(parser, "out/benchmark")
     parser.add_argument("--no-reproduce", action="store_true", help="skip timing python -m kernel_drake reproduce")
     args = parser.parse_args(argv)
 

@@ -138,7 +138,7 @@ worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker
 # applies to after the text). tests/apps/test_flags.py holds the commands and the README to them.
 SHARED_HELP = {
     "--out": "the folder the outputs go into, all written together",
-    "--set": "PATH=VALUE: override a scenario field (repeatable), e.g. pushes[0].peak_N=20",
+    "--set": "override a scenario field (repeatable), e.g. pushes[0].peak_N=20",
     "--json": "print the result as JSON instead of the table",
     "--workers": "run the simulations on a LocalCluster of this many worker processes (default: one per core)",
     "--scheduler": "run the simulations on this running Dask scheduler (tcp://HOST:PORT) instead",
