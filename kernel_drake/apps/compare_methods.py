@@ -13,6 +13,7 @@ from kernel_drake.apps.cli import (
     ArgumentParser,
     add_json_argument,
     add_out_argument,
+    add_set_argument,
     json_text,
     lines_to,
     positive_seconds,
@@ -20,6 +21,7 @@ from kernel_drake.apps.cli import (
 )
 from kernel_drake.apps.launch import lazy
 from kernel_drake.experiments.method_table import METHODS
+from kernel_drake.sim.scenario import loads_scenario
 
 methods = lazy("kernel_drake.experiments.methods")
 
@@ -30,6 +32,7 @@ def main(argv=None, prog: str = "compare_methods") -> int:
     add_out_argument(parser, "out/compare")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="duration of every run (s)")
     parser.add_argument("--methods", nargs="+", choices=sorted(METHODS), help="a subset of the methods")
+    add_set_argument(parser, scope="in every method's scenario (before the push)")
     add_json_argument(parser, what="compare.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
@@ -37,8 +40,11 @@ def main(argv=None, prog: str = "compare_methods") -> int:
 
 def report(args) -> int:
     """Compare the methods (all, or `args.methods`) under the pushes for `args.duration` s into `args.out`."""
-    json_ = getattr(args, "json", False)
-    result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, log=lines_to(json_))
+    json_, overrides = getattr(args, "json", False), getattr(args, "set", [])
+    for method in args.methods or METHODS:  # a bad --set: said before the simulations load
+        loads_scenario(METHODS[method].yaml, source=f"compare_methods:{method}", overrides=overrides)
+    result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
+                             log=lines_to(json_))  # fmt: skip
     if json_:
         print(json_text(result))
     return 0

@@ -11,6 +11,7 @@ from kernel_drake.apps.cli import (
     ArgumentParser,
     add_json_argument,
     add_out_argument,
+    add_set_argument,
     json_text,
     lines_to,
     positive_seconds,
@@ -38,6 +39,7 @@ def main(argv=None, prog: str = "online_stability") -> int:
     parser.add_argument(
         "--duration", type=duration, default=10.0, help="duration of every run (s, longer than the early window)"
     )
+    add_set_argument(parser, scope="in every run's scenario")
     add_json_argument(parser, what="online_stability.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args))
@@ -46,7 +48,8 @@ def main(argv=None, prog: str = "online_stability") -> int:
 def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
     json_ = getattr(args, "json", False)
-    result = online.stability(out_dir=args.out, duration_s=args.duration, log=lines_to(json_))
+    result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
+                              log=lines_to(json_))  # fmt: skip
     if json_:
         print(json_text(result))
     return 0

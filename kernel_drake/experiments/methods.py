@@ -31,12 +31,13 @@ MAX_ERROR_RATIO_TO_PAPER = 1 / 5  # the goal: our best method's error under a pu
 ERROR = "max_measured_orientation_error_rad"
 
 
-def scenario_for(method: str, push: str, duration_s: float):
-    """The scenario of `method` under `push` (one of PUSHES) for `duration_s` seconds."""
+def scenario_for(method: str, push: str, duration_s: float, overrides=()):
+    """The scenario of `method` under `push` (one of PUSHES) for `duration_s` seconds, with
+    `overrides` (PATH=VALUE, the command's --set) applied."""
     text = METHODS[method].yaml + f"\nname: {method}.{push}\nduration_s: {duration_s}\n"
     if push != "none":
         text += PUSH_YAML % push + "\n"
-    return loads_scenario(text, source=f"compare_methods:{method}")
+    return loads_scenario(text, source=f"compare_methods:{method}", overrides=overrides)
 
 
 def _timed_us(fn, repeats: int) -> float:
@@ -96,9 +97,9 @@ def cost_per_control_step_us(scenario, repeats: int = 300) -> float:
     return per_update * servo_period / period + _timed_us(output, repeats)
 
 
-def run_row(method: str, push: str, duration_s: float, cost_us: float):
+def run_row(method: str, push: str, duration_s: float, cost_us: float, overrides=()):
     """(row of the table, the run) of `method` under `push`."""
-    scenario = scenario_for(method, push, duration_s)
+    scenario = scenario_for(method, push, duration_s, overrides)
     start = time.perf_counter()
     result = run_built(scenario, *build_diagram(scenario))
     s = result.summary()
@@ -119,13 +120,13 @@ def run_row(method: str, push: str, duration_s: float, cost_us: float):
     return row, result
 
 
-def run_rows(methods, duration_s: float, log=print):
+def run_rows(methods, duration_s: float, log=print, overrides=()):
     """(rows, runs by (method, push)) of every method under every push."""
     rows, runs = [], {}
     for method in methods:
-        cost = cost_per_control_step_us(scenario_for(method, "none", duration_s))
+        cost = cost_per_control_step_us(scenario_for(method, "none", duration_s, overrides))
         for push in PUSHES:
-            row, runs[(method, push)] = run_row(method, push, duration_s, cost)
+            row, runs[(method, push)] = run_row(method, push, duration_s, cost, overrides)
             rows.append(row)
             log(
                 f"{method:36s} {push:8s} measured {row[ERROR]:.2e} rad, "
@@ -210,11 +211,11 @@ def markdown(rows, goals: dict, comparisons: dict) -> str:
     return table + "\n\n" + "\n".join(lines) + "\n"
 
 
-def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print) -> dict:
+def compare(*, out_dir, duration_s: float = 3.0, methods=None, overrides=(), log=print) -> dict:
     """Run the comparison; write compare.json, compare.md and orientation_<push>.png into out_dir."""
     out = Path(out_dir)
     methods = list(methods or METHODS)
-    rows, runs = run_rows(methods, duration_s, log)
+    rows, runs = run_rows(methods, duration_s, log, overrides)
     figures = [f"orientation_{push}.png" for push in PUSHES]
     result = {
         "methods": {m: METHODS[m].description for m in methods},

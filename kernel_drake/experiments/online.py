@@ -34,9 +34,10 @@ GROWTH_FACTOR = 1.25
 GROWTH_FLOOR_RAD = 2e-5
 
 
-def scenario(anchor: str, samples: int, duration_s: float = 10.0):
+def scenario(anchor: str, samples: int, duration_s: float = 10.0, overrides=()):
     """The scenario: `anchor` anchors every `samples` servo samples, for `duration_s` seconds."""
-    return loads_scenario(SCENARIO.format(duration=duration_s, period=samples * SERVO_PERIOD_S, anchor=anchor))
+    text = SCENARIO.format(duration=duration_s, period=samples * SERVO_PERIOD_S, anchor=anchor)
+    return loads_scenario(text, overrides=overrides)
 
 
 def oscillations(run, duration_s: float) -> tuple[float, float]:
@@ -55,13 +56,13 @@ def oscillation_grows(early_rad: float, late_rad: float) -> bool:
     return late_rad > GROWTH_FACTOR * early_rad + GROWTH_FLOOR_RAD
 
 
-def run_table(duration_s: float = 10.0, log=print):
+def run_table(duration_s: float = 10.0, log=print, overrides=()):
     """(rows, runs by anchor: [(samples, run)]) for every anchor source and every N of SAMPLES."""
     rows, runs = [], {}
     for anchor in ANCHORS:
         runs[anchor] = []
         for samples in SAMPLES:
-            run = simulate(scenario(anchor, samples, duration_s))
+            run = simulate(scenario(anchor, samples, duration_s, overrides))
             runs[anchor].append((samples, run))
             early, late = oscillations(run, duration_s)
             row = {
@@ -79,10 +80,10 @@ def run_table(duration_s: float = 10.0, log=print):
     return rows, runs
 
 
-def stability(*, out_dir, duration_s: float = 10.0, log=print) -> dict:
+def stability(*, out_dir, duration_s: float = 10.0, overrides=(), log=print) -> dict:
     """Run the table; write online_stability.png and online_stability.json into out_dir."""
     out = Path(out_dir)
-    rows, runs = run_table(duration_s, log)
+    rows, runs = run_table(duration_s, log, overrides)
     result = {
         "rows": rows,
         "grows": [r for r in rows if oscillation_grows(r["oscillation_early_rad"], r["oscillation_late_rad"])],
