@@ -21,6 +21,7 @@ from kernel_drake.apps.cli import (
 )
 from kernel_drake.apps.launch import lazy
 from kernel_drake.experiments.method_table import METHODS
+from kernel_drake.outputs import OutputDirectory
 from kernel_drake.sim.scenario import loads_scenario
 
 methods = lazy("kernel_drake.experiments.methods")
@@ -43,6 +44,7 @@ def report(args) -> int:
     json_, overrides = getattr(args, "json", False), getattr(args, "set", [])
     for method in args.methods or METHODS:  # a bad --set: said before the simulations load
         loads_scenario(METHODS[method].yaml, source=f"compare_methods:{method}", overrides=overrides)
+    OutputDirectory(args.out).check()
     result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
                              log=lines_to(json_))  # fmt: skip
     if json_:

@@ -18,6 +18,7 @@ from kernel_drake.apps.cli import (
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
+from kernel_drake.outputs import OutputDirectory
 
 online = lazy("kernel_drake.experiments.online")
 
@@ -48,6 +49,7 @@ def main(argv=None, prog: str = "online_stability") -> int:
 def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
     json_ = getattr(args, "json", False)
+    OutputDirectory(args.out).check()  # a bad --out: said before the simulations
     result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
                               log=lines_to(json_))  # fmt: skip
     if json_:
