@@ -21,6 +21,7 @@ from kernel_drake.outputs import OutputDirectory, write_json
 from kernel_drake.sim.scenario import load_scenario
 
 tasks = lazy("kernel_drake.experiments.contact")
+methods = lazy("kernel_drake.experiments.contact_methods")
 figures = lazy("kernel_drake.viz.contact")
 
 # The contact tasks' goals (docs/contact.md): (scenario, figure, limit); a figure above its limit is "NOT met".
@@ -28,8 +29,9 @@ GOALS = (
     ("contact_press", "ss_error_pct", 1.0), ("contact_press", "overshoot_pct", 10.0),
     ("contact_press", "settling_s", 0.3), ("contact_press", "contact_losses", 0),
     ("contact_press", "tangential_mm", 0.2), ("contact_press", "orientation_mrad", 2.0),
-    ("contact_press", "sensor_vs_contact_pct", 1.0),
+    ("contact_press", "sensor_vs_contact_pct", 1.0), ("contact_press", "sensor_vs_contact_lowpass_pct", 1.0),
     ("contact_press_pushed", "tangential_mm", 0.2), ("contact_press_pushed", "orientation_mrad", 2.0),
+    ("contact_press_pushed", "ss_error_pct", 1.0),
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
     ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
 )  # fmt: skip
@@ -69,6 +71,7 @@ def _table(rows) -> str:
             value = row[key]
             verdict = "met" if value is not None and value <= limit else "NOT met"
             lines.append(f"* {row['scenario']} ({row['hardware']}): {key} = {_cell(value)} ≤ {limit:g}: {verdict}")
+    lines += methods.comparison_lines(rows)
     stopped = [f"* {r['scenario']}: {r['stopped_early']}" for r in rows if r["stopped_early"]]
     return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
 

@@ -212,8 +212,16 @@ class Scenario:
             raise scenario_error("task", "a force task needs a contact world (contact.bodies)")
         if self.drilling.enabled:
             raise scenario_error("task", "not with a drilling section (both drive the feed)")
-        if k.method != "kernel" or k.law != "linear":
-            raise scenario_error("kernel.method", "a force task runs the paper's method (method kernel, law linear)")
+        if k.method != "kernel" or k.law not in ("linear", "force_aware"):
+            raise scenario_error("kernel.method", "a force task runs the kernel source (method kernel, "
+                                 "law linear or force_aware)")  # fmt: skip
+        if self.task.method != "kernel" and k.law != "linear":
+            raise scenario_error("task.method", f"{self.task.method} holds the posture: no kernel law but linear "
+                                 "(its self-motion does not run)")  # fmt: skip
+        if self.task.known_push and not self.pushes:
+            raise scenario_error("task.known_push", "no pushes to know (the scenario has no pushes section)")
+        if self.task.method != "kernel" and self.servo.period_s == 0:
+            raise scenario_error("task.method", f"{self.task.method} is a sampled controller: servo.period_s > 0")
         if k.period_s == 0:
             raise scenario_error("kernel.period_s", "the force loop runs at the anchors: must be positive")
 
@@ -365,6 +373,7 @@ def as_dict(scenario: Scenario) -> dict:
         d["plant"] = plant_fields(scenario.plant)
     _drop_defaults(d["arm"], ArmConfig(), ("start_at", "start_force_N", "start_point_m"))
     _drop_defaults(d["kernel"], KernelConfig(), ("planned",))
+    _drop_defaults(d["servo"], ServoConfig(), ("damping_feedforward",))
     return d
 
 

@@ -26,23 +26,44 @@ k̂ = ΔF_n/Δs over each anchor period that moved the tool (≥ 0.5 µm, a posi
 
 the profile's own increase (feedforward) plus the fraction γ (`correction_per_period`) of the error.
 
+*A known push* (`known_push`, with the scenario's `pushes`): a push on the links beyond the sensor is
+read with the contact, F_n = F_contact − a_W·f_push; the loop (and a Cartesian controller) adds
+a_W·f_push back, f_push the prescribed push force in W (input `push_W`), and so regulates the contact's
+force. Without it the loop regulates the sum: the contact force falls short by the push's normal part.
+
+*A tare* (`tare_s` > 0): the mean of the readings at the anchors within the run's first `tare_s`
+(before contact, the tool on its approach) is taken off every reading the task uses (the loop, the
+force-aware law, a Cartesian controller; output `task`), as an F/T sensor is biased before a task:
+a bias the sensor's gravity tare leaves (the model's masses beyond the sensor, a payload) goes.
+
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
 sensed force falls below `loss_fraction` of the last anchor's (that one at least twice the contact
 threshold) and of the desired, the loop stops feeding for good (v̄ = 0; the kernel self-motion goes on).
+
+*Who presses* (`method`): ``kernel``, the above; ``impedance`` or ``parallel``, a conventional
+Cartesian torque law in place of the servo (`kernel_drake.systems.contact_control`), which reads the
+`task` output (t_c, F_d, the loss instant, the tare): the source approaches as above, then holds its set-point
+(v̄ = 0) and the controller presses; the self-motion does not run (the builder gives the law no rate).
+With the force-aware kernel law (`kernel.law: force_aware`) the source is `ForceAwareTaskSource`:
+the kernel self-motion redistributes the joint torques under the sensed wrench while the loop presses.
 """
 
 import numpy as np
 
 from kernel_drake.kinematics.force_aware import tool_wrench_W
-from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource
+from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource, feed_direction
+from kernel_drake.systems.force_aware_source import ForceAwareRates
+from kernel_drake.systems.task_config import MAX_FORCE_N as MAX_FORCE_N
 from kernel_drake.systems.task_config import ForcePhase as ForcePhase
 from kernel_drake.systems.task_config import TaskConfig
 
 MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved this far in a period
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
-# the instant the force was lost (s, −1 while it holds)
+# the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
+TARE, TARE_COUNT = slice(5, 11), 11
+STATE_SIZE = 12
 
 
 def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
@@ -53,8 +74,8 @@ def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
 class ForceTaskFeedSource(FeedTrajectorySource):
     """The feed source whose feed rate is the force loop's (module docstring): the ports of
     `FeedTrajectorySource` plus the input `wrench_sensor` (6: torque N·m, force N, in S) and the
-    output `task` (3: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
-    instant the force was lost, s, −1 while it holds)."""
+    output `task` (9: the contact instant t_c, s, −1 before contact; the desired force F_d, N; the
+    instant the force was lost, s, −1 while it holds; the tare, 6 in S, zeros without `tare_s`)."""
 
     def __init__(self, law, *, q0, X_ref, task: TaskConfig, period_s: float, anchor: str = "planned",
                  integration: str = "euler"):  # fmt: skip
@@ -66,29 +87,49 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         super().__init__(law, q0=q0, feed=FeedProfile(X_ref, task), period_s=period_s, anchor=anchor,
                          integration=integration)  # fmt: skip
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
-        initial = np.zeros(5)
+        self._push_port = self.DeclareVectorInputPort("push_W", 3) if task.known_push else None
+        initial = np.zeros(STATE_SIZE)
         initial[T_C], initial[K_HAT], initial[T_LOST] = -1.0, task.stiffness_bounds_N_per_m[1], -1.0
         self._contact = self.DeclareDiscreteState(initial)
-        self.DeclareVectorOutputPort("task", 3, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("task", 9, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+
+    @staticmethod
+    def tare_S(state) -> np.ndarray:
+        """The tare (6, S: torque N·m, force N) of a loop state: the mean of its readings (zeros before any)."""
+        count = state[TARE_COUNT]
+        return state[TARE] / count if count > 0 else np.zeros(6)
+
+    def reading_S(self, context, state=None) -> np.ndarray:
+        """The sensor's reading less the tare (6, S), as the task uses it."""
+        if state is None:
+            state = context.get_discrete_state(self._contact).get_value()
+        return self._wrench_port.Eval(context) - self.tare_S(state)
 
     def _loop(self, context) -> tuple[float, np.ndarray]:
         """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
         task, t = self._task, context.get_time()
         state = context.get_discrete_state(self._contact).get_value().copy()
-        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self._wrench_port.Eval(context),
+        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
                              self._feed.axis_W)  # fmt: skip
+        if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
+            F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
         step_m = state[V_PREVIOUS] * self._period
         if abs(step_m) >= MIN_ESTIMATE_STEP_M and (F_n - state[F_PREVIOUS]) / step_m > 0:
             sample = np.clip((F_n - state[F_PREVIOUS]) / step_m, *task.stiffness_bounds_N_per_m)
             state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
         if state[T_C] < 0 and F_n >= task.contact_threshold_N:
             state[T_C] = t
+        if state[T_C] < 0 and t <= task.tare_s:  # a reading for the tare, at rest on the approach
+            state[TARE] += self._wrench_port.Eval(context)
+            state[TARE_COUNT] += 1
         if self._lost(state, F_n, task.desired_force_N(t - state[T_C])):
             state[T_LOST] = t
         if state[T_LOST] >= 0:
             v = 0.0  # the surface gave way: stop feeding
         elif state[T_C] < 0:
             v = task.approach_speed_m_per_s
+        elif task.method != "kernel":
+            v = 0.0  # a Cartesian controller presses (kernel_drake.systems.contact_control): the set-point stays
         else:
             v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
         v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
@@ -142,4 +183,33 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         state = context.get_discrete_state(self._contact).get_value()
         t_c = state[T_C]
         desired = self._task.desired_force_N(context.get_time() - t_c) if t_c >= 0 else 0.0
-        output.SetFromVector([t_c, desired, state[T_LOST]])
+        output.SetFromVector(np.concatenate([[t_c, desired, state[T_LOST]], self.tare_S(state)]))
+
+
+class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
+    """The force task with the force-aware law's self-motion (`kernel_drake.systems.force_aware_source`):
+    the ports of `ForceTaskFeedSource`; each segment's ω is `ForceAwareKernelLaw.rates` under the
+    wrench sensed at its anchor instant, within the rate change of the current segment's ω."""
+
+    def __init__(self, law, **kwargs):
+        self.check(law, kwargs)
+        super().__init__(law, **kwargs)  # declares the input `wrench_sensor` the law reads
+
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        """ω of the segment from q_a (rad/s); at rest for the first anchor (`context` None). The
+        current segment's ω: its joint rates less the loop's feed and the slide (as `_feed_anchor`
+        added them at its anchor)."""
+        if context is None:
+            return np.zeros(self._law.m)
+        a = self.anchor(context)
+        v = context.get_discrete_state(self._contact).get_value()[V_PREVIOUS]
+        qdot = a.qdot_rad_per_s - v * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
+        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context)
+        if extra_W is not None:
+            qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
+        previous = qdot[self._law.independent]
+        return self._law.rates(q_a, D, self.tool_wrench(context), self.update_period_s, previous)
+
+    def tool_wrench(self, context) -> np.ndarray:
+        """F_T (about the tool point, in W) from the reading less the tare."""
+        return tool_wrench_W(self._law.arm, self._q_port.Eval(context), self.reading_S(context))

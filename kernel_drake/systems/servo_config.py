@@ -26,6 +26,10 @@ class ServoConfig:
     # Stiffness (and damping, by its square root) along SF_0 relative to across it: 1 = uniform,
     # below 1 the servo yields along the kernel, where a deflection does not move the tool.
     null_space_stiffness_ratio: float = 1.0
+    # Add the servo model's viscous joint damping at the desired rates, B·q̇_d (N·m): a model whose
+    # joints are damped (a URDF's <dynamics damping>) otherwise lags every moving joint by
+    # B·q̇_d / stiffness. Off: the paper's eq. (8), which has no such term.
+    damping_feedforward: bool = False
 
     def validate(self) -> None:
         """Check every field of the `servo` section, and that the corrections are stable; raises ScenarioError naming

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kernel_drake.config import scenario_choice, scenario_error, scenario_number, scenario_numbers
+from kernel_drake.systems.contact_control_config import METHODS, CartesianControlConfig
 
 MAX_PHASES = 100
 MAX_FORCE_N = 1000.0
@@ -90,6 +91,10 @@ class TaskConfig:
     """The force task (module docstring); off while `approach_speed_m_per_s` is 0."""
 
     approach_speed_m_per_s: float = 0.0
+    # who presses: kernel (the paper's servo, the force loop in SF_p0), impedance or parallel (the
+    # conventional Cartesian torque laws of kernel_drake.systems.contact_control, with `cartesian`'s gains)
+    method: str = "kernel"
+    cartesian: CartesianControlConfig = field(default_factory=CartesianControlConfig)
     contact_threshold_N: float = 1.0
     phases: list[ForcePhase] = field(default_factory=list)
     force_gain_m_per_s_per_N: float = 1e-3  # K_f of the explicit force law
@@ -100,6 +105,12 @@ class TaskConfig:
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
+    # the scenario's pushes are known (a prescribed profile, input push_W): the loop takes their part out
+    # of the sensed normal force, so that the contact's force tracks F_d (the sensor reads push + contact)
+    known_push: bool = False
+    # the sensor zeroed on the approach: the mean reading at the anchors of the run's first tare_s
+    # (before contact) is taken off every reading the task uses, as an F/T sensor is biased before a task
+    tare_s: float = 0.0
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -119,6 +130,8 @@ class TaskConfig:
         if self.approach_speed_m_per_s > self.max_feed_m_per_s:
             raise scenario_error("task.approach_speed_m_per_s", "faster than task.max_feed_m_per_s")
         self._validate_law()
+        scenario_choice("task.method", self.method, METHODS)
+        self.cartesian.validate("task.cartesian")
         self.slide.validate()
         if not 1 <= len(self.phases) <= MAX_PHASES:
             raise scenario_error("task.phases", f"expected 1 to {MAX_PHASES} phases, got {len(self.phases)}")
@@ -140,6 +153,7 @@ class TaskConfig:
         if not 0 < low < high:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
+        scenario_number("task.tare_s", self.tare_s, non_negative=True)
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
 
