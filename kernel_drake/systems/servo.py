@@ -54,6 +54,11 @@ per sample; default `kernel_drake.kinematics.sensibility.kernel_svd`; the diagra
 the damping ratio. A push then deflects the arm mostly along the kernel, where the tool does
 not move. r = 1 is the plain diagonal servo.
 
+**Damping feedforward** (`damping_feedforward`, off by default as in eq. 8): + B·q̇_d, the viscous
+joint damping of the servo's model at the desired rates. A model with damped joints and little
+inertia (the xArm 7 of example-robot-data: 2-10 N·m·s, no rotor inertia) otherwise lags each
+moving joint by B·q̇_d/(Ī·K1) and the tool pose drifts along the self-motion.
+
 Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
 
 **The Python parts**, what Drake has no system for:
@@ -166,6 +171,16 @@ def add_gravity_compensation(builder, arm):
     return gravity.get_output_port_generalized_force()
 
 
+def add_damping_feedforward(builder, arm):
+    """B·q̇_d (N·m): the viscous damping of the servo model's joints (on its context, so a perturbed
+    model keeps its own) at the desired rates, on the exported input "x_desired"; returns its output port."""
+    n = arm.n
+    damping = np.array([float(joint.GetDamping(arm.context)) for joint in arm.joints])
+    gain = builder.AddNamedSystem("damping_feedforward", MatrixGain(np.hstack([np.zeros((n, n)), np.diag(damping)])))
+    builder.ConnectInput("x_desired", gain.get_input_port())
+    return gain.get_output_port()
+
+
 def add_saturation(builder, raw, effort_Nm) -> None:
     """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
     it was clipped."""
@@ -195,7 +210,8 @@ class ServoWithCorrections(Diagram):
 
     def __init__(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
                  force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
-                 kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None):  # fmt: skip
+                 kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None,
+                 damping_feedforward: bool = False):  # fmt: skip
         super().__init__()
         self.n, self.period_s, self._holds = arm.n, period_s, []
         builder = DiagramBuilder()
@@ -203,6 +219,8 @@ class ServoWithCorrections(Diagram):
         terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
                                        force_feedforward=force_feedforward, kernel_basis=kernel_basis,
                                        null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
+        if damping_feedforward:
+            terms.append(add_damping_feedforward(builder, arm))
         total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
         for i, port in enumerate(terms):
             builder.Connect(port, total.get_input_port(i))
