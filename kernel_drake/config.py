@@ -18,6 +18,7 @@ loaded or its configuration is used (`attached(source)`), not passed through eve
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import difflib
 import functools
@@ -57,6 +58,11 @@ class ConfigError(InputError):
 
 class ScenarioError(ConfigError):
     """A scenario that cannot be run; the message names the file, the field and the reason."""
+
+
+class StoppedEarly(RuntimeError):
+    """Work that started and could not finish (a study whose cluster stopped answering); the message
+    is one line saying why. What was done is written; the command line turns it into exit code 3."""
 
 
 def excerpt(value) -> str:
@@ -210,6 +216,14 @@ def _unknown(where, names, schema, error) -> ConfigError:
     return field_error(f"{where}.{name}" if where else name, f"unknown field{hint}", error)
 
 
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's emitter where PyYAML has it: the same YAML
+
+
+def _dump(node) -> str:
+    """`yaml.safe_dump(node)`, by libyaml where it is there (a study types thousands of sections)."""
+    return yaml.dump(node, Dumper=_DUMPER)
+
+
 def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigError, defaults=None):
     """`schema` loaded from the mapping `node` (at the field path `where`) by Drake's
     `yaml_load_typed`, over `defaults` (default: `schema()`); errors as one line naming the field."""
@@ -219,9 +233,7 @@ def load_typed(schema, node, *, where: str, error: type[ConfigError] = ConfigErr
         if not isinstance(key, str):
             raise field_error(where, f"a key must be a field name, got {excerpt(key)}", error)
     try:
-        return yaml_load_typed(
-            schema=schema, data=yaml.safe_dump(node), defaults=schema() if defaults is None else defaults
-        )
+        return yaml_load_typed(schema=schema, data=_dump(node), defaults=schema() if defaults is None else defaults)
     except Exception as failure:
         message = " ".join(str(failure).split())
         names = _unknown_fields(message)
@@ -329,6 +341,23 @@ def _field_mismatch(obj, where: str) -> tuple[str, str] | None:
         if found:
             return found
     return None
+
+
+def plain(obj):
+    """`dataclasses.asdict(obj)`, the same dict, made faster: nested dataclasses as dicts, lists,
+    tuples and mappings walked, numbers, strings and None as they are, anything else deep-copied."""
+    if obj is None or isinstance(obj, (str, int, float)):
+        return obj
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, list):
+        return [plain(value) for value in obj]
+    if isinstance(obj, tuple):
+        values = [plain(value) for value in obj]
+        return type(obj)(*values) if hasattr(obj, "_fields") else type(obj)(values)
+    if isinstance(obj, dict):
+        return type(obj)((plain(key), plain(value)) for key, value in obj.items())
+    return copy.deepcopy(obj)
 
 
 def check_types(obj, *, where: str = "", error: type[ConfigError] = ConfigError) -> None:

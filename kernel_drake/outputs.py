@@ -9,11 +9,15 @@
 * The target may be absent, an empty directory, or a directory of outputs we wrote (it holds the
   marker `MARKER`); anything else — a regular file, a FIFO, a device, someone else's directory —
   is refused with an `OutputError` before anything is written.
+* `OutputDirectory(path, carry=("studies",))`: the regular files of the previous outputs' `studies/`
+  start in the staging directory too, hard-linked (the previous outputs stay as they are): a
+  command's point store (`compare-hardware`), reused by a rerun and replaced with the rest.
 * `write_file(path, write)`: one file, written beside its target and renamed over it; the
   target may be absent or a regular file, nothing else (never a FIFO or a device).
 * `write_json`: JSON without NaN or infinity (they become null: JSON has no such numbers).
 * `write_npz`: named arrays as one compressed .npz (a run's logs, a study point's).
 * `markdown_table`: a GitHub-flavoured Markdown table (summary.md, compare.md and the other reports).
+* `wrote_line`: the one line a command ends on, naming the folder and what it holds.
 
 Every failure is an `OutputError`, one line naming the path and the reason (exit code 4).
 """
@@ -97,12 +101,40 @@ def _commit(staging: Path, target: Path) -> None:
     shutil.rmtree(staging, ignore_errors=True)  # the previous outputs, now at the staging path
 
 
-class OutputDirectory:
-    """`with OutputDirectory(path) as staging:` write the outputs into `staging` (a Path)."""
+def _carry(target: Path, staging: Path, names: Sequence[str]) -> None:
+    """The regular files under `target/<name>` (each of `names`) into `staging/<name>`, hard-linked
+    (copied where the filesystem has no links): a link, a FIFO or a device there is left behind."""
+    for name in names:
+        source = target / name
+        try:
+            if not stat.S_ISDIR(source.lstat().st_mode):
+                continue
+        except FileNotFoundError:
+            continue
+        for folder, dirs, files in os.walk(source):  # never into a link to a directory
+            here = Path(folder)
+            into = staging / here.relative_to(target)
+            into.mkdir(exist_ok=True)
+            dirs[:] = [d for d in dirs if stat.S_ISDIR((here / d).lstat().st_mode)]
+            for file in files:
+                if stat.S_ISREG((here / file).lstat().st_mode):
+                    try:
+                        os.link(here / file, into / file, follow_symlinks=False)
+                    except OSError:
+                        shutil.copyfile(here / file, into / file, follow_symlinks=False)
 
-    def __init__(self, path):
+
+class OutputDirectory:
+    """`with OutputDirectory(path) as staging:` write the outputs into `staging` (a Path).
+
+    `carry`: subdirectories of the previous outputs (a study's point store, `studies`) whose
+    regular files start in `staging` too (hard links: the previous outputs stay as they are), so
+    that a rerun reuses them; what the run writes there replaces its link, never the file."""
+
+    def __init__(self, path, *, carry: Sequence[str] = ()):
         self.target = Path(path).absolute()
         self.staging: Path | None = None
+        self.carry = tuple(carry)
 
     def check(self) -> OutputDirectory:
         """Raise OutputError now if the target cannot take the outputs (a file, a link, a directory
@@ -118,6 +150,8 @@ class OutputDirectory:
             prefix = f".{self.target.name}{_STAGING}{os.getpid()}-"
             self.staging = Path(tempfile.mkdtemp(prefix=prefix, dir=self.target.parent))
             (self.staging / MARKER).write_text("outputs of kernel_drake; the directory is replaced as a whole\n")
+            if self.target.is_dir():
+                _carry(self.target, self.staging, self.carry)
         except OSError as error:
             self._discard()
             raise OutputError(f"{self.target}: cannot write here: {_reason(error)}") from None
@@ -210,3 +244,12 @@ def markdown_table(header: Sequence[str], rows: Iterable[Sequence[object]]) -> s
     lines = [line(header), "|" + "---|" * len(header)]
     lines += [line(row) for row in rows]
     return "\n".join(lines)
+
+
+def wrote_line(directory, names: Iterable[str]) -> str:
+    """ "wrote /abs/out/drill/ (drill.json, drill.md, drill_kernel.html, 7 figures)": the folder and the
+    files `names` (the PNG figures counted, the marker left out)."""
+    names = sorted(n for n in names if n != MARKER)
+    figures = sum(n.endswith(".png") for n in names)
+    listed = [n for n in names if not n.endswith(".png")] + [f"{figures} figure{'s' * (figures != 1)}"] * bool(figures)
+    return f"wrote {Path(directory).absolute()}/ ({', '.join(listed)})"

@@ -4,16 +4,21 @@ the same diagram and servo, under no push and the paper's three pushes (`kernel_
 Writes compare.md and compare.json (max measured and theoretical orientation error, max
 position error, peak torque and saturation, self-motion achieved, cost per control step of
 the trajectory generation; the goals, and the comparison with the pseudo-inverse baseline) and
-orientation_<push>.png into --out (default out/compare/).
+orientation_<push>.png into --out (default out/compare/). The runs are points on the study engine
+(Dask: a LocalCluster of --workers processes, default one per core, or the running scheduler at
+--scheduler tcp://HOST:PORT), with its progress display; the cost per control step is measured
+here, one method after another. The last line names the folder and what it holds.
 """
 
 import sys
 
 from kernel_drake.apps.cli import (
     ArgumentParser,
+    add_cluster_arguments,
     add_json_argument,
     add_out_argument,
     add_set_argument,
+    check_cluster_arguments,
     json_text,
     lines_to,
     positive_seconds,
@@ -35,7 +40,9 @@ def main(argv=None, prog: str = "compare_methods") -> int:
     parser.add_argument("--methods", nargs="+", choices=sorted(METHODS), help="a subset of the methods")
     add_set_argument(parser, scope="in every method's scenario (before the push)")
     add_json_argument(parser, what="compare.json's content; the progress goes to stderr")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
     return run_guarded(prog, lambda: report(args))
 
 
@@ -46,7 +53,8 @@ def report(args) -> int:
         loads_scenario(METHODS[method].yaml, source=f"compare_methods:{method}", overrides=overrides)
     OutputDirectory(args.out).check()
     result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
-                             log=lines_to(json_))  # fmt: skip
+                             log=lines_to(json_), workers=getattr(args, "workers", None),
+                             scheduler=getattr(args, "scheduler", None))  # fmt: skip
     if json_:
         print(json_text(result))
     return 0

@@ -10,8 +10,10 @@ max_thrust_N, and more; `drift`), drill_forces.png, drill_deviation.png, drill_b
 (ideal hardware; drill_forces_<hardware>.png etc. for each other hardware, e.g. realistic),
 drill_drift.png and drill_<method>.html, the recording of --record (default: kernel, ideal).
 
-Prints a line per scenario as it finishes (`[3/9] drill_kernel_realistic: 14.8 s; about 1 min 30 s left (…)`),
-the report and, last, the output folder and its files. Exit 2 (one line, nothing run or written): a scenario
+The scenarios run on the study engine (Dask: a LocalCluster of --workers processes, default one per
+core, or the running scheduler at --scheduler tcp://HOST:PORT), the study's progress display
+while they run (`drill: 3/9 scenarios (33 %), 0 failed, 6 remaining, ETA 95 s`); then the report
+and, last, one line naming the output folder and what it holds. Exit 2 (one line, nothing run or written): a scenario
 that is not a drilling run (no drilling layers, or it ends before the feed starts); exit 3 (one line): a run
 stopped early, the outputs written with what it reached ("–" / null where it did not get that far).
 """
@@ -22,16 +24,26 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, add_scenario_set_arguments, run_guarded
+from kernel_drake.apps.cli import (
+    EXIT_RUN_FAILED,
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_scenario_set_arguments,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    run_guarded,
+)
 from kernel_drake.apps.launch import lazy
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.outputs import MARKER, OutputDirectory, write_json
+from kernel_drake.outputs import OutputDirectory, write_json, wrote_line
 from kernel_drake.sim.scenario import load_scenario
 
 drilling = lazy("kernel_drake.experiments.drilling")
 arms = lazy("kernel_drake.robot.arm")
-builder = lazy("kernel_drake.sim.builder")
+scenario_set = lazy("kernel_drake.studies.scenario_set")
 figures = lazy("kernel_drake.viz.drilling")
 
 DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
@@ -85,33 +97,19 @@ def _load_all(paths, overrides) -> list[tuple[Path, object]]:
     return loaded
 
 
-def _progress(n, total, name, wall_s, left_s, metrics, stopped) -> str:
-    """`[n/total] name: wall; about … left (the run's figures)`."""
-    m = metrics
-    plunge = "no breakthrough" if m["plunge_mm"] is None else f"plunge {rounded(m['plunge_mm'], 2)} mm"
-    figures = f"lateral {rounded(m['max_lateral_mm'], 2)} mm, tilt {rounded(m['max_tilt_mrad'], 2)} mrad, {plunge}"
-    if m["max_lateral_mm"] is None:
-        figures = "before the feed started"
-    left = f"about {duration(left_s)} left" if n < total else "the drift runs and the figures next"
-    line = f"[{n}/{total}] {name}: {duration(wall_s)}; {left} ({figures})"
-    return line + (f"; stopped early: {stopped['reason']}" if stopped else "")
-
-
-def _simulate_all(loaded) -> list[dict]:
-    results, start = [], time.perf_counter()
-    for n, (path, scenario) in enumerate(loaded, 1):
+def _simulate_all(loaded, overrides, *, workers=None, scheduler=None, log=print) -> list[dict]:
+    """Every scenario as a study point (`run_scenarios`: the study engine's progress, --workers,
+    --scheduler); one result per scenario in the order of `loaded`."""
+    points = scenario_set.run_scenarios(loaded, drilling.DRILL, overrides=overrides, workers=workers,
+                                        scheduler=scheduler, label="drill", log=log)  # fmt: skip
+    results = []
+    for (path, scenario), point in zip(loaded, points):
         method, hardware = drilling.method_and_hardware(scenario)
-        t0 = time.perf_counter()
-        run = builder.simulate(scenario)
-        wall = time.perf_counter() - t0
-        profile = drilling.drill_profile(run, scenario)
-        metrics = drilling.drill_metrics(profile, scenario)
-        stopped = run.stats.get("stopped_early")
-        left = (time.perf_counter() - start) / n * (len(loaded) - n)
-        print(_progress(n, len(loaded), scenario.name, wall, left, metrics, stopped), flush=True)
-        results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": run, "path": path,
-                        "profile": profile, "metrics": metrics, "wall_s": wall,
-                        "stopped_early": stopped["reason"] if stopped else None})  # fmt: skip
+        summary, arrays = point["record"]["summary"], point["arrays"]
+        stopped = summary["stats"]["stopped_early"]
+        results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": arrays["run"],
+                        "path": path, "profile": arrays["profile"], "metrics": summary["metrics"],
+                        "wall_s": summary["wall_s"], "stopped_early": stopped["reason"] if stopped else None})  # fmt: skip
     return results
 
 
@@ -133,6 +131,7 @@ def _by_hardware(items) -> dict:
 
 COLUMNS = (("max lateral (mm)", "max_lateral_mm"), ("max tilt (mrad)", "max_tilt_mrad"),
            ("max thrust (N)", "max_thrust_N"), ("max torque (N·mm)", "max_torque_Nmm"), ("max lag (mm)", "max_lag_mm"),
+           ("min torque margin", "min_torque_margin"),
            ("breakthrough (s)", "breakthrough_s"), ("plunge (mm)", "plunge_mm"), ("jump (mm)", "jump_mm"),
            ("overshoot (mm)", "overshoot_mm"), ("wall (s)", "wall_s"))  # fmt: skip
 
@@ -197,20 +196,23 @@ def _plots(results, base, staging) -> None:
         figures.plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
 
 
-def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> dict:
-    """Simulate the drilling scenarios and write the outputs; returns drill.json's content. Every scenario is
+def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel", workers=None, scheduler=None,
+        log=print) -> dict:  # fmt: skip
+    """Simulate the drilling scenarios (on the study engine: a LocalCluster of `workers`, or the
+    scheduler at `scheduler`) and write the outputs, the lines to `log`; returns drill.json's content. Every scenario is
     loaded and checked (`check_drilling_run`) before any runs; a run that stops early is reported with what it
     reached (its row's `stopped_early` says why)."""
     loaded = _load_all([scenario_file(p) for p in paths] if paths else scenario_files(), list(overrides))
-    results = [r for group in _by_hardware(_simulate_all(loaded)).values() for r in group]
+    simulated = _simulate_all(loaded, list(overrides), workers=workers, scheduler=scheduler, log=log)
+    results = [r for group in _by_hardware(simulated).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
     first = next((i for i, r in enumerate(rows) if (r["method"], r["hardware"]) == BASE), 0)  # layers, drift
     base = results[first]["scenario"]
     start = time.perf_counter()
     drift = {label: drilling.feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
-    print(f"drift against T: {len(DRIFT_CASES) * len(DRIFT_PERIODS_S)} runs of the feed source, "
-          f"{duration(time.perf_counter() - start)}", flush=True)  # fmt: skip
+    log(f"drift against T: {len(DRIFT_CASES) * len(DRIFT_PERIODS_S)} runs of the feed source, "
+        f"{duration(time.perf_counter() - start)}")  # fmt: skip
     summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[first]["path"])}
     text = _table(rows, rows[first], drift) + "\n".join(_goals(rows, drift)) + "\n"
     with OutputDirectory(out_dir) as staging:
@@ -222,9 +224,9 @@ def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel") -> di
             if r["method"] == record and r["hardware"] == "ideal":
                 arm = arms.load_arm(**r["scenario"].arm.model_arguments())
                 figures.write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
-        written = sorted(f.name for f in staging.iterdir() if f.name != MARKER)
-    print(text)
-    print(f"wrote {Path(out_dir).absolute()}/: {', '.join(written)}", flush=True)
+        written = [f.name for f in staging.iterdir()]
+    log(text)
+    log(wrote_line(out_dir, written))
     return summary
 
 
@@ -241,9 +243,19 @@ def main(argv=None, prog: str = "drill") -> int:
     """The `kernel-drake drill` command: parse `argv`, run, return the exit code."""
     parser = add_scenario_set_arguments(ArgumentParser(prog=prog, description=__doc__), kind="drill", out="out/drill")
     parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
+    add_json_argument(parser, what="drill.json's content; the progress and the table go to stderr")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
-    return run_guarded(prog, lambda: status(prog, run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
-                                                      record=args.record)))  # fmt: skip
+    check_cluster_arguments(parser, args)
+
+    def body() -> int:
+        summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
+                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json))  # fmt: skip
+        if args.json:
+            print(json_text(summary))
+        return status(prog, summary)
+
+    return run_guarded(prog, body)
 
 
 if __name__ == "__main__":

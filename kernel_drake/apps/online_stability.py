@@ -2,6 +2,9 @@
 differential IK.) Runs measured and projected anchors every N servo samples under a 9 s push
 from the left and plots the tracking error of the redundant joints (`kernel_drake.experiments.online`);
 writes online_stability.png and online_stability.json into --out (default out/online_stability/).
+The runs are points on the study engine (Dask: a LocalCluster of --workers processes, default one
+per core, or the running scheduler at --scheduler tcp://HOST:PORT) with its progress display; the
+last line names the folder and what it holds.
 """
 
 import argparse
@@ -9,9 +12,11 @@ import sys
 
 from kernel_drake.apps.cli import (
     ArgumentParser,
+    add_cluster_arguments,
     add_json_argument,
     add_out_argument,
     add_set_argument,
+    check_cluster_arguments,
     json_text,
     lines_to,
     positive_seconds,
@@ -42,7 +47,9 @@ def main(argv=None, prog: str = "online_stability") -> int:
     )
     add_set_argument(parser, scope="in every run's scenario")
     add_json_argument(parser, what="online_stability.json's content; the progress goes to stderr")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
     return run_guarded(prog, lambda: report(args))
 
 
@@ -51,7 +58,8 @@ def report(args) -> int:
     json_ = getattr(args, "json", False)
     OutputDirectory(args.out).check()  # a bad --out: said before the simulations
     result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
-                              log=lines_to(json_))  # fmt: skip
+                              log=lines_to(json_), workers=getattr(args, "workers", None),
+                              scheduler=getattr(args, "scheduler", None))  # fmt: skip
     if json_:
         print(json_text(result))
     return 0

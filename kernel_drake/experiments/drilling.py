@@ -13,12 +13,19 @@ From a `kernel_drake.sim.results.Run` of a scenario with a `drilling` section (`
 * plunge (m): the largest lead of the tip over the commanded depth after the breakthrough
   (negative: it stays behind the command); jump (m): the tip's advance beyond the commanded
   advance in the `JUMP_WINDOW_S` after the breakthrough (the lag under thrust released at once);
-  overshoot (m): the deepest tip depth beyond the feed's final commanded depth.
+  overshoot (m): the deepest tip depth beyond the feed's final commanded depth;
+* torque margin: 1 − the largest |τ_j| / effort limit_j over the joints, its smallest while feeding
+  (`min_torque_margin`): how much of the weakest joint's torque the drilling leaves in reserve.
+
+`drill_point` is the "drill" evaluation (`DRILL`, a study point: `kernel_drake.studies.scenario_set`):
+one run, its profile and its figures.
 
 `feed_drift` measures the feed's orientation drift (the theoretical orientation error: q_d through
 the model, against R_ref) for re-anchoring periods T, the source alone (no plant: planned anchors
 do not read it).
 """
+
+import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -27,6 +34,8 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
 from kernel_drake.robot.arm import load_arm
+from kernel_drake.sim.builder import simulate
+from kernel_drake.studies.evaluations import Evaluation
 from kernel_drake.systems.drilling import COLUMNS, CuttingLaw
 from kernel_drake.systems.feed_source import make_feed_source
 from kernel_drake.systems.monitor import OrientationErrorMonitor
@@ -46,11 +55,13 @@ def method_and_hardware(scenario) -> tuple[str, str]:
 
 def drill_profile(run, scenario) -> dict:
     """Arrays over the run's log samples (SI units): t_s, depth_m, commanded_m, front_m, thrust_N,
-    torque_Nm, tilt_rad, lateral_m, lead_m (tip depth − commanded depth)."""
+    torque_Nm, tilt_rad, lateral_m, lead_m (tip depth − commanded depth), torque_margin (1 − the
+    largest |τ_j| / effort limit_j over the joints: the arm's reserve)."""
     d, log = scenario.drilling, run.extra_logs["drilling"]
     k = min(len(run.t_s), len(log))
     t = run.t_s[:k]
-    X_ref = load_arm(**scenario.arm.model_arguments()).tool_pose(run.q_rad[0])
+    arm = load_arm(**scenario.arm.model_arguments())
+    X_ref = arm.tool_pose(run.q_rad[0])
     axis = X_ref.rotation().matrix()[:, 0]
     e = run.euler_parameters["measured"][:k]
     e_p = run.position_error_m["measured"][:k]
@@ -66,6 +77,7 @@ def drill_profile(run, scenario) -> dict:
         "tilt_rad": 2.0 * np.arcsin(np.clip(np.hypot(e[:, 2], e[:, 3]), 0.0, 1.0)),
         "lateral_m": np.linalg.norm(e_p - axial[:, None] * axis, axis=1),
         "lead_m": log[:k, _COL["depth_m"]] - commanded,
+        "torque_margin": 1.0 - (np.abs(run.tau_Nm[:k]) / np.asarray(arm.effort_limit_Nm, float)).max(axis=1),
     }
 
 
@@ -90,6 +102,11 @@ def _largest(values, scale: float = 1.0) -> float | None:
     return scale * float(values.max()) if values.size else None
 
 
+def _smallest(values) -> float | None:
+    """The smallest of `values`; None when there are none."""
+    return float(values.min()) if values.size else None
+
+
 def drill_metrics(profile, scenario) -> dict:
     """The figures of one run (units in the names; the module docstring defines them); a figure the run
     did not reach (it stopped before the feed started, or before the breakthrough) is None."""
@@ -102,6 +119,7 @@ def drill_metrics(profile, scenario) -> dict:
         "max_thrust_N": _largest(profile["thrust_N"]),
         "max_torque_Nmm": _largest(profile["torque_Nm"], 1e3),
         "max_lag_mm": _largest(-profile["lead_m"][feeding], 1e3),
+        "min_torque_margin": _smallest(profile["torque_margin"][feeding]),
         "breakthrough_s": None,
         "plunge_mm": None,
         "jump_mm": None,
@@ -119,6 +137,22 @@ def drill_metrics(profile, scenario) -> dict:
     if profile["commanded_m"].size and profile["commanded_m"][-1] >= final - 1e-12:
         row["overshoot_mm"] = 1e3 * float(profile["depth_m"].max() - final)
     return row
+
+
+def drill_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
+    """The "drill" evaluation of a drilling scenario: ({"metrics": `drill_metrics`, "wall_s": the
+    simulation's wall time, "stats": {"stopped_early": …}}, {"profile": `drill_profile`, "run": the Run});
+    `logs` is the evaluation's signature (the run comes back whatever it says: the recording replays it)."""
+    start = time.perf_counter()
+    run = simulate(scenario)
+    wall_s = time.perf_counter() - start
+    profile = drill_profile(run, scenario)
+    summary = {"metrics": drill_metrics(profile, scenario), "wall_s": wall_s,
+               "stats": {"stopped_early": run.stats.get("stopped_early")}}  # fmt: skip
+    return summary, {"profile": profile, "run": run}
+
+
+DRILL = Evaluation("drill", drill_point, ("metrics.max_lateral_mm", "metrics.max_tilt_mrad", "metrics.plunge_mm"))
 
 
 def feed_drift(scenario, periods_s, *, rate_rad_per_s=None) -> list[dict]:

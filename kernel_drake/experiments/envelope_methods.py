@@ -44,9 +44,15 @@ METHODS = {
     ),
     "planned": Method(
         "the planned kernel law: self-motion along the widest path to the best reachable posture for the sensed push "
-        "(rates capped at 0.5 rad/s, re-anchored every 50 ms)",
-        ("kernel.law=planned", "kernel.period_s=0.05", "kernel.anchor=planned", "kernel.manifold_iterations=1"),
-        rate_rad_per_s=0.5,
+        "(rates capped at 1 rad/s, their changes at 2 rad/s², re-anchored every 50 ms)",
+        (
+            "kernel.law=planned",
+            "kernel.period_s=0.05",
+            "kernel.anchor=planned",
+            "kernel.manifold_iterations=1",
+            "kernel.planned.max_rate_change_rad_per_s2=2.0",
+        ),
+        rate_rad_per_s=1.0,
         moves=True,
         reaches="best",
     ),

@@ -29,6 +29,7 @@ forward:
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialAcceleration, SpatialForce
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
 from kernel_drake.systems.pushes import push_direction_W, push_magnitude_N
@@ -38,7 +39,8 @@ from kernel_drake.systems.sensor_config import SensorConfig
 class ForceSensorModel(LeafSystem):
     """Inputs `reaction_forces` (from the plant), `x_measured` (2n: the plant state, for the
     tare's weight in S) and, with noise, `noise` (6, unit Gaussian); output `wrench_sensor`
-    (6: torque N·m, force N, in S)."""
+    (6: torque N·m, force N, in S); with `feedforward_model` also `tau_feedforward` (n, N·m),
+    the servo's −J_Sᵀ F of the reading, written in the same sample (`_declare_feedforward`)."""
 
     def __init__(
         self,
@@ -52,6 +54,7 @@ class ForceSensorModel(LeafSystem):
         range_=(),
         fault: str = "",
         fault_window_s=(),
+        feedforward_model=None,
     ):
         super().__init__()
         if arm.sensor_joint is None:
@@ -84,42 +87,79 @@ class ForceSensorModel(LeafSystem):
         self._noise_port = self.DeclareVectorInputPort("noise", 6) if self._noise_std is not None else None
         self._state = self.DeclareDiscreteState(6)
         self.DeclareStateOutputPort("wrench_sensor", self._state)
+        self._feedforward = None if feedforward_model is None else self._declare_feedforward(feedforward_model)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
+    def _declare_feedforward(self, model) -> tuple:
+        """The servo's force feedforward, computed at each sample with the reading (one Python entry
+        point per sample for both): state and output `tau_feedforward` (n, N·m) = −J_Sᵀ F, J_S the
+        spatial Jacobian of the sensor frame S of the servo's `model` (an Arm: the plant, or its
+        perturbed copy) at the sample's x_measured, expressed in S, and F the reading before the
+        sample (the one the servo holds over the sample period); (state index, model's plant,
+        its scratch context, S, world frame)."""
+        index = self.DeclareDiscreteState(model.n)
+        self.DeclareStateOutputPort("tau_feedforward", index)
+        S = model.plant.get_frame(model.sensor_frame.index())
+        # The servo's model is this plant (ideal hardware): one scratch context, one kinematics pass
+        # for the Jacobian and the tare.
+        model_context = self._context if model.plant is self._plant else model.context.Clone()
+        return index, model.plant, model_context, S, model.plant.world_frame()
+
+    def _write_feedforward(self, context, discrete_state) -> bool:
+        """tau_feedforward = −J_Sᵀ F of the current reading at the current x_measured; whether the
+        tare's scratch context is now at x_measured."""
+        index, plant, model_context, S, W = self._feedforward
+        plant.SetPositions(model_context, self._x_port.Eval(context)[: self._n])
+        J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
+        discrete_state.set_value(index, -(context.get_discrete_state(self._state).get_value() @ J))
+        return model_context is self._context  # the tare's scratch context is at x_measured already
+
     @staticmethod
-    def from_config(arm, config: SensorConfig) -> "ForceSensorModel":
-        """The sensor of a scenario's `sensor` section."""
+    def from_config(arm, config: SensorConfig, *, feedforward_model=None) -> "ForceSensorModel":
+        """The sensor of a scenario's `sensor` section (with `feedforward_model`, an Arm: also the
+        servo's force feedforward, output `tau_feedforward`)."""
         c = config
         return ForceSensorModel(
             arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias, noise_std=c.noise_std,
-            range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s,
+            range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s, feedforward_model=feedforward_model,
         )  # fmt: skip
 
     def weight_S(self, q) -> np.ndarray:
         """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
         configuration q (rad), about the origin of S and expressed in S: their spatial inertia
         about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (one C++ product)."""
+        self._plant.SetPositions(self._context, q)
+        return self._weight_S_at_scratch()
+
+    def _weight_S_at_scratch(self) -> np.ndarray:
+        """`weight_S` at the configuration of the scratch context."""
         plant, context = self._plant, self._context
-        plant.SetPositions(context, q)
         g_S = self._g_W @ self._frame_S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
         M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
         return (M * SpatialAcceleration(self._zero_3, g_S)).get_coeffs()
 
     def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
+        return self._true_wrench(context, positions_set=False)
+
+    def _true_wrench(self, context, *, positions_set: bool) -> np.ndarray:
+        """`true_wrench`; with `positions_set`, the scratch context is at x_measured already."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
-        if self._tare:
-            return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))  # = −F_C_S − G_S exactly
-        return -reaction
+        if not self._tare:
+            return -reaction
+        if positions_set:
+            return -(reaction + self._weight_S_at_scratch())  # = −F_C_S − G_S exactly
+        return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))
 
     def _sample(self, context, discrete_state):
+        positions_set = self._feedforward is not None and self._write_feedforward(context, discrete_state)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:
                 if self._fault == "dropout":
                     discrete_state.set_value(self._state, np.zeros(6))
                 return  # stuck: the reading keeps its last value
-        reading = self.true_wrench(context)
+        reading = self._true_wrench(context, positions_set=positions_set)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:

@@ -59,6 +59,12 @@ joint damping of the servo's model at the desired rates. A model with damped joi
 inertia (the xArm 7 of example-robot-data: 2-10 N·m·s, no rotor inertia) otherwise lags each
 moving joint by B·q̇_d/(Ī·K1) and the tool pose drifts along the self-motion.
 
+**Friction feedforward** (`friction_feedforward`, off by default as in eq. 8): + τ̂_f(q̇_d), the
+servo's model of the joint friction (`kernel_drake.systems.hardware.friction`: Coulomb, Stribeck,
+viscous, the tanh of the model) at the desired rates. Without it the kernel self-motion drags every
+moving joint through its Coulomb friction and the PD pays it with a lag F_c/(Ī·K1); that lag is
+not along the kernel, so the tool pose moves.
+
 Torques saturate at the model's effort limits; `saturated` says which joints did (0/1).
 
 **The Python parts**, what Drake has no system for:
@@ -92,6 +98,7 @@ from pydrake.systems.primitives import (
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from kernel_drake.kinematics.sensibility import kernel_svd
+from kernel_drake.systems.hardware.friction import JointFriction, compiled
 from kernel_drake.systems.servo_config import ServoConfig
 
 # How far Ī_j may exceed the inertia joint j has while the others are free, 1/(M⁻¹)_jj.
@@ -181,6 +188,16 @@ def add_damping_feedforward(builder, arm):
     return gain.get_output_port()
 
 
+def add_friction_feedforward(builder, friction: JointFriction):
+    """τ̂_f(q̇_d) (N·m): the servo model's joint friction at the desired rates (`compiled(friction)`,
+    C++, negated: the torque that pays it), on the exported input "x_desired"; returns its output port."""
+    model = builder.AddNamedSystem("friction_model", compiled(friction))
+    builder.ConnectInput("x_desired", model.get_input_port())
+    pay = builder.AddNamedSystem("friction_feedforward", Gain(-1.0, friction.size))
+    builder.Connect(model.get_output_port(), pay.get_input_port())
+    return pay.get_output_port()
+
+
 def add_saturation(builder, raw, effort_Nm) -> None:
     """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
     it was clipped."""
@@ -205,26 +222,47 @@ class ServoWithCorrections(Diagram):
     holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
     needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
 
+    `friction` (a `JointFriction`, or None) is the servo's model of the joint friction, fed forward
+    at the desired rates (`friction_feedforward`).
+
+    With `feedforward_input` (a sampled servo, the sensor-frame feedforward, r = 1) the servo has no
+    Python part: −J_Fᵀ F comes in on the input `tau_feedforward` (n, N·m), written at each sample by
+    the force sensor with its reading (`ForceSensorModel`'s `feedforward_model`), and is added to the
+    held law: the same torque, sum for sum, with one Python entry point per sample fewer.
+
     A sampled servo's holds start from the law at the initial state: `make_simulator` calls
     `latch(context)` (a Simulator built elsewhere starts them at zero until the sample at t = 0)."""
 
     def __init__(self, arm, gains: ServoGains, *, period_s: float, gravity_compensation: bool = True,
                  force_feedforward: str = "sensor_frame", null_space_stiffness_ratio: float = 1.0,
                  kernel_basis: Callable[[np.ndarray], np.ndarray] | None = None,
-                 damping_feedforward: bool = False):  # fmt: skip
+                 damping_feedforward: bool = False, friction: JointFriction | None = None,
+                 feedforward_input: bool = False):  # fmt: skip
         super().__init__()
         self.n, self.period_s, self._holds = arm.n, period_s, []
+        if feedforward_input and not (period_s > 0 and force_feedforward == "sensor_frame"
+                                      and null_space_stiffness_ratio == 1):  # fmt: skip
+            raise ValueError("feedforward_input: for a sampled servo with the sensor-frame feedforward and r = 1")
         builder = DiagramBuilder()
         error, z = self._add_corrections(builder, gains)
         terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
-                                       force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                       force_feedforward="none" if feedforward_input else force_feedforward,
+                                       kernel_basis=kernel_basis,
                                        null_space_stiffness_ratio=null_space_stiffness_ratio)  # fmt: skip
         if damping_feedforward:
             terms.append(add_damping_feedforward(builder, arm))
+        if friction is not None:
+            terms.append(add_friction_feedforward(builder, friction))
         total = builder.AddNamedSystem("law", Adder(len(terms), self.n))
         for i, port in enumerate(terms):
             builder.Connect(port, total.get_input_port(i))
-        add_saturation(builder, self._held(builder, "hold_tau", total.get_output_port()), arm.effort_limit_Nm)
+        raw = self._held(builder, "hold_tau", total.get_output_port())
+        if feedforward_input:  # −J_Sᵀ F, written by the sensor at each sample: added to the held law
+            with_feedforward = builder.AddNamedSystem("law_with_feedforward", Adder(2, self.n))
+            builder.Connect(raw, with_feedforward.get_input_port(0))
+            builder.ExportInput(with_feedforward.get_input_port(1), "tau_feedforward")
+            raw = with_feedforward.get_output_port()
+        add_saturation(builder, raw, arm.effort_limit_Nm)
         builder.BuildInto(self)
 
     def _held(self, builder, name: str, port):

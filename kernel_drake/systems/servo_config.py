@@ -30,6 +30,10 @@ class ServoConfig:
     # joints are damped (a URDF's <dynamics damping>) otherwise lags every moving joint by
     # B·q̇_d / stiffness. Off: the paper's eq. (8), which has no such term.
     damping_feedforward: bool = False
+    # Add the servo model's joint friction at the desired rates (`hardware.friction`'s law and values,
+    # the friction the servo's model knows): the self-motion otherwise drags each joint through its
+    # Coulomb friction, with a lag F_c / stiffness. Off: the paper's eq. (8); nothing without friction.
+    friction_feedforward: bool = False
 
     def validate(self) -> None:
         """Check every field of the `servo` section, and that the corrections are stable; raises ScenarioError naming

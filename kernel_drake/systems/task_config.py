@@ -105,6 +105,10 @@ class TaskConfig:
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
+    # ... and stays below for this long (s; 0: at the first anchor below), the loop holding its feed meanwhile
+    loss_persistence_s: float = 0.02
+    # the loss rule is armed once the sensed force has reached this fraction of the first phase's force (0: at contact)
+    loss_armed_fraction: float = 0.9
     # the scenario's pushes are known (a prescribed profile, input push_W): the loop takes their part out
     # of the sensed normal force, so that the contact's force tracks F_d (the sensor reads push + contact)
     known_push: bool = False
@@ -156,6 +160,11 @@ class TaskConfig:
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
+        scenario_number("task.loss_persistence_s", self.loss_persistence_s, non_negative=True)
+        scenario_number("task.loss_armed_fraction", self.loss_armed_fraction, non_negative=True)
+        if self.loss_armed_fraction > 1:
+            raise scenario_error("task.loss_armed_fraction", f"expected a fraction up to 1, got "
+                                 f"{self.loss_armed_fraction:g}")  # fmt: skip
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
