@@ -409,20 +409,8 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
         )
     diagram = builder.Build()
     diagram.set_name("kernel_drake")
-    return diagram, Handles(
-        arm=arm,
-        source=kernel,
-        servo=servo,
-        sensor=sensor,
-        push=push,
-        monitors=monitors,
-        loggers=loggers,
-        gains=gains,
-        X_ref=X_ref,
-        q0=q0,
-        extra=extra,
-        hardware=hardware,
-    )
+    return diagram, Handles(arm=arm, source=kernel, servo=servo, sensor=sensor, push=push, monitors=monitors,
+                            loggers=loggers, gains=gains, X_ref=X_ref, q0=q0, extra=extra, hardware=hardware)  # fmt: skip
 
 
 def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Simulator:
