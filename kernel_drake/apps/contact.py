@@ -89,14 +89,15 @@ def _table(rows) -> str:
 
 
 def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, workers=None, scheduler=None,
-        log=print) -> dict:  # fmt: skip
+        log=print, stream=None) -> dict:  # fmt: skip
     """Simulate the contact scenarios (on the study engine: a LocalCluster of `workers`, or the
-    scheduler at `scheduler`) and write the outputs, the lines to `log`; returns contact.json's content."""
+    scheduler at `scheduler`) and write the outputs, the lines to `log` (the progress to `stream`, default
+    stdout); returns contact.json's content."""
     files = [scenario_file(p) for p in (paths or scenario_files())]
     loaded = [(path, load_scenario(path, overrides=list(overrides))) for path in files]
     scenarios = [scenario for _, scenario in loaded]
     points = scenario_set.run_scenarios(loaded, tasks.CONTACT, overrides=list(overrides), workers=workers,
-                                        scheduler=scheduler, label="contact", log=log)  # fmt: skip
+                                        scheduler=scheduler, label="contact", log=log, stream=stream)  # fmt: skip
     results = [{**p["record"]["summary"]["row"], "profile": p["arrays"]["profile"]} for p in points]
     rows = [{key: value for key, value in r.items() if key != "profile"} for r in results]
     summary = {"rows": rows}
@@ -130,7 +131,8 @@ def main(argv=None, prog: str = "contact") -> int:
 
     def body() -> int:
         summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
-                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json))  # fmt: skip
+                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json),
+                      stream=sys.stderr if args.json else None)  # fmt: skip
         if args.json:
             print(json_text(summary))
         return 0

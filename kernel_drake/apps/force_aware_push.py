@@ -63,7 +63,8 @@ def run(*, scenarios, out: Path, overrides=(), json_: bool = False, workers=None
             mine = compare.method_scenario_overrides(path, method, overrides)
             loaded.append((path, load_scenario(path, overrides=mine), mine))
     points = scenario_set.run_scenarios(loaded, compare.FORCE_AWARE, workers=workers, scheduler=scheduler,
-                                        label="force-aware", log=log)  # fmt: skip
+                                        label="force-aware", log=log,
+                                        stream=sys.stderr if json_ else None)  # fmt: skip
     results, series = {}, {}
     methods = [m for _ in paths for m in compare.METHODS]
     for (_, scenario, _), method, point in zip(loaded, methods, points):

@@ -59,7 +59,7 @@ def report(args) -> int:
     OutputDirectory(args.out).check()  # a bad --out: said before the simulations
     result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
                               log=lines_to(json_), workers=getattr(args, "workers", None),
-                              scheduler=getattr(args, "scheduler", None))  # fmt: skip
+                              scheduler=getattr(args, "scheduler", None), stream=sys.stderr if json_ else None)  # fmt: skip
     if json_:
         print(json_text(result))
     return 0

@@ -339,7 +339,7 @@ class _Node:
 @functools.lru_cache(maxsize=SECTION_CACHE)
 def _section_once(schema, where: str, text: str, node: _Node):
     typed = _load_section(schema, node.node, where)
-    if dataclasses.is_dataclass(typed):  # Drake's own config types (plant, simulator): typed by Drake's loader
+    if dataclasses.is_dataclass(typed):  # every section (the plant and simulator too: `sim.drake_configs`)
         check_types(typed, where=where, error=ScenarioError)  # as `Scenario.validate` does: once per node
     if len(_SHARED) > 4 * SECTION_CACHE:
         _SHARED.clear()  # then they are validated and made plain again, once more each

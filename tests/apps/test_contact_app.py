@@ -22,6 +22,19 @@ def short_press(tmp_path):
     return path
 
 
+def test_contact_json_prints_contact_json_and_sends_every_other_line_to_stderr(tmp_path):
+    out = tmp_path / "out"
+    press = short_press(tmp_path)
+    result = run_script("contact", "--out", out, "--scenarios", press, "--set", "duration_s=0.3", "--workers", "1",
+                        "--json", timeout=300)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    printed = json.loads(result.stdout)  # stdout is the JSON alone
+    assert printed == json.loads((out / "contact.json").read_text())
+    assert [row["scenario"] for row in printed["rows"]] == ["contact_press"]
+    assert "contact: 1/1 scenarios (100 %), 0 failed, 0 remaining" in result.stderr
+    assert result.stderr.rstrip().splitlines()[-1] == f"wrote {out}/ (contact.json, contact.md, 1 figure)"
+
+
 def test_contact_writes_the_table_the_rows_and_a_figure_per_scenario(tmp_path):
     out = tmp_path / "out"
     result = run_script(

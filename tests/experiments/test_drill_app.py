@@ -125,3 +125,16 @@ def test_workers_and_a_scheduler_together_are_one_line_and_exit_2(tmp_path, caps
     err = capsys.readouterr().err
     assert stop.value.code == 2 and err.count("\n") == 1 and "--workers: a running cluster (--scheduler)" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_drill_json_prints_drill_json_and_sends_every_other_line_to_stderr(tmp_path, small, capsys):
+    out = tmp_path / "out"
+    assert drill.main(["--out", str(out), "--scenarios", str(small), "--workers", "1", "--json"]) == 0
+    captured = capsys.readouterr()
+    printed = json.loads(captured.out)  # stdout is the JSON alone
+    assert printed == json.loads((out / "drill.json").read_text())
+    assert printed["rows"][0]["method"] == "kernel" and len(printed["drift"]) == 2
+    assert "drill: 1/1 scenarios (100 %), 0 failed, 0 remaining" in captured.err
+    assert (
+        captured.err.rstrip().splitlines()[-1] == f"wrote {out}/ (drill.json, drill.md, drill_kernel.html, 4 figures)"
+    )
