@@ -137,7 +137,8 @@ class OutputDirectory:
         self.carry = tuple(carry)
 
     def check(self) -> OutputDirectory:
-        """Refuse (OutputError) a target that is not absent, empty or ours; writes nothing; returns self."""
+        """Raise OutputError now if the target cannot take the outputs (a file, a link, a directory
+        kernel_drake did not write), before any work is done for them; returns self."""
         _check_target_directory(self.target)
         return self
 

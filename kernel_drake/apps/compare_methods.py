@@ -12,17 +12,34 @@ here, one method after another. The last line names the folder and what it holds
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
-from kernel_drake.experiments.methods import METHODS, compare
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+)
+from kernel_drake.apps.launch import lazy
+from kernel_drake.experiments.method_table import METHODS
+from kernel_drake.outputs import OutputDirectory
+from kernel_drake.sim.scenario import loads_scenario
+
+methods = lazy("kernel_drake.experiments.methods")
 
 
 def main(argv=None, prog: str = "compare_methods") -> int:
     """The `kernel-drake compare` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
+    add_out_argument(parser, "out/compare")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="duration of every run (s)")
     parser.add_argument("--methods", nargs="+", choices=sorted(METHODS), help="a subset of the methods")
+    add_set_argument(parser, scope="in every method's scenario (before the push)")
+    add_json_argument(parser, what="compare.json's content; the progress goes to stderr")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     check_cluster_arguments(parser, args)
@@ -31,8 +48,15 @@ def main(argv=None, prog: str = "compare_methods") -> int:
 
 def report(args) -> int:
     """Compare the methods (all, or `args.methods`) under the pushes for `args.duration` s into `args.out`."""
-    compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, workers=args.workers,
-            scheduler=args.scheduler)  # fmt: skip
+    json_, overrides = getattr(args, "json", False), getattr(args, "set", [])
+    for method in args.methods or METHODS:  # a bad --set: said before the simulations load
+        loads_scenario(METHODS[method].yaml, source=f"compare_methods:{method}", overrides=overrides)
+    OutputDirectory(args.out).check()
+    result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
+                             log=lines_to(json_), workers=getattr(args, "workers", None),
+                             scheduler=getattr(args, "scheduler", None), stream=sys.stderr if json_ else None)  # fmt: skip
+    if json_:
+        print(json_text(result))
     return 0
 
 

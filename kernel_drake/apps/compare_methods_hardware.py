@@ -12,11 +12,23 @@ a link.
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, worker_count
-from kernel_drake.experiments import methods_hardware
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+    worker_count,
+)
+from kernel_drake.apps.launch import lazy
 from kernel_drake.outputs import OutputDirectory, write_file, write_json
-from kernel_drake.studies.runner import cluster_client
+
+methods_hardware = lazy("kernel_drake.experiments.methods_hardware")
+runner = lazy("kernel_drake.studies.runner")
 
 KEPT = ("studies",)  # the point store, carried over into the next run's outputs
 
@@ -26,7 +38,7 @@ def run(*, draws: int, duration_s: float, out_dir, workers=None, scheduler=None,
     `out_dir`, logs the summary and returns the result."""
     out = OutputDirectory(out_dir, carry=KEPT).check()  # absent, empty or ours (its marker), never a file or a link
     methods_hardware.check_inputs(duration_s)  # nothing is written before the inputs are valid
-    with cluster_client(workers=workers, scheduler=scheduler) as client, out as staging:
+    with runner.cluster_client(workers=workers, scheduler=scheduler) as client, out as staging:
         result = methods_hardware.compare(draws=draws, duration_s=duration_s, out_dir=staging, client=client, log=log)
         text = methods_hardware.markdown(result)
         write_json(staging / "results.json", result)
@@ -40,13 +52,17 @@ def main(argv=None, prog: str = "compare_methods_hardware") -> int:
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("--draws", type=worker_count, default=10, help="realistic draws per method and push")
     parser.add_argument("--duration", type=positive_seconds, default=3.0, help="seconds per run (default 3)")
-    parser.add_argument("--out", default="out/methods_hardware", help="output directory")
+    add_out_argument(parser, "out/methods_hardware")
     add_cluster_arguments(parser)
+    add_json_argument(parser, what="results.json's content; the progress goes to stderr")
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
 
     def body() -> int:
-        run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
-            scheduler=args.scheduler)  # fmt: skip
+        result = run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
+                     scheduler=args.scheduler, log=lines_to(args.json))  # fmt: skip
+        if args.json:
+            print(json_text(result))
         return 0
 
     return run_guarded(prog, body)

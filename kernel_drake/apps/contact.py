@@ -16,15 +16,25 @@ and what it holds.
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, add_scenario_set_arguments, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_scenario_set_arguments,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    run_guarded,
+)
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.contact import CONTACT, METRICS, record_contact
-from kernel_drake.experiments.contact_methods import comparison_lines
 from kernel_drake.outputs import OutputDirectory, write_json, wrote_line
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.studies.scenario_set import run_scenarios
-from kernel_drake.viz.contact import plot_contact
+
+tasks = lazy("kernel_drake.experiments.contact")
+methods = lazy("kernel_drake.experiments.contact_methods")
+scenario_set = lazy("kernel_drake.studies.scenario_set")
+figures = lazy("kernel_drake.viz.contact")
 
 # The contact tasks' goals (docs/contact.md): (scenario, figure, limit); a figure above its limit is "NOT met".
 GOALS = (
@@ -37,8 +47,14 @@ GOALS = (
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
     ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
 )  # fmt: skip
+
+
+def columns() -> tuple[str, ...]:
+    """The table's columns: the scenario, its method and hardware, every figure (`METRICS`), the wall time."""
+    return ("scenario", "method", "hardware", *tasks.METRICS, "wall_s")
+
+
 REALISTIC_LIMITS = {"ss_error_pct": 3.0}  # what the realistic hardware is allowed beyond the ideal goals
-COLUMNS = ("scenario", "method", "hardware", *METRICS, "wall_s")
 
 
 def scenario_files() -> list[Path]:
@@ -58,8 +74,8 @@ def _table(rows) -> str:
              "overshoot, settling (2 % band): after each ramp; tangential: the tool point from its commanded "
              "path; lunge: past the point where the plate gave way; force_rms: over the slide; force_max_error: from "
              "the first phase's end (across a layered block's stiffness change).", "",
-             "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]  # fmt: skip
-    lines += ["| " + " | ".join(_cell(row[c]) for c in COLUMNS) + " |" for row in rows]
+             "| " + " | ".join(columns()) + " |", "|" + "---|" * len(columns())]  # fmt: skip
+    lines += ["| " + " | ".join(_cell(row[c]) for c in columns()) + " |" for row in rows]
     lines += ["", "## Goals", ""]
     for scenario, key, ideal_limit in GOALS:
         for row in (r for r in rows if r["scenario"].removesuffix(f"_{r['hardware']}") == scenario):
@@ -67,19 +83,21 @@ def _table(rows) -> str:
             value = row[key]
             verdict = "met" if value is not None and value <= limit else "NOT met"
             lines.append(f"* {row['scenario']} ({row['hardware']}): {key} = {_cell(value)} ≤ {limit:g}: {verdict}")
-    lines += comparison_lines(rows)
+    lines += methods.comparison_lines(rows)
     stopped = [f"* {r['scenario']}: {r['stopped_early']}" for r in rows if r["stopped_early"]]
     return "\n".join(lines + (["", "## Stopped early", "", *stopped] if stopped else [])) + "\n"
 
 
-def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, workers=None, scheduler=None) -> dict:
+def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, workers=None, scheduler=None,
+        log=print, stream=None) -> dict:  # fmt: skip
     """Simulate the contact scenarios (on the study engine: a LocalCluster of `workers`, or the
-    scheduler at `scheduler`) and write the outputs; returns contact.json's content."""
+    scheduler at `scheduler`) and write the outputs, the lines to `log` (the progress to `stream`, default
+    stdout); returns contact.json's content."""
     files = [scenario_file(p) for p in (paths or scenario_files())]
     loaded = [(path, load_scenario(path, overrides=list(overrides))) for path in files]
     scenarios = [scenario for _, scenario in loaded]
-    points = run_scenarios(loaded, CONTACT, overrides=list(overrides), workers=workers, scheduler=scheduler,
-                           label="contact")  # fmt: skip
+    points = scenario_set.run_scenarios(loaded, tasks.CONTACT, overrides=list(overrides), workers=workers,
+                                        scheduler=scheduler, label="contact", log=log, stream=stream)  # fmt: skip
     results = [{**p["record"]["summary"]["row"], "profile": p["arrays"]["profile"]} for p in points]
     rows = [{key: value for key, value in r.items() if key != "profile"} for r in results]
     summary = {"rows": rows}
@@ -89,13 +107,13 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, worker
         (staging / "contact.md").write_text(text)
         for r in results:
             suffix = "" if r["hardware"] == "ideal" else f"_{r['hardware']}"
-            plot_contact(r["profile"], staging / f"{r['scenario']}{suffix}.png",
+            figures.plot_contact(r["profile"], staging / f"{r['scenario']}{suffix}.png",
                          title=f"{r['scenario']}: {r['method']} ({r['hardware']} hardware)")  # fmt: skip
         for scenario in scenarios if record else ():
-            record_contact(scenario, staging / f"{scenario.name}.html")
+            tasks.record_contact(scenario, staging / f"{scenario.name}.html")
         written = [f.name for f in staging.iterdir()]
-    print(text)
-    print(wrote_line(out_dir, written), flush=True)
+    log(text)
+    log(wrote_line(out_dir, written))
     return summary
 
 
@@ -106,11 +124,20 @@ def main(argv=None, prog: str = "contact") -> int:
     )
     parser.add_argument("--record", action="store_true",
                         help="also write <scenario>.html, a live 3-D recording with the contact forces")  # fmt: skip
+    add_json_argument(parser, what="contact.json's content; the progress and the table go to stderr")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     check_cluster_arguments(parser, args)
-    return run_guarded(prog, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
-                                         record=args.record, workers=args.workers, scheduler=args.scheduler) and 0)  # fmt: skip
+
+    def body() -> int:
+        summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
+                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json),
+                      stream=sys.stderr if args.json else None)  # fmt: skip
+        if args.json:
+            print(json_text(summary))
+        return 0
+
+    return run_guarded(prog, body)
 
 
 if __name__ == "__main__":

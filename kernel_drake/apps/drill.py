@@ -24,16 +24,27 @@ import sys
 import time
 from pathlib import Path
 
-from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, add_scenario_set_arguments, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
+from kernel_drake.apps.cli import (
+    EXIT_RUN_FAILED,
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_scenario_set_arguments,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    run_guarded,
+)
+from kernel_drake.apps.launch import lazy
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
-from kernel_drake.experiments.drilling import DRILL, feed_drift, method_and_hardware
 from kernel_drake.outputs import OutputDirectory, write_json, wrote_line
-from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.studies.scenario_set import run_scenarios
-from kernel_drake.viz.drilling import plot_breakthrough, plot_deviation, plot_drift, plot_forces, write_drill_recording
+
+drilling = lazy("kernel_drake.experiments.drilling")
+arms = lazy("kernel_drake.robot.arm")
+scenario_set = lazy("kernel_drake.studies.scenario_set")
+figures = lazy("kernel_drake.viz.drilling")
 
 DRIFT_PERIODS_S = (0.1, 0.05, 0.01)
 # The drift runs: (label, kernel rates replacing the scenario's; None: the scenario's own).
@@ -86,13 +97,14 @@ def _load_all(paths, overrides) -> list[tuple[Path, object]]:
     return loaded
 
 
-def _simulate_all(loaded, overrides, *, workers=None, scheduler=None) -> list[dict]:
+def _simulate_all(loaded, overrides, *, workers=None, scheduler=None, log=print, stream=None) -> list[dict]:
     """Every scenario as a study point (`run_scenarios`: the study engine's progress, --workers,
     --scheduler); one result per scenario in the order of `loaded`."""
-    points = run_scenarios(loaded, DRILL, overrides=overrides, workers=workers, scheduler=scheduler, label="drill")
+    points = scenario_set.run_scenarios(loaded, drilling.DRILL, overrides=overrides, workers=workers,
+                                        scheduler=scheduler, label="drill", log=log, stream=stream)  # fmt: skip
     results = []
     for (path, scenario), point in zip(loaded, points):
-        method, hardware = method_and_hardware(scenario)
+        method, hardware = drilling.method_and_hardware(scenario)
         summary, arrays = point["record"]["summary"], point["arrays"]
         stopped = summary["stats"]["stopped_early"]
         results.append({"method": method, "hardware": hardware, "scenario": scenario, "run": arrays["run"],
@@ -179,41 +191,43 @@ def _plots(results, base, staging) -> None:
     """The figures per hardware: drill_<figure>.png (ideal), drill_<figure>_<hardware>.png (the others)."""
     for hardware, group in _by_hardware(results).items():
         suffix = "" if hardware == "ideal" else f"_{hardware}"
-        plot_forces(group, base, staging / f"drill_forces{suffix}.png", hardware=hardware)
-        plot_deviation(group, base, staging / f"drill_deviation{suffix}.png", hardware=hardware)
-        plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
+        figures.plot_forces(group, base, staging / f"drill_forces{suffix}.png", hardware=hardware)
+        figures.plot_deviation(group, base, staging / f"drill_deviation{suffix}.png", hardware=hardware)
+        figures.plot_breakthrough(group, staging / f"drill_breakthrough{suffix}.png", hardware=hardware)
 
 
-def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel", workers=None, scheduler=None) -> dict:
+def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel", workers=None, scheduler=None,
+        log=print, stream=None) -> dict:  # fmt: skip
     """Simulate the drilling scenarios (on the study engine: a LocalCluster of `workers`, or the
-    scheduler at `scheduler`) and write the outputs; returns drill.json's content. Every scenario is
+    scheduler at `scheduler`) and write the outputs, the lines to `log` (the progress to `stream`, default
+    stdout); returns drill.json's content. Every scenario is
     loaded and checked (`check_drilling_run`) before any runs; a run that stops early is reported with what it
     reached (its row's `stopped_early` says why)."""
     loaded = _load_all([scenario_file(p) for p in paths] if paths else scenario_files(), list(overrides))
-    simulated = _simulate_all(loaded, list(overrides), workers=workers, scheduler=scheduler)
+    simulated = _simulate_all(loaded, list(overrides), workers=workers, scheduler=scheduler, log=log, stream=stream)
     results = [r for group in _by_hardware(simulated).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
     first = next((i for i, r in enumerate(rows) if (r["method"], r["hardware"]) == BASE), 0)  # layers, drift
     base = results[first]["scenario"]
     start = time.perf_counter()
-    drift = {label: feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
-    print(f"drift against T: {len(DRIFT_CASES) * len(DRIFT_PERIODS_S)} runs of the feed source, "
-          f"{duration(time.perf_counter() - start)}", flush=True)  # fmt: skip
+    drift = {label: drilling.feed_drift(base, DRIFT_PERIODS_S, rate_rad_per_s=rates) for label, rates in DRIFT_CASES}
+    log(f"drift against T: {len(DRIFT_CASES) * len(DRIFT_PERIODS_S)} runs of the feed source, "
+        f"{duration(time.perf_counter() - start)}")  # fmt: skip
     summary = {"rows": rows, "drift": drift, "drift_scenario": str(results[first]["path"])}
     text = _table(rows, rows[first], drift) + "\n".join(_goals(rows, drift)) + "\n"
     with OutputDirectory(out_dir) as staging:
         write_json(staging / "drill.json", summary)
         (staging / "drill.md").write_text(text)
         _plots(results, base, staging)
-        plot_drift(drift, staging / "drill_drift.png")
+        figures.plot_drift(drift, staging / "drill_drift.png")
         for r in results:
             if r["method"] == record and r["hardware"] == "ideal":
-                arm = load_arm(**r["scenario"].arm.model_arguments())
-                write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
+                arm = arms.load_arm(**r["scenario"].arm.model_arguments())
+                figures.write_drill_recording(staging / f"drill_{record}.html", r["run"], r["scenario"], arm=arm)
         written = [f.name for f in staging.iterdir()]
-    print(text)
-    print(wrote_line(out_dir, written), flush=True)
+    log(text)
+    log(wrote_line(out_dir, written))
     return summary
 
 
@@ -230,12 +244,20 @@ def main(argv=None, prog: str = "drill") -> int:
     """The `kernel-drake drill` command: parse `argv`, run, return the exit code."""
     parser = add_scenario_set_arguments(ArgumentParser(prog=prog, description=__doc__), kind="drill", out="out/drill")
     parser.add_argument("--record", default="kernel", help="the method whose run is recorded (default: kernel)")
+    add_json_argument(parser, what="drill.json's content; the progress and the table go to stderr")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     check_cluster_arguments(parser, args)
-    return run_guarded(prog, lambda: status(prog, run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
-                                                      record=args.record, workers=args.workers,
-                                                      scheduler=args.scheduler)))  # fmt: skip
+
+    def body() -> int:
+        summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
+                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json),
+                      stream=sys.stderr if args.json else None)  # fmt: skip
+        if args.json:
+            print(json_text(summary))
+        return status(prog, summary)
+
+    return run_guarded(prog, body)
 
 
 if __name__ == "__main__":

@@ -13,13 +13,24 @@ names the folder and what it holds.
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
-from kernel_drake.data import DIAGRAMS_DIR
-from kernel_drake.experiments import force_aware_compare as compare
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    run_guarded,
+)
+from kernel_drake.apps.launch import lazy
+from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.outputs import OutputDirectory, write_file, write_json, wrote_line
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.studies.scenario_set import run_scenarios
+
+compare = lazy("kernel_drake.experiments.force_aware_compare")
+scenario_set = lazy("kernel_drake.studies.scenario_set")
 
 DEFAULTS = [str(DIAGRAMS_DIR / "force_aware_push.yaml"), str(DIAGRAMS_DIR / "force_aware_push_arm8.yaml")]
 
@@ -28,37 +39,45 @@ def main(argv=None, prog: str = "force_aware_push") -> int:
     """The `kernel-drake force-aware` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenarios", nargs="*", default=DEFAULTS, help="force-aware scenario YAMLs (default: both)")
-    parser.add_argument("--out", default="out/force_aware_push", help="output directory (default: %(default)s)")
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="override a field of every scenario (before the methods' own kernel overrides)")  # fmt: skip
+    add_out_argument(parser, "out/force_aware_push")
+    add_set_argument(parser, scope="of every scenario, before the methods' own kernel overrides")
+    add_json_argument(parser, what="the rows of comparison.json; the progress goes to stderr")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     check_cluster_arguments(parser, args)
     return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set,
-                                         workers=args.workers, scheduler=args.scheduler))  # fmt: skip
+                                         json_=args.json, workers=args.workers, scheduler=args.scheduler))  # fmt: skip
 
 
-def run(*, scenarios, out: Path, overrides=(), workers=None, scheduler=None) -> int:
+def run(*, scenarios, out: Path, overrides=(), json_: bool = False, workers=None, scheduler=None) -> int:
     """Simulate every scenario (with `overrides`) with every method, as study points (a LocalCluster
-    of `workers`, or the scheduler at `scheduler`), write the comparison, print its table."""
+    of `workers`, or the scheduler at `scheduler`), write the comparison, print its table (or its rows as JSON)."""
+    log = lines_to(json_)
+    paths = [scenario_file(path) for path in scenarios]
+    for path in paths:  # a bad file, field or --out: said before the simulation modules load
+        load_scenario(path, overrides=list(overrides))
+    OutputDirectory(out).check()
     loaded = []
-    for path in scenarios:
+    for path in paths:
         for method in compare.METHODS:
             mine = compare.method_scenario_overrides(path, method, overrides)
             loaded.append((path, load_scenario(path, overrides=mine), mine))
-    points = run_scenarios(loaded, compare.FORCE_AWARE, workers=workers, scheduler=scheduler, label="force-aware")
+    points = scenario_set.run_scenarios(loaded, compare.FORCE_AWARE, workers=workers, scheduler=scheduler,
+                                        label="force-aware", log=log,
+                                        stream=sys.stderr if json_ else None)  # fmt: skip
     results, series = {}, {}
-    methods = [m for _ in scenarios for m in compare.METHODS]
+    methods = [m for _ in paths for m in compare.METHODS]
     for (_, scenario, _), method, point in zip(loaded, methods, points):
         results[(scenario.name, method)] = point["record"]["summary"]["result"]
         series.setdefault(scenario.name, {})[method] = point["arrays"]["series"]
     text = compare.table(results)
     with OutputDirectory(out) as staging:
         write_file(staging / "comparison.md", lambda p: p.write_text(text + "\n"))
-        write_json(staging / "comparison.json", [{"scenario": n, "method": m, **r} for (n, m), r in results.items()])
+        rows = [{"scenario": n, "method": m, **r} for (n, m), r in results.items()]
+        write_json(staging / "comparison.json", rows)
         compare.figure(staging / "force_aware_push.png", series)
-    print(text)
-    print(wrote_line(out, ["comparison.json", "comparison.md", "force_aware_push.png"]))
+    print(json_text(rows) if json_ else text)
+    log(wrote_line(out, ["comparison.json", "comparison.md", "force_aware_push.png"]))
     return 0
 
 

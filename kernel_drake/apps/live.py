@@ -13,11 +13,13 @@ line, exit 3. --set PATH=VALUE overrides a field of the scenario, as for `kernel
 import argparse
 import sys
 
-from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, positive_seconds, run_guarded
+from kernel_drake.apps.cli import EXIT_RUN_FAILED, ArgumentParser, add_set_argument, positive_seconds, run_guarded
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import scenario_file
-from kernel_drake.sim.live import LiveRunStopped, build_live, check_live, run_live
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz.recording import quiet_meshcat
+
+live_sim = lazy("kernel_drake.sim.live")
+recording = lazy("kernel_drake.viz.recording")
 
 MIN_RATE, MAX_RATE = 0.1, 1000.0  # as the scenario's simulator.target_realtime_rate
 
@@ -37,18 +39,18 @@ def run(*, scenario_path, overrides=(), duration_s=None, realtime_rate: float = 
     """Load the scenario, open the page (a new Meshcat unless `meshcat`), print its address and run
     live until `duration_s` (None: Ctrl-C); returns the last deviation."""
     scenario = load_scenario(scenario_file(scenario_path), overrides=overrides)
-    check_live(scenario)
-    meshcat = meshcat or quiet_meshcat()
-    live = build_live(scenario, meshcat, realtime_rate=realtime_rate)
+    live_sim.check_live(scenario)
+    meshcat = meshcat or recording.quiet_meshcat()
+    live = live_sim.build_live(scenario, meshcat, realtime_rate=realtime_rate)
     report(f"live: {scenario.name} at {meshcat.web_url()} (open it; the sliders are under Open Controls; Ctrl-C stops)")
-    return run_live(live, duration_s=duration_s, report=report)
+    return live_sim.run_live(live, duration_s=duration_s, report=report)
 
 
 def main(argv=None, prog: str = "live") -> int:
     """The `kernel-drake live` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (kernel-drake list)")
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a field")
+    add_set_argument(parser)
     parser.add_argument("--duration", type=positive_seconds, metavar="S",
                         help="stop after S seconds of simulated time (default: run until Ctrl-C)")  # fmt: skip
     parser.add_argument("--rate", type=realtime_rate, default=1.0, metavar="R",
@@ -56,9 +58,10 @@ def main(argv=None, prog: str = "live") -> int:
     args = parser.parse_args(argv)
 
     def body() -> int:
+        load_scenario(scenario_file(args.scenario), overrides=args.set)  # a bad input: said before pydrake loads
         try:
             run(scenario_path=args.scenario, overrides=args.set, duration_s=args.duration, realtime_rate=args.rate)
-        except LiveRunStopped as stopped:
+        except live_sim.LiveRunStopped as stopped:
             print(f"{prog}: {args.scenario}: {stopped}", file=sys.stderr)
             return EXIT_RUN_FAILED
         return 0

@@ -10,26 +10,43 @@ last line names the folder and what it holds.
 import argparse
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, positive_seconds, run_guarded
-from kernel_drake.apps.run_study import add_cluster_arguments, check_cluster_arguments
-from kernel_drake.experiments.online import MIN_DURATION_S, stability
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    check_cluster_arguments,
+    json_text,
+    lines_to,
+    positive_seconds,
+    run_guarded,
+)
+from kernel_drake.apps.launch import lazy
+from kernel_drake.outputs import OutputDirectory
+
+online = lazy("kernel_drake.experiments.online")
 
 
 def duration(text: str) -> float:
-    """The argparse type of `--duration`: seconds, more than `MIN_DURATION_S` (the early window)."""
+    """The argparse type of `--duration`: seconds, more than `online.MIN_DURATION_S` (the early window)."""
     value = positive_seconds(text)
-    if not value > MIN_DURATION_S:
-        raise argparse.ArgumentTypeError(f"must be more than {MIN_DURATION_S:g} s (the early window), got {text}")
+    if not value > online.MIN_DURATION_S:
+        raise argparse.ArgumentTypeError(
+            f"must be more than {online.MIN_DURATION_S:g} s (the early window), got {text}"
+        )
     return value
 
 
 def main(argv=None, prog: str = "online_stability") -> int:
     """The `kernel-drake online` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
-    parser.add_argument("--out", default="out/online_stability", help="output directory")
+    add_out_argument(parser, "out/online_stability")
     parser.add_argument(
-        "--duration", type=duration, default=10.0, help=f"duration of every run (s, more than {MIN_DURATION_S:g})"
+        "--duration", type=duration, default=10.0, help="duration of every run (s, longer than the early window)"
     )
+    add_set_argument(parser, scope="in every run's scenario")
+    add_json_argument(parser, what="online_stability.json's content; the progress goes to stderr")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     check_cluster_arguments(parser, args)
@@ -38,7 +55,13 @@ def main(argv=None, prog: str = "online_stability") -> int:
 
 def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
-    stability(out_dir=args.out, duration_s=args.duration, workers=args.workers, scheduler=args.scheduler)
+    json_ = getattr(args, "json", False)
+    OutputDirectory(args.out).check()  # a bad --out: said before the simulations
+    result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
+                              log=lines_to(json_), workers=getattr(args, "workers", None),
+                              scheduler=getattr(args, "scheduler", None), stream=sys.stderr if json_ else None)  # fmt: skip
+    if json_:
+        print(json_text(result))
     return 0
 
 

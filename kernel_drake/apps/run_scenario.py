@@ -11,25 +11,35 @@ written. A run that stops early (it blew up, left the joint ranges, ...) writes 
 that moment, says why in one line and exits 3; an output that cannot be written exits 4.
 """
 
-import json
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    json_text,
+    run_guarded,
+    run_status,
+)
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import scenario_file
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, write_npz
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz import plots
-from kernel_drake.viz.recording import quiet_meshcat, write_recording
+
+builder = lazy("kernel_drake.sim.builder")
+plots = lazy("kernel_drake.viz.plots")
+recording = lazy("kernel_drake.viz.recording")
 
 
 def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, overrides=()) -> dict:
     """Simulate the scenario once; write its outputs together into `out_dir`; returns the summary."""
     path = scenario_file(scenario_path)
     scenario = load_scenario(path, overrides=overrides)
-    diagram, handles = build_diagram(scenario)
-    result = run_built(scenario, diagram, handles)
+    OutputDirectory(out_dir).check()  # a bad --out is said before the simulation
+    diagram, handles = builder.build_diagram(scenario)
+    result = builder.run_built(scenario, diagram, handles)
     summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}
     with OutputDirectory(out_dir) as staging:
         write_npz(staging / "logs.npz", result.arrays())
@@ -40,7 +50,7 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
         if plots_:
             plots.figure_set(result, staging / "figures")
         if record:
-            write_recording(staging / "recording.html", result, scenario, quiet_meshcat())
+            recording.write_recording(staging / "recording.html", result, scenario, recording.quiet_meshcat())
     return summary
 
 
@@ -66,19 +76,19 @@ def main(argv=None, prog: str = "run_scenario") -> int:
     """The `kernel-drake run` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario (see diagrams/)")
-    parser.add_argument("--out", help="output directory (default: out/<scenario name>)")
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a field")
+    add_out_argument(parser, None, shown="out/<scenario name>")
+    add_set_argument(parser)
     parser.add_argument("--plots", action="store_true", help="also write the figures of this run (figures/)")
     parser.add_argument("--record", action="store_true", help="also write a 3-D recording (recording.html)")
     parser.add_argument("--graphviz", action="store_true", help="also write the diagram as diagram.dot")
-    parser.add_argument("--json", action="store_true", help="print the whole summary as JSON")
+    add_json_argument(parser, what="the whole summary, as in summary.json")
     args = parser.parse_args(argv)
     out = Path(args.out or Path("out") / Path(args.scenario).stem)
 
     def body() -> int:
         summary = run(scenario_path=args.scenario, out_dir=out, graphviz=args.graphviz, plots_=args.plots,
                       record=args.record, overrides=args.set)  # fmt: skip
-        print(json.dumps(summary, indent=2) if args.json else headline(summary))
+        print(json_text(summary) if args.json else headline(summary))
         print(f"wrote {out}/ (logs.npz, summary.json" + ", figures/" * args.plots + ", recording.html" * args.record
               + ", diagram.dot" * args.graphviz + ")")  # fmt: skip
         return run_status(prog, args.scenario, summary)

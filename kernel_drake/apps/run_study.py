@@ -22,33 +22,32 @@ for --point-timeout) 3, Ctrl-C 130 (the points finished so far kept, in results.
 
 import sys
 
-from kernel_drake.apps.cli import ArgumentParser, count, positive_seconds, run_guarded
-from kernel_drake.apps.launch import EXIT_INTERRUPTED
-from kernel_drake.experiments.starts import STUDY_EVALUATIONS
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_cluster_arguments,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    check_cluster_arguments,
+    json_text,
+    positive_seconds,
+    run_guarded,
+)
+from kernel_drake.apps.launch import EXIT_INTERRUPTED, lazy
+from kernel_drake.config import read_text
 from kernel_drake.outputs import markdown_table
-from kernel_drake.studies.runner import run_study
-from kernel_drake.studies.spec import STATUSES, load_study
-from kernel_drake.studies.store import status_counts
+from kernel_drake.sim.scenario import load_scenario
+from kernel_drake.studies import spec
 
-worker_count = count(1, 1024, "workers")  # an argparse type: a number of worker processes
-
-
-def add_cluster_arguments(parser) -> None:
-    """--workers N and --scheduler ADDRESS: where a sweep's points run (`study_dask.cluster_client`)."""
-    parser.add_argument("--workers", type=worker_count, help="LocalCluster worker processes (default: one per core)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="submit to this running scheduler (tcp://HOST:PORT)")
-
-
-def check_cluster_arguments(parser, args) -> None:
-    """--workers and --scheduler together are an argument error (a running cluster has its own workers)."""
-    if args.scheduler and args.workers:
-        parser.error("--workers: a running cluster (--scheduler) has its own workers")
+starts = lazy("kernel_drake.experiments.starts")
+runner = lazy("kernel_drake.studies.runner")
+store = lazy("kernel_drake.studies.store")
 
 
 def report(table, study) -> str:
     """The status counts and, per metric, the range over the points that ran to the end."""
-    counts = status_counts(table)
-    lines = [markdown_table(("status", "points"), [(s, counts[s]) for s in STATUSES])]
+    counts = store.status_counts(table)
+    lines = [markdown_table(("status", "points"), [(s, counts[s]) for s in spec.STATUSES])]
     ok = table[table["status"] == "ok"]
     missing = [m for m in study.metric_paths() if len(ok) and ok[m].isna().all()]
     if missing:
@@ -56,14 +55,25 @@ def report(table, study) -> str:
     return "\n".join(lines)
 
 
+def with_overrides(study, overrides):
+    """`study` with the command line's `overrides` (PATH=VALUE) after its own `set`; a bad one is an
+    error naming the --set argument, before any point runs."""
+    if overrides:
+        load_scenario(study.base_path, overrides=overrides)  # the --set checked on the base scenario
+        study.set = [*study.set, *overrides]
+    return study
+
+
 def main(argv=None, prog: str = "run_study") -> int:
     """The `kernel-drake study` command: parse `argv`, run, return the exit code."""
     parser = ArgumentParser(prog=prog, description=__doc__)
     parser.add_argument("study", help="study YAML file, or the name of a shipped study (diagrams/studies/)")
-    parser.add_argument("--out", help="output directory (default: out/studies/<name>)")
+    add_out_argument(parser, None, shown="out/studies/<name>")
     add_cluster_arguments(parser)
+    add_set_argument(parser, scope="of the base scenario, after the study's own set and before its axes")
     parser.add_argument("--fresh", action="store_true", help="run every point again, even those on disk")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
+    add_json_argument(parser, what="the status counts and where the results are")
     parser.add_argument("--point-timeout", type=positive_seconds, metavar="SECONDS",
                         help="stop (exit 3, the points done kept) if no point finishes for this long (default: the "
                              "longest stop.max_wall_time_s of the points + 60 s)")  # fmt: skip
@@ -71,16 +81,23 @@ def main(argv=None, prog: str = "run_study") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        study = load_study(args.study, STUDY_EVALUATIONS)
+        read_text(
+            spec.study_file(args.study), error=spec.StudyError
+        )  # a missing file: said before the evaluations load
+        study = with_overrides(spec.load_study(args.study, starts.STUDY_EVALUATIONS), args.set)
         try:
-            table = run_study(study, out_dir=args.out, evaluations=STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
+            table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
                               fresh=args.fresh, plots=not args.no_plots, point_timeout_s=args.point_timeout)  # fmt: skip
         except KeyboardInterrupt:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",
                   file=sys.stderr)  # fmt: skip
             return EXIT_INTERRUPTED
-        print(report(table, study))
         out = table.attrs["out_dir"]
+        if args.json:
+            print(json_text({"status_counts": store.status_counts(table), "ran": table.attrs["ran"],
+                             "reused": table.attrs["reused"], "out_dir": str(out)}))  # fmt: skip
+            return 0
+        print(report(table, study))
         print(f"ran {table.attrs['ran']} points, reused {table.attrs['reused']}; wrote {out}/results.csv, "
               f"{out}/study.json, {out}/points/" + (f", {out}/plots/" if not args.no_plots else ""))  # fmt: skip
         return 0

@@ -7,12 +7,22 @@ push and the orientation error. Writes singular_push.png and summary.json into -
 import sys
 from pathlib import Path
 
-from kernel_drake.apps.cli import ArgumentParser, run_guarded, run_status
+from kernel_drake.apps.cli import (
+    ArgumentParser,
+    add_json_argument,
+    add_out_argument,
+    add_set_argument,
+    json_text,
+    run_guarded,
+    run_status,
+)
+from kernel_drake.apps.launch import lazy
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.outputs import OutputDirectory, write_json
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import load_scenario
-from kernel_drake.viz import method_plots
+
+builder = lazy("kernel_drake.sim.builder")
+method_plots = lazy("kernel_drake.viz.method_plots")
 
 DEFAULT = DIAGRAMS_DIR / "singular_push.yaml"
 
@@ -23,7 +33,9 @@ def main(argv=None, prog: str = "singular_push") -> int:
     parser.add_argument(
         "scenario", nargs="?", default=str(DEFAULT), help="scenario YAML file or shipped name (default: %(default)s)"
     )
-    parser.add_argument("--out", default="out/singular_push", help="output directory")
+    add_out_argument(parser, "out/singular_push")
+    add_set_argument(parser)
+    add_json_argument(parser, what="the run's summary, as in summary.json")
     args = parser.parse_args(argv)
     return run_guarded(prog, lambda: report(args, prog))
 
@@ -31,15 +43,18 @@ def main(argv=None, prog: str = "singular_push") -> int:
 def report(args, prog: str = "singular_push") -> int:
     """Simulate the scenario, plot it, write its summary and say what happened."""
     path = scenario_file(args.scenario)
-    scenario = load_scenario(path)
-    diagram, handles = build_diagram(scenario)
-    result = run_built(scenario, diagram, handles)
+    scenario = load_scenario(path, overrides=getattr(args, "set", ()))
+    OutputDirectory(args.out).check()
+    diagram, handles = builder.build_diagram(scenario)
+    result = builder.run_built(scenario, diagram, handles)
     summary = result.summary()
     k = summary["kernel"]
     out = Path(args.out)
     with OutputDirectory(out) as staging:
         _write(staging, result, scenario, handles, summary)
     held = k["held_from_s"]
+    if getattr(args, "json", False):
+        print(json_text(summary))
     print(
         f"{scenario.name}: {k['status']}"
         + (f" from t = {held:.3f} s" if held is not None else "")

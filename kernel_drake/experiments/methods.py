@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
+from kernel_drake.experiments.method_table import METHODS, PUSH_YAML, PUSHES
 from kernel_drake.outputs import OutputDirectory, markdown_table, write_file, write_json, wrote_line
 from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.sim.scenario import loads_scenario
@@ -26,55 +26,6 @@ from kernel_drake.studies.evaluations import Evaluation
 from kernel_drake.studies.scenario_set import run_scenarios
 from kernel_drake.viz import method_plots
 
-PUSHES = ("none", "frontal", "below", "left")
-PUSH_YAML = "pushes: [{direction: %s, peak_N: 10.0, start_s: 0.5, rise_s: 0.3, hold_s: 1.5, fall_s: 0.3}]"
-
-
-class Method(NamedTuple):
-    """A compared method: its description and its scenario YAML (without the push)."""
-
-    description: str
-    yaml: str  # the scenario YAML, without the push
-
-
-METHODS = {
-    "paper_planned_1s": Method(
-        "the paper's method as it ran it: planned anchors every 1 s", "kernel: {period_s: 1.0, anchor: planned}"
-    ),
-    "paper_planned_none": Method(
-        "one kernel trajectory, never re-anchored (the paper's push-from-below run)",
-        "kernel: {period_s: 0.0, anchor: planned}",
-    ),
-    "online_measured_3ms": Method(
-        "the paper's proposal taken literally: measured anchors every 3 servo samples",
-        "kernel: {period_s: 0.003, anchor: measured}",
-    ),
-    "online_projected_3ms": Method(
-        "projected anchors every 3 samples, midpoint segments",
-        "kernel: {period_s: 0.003, anchor: projected, integration: midpoint}",
-    ),
-    "online_projected_3ms_manifold": Method(
-        "projected anchors + manifold correction (drift-free)",
-        "kernel: {period_s: 0.003, anchor: projected, integration: midpoint, manifold_iterations: 1}",
-    ),
-    "online_projected_3ms_pose_feedback": Method(
-        "projected anchors + measured-pose feedback 20/s (ours, best under pushes)",
-        "kernel: {period_s: 0.003, anchor: projected, integration: midpoint, pose_feedback_gain_per_s: 20.0}",
-    ),
-    "pseudoinverse_desired": Method(
-        "(a) J⁺ task feedback (20/s) on the desired pose + null-space self-motion",
-        "kernel: {method: pseudoinverse, task_gain_per_s: 20.0, feedback: desired}",
-    ),
-    "pseudoinverse_measured": Method(
-        "(a) the same closed on the measured pose (closed-loop differential IK)",
-        "kernel: {method: pseudoinverse, task_gain_per_s: 20.0, feedback: measured}",
-    ),
-    "hold_still": Method("(b) holding the start configuration: no self-motion", "kernel: {rate_rad_per_s: [0.0]}"),
-    "null_space_compliant": Method(
-        "(c) projected anchors with a servo 10x softer along SF_0",
-        "kernel: {period_s: 0.003, anchor: projected, integration: midpoint}\nservo: {null_space_stiffness_ratio: 0.1}",
-    ),
-}
 PAPER_METHOD = "paper_planned_1s"
 BEST_METHOD = "online_projected_3ms_pose_feedback"
 BASELINE_METHOD = "pseudoinverse_measured"
@@ -88,9 +39,11 @@ def scenario_text(method: str, push: str, duration_s: float) -> str:
     return text + (PUSH_YAML % push + "\n" if push != "none" else "")
 
 
-def scenario_for(method: str, push: str, duration_s: float):
-    """The scenario of `method` under `push` (one of PUSHES) for `duration_s` seconds."""
-    return loads_scenario(scenario_text(method, push, duration_s), source=f"compare_methods:{method}")
+def scenario_for(method: str, push: str, duration_s: float, overrides=()):
+    """The scenario of `method` under `push` (one of PUSHES) for `duration_s` seconds, with
+    `overrides` (PATH=VALUE, the command's --set) applied."""
+    return loads_scenario(scenario_text(method, push, duration_s), source=f"compare_methods:{method}",
+                          overrides=overrides)  # fmt: skip
 
 
 def _timed_us(fn, repeats: int) -> float:
@@ -173,15 +126,17 @@ def method_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
 COMPARE = Evaluation("compare", method_point, (f"row.{ERROR}",))
 
 
-def run_rows(methods, duration_s: float, log=print, *, workers=None, scheduler=None):
-    """(rows, runs by (method, push)) of every method under every push, the runs as study points
-    (`run_scenarios`: the study engine's progress, a LocalCluster of `workers` or the scheduler at
-    `scheduler`); each method's cost per control step measured here, one after another."""
-    cost = {method: cost_per_control_step_us(scenario_for(method, "none", duration_s)) for method in methods}
+def run_rows(methods, duration_s: float, log=print, *, overrides=(), workers=None, scheduler=None, stream=None):
+    """(rows, runs by (method, push)) of every method under every push with `overrides` (the --set),
+    the runs as study points (`run_scenarios`: the study engine's progress, a LocalCluster of `workers`
+    or the scheduler at `scheduler`; the progress to `stream`); each method's cost per control step measured here,
+    one after another."""
+    cost = {method: cost_per_control_step_us(scenario_for(method, "none", duration_s, overrides)) for method in methods}
     cases = [(method, push) for method in methods for push in PUSHES]
-    loaded = [(f"compare_methods:{m}", scenario_for(m, p, duration_s)) for m, p in cases]
+    loaded = [(f"compare_methods:{m}", scenario_for(m, p, duration_s, overrides)) for m, p in cases]
     texts = [scenario_text(m, p, duration_s) for m, p in cases]
-    points = run_scenarios(loaded, COMPARE, texts=texts, workers=workers, scheduler=scheduler, label="compare", log=log)
+    points = run_scenarios(loaded, COMPARE, overrides=overrides, texts=texts, workers=workers, scheduler=scheduler,
+                           label="compare", log=log, stream=stream)  # fmt: skip
     rows, runs = [], {}
     for (method, push), point in zip(cases, points):
         row = dict(point["record"]["summary"]["row"])
@@ -268,12 +223,14 @@ def markdown(rows, goals: dict, comparisons: dict) -> str:
     return table + "\n\n" + "\n".join(lines) + "\n"
 
 
-def compare(*, out_dir, duration_s: float = 3.0, methods=None, log=print, workers=None, scheduler=None) -> dict:
-    """Run the comparison (on the study engine: a LocalCluster of `workers`, or the scheduler at
-    `scheduler`); write compare.json, compare.md and orientation_<push>.png into out_dir."""
+def compare(*, out_dir, duration_s: float = 3.0, methods=None, overrides=(), log=print, workers=None,
+            scheduler=None, stream=None) -> dict:  # fmt: skip
+    """Run the comparison with `overrides` (the --set; on the study engine: a LocalCluster of `workers`,
+    or the scheduler at `scheduler`); write compare.json, compare.md and orientation_<push>.png into out_dir."""
     out = Path(out_dir)
     methods = list(methods or METHODS)
-    rows, runs = run_rows(methods, duration_s, log, workers=workers, scheduler=scheduler)
+    rows, runs = run_rows(methods, duration_s, log, overrides=overrides, workers=workers, scheduler=scheduler,
+                          stream=stream)  # fmt: skip
     figures = [f"orientation_{push}.png" for push in PUSHES]
     result = {
         "methods": {m: METHODS[m].description for m in methods},

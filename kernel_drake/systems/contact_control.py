@@ -37,38 +37,16 @@ the sensor's tare in S; `kernel_drake.systems.force_task`) and, with the task's
 `known_push`, `push_W` (3, N, W: the prescribed push, taken out of the sensed normal force).
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 import scipy.linalg
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from kernel_drake.config import scenario_number
 from kernel_drake.kinematics.force_aware import tool_wrench_W
 from kernel_drake.kinematics.sensibility import jacobian
+from kernel_drake.systems.contact_control_config import METHODS as METHODS
+from kernel_drake.systems.contact_control_config import CartesianControlConfig
 from kernel_drake.systems.servo import servo_inertia
-
-METHODS = ("kernel", "impedance", "parallel")
-
-
-@dataclass
-class CartesianControlConfig:
-    """The gains of the Cartesian torque law (module docstring)."""
-
-    stiffness_N_per_m: float = 2000.0  # K_t
-    rotational_stiffness_Nm_per_rad: float = 200.0  # K_r
-    damping_ratio: float = 1.0  # ζ, of the Cartesian spring and of the null-space posture
-    null_space_stiffness_Nm_per_rad: float = 20.0  # K_n
-    force_proportional_gain: float = 0.0  # K_pf (dimensionless)
-    force_integral_gain_per_s: float = 20.0  # K_if (1/s)
-
-    def validate(self, where: str) -> None:
-        """Check the gains; `where` names the section in errors."""
-        for name in ("stiffness_N_per_m", "rotational_stiffness_Nm_per_rad", "damping_ratio"):
-            scenario_number(f"{where}.{name}", getattr(self, name), positive=True)
-        for name in ("null_space_stiffness_Nm_per_rad", "force_proportional_gain", "force_integral_gain_per_s"):
-            scenario_number(f"{where}.{name}", getattr(self, name), non_negative=True)
 
 
 def rotation_vector(R) -> np.ndarray:
