@@ -160,3 +160,12 @@ def test_every_module_is_on_an_api_page():
     names = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__") for p in wings}
     missing = sorted(n for n in names if n not in shown and not n.endswith("__main__"))
     assert not missing, missing
+
+
+def test_no_tracked_file_holds_a_merge_conflict_marker():
+    """A conflict left in a merge (docs included, which neither ruff nor mkdocs reads as code)."""
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    marker = re.compile(r"^(<{7}|>{7}) ", re.M)
+    found = [name for name in tracked if (ROOT / name).suffix in {".py", ".md", ".yaml", ".toml", ".yml", ".cfg", ".ipynb"}
+             and (ROOT / name).is_file() and marker.search((ROOT / name).read_text(errors="replace"))]  # fmt: skip
+    assert not found, f"merge conflict markers in {found}"
