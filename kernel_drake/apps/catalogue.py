@@ -9,7 +9,8 @@ import yaml
 
 from kernel_drake.apps.cli import ArgumentParser, add_json_argument, json_text, run_guarded
 from kernel_drake.data import DIAGRAMS_DIR, MODELS_DIR, shipped_scenarios
-from kernel_drake.sim.scenario import ANCHOR_SOURCES, KERNEL_LAWS
+from kernel_drake.systems.kernel_config import ANCHOR_SOURCES
+from kernel_drake.systems.kernel_config import LAWS as KERNEL_LAWS
 
 METHODS = {
     "kernel.method: kernel": "the paper's kernel trajectories, re-anchored every kernel.period_s",
@@ -18,6 +19,7 @@ METHODS = {
 LAWS = {
     "linear": "the paper's law: constant rates of the independent joints",
     "force_aware": "the self-motion climbs the torque margin for the sensed force",
+    "planned": "the self-motion follows a planned path to the posture that holds the sensed force best",
 }
 ANCHORS = {
     "planned": "re-anchor on the planned configuration (the paper's)",
@@ -26,10 +28,13 @@ ANCHORS = {
 }
 
 
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's, where PyYAML has it: 10x faster
+
+
 def _description(path) -> str:
     """The `description:` of a YAML file, or ""."""
     try:
-        tree = yaml.safe_load(path.read_text())
+        tree = yaml.load(path.read_text(), Loader=_LOADER)
     except (OSError, yaml.YAMLError):
         return ""
     return str(tree.get("description", "")) if isinstance(tree, dict) else ""
