@@ -80,8 +80,14 @@ def _check_against(schema, override: str, steps: list) -> None:
     problems are left to the loader, which says them as for the file)."""
     problem = schema_problem(steps, schema)
     if problem is not None and problem.fields is not None:
-        shown = override if len(override) <= 80 else override[:72] + " …"
-        raise ScenarioError(f"unknown field{unknown_field_hint(problem.step, problem.fields)}", source=f"--set {shown}")
+        raise ScenarioError(
+            f"unknown field{unknown_field_hint(problem.step, problem.fields)}", source=set_argument(override)
+        )
+
+
+def set_argument(override: str) -> str:
+    """``--set PATH=VALUE`` as an error's source (a long value cut short)."""
+    return "--set " + (override if len(override) <= 80 else override[:72] + " …")
 
 
 def _child(node, key, path: str):

@@ -7,6 +7,7 @@ sections together. `load_scenario(path)` returns a validated `Scenario` or raise
 `ScenarioError`, whose message is one line: ``<file>: <field>: <reason>``.
 """
 
+import contextlib
 import copy
 import dataclasses
 import functools
@@ -14,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from kernel_drake.config import (
+    ConfigError,
     ScenarioError,
     attached,
     check_types,
@@ -29,6 +31,7 @@ from kernel_drake.kinematics.law_config import CALIBRATED_Q7_RATE_RAD_PER_S, KER
 from kernel_drake.robot.arm_config import ArmConfig
 from kernel_drake.sim.drake_configs import PlantSection, SimulatorSection, adopt
 from kernel_drake.sim.overrides import apply as apply_overrides
+from kernel_drake.sim.overrides import set_argument
 from kernel_drake.systems.contact_config import ContactBody, ContactConfig
 from kernel_drake.systems.drilling_config import DrillingConfig, validate_drilling
 from kernel_drake.systems.hardware.config import HardwareConfig
@@ -426,7 +429,37 @@ def resolve_shared(text: str, *, source: str, overrides=()) -> Scenario:
     return _loads(text, source, overrides, share=True)
 
 
+def _override_of(message: str, overrides) -> str | None:
+    """The last of `overrides` (``PATH=VALUE``) that sets the field an error `message` names, or None."""
+    field = message.split(": ", 1)[0]
+    for override in reversed(list(overrides)):
+        path = override.split("=", 1)[0].strip()
+        if path and (field == path or field.startswith((f"{path}.", f"{path}["))):
+            return override
+    return None
+
+
+@contextlib.contextmanager
+def _blamed_on_overrides(source: str, overrides):
+    """Inside: an error of a field that an override sets names the ``--set`` argument, not the file
+    (``--set kernel.period_s=-1: kernel.period_s: must be > 0``)."""
+    try:
+        yield
+    except ConfigError as error:
+        culprit = _override_of(error.message, overrides) if error.source in (None, source) else None
+        if culprit is not None:
+            error.source = set_argument(culprit)
+        raise
+
+
 def _loads(text: str, source: str, overrides, *, share: bool) -> Scenario:
+    if overrides:
+        with _blamed_on_overrides(source, overrides):
+            return _resolved(text, source, overrides, share=share)
+    return _resolved(text, source, overrides, share=share)
+
+
+def _resolved(text: str, source: str, overrides, *, share: bool) -> Scenario:
     tree = _parsed(text, source)  # never changed: the overrides copy what they change
     with attached(source):
         if overrides:

@@ -134,11 +134,19 @@ def test_the_anchor_count_comes_from_the_source_even_between_log_samples(tmp_pat
 
 def test_overrides_are_checked_like_the_file(tmp_path):
     for override, expected in [("kernel.anchr=projected", "--set kernel.anchr=projected: unknown field (did you mean 'anchor'?)"),
-                               ("pushes[0].peak_N=abc", "pushes[0].peak_N: expected a float"),
+                               ("pushes[0].peak_N=abc", "run: --set pushes[0].peak_N=abc: pushes[0].peak_N: expected a float"),
+                               ("kernel.period_s=-1", "run: --set kernel.period_s=-1: kernel.period_s: must not be negative"),
                                ("kernel.anchor", "expected PATH=VALUE")]:  # fmt: skip
         result = run_script("paper_frontal_push", "--out", tmp_path / "out", "--set", override)
         assert result.returncode == 2 and expected in result.stderr, result.stderr
         assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
+
+
+def test_an_error_of_the_file_names_the_file_whatever_is_set(tmp_path):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text("duration_s: -1.0\n")
+    result = run_script(scenario, "--out", tmp_path / "out", "--set", "kernel.period_s=0.5")
+    assert result.returncode == 2 and f"{scenario}: duration_s: must be positive" in result.stderr, result.stderr
 
 
 def test_a_reader_that_closes_the_pipe_early_is_no_traceback(tmp_path):

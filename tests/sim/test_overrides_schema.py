@@ -23,10 +23,13 @@ def test_a_misspelt_field_says_where_and_what_is_there():
     [
         ("pushes[0].peak_n=20", "--set pushes[0].peak_n=20: unknown field (did you mean 'peak_N'?)"),
         ("kernl.anchor=planned", "--set kernl.anchor=planned: unknown field (did you mean 'kernel'?)"),
-        ("pushes[0].peak_N=abc", "<scenario>: pushes[0].peak_N: expected a float, got 'abc'"),  # a value: as in a file
+        ("pushes[0].peak_N=abc", "--set pushes[0].peak_N=abc: pushes[0].peak_N: expected a float, got 'abc'"),
+        ("pushes[0]={peak_N: -1}", "--set pushes[0]={peak_N: -1}: pushes[0].peak_N: must not be negative, got -1.0"),
+        ("kernel.period_s=0.5", None),  # valid: the file's own mistake below names the file
     ],
 )
-def test_the_error_names_the_argument_for_a_field_and_the_source_for_a_value(override, message):
+def test_the_error_names_the_argument_that_set_the_field(override, message):
+    text = "duration_s: 0.5\n" if message else "duration_s: -0.5\n"
     with pytest.raises(ScenarioError) as caught:
-        loads_scenario("duration_s: 0.5\n", source="<scenario>", overrides=[override])
-    assert str(caught.value) == message
+        loads_scenario(text, source="<scenario>", overrides=[override])
+    assert str(caught.value) == (message or "<scenario>: duration_s: must be positive, got -0.5")
