@@ -94,7 +94,7 @@ def _plant_alone(scenario: Scenario):
     """A simulator maker of the plant alone, actuated by the gravity compensation at the start, with
     the scenario's integrator."""
     builder = DiagramBuilder()
-    arm = add_arm(builder=builder, plant_config=scenario.plant, **scenario.arm.model_arguments())
+    arm = add_arm(builder=builder, plant_config=scenario.plant.drake(), **scenario.arm.model_arguments())
     q0 = np.asarray(scenario.arm.q0_rad, float)
     arm.plant.SetPositions(arm.context, q0)
     tau = builder.AddSystem(ConstantVectorSource(-arm.plant.CalcGravityGeneralizedForces(arm.context)))
@@ -103,7 +103,7 @@ def _plant_alone(scenario: Scenario):
 
     def make():
         simulator = Simulator(diagram)
-        ApplySimulatorConfig(scenario.simulator, simulator)
+        ApplySimulatorConfig(scenario.simulator.drake(), simulator)
         arm.plant.SetPositions(arm.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()), q0)
         return simulator
 

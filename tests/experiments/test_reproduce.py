@@ -136,10 +136,10 @@ def test_record_script_writes_a_standalone_recording_of_any_scenario(tmp_path):
         .replace("duration_s: 3.0", "duration_s: 0.5")
         .replace("../models/", str(ROOT / "models") + "/")
     )
-    out = tmp_path / "x.html"
+    out = tmp_path / "recordings"
     result = run_script("record", scenario, "--out", out, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
-    animations = [c for c in recording_blobs(out.read_text()) if b"set_animation" in c[:40]]
+    animations = [c for c in recording_blobs((out / "short.html").read_text()) if b"set_animation" in c[:40]]
     assert len(animations) == 1 and b"link8" in animations[0]
 
 
