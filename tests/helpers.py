@@ -174,12 +174,13 @@ def kernel_field_error(kernel_yaml: str) -> str:
     return message
 
 
-@pytest.fixture
-def dask_processes(tmp_path):
-    """A `dask scheduler` and two `dask worker` processes on 127.0.0.1 (the scheduler retries a
-    point whose worker dies once); its address. Stopped (SIGTERM, then SIGKILL) at the end."""
+@contextlib.contextmanager
+def local_dask(tmp_path, workers: int, env=None):
+    """A `dask scheduler` and `workers` `dask worker` processes on 127.0.0.1, each in a session of
+    its own (a signal to its group reaches a worker's nanny and its worker process); yields (address,
+    the processes: the scheduler first). Stopped at the end (SIGCONT for a stopped one, SIGTERM, then
+    SIGKILL), the workers before the scheduler."""
     file, log = tmp_path / "scheduler.json", open(tmp_path / "dask.log", "w")  # noqa: SIM115
-    env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"}
     processes = []
 
     def start(*args):
@@ -193,12 +194,13 @@ def dask_processes(tmp_path):
             time.sleep(0.1)
         address = json.loads(file.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:"), address
-        for _ in range(2):
+        for _ in range(workers):
             start("worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard")
-        yield address
+        yield address, processes
     finally:
-        for group in (processes[1:], processes[:1]):  # the workers, then the scheduler
+        for group in (processes[1:], processes[:1]):
             for process in group:
+                os.killpg(process.pid, signal.SIGCONT)
                 process.terminate()
             for process in group:
                 try:
@@ -207,3 +209,12 @@ def dask_processes(tmp_path):
                     os.killpg(process.pid, signal.SIGKILL)
                     process.wait(timeout=10)
         log.close()
+
+
+@pytest.fixture
+def dask_processes(tmp_path):
+    """A `dask scheduler` and two `dask worker` processes on 127.0.0.1 (the scheduler retries a
+    point whose worker dies once); its address."""
+    env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"}
+    with local_dask(tmp_path, 2, env) as (address, _):
+        yield address

@@ -14,10 +14,7 @@ import json
 import os
 import signal
 import socket
-import subprocess
-import sys
 import threading
-import time
 
 import pandas as pd
 import pytest
@@ -31,7 +28,7 @@ from kernel_drake.studies.points import combinations, expand
 from kernel_drake.studies.runner import cluster_client, run_study
 from kernel_drake.studies.spec import MAX_AXIS_VALUES, MAX_POINTS, StudyError, loads_study
 
-from helpers import DIAGRAMS, run_script
+from helpers import DIAGRAMS, local_dask, run_script
 
 SEEDED = settings(deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
 BASE = DIAGRAMS / "paper_frontal_push.yaml"
@@ -188,29 +185,10 @@ def test_a_closed_port_is_one_line(silent_server):
 
 @pytest.fixture
 def one_worker(tmp_path):
-    """A `dask scheduler` and one `dask worker` (in a session of its own, so that SIGSTOP reaches its
-    nanny and its worker process) on 127.0.0.1; (address, the worker's process group). Killed at the end."""
-    file, log = tmp_path / "scheduler.json", open(tmp_path / "dask.log", "w")  # noqa: SIM115
-    processes = []
-
-    def start(*args):
-        processes.append(subprocess.Popen([sys.executable, "-m", "dask", *args], stdout=log, stderr=log,
-                                          start_new_session=True))  # fmt: skip
-
-    try:
-        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file))
-        deadline = time.monotonic() + 60
-        while not file.is_file() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        start("worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard")
+    """A `dask scheduler` and one `dask worker` on 127.0.0.1; (address, the worker's process group,
+    which SIGSTOP stops whole)."""
+    with local_dask(tmp_path, 1) as (address, processes):
         yield address, processes[1].pid
-    finally:
-        for process in processes:
-            os.killpg(process.pid, signal.SIGCONT)
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait(timeout=30)
-        log.close()
 
 
 @pytest.mark.slow
