@@ -13,6 +13,7 @@ r"""What the `kernel-drake` commands share: one line on stderr and one exit code
 """
 
 import argparse
+import contextlib
 import json
 import os
 import signal
@@ -169,6 +170,18 @@ def add_json_argument(parser, *, what: str = "") -> None:
 def json_text(obj) -> str:
     """`obj` as the indented JSON the commands print (NaN and infinities as null, as in their files)."""
     return json.dumps(finite_json(obj), indent=2, allow_nan=False)
+
+
+@contextlib.contextmanager
+def json_stdout(json_: bool):
+    """Inside, with --json, everything printed goes to stderr (the command's lines, the study runner's
+    progress) and the stream yielded is the real stdout, for the JSON alone; without, stdout itself."""
+    if not json_:
+        yield sys.stdout
+        return
+    stdout = sys.stdout
+    with contextlib.redirect_stdout(sys.stderr):
+        yield stdout
 
 
 def lines_to(json_: bool) -> Callable[..., None]:

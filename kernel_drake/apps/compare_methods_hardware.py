@@ -18,8 +18,8 @@ from kernel_drake.apps.cli import (
     add_json_argument,
     add_out_argument,
     check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     positive_seconds,
     run_guarded,
     worker_count,
@@ -59,10 +59,11 @@ def main(argv=None, prog: str = "compare_methods_hardware") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        result = run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
-                     scheduler=args.scheduler, log=lines_to(args.json))  # fmt: skip
+        with json_stdout(args.json) as stdout:
+            result = run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
+                         scheduler=args.scheduler)  # fmt: skip
         if args.json:
-            print(json_text(result))
+            print(json_text(result), file=stdout)
         return 0
 
     return run_guarded(prog, body)

@@ -35,8 +35,8 @@ from kernel_drake.apps.cli import (
     add_set_argument,
     check_cluster_arguments,
     count,
+    json_stdout,
     json_text,
-    lines_to,
     positive_seconds,
     run_guarded,
 )
@@ -124,11 +124,11 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     methods = args.methods or list(METHODS)
 
     def body() -> int:
-        data = run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
-                   extra=(*BASE_OVERRIDES, *args.set), workers=args.workers, scheduler=args.scheduler,
-                   log=lines_to(args.json))  # fmt: skip
+        with json_stdout(args.json) as stdout:
+            data = run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
+                       extra=(*BASE_OVERRIDES, *args.set), workers=args.workers, scheduler=args.scheduler)  # fmt: skip
         if args.json:
-            print(json_text(data))
+            print(json_text(data), file=stdout)
         return 0
 
     return run_guarded(prog, body)

@@ -29,6 +29,7 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
+    json_stdout,
     json_text,
     positive_seconds,
     run_guarded,
@@ -86,8 +87,9 @@ def main(argv=None, prog: str = "run_study") -> int:
         )  # a missing file: said before the evaluations load
         study = with_overrides(spec.load_study(args.study, starts.STUDY_EVALUATIONS), args.set)
         try:
-            table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
-                              fresh=args.fresh, plots=not args.no_plots, point_timeout_s=args.point_timeout)  # fmt: skip
+            with json_stdout(args.json) as stdout:
+                table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
+                                  fresh=args.fresh, plots=not args.no_plots, point_timeout_s=args.point_timeout)  # fmt: skip
         except KeyboardInterrupt:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",
                   file=sys.stderr)  # fmt: skip
@@ -95,7 +97,7 @@ def main(argv=None, prog: str = "run_study") -> int:
         out = table.attrs["out_dir"]
         if args.json:
             print(json_text({"status_counts": store.status_counts(table), "ran": table.attrs["ran"],
-                             "reused": table.attrs["reused"], "out_dir": str(out)}))  # fmt: skip
+                             "reused": table.attrs["reused"], "out_dir": str(out)}), file=stdout)  # fmt: skip
             return 0
         print(report(table, study))
         print(f"ran {table.attrs['ran']} points, reused {table.attrs['reused']}; wrote {out}/results.csv, "

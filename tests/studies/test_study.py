@@ -367,3 +367,16 @@ def test_the_shipped_studies_load_and_resolve(tmp_path):
             points = expand(study, STUDY_EVALUATIONS)
             assert points and all(p.task is not None for p in points), path.name
             assert len({p.key for p in points}) == len(points)
+
+
+def test_with_json_the_study_prints_its_json_alone_on_stdout(tmp_path):
+    """The study's lines and its runner's progress go to stderr; stdout parses as the summary."""
+    study = tmp_path / "tiny.yaml"
+    study.write_text(f"name: tiny\nbase: {BASE}\nset: [duration_s=0.2, log_period_s=0.01]\n"
+                     "axes:\n  - field: pushes[0].peak_N\n    values: [5.0, 6.0]\n")  # fmt: skip
+    result = helpers.run_script("run_study", study, "--out", tmp_path / "out", "--workers", "1", "--json",
+                                "--no-plots", timeout=300)  # fmt: skip
+    assert result.returncode == 0, result.stderr[-2000:]
+    summary = json.loads(result.stdout)
+    assert summary["ran"] == 2 and summary["status_counts"]["ok"] == 2
+    assert "tiny: 2/2 points (100 %)" in result.stderr
