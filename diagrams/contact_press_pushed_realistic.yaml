@@ -1,0 +1,47 @@
+# The realistic-hardware variant of contact_press_pushed.yaml (hardware: {profile: realistic}: the drives, encoders,
+# sensor imperfections and model error drawn from published ranges; models/README.md), with the servo's
+# friction feed-forward and the sensor's tare of contact_press_realistic.yaml, otherwise the same.
+name: contact_press_pushed_realistic
+description: Press a plate with 20 N then 40 N while the 7th link is pushed frontally (10 N) (realistic hardware)
+duration_s: 1.8
+hardware: {profile: realistic}
+plant:
+  time_step: 0.001
+  discrete_contact_approximation: sap
+  contact_model: point
+contact:
+  bodies:
+    - name: plate
+      size_m: [0.1, 0.1, 0.01]
+      xyz_m: [0.422552, -0.020297, 0.126022]
+      rpy_deg: [85.019, 0.0, -98.5911]
+      material:
+        point_stiffness_N_per_m: 1.0e5
+        relaxation_time_s: 0.01
+        static_friction: 0.5
+        dynamic_friction: 0.5
+  tool_tip:
+    radius_m: 0.005
+    offset_m: [0.0, 0.0, 0.0]
+servo:
+  friction_feedforward: true  # the profile's joint friction at the desired rates (docs/contact.md)
+kernel:
+  period_s: 0.01
+  anchor: planned
+task:
+  approach_speed_m_per_s: 0.01
+  contact_threshold_N: 1.0
+  force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
+  max_feed_m_per_s: 0.02
+  tare_s: 0.1  # the sensor zeroed over the approach's first 0.1 s (kernel_drake.systems.force_task)
+  known_push: true  # the prescribed push is taken out of the sensed force: the contact force tracks F_d
+  phases:
+    - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}
+    - {force_N: 40.0, ramp_s: 0.0, hold_s: 0.7}
+pushes:
+  - direction: frontal
+    peak_N: 10.0
+    start_s: 0.4
+    rise_s: 0.2
+    hold_s: 1.4
+    fall_s: 0.2
