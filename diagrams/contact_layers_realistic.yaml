@@ -34,6 +34,7 @@ task:
   force_law: adaptive  # the stiffness-normalized law (kernel_drake.systems.force_task)
   max_feed_m_per_s: 0.02
   tare_s: 0.1  # the sensor zeroed over the approach's first 0.1 s (kernel_drake.systems.force_task)
+  tangential_integral_gain_per_s: 20.0  # integral action on the tool point's tangential error (docs/contact.md)
   phases:
     - {force_N: 15.0, ramp_s: 0.4, hold_s: 0.3}
     - {force_N: 25.0, ramp_s: 2.0, hold_s: 0.3}

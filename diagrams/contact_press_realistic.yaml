@@ -33,6 +33,7 @@ task:
   force_gain_m_per_s_per_N: 0.0002  # K_f: K_f k T = 0.2 with the plate's 1e5 N/m and T = 10 ms
   max_feed_m_per_s: 0.02
   tare_s: 0.1  # the sensor zeroed over the approach's first 0.1 s (kernel_drake.systems.force_task)
+  tangential_integral_gain_per_s: 20.0  # integral action on the tool point's tangential error (docs/contact.md)
   phases:
     - {force_N: 20.0, ramp_s: 0.1, hold_s: 0.7}
     - {force_N: 40.0, ramp_s: 0.0, hold_s: 0.7}

@@ -65,11 +65,14 @@ MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved th
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
 # the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count,
-# the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1)
+# the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1),
+# the tangential integral's offset of the path point (3, m, W)
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 TARE, TARE_COUNT = slice(5, 11), 11
 T_DROP, F_BEFORE_DROP, ARMED = 12, 13, 14
-STATE_SIZE = 15
+OFFSET = slice(15, 18)
+STATE_SIZE = 18
+MAX_OFFSET_M = 2e-3  # the tangential integral's offset is clamped to this length (anti-windup)
 
 
 def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
@@ -129,6 +132,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         if state[T_C] < 0 and t <= task.tare_s:  # a reading for the tare, at rest on the approach
             state[TARE] += self._wrench_port.Eval(context)
             state[TARE_COUNT] += 1
+        state[OFFSET] = self._tangential_offset_W(context, state)
         dropping = self._update_loss(state, t, F_n, task.desired_force_N(t - state[T_C]))
         if state[T_LOST] >= 0 or dropping:
             v = 0.0  # the surface gave way: stop feeding (for good once the drop has lasted)
@@ -170,16 +174,40 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         feedforward_N = task.desired_force_N(tau_s + self._period) - F_d
         return (feedforward_N + task.correction_per_period * (F_d - F_n)) / (k_hat * self._period)
 
-    def _extra_feed_W(self, q_a, t_s: float, context):
-        """With a slide: the tangential velocity that takes the anchor's tool point (q_a through the
-        model) to the path's point at the segment's end, u(τ + T)·t_W from the start point, within
-        the plane across a_W (it also holds the start point before the slide)."""
+    def _tangential_offset_W(self, context, state) -> np.ndarray:
+        """The tangential integral's offset after this anchor (m, W; `state` the loop's before it): the
+        last one plus K_i·T·e, e the path point less the measured tool point (q_measured through the
+        model) across a_W, clamped to `MAX_OFFSET_M`, while the tool is in the air (the approach, after a
+        loss of force) or slides; held while it presses at a point (static friction holds the tip there: an integral
+        would wind up against it and tilt the tool); zeros with the integral off."""
+        gain, slide, t_c = self._task.tangential_integral_gain_per_s, self._task.slide, state[T_C]
+        if gain <= 0:
+            return np.zeros(3)
+        sliding = slide.enabled and t_c >= 0 and 0 <= context.get_time() - t_c - slide.start_s <= slide.duration_s
+        if t_c >= 0 and state[T_LOST] < 0 and not sliding:  # pressing at a point: friction holds the tip there
+            return state[OFFSET].copy()
+        a_W = self._feed.axis_W
+        p_W = self._arm.tool_pose(self._q_port.Eval(context)).translation()
+        error_W = self.path_point_W(context.get_time(), t_c) - p_W
+        offset_W = state[OFFSET] + gain * self._period * (error_W - np.dot(error_W, a_W) * a_W)
+        length = np.linalg.norm(offset_W)
+        return offset_W * (MAX_OFFSET_M / length) if length > MAX_OFFSET_M else offset_W
+
+    def _extra_feed_W(self, q_a, t_s: float, context, offset_W=None):
+        """With a slide or the tangential integral: the tangential velocity that takes the anchor's tool
+        point (q_a through the model) to the path's point at the segment's end, u(τ + T)·t_W from the
+        start point (plus the integral's offset: `offset_W`, or the one after this anchor), within the
+        plane across a_W (it also holds the start point before the slide)."""
         slide = self._task.slide
-        if not slide.enabled or context is None:
+        if not (slide.enabled or self._task.tangential_integral_gain_per_s > 0) or context is None:
             return None
-        t_c = context.get_discrete_state(self._contact).get_value()[T_C]
-        u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 else 0.0
-        gap_W = self._feed.X_start.translation() + u_m * self._tangent_W - self._arm.tool_pose(q_a).translation()
+        state = context.get_discrete_state(self._contact).get_value()
+        t_c = state[T_C]
+        u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 and slide.enabled else 0.0
+        if offset_W is None:
+            offset_W = self._tangential_offset_W(context, state)
+        target_W = self._feed.X_start.translation() + u_m * self._tangent_W + offset_W
+        gap_W = target_W - self._arm.tool_pose(q_a).translation()
         a_W = self._feed.axis_W
         return (gap_W - np.dot(gap_W, a_W) * a_W) / self._period
 
@@ -221,9 +249,9 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
         if context is None:
             return np.zeros(self._law.m)
         a = self.anchor(context)
-        v = context.get_discrete_state(self._contact).get_value()[V_PREVIOUS]
-        qdot = a.qdot_rad_per_s - v * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
-        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context)
+        state = context.get_discrete_state(self._contact).get_value()
+        qdot = a.qdot_rad_per_s - state[V_PREVIOUS] * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
+        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context, offset_W=state[OFFSET])
         if extra_W is not None:
             qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
         previous = qdot[self._law.independent]

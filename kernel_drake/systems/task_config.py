@@ -12,6 +12,7 @@ MAX_PHASES = 100
 MAX_FORCE_N = 1000.0
 FORCE_LAWS = ("explicit", "adaptive")
 MAX_SLIDE_M = 1.0
+MAX_TANGENTIAL_GAIN_PER_S = 50.0  # K_i·T ≤ 0.5 at the 10 ms anchor period: a stable discrete integrator
 MIN_TANGENT = 0.2  # the slide's direction at least ~11.5° off the tool axis
 
 
@@ -115,6 +116,9 @@ class TaskConfig:
     # the sensor zeroed on the approach: the mean reading at the anchors of the run's first tare_s
     # (before contact) is taken off every reading the task uses, as an F/T sensor is biased before a task
     tare_s: float = 0.0
+    # integral action on the tool point's tangential error (1/s; 0: off): the commanded path point is
+    # shifted by K_i·∫e dt, e the measured tool point's offset from the path across the tool axis
+    tangential_integral_gain_per_s: float = 0.0
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -158,6 +162,9 @@ class TaskConfig:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
+        scenario_number("task.tangential_integral_gain_per_s", self.tangential_integral_gain_per_s, non_negative=True)
+        if self.tangential_integral_gain_per_s > MAX_TANGENTIAL_GAIN_PER_S:
+            raise scenario_error("task.tangential_integral_gain_per_s", f"more than {MAX_TANGENTIAL_GAIN_PER_S:g} 1/s")
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
         scenario_number("task.loss_persistence_s", self.loss_persistence_s, non_negative=True)

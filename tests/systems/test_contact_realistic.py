@@ -7,7 +7,7 @@ of the first impact."""
 import numpy as np
 import pytest
 
-from kernel_drake.sim.builder import build_diagram, simulate
+from kernel_drake.sim.builder import build_diagram, run_built, simulate
 from kernel_drake.sim.scenario import ScenarioError, as_dict, load_scenario
 from tests.helpers import DIAGRAMS
 
@@ -80,3 +80,38 @@ def test_bad_loss_rule_fields_are_one_error_line(override, field):
         load_scenario(PRESS, overrides=[override])
     message = str(error.value)
     assert field in message and "\n" not in message, message
+
+
+def tangential_before_contact_m(gain_per_s: float) -> tuple[float, float]:
+    """The largest and the last tangential offset of the tool point from the commanded path point over
+    the approach (0.2 s, before the contact at ~0.21 s), the model error alone."""
+    scenario = load_scenario(PRESS, overrides=["duration_s=0.2", "hardware.only=[model_error]",
+                                               f"task.tangential_integral_gain_per_s={gain_per_s}"])  # fmt: skip
+    diagram, handles = build_diagram(scenario)
+    run = run_built(scenario, diagram, handles)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    a_W = handles.source.feed.axis_W
+    error = run.tool_position_m["measured"] - handles.source.path_point_W(0.0, -1.0)
+    tangential = np.linalg.norm(error - np.outer(error @ a_W, a_W), axis=1)
+    return float(tangential.max()), float(tangential[-1])
+
+
+def test_tangential_integral_takes_out_the_model_errors_offset():
+    """The model error's gravity sags the tool point across its axis before the tip touches (measured:
+    0.20 mm at 0.2 s, what is left of the realistic press's tangential figure); the integral on the
+    measured tool point's tangential error (`task.tangential_integral_gain_per_s: 20`) brings it back
+    (measured: 0.017 mm at 0.2 s). Off (0, the default) the trajectory is the paper's."""
+    _, off = tangential_before_contact_m(0.0)
+    worst, on = tangential_before_contact_m(20.0)
+    assert off > 0.15e-3, f"the offset this corrects: {1e3 * off:.3f} mm"
+    assert on < 0.05e-3 and on < off / 4, (off, on)
+    assert worst < 0.2e-3, worst
+    assert load_scenario(DIAGRAMS / "contact_press.yaml").task.tangential_integral_gain_per_s == 0.0
+
+
+@pytest.mark.parametrize("value", ["-1", "nan", "60"])
+def test_bad_tangential_integral_gain_is_one_error_line(value):
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(PRESS, overrides=[f"task.tangential_integral_gain_per_s={value}"])
+    message = str(error.value)
+    assert "task.tangential_integral_gain_per_s" in message and "\n" not in message, message
