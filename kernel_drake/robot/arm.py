@@ -61,7 +61,9 @@ class Arm:
     """A serial revolute arm in a finalized MultibodyPlant.
 
     `joints` are the revolute joints from base to tool; `q` index i belongs to `joints[i]`
-    (the plant's position order is checked to be the chain order). Angles in rad.
+    (the plant's position order is checked to be the chain order). Angles in rad. A contact world's
+    movable bodies (`kernel_drake.systems.contact.add_breakable_body`) add degrees of freedom after the
+    arm's n: q, limits, Jacobian columns and the arm's state port (`state_output_port`) are the arm's.
     """
 
     plant: MultibodyPlant
@@ -79,13 +81,18 @@ class Arm:
 
     def tool_pose(self, q) -> RigidTransform:
         """X_WT: the tool frame's pose in the world at configuration q (rad)."""
-        self.plant.SetPositions(self.context, q)
+        self.plant.SetPositions(self.context, self.model_instance, q)
         return self.tool_frame.CalcPoseInWorld(self.context)
 
     def gravity_torque_Nm(self, q) -> np.ndarray:
         """g(q) (N·m): the joint torques that hold the arm still against gravity at q (rad)."""
-        self.plant.SetPositions(self.context, q)
-        return -self.plant.CalcGravityGeneralizedForces(self.context)
+        self.plant.SetPositions(self.context, self.model_instance, q)
+        return -self.plant.CalcGravityGeneralizedForces(self.context)[: self.n]
+
+    @property
+    def state_output_port(self):
+        """The plant's output port of the arm's state [q; v] (2n), without a contact world's bodies."""
+        return self.plant.get_state_output_port(self.model_instance)
 
     @property
     def n(self) -> int:
@@ -108,15 +115,15 @@ class Arm:
 
     @property
     def q_lower_rad(self) -> np.ndarray:
-        return self.plant.GetPositionLowerLimits()
+        return self.plant.GetPositionLowerLimits()[: self.n]
 
     @property
     def q_upper_rad(self) -> np.ndarray:
-        return self.plant.GetPositionUpperLimits()
+        return self.plant.GetPositionUpperLimits()[: self.n]
 
     @property
     def v_limit_rad_per_s(self) -> np.ndarray:
-        return self.plant.GetVelocityUpperLimits()
+        return self.plant.GetVelocityUpperLimits()[: self.n]
 
     @property
     def effort_limit_Nm(self) -> np.ndarray:

@@ -150,7 +150,8 @@ def ensure_actuators(
 
 
 def revolute_chain(plant: MultibodyPlant, path: Path, tool: Frame) -> tuple[RevoluteJoint, ...]:
-    """Revolute joints from the world to the tool body, base first."""
+    """Revolute joints from the world to the tool body, base first: all of the arm's model instance's
+    degrees of freedom, the plant's first positions (a contact world's movable bodies follow them)."""
     chain = []
     for joint in path_to_world(plant, path, tool):
         if joint.num_velocities() == 1:
@@ -164,9 +165,10 @@ def revolute_chain(plant: MultibodyPlant, path: Path, tool: Frame) -> tuple[Revo
                 f"{path}: joint {joint.name()!r} is {joint.type_name()}; only revolute and fixed joints are supported"
             )
     chain.reverse()
-    if len(chain) != plant.num_positions():
+    dofs = plant.num_positions(tool.model_instance())  # the arm's own (a contact world's come after them)
+    if len(chain) != dofs:
         raise ArmModelError(
-            f"{path}: the model has {plant.num_positions()} degrees of freedom but the base-to-tool "
+            f"{path}: the model has {dofs} degrees of freedom but the base-to-tool "
             f"chain has {len(chain)}: only serial arms are supported"
         )
     if [j.position_start() for j in chain] != list(range(len(chain))):

@@ -33,7 +33,7 @@ from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer, MultibodyPlantConfig
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
-from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, RandomSource
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, Multiplexer, RandomSource
 
 from kernel_drake.config import attached
 from kernel_drake.kinematics import capacity, reach
@@ -218,7 +218,7 @@ def _add_drilling(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm, X_re
     drilling = builder.AddNamedSystem(
         "drilling", DrillingResistance(arm, scenario.drilling, X_ref, update_period_s=period_s)
     )
-    builder.Connect(arm.plant.get_state_output_port(), drilling.GetInputPort("x"))
+    builder.Connect(arm.state_output_port, drilling.GetInputPort("x"))
     log = LogVectorOutput(drilling.GetOutputPort("drilling"), builder, publish_period=log_period_s)
     log.set_name("log.drilling")
     return {"drilling": drilling, "drilling_log": log, "feed": FeedProfile(X_ref, scenario.drilling)}
@@ -232,7 +232,7 @@ def _add_contact_truth(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm,
         return {}
     truth = builder.AddNamedSystem("contact_truth", ToolContactWrench(arm))
     builder.Connect(arm.plant.get_contact_results_output_port(), truth.GetInputPort("contact_results"))
-    builder.Connect(arm.plant.get_state_output_port(), truth.GetInputPort("x"))
+    builder.Connect(arm.state_output_port, truth.GetInputPort("x"))
     logs = {}
     for name, port in (("contact_force_W", "force_W"), ("contact_wrench_S", "wrench_S")):
         logs[name] = LogVectorOutput(truth.GetOutputPort(port), builder, publish_period=log_period_s)
@@ -251,6 +251,7 @@ def _add_contact_parts(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm,
     extra = _add_breakaway(builder=builder, scenario=scenario, arm=arm)
     if extra:
         loggers["breakaway"] = extra["breakaway_log"]  # Run.extra_logs["breakaway"]
+        loggers["breakaway_state"] = extra["breakaway_state_log"]  # Run.extra_logs["breakaway_state"]
     return extra
 
 
@@ -264,7 +265,13 @@ def _add_breakaway(*, builder: DiagramBuilder, scenario: Scenario, arm: Arm) -> 
     builder.Connect(arm.plant.get_contact_results_output_port(), breakaway.GetInputPort("contact_results"))
     log = LogVectorOutput(breakaway.GetOutputPort("broken_at_s"), builder, publish_period=scenario.log_period_s)
     log.set_name("log.breakaway")
-    return {"breakaway": breakaway, "breakaway_log": log}
+    joints = breakaway.joints
+    states = builder.AddNamedSystem("breakaway.state", Multiplexer([2] * len(joints)))
+    for i, joint in enumerate(joints):  # each body's [travel m, rate m/s] on its prismatic joint
+        builder.Connect(arm.plant.get_state_output_port(joint.model_instance()), states.get_input_port(i))
+    state_log = LogVectorOutput(states.get_output_port(), builder, publish_period=scenario.log_period_s)
+    state_log.set_name("log.breakaway_state")
+    return {"breakaway": breakaway, "breakaway_log": log, "breakaway_state_log": state_log}
 
 
 def _connect_spatial_forces(*, builder: DiagramBuilder, arm: Arm, systems) -> None:
@@ -312,7 +319,7 @@ def _connect_control_loop(*, builder: DiagramBuilder, arm: Arm, source_system, s
 def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, x_desired: OutputPort, reference_at=None) -> dict:
     """The measured (plant state) and theoretical (x_desired) pose monitors, "monitor.<kind>"
     (against X_ref, or the moving `reference_at(t)` of a drill's feed)."""
-    inputs = {"measured": arm.plant.get_state_output_port(), "theoretical": x_desired}
+    inputs = {"measured": arm.state_output_port, "theoretical": x_desired}
     monitors = {}
     for kind in KINDS:
         monitors[kind] = builder.AddNamedSystem(
@@ -329,7 +336,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
     (Drake makes it at the start of the next step): each anchor is logged before it is replaced,
     and `Run.from_simulation` adds the last one from the final context."""
     ports = {
-        "x": arm.plant.get_state_output_port(),
+        "x": arm.state_output_port,
         "x_desired": x_desired,
         "anchor": source_system.GetOutputPort("anchor"),
         "kernel_direction": source_system.GetOutputPort("kernel_direction"),
@@ -421,11 +428,13 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     # The only random elements are the sensor noise sources: seeded from the scenario.
     diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
     plant = handles.plant
-    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.q0)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.arm.model_instance, handles.q0)
     # The unmodelled payload, in the true plant only; the sensor's seeded draws, before the run.
     handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
     handles.hardware.draw_noise(context, scenario.duration_s)
     handles.servo.latch(handles.servo.GetMyMutableContextFromRoot(context))
+    if "breakaway" in handles.extra:  # the breakable bodies held (their joints locked) until they give way
+        handles.extra["breakaway"].hold(context)
     return simulator
 
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
-from pydrake.systems.primitives import RandomSource
+from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, RandomSource
 
 from kernel_drake.config import ScenarioError, scenario_error
-from kernel_drake.robot.arm import Arm
+from kernel_drake.robot.arm import Arm, load_arm
 from kernel_drake.systems.hardware.actuators import DriveDynamics
 from kernel_drake.systems.hardware.config import HardwareConfig, ModelErrorConfig, check_joint_lists
 from kernel_drake.systems.hardware.encoders import add_encoders
@@ -75,8 +75,8 @@ def _add_friction(builder, scenario, arm: Arm, q0, config):
     coulomb = np.asarray(f.coulomb_Nm or np.zeros(n), float)
     breakaway = coulomb + np.asarray(f.stribeck_Nm or np.zeros(n), float)
     viscous = np.asarray(f.viscous_Nm_s_per_rad or np.zeros(n), float)
-    arm.plant.SetPositions(arm.context, q0)
-    M = arm.plant.CalcMassMatrix(arm.context)
+    arm.plant.SetPositions(arm.context, arm.model_instance, q0)
+    M = arm.plant.CalcMassMatrix(arm.context)[:n, :n]
     eps = f.smoothing_velocity_rad_per_s or smoothing_for(breakaway, M, h)
     ratio = stiffness_ratio(breakaway, np.ones(n) * eps, viscous, M, h)
     if ratio > MAX_STEP_FRACTION:
@@ -87,9 +87,30 @@ def _add_friction(builder, scenario, arm: Arm, q0, config):
                         stribeck_velocity_rad_per_s=f.stribeck_velocity_rad_per_s, viscous_Nm_s_per_rad=viscous,
                         smoothing_rad_per_s=eps)  # fmt: skip
     friction = builder.AddNamedSystem("hardware.friction", compiled(law))
-    builder.Connect(arm.plant.get_state_output_port(), friction.get_input_port())
-    builder.Connect(friction.get_output_port(), arm.plant.get_applied_generalized_force_input_port())
+    builder.Connect(arm.state_output_port, friction.get_input_port())
+    builder.Connect(
+        _on_the_arm(builder, arm, friction.get_output_port()), arm.plant.get_applied_generalized_force_input_port()
+    )
     return friction, law
+
+
+def _on_the_arm(builder, arm: Arm, tau_port) -> OutputPort:
+    """The arm's generalized force `tau_port` (n) as the plant's: zeros appended for a contact world's
+    movable bodies (their degrees of freedom follow the arm's), the port itself without them."""
+    extra = arm.plant.num_velocities() - arm.n
+    if not extra:
+        return tau_port
+    mux = builder.AddNamedSystem("hardware.generalized_force", Multiplexer([arm.n, extra]))
+    zeros = builder.AddNamedSystem("hardware.world_zeros", ConstantVectorSource(np.zeros(extra)))
+    builder.Connect(tau_port, mux.get_input_port(0))
+    builder.Connect(zeros.get_output_port(), mux.get_input_port(1))
+    return mux.get_output_port()
+
+
+def _arm_alone(scenario, arm: Arm) -> Arm:
+    """The servo's ideal model: the arm itself, or, when the plant holds more than the arm (a contact
+    world's movable bodies), the arm's model alone (the servo models the arm, not the world)."""
+    return arm if arm.plant.num_positions() == arm.n else load_arm(**scenario.arm.model_arguments())
 
 
 def _check(scenario, arm: Arm, config: HardwareConfig) -> None:
@@ -109,7 +130,7 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0) -> Hardware
     config = explicit(scenario.hardware, arm)
     _check(scenario, arm, config)
     plant, T = arm.plant, scenario.servo.period_s
-    parts = HardwareParts(config=config, model=arm, x_measured=plant.get_state_output_port(),
+    parts = HardwareParts(config=config, model=_arm_alone(scenario, arm), x_measured=arm.state_output_port,
                           actuation=plant.get_actuation_input_port())  # fmt: skip
     if _model_only(config.model_error) != ModelErrorConfig():
         try:
@@ -117,7 +138,7 @@ def add_hardware(*, builder: DiagramBuilder, scenario, arm: Arm, q0) -> Hardware
         except RuntimeError as error:  # Drake refusing an inertia: cannot happen within the bounds
             raise ScenarioError(f"hardware.model_error: {str(error).splitlines()[0]}") from None
     if not config.encoders.is_ideal():
-        encoders = add_encoders(builder=builder, state=plant.get_state_output_port(),
+        encoders = add_encoders(builder=builder, state=arm.state_output_port,
                                 counts_per_revolution=config.encoders.counts_per_revolution, period_s=T)  # fmt: skip
         parts.x_measured, parts.systems["encoders"] = encoders.get_output_port(), encoders
     if not config.friction.is_ideal():

@@ -41,8 +41,9 @@ KINDS = ("measured", "theoretical")  # the two monitors: the plant's pose, and q
 # "contact_force_W" (3, N, W) and "contact_wrench_S" (6: torque, force, in S): the plant's contact forces on the tool;
 # "task" (9: the contact instant s, -1 before; the desired normal force N; the instant the force was lost,
 # s, -1 while it holds; the sensor's tare, 6 in S): kernel_drake.systems.force_task.
-# "breakaway" (one per breakable body: the instant it gave way, s, -1 while it holds): kernel_drake.systems.contact.
-EXTRA_LOGS = ("drilling", "contact_force_W", "contact_wrench_S", "task", "breakaway")
+# "breakaway" (one per breakable body: the instant it gave way, s, -1 while it holds): kernel_drake.systems.contact;
+# "breakaway_state" (two per breakable body: its travel on its prismatic joint, m, and its rate, m/s).
+EXTRA_LOGS = ("drilling", "contact_force_W", "contact_wrench_S", "task", "breakaway", "breakaway_state")
 
 
 def logged_pose_errors(handles, t_s: np.ndarray, x: np.ndarray, x_desired: np.ndarray) -> dict:

@@ -26,13 +26,10 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import (
-    CollisionFilterDeclaration,
-    GeometrySet,
-    Sphere,
-)
+from pydrake.geometry import Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
+from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from kernel_drake.config import scenario_error
@@ -55,17 +52,38 @@ def tip_pose(config: ContactConfig) -> RigidTransform:
     return RigidTransform(np.asarray(config.tool_tip.offset_m, float))
 
 
+def add_breakable_body(plant, body: ContactBody) -> tuple:
+    """A breakable body (before Finalize): a rigid box of `breakaway_mass_kg` in its own model instance
+    (named after it) on a `PrismaticJoint` "NAME_slide" from its seat in W (the body's pose) along its
+    −z axis (into it, the way the tool presses), over [0, `breakaway_travel_m`] with
+    `breakaway_damping_N_s_per_m`; returns (the body, X_WB) — its geometry goes on it at X_BG = X_WB⁻¹·X_WG.
+    The joint is held (locked, `Breakaway.hold`) until the body gives way."""
+    instance = plant.AddModelInstance(f"contact_{body.name}")
+    inertia = SpatialInertia.SolidBoxWithMass(body.breakaway_mass_kg, *body.size_m)
+    rigid = plant.AddRigidBody(body.name, instance, inertia)
+    seat = plant.AddFrame(FixedOffsetFrame(f"{body.name}_seat", plant.world_frame(), body.X_WB))
+    plant.AddJoint(PrismaticJoint(f"{body.name}_slide", seat, rigid.body_frame(), [0.0, 0.0, -1.0],
+                                  0.0, body.breakaway_travel_m, body.breakaway_damping_N_s_per_m))  # fmt: skip
+    return rigid, body.X_WB
+
+
 def add_contact_world(plant, tool_frame, config: ContactConfig) -> dict:
-    """Register the bodies (on the world body) and the tool's tip sphere (on the tool frame's body)
-    with collision geometry and their ProximityProperties, and visual geometry, in `plant` (before
-    Finalize, with a SceneGraph). Returns {name: GeometryId} of the collision geometries (a layered
-    body's as NAME_layerI), "tool_tip" for the tip."""
-    world, ids = plant.world_body(), {}
+    """Register the bodies (on the world body; a breakable one on its own body and prismatic joint,
+    `add_breakable_body`) and the tool's tip sphere (on the tool frame's body) with collision geometry
+    and their ProximityProperties, and visual geometry, in `plant` (before Finalize, with a
+    SceneGraph). Returns {name: GeometryId} of the collision geometries (a layered body's as
+    NAME_layerI), "tool_tip" for the tip."""
+    ids = {}
     for body in config.bodies:
+        on, X_PW = plant.world_body(), RigidTransform()
+        if body.breakable:
+            on, X_WP = add_breakable_body(plant, body)
+            X_PW = X_WP.inverse()
         for i, (name, X_WG, box, material) in enumerate(body.pieces()):
-            ids[name] = plant.RegisterCollisionGeometry(world, X_WG, box, name, material.properties())
+            X_PG = X_PW.multiply(X_WG)
+            ids[name] = plant.RegisterCollisionGeometry(on, X_PG, box, name, material.properties())
             color = BODY_COLOR * [1.0 - 0.25 * (i % 2), 1.0 - 0.25 * (i % 2), 1.0, 1.0]
-            plant.RegisterVisualGeometry(world, X_WG, box, f"{name}.visual", color)
+            plant.RegisterVisualGeometry(on, X_PG, box, f"{name}.visual", color)
     tip = config.tool_tip
     X_BG = tool_frame.GetFixedPoseInBodyFrame().multiply(tip_pose(config))
     sphere = Sphere(tip.radius_m)
@@ -102,6 +120,7 @@ class ToolContactWrench(LeafSystem):
         super().__init__()
         plant = arm.plant
         self._plant, self._context = plant, plant.CreateDefaultContext()
+        self._n, self._instance = arm.n, arm.model_instance
         self._frame_S = arm.sensor_frame if arm.sensor_frame is not None else arm.tool_frame
         bodies = arm.bodies_outboard_of_sensor() or [arm.last_body]
         self._bodies = {body.index() for body in bodies}
@@ -135,7 +154,7 @@ class ToolContactWrench(LeafSystem):
 
     def _calc_wrench_S(self, context, output) -> None:
         forces = self.forces_W(self._results_port.Eval(context))
-        self._plant.SetPositions(self._context, self._x_port.Eval(context)[: self._plant.num_positions()])
+        self._plant.SetPositions(self._context, self._instance, self._x_port.Eval(context)[: self._n])
         X_WS = self._frame_S.CalcPoseInWorld(self._context)
         p_WSo, R_SW = X_WS.translation(), X_WS.rotation().inverse().matrix()
         torque_W, force_W = np.zeros(3), np.zeros(3)
@@ -146,12 +165,16 @@ class ToolContactWrench(LeafSystem):
 
 
 class Breakaway(LeafSystem):
-    """Bodies that give way (breakthrough): a body with `breakaway_force_N` > 0 breaks at the first
-    plant step at which the tool's tip presses it with more than that force (the sum of their
-    contact forces in ContactResults, their norm), and from the next step on the tip passes through
-    it — the plate's resistance drops to zero, as a cortical shell's does when a drill breaks
-    through. Its pieces stay in the scene (drawn), their contact with the tip is filtered out in
-    the SceneGraph's context (`give_way`, called by the simulator's monitor after each step).
+    """Bodies that give way (breakthrough): a body with `breakaway_force_N` > 0 is a free body on a
+    prismatic joint along its −z axis (`add_breakable_body`), held — its joint locked, Drake's
+    `Joint.Lock`, so the constraint's force holds it whatever the tool presses — until the first plant
+    step at which the tool's tip presses it with more than that force (the sum of their contact forces
+    in ContactResults, their norm); from the next step on the hold is gone for good (`Joint.Unlock`: the
+    holding force drops to zero, latched), and the body is pushed ahead by the tip against its inertia
+    and the joint's damping, to the end of its travel (the joint's range), as a cortical shell gives
+    way when a drill breaks through. `hold` locks the joints at the run's start, `give_way` (called by
+    the simulator's monitor after each step) unlocks the broken ones. Needs the discrete plant (a
+    locked joint is a constraint of the discrete solver).
 
     Input `contact_results`; output `broken_at_s` (one per breakable body, in the config's order:
     the instant it broke, s, −1 while it holds); its discrete state, updated every `period_s`.
@@ -159,17 +182,27 @@ class Breakaway(LeafSystem):
 
     def __init__(self, plant, scene_graph, config: ContactConfig, period_s: float):
         super().__init__()
-        self._scene_graph = scene_graph
+        if plant.time_step() <= 0:
+            where = next(i for i, body in enumerate(config.bodies) if body.breakable)
+            raise scenario_error(f"contact.bodies[{where}].breakaway_force_N",
+                                 "a body that gives way needs the discrete plant (plant.time_step > 0)")  # fmt: skip
+        self._plant = plant
         inspector = scene_graph.model_inspector()
         by_name = {inspector.GetName(g).split("::")[-1]: g for g in inspector.GetAllGeometryIds()}
         self._tip = by_name["tool_tip"]
-        breakable = [body for body in config.bodies if body.breakaway_force_N > 0]
+        breakable = [body for body in config.bodies if body.breakable]
         self._thresholds_N = [body.breakaway_force_N for body in breakable]
         self._pieces = [{by_name[name] for name, *_ in body.pieces()} for body in breakable]
+        self._joints = [plant.GetJointByName(f"{body.name}_slide") for body in breakable]
         self._results_port = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         self._broken = self.DeclareDiscreteState(-np.ones(len(breakable)))
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self.DeclareStateOutputPort("broken_at_s", self._broken)
+
+    @property
+    def joints(self) -> list:
+        """The breakable bodies' prismatic joints, in the config's order."""
+        return list(self._joints)
 
     def pressing_forces_N(self, results) -> np.ndarray:
         """The norm of the tip's contact force on each breakable body (N)."""
@@ -196,15 +229,17 @@ class Breakaway(LeafSystem):
         discrete_state.get_mutable_vector(self._broken).SetFromVector(broken)
         return EventStatus.Succeeded()
 
+    def hold(self, root_context) -> None:
+        """Lock each breakable body's joint (at the run's start, `root_context` the simulator's)."""
+        plant_context = self._plant.GetMyMutableContextFromRoot(root_context)
+        for joint in self._joints:
+            joint.Lock(plant_context)
+
     def give_way(self, root_context) -> None:
-        """Filter out the contact of the tip with each broken body (the SceneGraph's context in
-        `root_context`, the simulator's); a body already filtered stays so."""
+        """Unlock the joint of each body that has broken (the plant's context in `root_context`, the
+        simulator's); a body already free stays so."""
         broken = self.GetMyContextFromRoot(root_context).get_discrete_state(self._broken).get_value()
-        sg_context = self._scene_graph.GetMyMutableContextFromRoot(root_context)
-        inspector = self._scene_graph.get_query_output_port().Eval(sg_context).inspector()
-        for at_s, pieces in zip(broken, self._pieces):
-            if at_s >= 0 and not all(inspector.CollisionFiltered(self._tip, g) for g in pieces):
-                declaration = CollisionFilterDeclaration().ExcludeBetween(
-                    GeometrySet(self._tip), GeometrySet(list(pieces))
-                )
-                self._scene_graph.collision_filter_manager(sg_context).Apply(declaration)
+        plant_context = self._plant.GetMyMutableContextFromRoot(root_context)
+        for at_s, joint in zip(broken, self._joints):
+            if at_s >= 0 and joint.is_locked(plant_context):
+                joint.Unlock(plant_context)

@@ -68,9 +68,10 @@ class ContactLayer:
 
 @dataclass
 class ContactBody:
-    """A box welded to the world: `size_m` its sides, its centre and orientation in W; with `layers`,
-    a stack of boxes filling it from its +z face down (layer 0 the face the tool meets), each with
-    its own material (the thicknesses sum to the box's z side; the body's `material` is then unused)."""
+    """A box welded to the world (or, with `breakaway_force_N`, on a prismatic joint): `size_m` its sides,
+    its centre and orientation in W; with `layers`, a stack of boxes filling it from its +z face down
+    (layer 0 the face the tool meets), each with its own material (the thicknesses sum to the box's z
+    side; the body's `material` is then unused)."""
 
     name: str = "plate"
     size_m: list[float] = field(default_factory=lambda: [0.2, 0.2, 0.01])
@@ -79,6 +80,16 @@ class ContactBody:
     material: ContactMaterial = field(default_factory=ContactMaterial)
     layers: list[ContactLayer] = field(default_factory=list)
     breakaway_force_N: float = 0.0  # > 0: the body gives way once the tool presses it harder (`Breakaway`)
+    # a breakable body is a free body on a prismatic joint along its −z axis (into it, the way the tool
+    # presses), held until it gives way, then free over this travel (the joint's range), with this damping
+    breakaway_travel_m: float = 0.01
+    breakaway_damping_N_s_per_m: float = 20.0
+    breakaway_mass_kg: float = 0.1
+
+    @property
+    def breakable(self) -> bool:
+        """The body gives way (on its prismatic joint) once pressed harder than `breakaway_force_N`."""
+        return self.breakaway_force_N > 0
 
     def validate(self, where: str) -> None:
         """Check the body's fields; `where` names it in errors."""
@@ -94,6 +105,11 @@ class ContactBody:
         self.material.validate(f"{where}.material")
         self._validate_layers(where)
         scenario_number(f"{where}.breakaway_force_N", self.breakaway_force_N, non_negative=True)
+        scenario_number(f"{where}.breakaway_travel_m", self.breakaway_travel_m, positive=True)
+        if self.breakaway_travel_m > MAX_SIZE_M:
+            raise scenario_error(f"{where}.breakaway_travel_m", f"more than {MAX_SIZE_M:g} m")
+        scenario_number(f"{where}.breakaway_damping_N_s_per_m", self.breakaway_damping_N_s_per_m, non_negative=True)
+        scenario_number(f"{where}.breakaway_mass_kg", self.breakaway_mass_kg, positive=True)
 
     def _validate_layers(self, where: str) -> None:
         """Each layer's thickness and material; together they fill the box's z side."""

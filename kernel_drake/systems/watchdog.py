@@ -100,10 +100,10 @@ class Watchdog:
                            "pushes and integrator step")  # fmt: skip
 
     def _plant_state(self, root_context, x):
-        """The plant's [q, v]: from the continuous state `x`, or a discrete plant's own state."""
+        """The arm's [q, v]: from the continuous state `x`, or a discrete plant's own state."""
         if self._discrete:
             plant = self._arm.plant
-            return plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root_context))
+            return plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root_context), self._arm.model_instance)
         return x[self._q : self._q + 2 * self._n]
 
     def _limits(self, x):

@@ -77,9 +77,12 @@ def test_bad_layers_are_one_error_line(old, new, field, reason):
 
 
 def test_breakthrough_stops_the_feed_within_two_millimetres():
-    """The plate breaks at 30 N on the ramp to 40 N; the task senses the loss of force at its next
-    anchor and stops feeding: the tool moves ≤ 2 mm past the point where the plate gave way
-    (measured: 0.056 mm; 4.6 mm by the run's end without the loss detection), no joint leaves its range."""
+    """The plate (a body on a prismatic joint, held) breaks at 30 N on the ramp to 40 N: the hold goes,
+    the tip pushes it off (the contact force is gone within 10 ms: the plate's 0.1 kg takes the
+    contact's push and separates) and it travels on along its joint, within its range; the task senses the loss
+    of force at its next anchor and stops feeding: the tool moves ≤ 2 mm past the point where the plate
+    gave way (measured: 0.057 mm; 4.6 mm by the run's end without the loss detection), no joint of the
+    arm leaves its range."""
     scenario = load_scenario(BREAKTHROUGH)
     run = simulate(scenario)
     assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
@@ -89,9 +92,13 @@ def test_breakthrough_stops_the_feed_within_two_millimetres():
     assert broke_s <= lost_s <= broke_s + scenario.kernel.period_s + 1e-9, (broke_s, lost_s)
     before = run.t_s < broke_s
     assert F_n[before].max() <= 30.0 + 1.0, "it held up to its breakaway force"
-    after = run.t_s > broke_s + 0.002
-    assert np.abs(F_n[after]).max() < 1e-9, "no contact force once it gave way"
-    a_W = -np.asarray(scenario.contact.bodies[0].X_WB.rotation().matrix()[:, 2])
+    after = run.t_s > broke_s + 0.01
+    assert np.abs(F_n[after]).max() < 1e-9, "no contact force once it has been pushed off"
+    travel_m = run.extra_logs["breakaway_state"][:, 0]
+    assert np.abs(travel_m[before]).max() < 1e-12, "held on its joint until it broke"
+    body = scenario.contact.bodies[0]
+    assert 1e-3 < travel_m[-1] <= body.breakaway_travel_m + 1e-6, "it gave way along its joint, within its travel"
+    a_W = -np.asarray(body.X_WB.rotation().matrix()[:, 2])
     advance = run.tool_position_m["measured"] @ a_W
     at_break = advance[np.searchsorted(run.t_s, broke_s)]
     lunge_mm = 1e3 * (advance[run.t_s >= broke_s].max() - at_break)
@@ -99,6 +106,31 @@ def test_breakthrough_stops_the_feed_within_two_millimetres():
     _, handles = build_diagram(scenario)
     arm = handles.arm
     assert ((run.q_rad >= arm.q_lower_rad) & (run.q_rad <= arm.q_upper_rad)).all(), "a joint left its range"
+
+
+def test_a_breakable_plate_holds_below_its_breakaway_force():
+    """The same plate pressed with 20 N (below its 30 N) holds: its joint stays at 0 while the force
+    settles on the desired, it does not break, the force is not lost. The plate is a body of the
+    plant on a prismatic joint ("plate_slide", along its −z axis, the arm's positions first)."""
+    scenario = load_scenario(BREAKTHROUGH, overrides=["duration_s=0.7"])
+    diagram, handles = build_diagram(scenario)
+    joint = handles.extra["breakaway"].joints[0]
+    assert joint.name() == "plate_slide" and joint.type_name() == "prismatic", joint.type_name()
+    assert joint.position_start() == handles.arm.n and handles.plant.num_positions() == handles.arm.n + 1
+    run = run_built(scenario, diagram, handles)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    F_n, _ = normal_force_and_depth(scenario, run)
+    assert abs(F_n[-1] - 20.0) < 0.5 and F_n.max() < 25.0, (F_n[-1], F_n.max())
+    assert run.extra_logs["breakaway"][-1, 0] == -1.0 and run.extra_logs["task"][-1, 2] == -1.0
+    assert np.abs(run.extra_logs["breakaway_state"]).max() < 1e-12, "the plate moved while held"
+
+
+def test_a_breakable_body_needs_the_discrete_plant():
+    scenario = load_scenario(BREAKTHROUGH, overrides=["plant.time_step=0"])
+    with pytest.raises(ScenarioError) as error:
+        build_diagram(scenario)
+    message = str(error.value)
+    assert "contact.bodies[0].breakaway_force_N" in message and "discrete" in message and "\n" not in message
 
 
 def tangential_path_error_m(scenario, run, source) -> np.ndarray:
