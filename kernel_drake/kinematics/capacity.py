@@ -59,7 +59,7 @@ NEIGHBOUR_STEPS = 1.5  # samples this many walk steps apart (in every independen
 def push_jacobian_W(arm, q, point_m) -> np.ndarray:
     """J_p (3×n, m/rad): the translational Jacobian, in W, of the point `point_m` of the last link (its frame)."""
     plant, context = arm.plant, arm.context
-    plant.SetPositions(context, arm.model_instance, q)
+    plant.SetPositions(context, *arm.instance_args, q)
     frame = arm.last_body.body_frame()
     return plant.CalcJacobianTranslationalVelocity(
         context, JacobianWrtVariable.kV, frame, np.asarray(point_m, float), arm.world_frame, arm.world_frame

@@ -58,7 +58,7 @@ def tool_wrench_W(arm, q_measured, wrench_S) -> np.ndarray:
     """The sensor's wrench (torque N·m, force N; about the sensor origin, in S), at the measured
     configuration (rad), as F_T: about the tool point, in W."""
     plant, context = arm.plant, arm.context
-    plant.SetPositions(context, arm.model_instance, q_measured)
+    plant.SetPositions(context, *arm.instance_args, q_measured)
     X_WS = arm.sensor_frame.CalcPoseInWorld(context)
     R = X_WS.rotation().matrix()
     m_W, f_W = R @ np.asarray(wrench_S[:3]), R @ np.asarray(wrench_S[3:])

@@ -199,8 +199,9 @@ _KV = JacobianWrtVariable.kV
 def jacobian(arm, q) -> np.ndarray:
     """The tool's 6×n spatial-velocity Jacobian [L; A] in the world frame, at q (rad)."""
     plant, context, W = arm.plant, arm.context, arm.world_frame
-    plant.SetPositions(context, arm.model_instance, q)
-    return plant.CalcJacobianSpatialVelocity(context, _KV, arm.tool_frame, _ORIGIN, W, W)[:, : arm.n]
+    plant.SetPositions(context, *arm.instance_args, q)
+    J = plant.CalcJacobianSpatialVelocity(context, _KV, arm.tool_frame, _ORIGIN, W, W)
+    return J[:, : arm.n] if arm.instance_args else J
 
 
 def jacobian_metrics(J: np.ndarray, rtol: float = DEFAULT_RTOL):

@@ -78,16 +78,20 @@ class Arm:
     welded_joints: tuple[str, ...] = ()  # side joints welded at their default position
     added_actuators: tuple[str, ...] = ()  # chain joints that had no actuator in the model
     world_frame: Frame | None = None  # plant.world_frame(), kept for the kinematics hot paths
+    # SetPositions' leading arguments for the arm's q: () when the plant holds the arm alone (the plain
+    # call), (model_instance,) when a contact world's movable bodies add degrees of freedom after it
+    instance_args: tuple = ()
 
     def tool_pose(self, q) -> RigidTransform:
         """X_WT: the tool frame's pose in the world at configuration q (rad)."""
-        self.plant.SetPositions(self.context, self.model_instance, q)
+        self.plant.SetPositions(self.context, *self.instance_args, q)
         return self.tool_frame.CalcPoseInWorld(self.context)
 
     def gravity_torque_Nm(self, q) -> np.ndarray:
         """g(q) (N·m): the joint torques that hold the arm still against gravity at q (rad)."""
-        self.plant.SetPositions(self.context, self.model_instance, q)
-        return -self.plant.CalcGravityGeneralizedForces(self.context)[: self.n]
+        self.plant.SetPositions(self.context, *self.instance_args, q)
+        tau = -self.plant.CalcGravityGeneralizedForces(self.context)
+        return tau[: self.n] if self.instance_args else tau
 
     @property
     def state_output_port(self):
@@ -204,6 +208,7 @@ def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=N
         welded_joints=tuple(welded),
         added_actuators=tuple(added),
         world_frame=plant.world_frame(),
+        instance_args=() if plant.num_positions() == len(chain) else (instance,),
     )
 
 

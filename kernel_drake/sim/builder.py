@@ -428,7 +428,7 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     # The only random elements are the sensor noise sources: seeded from the scenario.
     diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
     plant = handles.plant
-    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), handles.arm.model_instance, handles.q0)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), *handles.arm.instance_args, handles.q0)
     # The unmodelled payload, in the true plant only; the sensor's seeded draws, before the run.
     handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
     handles.hardware.draw_noise(context, scenario.duration_s)

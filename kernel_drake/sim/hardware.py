@@ -75,7 +75,7 @@ def _add_friction(builder, scenario, arm: Arm, q0, config):
     coulomb = np.asarray(f.coulomb_Nm or np.zeros(n), float)
     breakaway = coulomb + np.asarray(f.stribeck_Nm or np.zeros(n), float)
     viscous = np.asarray(f.viscous_Nm_s_per_rad or np.zeros(n), float)
-    arm.plant.SetPositions(arm.context, arm.model_instance, q0)
+    arm.plant.SetPositions(arm.context, *arm.instance_args, q0)
     M = arm.plant.CalcMassMatrix(arm.context)[:n, :n]
     eps = f.smoothing_velocity_rad_per_s or smoothing_for(breakaway, M, h)
     ratio = stiffness_ratio(breakaway, np.ones(n) * eps, viscous, M, h)

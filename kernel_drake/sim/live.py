@@ -137,7 +137,7 @@ def frame_view(meshcat, handles: Handles) -> None:
     """The camera on the arm at its start (its body origins, padded) and a floor grid under its base
     (as a recording's: `kernel_drake.viz.recording`)."""
     arm, plant = handles.arm, handles.plant
-    plant.SetPositions(arm.context, arm.model_instance, handles.q0)
+    plant.SetPositions(arm.context, *arm.instance_args, handles.q0)
     origins = np.array([plant.EvalBodyPoseInWorld(arm.context, body).translation()
                         for body in (plant.get_body(i) for i in plant.GetBodyIndices(arm.model_instance))])  # fmt: skip
     pads = BODY_PAD_M * np.concatenate([np.eye(3), -np.eye(3)])

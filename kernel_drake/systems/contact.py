@@ -120,7 +120,7 @@ class ToolContactWrench(LeafSystem):
         super().__init__()
         plant = arm.plant
         self._plant, self._context = plant, plant.CreateDefaultContext()
-        self._n, self._instance = arm.n, arm.model_instance
+        self._n, self._instance_args = arm.n, arm.instance_args
         self._frame_S = arm.sensor_frame if arm.sensor_frame is not None else arm.tool_frame
         bodies = arm.bodies_outboard_of_sensor() or [arm.last_body]
         self._bodies = {body.index() for body in bodies}
@@ -154,7 +154,7 @@ class ToolContactWrench(LeafSystem):
 
     def _calc_wrench_S(self, context, output) -> None:
         forces = self.forces_W(self._results_port.Eval(context))
-        self._plant.SetPositions(self._context, self._instance, self._x_port.Eval(context)[: self._n])
+        self._plant.SetPositions(self._context, *self._instance_args, self._x_port.Eval(context)[: self._n])
         X_WS = self._frame_S.CalcPoseInWorld(self._context)
         p_WSo, R_SW = X_WS.translation(), X_WS.rotation().inverse().matrix()
         torque_W, force_W = np.zeros(3), np.zeros(3)

@@ -174,7 +174,7 @@ class DrillingResistance(LeafSystem):
 
     def _tool(self, context):
         """(depth d m, tool x axis in W) at the context's plant state."""
-        self._arm.plant.SetPositions(self._context, self._arm.model_instance, self._x_port.Eval(context)[: self._arm.n])
+        self._arm.plant.SetPositions(self._context, *self._arm.instance_args, self._x_port.Eval(context)[: self._arm.n])
         X_WT = self._arm.tool_frame.CalcPoseInWorld(self._context)
         return float((X_WT.translation() - self.surface_W) @ self.axis_W), X_WT.rotation().matrix()[:, 0]
 

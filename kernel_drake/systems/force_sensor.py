@@ -61,7 +61,7 @@ class ForceSensorModel(LeafSystem):
             raise ValueError(f"{arm.model_path}: the model has no 'ft_sensor' weld for the force sensor")
         plant = arm.plant
         self._plant = plant
-        self._n, self._instance = arm.n, arm.model_instance
+        self._n, self._instance_args = arm.n, arm.instance_args
         self._context = plant.CreateDefaultContext()  # scratch for the tare's kinematics
         # The port lists the joints in JointIndex order without removed ones (Drake's joint ordinal).
         self._joint_index = list(plant.GetJointIndices()).index(arm.sensor_joint.index())
@@ -96,20 +96,20 @@ class ForceSensorModel(LeafSystem):
         spatial Jacobian of the sensor frame S of the servo's `model` (an Arm: the plant, or its
         perturbed copy) at the sample's x_measured, expressed in S, and F the reading before the
         sample (the one the servo holds over the sample period); (state index, model's plant,
-        its scratch context, S, world frame, its arm's model instance)."""
+        its scratch context, S, world frame, its arm's `instance_args`)."""
         index = self.DeclareDiscreteState(model.n)
         self.DeclareStateOutputPort("tau_feedforward", index)
         S = model.plant.get_frame(model.sensor_frame.index())
         # The servo's model is this plant (ideal hardware): one scratch context, one kinematics pass
         # for the Jacobian and the tare.
         model_context = self._context if model.plant is self._plant else model.context.Clone()
-        return index, model.plant, model_context, S, model.plant.world_frame(), model.model_instance
+        return index, model.plant, model_context, S, model.plant.world_frame(), model.instance_args
 
     def _write_feedforward(self, context, discrete_state) -> bool:
         """tau_feedforward = −J_Sᵀ F of the current reading at the current x_measured; whether the
         tare's scratch context is now at x_measured."""
-        index, plant, model_context, S, W, instance = self._feedforward
-        plant.SetPositions(model_context, instance, self._x_port.Eval(context)[: self._n])
+        index, plant, model_context, S, W, instance_args = self._feedforward
+        plant.SetPositions(model_context, *instance_args, self._x_port.Eval(context)[: self._n])
         J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
         discrete_state.set_value(index, -(context.get_discrete_state(self._state).get_value() @ J))
         return model_context is self._context  # the tare's scratch context is at x_measured already
@@ -128,7 +128,7 @@ class ForceSensorModel(LeafSystem):
         """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
         configuration q (rad), about the origin of S and expressed in S: their spatial inertia
         about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (one C++ product)."""
-        self._plant.SetPositions(self._context, self._instance, q)
+        self._plant.SetPositions(self._context, *self._instance_args, q)
         return self._weight_S_at_scratch()
 
     def _weight_S_at_scratch(self) -> np.ndarray:
@@ -184,7 +184,7 @@ def ideal_reading(arm, pushes, t_s: np.ndarray, q_rad: np.ndarray) -> np.ndarray
     plant, context, body = arm.plant, arm.context, arm.last_body.body_frame()
     directions = [push_direction_W(p) for p in pushes]
     for i, (t, q) in enumerate(zip(t_s, q_rad)):
-        plant.SetPositions(context, arm.model_instance, q)
+        plant.SetPositions(context, *arm.instance_args, q)
         X_WS, X_WB = arm.sensor_frame.CalcPoseInWorld(context), body.CalcPoseInWorld(context)
         R_SW = X_WS.rotation().inverse().matrix()
         for push, u in zip(pushes, directions):

@@ -49,7 +49,7 @@ class OrientationErrorMonitor(LeafSystem):
 
     def _write_pose_error(self, t_s: float, q, value) -> None:
         """value[:] = [θ, e, p_WT − p_ref] at time t_s (s) and configuration q (rad)."""
-        self._arm.plant.SetPositions(self._context, self._arm.model_instance, q)
+        self._arm.plant.SetPositions(self._context, *self._arm.instance_args, q)
         X_ref = self._reference_at(t_s) if self._reference_at else self._X_ref
         error = pose_error(X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
         value[0] = error.angle_rad

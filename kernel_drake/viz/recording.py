@@ -216,7 +216,7 @@ def _body_poses(arm, plant_context, bodies, q) -> dict:
     """{body index: [X_WB for each configuration in q]}."""
     poses = {int(b.index()): [] for b in bodies}
     for q_i in q:
-        arm.plant.SetPositions(plant_context, arm.model_instance, q_i)
+        arm.plant.SetPositions(plant_context, *arm.instance_args, q_i)
         for body in bodies:
             poses[int(body.index())].append(arm.plant.EvalBodyPoseInWorld(plant_context, body))
     return poses
