@@ -447,7 +447,7 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     """
     simulator = make_simulator(scenario, diagram, handles)
     watchdog = Watchdog(diagram, handles, scenario.stop)
-    simulator.set_monitor(_with_breakaway(watchdog, handles.extra.get("breakaway")))
+    simulator.set_monitor(with_breakaway(watchdog, handles.extra.get("breakaway")))
     start = time.perf_counter()
     watchdog.start()
     failure = None
@@ -464,7 +464,7 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
 
 
-def _with_breakaway(watchdog: Watchdog, breakaway: Breakaway | None):
+def with_breakaway(watchdog: Watchdog, breakaway: Breakaway | None):
     """The simulator's monitor: the watchdog, after letting the broken bodies give way (if any)."""
     if breakaway is None:
         return watchdog

@@ -29,7 +29,7 @@ from pydrake.systems.analysis import Simulator
 
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.robot.arm import quiet_continuous_joint_limits
-from kernel_drake.sim.builder import Handles, Parts, build_diagram, make_simulator
+from kernel_drake.sim.builder import Handles, Parts, build_diagram, make_simulator, with_breakaway
 from kernel_drake.sim.scenario import Scenario
 from kernel_drake.systems.live_push import LivePushSource
 from kernel_drake.systems.pushes import PushConfig
@@ -180,7 +180,7 @@ def build_live(scenario: Scenario, meshcat, *, realtime_rate: float = 1.0) -> Li
     simulator = make_simulator(scenario, diagram, handles)
     simulator.set_target_realtime_rate(realtime_rate)
     watchdog = Watchdog(diagram, handles, scenario.stop)  # not started: no wall-time budget
-    simulator.set_monitor(watchdog)
+    simulator.set_monitor(with_breakaway(watchdog, handles.extra.get("breakaway")))  # a breakable body gives way
     with quiet_continuous_joint_limits():
         simulator.Initialize()
     return LiveRun(scenario=scenario, handles=handles, simulator=simulator, meshcat=meshcat, push=pushes[0],
