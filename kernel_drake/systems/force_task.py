@@ -119,6 +119,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
         task, t = self._task, context.get_time()
         state = context.get_discrete_state(self._contact).get_value().copy()
+        state[OFFSET] = self._tangential_offset_W(context, state)  # from the state before this anchor, as the feed's
         F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
                              self._feed.axis_W)  # fmt: skip
         if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
@@ -132,7 +133,6 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         if state[T_C] < 0 and t <= task.tare_s:  # a reading for the tare, at rest on the approach
             state[TARE] += self._wrench_port.Eval(context)
             state[TARE_COUNT] += 1
-        state[OFFSET] = self._tangential_offset_W(context, state)
         dropping = self._update_loss(state, t, F_n, task.desired_force_N(t - state[T_C]))
         if state[T_LOST] >= 0 or dropping:
             v = 0.0  # the surface gave way: stop feeding (for good once the drop has lasted)
