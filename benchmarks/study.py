@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from kernel_drake.data import DIAGRAMS_DIR
-from kernel_drake.experiments.starts import STUDY_EVALUATIONS
+from kernel_drake.experiments.study_evaluations import STUDY_EVALUATIONS
 from kernel_drake.studies import runner as study_dask
 from kernel_drake.studies.points import expand, run_point
 from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study

@@ -184,11 +184,6 @@ def json_stdout(json_: bool):
         yield stdout
 
 
-def lines_to(json_: bool) -> Callable[..., None]:
-    """Where a command's lines go: stdout, or with --json stderr, so that stdout holds only the JSON."""
-    return print if not json_ else lambda *parts: print(*parts, file=sys.stderr)
-
-
 def add_quick_argument(parser, *, what: str) -> None:
     """--quick: the command's shorter variant, `what` it is."""
     parser.add_argument("--quick", action="store_true", help=f"{SHARED_HELP['--quick']}: {what}")

@@ -19,8 +19,8 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     positive_seconds,
     run_guarded,
 )
@@ -52,11 +52,11 @@ def report(args) -> int:
     for method in args.methods or METHODS:  # a bad --set: said before the simulations load
         loads_scenario(METHODS[method].yaml, source=f"compare_methods:{method}", overrides=overrides)
     OutputDirectory(args.out).check()
-    result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
-                             log=lines_to(json_), workers=getattr(args, "workers", None),
-                             scheduler=getattr(args, "scheduler", None), stream=sys.stderr if json_ else None)  # fmt: skip
+    with json_stdout(json_) as stdout:
+        result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
+                                 workers=getattr(args, "workers", None), scheduler=getattr(args, "scheduler", None))  # fmt: skip
     if json_:
-        print(json_text(result))
+        print(json_text(result), file=stdout)
     return 0
 
 

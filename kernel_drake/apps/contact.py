@@ -22,8 +22,8 @@ from kernel_drake.apps.cli import (
     add_json_argument,
     add_scenario_set_arguments,
     check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
@@ -89,15 +89,14 @@ def _table(rows) -> str:
 
 
 def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, workers=None, scheduler=None,
-        log=print, stream=None) -> dict:  # fmt: skip
+        log=print) -> dict:  # fmt: skip
     """Simulate the contact scenarios (on the study engine: a LocalCluster of `workers`, or the
-    scheduler at `scheduler`) and write the outputs, the lines to `log` (the progress to `stream`, default
-    stdout); returns contact.json's content."""
+    scheduler at `scheduler`) and write the outputs, the lines to `log`; returns contact.json's content."""
     files = [scenario_file(p) for p in (paths or scenario_files())]
     loaded = [(path, load_scenario(path, overrides=list(overrides))) for path in files]
     scenarios = [scenario for _, scenario in loaded]
     points = scenario_set.run_scenarios(loaded, tasks.CONTACT, overrides=list(overrides), workers=workers,
-                                        scheduler=scheduler, label="contact", log=log, stream=stream)  # fmt: skip
+                                        scheduler=scheduler, label="contact", log=log)  # fmt: skip
     results = [{**p["record"]["summary"]["row"], "profile": p["arrays"]["profile"]} for p in points]
     rows = [{key: value for key, value in r.items() if key != "profile"} for r in results]
     summary = {"rows": rows}
@@ -130,11 +129,11 @@ def main(argv=None, prog: str = "contact") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
-                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json),
-                      stream=sys.stderr if args.json else None)  # fmt: skip
+        with json_stdout(args.json) as stdout:
+            summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
+                          workers=args.workers, scheduler=args.scheduler)  # fmt: skip
         if args.json:
-            print(json_text(summary))
+            print(json_text(summary), file=stdout)
         return 0
 
     return run_guarded(prog, body)

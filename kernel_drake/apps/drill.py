@@ -31,8 +31,8 @@ from kernel_drake.apps.cli import (
     add_json_argument,
     add_scenario_set_arguments,
     check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
@@ -97,11 +97,11 @@ def _load_all(paths, overrides) -> list[tuple[Path, object]]:
     return loaded
 
 
-def _simulate_all(loaded, overrides, *, workers=None, scheduler=None, log=print, stream=None) -> list[dict]:
+def _simulate_all(loaded, overrides, *, workers=None, scheduler=None, log=print) -> list[dict]:
     """Every scenario as a study point (`run_scenarios`: the study engine's progress, --workers,
     --scheduler); one result per scenario in the order of `loaded`."""
     points = scenario_set.run_scenarios(loaded, drilling.DRILL, overrides=overrides, workers=workers,
-                                        scheduler=scheduler, label="drill", log=log, stream=stream)  # fmt: skip
+                                        scheduler=scheduler, label="drill", log=log)  # fmt: skip
     results = []
     for (path, scenario), point in zip(loaded, points):
         method, hardware = drilling.method_and_hardware(scenario)
@@ -197,14 +197,13 @@ def _plots(results, base, staging) -> None:
 
 
 def run(*, out_dir="out/drill", paths=None, overrides=(), record="kernel", workers=None, scheduler=None,
-        log=print, stream=None) -> dict:  # fmt: skip
+        log=print) -> dict:  # fmt: skip
     """Simulate the drilling scenarios (on the study engine: a LocalCluster of `workers`, or the
-    scheduler at `scheduler`) and write the outputs, the lines to `log` (the progress to `stream`, default
-    stdout); returns drill.json's content. Every scenario is
+    scheduler at `scheduler`) and write the outputs, the lines to `log`; returns drill.json's content. Every scenario is
     loaded and checked (`check_drilling_run`) before any runs; a run that stops early is reported with what it
     reached (its row's `stopped_early` says why)."""
     loaded = _load_all([scenario_file(p) for p in paths] if paths else scenario_files(), list(overrides))
-    simulated = _simulate_all(loaded, list(overrides), workers=workers, scheduler=scheduler, log=log, stream=stream)
+    simulated = _simulate_all(loaded, list(overrides), workers=workers, scheduler=scheduler, log=log)
     results = [r for group in _by_hardware(simulated).values() for r in group]
     rows = [{"method": r["method"], "hardware": r["hardware"], "scenario": str(r["path"]), "wall_s": r["wall_s"],
              "stopped_early": r["stopped_early"], **r["metrics"]} for r in results]  # fmt: skip
@@ -250,11 +249,11 @@ def main(argv=None, prog: str = "drill") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
-                      workers=args.workers, scheduler=args.scheduler, log=lines_to(args.json),
-                      stream=sys.stderr if args.json else None)  # fmt: skip
+        with json_stdout(args.json) as stdout:
+            summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
+                          workers=args.workers, scheduler=args.scheduler)  # fmt: skip
         if args.json:
-            print(json_text(summary))
+            print(json_text(summary), file=stdout)
         return status(prog, summary)
 
     return run_guarded(prog, body)

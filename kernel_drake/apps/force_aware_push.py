@@ -20,8 +20,8 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
@@ -45,14 +45,21 @@ def main(argv=None, prog: str = "force_aware_push") -> int:
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     check_cluster_arguments(parser, args)
-    return run_guarded(prog, lambda: run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set,
-                                         json_=args.json, workers=args.workers, scheduler=args.scheduler))  # fmt: skip
+
+    def body() -> int:
+        with json_stdout(args.json) as stdout:
+            rows = run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set, workers=args.workers,
+                       scheduler=args.scheduler)  # fmt: skip
+        if args.json:
+            print(json_text(rows), file=stdout)
+        return 0
+
+    return run_guarded(prog, body)
 
 
-def run(*, scenarios, out: Path, overrides=(), json_: bool = False, workers=None, scheduler=None) -> int:
+def run(*, scenarios, out: Path, overrides=(), workers=None, scheduler=None, log=print) -> list[dict]:
     """Simulate every scenario (with `overrides`) with every method, as study points (a LocalCluster
-    of `workers`, or the scheduler at `scheduler`), write the comparison, print its table (or its rows as JSON)."""
-    log = lines_to(json_)
+    of `workers`, or the scheduler at `scheduler`), write the comparison, print its table; its rows."""
     paths = [scenario_file(path) for path in scenarios]
     for path in paths:  # a bad file, field or --out: said before the simulation modules load
         load_scenario(path, overrides=list(overrides))
@@ -63,8 +70,7 @@ def run(*, scenarios, out: Path, overrides=(), json_: bool = False, workers=None
             mine = compare.method_scenario_overrides(path, method, overrides)
             loaded.append((path, load_scenario(path, overrides=mine), mine))
     points = scenario_set.run_scenarios(loaded, compare.FORCE_AWARE, workers=workers, scheduler=scheduler,
-                                        label="force-aware", log=log,
-                                        stream=sys.stderr if json_ else None)  # fmt: skip
+                                        label="force-aware", log=log)  # fmt: skip
     results, series = {}, {}
     methods = [m for _ in paths for m in compare.METHODS]
     for (_, scenario, _), method, point in zip(loaded, methods, points):
@@ -76,9 +82,9 @@ def run(*, scenarios, out: Path, overrides=(), json_: bool = False, workers=None
         rows = [{"scenario": n, "method": m, **r} for (n, m), r in results.items()]
         write_json(staging / "comparison.json", rows)
         compare.figure(staging / "force_aware_push.png", series)
-    print(json_text(rows) if json_ else text)
+    log(text)
     log(wrote_line(out, ["comparison.json", "comparison.md", "force_aware_push.png"]))
-    return 0
+    return rows
 
 
 if __name__ == "__main__":

@@ -17,8 +17,8 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     positive_seconds,
     run_guarded,
 )
@@ -57,11 +57,11 @@ def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
     json_ = getattr(args, "json", False)
     OutputDirectory(args.out).check()  # a bad --out: said before the simulations
-    result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
-                              log=lines_to(json_), workers=getattr(args, "workers", None),
-                              scheduler=getattr(args, "scheduler", None), stream=sys.stderr if json_ else None)  # fmt: skip
+    with json_stdout(json_) as stdout:
+        result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
+                                  workers=getattr(args, "workers", None), scheduler=getattr(args, "scheduler", None))  # fmt: skip
     if json_:
-        print(json_text(result))
+        print(json_text(result), file=stdout)
     return 0
 
 

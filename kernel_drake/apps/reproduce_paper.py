@@ -4,6 +4,9 @@
 Writes figures/fig*.png (the paper's Figs. 3-15), summary.md and summary.json (the paper's numbers,
 ours, their ratio, calibrated or predicted, and why where they differ by more than 25 %),
 recordings/<experiment>.html (standalone Meshcat recordings) and logs/<experiment>.npz.
+
+The experiments run as study points: on a LocalCluster of --workers processes (default one per
+core), or on the running cluster at --scheduler.
 """
 
 import sys
@@ -12,11 +15,13 @@ from pathlib import Path
 
 from kernel_drake.apps.cli import (
     ArgumentParser,
+    add_cluster_arguments,
     add_json_argument,
     add_out_argument,
     add_set_argument,
+    check_cluster_arguments,
+    json_stdout,
     json_text,
-    lines_to,
     positive_seconds,
     run_guarded,
 )
@@ -27,27 +32,29 @@ from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S, as_dict, loa
 hardware_prediction = lazy("kernel_drake.experiments.hardware_prediction")
 paper = lazy("kernel_drake.experiments.paper")
 paper_figures = lazy("kernel_drake.experiments.paper_figures")
-builder = lazy("kernel_drake.sim.builder")
 recording = lazy("kernel_drake.viz.recording")
+scenario_set = lazy("kernel_drake.studies.scenario_set")
 
 
-def simulate_experiments(*, duration_s: float | None = None, overrides=(), log=print) -> tuple[dict, dict, dict]:
-    """Simulate the five experiments (with `overrides`, PATH=VALUE); returns their runs, summaries and
-    scenarios by name."""
+def load_experiments(*, duration_s: float | None = None, overrides=()) -> list[tuple]:
+    """(path, scenario, overrides) of the five experiments, with `overrides` (PATH=VALUE) and, given, the
+    duration; a bad one is an error before anything runs."""
+    mine = [*overrides, *([f"duration_s={duration_s!r}"] if duration_s is not None else [])]
+    return [(path, load_scenario(path, overrides=mine), mine) for path in map(paper.scenario_path, paper.EXPERIMENTS)]
+
+
+def simulate_experiments(loaded, *, workers=None, scheduler=None, log=print) -> tuple[dict, dict, dict]:
+    """Simulate the experiments `loaded` (`load_experiments`) as study points (a LocalCluster of
+    `workers`, or the scheduler at `scheduler`); returns their runs, summaries and scenarios by name."""
     runs, summaries, scenarios = {}, {}, {}
-    loaded = {name: load_scenario(paper.scenario_path(name), overrides=overrides) for name in paper.EXPERIMENTS}
-    for i, (name, scenario) in enumerate(loaded.items(), 1):
-        path = paper.scenario_path(name)
-        if duration_s is not None:
-            scenario.duration_s = duration_s
-        t0 = time.perf_counter()
-        result = builder.run_built(scenario, *builder.build_diagram(scenario))
-        runs[name], summaries[name], scenarios[name] = result, result.summary(), scenario
+    points = scenario_set.run_scenarios(loaded, paper.PAPER, workers=workers, scheduler=scheduler,
+                                        label="reproduce", log=log)  # fmt: skip
+    for (path, scenario, _), point in zip(loaded, points):
+        name = scenario.name
+        runs[name], summaries[name], scenarios[name] = point["arrays"]["run"], point["record"]["summary"], scenario
         summaries[name]["scenario_file"] = str(path.relative_to(paper.DIAGRAMS_DIR.parent))
         summaries[name]["scenario_settings"] = as_dict(scenario)
-        log(
-            f"[{i}/{len(paper.EXPERIMENTS)}] {name}: simulated {scenario.duration_s:g} s in {time.perf_counter() - t0:.2f} s"
-        )
+        log(f"{name}: simulated {scenario.duration_s:g} s in {point['timing']['wall_s']:.2f} s")
     return runs, summaries, scenarios
 
 
@@ -69,13 +76,15 @@ def write_outputs(staging: Path, runs: dict, scenarios: dict, *, record: bool, l
     return files
 
 
-def run(*, out_dir, duration_s: float | None = None, record: bool = True, overrides=(), log=print) -> dict:
-    """Run the five experiments and write everything, all together, into `out_dir`; returns the
-    summary (also in summary.json)."""
+def run(*, out_dir, duration_s: float | None = None, record: bool = True, overrides=(), workers=None, scheduler=None,
+        log=print) -> dict:  # fmt: skip
+    """Run the five experiments (on the study engine: a LocalCluster of `workers`, or the scheduler at
+    `scheduler`) and write everything, all together, into `out_dir`; returns the summary (also in summary.json)."""
     start = time.perf_counter()
     out = Path(out_dir)
-    OutputDirectory(out).check()  # a bad --out is said before the simulations
-    runs, summaries, scenarios = simulate_experiments(duration_s=duration_s, overrides=overrides, log=log)
+    loaded = load_experiments(duration_s=duration_s, overrides=overrides)
+    OutputDirectory(out).check()  # a bad --out or --set is said before the simulations
+    runs, summaries, scenarios = simulate_experiments(loaded, workers=workers, scheduler=scheduler, log=log)
     prediction = hardware_prediction.load_cache()  # None: no realistic-hardware column
     rows = hardware_prediction.attach(paper.compare(summaries), prediction)
     summary = {
@@ -116,13 +125,16 @@ def main(argv=None, prog: str = "reproduce_paper") -> int:
     parser.add_argument("--no-record", action="store_true", help="skip the 3-D recordings")
     add_set_argument(parser, scope="in every experiment (the comparison is then with the changed scenarios)")
     add_json_argument(parser, what="the summary, as in summary.json; the progress goes to stderr")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
+    check_cluster_arguments(parser, args)
 
     def body() -> int:
-        summary = run(out_dir=args.out, duration_s=args.duration, record=not args.no_record, overrides=args.set,
-                      log=lines_to(args.json))  # fmt: skip
+        with json_stdout(args.json) as stdout:
+            summary = run(out_dir=args.out, duration_s=args.duration, record=not args.no_record, overrides=args.set,
+                          workers=args.workers, scheduler=args.scheduler)  # fmt: skip
         if args.json:
-            print(json_text(summary))
+            print(json_text(summary), file=stdout)
         return 0
 
     return run_guarded(prog, body)

@@ -36,11 +36,11 @@ from kernel_drake.apps.cli import (
 )
 from kernel_drake.apps.launch import EXIT_INTERRUPTED, lazy
 from kernel_drake.config import read_text
+from kernel_drake.experiments.study_evaluations import STUDY_EVALUATIONS
 from kernel_drake.outputs import markdown_table
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies import spec
 
-starts = lazy("kernel_drake.experiments.starts")
 runner = lazy("kernel_drake.studies.runner")
 store = lazy("kernel_drake.studies.store")
 
@@ -85,10 +85,10 @@ def main(argv=None, prog: str = "run_study") -> int:
         read_text(
             spec.study_file(args.study), error=spec.StudyError
         )  # a missing file: said before the evaluations load
-        study = with_overrides(spec.load_study(args.study, starts.STUDY_EVALUATIONS), args.set)
+        study = with_overrides(spec.load_study(args.study, STUDY_EVALUATIONS), args.set)
         try:
             with json_stdout(args.json) as stdout:
-                table = runner.run_study(study, out_dir=args.out, evaluations=starts.STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
+                table = runner.run_study(study, out_dir=args.out, evaluations=STUDY_EVALUATIONS, workers=args.workers, scheduler=args.scheduler,
                                   fresh=args.fresh, plots=not args.no_plots, point_timeout_s=args.point_timeout)  # fmt: skip
         except KeyboardInterrupt:
             print(f"{prog}: interrupted (Ctrl-C): the points finished so far are kept; rerun to continue",

@@ -10,10 +10,10 @@ from kernel_drake.apps.cli import ArgumentParser, run_guarded
 from kernel_drake.apps.launch import lazy
 from kernel_drake.config import parse_yaml, read_text
 from kernel_drake.data import scenario_file
+from kernel_drake.experiments.study_evaluations import STUDY_EVALUATIONS
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.studies import spec
 
-starts = lazy("kernel_drake.experiments.starts")
 builder = lazy("kernel_drake.sim.builder")
 points_ = lazy("kernel_drake.studies.points")
 
@@ -31,8 +31,8 @@ def validate(name_or_path) -> str:
     except ValueError:
         path = spec.study_file(name_or_path)
     if _is_study(path):
-        study = spec.load_study(path, starts.STUDY_EVALUATIONS)
-        points = points_.expand(study, starts.STUDY_EVALUATIONS)
+        study = spec.load_study(path, STUDY_EVALUATIONS)
+        points = points_.expand(study, STUDY_EVALUATIONS)
         invalid = sum(point.task is None for point in points)
         return f"{path}: a valid study of {len(points)} points ({invalid} of them invalid scenarios) on {study.base}"
     scenario = load_scenario(path)

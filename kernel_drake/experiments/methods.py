@@ -126,17 +126,17 @@ def method_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
 COMPARE = Evaluation("compare", method_point, (f"row.{ERROR}",))
 
 
-def run_rows(methods, duration_s: float, log=print, *, overrides=(), workers=None, scheduler=None, stream=None):
+def run_rows(methods, duration_s: float, log=print, *, overrides=(), workers=None, scheduler=None):
     """(rows, runs by (method, push)) of every method under every push with `overrides` (the --set),
     the runs as study points (`run_scenarios`: the study engine's progress, a LocalCluster of `workers`
-    or the scheduler at `scheduler`; the progress to `stream`); each method's cost per control step measured here,
+    or the scheduler at `scheduler`); each method's cost per control step measured here,
     one after another."""
     cost = {method: cost_per_control_step_us(scenario_for(method, "none", duration_s, overrides)) for method in methods}
     cases = [(method, push) for method in methods for push in PUSHES]
     loaded = [(f"compare_methods:{m}", scenario_for(m, p, duration_s, overrides)) for m, p in cases]
     texts = [scenario_text(m, p, duration_s) for m, p in cases]
     points = run_scenarios(loaded, COMPARE, overrides=overrides, texts=texts, workers=workers, scheduler=scheduler,
-                           label="compare", log=log, stream=stream)  # fmt: skip
+                           label="compare", log=log)  # fmt: skip
     rows, runs = [], {}
     for (method, push), point in zip(cases, points):
         row = dict(point["record"]["summary"]["row"])
@@ -224,13 +224,12 @@ def markdown(rows, goals: dict, comparisons: dict) -> str:
 
 
 def compare(*, out_dir, duration_s: float = 3.0, methods=None, overrides=(), log=print, workers=None,
-            scheduler=None, stream=None) -> dict:  # fmt: skip
+            scheduler=None) -> dict:  # fmt: skip
     """Run the comparison with `overrides` (the --set; on the study engine: a LocalCluster of `workers`,
     or the scheduler at `scheduler`); write compare.json, compare.md and orientation_<push>.png into out_dir."""
     out = Path(out_dir)
     methods = list(methods or METHODS)
-    rows, runs = run_rows(methods, duration_s, log, overrides=overrides, workers=workers, scheduler=scheduler,
-                          stream=stream)  # fmt: skip
+    rows, runs = run_rows(methods, duration_s, log, overrides=overrides, workers=workers, scheduler=scheduler)
     figures = [f"orientation_{push}.png" for push in PUSHES]
     result = {
         "methods": {m: METHODS[m].description for m in methods},

@@ -74,15 +74,15 @@ def oscillation_grows(early_rad: float, late_rad: float) -> bool:
     return late_rad > GROWTH_FACTOR * early_rad + GROWTH_FLOOR_RAD
 
 
-def run_table(duration_s: float = 10.0, log=print, *, overrides=(), workers=None, scheduler=None, stream=None):
+def run_table(duration_s: float = 10.0, log=print, *, overrides=(), workers=None, scheduler=None):
     """(rows, runs by anchor: [(samples, run)]) for every anchor source and every N of SAMPLES with
     `overrides` (the --set), the runs as study points (`run_scenarios`: a LocalCluster of `workers`,
-    or the scheduler at `scheduler`; the progress to `stream`)."""
+    or the scheduler at `scheduler`)."""
     cases = [(anchor, samples) for anchor in ANCHORS for samples in SAMPLES]
     loaded = [(SOURCE, scenario(anchor, samples, duration_s, overrides)) for anchor, samples in cases]
     texts = [scenario_text(anchor, samples, duration_s) for anchor, samples in cases]
     points = run_scenarios(loaded, ONLINE, overrides=overrides, texts=texts, workers=workers, scheduler=scheduler,
-                           label="online", log=log, stream=stream)  # fmt: skip
+                           label="online", log=log)  # fmt: skip
     rows, runs = [], {anchor: [] for anchor in ANCHORS}
     for (anchor, samples), point in zip(cases, points):
         run = point["arrays"]["run"]
@@ -96,13 +96,11 @@ def run_table(duration_s: float = 10.0, log=print, *, overrides=(), workers=None
     return rows, runs
 
 
-def stability(*, out_dir, duration_s: float = 10.0, overrides=(), log=print, workers=None, scheduler=None,
-              stream=None) -> dict:  # fmt: skip
+def stability(*, out_dir, duration_s: float = 10.0, overrides=(), log=print, workers=None, scheduler=None) -> dict:
     """Run the table with `overrides` (the --set; on the study engine); write online_stability.png and
     online_stability.json into out_dir."""
     out = Path(out_dir)
-    rows, runs = run_table(duration_s, log, overrides=overrides, workers=workers, scheduler=scheduler,
-                           stream=stream)  # fmt: skip
+    rows, runs = run_table(duration_s, log, overrides=overrides, workers=workers, scheduler=scheduler)
     result = {
         "rows": rows,
         "grows": [r for r in rows if oscillation_grows(r["oscillation_early_rad"], r["oscillation_late_rad"])],

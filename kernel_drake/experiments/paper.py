@@ -1,4 +1,5 @@
-"""The paper's section 5: its experiments and its numbers, ours beside them, and the summary."""
+"""The paper's section 5: its experiments and its numbers, ours beside them, and the summary; `PAPER`,
+the evaluation that runs one experiment as a study point (`kernel_drake.studies.scenario_set`)."""
 
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -6,7 +7,11 @@ from pathlib import Path
 
 from kernel_drake import outputs as report
 from kernel_drake.data import DIAGRAMS_DIR
+from kernel_drake.imports import lazy
 from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
+from kernel_drake.studies.evaluations import SIMULATE, Evaluation
+
+builder = lazy("kernel_drake.sim.builder")
 
 EXPERIMENTS = (
     "paper_single_kernel",
@@ -21,6 +26,16 @@ RATIO_TOLERANCE = 0.25  # beyond ±25 % the summary says why we think ours diffe
 def scenario_path(name: str) -> Path:
     """The shipped scenario file `diagrams/<name>.yaml`."""
     return DIAGRAMS_DIR / f"{name}.yaml"
+
+
+def experiment_point(scenario, *, logs: bool = True):
+    """The "paper" evaluation of one experiment: (the run's `Run.summary()`, {"run": the `Run`}); the run
+    comes back whatever `logs` says: its figures and recording are drawn from it."""
+    run = builder.run_built(scenario, *builder.build_diagram(scenario))
+    return run.summary(), {"run": run}
+
+
+PAPER = Evaluation("paper", experiment_point, SIMULATE.headline_metrics)
 
 
 def _get(*keys):

@@ -10,7 +10,8 @@ paper's predicted numbers depend on the choice.
   its own kinematically calibrated q7 rate (`kernel_drake.experiments.calibration.kinematic_rate`), the single
   trajectory's position error and the three trajectories' orientation error, as percentiles
   beside the paper's numbers and ours. The postures are the points of a study
-  (diagrams/studies/start_sensitivity.yaml, evaluated by `planned_summary`) run on Dask.
+  (diagrams/studies/start_sensitivity.yaml, evaluated by `kernel_drake.experiments.study_evaluations.planned_summary`) run
+  on Dask.
 """
 
 from __future__ import annotations
@@ -19,15 +20,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernel_drake.config import ConfigError, attached
-from kernel_drake.experiments.calibration import KINEMATIC_RATE_BRACKET_RAD_PER_S, kinematic_rate, planned_errors
+from kernel_drake.config import ConfigError
 from kernel_drake.experiments.paper import PAPER_NUMBERS
+from kernel_drake.experiments.study_evaluations import STUDY_EVALUATIONS, predicted
 from kernel_drake.kinematics.postures import paper_style_postures
 from kernel_drake.kinematics.sensibility import SingularConfigurationError, kernel_direction_from_jacobian, sensibility
 from kernel_drake.outputs import markdown_table
 from kernel_drake.robot.arm import MODELS_DIR, PAPER_START_Q_RAD, load_arm
 from kernel_drake.sim.scenario import CALIBRATED_Q7_RATE_RAD_PER_S
-from kernel_drake.studies.evaluations import Evaluation, with_evaluations
 from kernel_drake.studies.runner import run_study
 from kernel_drake.studies.spec import STUDIES_DIR, load_study
 
@@ -159,48 +159,6 @@ PAPER_SENSITIVITY = tuple(
     [n.paper for n in PAPER_NUMBERS if n.experiment == "paper_single_kernel" and n.unit == "mm"]
     + [n.paper for n in PAPER_NUMBERS if n.experiment == "paper_three_kernels"]
 )
-
-
-def predicted(arm, q0) -> np.ndarray | None:
-    """[position error X, Y, Z of one trajectory (mm), orientation error of three (rad)] from q0
-    at its own calibrated rate; None if it cannot be calibrated or meets a singularity."""
-    try:
-        rate = kinematic_rate(arm, q0)
-        _, p1 = planned_errors(arm, q0, rate, segments=1)
-        a3, _ = planned_errors(arm, q0, rate, segments=3)
-    except (SingularConfigurationError, ValueError):
-        return None
-    return np.array([*p1, a3])
-
-
-def planned_summary(scenario, *, logs: bool = False):
-    """The `planned_errors` evaluation of a study point (`kernel_drake.studies.spec`): `predicted` from the
-    scenario's arm and start, as ({"predicted": {"position_error_mm": [x, y, z] of one trajectory,
-    "orientation_error_3_trajectories_rad": ...}}, None). Raises ConfigError (the point is invalid)
-    when the start cannot be calibrated or meets a singularity."""
-    arm = load_arm(**scenario.arm.model_arguments())
-    with attached(scenario.source):
-        row = predicted(arm, scenario.arm.start(arm))
-        if row is None:
-            low, high = KINEMATIC_RATE_BRACKET_RAD_PER_S
-            raise ConfigError(f"arm.q0_rad: no q7 rate in [{low:g}, {high:g}] rad/s calibrates this start "
-                              "(or its kernel trajectory meets a singular configuration)")  # fmt: skip
-    return {
-        "predicted": {"position_error_mm": row[:3].tolist(), "orientation_error_3_trajectories_rad": float(row[3])}
-    }, None
-
-
-PLANNED_ERRORS = Evaluation(
-    "planned_errors",
-    planned_summary,
-    (
-        "predicted.position_error_mm[0]",
-        "predicted.position_error_mm[1]",
-        "predicted.position_error_mm[2]",
-        "predicted.orientation_error_3_trajectories_rad",
-    ),
-)
-STUDY_EVALUATIONS = with_evaluations(PLANNED_ERRORS)  # what a study file of ours may `evaluate`
 
 
 def start_sensitivity(*, samples: int = 200, seed: int = 5, out_dir=None, workers=None, scheduler=None, client=None,

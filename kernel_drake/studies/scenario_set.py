@@ -54,8 +54,7 @@ def _checked(result: dict, path) -> dict:
 
 
 def run_scenarios(loaded, evaluation: Evaluation, *, overrides=(), workers: int | None = None,
-                  scheduler: str | None = None, label: str = "scenarios", log=print, stream=None,
-                  texts=None) -> list[dict]:  # fmt: skip
+                  scheduler: str | None = None, label: str = "scenarios", log=print, texts=None) -> list[dict]:  # fmt: skip
     """Run every (path, scenario) of `loaded` on the study engine; their results in that order (module docstring)."""
     tasks = scenario_tasks(loaded, evaluation, overrides, texts)
     unique = list({task.key: task for task in tasks}.values())
@@ -65,7 +64,7 @@ def run_scenarios(loaded, evaluation: Evaluation, *, overrides=(), workers: int 
         where = "a LocalCluster" if cluster["local"] else f"the cluster at {cluster['scheduler']}"
         n = cluster["workers"]
         log(f"{label}: {len(unique)} scenario{'s' * (len(unique) != 1)} on {where} of {n} worker{'s' * (n != 1)}")
-        progress = Progress(len(unique), stream=stream, label=label, unit="scenarios")
+        progress = Progress(len(unique), label=label, unit="scenarios")
         try:
             evaluate_points(client, unique, lambda r: results.__setitem__(r["record"]["key"], r), progress=progress)
         finally:

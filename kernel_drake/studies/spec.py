@@ -41,7 +41,7 @@ from kernel_drake.config import ConfigError, attached, check_choice, check_numbe
 from kernel_drake.data import DIAGRAMS_DIR, scenario_file
 from kernel_drake.sim.overrides import parse_path, schema_problem
 from kernel_drake.sim.scenario import Scenario, ScenarioError, load_scenario
-from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation
+from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation, path_problem
 
 MODES = ("grid", "zip", "random")
 STATUSES = ("ok", "invalid", "blew_up", "stopped", "error")
@@ -203,9 +203,12 @@ def validate(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) 
         raise study_error("axes", f"a field is on two axes: {fields}")
     for i, metric in enumerate(study.metrics):
         try:
-            parse_path(metric)
+            steps = parse_path(metric)
         except ScenarioError:
             raise study_error(f"metrics[{i}]", f"{metric[:60]!r} is not a summary path") from None
+        problem = path_problem(evaluations[study.evaluate], steps, metric)
+        if problem:
+            raise study_error(f"metrics[{i}]", problem)
     for i, override in enumerate(study.set):
         path, equals, _ = override.partition("=")
         if not equals:

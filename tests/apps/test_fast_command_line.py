@@ -62,6 +62,34 @@ def bad_inputs(tmp_path_factory):
     return str(bad), str(blocker)
 
 
+STUDY = """name: tiny
+base: {base}
+axes:
+  - field: {field}
+    values: [5.0, 10.0]
+metrics: [{metric}]
+mode: {mode}
+"""
+BAD_STUDIES = {  # what is wrong with each: a field path of an axis, a metric path, a choice
+    "axis": {"field": "pushes[0].peek_N", "metric": "deviation.orientation_rad.max", "mode": "grid"},
+    "metric": {"field": "pushes[0].peak_N", "metric": "tracking_eror_rad.rms", "mode": "grid"},
+    "mode": {"field": "pushes[0].peak_N", "metric": "deviation.orientation_rad.max", "mode": "grud"},
+}
+
+
+@pytest.fixture(scope="module")
+def bad_studies(tmp_path_factory) -> dict:
+    """{what is wrong: a study file with that mistake}, and "good": one without."""
+    folder = tmp_path_factory.mktemp("studies")
+    base = DIAGRAMS / "paper_frontal_push.yaml"
+    good = {"field": "pushes[0].peak_N", "metric": "deviation.orientation_rad.max", "mode": "grid"}
+    files = {}
+    for name, fields in {**BAD_STUDIES, "good": good}.items():
+        files[name] = folder / f"{name}.yaml"
+        files[name].write_text(STUDY.format(base=base, **fields))
+    return {name: str(path) for name, path in files.items()}
+
+
 def test_every_help_list_and_show_answers_without_the_heavy_modules():
     cases = [[name, "--help"] for name in COMMANDS] + [["--help"], ["--version"], ["list"], ["list", "studies"],
              ["show", "paper_frontal_push"], ["show", "paper_push_left", "--set", "pushes[0].peak_N=20"]]  # fmt: skip
@@ -72,7 +100,7 @@ def test_every_help_list_and_show_answers_without_the_heavy_modules():
         assert heavy == [], f"{' '.join(args)} imported {heavy}"
 
 
-def test_every_input_error_before_a_diagram_is_said_without_the_heavy_modules(bad_inputs):
+def test_every_input_error_before_a_diagram_is_said_without_the_heavy_modules(bad_inputs, bad_studies):
     bad, blocker = bad_inputs
     cases = {
         ("run", "nosuch"): 2,
@@ -95,6 +123,9 @@ def test_every_input_error_before_a_diagram_is_said_without_the_heavy_modules(ba
         ("online", "--out", blocker): 4,
         ("singular", bad): 2,
         ("study", "nosuch"): 2,
+        **{("study", bad_studies[name]): 2 for name in BAD_STUDIES},
+        ("study", bad_studies["good"], "--set", "pushes[0].peak_n=3"): 2,
+        ("study", bad_studies["good"], "--workers", "0"): 2,
         ("best-posture", bad, "--force", "1", "0", "0"): 2,
         ("force-aware", bad): 2,
         ("compare", "--methods", "nosuch"): 2,

@@ -320,9 +320,10 @@ def snapshot(out: Path) -> set:
     return {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
 
 
-# Moments: while the first experiment simulates, while the figures and files are written, and
-# around the commit at the end.
-MOMENTS = {"simulating": ("[1/5]", 0.0), "writing": ("[5/5]", 0.2), "committing": ("[5/5]", 1.0)}
+# Moments: while the experiments simulate on the cluster, while the figures and files are written,
+# and around the commit at the end.
+MOMENTS = {"simulating": ("reproduce: 5 scenarios on", 0.5), "writing": ("paper_push_left: simulated", 0.2),
+           "committing": ("paper_push_left: simulated", 1.0)}  # fmt: skip
 
 
 @pytest.mark.slow

@@ -8,10 +8,16 @@ import re
 import matplotlib.image
 import numpy as np
 import pytest
+from dask.distributed import Client
 
+from kernel_drake import load_scenario, simulate
+from kernel_drake.apps import reproduce_paper
 from kernel_drake.experiments import paper
 
+import helpers
 from helpers import ROOT, chromium, recording_blobs, run_script, screenshot
+
+dask_processes = helpers.dask_processes  # the fixture: a `dask scheduler` and two `dask worker`s
 
 EXPERIMENTS = paper.EXPERIMENTS
 pytestmark = pytest.mark.slow  # one full reproduction (with recordings) shared by the module
@@ -28,8 +34,10 @@ def reproduction(tmp_path_factory):
 
 def test_progress_and_the_table_are_printed(reproduction):
     _, stdout = reproduction
-    for i, name in enumerate(EXPERIMENTS, 1):
-        assert f"[{i}/5] {name}: simulated" in stdout
+    assert "reproduce: 5 scenarios on a LocalCluster of " in stdout
+    assert "reproduce: 5/5 scenarios (100 %), 0 failed, 0 remaining" in stdout
+    for name in EXPERIMENTS:
+        assert f"{name}: simulated 3 s in " in stdout
     assert "| experiment | quantity |" in stdout and "calibrated" in stdout
     assert "wrote " in stdout
 
@@ -100,6 +108,23 @@ def test_each_recording_is_standalone_with_the_animation(reproduction):
         assert len(animations) == 1, name
         for track in (b"link7", b"push", b"path/measured"):
             assert track in animations[0], (name, track)
+
+
+def test_reproduce_on_a_dask_scheduler_with_two_workers_logs_the_runs_simulated_here(tmp_path, capsys,
+                                                                                     dask_processes):  # fmt: skip
+    """The five experiments submitted to a running `dask scheduler` with two `dask worker`s: each
+    experiment's logs are those of the same scenario simulated in this process."""
+    with Client(dask_processes, timeout="30s") as client:
+        client.wait_for_workers(2, timeout=60)
+    out = tmp_path / "paper"
+    argv = ["--out", str(out), "--duration", "0.4", "--no-record", "--scheduler", dask_processes]
+    assert reproduce_paper.main(argv) == 0
+    assert f"reproduce: 5 scenarios on the cluster at {dask_processes} of 2 workers" in capsys.readouterr().out
+    for name in EXPERIMENTS:
+        here = simulate(load_scenario(paper.scenario_path(name), overrides=["duration_s=0.4"])).arrays()
+        there = np.load(out / "logs" / f"{name}.npz")
+        for key in ("t_s", "q_rad", "q_d_rad", "tau_Nm"):
+            np.testing.assert_array_equal(there[key], here[key], err_msg=f"{name}: {key}")
 
 
 def test_logs_are_saved_per_experiment(reproduction):

@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 from kernel_drake.config import ConfigError
-from kernel_drake.experiments.starts import STUDY_EVALUATIONS
+from kernel_drake.experiments.study_evaluations import STUDY_EVALUATIONS
 from kernel_drake.studies.points import expand, run_point, sphere_directions, status_of
 from kernel_drake.studies.runner import cluster_client, run_study
 from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study
