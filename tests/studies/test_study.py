@@ -20,7 +20,7 @@ from kernel_drake.config import ConfigError
 from kernel_drake.experiments.study_evaluations import STUDY_EVALUATIONS
 from kernel_drake.studies.points import expand, run_point, sphere_directions, status_of
 from kernel_drake.studies.runner import cluster_client, run_study
-from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study
+from kernel_drake.studies.spec import STUDIES_DIR, load_study, loads_study, study_file
 from kernel_drake.studies.store import StudyStore
 
 import helpers
@@ -125,6 +125,16 @@ def test_base_is_a_file_beside_the_study_first_then_a_shipped_name_with_or_witho
     tried = [str(tmp_path / "nowhere.yaml"), str(STUDIES_DIR.parent / "nowhere.yaml")]
     assert message.startswith("s.yaml: base: nowhere.yaml: file not found") and "\n" not in message, message
     assert all(place in message for place in tried), message
+
+
+def test_a_study_name_found_nowhere_names_the_places_tried_and_the_closest_shipped(tmp_path):
+    with helpers.working_directory(tmp_path), pytest.raises(ConfigError) as failure:
+        study_file("push_direction")
+    message = str(failure.value)
+    assert message.startswith("push_direction: file not found (tried ") and "\n" not in message, message
+    assert str(tmp_path / "push_direction") in message and str(STUDIES_DIR / "push_direction.yaml") in message
+    assert "closest of the 4 shipped studies: push_directions," in message
+    assert study_file("push_directions") == STUDIES_DIR / "push_directions.yaml"
 
 
 def test_axes_make_points_grid_zip_random_and_keys_hash_the_resolved_scenario(tmp_path):
