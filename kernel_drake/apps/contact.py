@@ -1,5 +1,6 @@
 """Contact tasks on Drake's contact physics (docs/contact.md): every contact scenario
-(diagrams/contact_*.yaml: press, press while pushed, layers, breakthrough, slide) simulated on the
+(diagrams/contact_*.yaml: press, press while pushed, layers, breakthrough, slide; those on a
+third-party arm whose model package is not installed are skipped with a line saying so) simulated on the
 study engine (Dask: a LocalCluster of --workers processes, default one per core, or the running
 scheduler at --scheduler tcp://HOST:PORT; the study's progress display while they run), each reduced to one row of figures (`kernel_drake.experiments.contact`).
 
@@ -35,6 +36,7 @@ tasks = lazy("kernel_drake.experiments.contact")
 methods = lazy("kernel_drake.experiments.contact_methods")
 scenario_set = lazy("kernel_drake.studies.scenario_set")
 figures = lazy("kernel_drake.viz.contact")
+packages = lazy("kernel_drake.robot.model_packages")
 
 # The contact tasks' goals (docs/contact.md): (scenario, figure, limit); a figure above its limit is "NOT met".
 GOALS = (
@@ -60,6 +62,34 @@ REALISTIC_LIMITS = {"ss_error_pct": 3.0}  # what the realistic hardware is allow
 def scenario_files() -> list[Path]:
     """The shipped contact scenarios, diagrams/contact_*.yaml."""
     return sorted(DIAGRAMS_DIR.glob("contact_*.yaml"))
+
+
+def missing_model(scenario) -> str | None:
+    """Why the scenario's arm model is not installed (a `package://` model whose package is missing,
+    the Panda's example-robot-data without the `arms` extra), None if it is there or a plain file."""
+    uri = packages.package_uri(scenario.arm.model) if scenario.arm.model else None
+    if uri is None:
+        return None
+    try:
+        packages.package_folder(uri[len(packages.SCHEME) :].split("/", 1)[0])
+    except packages.ArmModelError as error:
+        return str(error)
+    return None
+
+
+def _installed(loaded, *, shipped: bool, log) -> list:
+    """The (path, scenario) pairs whose arm model is installed. Of the shipped set, one line per skipped
+    scenario; a named scenario without its model is bad input (ArmModelError naming the file)."""
+    kept = []
+    for path, scenario in loaded:
+        reason = missing_model(scenario)
+        if reason is None:
+            kept.append((path, scenario))
+        elif shipped:
+            log(f"skipped {path.name}: {reason}")
+        else:
+            raise packages.ArmModelError(f"{path}: arm.model: {reason}")
+    return kept
 
 
 def _cell(value) -> str:
@@ -95,6 +125,7 @@ def run(*, out_dir="out/contact", paths=None, overrides=(), record=False, worker
     stdout); returns contact.json's content."""
     files = [scenario_file(p) for p in (paths or scenario_files())]
     loaded = [(path, load_scenario(path, overrides=list(overrides))) for path in files]
+    loaded = _installed(loaded, shipped=paths is None, log=log)
     scenarios = [scenario for _, scenario in loaded]
     points = scenario_set.run_scenarios(loaded, tasks.CONTACT, overrides=list(overrides), workers=workers,
                                         scheduler=scheduler, label="contact", log=log, stream=stream)  # fmt: skip

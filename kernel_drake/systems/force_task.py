@@ -133,7 +133,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         if state[T_LOST] >= 0 or dropping:
             v = 0.0  # the surface gave way: stop feeding (for good once the drop has lasted)
         elif state[T_C] < 0:
-            v = task.approach_speed_m_per_s
+            v = task.approach_speed_m_per_s * task.start_factor(t)
         elif task.method != "kernel":
             v = 0.0  # a Cartesian controller presses (kernel_drake.systems.contact_control): the set-point stays
         else:
@@ -189,7 +189,14 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         return self._feed.X_start.translation() + u_m * self._tangent_W
 
     def _feed_rate_m_per_s(self, t_s: float, context) -> float:
-        return self._task.approach_speed_m_per_s if context is None else self._loop(context)[0]
+        if context is None:
+            return self._task.approach_speed_m_per_s * self._task.start_factor(t_s)
+        return self._loop(context)[0]
+
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        """The law's rates, times the start ramp's share at the anchor instant (`task.start_ramp_s`)."""
+        t_s = 0.0 if context is None else context.get_time()
+        return super()._self_motion_rates(q_a, D, context) * self._task.start_factor(t_s)
 
     def _update_anchor(self, context, state):
         """The anchor update, and the contact instant once the threshold is crossed."""

@@ -115,6 +115,10 @@ class TaskConfig:
     # the sensor zeroed on the approach: the mean reading at the anchors of the run's first tare_s
     # (before contact) is taken off every reading the task uses, as an F/T sensor is biased before a task
     tare_s: float = 0.0
+    # the commanded rates start from rest: the approach speed and the kernel self-motion's rates rise
+    # linearly over the run's first start_ramp_s (0: a step at t = 0, which the sensor reads as the
+    # inertia of the bodies beyond it while the servo follows the step)
+    start_ramp_s: float = 0.0
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -158,6 +162,7 @@ class TaskConfig:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
+        scenario_number("task.start_ramp_s", self.start_ramp_s, non_negative=True)
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
         scenario_number("task.loss_persistence_s", self.loss_persistence_s, non_negative=True)
@@ -165,6 +170,10 @@ class TaskConfig:
         if self.loss_armed_fraction > 1:
             raise scenario_error("task.loss_armed_fraction", f"expected a fraction up to 1, got "
                                  f"{self.loss_armed_fraction:g}")  # fmt: skip
+
+    def start_factor(self, t_s: float) -> float:
+        """The share (0 to 1) of the approach speed and the self-motion's rates commanded from t_s."""
+        return 1.0 if self.start_ramp_s <= 0 else min(1.0, max(0.0, t_s) / self.start_ramp_s)
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""
