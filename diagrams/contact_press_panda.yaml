@@ -1,7 +1,8 @@
 # The press (contact_press.yaml) on a third-party arm: the Franka Panda of the example-robot-data wheel
 # (the `arms` extra), its sensor weld before joint 7 and its "ready" start as in panda_frontal_push.yaml.
-# The tool's x axis at the start is W's x (a_W = [1, 0, 0]): the plate's face 2 mm ahead of the tip,
-# centre = tool point + 12 mm a_W, its z axis -a_W. 20 N, then a step to 40 N, the kernel self-motion on joint 7
+# The tool's x axis at the start is W's x (a_W = [1, 0, 0]); the tip (5 mm) on a probe 15 mm ahead of the
+# fingertips; the plate's face 2 mm ahead of the tip, centre = tool point + 27 mm a_W, 30 mm below the
+# tool point (the hand above the plate's edge), its z axis -a_W. 20 N, then a step to 40 N, the kernel self-motion on joint 7
 # (0.15 rad/s: joint 1 moves 1.7 times as fast). The approach and the self-motion start from rest over 0.2 s
 # (task.start_ramp_s): a rate step at t = 0 makes the servo accelerate the bodies beyond the sensor, which it
 # reads as ~4 N, above the contact threshold, in the air. K_f 4.5e-4: the arm's compliance in series with the plate.
@@ -21,7 +22,7 @@ contact:
   bodies:
     - name: plate
       size_m: [0.1, 0.1, 0.01]
-      xyz_m: [0.318890567, 0.0, 0.486882052]
+      xyz_m: [0.333890567, 0.0, 0.456882052]
       rpy_deg: [90.0, 0.0, -90.0]
       material:
         point_stiffness_N_per_m: 1.0e5
@@ -30,7 +31,7 @@ contact:
         dynamic_friction: 0.5
   tool_tip:
     radius_m: 0.005
-    offset_m: [0.0, 0.0, 0.0]
+    offset_m: [0.015, 0.0, 0.0]  # a probe 15 mm ahead of the fingertips (the hand clear of the plate)
 kernel:
   independent_joints: [panda_joint7]
   rate_rad_per_s: [0.15]

@@ -1,6 +1,6 @@
 # The slide (contact_slide.yaml) on the Franka Panda (example-robot-data, the `arms` extra; its sensor
 # weld before joint 7, its "ready" start as in panda_frontal_push.yaml): the plate of
-# contact_press_panda.yaml, 200 x 200 mm, pressed with 15 N while the tool point slides 50 mm along W's
+# contact_press_panda.yaml (its probe tip), 200 x 200 mm, its centre 70 mm below the tool point, pressed with 15 N while the tool point slides 50 mm along W's
 # y axis at 10 mm/s from 0.4 s after contact; friction mu = 0.5 fed forward by the servo from the sensor
 # (servo.force_feedforward: sensor_frame, the default; last_link drives joint 7 past its velocity limit at contact);
 # the kernel self-motion on joint 7 at 0.1 rad/s; the approach and the self-motion start from rest
@@ -21,7 +21,7 @@ contact:
   bodies:
     - name: plate
       size_m: [0.2, 0.2, 0.01]
-      xyz_m: [0.318890567, 0.0, 0.486882052]
+      xyz_m: [0.333890567, 0.0, 0.416882052]
       rpy_deg: [90.0, 0.0, -90.0]
       material:
         point_stiffness_N_per_m: 1.0e5
@@ -30,7 +30,7 @@ contact:
         dynamic_friction: 0.5
   tool_tip:
     radius_m: 0.005
-    offset_m: [0.0, 0.0, 0.0]
+    offset_m: [0.015, 0.0, 0.0]  # a probe 15 mm ahead of the fingertips (the hand clear of the plate)
 kernel:
   independent_joints: [panda_joint7]
   rate_rad_per_s: [0.1]

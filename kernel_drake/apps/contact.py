@@ -48,6 +48,9 @@ GOALS = (
     ("contact_press_pushed", "ss_error_pct", 1.0),
     ("contact_layers", "force_max_error_pct", 5.0), ("contact_breakthrough", "lunge_mm", 2.0),
     ("contact_slide", "force_rms_pct", 5.0), ("contact_slide", "tangential_mm", 0.5),
+    ("contact_press_panda", "ss_error_pct", 1.0), ("contact_press_panda", "overshoot_pct", 10.0),
+    ("contact_press_panda", "settling_s", 0.3), ("contact_press_panda", "contact_losses", 0),
+    ("contact_slide_panda", "force_rms_pct", 5.0), ("contact_slide_panda", "tangential_mm", 0.5),
 )  # fmt: skip
 
 

@@ -14,9 +14,10 @@ import time
 import numpy as np
 
 from kernel_drake.outputs import write_file
-from kernel_drake.sim.builder import build_diagram, run_built, simulate
+from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.studies.evaluations import Evaluation
-from kernel_drake.viz.recording import FRAMES_PER_SECOND, quiet_meshcat
+from kernel_drake.viz.contact import CONTACT_PATH_SCALE, contact_caption, draw_magnified_path, draw_start_ghost
+from kernel_drake.viz.recording import CONTACT_N_PER_M, FRAMES_PER_SECOND, quiet_meshcat
 
 END_WINDOW_S = 0.2  # the steady-state window at the end of each hold
 LOWPASS_S = 0.05  # the moving mean of the sensor against the contact results (a reading's usual low-pass)
@@ -203,14 +204,21 @@ def contact_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
 CONTACT = Evaluation("contact", contact_point, tuple(f"row.{name}" for name in METRICS))
 
 
-def record_contact(scenario, path) -> None:
+def record_contact(scenario, path, *, path_scale: float = CONTACT_PATH_SCALE) -> None:
     """A live recording of the scenario (a second simulation with Meshcat attached, as standalone
     HTML at `path`): the arm, the contact bodies and the tool's tip, the push arrow and Drake's
-    `ContactVisualizer` drawing the contact forces (`kernel_drake.viz.recording.add_visualization`)."""
+    `ContactVisualizer` drawing the contact forces (`kernel_drake.viz.recording.add_visualization`);
+    then the ghost of the start posture and the tool path, its deviation from the commanded path
+    magnified `path_scale` times (`kernel_drake.viz.contact`), with a caption saying so."""
     meshcat = quiet_meshcat()
+    diagram, handles = build_diagram(scenario, meshcat)
     meshcat.StartRecording(frames_per_second=FRAMES_PER_SECOND)
-    simulate(scenario, meshcat=meshcat)
+    run = run_built(scenario, diagram, handles)
     meshcat.StopRecording()
+    draw_start_ghost(meshcat, scenario.arm.model_arguments(), run.q_rad[0])
+    t_c = float(run.extra_logs["task"][-1, 0])
+    commanded = np.array([handles.source.path_point_W(t, t_c) for t in run.t_s])
+    draw_magnified_path(meshcat, run.tool_position_m["measured"], commanded, surface_normal_W(scenario), path_scale)
     meshcat.PublishRecording()
-    html = meshcat.StaticHtml()
+    html = contact_caption(meshcat.StaticHtml(), scenario.name, scale=path_scale, contact_m_per_N=1 / CONTACT_N_PER_M)
     write_file(path, lambda p: p.write_text(html))

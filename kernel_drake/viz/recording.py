@@ -47,6 +47,9 @@ MAX_ANIMATION_KEYS = 12_000  # ~1 MB of animation: long runs get fewer frames pe
 ARROW_M_PER_N = 0.02
 CONTACT_N_PER_M = 1.0 / ARROW_M_PER_N  # the contact force arrows, as long per newton as the push arrow
 CONTACT_THRESHOLD_N = 0.5  # contact forces below this are not drawn
+CONTACT_RGBA = Rgba(
+    1.0, 0.45, 0.0, 1.0
+)  # the contact force arrows: orange (Drake's default green is the measured path's)
 PATH_SCALE = 100.0
 PATH_RADIUS_M = 0.0045  # the measured path's; the theoretical one's is 1.7 times that
 PATH_DASH_M = 0.02
@@ -110,6 +113,7 @@ def add_visualization(*, builder, arm, meshcat: Meshcat, push_W, X_ref, scenario
     if scenario.contact.enabled:  # the contact forces, Drake's ContactVisualizer on the plant's ContactResults
         params = ContactVisualizerParams()
         params.newtons_per_meter, params.force_threshold = CONTACT_N_PER_M, CONTACT_THRESHOLD_N
+        params.color = CONTACT_RGBA
         parts["contact_visualizer"] = ContactVisualizer.AddToBuilder(builder, arm.plant, meshcat, params)
     return parts
 

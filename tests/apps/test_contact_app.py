@@ -1,5 +1,6 @@
 """`kernel-drake contact` end to end, in a subprocess, on a shortened press: contact.md, contact.json
-with its rows, a figure and a recording (with the contact forces) per scenario; bad input is one line, exit 2, nothing written."""
+with its rows, a figure and a recording (with the contact forces, the ghost of the start posture and
+the magnified tool path) per scenario; bad input is one line, exit 2, nothing written."""
 
 import json
 
@@ -59,6 +60,10 @@ def test_contact_writes_the_table_the_rows_and_a_figure_per_scenario(tmp_path):
     blobs = recording_blobs((out / "contact_press.html").read_text())
     assert any(b"contact_forces" in blob for blob in blobs), "Drake's ContactVisualizer draws in the recording"
     assert any(b"plate" in blob for blob in blobs), "the plate is in the scene"
+    assert any(b"/drake/ghost/link7/" in blob for blob in blobs), "the ghost of the start posture"
+    assert any(b"/drake/path/measured" in blob for blob in blobs), "the magnified tool path"
+    assert any(b"/drake/path/commanded" in blob for blob in blobs), "the commanded tool path"
+    assert "tool path deviation from the commanded path magnified x100" in (out / "contact_press.html").read_text()
     image = matplotlib.image.imread(out / "contact_press.png")
     assert image.shape[0] > 500 and image.std() > 0.05, "a drawn figure"
 
