@@ -36,6 +36,11 @@ force. Without it the loop regulates the sum: the contact force falls short by t
 force-aware law, a Cartesian controller; output `task`), as an F/T sensor is biased before a task:
 a bias the sensor's gravity tare leaves (the model's masses beyond the sensor, a payload) goes.
 
+*A start from rest* (`start_ramp_s` > 0): the approach speed and the kernel self-motion's rates (the
+linear law's) are the ramp's share min(1, t_a/start_ramp_s) at each anchor t_a: a step of the
+commanded rates at t = 0 makes the servo accelerate the bodies beyond the sensor, which reads their
+inertia (on the Panda up to ~5 N, above the contact threshold, with the tool in the air).
+
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
 sensed force falls below `loss_fraction` of the last anchor's before the drop (that one at least twice
 the contact threshold) and of the desired, and stays below for `loss_persistence_s`, the loop stops
