@@ -9,7 +9,11 @@ from pathlib import Path
 from kernel_drake.experiments.contact_limit import DEFAULT_SETTINGS, PressTrialSettings, press_limit
 
 SCENARIO = Path(__file__).resolve().parent.parent / "diagrams" / "contact_press_arm8.yaml"
-METHODS = {"fixed posture": ["kernel.rate_rad_per_s=[0.0, 0.0]"], "force-aware law": ["kernel.law=force_aware"]}
+# Both with the tangential relief (task.tangential_relief_m_per_s_per_N): without it the force-aware law's
+# self-motion at the tip that friction holds builds a tangential load that saturates joint4 (197.8 N held).
+RELIEF = "task.tangential_relief_m_per_s_per_N=1e-4"
+METHODS = {"fixed posture": ["kernel.rate_rad_per_s=[0.0, 0.0]", RELIEF],
+           "force-aware law": ["kernel.law=force_aware", RELIEF]}  # fmt: skip
 
 
 def run(*, scenario=SCENARIO, settings=DEFAULT_SETTINGS) -> dict:
@@ -29,8 +33,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--scenario", type=Path, default=SCENARIO)
     parser.add_argument("--steps", type=int, default=PressTrialSettings.steps, help="trials per search at most")
+    parser.add_argument("--ramp", type=float, default=PressTrialSettings.ramp_s, help="the ramp to the peak (s)")
     args = parser.parse_args()
-    run(scenario=args.scenario, settings=PressTrialSettings(steps=args.steps))
+    run(scenario=args.scenario, settings=PressTrialSettings(steps=args.steps, ramp_s=args.ramp))
 
 
 if __name__ == "__main__":

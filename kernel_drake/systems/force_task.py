@@ -70,11 +70,13 @@ MIN_ESTIMATE_STEP_M = 5e-7  # a stiffness sample needs the tool to have moved th
 STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
 # the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count,
-# the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1)
+# the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1),
+# the tangential relief's velocity of the current segment (3, m/s, W)
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 TARE, TARE_COUNT = slice(5, 11), 11
 T_DROP, F_BEFORE_DROP, ARMED = 12, 13, 14
-STATE_SIZE = 15
+RELIEF = slice(15, 18)
+STATE_SIZE = 18
 
 
 def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
@@ -145,7 +147,30 @@ class ForceTaskFeedSource(FeedTrajectorySource):
             v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
         v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
         state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
+        state[RELIEF] = self._relief_W(context, state)
         return v, state
+
+    def _relief_W(self, context, state) -> np.ndarray:
+        """The tangential relief's velocity (m/s, W) from the reading at the context's instant: K_t times
+        the sensed contact force's part across a_W, once pressing (zeros before, after a loss, without it)."""
+        K_t = self._task.tangential_relief_m_per_s_per_N
+        if K_t <= 0 or state[T_C] < 0 or state[T_LOST] >= 0:
+            return np.zeros(3)
+        f_W = tool_wrench_W(self._arm, self._q_port.Eval(context), self.reading_S(context, state))[3:]
+        if self._push_port is not None:  # the known push's part of the reading
+            f_W = f_W - self._push_port.Eval(context)
+        a_W = self._feed.axis_W
+        return K_t * (f_W - np.dot(f_W, a_W) * a_W)
+
+    def _loop_contact_instant(self, context, state) -> None:
+        """T_C in `state` as the loop sets it at the context's instant (the threshold crossed now)."""
+        if state[T_C] < 0:
+            F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
+                                 self._feed.axis_W)  # fmt: skip
+            if self._push_port is not None:
+                F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
+            if F_n >= self._task.contact_threshold_N:
+                state[T_C] = context.get_time()
 
     def _update_loss(self, state, t: float, F_n: float, F_d: float) -> bool:
         """The loss rule at this anchor (module docstring), in `state`: arms it, starts, ends or confirms
@@ -178,10 +203,17 @@ class ForceTaskFeedSource(FeedTrajectorySource):
     def _extra_feed_W(self, q_a, t_s: float, context):
         """With a slide: the tangential velocity that takes the anchor's tool point (q_a through the
         model) to the path's point at the segment's end, u(τ + T)·t_W from the start point, within
-        the plane across a_W (it also holds the start point before the slide)."""
+        the plane across a_W (it also holds the start point before the slide). Without one, with
+        `tangential_relief_m_per_s_per_N`: the relief's velocity at this anchor (`_relief_W`)."""
         slide = self._task.slide
-        if not slide.enabled or context is None:
+        if context is None:
             return None
+        if not slide.enabled:
+            if self._task.tangential_relief_m_per_s_per_N <= 0:
+                return None
+            state = context.get_discrete_state(self._contact).get_value().copy()
+            self._loop_contact_instant(context, state)
+            return self._relief_W(context, state)
         t_c = context.get_discrete_state(self._contact).get_value()[T_C]
         u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 else 0.0
         gap_W = self._feed.X_start.translation() + u_m * self._tangent_W - self._arm.tool_pose(q_a).translation()
@@ -235,8 +267,9 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
         a = self.anchor(context)
         v = context.get_discrete_state(self._contact).get_value()[V_PREVIOUS]
         qdot = a.qdot_rad_per_s - v * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
-        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context)
-        if extra_W is not None:
+        state = context.get_discrete_state(self._contact).get_value()
+        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context) if self._task.slide.enabled else state[RELIEF]
+        if extra_W is not None and np.any(extra_W):
             qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
         previous = qdot[self._law.independent]
         return self._law.rates(q_a, D, self.tool_wrench(context), self.update_period_s, previous)

@@ -119,6 +119,10 @@ class TaskConfig:
     # linearly over the run's first start_ramp_s (0: a step at t = 0, which the sensor reads as the
     # inertia of the bodies beyond it while the servo follows the step)
     start_ramp_s: float = 0.0
+    # without a slide: the commanded tool point yields across the normal to the sensed contact force's
+    # tangential part, v_t = K_t·f_t (m/s per N; 0: off), so that friction at a held tip does not build up
+    # a load while the posture self-moves (the arm's deflection changes with the posture)
+    tangential_relief_m_per_s_per_N: float = 0.0
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -163,6 +167,8 @@ class TaskConfig:
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
         scenario_number("task.start_ramp_s", self.start_ramp_s, non_negative=True)
+        scenario_number("task.tangential_relief_m_per_s_per_N", self.tangential_relief_m_per_s_per_N,
+                        non_negative=True)  # fmt: skip
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
         scenario_number("task.loss_persistence_s", self.loss_persistence_s, non_negative=True)
