@@ -93,7 +93,7 @@ class LiveRun:
         plant, source, arm = self.handles.plant, self.handles.source, self.handles.arm
         q_d, _ = source.desired(source.GetMyContextFromRoot(root))
         X_d = arm.tool_pose(q_d)
-        X = arm.tool_pose(plant.GetPositions(plant.GetMyContextFromRoot(root)))
+        X = arm.tool_pose(plant.GetPositions(plant.GetMyContextFromRoot(root), *arm.instance_args))
         p_mm = 1e3 * float(np.linalg.norm(X.translation() - X_d.translation()))
         angle = X_d.rotation().inverse().multiply(X.rotation()).ToAngleAxis().angle()
         return Deviation(p_mm, 1e3 * float(abs(angle)))

@@ -36,6 +36,11 @@ force. Without it the loop regulates the sum: the contact force falls short by t
 force-aware law, a Cartesian controller; output `task`), as an F/T sensor is biased before a task:
 a bias the sensor's gravity tare leaves (the model's masses beyond the sensor, a payload) goes.
 
+*A start from rest* (`start_ramp_s` > 0): the approach speed and the kernel self-motion's rates (the
+linear law's) are the ramp's share min(1, t_a/start_ramp_s) at each anchor t_a: a step of the
+commanded rates at t = 0 makes the servo accelerate the bodies beyond the sensor, which reads their
+inertia (on the Panda up to ~5 N, above the contact threshold, with the tool in the air).
+
 *Loss of force* (a breakthrough, `kernel_drake.systems.contact.Breakaway`): once pressing, when the
 sensed force falls below `loss_fraction` of the last anchor's before the drop (that one at least twice
 the contact threshold) and of the desired, and stays below for `loss_persistence_s`, the loop stops
@@ -66,12 +71,14 @@ STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
 # the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count,
 # the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1),
-# the tangential integral's offset of the path point (3, m, W)
+# the tangential relief's velocity of the current segment (3, m/s, W), the tangential integral's offset of the path
+# point (3, m, W)
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 TARE, TARE_COUNT = slice(5, 11), 11
 T_DROP, F_BEFORE_DROP, ARMED = 12, 13, 14
-OFFSET = slice(15, 18)
-STATE_SIZE = 18
+RELIEF = slice(15, 18)
+OFFSET = slice(18, 21)
+STATE_SIZE = 21
 MAX_OFFSET_M = 2e-3  # the tangential integral's offset is clamped to this length (anti-windup)
 
 
@@ -137,14 +144,37 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         if state[T_LOST] >= 0 or dropping:
             v = 0.0  # the surface gave way: stop feeding (for good once the drop has lasted)
         elif state[T_C] < 0:
-            v = task.approach_speed_m_per_s
+            v = task.approach_speed_m_per_s * task.start_factor(t)
         elif task.method != "kernel":
             v = 0.0  # a Cartesian controller presses (kernel_drake.systems.contact_control): the set-point stays
         else:
             v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
         v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
         state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
+        state[RELIEF] = self._relief_W(context, state)
         return v, state
+
+    def _relief_W(self, context, state) -> np.ndarray:
+        """The tangential relief's velocity (m/s, W) from the reading at the context's instant: K_t times
+        the sensed contact force's part across a_W, once pressing (zeros before, after a loss, without it)."""
+        K_t = self._task.tangential_relief_m_per_s_per_N
+        if K_t <= 0 or state[T_C] < 0 or state[T_LOST] >= 0:
+            return np.zeros(3)
+        f_W = tool_wrench_W(self._arm, self._q_port.Eval(context), self.reading_S(context, state))[3:]
+        if self._push_port is not None:  # the known push's part of the reading
+            f_W = f_W - self._push_port.Eval(context)
+        a_W = self._feed.axis_W
+        return K_t * (f_W - np.dot(f_W, a_W) * a_W)
+
+    def _loop_contact_instant(self, context, state) -> None:
+        """T_C in `state` as the loop sets it at the context's instant (the threshold crossed now)."""
+        if state[T_C] < 0:
+            F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
+                                 self._feed.axis_W)  # fmt: skip
+            if self._push_port is not None:
+                F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
+            if F_n >= self._task.contact_threshold_N:
+                state[T_C] = context.get_time()
 
     def _update_loss(self, state, t: float, F_n: float, F_d: float) -> bool:
         """The loss rule at this anchor (module docstring), in `state`: arms it, starts, ends or confirms
@@ -197,10 +227,17 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         """With a slide or the tangential integral: the tangential velocity that takes the anchor's tool
         point (q_a through the model) to the path's point at the segment's end, u(τ + T)·t_W from the
         start point (plus the integral's offset: `offset_W`, or the one after this anchor), within the
-        plane across a_W (it also holds the start point before the slide)."""
-        slide = self._task.slide
-        if not (slide.enabled or self._task.tangential_integral_gain_per_s > 0) or context is None:
+        plane across a_W (it also holds the start point before the slide). Without either, with
+        `tangential_relief_m_per_s_per_N`: the relief's velocity at this anchor (`_relief_W`)."""
+        slide, task = self._task.slide, self._task
+        if context is None:
             return None
+        if not (slide.enabled or task.tangential_integral_gain_per_s > 0):
+            if task.tangential_relief_m_per_s_per_N <= 0:
+                return None
+            state = context.get_discrete_state(self._contact).get_value().copy()
+            self._loop_contact_instant(context, state)
+            return self._relief_W(context, state)
         state = context.get_discrete_state(self._contact).get_value()
         t_c = state[T_C]
         u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 and slide.enabled else 0.0
@@ -217,7 +254,14 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         return self._feed.X_start.translation() + u_m * self._tangent_W
 
     def _feed_rate_m_per_s(self, t_s: float, context) -> float:
-        return self._task.approach_speed_m_per_s if context is None else self._loop(context)[0]
+        if context is None:
+            return self._task.approach_speed_m_per_s * self._task.start_factor(t_s)
+        return self._loop(context)[0]
+
+    def _self_motion_rates(self, q_a, D, context) -> np.ndarray:
+        """The law's rates, times the start ramp's share at the anchor instant (`task.start_ramp_s`)."""
+        t_s = 0.0 if context is None else context.get_time()
+        return super()._self_motion_rates(q_a, D, context) * self._task.start_factor(t_s)
 
     def _update_anchor(self, context, state):
         """The anchor update, and the contact instant once the threshold is crossed."""
@@ -251,8 +295,12 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
         a = self.anchor(context)
         state = context.get_discrete_state(self._contact).get_value()
         qdot = a.qdot_rad_per_s - state[V_PREVIOUS] * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
-        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context, offset_W=state[OFFSET])
-        if extra_W is not None:
+        task = self._task
+        if task.slide.enabled or task.tangential_integral_gain_per_s > 0:
+            extra_W = self._extra_feed_W(a.q_rad, a.t_s, context, offset_W=state[OFFSET])
+        else:
+            extra_W = state[RELIEF]
+        if extra_W is not None and np.any(extra_W):
             qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
         previous = qdot[self._law.independent]
         return self._law.rates(q_a, D, self.tool_wrench(context), self.update_period_s, previous)

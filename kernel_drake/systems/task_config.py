@@ -119,6 +119,14 @@ class TaskConfig:
     # integral action on the tool point's tangential error (1/s; 0: off): the commanded path point is
     # shifted by K_i·∫e dt, e the measured tool point's offset from the path across the tool axis
     tangential_integral_gain_per_s: float = 0.0
+    # the commanded rates start from rest: the approach speed and the kernel self-motion's rates rise
+    # linearly over the run's first start_ramp_s (0: a step at t = 0, which the sensor reads as the
+    # inertia of the bodies beyond it while the servo follows the step)
+    start_ramp_s: float = 0.0
+    # without a slide: the commanded tool point yields across the normal to the sensed contact force's
+    # tangential part, v_t = K_t·f_t (m/s per N; 0: off), so that friction at a held tip does not build up
+    # a load while the posture self-moves (the arm's deflection changes with the posture)
+    tangential_relief_m_per_s_per_N: float = 0.0
     slide: SlideConfig = field(default_factory=SlideConfig)
 
     @property
@@ -162,9 +170,15 @@ class TaskConfig:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
+        scenario_number("task.start_ramp_s", self.start_ramp_s, non_negative=True)
+        scenario_number("task.tangential_relief_m_per_s_per_N", self.tangential_relief_m_per_s_per_N,
+                        non_negative=True)  # fmt: skip
         scenario_number("task.tangential_integral_gain_per_s", self.tangential_integral_gain_per_s, non_negative=True)
         if self.tangential_integral_gain_per_s > MAX_TANGENTIAL_GAIN_PER_S:
             raise scenario_error("task.tangential_integral_gain_per_s", f"more than {MAX_TANGENTIAL_GAIN_PER_S:g} 1/s")
+        if self.tangential_integral_gain_per_s > 0 and self.tangential_relief_m_per_s_per_N > 0:
+            raise scenario_error("task.tangential_integral_gain_per_s", "the tangential integral holds the path "
+                                 "point, the relief (task.tangential_relief_m_per_s_per_N) yields it: one or the other")  # fmt: skip
         if self.loss_fraction >= 1:
             raise scenario_error("task.loss_fraction", f"expected a fraction below 1, got {self.loss_fraction:g}")
         scenario_number("task.loss_persistence_s", self.loss_persistence_s, non_negative=True)
@@ -172,6 +186,10 @@ class TaskConfig:
         if self.loss_armed_fraction > 1:
             raise scenario_error("task.loss_armed_fraction", f"expected a fraction up to 1, got "
                                  f"{self.loss_armed_fraction:g}")  # fmt: skip
+
+    def start_factor(self, t_s: float) -> float:
+        """The share (0 to 1) of the approach speed and the self-motion's rates commanded from t_s."""
+        return 1.0 if self.start_ramp_s <= 0 else min(1.0, max(0.0, t_s) / self.start_ramp_s)
 
     def desired_force_N(self, tau_s: float) -> float:
         """F_d (N) at tau_s (s) after the contact instant (0 before it)."""

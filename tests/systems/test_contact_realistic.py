@@ -115,3 +115,11 @@ def test_bad_tangential_integral_gain_is_one_error_line(value):
         load_scenario(PRESS, overrides=[f"task.tangential_integral_gain_per_s={value}"])
     message = str(error.value)
     assert "task.tangential_integral_gain_per_s" in message and "\n" not in message, message
+
+
+def test_the_tangential_integral_and_the_relief_exclude_each_other():
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(PRESS, overrides=["task.tangential_integral_gain_per_s=20",
+                                        "task.tangential_relief_m_per_s_per_N=1e-5"])  # fmt: skip
+    message = str(error.value)
+    assert "task.tangential_integral_gain_per_s" in message and "relief" in message and "\n" not in message
