@@ -61,7 +61,9 @@ class Arm:
     """A serial revolute arm in a finalized MultibodyPlant.
 
     `joints` are the revolute joints from base to tool; `q` index i belongs to `joints[i]`
-    (the plant's position order is checked to be the chain order). Angles in rad.
+    (the plant's position order is checked to be the chain order). Angles in rad. A contact world's
+    movable bodies (`kernel_drake.systems.contact.add_breakable_body`) add degrees of freedom after the
+    arm's n: q, limits, Jacobian columns and the arm's state port (`state_output_port`) are the arm's.
     """
 
     plant: MultibodyPlant
@@ -76,16 +78,25 @@ class Arm:
     welded_joints: tuple[str, ...] = ()  # side joints welded at their default position
     added_actuators: tuple[str, ...] = ()  # chain joints that had no actuator in the model
     world_frame: Frame | None = None  # plant.world_frame(), kept for the kinematics hot paths
+    # SetPositions' leading arguments for the arm's q: () when the plant holds the arm alone (the plain
+    # call), (model_instance,) when a contact world's movable bodies add degrees of freedom after it
+    instance_args: tuple = ()
 
     def tool_pose(self, q) -> RigidTransform:
         """X_WT: the tool frame's pose in the world at configuration q (rad)."""
-        self.plant.SetPositions(self.context, q)
+        self.plant.SetPositions(self.context, *self.instance_args, q)
         return self.tool_frame.CalcPoseInWorld(self.context)
 
     def gravity_torque_Nm(self, q) -> np.ndarray:
         """g(q) (N·m): the joint torques that hold the arm still against gravity at q (rad)."""
-        self.plant.SetPositions(self.context, q)
-        return -self.plant.CalcGravityGeneralizedForces(self.context)
+        self.plant.SetPositions(self.context, *self.instance_args, q)
+        tau = -self.plant.CalcGravityGeneralizedForces(self.context)
+        return tau[: self.n] if self.instance_args else tau
+
+    @property
+    def state_output_port(self):
+        """The plant's output port of the arm's state [q; v] (2n), without a contact world's bodies."""
+        return self.plant.get_state_output_port(self.model_instance)
 
     @property
     def n(self) -> int:
@@ -108,15 +119,15 @@ class Arm:
 
     @property
     def q_lower_rad(self) -> np.ndarray:
-        return self.plant.GetPositionLowerLimits()
+        return self.plant.GetPositionLowerLimits()[: self.n]
 
     @property
     def q_upper_rad(self) -> np.ndarray:
-        return self.plant.GetPositionUpperLimits()
+        return self.plant.GetPositionUpperLimits()[: self.n]
 
     @property
     def v_limit_rad_per_s(self) -> np.ndarray:
-        return self.plant.GetVelocityUpperLimits()
+        return self.plant.GetVelocityUpperLimits()[: self.n]
 
     @property
     def effort_limit_Nm(self) -> np.ndarray:
@@ -197,6 +208,7 @@ def _finish(plant, instance, path: Path, base: Frame, tool: Frame, scene_graph=N
         welded_joints=tuple(welded),
         added_actuators=tuple(added),
         world_frame=plant.world_frame(),
+        instance_args=() if plant.num_positions() == len(chain) else (instance,),
     )
 
 

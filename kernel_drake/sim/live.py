@@ -29,7 +29,7 @@ from pydrake.systems.analysis import Simulator
 
 from kernel_drake.config import attached, scenario_error
 from kernel_drake.robot.arm import quiet_continuous_joint_limits
-from kernel_drake.sim.builder import Handles, Parts, build_diagram, make_simulator
+from kernel_drake.sim.builder import Handles, Parts, build_diagram, make_simulator, with_breakaway
 from kernel_drake.sim.scenario import Scenario
 from kernel_drake.systems.live_push import LivePushSource
 from kernel_drake.systems.pushes import PushConfig
@@ -93,7 +93,7 @@ class LiveRun:
         plant, source, arm = self.handles.plant, self.handles.source, self.handles.arm
         q_d, _ = source.desired(source.GetMyContextFromRoot(root))
         X_d = arm.tool_pose(q_d)
-        X = arm.tool_pose(plant.GetPositions(plant.GetMyContextFromRoot(root)))
+        X = arm.tool_pose(plant.GetPositions(plant.GetMyContextFromRoot(root), *arm.instance_args))
         p_mm = 1e3 * float(np.linalg.norm(X.translation() - X_d.translation()))
         angle = X_d.rotation().inverse().multiply(X.rotation()).ToAngleAxis().angle()
         return Deviation(p_mm, 1e3 * float(abs(angle)))
@@ -137,7 +137,7 @@ def frame_view(meshcat, handles: Handles) -> None:
     """The camera on the arm at its start (its body origins, padded) and a floor grid under its base
     (as a recording's: `kernel_drake.viz.recording`)."""
     arm, plant = handles.arm, handles.plant
-    plant.SetPositions(arm.context, handles.q0)
+    plant.SetPositions(arm.context, *arm.instance_args, handles.q0)
     origins = np.array([plant.EvalBodyPoseInWorld(arm.context, body).translation()
                         for body in (plant.get_body(i) for i in plant.GetBodyIndices(arm.model_instance))])  # fmt: skip
     pads = BODY_PAD_M * np.concatenate([np.eye(3), -np.eye(3)])
@@ -180,7 +180,7 @@ def build_live(scenario: Scenario, meshcat, *, realtime_rate: float = 1.0) -> Li
     simulator = make_simulator(scenario, diagram, handles)
     simulator.set_target_realtime_rate(realtime_rate)
     watchdog = Watchdog(diagram, handles, scenario.stop)  # not started: no wall-time budget
-    simulator.set_monitor(watchdog)
+    simulator.set_monitor(with_breakaway(watchdog, handles.extra.get("breakaway")))  # a breakable body gives way
     with quiet_continuous_joint_limits():
         simulator.Initialize()
     return LiveRun(scenario=scenario, handles=handles, simulator=simulator, meshcat=meshcat, push=pushes[0],

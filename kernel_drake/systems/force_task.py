@@ -71,12 +71,15 @@ STIFFNESS_FILTER = 0.5  # k̂ ← k̂ + STIFFNESS_FILTER·(sample − k̂)
 # the loop's state: the contact instant (s, −1 before), the force and the feed rate at the last anchor, k̂,
 # the instant the force was lost (s, −1 while it holds), the sum of the readings for the tare (6, S) and their count,
 # the instant a drop began (s, −1: none pending), the force at the anchor before it (N), the loss rule armed (0/1),
-# the tangential relief's velocity of the current segment (3, m/s, W)
+# the tangential relief's velocity of the current segment (3, m/s, W), the tangential integral's offset of the path
+# point (3, m, W)
 T_C, F_PREVIOUS, V_PREVIOUS, K_HAT, T_LOST = range(5)
 TARE, TARE_COUNT = slice(5, 11), 11
 T_DROP, F_BEFORE_DROP, ARMED = 12, 13, 14
 RELIEF = slice(15, 18)
-STATE_SIZE = 18
+OFFSET = slice(18, 21)
+STATE_SIZE = 21
+MAX_OFFSET_M = 2e-3  # the tangential integral's offset is clamped to this length (anti-windup)
 
 
 def normal_force_N(arm, q_rad, wrench_S, axis_W) -> float:
@@ -123,6 +126,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         """(v̄ m/s, the loop's next state) at the context's instant, from the sensed force and the state."""
         task, t = self._task, context.get_time()
         state = context.get_discrete_state(self._contact).get_value().copy()
+        state[OFFSET] = self._tangential_offset_W(context, state)  # from the state before this anchor, as the feed's
         F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
                              self._feed.axis_W)  # fmt: skip
         if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
@@ -200,23 +204,47 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         feedforward_N = task.desired_force_N(tau_s + self._period) - F_d
         return (feedforward_N + task.correction_per_period * (F_d - F_n)) / (k_hat * self._period)
 
-    def _extra_feed_W(self, q_a, t_s: float, context):
-        """With a slide: the tangential velocity that takes the anchor's tool point (q_a through the
-        model) to the path's point at the segment's end, u(τ + T)·t_W from the start point, within
-        the plane across a_W (it also holds the start point before the slide). Without one, with
+    def _tangential_offset_W(self, context, state) -> np.ndarray:
+        """The tangential integral's offset after this anchor (m, W; `state` the loop's before it): the
+        last one plus K_i·T·e, e the path point less the measured tool point (q_measured through the
+        model) across a_W, clamped to `MAX_OFFSET_M`, while the tool is in the air (the approach, after a
+        loss of force) or slides; held while it presses at a point (static friction holds the tip there: an integral
+        would wind up against it and tilt the tool); zeros with the integral off."""
+        gain, slide, t_c = self._task.tangential_integral_gain_per_s, self._task.slide, state[T_C]
+        if gain <= 0:
+            return np.zeros(3)
+        sliding = slide.enabled and t_c >= 0 and 0 <= context.get_time() - t_c - slide.start_s <= slide.duration_s
+        if t_c >= 0 and state[T_LOST] < 0 and not sliding:  # pressing at a point: friction holds the tip there
+            return state[OFFSET].copy()
+        a_W = self._feed.axis_W
+        p_W = self._arm.tool_pose(self._q_port.Eval(context)).translation()
+        error_W = self.path_point_W(context.get_time(), t_c) - p_W
+        offset_W = state[OFFSET] + gain * self._period * (error_W - np.dot(error_W, a_W) * a_W)
+        length = np.linalg.norm(offset_W)
+        return offset_W * (MAX_OFFSET_M / length) if length > MAX_OFFSET_M else offset_W
+
+    def _extra_feed_W(self, q_a, t_s: float, context, offset_W=None):
+        """With a slide or the tangential integral: the tangential velocity that takes the anchor's tool
+        point (q_a through the model) to the path's point at the segment's end, u(τ + T)·t_W from the
+        start point (plus the integral's offset: `offset_W`, or the one after this anchor), within the
+        plane across a_W (it also holds the start point before the slide). Without either, with
         `tangential_relief_m_per_s_per_N`: the relief's velocity at this anchor (`_relief_W`)."""
-        slide = self._task.slide
+        slide, task = self._task.slide, self._task
         if context is None:
             return None
-        if not slide.enabled:
-            if self._task.tangential_relief_m_per_s_per_N <= 0:
+        if not (slide.enabled or task.tangential_integral_gain_per_s > 0):
+            if task.tangential_relief_m_per_s_per_N <= 0:
                 return None
             state = context.get_discrete_state(self._contact).get_value().copy()
             self._loop_contact_instant(context, state)
             return self._relief_W(context, state)
-        t_c = context.get_discrete_state(self._contact).get_value()[T_C]
-        u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 else 0.0
-        gap_W = self._feed.X_start.translation() + u_m * self._tangent_W - self._arm.tool_pose(q_a).translation()
+        state = context.get_discrete_state(self._contact).get_value()
+        t_c = state[T_C]
+        u_m = slide.advance_m(t_s + self._period - t_c) if t_c >= 0 and slide.enabled else 0.0
+        if offset_W is None:
+            offset_W = self._tangential_offset_W(context, state)
+        target_W = self._feed.X_start.translation() + u_m * self._tangent_W + offset_W
+        gap_W = target_W - self._arm.tool_pose(q_a).translation()
         a_W = self._feed.axis_W
         return (gap_W - np.dot(gap_W, a_W) * a_W) / self._period
 
@@ -265,10 +293,13 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
         if context is None:
             return np.zeros(self._law.m)
         a = self.anchor(context)
-        v = context.get_discrete_state(self._contact).get_value()[V_PREVIOUS]
-        qdot = a.qdot_rad_per_s - v * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
         state = context.get_discrete_state(self._contact).get_value()
-        extra_W = self._extra_feed_W(a.q_rad, a.t_s, context) if self._task.slide.enabled else state[RELIEF]
+        qdot = a.qdot_rad_per_s - state[V_PREVIOUS] * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
+        task = self._task
+        if task.slide.enabled or task.tangential_integral_gain_per_s > 0:
+            extra_W = self._extra_feed_W(a.q_rad, a.t_s, context, offset_W=state[OFFSET])
+        else:
+            extra_W = state[RELIEF]
         if extra_W is not None and np.any(extra_W):
             qdot = qdot - feed_direction(self._arm, a.q_rad, extra_W)
         previous = qdot[self._law.independent]
