@@ -13,11 +13,13 @@ import time
 
 import numpy as np
 
+from kernel_drake.imports import lazy
 from kernel_drake.outputs import write_file
-from kernel_drake.sim.builder import build_diagram, run_built
 from kernel_drake.studies.evaluations import Evaluation
-from kernel_drake.viz.contact import CONTACT_PATH_SCALE, contact_caption, draw_magnified_path, draw_start_ghost
-from kernel_drake.viz.recording import CONTACT_N_PER_M, FRAMES_PER_SECOND, quiet_meshcat
+
+builder = lazy("kernel_drake.sim.builder")  # a study file names the evaluation before any point runs
+contact_viz = lazy("kernel_drake.viz.contact")
+recording = lazy("kernel_drake.viz.recording")
 
 END_WINDOW_S = 0.2  # the steady-state window at the end of each hold
 LOWPASS_S = 0.05  # the moving mean of the sensor against the contact results (a reading's usual low-pass)
@@ -181,9 +183,9 @@ def measure_contact(scenario) -> dict:
     """Simulate a contact scenario: {scenario, method, hardware, METRICS..., wall_s, stopped_early (its
     reason)}, the run's stop record (under "stop": None, or criterion, reason, at_s) and its profile
     (under "profile", for the figures)."""
-    diagram, handles = build_diagram(scenario)
+    diagram, handles = builder.build_diagram(scenario)
     start = time.perf_counter()
-    run = run_built(scenario, diagram, handles)
+    run = builder.run_built(scenario, diagram, handles)
     wall_s = time.perf_counter() - start
     profile = contact_profile(run, scenario, handles.source, handles.arm)
     method, hardware = method_and_hardware(scenario)
@@ -201,24 +203,36 @@ def contact_point(scenario, *, logs: bool = False) -> tuple[dict, dict]:
     return {"row": measured, "stats": {"stopped_early": measured.pop("stop")}}, {"profile": profile}
 
 
-CONTACT = Evaluation("contact", contact_point, tuple(f"row.{name}" for name in METRICS))
+CONTACT = Evaluation(
+    "contact",
+    contact_point,
+    tuple(f"row.{name}" for name in METRICS),
+    summary_paths=(
+        *(f"row.{name}" for name in ("scenario", "method", "hardware", *METRICS, "wall_s", "stopped_early")),
+        "stats.*",
+    ),
+)
 
 
-def record_contact(scenario, path, *, path_scale: float = CONTACT_PATH_SCALE) -> None:
+def record_contact(scenario, path, *, path_scale: float | None = None) -> None:
     """A live recording of the scenario (a second simulation with Meshcat attached, as standalone
     HTML at `path`): the arm, the contact bodies and the tool's tip, the push arrow and Drake's
     `ContactVisualizer` drawing the contact forces (`kernel_drake.viz.recording.add_visualization`);
     then the ghost of the start posture and the tool path, its deviation from the commanded path
-    magnified `path_scale` times (`kernel_drake.viz.contact`), with a caption saying so."""
-    meshcat = quiet_meshcat()
-    diagram, handles = build_diagram(scenario, meshcat)
-    meshcat.StartRecording(frames_per_second=FRAMES_PER_SECOND)
-    run = run_built(scenario, diagram, handles)
+    magnified `path_scale` times (default `kernel_drake.viz.contact.CONTACT_PATH_SCALE`), with a
+    caption saying so."""
+    path_scale = contact_viz.CONTACT_PATH_SCALE if path_scale is None else path_scale
+    meshcat = recording.quiet_meshcat()
+    diagram, handles = builder.build_diagram(scenario, meshcat)
+    meshcat.StartRecording(frames_per_second=recording.FRAMES_PER_SECOND)
+    run = builder.run_built(scenario, diagram, handles)
     meshcat.StopRecording()
-    draw_start_ghost(meshcat, scenario.arm.model_arguments(), run.q_rad[0])
+    contact_viz.draw_start_ghost(meshcat, scenario.arm.model_arguments(), run.q_rad[0])
     t_c = float(run.extra_logs["task"][-1, 0])
     commanded = np.array([handles.source.path_point_W(t, t_c) for t in run.t_s])
-    draw_magnified_path(meshcat, run.tool_position_m["measured"], commanded, surface_normal_W(scenario), path_scale)
+    contact_viz.draw_magnified_path(meshcat, run.tool_position_m["measured"], commanded, surface_normal_W(scenario),
+                                    path_scale)  # fmt: skip
     meshcat.PublishRecording()
-    html = contact_caption(meshcat.StaticHtml(), scenario.name, scale=path_scale, contact_m_per_N=1 / CONTACT_N_PER_M)
+    html = contact_viz.contact_caption(meshcat.StaticHtml(), scenario.name, scale=path_scale,
+                                       contact_m_per_N=1 / recording.CONTACT_N_PER_M)  # fmt: skip
     write_file(path, lambda p: p.write_text(html))

@@ -1,7 +1,8 @@
 """The evaluations a study file may name (`evaluate:`): "simulate" (a run's summary,
-`kernel_drake.studies.evaluations.SIMULATE`) and "planned_errors" (`PLANNED_ERRORS`: a start's
+`kernel_drake.studies.evaluations.SIMULATE`), "planned_errors" (`PLANNED_ERRORS`: a start's
 kinematically predicted errors at its own calibrated q7 rate, for the start-posture sensitivity of
-`kernel_drake.experiments.starts`).
+`kernel_drake.experiments.starts`) and "contact" (a contact task's row of figures,
+`kernel_drake.experiments.contact.CONTACT`: a study axis over any `contact:` or `task:` field).
 
 A light module: a study file is loaded and checked with it, its metrics against the paths each
 summary has, before the calibration, the arm model or the cluster is imported; a point's worker
@@ -12,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from kernel_drake.config import ConfigError, attached
+from kernel_drake.experiments.contact import CONTACT
 from kernel_drake.imports import lazy
 from kernel_drake.studies.evaluations import Evaluation, with_evaluations
 
@@ -62,4 +64,4 @@ PLANNED_ERRORS = Evaluation(
     ),
     summary_paths=PREDICTED_PATHS,
 )
-STUDY_EVALUATIONS = with_evaluations(PLANNED_ERRORS)  # what a study file of ours may `evaluate`
+STUDY_EVALUATIONS = with_evaluations(PLANNED_ERRORS, CONTACT)  # what a study file of ours may `evaluate`

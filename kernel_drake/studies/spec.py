@@ -14,7 +14,7 @@ A study file (YAML; unknown keys are errors, as in a scenario)::
       - field: kernel.anchor              #    postures: {kind: paper_style | regular, count, seed}
         values: [planned, projected]
     metrics: [measured.orientation_error_rad.max]   # summary paths to tabulate (default: the evaluation's headline metrics)
-    evaluate: simulate                    # simulate (Run.summary()) | planned_errors (kinematic predictions)
+    evaluate: simulate                    # simulate (Run.summary()) | planned_errors | contact
     logs: false                           # also keep each point's logs (points/<key>.npz)
 
 `base` is found by `kernel_drake.data.scenario_file`: a file at that path relative to the study
@@ -25,8 +25,9 @@ nowhere is a `StudyError` naming the places tried.
 reason); the field paths of the axes and of `set` are checked against the Scenario schema here,
 their values point by point when the points are resolved (`kernel_drake.studies.points`: axes ->
 points, keys, `run_point`), so an invalid point is a row, not an error of the study. `evaluate`
-says what a point computes: `simulate` (the run's `Run.summary()`) or `planned_errors` (the
-kinematic predictions of `kernel_drake.experiments.starts`, for the start-posture sensitivity). In YAML's
+says what a point computes: `simulate` (the run's `Run.summary()`), `planned_errors` (the
+kinematic predictions of `kernel_drake.experiments.starts`, for the start-posture sensitivity) or
+`contact` (a contact task's row: `kernel_drake.experiments.study_evaluations`). In YAML's
 flow style a field path needs quotes: ``{field: "pushes[0].peak_N", values: [5.0]}``.
 """
 

@@ -1,15 +1,17 @@
 """The summary paths an evaluation declares are the paths its summary has, so a study file's
-metrics can be checked before any point runs: a real run's `Run.summary()` and a real start
-prediction, each held to its evaluation's patterns both ways; a misspelt metric is refused with
-the closest paths."""
+metrics can be checked before any point runs: a real run's `Run.summary()`, a real start
+prediction and a real contact task's row (a study point over a `task:` field), each held to its
+evaluation's patterns both ways; a misspelt metric is refused with the closest paths."""
 
 import numpy as np
 import pytest
 
 from kernel_drake import load_scenario, simulate
-from kernel_drake.experiments.study_evaluations import PLANNED_ERRORS
+from kernel_drake.experiments.contact import CONTACT
+from kernel_drake.experiments.study_evaluations import PLANNED_ERRORS, STUDY_EVALUATIONS
 from kernel_drake.sim.overrides import parse_path
 from kernel_drake.studies.evaluations import SIMULATE, Evaluation, _matches, path_problem
+from kernel_drake.studies.points import expand, metric, run_point
 from kernel_drake.studies.spec import StudyError, load_study
 
 from helpers import DIAGRAMS
@@ -37,8 +39,8 @@ def test_a_runs_summary_has_exactly_the_declared_paths():
     scenario.duration_s = 0.3
     summary = simulate(scenario).summary()
     assert_declared_both_ways(summary, SIMULATE)
-    for metric in SIMULATE.headline_metrics:
-        assert path_problem(SIMULATE, parse_path(metric), metric) is None
+    for headline in SIMULATE.headline_metrics:
+        assert path_problem(SIMULATE, parse_path(headline), headline) is None
 
 
 def test_a_start_predictions_summary_has_exactly_the_declared_paths():
@@ -46,6 +48,20 @@ def test_a_start_predictions_summary_has_exactly_the_declared_paths():
     summary, arrays = PLANNED_ERRORS.function(scenario)
     assert arrays is None and np.isfinite(summary["predicted"]["orientation_error_3_trajectories_rad"])
     assert_declared_both_ways(summary, PLANNED_ERRORS)
+
+
+def test_a_study_point_over_a_task_field_evaluates_the_contact_row(tmp_path):
+    study = tmp_path / "press.yaml"
+    study.write_text(f"name: press\nbase: {DIAGRAMS / 'contact_press.yaml'}\nevaluate: contact\n"
+                     "axes: [{field: 'task.phases[0].force_N', values: [15.0]}]\nmetrics: [row.ss_error_pct]\n")  # fmt: skip
+    (point,) = expand(load_study(study, STUDY_EVALUATIONS), STUDY_EVALUATIONS)
+    result = run_point(point.task)["record"]
+    assert result["status"] == "ok", result["reason"]
+    assert_declared_both_ways(result["summary"], CONTACT)
+    assert 0 <= metric(result["summary"], "row.ss_error_pct") < 1.0  # the press holds 15 N, then 40 N
+    with pytest.raises(StudyError, match=r"metrics\[0\]: 'row.ss_eror_pct' is not in the summary of evaluate: contact"):
+        study.write_text(study.read_text().replace("row.ss_error_pct", "row.ss_eror_pct"))
+        load_study(study, STUDY_EVALUATIONS)
 
 
 @pytest.mark.parametrize("path", ["torque_Nm.peak_abs[3]", "torque_Nm.peak_abs", "kernel.desired_joint_travel_rad.joint7",
