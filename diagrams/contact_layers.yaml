@@ -33,6 +33,7 @@ task:
   approach_speed_m_per_s: 0.01
   contact_threshold_N: 1.0
   force_law: adaptive  # the stiffness-normalized law (kernel_drake.systems.force_task)
+  force_guard_N: 0.5  # the feed stops between anchors once the force exceeds the desired by 0.5 N (a stiffer layer)
   max_feed_m_per_s: 0.02
   phases:
     - {force_N: 15.0, ramp_s: 0.4, hold_s: 0.3}

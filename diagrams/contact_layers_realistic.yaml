@@ -32,6 +32,7 @@ task:
   approach_speed_m_per_s: 0.01
   contact_threshold_N: 1.0
   force_law: adaptive  # the stiffness-normalized law (kernel_drake.systems.force_task)
+  force_guard_N: 0.5  # the feed stops between anchors once the force exceeds the desired by 0.5 N (a stiffer layer)
   max_feed_m_per_s: 0.02
   tare_s: 0.1  # the sensor zeroed over the approach's first 0.1 s (kernel_drake.systems.force_task)
   tangential_integral_gain_per_s: 20.0  # integral action on the tool point's tangential error (docs/contact.md)

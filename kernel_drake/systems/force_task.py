@@ -59,7 +59,9 @@ the kernel self-motion redistributes the joint torques under the sensed wrench w
 
 import numpy as np
 
+from kernel_drake.config import scenario_error
 from kernel_drake.kinematics.force_aware import tool_wrench_W
+from kernel_drake.kinematics.kernel_law import Anchor
 from kernel_drake.systems.feed_source import FeedProfile, FeedTrajectorySource, feed_direction
 from kernel_drake.systems.force_aware_source import ForceAwareRates
 from kernel_drake.systems.task_config import MAX_FORCE_N as MAX_FORCE_N
@@ -78,7 +80,9 @@ TARE, TARE_COUNT = slice(5, 11), 11
 T_DROP, F_BEFORE_DROP, ARMED = 12, 13, 14
 RELIEF = slice(15, 18)
 OFFSET = slice(18, 21)
-STATE_SIZE = 21
+TRIPPED = 21  # the force guard stopped the feed since the last anchor (0/1)
+STATE_SIZE = 22
+GUARD_PERIOD_S = 1e-3  # the force guard reads the sensor at its rate (1 kHz)
 MAX_OFFSET_M = 2e-3  # the tangential integral's offset is clamped to this length (anti-windup)
 
 
@@ -109,6 +113,8 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         initial[T_DROP] = -1.0
         self._contact = self.DeclareDiscreteState(initial)
         self.DeclareVectorOutputPort("task", 9, self._calc_task, prerequisites_of_calc={self.all_state_ticket()})
+        if task.force_guard_N > 0:
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=GUARD_PERIOD_S, offset_sec=0.0, update=self._guard)
 
     @staticmethod
     def tare_S(state) -> np.ndarray:
@@ -131,10 +137,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
                              self._feed.axis_W)  # fmt: skip
         if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
             F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
-        step_m = state[V_PREVIOUS] * self._period
-        if abs(step_m) >= MIN_ESTIMATE_STEP_M and (F_n - state[F_PREVIOUS]) / step_m > 0:
-            sample = np.clip((F_n - state[F_PREVIOUS]) / step_m, *task.stiffness_bounds_N_per_m)
-            state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
+        self._secant_stiffness(state, F_n)
         if state[T_C] < 0 and F_n >= task.contact_threshold_N:
             state[T_C] = t
         if state[T_C] < 0 and t <= task.tare_s:  # a reading for the tare, at rest on the approach
@@ -150,9 +153,40 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         else:
             v = self._press_rate_m_per_s(t - state[T_C], F_n, state[K_HAT])
         v = float(np.clip(v, -task.max_feed_m_per_s, task.max_feed_m_per_s))
-        state[F_PREVIOUS], state[V_PREVIOUS] = F_n, v
+        state[F_PREVIOUS], state[V_PREVIOUS], state[TRIPPED] = F_n, v, 0.0
         state[RELIEF] = self._relief_W(context, state)
         return v, state
+
+    def _guard(self, context, state) -> None:
+        """The force guard between anchors (`force_guard_N`): once the sensed force exceeds the desired
+        by `force_guard_N` while the feed advances, the segment goes on from its commanded point without the feed (its self-motion and tangential part
+        unchanged), and the loop takes the feed's advance up to then as the period's step."""
+        loop = context.get_discrete_state(self._contact).get_value()
+        a, t = self.anchor(context), context.get_time()
+        v, elapsed = loop[V_PREVIOUS], t - a.t_s
+        if loop[T_C] < 0 or loop[TRIPPED] or v <= 0 or not 1e-9 < elapsed < self._period - 1e-9:
+            return
+        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, loop),
+                             self._feed.axis_W)  # fmt: skip
+        if self._push_port is not None:
+            F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
+        if F_n - self._task.desired_force_N(t - loop[T_C]) <= self._task.force_guard_N:
+            return
+        q_d, _ = self.desired(context)
+        qdot = a.qdot_rad_per_s - v * feed_direction(self._arm, a.q_rad, self._feed.axis_W)
+        t_stop = self._law.time_to_limit(q_d, qdot) if qdot.any() else np.inf
+        anchor = Anchor(q_d, qdot, t, a.count, a.status, t_stop, a.sigma_min, a.kernel_dimension)
+        state.get_mutable_discrete_state(self._anchor).set_value(anchor.to_vector())
+        loop = loop.copy()
+        loop[V_PREVIOUS], loop[TRIPPED] = v * elapsed / self._period, 1.0
+        state.get_mutable_discrete_state(self._contact).set_value(loop)
+
+    def _secant_stiffness(self, state, F_n: float) -> None:
+        """k̂ in `state` from the secant over the last period (module docstring), filtered by ½."""
+        step_m = state[V_PREVIOUS] * self._period
+        if abs(step_m) >= MIN_ESTIMATE_STEP_M and (F_n - state[F_PREVIOUS]) / step_m > 0:
+            sample = np.clip((F_n - state[F_PREVIOUS]) / step_m, *self._task.stiffness_bounds_N_per_m)
+            state[K_HAT] += STIFFNESS_FILTER * (sample - state[K_HAT])
 
     def _relief_W(self, context, state) -> np.ndarray:
         """The tangential relief's velocity (m/s, W) from the reading at the context's instant: K_t times
@@ -284,6 +318,8 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
 
     def __init__(self, law, **kwargs):
         self.check(law, kwargs)
+        if kwargs["task"].force_guard_N > 0:  # its segment's ω is read from the anchor's rates less the whole period's feed
+            raise scenario_error("task.force_guard_N", "the force guard is not for kernel.law: force_aware")
         super().__init__(law, **kwargs)  # declares the input `wrench_sensor` the law reads
 
     def _self_motion_rates(self, q_a, D, context) -> np.ndarray:

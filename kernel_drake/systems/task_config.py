@@ -104,6 +104,9 @@ class TaskConfig:
     force_law: str = "explicit"
     correction_per_period: float = 0.3  # adaptive: γ, the fraction of the force error corrected per period
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
+    # adaptive: between anchors, the feed stops for the rest of the period once the sensed force exceeds
+    # the force the loop expects by this much (N; 0: off): a stiffer layer reached mid-period
+    force_guard_N: float = 0.0
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
     # ... and stays below for this long (s; 0: at the first anchor below), the loop holding its feed meanwhile
@@ -168,6 +171,9 @@ class TaskConfig:
         low, high = self.stiffness_bounds_N_per_m
         if not 0 < low < high:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
+        scenario_number("task.force_guard_N", self.force_guard_N, non_negative=True)
+        if self.force_guard_N > 0 and self.force_law != "adaptive":
+            raise scenario_error("task.force_guard_N", "the force guard needs task.force_law: adaptive")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
         scenario_number("task.start_ramp_s", self.start_ramp_s, non_negative=True)
