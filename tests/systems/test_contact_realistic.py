@@ -2,7 +2,8 @@
 one part of the hardware profile at a time: the servo's friction feedforward (`servo.friction_feedforward`)
 against the drag of the kernel self-motion through the joints' Coulomb friction, and the loss-of-force
 rule's persistence and arming (`task.loss_persistence_s`, `task.loss_armed_fraction`) against the bounce
-of the first impact."""
+of the first impact; and the force guard (`task.force_guard_N`) of diagrams/contact_layers_realistic.yaml
+at the crossing into the stiff layer."""
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from kernel_drake.sim.scenario import ScenarioError, as_dict, load_scenario
 from tests.helpers import DIAGRAMS
 
 PRESS = DIAGRAMS / "contact_press_realistic.yaml"
+LAYERS = DIAGRAMS / "contact_layers_realistic.yaml"
 
 
 def test_friction_feedforward_takes_out_the_friction_drag_before_contact():
@@ -123,3 +125,37 @@ def test_the_tangential_integral_and_the_relief_exclude_each_other():
                                         "task.tangential_relief_m_per_s_per_N=1e-5"])  # fmt: skip
     message = str(error.value)
     assert "task.tangential_integral_gain_per_s" in message and "relief" in message and "\n" not in message
+
+
+def layers_max_error_pct(guard_N: float) -> float:
+    """The realistic layers' largest |F − F_d|/F_d (%, the contact's normal force) from the end of the
+    first hold to 2.1 s (past the crossing into the stiff layer at ~2.0 s), with that force guard."""
+    scenario = load_scenario(LAYERS, overrides=["duration_s=2.1", f"task.force_guard_N={guard_N}"])
+    diagram, handles = build_diagram(scenario)
+    run = run_built(scenario, diagram, handles)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    a_W = -np.asarray(scenario.contact.bodies[0].X_WB.rotation().matrix()[:, 2])
+    F_n = -run.extra_logs["contact_force_W"] @ a_W
+    t_c, F_d = run.extra_logs["task"][-1, 0], run.extra_logs["task"][:, 1]
+    phase = scenario.task.phases[0]
+    window = run.t_s >= t_c + phase.ramp_s + phase.hold_s
+    assert F_n[window].min() > scenario.task.contact_threshold_N, "no loss of contact"
+    return float(100 * (np.abs(F_n[window] - F_d[window]) / F_d[window]).max())
+
+
+def test_force_guard_keeps_the_realistic_layers_within_five_percent():
+    """At the crossing the stiff layer's force builds within the anchor period, faster than the loop's
+    next anchor reads it; the guard stops the feed between anchors once the sensed force exceeds the
+    desired by 0.5 N (measured, seed 0: 3.58 % guarded; 6.59 % without the guard, at the crossing)."""
+    guarded = layers_max_error_pct(0.5)
+    unguarded = layers_max_error_pct(0.0)
+    assert guarded <= 5.0 < unguarded, (guarded, unguarded)
+
+
+def test_the_force_guard_is_not_for_the_force_aware_law():
+    scenario = load_scenario(DIAGRAMS / "contact_press_force_aware.yaml", overrides=["task.force_law=adaptive",
+                                                                                     "task.force_guard_N=0.5"])  # fmt: skip
+    with pytest.raises(ScenarioError) as error:
+        build_diagram(scenario)
+    message = str(error.value)
+    assert "task.force_guard_N" in message and "force_aware" in message and "\n" not in message, message

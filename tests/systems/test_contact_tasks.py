@@ -43,7 +43,8 @@ def test_layers_are_stacked_boxes_with_their_own_properties():
 
 def test_normal_force_stays_within_five_percent_across_the_stiffness_change():
     """After the first hold (soft layer) the ramp to 25 N takes the tip past the layer's 2 mm; the
-    adaptive force law keeps the force within 5 % of the desired (measured: 3.6 % at the crossing)."""
+    adaptive force law with its force guard keeps the force within 5 % of the desired (measured: 2.95 %;
+    3.6 % at the crossing without the guard)."""
     scenario = load_scenario(LAYERS)
     run = simulate(scenario)
     assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
@@ -64,6 +65,9 @@ def test_normal_force_stays_within_five_percent_across_the_stiffness_change():
         ("thickness_m: 0.002", "thickness_m: -0.002", "contact.bodies[0].layers[0].thickness_m", "must be positive"),
         ("force_law: adaptive", "force_law: adaptiv", "task.force_law", "did you mean 'adaptive'"),
         ("force_law: adaptive", "loss_fraction: 1.5", "task.loss_fraction", "below 1"),
+        ("force_guard_N: 0.5", "force_guard_N: -0.5", "task.force_guard_N", "must not be negative"),
+        ("force_guard_N: 0.5", "force_guard_N: .nan", "task.force_guard_N", "must be finite"),
+        ("force_law: adaptive", "force_law: explicit", "task.force_guard_N", "needs task.force_law: adaptive"),
         ("1.0e4,", ".nan,", "contact.bodies[0].layers[0].material.point_stiffness_N_per_m", "must be finite"),
     ],
 )
