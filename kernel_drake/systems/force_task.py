@@ -26,6 +26,14 @@ k̂ = ΔF_n/Δs over each anchor period that moved the tool (≥ 0.5 µm, a posi
 
 the profile's own increase (feedforward) plus the fraction γ (`correction_per_period`) of the error.
 
+*A force guard* (`force_guard_N` > 0, the adaptive law): the loop reads the force at its anchors, and a
+stiffer layer reached within a period builds its force there (the contact's k₂·(τ·v̄ + depth past
+the layer), N) before the next anchor reads it. The guard reads the sensor between anchors (every
+`GUARD_PERIOD_S`): once the sensed force exceeds the desired by `force_guard_N` while the feed
+advances, the segment goes on from its commanded point without the feed for the rest of the period
+(its self-motion and tangential part unchanged); the loop takes the feed's advance up to then as the
+period's step (k̂'s secant sees the stiffer layer at the next anchor).
+
 *A known push* (`known_push`, with the scenario's `pushes`): a push on the links beyond the sensor is
 read with the contact, F_n = F_contact − a_W·f_push; the loop (and a Cartesian controller) adds
 a_W·f_push back, f_push the prescribed push force in W (input `push_W`), and so regulates the contact's
@@ -318,7 +326,8 @@ class ForceAwareTaskSource(ForceAwareRates, ForceTaskFeedSource):
 
     def __init__(self, law, **kwargs):
         self.check(law, kwargs)
-        if kwargs["task"].force_guard_N > 0:  # its segment's ω is read from the anchor's rates less the whole period's feed
+        # its segment's ω is the anchor's rates less the whole period's feed, which the guard takes out
+        if kwargs["task"].force_guard_N > 0:
             raise scenario_error("task.force_guard_N", "the force guard is not for kernel.law: force_aware")
         super().__init__(law, **kwargs)  # declares the input `wrench_sensor` the law reads
 
