@@ -171,9 +171,6 @@ class TaskConfig:
         low, high = self.stiffness_bounds_N_per_m
         if not 0 < low < high:
             raise scenario_error("task.stiffness_bounds_N_per_m", f"expected 0 < low < high, got {[low, high]}")
-        scenario_number("task.force_guard_N", self.force_guard_N, non_negative=True)
-        if self.force_guard_N > 0 and self.force_law != "adaptive":
-            raise scenario_error("task.force_guard_N", "the force guard needs task.force_law: adaptive")
         scenario_number("task.loss_fraction", self.loss_fraction, non_negative=True)
         scenario_number("task.tare_s", self.tare_s, non_negative=True)
         scenario_number("task.start_ramp_s", self.start_ramp_s, non_negative=True)
@@ -192,6 +189,9 @@ class TaskConfig:
         if self.loss_armed_fraction > 1:
             raise scenario_error("task.loss_armed_fraction", f"expected a fraction up to 1, got "
                                  f"{self.loss_armed_fraction:g}")  # fmt: skip
+        scenario_number("task.force_guard_N", self.force_guard_N, non_negative=True)
+        if self.force_guard_N > 0 and self.force_law != "adaptive":
+            raise scenario_error("task.force_guard_N", "the force guard needs task.force_law: adaptive")
 
     def start_factor(self, t_s: float) -> float:
         """The share (0 to 1) of the approach speed and the self-motion's rates commanded from t_s."""
