@@ -104,6 +104,9 @@ class TaskConfig:
     force_law: str = "explicit"
     correction_per_period: float = 0.3  # adaptive: γ, the fraction of the force error corrected per period
     stiffness_bounds_N_per_m: list[float] = field(default_factory=lambda: [1e3, 1e6])  # adaptive: k̂'s range
+    # adaptive: between anchors, the feed stops for the rest of the period once the sensed force exceeds
+    # the force the loop expects by this much (N; 0: off): a stiffer layer reached mid-period
+    force_guard_N: float = 0.0
     # the force is lost (a breakthrough) when it falls below this fraction of the last anchor's; 0: never
     loss_fraction: float = 0.5
     # ... and stays below for this long (s; 0: at the first anchor below), the loop holding its feed meanwhile
@@ -186,6 +189,9 @@ class TaskConfig:
         if self.loss_armed_fraction > 1:
             raise scenario_error("task.loss_armed_fraction", f"expected a fraction up to 1, got "
                                  f"{self.loss_armed_fraction:g}")  # fmt: skip
+        scenario_number("task.force_guard_N", self.force_guard_N, non_negative=True)
+        if self.force_guard_N > 0 and self.force_law != "adaptive":
+            raise scenario_error("task.force_guard_N", "the force guard needs task.force_law: adaptive")
 
     def start_factor(self, t_s: float) -> float:
         """The share (0 to 1) of the approach speed and the self-motion's rates commanded from t_s."""
