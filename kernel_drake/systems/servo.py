@@ -87,6 +87,7 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem_
 from pydrake.systems.primitives import (
     Adder,
+    Demultiplexer,
     Gain,
     LinearSystem,
     MatrixGain,
@@ -169,6 +170,24 @@ class ServoGains:
         return np.hstack([np.diag(self.inertia * self.K1), np.diag(self.inertia * self.K2)])
 
 
+def sampled_law_matrix(gains: ServoGains, signs, damping=0) -> np.ndarray:
+    """The sampled law as one matrix G (2n × (7n + n·len(signs))): [K·V; τ] = G·[x, x_d, z, q̈_d, terms],
+    K·V = K (M1 Δq + M2 Δq̇) (eq. 7's forcing of ż), τ = Ī K1 (z − Δq) + Ī K2 (ż − Δq̇) + Ī q̈_d + B q̇_d
+    + Σ sign·term (eq. 8; B the joints' damping with `damping_feedforward`, else 0)."""
+    n = gains.K1.size
+    eye = np.eye(n)
+    G = np.zeros((2 * n, 7 * n + n * len(signs)))
+    KV = np.hstack([gains.K * gains.M1 * eye, gains.K * gains.M2 * eye])
+    PD = gains.pd_matrix()
+    G[:n, : 2 * n], G[:n, 2 * n : 4 * n] = KV, -KV
+    G[n:, : 2 * n], G[n:, 2 * n : 4 * n], G[n:, 4 * n : 6 * n] = -PD, PD, PD
+    G[n:, 3 * n : 4 * n] += np.diag(np.broadcast_to(damping, n))
+    G[n:, 6 * n : 7 * n] = np.diag(gains.inertia)
+    for i, sign in enumerate(signs):
+        G[n:, (7 + i) * n : (8 + i) * n] = sign * eye
+    return G
+
+
 def add_gravity_compensation(builder, arm):
     """−τ_g(q) of the servo's model (`InverseDynamics` in gravity mode on the model's context, so a
     perturbed model keeps its inertias), on the exported input "x_measured"; returns its output port."""
@@ -244,6 +263,14 @@ class ServoWithCorrections(Diagram):
                                       and null_space_stiffness_ratio == 1):  # fmt: skip
             raise ValueError("feedforward_input: for a sampled servo with the sensor-frame feedforward and r = 1")
         builder = DiagramBuilder()
+        if period_s > 0 and null_space_stiffness_ratio == 1 and not gains.K * gains.M3:
+            raw = self._add_sampled_law(builder, arm, gains, gravity_compensation=gravity_compensation,
+                                        force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                        damping_feedforward=damping_feedforward, friction=friction,
+                                        feedforward_input=feedforward_input)  # fmt: skip
+            add_saturation(builder, raw, arm.effort_limit_Nm)
+            builder.BuildInto(self)
+            return
         error, z = self._add_corrections(builder, gains)
         terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
                                        force_feedforward="none" if feedforward_input else force_feedforward,
@@ -264,6 +291,61 @@ class ServoWithCorrections(Diagram):
             raw = with_feedforward.get_output_port()
         add_saturation(builder, raw, arm.effort_limit_Nm)
         builder.BuildInto(self)
+
+    def _add_sampled_law(self, builder, arm, gains: ServoGains, *, gravity_compensation, force_feedforward,
+                         kernel_basis, damping_feedforward, friction, feedforward_input):  # fmt: skip
+        """The sampled servo (r = 1, M3 = 0) in few C++ systems: the inputs and the law's other terms
+        side by side (`inputs`, a Multiplexer: x, x_d, z, q̈_d, then the terms), one MatrixGain
+        (`law`, `sampled_law_matrix`) giving eq. (7)'s forcing K·V and eq. (8)'s torque, both held by
+        one ZeroOrderHold (`hold`), [z, ż] the state of `corrections` driven by the held forcing;
+        returns the port of the held torque (+ −J_Sᵀ F from `tau_feedforward` with `feedforward_input`)."""
+        n = self.n
+        model = ServoModelTerms(arm, gains, force_feedforward="none" if feedforward_input else force_feedforward,
+                                kernel_basis=kernel_basis, null_space_stiffness_ratio=1.0)  # fmt: skip
+        feeds_forward = model.HasInputPort("wrench_sensor")
+        count = int(gravity_compensation) + int(feeds_forward) + int(friction is not None)
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, 2 * n, 2 * n, n] + [n] * count))
+        terms = []  # (the port of a term of eq. (8), its sign)
+        builder.ExportInput(inputs.get_input_port(0), "x_measured")
+        builder.ExportInput(inputs.get_input_port(1), "x_desired")
+        builder.ExportInput(inputs.get_input_port(3), "a_desired")
+        if gravity_compensation:
+            terms.append((add_gravity_compensation(builder, arm), 1.0))
+        if feeds_forward:
+            builder.AddNamedSystem("model_terms", model)
+            builder.ConnectInput("x_measured", model.GetInputPort("x_measured"))
+            builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
+            terms.append((model.GetOutputPort("tau_model"), 1.0))
+        else:  # the sensor's reading is not read here: the port is there, read by nothing
+            unused = builder.AddNamedSystem("wrench_unused", PassThrough(6))
+            builder.ExportInput(unused.get_input_port(), "wrench_sensor")
+        if friction is not None:  # τ̂_f(q̇_d), paid: with the sign −1 in the law's matrix
+            friction_model = builder.AddNamedSystem("friction_model", compiled(friction))
+            builder.ConnectInput("x_desired", friction_model.get_input_port())
+            terms.append((friction_model.get_output_port(), -1.0))
+        for i, (port, _) in enumerate(terms):
+            builder.Connect(port, inputs.get_input_port(4 + i))
+        damping = np.array([float(joint.GetDamping(arm.context)) for joint in arm.joints]) if damping_feedforward else 0
+        law = builder.AddNamedSystem("law", MatrixGain(sampled_law_matrix(gains, [s for _, s in terms], damping)))
+        builder.Connect(inputs.get_output_port(), law.get_input_port())
+        held = self._held(builder, "hold", law.get_output_port())
+        A_z, _ = gains.correction_matrices()
+        B = np.vstack([np.zeros((n, 2 * n)), np.hstack([np.eye(n), np.zeros((n, n))])])  # ż' += K·V
+        corrections = builder.AddNamedSystem(
+            "corrections", LinearSystem(A_z, B, np.eye(2 * n), np.zeros((2 * n, 2 * n)))
+        )
+        builder.Connect(held, corrections.get_input_port())
+        builder.Connect(corrections.get_output_port(), inputs.get_input_port(2))
+        builder.ExportOutput(corrections.get_output_port(), "z")
+        split = builder.AddNamedSystem("split", Demultiplexer([n, n]))
+        builder.Connect(held, split.get_input_port())
+        if not feedforward_input:
+            return split.get_output_port(1)
+        # −J_Sᵀ F, written by the sensor at each sample: added to the held law
+        with_feedforward = builder.AddNamedSystem("law_with_feedforward", Adder(2, n))
+        builder.Connect(split.get_output_port(1), with_feedforward.get_input_port(0))
+        builder.ExportInput(with_feedforward.get_input_port(1), "tau_feedforward")
+        return with_feedforward.get_output_port()
 
     def _held(self, builder, name: str, port):
         """`port` through a ZeroOrderHold at the servo period (sampled servo), or itself (continuous)."""

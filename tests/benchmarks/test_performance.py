@@ -1,7 +1,7 @@
 """What makes a run cheap keeps its results: diagram-level checks, no timing.
 
 * the sampled servo's z is a C++ LinearSystem's state (the servo diagram's "corrections"), driven
-  by the held forcing: the servo has no other continuous state, and z obeys eq. (7) between samples;
+  by the held forcing (the first half of the servo's one hold, [K·V, τ]): the servo has no other continuous state, and z obeys eq. (7) between samples;
 * the monitors' pose errors come from the logs, bit for bit what their output ports give, and
   what `kernel_drake.kinematics.pose.pose_error` gives;
 * the anchors log (sampled at the anchor updates) has every anchor of a fast re-anchoring run;
@@ -57,18 +57,19 @@ def test_the_sampled_servo_has_z_in_a_cpp_integrator(built):
     corrections = servo.GetSubsystemByName("corrections")
     # z is the servo's only continuous state, that of its C++ LinearSystem.
     assert servo.num_continuous_states() == corrections.num_continuous_states() == 2 * handles.arm.n
-    hold = servo.GetSubsystemByName("hold_forcing")
+    hold = servo.GetSubsystemByName("hold")  # the held [K·V, τ]: the corrections read K·V through their B
     # Between two samples z follows eq. (7) with the forcing held: ζ(t + T) = e^{A T} ζ(t) + ∫ e^{A s} ds · f.
     A = corrections.A()
     context = simulator.get_mutable_context()
     zeta0 = corrections.GetMyContextFromRoot(context).get_continuous_state_vector().CopyToVector()
-    forcing = hold.get_output_port().Eval(hold.GetMyContextFromRoot(context))
+    B = corrections.B()
+    forcing = B @ hold.get_output_port().Eval(hold.GetMyContextFromRoot(context))
     T = 0.001
     t = context.get_time()
     simulator.AdvanceTo(t + T)
     zeta1 = corrections.GetMyContextFromRoot(simulator.get_context()).get_continuous_state_vector().CopyToVector()
     # The held forcing of [t, t + T) is the one the servo wrote at t (the sample at t happens in this step).
-    forcing1 = hold.get_output_port().Eval(hold.GetMyContextFromRoot(simulator.get_context()))
+    forcing1 = B @ hold.get_output_port().Eval(hold.GetMyContextFromRoot(simulator.get_context()))
     size = A.shape[0]
     block = expm(np.block([[A, np.eye(size)], [np.zeros((size, 2 * size))]]) * T)
     exact = block[:size, :size] @ zeta0 + block[:size, size:] @ forcing1
