@@ -45,6 +45,7 @@ from kernel_drake.robot.arm import Arm, ArmModelError, add_arm, quiet_continuous
 from kernel_drake.sim.hardware import HardwareParts, add_hardware, add_sensor_imperfections
 from kernel_drake.sim.results import KINDS, Run
 from kernel_drake.sim.scenario import Scenario, ScenarioError
+from kernel_drake.sim.signal_logs import log_together
 from kernel_drake.systems.baselines import PseudoInverseNullSpaceSource
 from kernel_drake.systems.contact import Breakaway, ToolContactWrench, add_contact_world, check_contact_world
 from kernel_drake.systems.contact_control import CartesianForceController
@@ -324,7 +325,8 @@ def _add_monitors(*, builder: DiagramBuilder, arm: Arm, X_ref, x_desired: Output
 
 def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired, servo, wrench, push_W,
                  period_s: float) -> dict:  # fmt: skip
-    """A `LogVectorOutput` per logged signal, named "log.<name>", every `period_s`; and "log.anchors",
+    """The logged signals every `period_s`, by one logger named "log" (`log_together`: a `SignalLogger`
+    per signal name); and "log.anchors", a `LogVectorOutput`,
     the anchor at every anchor update's time, which a periodic sample sees just before the update
     (Drake makes it at the start of the next step): each anchor is logged before it is replaced,
     and `Run.from_simulation` adds the last one from the final context."""
@@ -339,11 +341,10 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
         "wrench_sensor": wrench,
         "push_W": push_W,
     }  # the monitors' pose errors: from the x and x_desired logs (OrientationErrorMonitor.pose_errors)
-    loggers = {name: LogVectorOutput(port, builder, publish_period=period_s) for name, port in ports.items()}
+    loggers = log_together(builder, ports, period_s=period_s, name="log")
     if source_system.update_period_s > 0:
         loggers["anchors"] = LogVectorOutput(ports["anchor"], builder, publish_period=source_system.update_period_s)
-    for name, logger in loggers.items():
-        logger.set_name(f"log.{name}")
+        loggers["anchors"].set_name("log.anchors")
     return loggers
 
 
