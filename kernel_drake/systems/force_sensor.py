@@ -105,13 +105,13 @@ class ForceSensorModel(LeafSystem):
         model_context = self._context if model.plant is self._plant else model.context.Clone()
         return index, model.plant, model_context, S, model.plant.world_frame()
 
-    def _write_feedforward(self, context, discrete_state) -> bool:
-        """tau_feedforward = −J_Sᵀ F of the current reading at the current x_measured; whether the
-        tare's scratch context is now at x_measured."""
+    def _write_feedforward(self, context, discrete_state, reading) -> bool:
+        """tau_feedforward = −J_Sᵀ F of the current `reading` at the current x_measured; whether the
+        tare's scratch context is now at x_measured (its velocities too: nothing here reads them)."""
         index, plant, model_context, S, W = self._feedforward
-        plant.SetPositions(model_context, self._x_port.Eval(context)[: self._n])
+        plant.SetPositionsAndVelocities(model_context, self._x_port.Eval(context))
         J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
-        discrete_state.set_value(index, -(context.get_discrete_state(self._state).get_value() @ J))
+        discrete_state.set_value(index, -(reading @ J))
         return model_context is self._context  # the tare's scratch context is at x_measured already
 
     @staticmethod
@@ -152,20 +152,20 @@ class ForceSensorModel(LeafSystem):
         return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))
 
     def _sample(self, context, discrete_state):
-        positions_set = self._feedforward is not None and self._write_feedforward(context, discrete_state)
+        # Drake starts an update from the current values: `value` holds the last reading, written in place.
+        value = discrete_state.get_mutable_value(self._state)
+        positions_set = self._feedforward is not None and self._write_feedforward(context, discrete_state, value)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:
                 if self._fault == "dropout":
-                    discrete_state.set_value(self._state, np.zeros(6))
+                    value[:] = 0.0
                 return  # stuck: the reading keeps its last value
         reading = self._true_wrench(context, positions_set=positions_set)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:
             reading += self._noise_std * self._noise_port.Eval(context)
-        # Drake starts an update from the current values: `value` holds the last reading, written in place.
-        value = discrete_state.get_mutable_value(self._state)
         if self._alpha != 1.0:
             reading = value + self._alpha * (reading - value)
         if self._range is not None:
