@@ -26,12 +26,16 @@ and Δq̈ is the backward difference of the sampled Δq̇; between samples z fol
 the held forcing [0; K·V]. With `period_s` = 0 it is continuous (τ and V computed from the
 inputs at every evaluation; M3 must be 0), for `Linearize`.
 
-**As a diagram.** `ServoWithCorrections` is a Drake Diagram of C++ systems: the error and the
-forcing (Adder, Gain, MatrixGain), eq. (7)'s [z, ż] as the state of a `LinearSystem`
-(`corrections`), the PD gains and Ī·q̈_d, the model's gravity (`InverseDynamics` in gravity
-mode on the model's context), ZeroOrderHolds at the servo period (`hold_forcing`, `hold_tau`)
-and a `Saturation`. Python runs only where Drake has no system (below: −J_Fᵀ F and the
-null-space-compliant PD, once per sample; the saturation flags, when read).
+**As a diagram.** `ServoWithCorrections` is a Drake Diagram of C++ systems. Sampled, with r = 1
+and M3 = 0 (the paper's servo): its inputs, z and the law's other terms side by side (`inputs`, a
+Multiplexer), one MatrixGain (`law`, `sampled_law_matrix`: eq. (7)'s forcing K·V and eq. (8)'s
+torque are linear in x, x_d, z, q̈_d and the terms), one ZeroOrderHold of both at the servo period
+(`hold`), eq. (7)'s [z, ż] as the state of a `LinearSystem` (`corrections`) driven by the held
+forcing, the model's gravity (`InverseDynamics` in gravity mode on the model's context) and a
+`Saturation`. Otherwise (continuous, M3 ≠ 0, null-space compliance): the error and the forcing
+(Adder, Gain, MatrixGain), `corrections`, the PD gains and Ī·q̈_d, the gravity, ZeroOrderHolds
+(`hold_forcing`, `hold_tau`) and the `Saturation`. Python runs only where Drake has no system
+(below: −J_Fᵀ F and the null-space-compliant PD, once per sample; the saturation flags, when read).
 
 **Force feedforward.** N(q, F_ext) = −J_Fᵀ F_W, with F_W the measured wrench (sensor frame,
 rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian, in W, of
