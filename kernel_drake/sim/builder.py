@@ -330,6 +330,10 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
     the anchor at every anchor update's time, which a periodic sample sees just before the update
     (Drake makes it at the start of the next step): each anchor is logged before it is replaced,
     and `Run.from_simulation` adds the last one from the final context."""
+    # The saturation flags from the logged law after the run (`saturation_flags`), where the servo exports
+    # it with its effort limits (`ServoWithCorrections`); else the flags themselves.
+    after = servo.HasOutputPort("tau_unsaturated") and getattr(servo, "effort_limit_Nm", None) is not None
+    flags = "tau_unsaturated" if after else "saturated"
     ports = {
         "x": arm.plant.get_state_output_port(),
         "x_desired": x_desired,
@@ -337,7 +341,7 @@ def _add_loggers(*, builder: DiagramBuilder, arm: Arm, source_system, x_desired,
         "kernel_direction": source_system.GetOutputPort("kernel_direction"),
         "tau": servo.GetOutputPort("tau"),
         "z": servo.GetOutputPort("z"),
-        "saturated": servo.GetOutputPort("saturated"),
+        flags: servo.GetOutputPort(flags),
         "wrench_sensor": wrench,
         "push_W": push_W,
     }  # the monitors' pose errors: from the x and x_desired logs (OrientationErrorMonitor.pose_errors)

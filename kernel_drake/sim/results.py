@@ -13,6 +13,7 @@ from kernel_drake.kinematics.kernel_law import Anchor, HoldReason
 from kernel_drake.kinematics.pose import angle_between
 from kernel_drake.readback import ReadBackError, read_json, read_npz
 from kernel_drake.systems.force_sensor import ideal_reading
+from kernel_drake.systems.servo import saturation_flags
 
 
 def _anchor_times(log: np.ndarray, n: int) -> np.ndarray:
@@ -30,6 +31,14 @@ def _every_anchor(logs: dict, final: np.ndarray) -> np.ndarray:
     rows = [logs["anchor"].data().T] + ([logs["anchors"].data().T] if "anchors" in logs else [])
     order = np.argsort(np.concatenate(times), kind="stable")
     return np.vstack([np.concatenate(rows)[order], final[None, :]])
+
+
+def _saturated(data: dict, servo) -> np.ndarray:
+    """The saturation flags at the log samples: logged, or from the logged law before the saturation
+    (`saturation_flags`, the function of the servo's `saturated` output)."""
+    if "saturated" in data:
+        return data["saturated"]
+    return saturation_flags(data["tau_unsaturated"], servo.effort_limit_Nm)
 
 
 def _final_anchor(source, root_context) -> np.ndarray:
@@ -119,7 +128,7 @@ class Run:
             tau_Nm=data["tau"],
             z_rad=z[:, :n],
             zdot_rad_per_s=z[:, n:],
-            saturated=data["saturated"],
+            saturated=_saturated(data, handles.servo),
             wrench_sensor=data["wrench_sensor"],
             push_W_N=data["push_W"],
             kernel_direction=data["kernel_direction"],

@@ -221,12 +221,19 @@ def add_friction_feedforward(builder, friction: JointFriction):
     return pay.get_output_port()
 
 
+def saturation_flags(tau_Nm, effort_Nm) -> np.ndarray:
+    """1 where |τ| (N·m, before the saturation) exceeds the effort limit (N·m), else 0: the
+    `saturated` output's function, also for a log of `tau_unsaturated` after the run."""
+    return (np.abs(tau_Nm) > effort_Nm).astype(float)
+
+
 def add_saturation(builder, raw, effort_Nm) -> None:
-    """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
-    it was clipped."""
+    """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), `saturated`: 1 where
+    it was clipped, and `tau_unsaturated`: `raw` itself."""
     clip = builder.AddNamedSystem("saturation", Saturation(-effort_Nm, effort_Nm))
     builder.Connect(raw, clip.get_input_port())
     builder.ExportOutput(clip.get_output_port(), "tau")
+    builder.ExportOutput(raw, "tau_unsaturated")
     flags = builder.AddNamedSystem("saturated", SaturationFlags(effort_Nm))
     builder.Connect(raw, flags.get_input_port())
     builder.ExportOutput(flags.get_output_port(), "saturated")
@@ -240,7 +247,9 @@ def python_parts(servo: Diagram) -> list:
 class ServoWithCorrections(Diagram):
     """The servo as a Drake diagram: inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired`
     (n), `wrench_sensor` (6: torque N·m, force N, sensor frame); outputs `tau` (n, N·m, saturated),
-    `saturated` (n, 0/1) and `z` (2n: z rad, ż rad/s). Its C++ parts: the error, eq. (7)'s
+    `saturated` (n, 0/1), `tau_unsaturated` (n, N·m, the law before the saturation; a run logs it
+    and computes the flags after, `saturation_flags` with `effort_limit_Nm`) and `z` (2n: z rad,
+    ż rad/s). Its C++ parts: the error, eq. (7)'s
     `corrections` (a LinearSystem), the PD gains, Ī·q̈_d, the model's gravity (InverseDynamics), the
     holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
     needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
@@ -263,6 +272,7 @@ class ServoWithCorrections(Diagram):
                  feedforward_input: bool = False):  # fmt: skip
         super().__init__()
         self.n, self.period_s, self._holds = arm.n, period_s, []
+        self.effort_limit_Nm = np.asarray(arm.effort_limit_Nm, float)
         if feedforward_input and not (period_s > 0 and force_feedforward == "sensor_frame"
                                       and null_space_stiffness_ratio == 1):  # fmt: skip
             raise ValueError("feedforward_input: for a sampled servo with the sensor-frame feedforward and r = 1")
@@ -555,7 +565,7 @@ def SaturationFlags_(T):
             Impl._construct(self, other._effort, converter=converter)
 
         def _calc_saturated(self, context, output):
-            output.SetFromVector((np.abs(self._tau_port.Eval(context)) > self._effort).astype(float))
+            output.SetFromVector(saturation_flags(self._tau_port.Eval(context), self._effort))
 
     return Impl
 

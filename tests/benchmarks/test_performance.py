@@ -9,6 +9,8 @@
   own Python port bit for bit, moving and stopped short of a joint limit;
 * eq. (7) solved exactly per sample (`benchmarks.levers.EXACT_CORRECTIONS`, measured and not
   kept) is the servo's law: it moves the arm by less than 1e-6 rad;
+* the saturation flags come from the logged law before the saturation, after the run: 1 exactly
+  where the logged torque is at its limit;
 * the Python calls per simulated second of a push scenario stay below a bound (a regression
   guard on the structure: the 3 s frontal push measures 29,300).
 """
@@ -24,9 +26,11 @@ from benchmarks import levers
 from kernel_drake.experiments import paper
 from kernel_drake.kinematics.kernel_law import Anchor
 from kernel_drake.kinematics.pose import pose_error
-from kernel_drake.sim.builder import build_diagram, make_simulator, simulate
+from kernel_drake.sim.builder import build_diagram, make_simulator, run_built, simulate
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems import pushes
+
+from helpers import ROOT
 
 MAX_CALLS_PER_SIM_S = 31_000  # measured 29,400 (this 0.6 s frontal push; 3 s scenario: 29,300); goal 30,000
 
@@ -183,3 +187,17 @@ def test_the_sensor_feeds_forward_only_where_the_servo_would_read_its_reading_as
         _, handles = build_diagram(scenario)
         assert not handles.sensor.HasOutputPort("tau_feedforward"), changes
         assert not handles.servo.HasInputPort("tau_feedforward"), changes
+
+
+def test_the_saturation_flags_from_the_logged_law_are_where_the_torque_was_clipped():
+    # A push the arm cannot hold (tests/sim/test_robustness.py); the flags come from the logged law
+    # before the saturation after the run, with the servo's own function.
+    scenario = load_scenario(ROOT / "diagrams" / "singular_push.yaml")
+    scenario.duration_s = 1.0
+    diagram, handles = build_diagram(scenario)
+    assert not any(name == "saturated" for name in handles.loggers), "no Python call at the log samples"
+    run = run_built(scenario, diagram, handles)
+    effort = handles.servo.effort_limit_Nm
+    assert run.saturated.any() and not run.saturated.all(), "some samples saturated, not all"
+    # Saturation clips to ±effort exactly: the flags are 1 exactly where the logged torque is at its limit.
+    assert np.array_equal(run.saturated.astype(bool), np.abs(run.tau_Nm) == effort)

@@ -19,7 +19,9 @@ def profile():
 def test_every_part_has_a_row_and_the_rows_sum_to_the_instrumented_run(profile):
     rows = {row["part"]: row for row in profile["rows"]}
     timers = {part for part, row in rows.items() if row["how"] == "timer"}
-    assert {"force_sensor._sample", "pushes._calc_spatial_forces", "servo.saturated._calc_saturated"} <= timers
+    assert {"force_sensor._sample", "pushes._calc_spatial_forces"} <= timers
+    # The saturation flags come from the logged law after the run: no Python call for them during it.
+    assert "servo.saturated._calc_saturated" not in timers
     assert not any(part.startswith("servo._calc_tau_model") for part in timers), "the sensor feeds forward"
     # One sample per servo period (1 ms), two push evaluations per RK2 step.
     assert rows["force_sensor._sample"]["calls_per_sim_s"] == pytest.approx(1000, rel=0.01)
