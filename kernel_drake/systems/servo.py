@@ -26,12 +26,16 @@ and Δq̈ is the backward difference of the sampled Δq̇; between samples z fol
 the held forcing [0; K·V]. With `period_s` = 0 it is continuous (τ and V computed from the
 inputs at every evaluation; M3 must be 0), for `Linearize`.
 
-**As a diagram.** `ServoWithCorrections` is a Drake Diagram of C++ systems: the error and the
-forcing (Adder, Gain, MatrixGain), eq. (7)'s [z, ż] as the state of a `LinearSystem`
-(`corrections`), the PD gains and Ī·q̈_d, the model's gravity (`InverseDynamics` in gravity
-mode on the model's context), ZeroOrderHolds at the servo period (`hold_forcing`, `hold_tau`)
-and a `Saturation`. Python runs only where Drake has no system (below: −J_Fᵀ F and the
-null-space-compliant PD, once per sample; the saturation flags, when read).
+**As a diagram.** `ServoWithCorrections` is a Drake Diagram of C++ systems. Sampled, with r = 1
+and M3 = 0 (the paper's servo): its inputs, z and the law's other terms side by side (`inputs`, a
+Multiplexer), one MatrixGain (`law`, `sampled_law_matrix`: eq. (7)'s forcing K·V and eq. (8)'s
+torque are linear in x, x_d, z, q̈_d and the terms), one ZeroOrderHold of both at the servo period
+(`hold`), eq. (7)'s [z, ż] as the state of a `LinearSystem` (`corrections`) driven by the held
+forcing, the model's gravity (`InverseDynamics` in gravity mode on the model's context) and a
+`Saturation`. Otherwise (continuous, M3 ≠ 0, null-space compliance): the error and the forcing
+(Adder, Gain, MatrixGain), `corrections`, the PD gains and Ī·q̈_d, the gravity, ZeroOrderHolds
+(`hold_forcing`, `hold_tau`) and the `Saturation`. Python runs only where Drake has no system
+(below: −J_Fᵀ F and the null-space-compliant PD, once per sample; the saturation flags, when read).
 
 **Force feedforward.** N(q, F_ext) = −J_Fᵀ F_W, with F_W the measured wrench (sensor frame,
 rotated to the world, about the sensor origin) and J_F the 6×n spatial Jacobian, in W, of
@@ -87,6 +91,7 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem_
 from pydrake.systems.primitives import (
     Adder,
+    Demultiplexer,
     Gain,
     LinearSystem,
     MatrixGain,
@@ -169,6 +174,24 @@ class ServoGains:
         return np.hstack([np.diag(self.inertia * self.K1), np.diag(self.inertia * self.K2)])
 
 
+def sampled_law_matrix(gains: ServoGains, signs, damping=0) -> np.ndarray:
+    """The sampled law as one matrix G (2n × (7n + n·len(signs))): [K·V; τ] = G·[x, x_d, z, q̈_d, terms],
+    K·V = K (M1 Δq + M2 Δq̇) (eq. 7's forcing of ż), τ = Ī K1 (z − Δq) + Ī K2 (ż − Δq̇) + Ī q̈_d + B q̇_d
+    + Σ sign·term (eq. 8; B the joints' damping with `damping_feedforward`, else 0)."""
+    n = gains.K1.size
+    eye = np.eye(n)
+    G = np.zeros((2 * n, 7 * n + n * len(signs)))
+    KV = np.hstack([gains.K * gains.M1 * eye, gains.K * gains.M2 * eye])
+    PD = gains.pd_matrix()
+    G[:n, : 2 * n], G[:n, 2 * n : 4 * n] = KV, -KV
+    G[n:, : 2 * n], G[n:, 2 * n : 4 * n], G[n:, 4 * n : 6 * n] = -PD, PD, PD
+    G[n:, 3 * n : 4 * n] += np.diag(np.broadcast_to(damping, n))
+    G[n:, 6 * n : 7 * n] = np.diag(gains.inertia)
+    for i, sign in enumerate(signs):
+        G[n:, (7 + i) * n : (8 + i) * n] = sign * eye
+    return G
+
+
 def add_gravity_compensation(builder, arm):
     """−τ_g(q) of the servo's model (`InverseDynamics` in gravity mode on the model's context, so a
     perturbed model keeps its inertias), on the exported input "x_measured"; returns its output port."""
@@ -198,12 +221,19 @@ def add_friction_feedforward(builder, friction: JointFriction):
     return pay.get_output_port()
 
 
+def saturation_flags(tau_Nm, effort_Nm) -> np.ndarray:
+    """1 where |τ| (N·m, before the saturation) exceeds the effort limit (N·m), else 0: the
+    `saturated` output's function, also for a log of `tau_unsaturated` after the run."""
+    return (np.abs(tau_Nm) > effort_Nm).astype(float)
+
+
 def add_saturation(builder, raw, effort_Nm) -> None:
-    """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), and `saturated`: 1 where
-    it was clipped."""
+    """The outputs `tau`: the law `raw` clipped to the effort limits (N·m), `saturated`: 1 where
+    it was clipped, and `tau_unsaturated`: `raw` itself."""
     clip = builder.AddNamedSystem("saturation", Saturation(-effort_Nm, effort_Nm))
     builder.Connect(raw, clip.get_input_port())
     builder.ExportOutput(clip.get_output_port(), "tau")
+    builder.ExportOutput(raw, "tau_unsaturated")
     flags = builder.AddNamedSystem("saturated", SaturationFlags(effort_Nm))
     builder.Connect(raw, flags.get_input_port())
     builder.ExportOutput(flags.get_output_port(), "saturated")
@@ -217,7 +247,9 @@ def python_parts(servo: Diagram) -> list:
 class ServoWithCorrections(Diagram):
     """The servo as a Drake diagram: inputs `x_measured` (2n: q, q̇), `x_desired` (2n), `a_desired`
     (n), `wrench_sensor` (6: torque N·m, force N, sensor frame); outputs `tau` (n, N·m, saturated),
-    `saturated` (n, 0/1) and `z` (2n: z rad, ż rad/s). Its C++ parts: the error, eq. (7)'s
+    `saturated` (n, 0/1), `tau_unsaturated` (n, N·m, the law before the saturation; a run logs it
+    and computes the flags after, `saturation_flags` with `effort_limit_Nm`) and `z` (2n: z rad,
+    ż rad/s). Its C++ parts: the error, eq. (7)'s
     `corrections` (a LinearSystem), the PD gains, Ī·q̈_d, the model's gravity (InverseDynamics), the
     holds and the saturation; its Python part, `ServoModelTerms` (`model_terms`), only where the law
     needs the model's Jacobian (force feedforward, null-space compliance), once per sample.
@@ -240,10 +272,19 @@ class ServoWithCorrections(Diagram):
                  feedforward_input: bool = False):  # fmt: skip
         super().__init__()
         self.n, self.period_s, self._holds = arm.n, period_s, []
+        self.effort_limit_Nm = np.asarray(arm.effort_limit_Nm, float)
         if feedforward_input and not (period_s > 0 and force_feedforward == "sensor_frame"
                                       and null_space_stiffness_ratio == 1):  # fmt: skip
             raise ValueError("feedforward_input: for a sampled servo with the sensor-frame feedforward and r = 1")
         builder = DiagramBuilder()
+        if period_s > 0 and null_space_stiffness_ratio == 1 and not gains.K * gains.M3:
+            raw = self._add_sampled_law(builder, arm, gains, gravity_compensation=gravity_compensation,
+                                        force_feedforward=force_feedforward, kernel_basis=kernel_basis,
+                                        damping_feedforward=damping_feedforward, friction=friction,
+                                        feedforward_input=feedforward_input)  # fmt: skip
+            add_saturation(builder, raw, arm.effort_limit_Nm)
+            builder.BuildInto(self)
+            return
         error, z = self._add_corrections(builder, gains)
         terms = self._add_torque_terms(builder, arm, gains, error, z, gravity_compensation=gravity_compensation,
                                        force_feedforward="none" if feedforward_input else force_feedforward,
@@ -264,6 +305,61 @@ class ServoWithCorrections(Diagram):
             raw = with_feedforward.get_output_port()
         add_saturation(builder, raw, arm.effort_limit_Nm)
         builder.BuildInto(self)
+
+    def _add_sampled_law(self, builder, arm, gains: ServoGains, *, gravity_compensation, force_feedforward,
+                         kernel_basis, damping_feedforward, friction, feedforward_input):  # fmt: skip
+        """The sampled servo (r = 1, M3 = 0) in few C++ systems: the inputs and the law's other terms
+        side by side (`inputs`, a Multiplexer: x, x_d, z, q̈_d, then the terms), one MatrixGain
+        (`law`, `sampled_law_matrix`) giving eq. (7)'s forcing K·V and eq. (8)'s torque, both held by
+        one ZeroOrderHold (`hold`), [z, ż] the state of `corrections` driven by the held forcing;
+        returns the port of the held torque (+ −J_Sᵀ F from `tau_feedforward` with `feedforward_input`)."""
+        n = self.n
+        model = ServoModelTerms(arm, gains, force_feedforward="none" if feedforward_input else force_feedforward,
+                                kernel_basis=kernel_basis, null_space_stiffness_ratio=1.0)  # fmt: skip
+        feeds_forward = model.HasInputPort("wrench_sensor")
+        count = int(gravity_compensation) + int(feeds_forward) + int(friction is not None)
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, 2 * n, 2 * n, n] + [n] * count))
+        terms = []  # (the port of a term of eq. (8), its sign)
+        builder.ExportInput(inputs.get_input_port(0), "x_measured")
+        builder.ExportInput(inputs.get_input_port(1), "x_desired")
+        builder.ExportInput(inputs.get_input_port(3), "a_desired")
+        if gravity_compensation:
+            terms.append((add_gravity_compensation(builder, arm), 1.0))
+        if feeds_forward:
+            builder.AddNamedSystem("model_terms", model)
+            builder.ConnectInput("x_measured", model.GetInputPort("x_measured"))
+            builder.ExportInput(model.GetInputPort("wrench_sensor"), "wrench_sensor")
+            terms.append((model.GetOutputPort("tau_model"), 1.0))
+        else:  # the sensor's reading is not read here: the port is there, read by nothing
+            unused = builder.AddNamedSystem("wrench_unused", PassThrough(6))
+            builder.ExportInput(unused.get_input_port(), "wrench_sensor")
+        if friction is not None:  # τ̂_f(q̇_d), paid: with the sign −1 in the law's matrix
+            friction_model = builder.AddNamedSystem("friction_model", compiled(friction))
+            builder.ConnectInput("x_desired", friction_model.get_input_port())
+            terms.append((friction_model.get_output_port(), -1.0))
+        for i, (port, _) in enumerate(terms):
+            builder.Connect(port, inputs.get_input_port(4 + i))
+        damping = np.array([float(joint.GetDamping(arm.context)) for joint in arm.joints]) if damping_feedforward else 0
+        law = builder.AddNamedSystem("law", MatrixGain(sampled_law_matrix(gains, [s for _, s in terms], damping)))
+        builder.Connect(inputs.get_output_port(), law.get_input_port())
+        held = self._held(builder, "hold", law.get_output_port())
+        A_z, _ = gains.correction_matrices()
+        B = np.vstack([np.zeros((n, 2 * n)), np.hstack([np.eye(n), np.zeros((n, n))])])  # ż' += K·V
+        corrections = builder.AddNamedSystem(
+            "corrections", LinearSystem(A_z, B, np.eye(2 * n), np.zeros((2 * n, 2 * n)))
+        )
+        builder.Connect(held, corrections.get_input_port())
+        builder.Connect(corrections.get_output_port(), inputs.get_input_port(2))
+        builder.ExportOutput(corrections.get_output_port(), "z")
+        split = builder.AddNamedSystem("split", Demultiplexer([n, n]))
+        builder.Connect(held, split.get_input_port())
+        if not feedforward_input:
+            return split.get_output_port(1)
+        # −J_Sᵀ F, written by the sensor at each sample: added to the held law
+        with_feedforward = builder.AddNamedSystem("law_with_feedforward", Adder(2, n))
+        builder.Connect(split.get_output_port(1), with_feedforward.get_input_port(0))
+        builder.ExportInput(with_feedforward.get_input_port(1), "tau_feedforward")
+        return with_feedforward.get_output_port()
 
     def _held(self, builder, name: str, port):
         """`port` through a ZeroOrderHold at the servo period (sampled servo), or itself (continuous)."""
@@ -469,7 +565,7 @@ def SaturationFlags_(T):
             Impl._construct(self, other._effort, converter=converter)
 
         def _calc_saturated(self, context, output):
-            output.SetFromVector((np.abs(self._tau_port.Eval(context)) > self._effort).astype(float))
+            output.SetFromVector(saturation_flags(self._tau_port.Eval(context), self._effort))
 
     return Impl
 
