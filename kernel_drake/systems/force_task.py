@@ -167,8 +167,9 @@ class ForceTaskFeedSource(FeedTrajectorySource):
 
     def _guard(self, context, state) -> None:
         """The force guard between anchors (`force_guard_N`): once the sensed force exceeds the desired
-        by `force_guard_N` while the feed advances, the segment goes on from its commanded point without the feed (its self-motion and tangential part
-        unchanged), and the loop takes the feed's advance up to then as the period's step."""
+        by `force_guard_N` while the feed advances, the segment goes on from its commanded point without
+        the feed (its self-motion and tangential part unchanged), and the loop takes the feed's advance up
+        to then as the period's step."""
         loop = context.get_discrete_state(self._contact).get_value()
         a, t = self.anchor(context), context.get_time()
         v, elapsed = loop[V_PREVIOUS], t - a.t_s
