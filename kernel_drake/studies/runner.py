@@ -35,6 +35,7 @@ import shutil
 import signal
 import socket
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Mapping
@@ -64,6 +65,7 @@ LOCAL_CONFIG = {
     "distributed.worker.profile.enabled": False,
 }
 FAILED = ("invalid", "blew_up", "error")  # `stopped` is an outcome (a stop criterion was met), not a failure
+PARENT_POLL_S = 0.2  # how often a local worker checks that its command is still there
 CONNECT_TIMEOUT_S = 10.0  # the scheduler's connect and handshake, and then the first worker
 LOCAL_DASHBOARD = "127.0.0.1:8787"  # a LocalCluster's dashboard listens on this machine only
 PROGRESS_LINES = 20  # one plain line per 5 %
@@ -86,6 +88,24 @@ class IgnoreInterrupts(WorkerPlugin):
         """Ignore SIGINT in the worker (where it runs in the main thread)."""
         with contextlib.suppress(ValueError):  # not the main thread: nothing to do
             signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class EndWithCommand(WorkerPlugin):
+    """A local worker ends when the command that started it is gone: a command killed with SIGKILL
+    (which closes nothing) leaves no worker behind, computing and logging into its terminal."""
+
+    name = "kernel_drake.end_with_command"
+
+    def setup(self, worker):
+        """Watch, from a daemon thread, that the worker's parent process is still the command."""
+        command = os.getppid()
+
+        def watch():
+            while os.getppid() == command:
+                time.sleep(PARENT_POLL_S)
+            os._exit(0)  # nothing of the command is left to report to
+
+        threading.Thread(target=watch, name="end-with-command", daemon=True).start()
 
 
 def _probe(scheduler: str, timeout_s: float) -> None:
@@ -142,10 +162,11 @@ def cluster_client(*, workers: int | None = None, scheduler: str | None = None, 
     with dask.config.set(LOCAL_CONFIG), warnings.catch_warnings():
         warnings.filterwarnings("ignore", "Port .* is already in use")  # then another: the line printed says which
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=dashboard_address, silence_logs=logging.ERROR)  # fmt: skip
+                               dashboard_address=dashboard_address, silence_logs=logging.CRITICAL)  # fmt: skip
     client = Client(cluster)
     try:
         client.register_plugin(IgnoreInterrupts())
+        client.register_plugin(EndWithCommand())
         yield client
     finally:
         client.close()

@@ -316,6 +316,23 @@ def first_reproduction(tmp_path_factory):
     return out
 
 
+def children(pid: int) -> set[int]:
+    """The processes `pid` started and that still run (its LocalCluster's workers among them)."""
+    found = set()
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            found |= {int(child) for child in (task / "children").read_text().split()}
+    return found
+
+
+def running(pid: int) -> bool:
+    """Whether process `pid` exists and is no zombie (an orphan's zombie waits for a reaper)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
 def snapshot(out: Path) -> set:
     return {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
 
@@ -338,9 +355,14 @@ def test_a_signal_at_any_moment_leaves_the_previous_or_the_complete_new_outputs(
         if line.startswith(marker):
             break
     time.sleep(delay_s)
+    workers = children(process.pid)
     process.send_signal(signum)
     code = process.wait(timeout=300)
     stderr = process.stderr.read()
+    deadline = time.monotonic() + 20
+    while any(map(running, workers)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(map(running, workers)), "a process the command started outlives it"
     summary = json.loads((out / "summary.json").read_text())
     assert snapshot(out) == before and summary["files"]["figures"], "the previous or the complete new outputs"
     if code == 0:

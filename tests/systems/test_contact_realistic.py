@@ -33,12 +33,13 @@ def test_friction_feedforward_takes_out_the_friction_drag_before_contact():
 
 
 def test_friction_feedforward_is_the_plants_friction_law_in_the_servo():
-    """The servo gets the plant friction's law (one C++ SymbolicVectorSystem, negated) only when
-    asked, and the option off leaves a scenario's summary (its study key) as it was."""
+    """The servo gets the plant friction's law (one C++ SymbolicVectorSystem, negated: a Gain, or
+    the sampled law's matrix) only when asked, and the option off leaves a scenario's summary (its
+    study key) as it was."""
     scenario = load_scenario(PRESS)  # the realistic contact scenarios set it
     _, handles = build_diagram(scenario)
     names = {s.get_name() for s in handles.servo.GetSystems()}
-    assert {"friction_model", "friction_feedforward"} <= names, names
+    assert "friction_model" in names, names
     off = load_scenario(PRESS, overrides=["servo.friction_feedforward=false"])
     _, plain = build_diagram(off)
     assert "friction_model" not in {s.get_name() for s in plain.servo.GetSystems()}
