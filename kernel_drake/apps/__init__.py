@@ -33,6 +33,7 @@ COMMANDS = {
     "list": ("catalogue", "what is shipped: scenarios, studies, arms and methods, one line each"),
     "show": ("show_scenario", "a scenario fully resolved (defaults, --set), as YAML that runs the same"),
     "validate": ("validate_file", "check a scenario or study file, model included, without running it"),
+    "plot": ("plot_run", "draw a finished run's or reproduction's figures again from its saved logs"),
     "live": ("live", "push the arm yourself: a scenario live in Meshcat with sliders for the push and the kernel law"),
 }
 

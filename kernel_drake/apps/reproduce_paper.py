@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from kernel_drake import __version__
 from kernel_drake.apps.cli import (
     ArgumentParser,
     add_cluster_arguments,
@@ -88,6 +89,7 @@ def run(*, out_dir, duration_s: float | None = None, record: bool = True, overri
     prediction = hardware_prediction.load_cache()  # None: no realistic-hardware column
     rows = hardware_prediction.attach(paper.compare(summaries), prediction)
     summary = {
+        "kernel_drake_version": __version__,
         "calibration": {
             "q7_rate_rad_per_s": CALIBRATED_Q7_RATE_RAD_PER_S,
             "target": "theoretical orientation error of paper_single_kernel at 3 s = 0.1846 rad",

@@ -14,6 +14,7 @@ that moment, says why in one line and exits 3; an output that cannot be written 
 import sys
 from pathlib import Path
 
+from kernel_drake import __version__
 from kernel_drake.apps.cli import (
     ArgumentParser,
     add_json_argument,
@@ -40,7 +41,8 @@ def run(*, scenario_path, out_dir, graphviz=False, plots_=False, record=False, o
     OutputDirectory(out_dir).check()  # a bad --out is said before the simulation
     diagram, handles = builder.build_diagram(scenario)
     result = builder.run_built(scenario, diagram, handles)
-    summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides)}
+    summary = {**result.summary(), "scenario_file": str(path), "overrides": list(overrides),
+               "kernel_drake_version": __version__}  # fmt: skip
     with OutputDirectory(out_dir) as staging:
         write_npz(staging / "logs.npz", result.arrays())
         write_json(staging / "summary.json", summary)

@@ -7,6 +7,7 @@ push and the orientation error. Writes singular_push.png and summary.json into -
 import sys
 from pathlib import Path
 
+from kernel_drake import __version__
 from kernel_drake.apps.cli import (
     ArgumentParser,
     add_json_argument,
@@ -47,7 +48,7 @@ def report(args, prog: str = "singular_push") -> int:
     OutputDirectory(args.out).check()
     diagram, handles = builder.build_diagram(scenario)
     result = builder.run_built(scenario, diagram, handles)
-    summary = result.summary()
+    summary = {**result.summary(), "kernel_drake_version": __version__}
     k = summary["kernel"]
     out = Path(args.out)
     with OutputDirectory(out) as staging:

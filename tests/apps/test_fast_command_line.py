@@ -113,6 +113,8 @@ def test_every_input_error_before_a_diagram_is_said_without_the_heavy_modules(ba
         ("show", bad): 2,
         ("validate", bad): 2,
         ("validate", "nosuch"): 2,
+        ("plot", "nosuch"): 2,
+        ("plot", blocker): 2,
         ("record", "nosuch"): 2,
         ("record", "paper_frontal_push", "--out", blocker): 4,
         ("record", "paper_frontal_push", "--out", "x.html"): 2,

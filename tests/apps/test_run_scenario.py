@@ -6,6 +6,7 @@ import subprocess
 import numpy as np
 import pytest
 
+import kernel_drake
 from kernel_drake.apps.cli import EXIT_BROKEN_PIPE
 
 from helpers import DIAGRAMS, ROOT, app_command
@@ -28,6 +29,7 @@ def test_writes_logs_summary_and_graphviz(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "paper_frontal_push"
     assert summary["duration_s"] == pytest.approx(0.8)
+    assert summary["kernel_drake_version"] == kernel_drake.__version__  # as `kernel-drake --version` says
     for kind in ("measured", "theoretical"):
         block = summary[kind]
         assert block["orientation_error_rad"]["max"] >= block["orientation_error_rad"]["final"] >= 0

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from dask.distributed import Client
 
+import kernel_drake
 from kernel_drake import load_scenario, simulate
-from kernel_drake.apps import reproduce_paper
+from kernel_drake.apps import plot_run, reproduce_paper
 from kernel_drake.experiments import paper
 
 import helpers
@@ -57,6 +58,7 @@ def test_summary_json_has_the_documented_fields(reproduction):
     out, _ = reproduction
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) >= {"calibration", "comparison", "orderings", "experiments", "files", "wall_time_s"}
+    assert summary["kernel_drake_version"] == kernel_drake.__version__
     assert set(summary["experiments"]) == set(EXPERIMENTS)
     for row in summary["comparison"]:
         assert set(row) >= {"experiment", "quantity", "unit", "paper", "ours", "ratio", "kind", "why"}
@@ -125,6 +127,16 @@ def test_reproduce_on_a_dask_scheduler_with_two_workers_logs_the_runs_simulated_
         there = np.load(out / "logs" / f"{name}.npz")
         for key in ("t_s", "q_rad", "q_d_rad", "tau_Nm"):
             np.testing.assert_array_equal(there[key], here[key], err_msg=f"{name}: {key}")
+
+
+def test_plot_draws_the_paper_figures_again_from_the_saved_logs(reproduction, tmp_path):
+    out, _ = reproduction
+    folder, drawn = plot_run.plot(out, tmp_path / "plots")
+    assert folder == tmp_path / "plots"
+    assert sorted(p.name for p in drawn) == sorted(p.name for p in (out / "figures").glob("*.png"))
+    for path in drawn:  # the same figures, pixel for pixel, from the logs alone
+        np.testing.assert_array_equal(matplotlib.image.imread(path), matplotlib.image.imread(out / "figures" / path.name),
+                                      err_msg=path.name)  # fmt: skip
 
 
 def test_logs_are_saved_per_experiment(reproduction):
