@@ -184,6 +184,16 @@ def json_stdout(json_: bool):
         yield stdout
 
 
+def json_result(json_: bool, compute: Callable[[], object]):
+    """`compute()`, inside `json_stdout(json_)`; then, with --json, its result as JSON on stdout (the
+    only thing there); returns the result."""
+    with json_stdout(json_) as stdout:
+        result = compute()
+    if json_:
+        print(json_text(result), file=stdout)
+    return result
+
+
 def add_quick_argument(parser, *, what: str) -> None:
     """--quick: the command's shorter variant, `what` it is."""
     parser.add_argument("--quick", action="store_true", help=f"{SHARED_HELP['--quick']}: {what}")

@@ -19,8 +19,7 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     positive_seconds,
     run_guarded,
 )
@@ -52,11 +51,8 @@ def report(args) -> int:
     for method in args.methods or METHODS:  # a bad --set: said before the simulations load
         loads_scenario(METHODS[method].yaml, source=f"compare_methods:{method}", overrides=overrides)
     OutputDirectory(args.out).check()
-    with json_stdout(json_) as stdout:
-        result = methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods, overrides=overrides,
-                                 workers=getattr(args, "workers", None), scheduler=getattr(args, "scheduler", None))  # fmt: skip
-    if json_:
-        print(json_text(result), file=stdout)
+    json_result(json_, lambda: methods.compare(out_dir=args.out, duration_s=args.duration, methods=args.methods,
+                overrides=overrides, workers=getattr(args, "workers", None), scheduler=getattr(args, "scheduler", None)))  # fmt: skip
     return 0
 
 

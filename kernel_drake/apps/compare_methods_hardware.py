@@ -18,8 +18,7 @@ from kernel_drake.apps.cli import (
     add_json_argument,
     add_out_argument,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     positive_seconds,
     run_guarded,
     worker_count,
@@ -59,11 +58,8 @@ def main(argv=None, prog: str = "compare_methods_hardware") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        with json_stdout(args.json) as stdout:
-            result = run(draws=args.draws, duration_s=args.duration, out_dir=args.out, workers=args.workers,
-                         scheduler=args.scheduler)  # fmt: skip
-        if args.json:
-            print(json_text(result), file=stdout)
+        json_result(args.json, lambda: run(draws=args.draws, duration_s=args.duration, out_dir=args.out,
+                                           workers=args.workers, scheduler=args.scheduler))  # fmt: skip
         return 0
 
     return run_guarded(prog, body)

@@ -23,8 +23,7 @@ from kernel_drake.apps.cli import (
     add_json_argument,
     add_scenario_set_arguments,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
@@ -163,11 +162,8 @@ def main(argv=None, prog: str = "contact") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        with json_stdout(args.json) as stdout:
-            summary = run(out_dir=args.out, paths=args.scenarios, overrides=args.set, record=args.record,
-                          workers=args.workers, scheduler=args.scheduler)  # fmt: skip
-        if args.json:
-            print(json_text(summary), file=stdout)
+        json_result(args.json, lambda: run(out_dir=args.out, paths=args.scenarios, overrides=args.set,
+                                           record=args.record, workers=args.workers, scheduler=args.scheduler))  # fmt: skip
         return 0
 
     return run_guarded(prog, body)

@@ -20,8 +20,7 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
@@ -47,11 +46,8 @@ def main(argv=None, prog: str = "force_aware_push") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        with json_stdout(args.json) as stdout:
-            rows = run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set, workers=args.workers,
-                       scheduler=args.scheduler)  # fmt: skip
-        if args.json:
-            print(json_text(rows), file=stdout)
+        json_result(args.json, lambda: run(scenarios=args.scenarios, out=Path(args.out), overrides=args.set,
+                                           workers=args.workers, scheduler=args.scheduler))  # fmt: skip
         return 0
 
     return run_guarded(prog, body)

@@ -35,8 +35,7 @@ from kernel_drake.apps.cli import (
     add_set_argument,
     check_cluster_arguments,
     count,
-    json_stdout,
-    json_text,
+    json_result,
     positive_seconds,
     run_guarded,
 )
@@ -124,11 +123,9 @@ def main(argv=None, prog: str = "force_envelope") -> int:
     methods = args.methods or list(METHODS)
 
     def body() -> int:
-        with json_stdout(args.json) as stdout:
-            data = run(out=Path(args.out), arms=arms, directions=n, methods=methods, settings=settings,
-                       extra=(*BASE_OVERRIDES, *args.set), workers=args.workers, scheduler=args.scheduler)  # fmt: skip
-        if args.json:
-            print(json_text(data), file=stdout)
+        json_result(args.json, lambda: run(out=Path(args.out), arms=arms, directions=n, methods=methods,
+                    settings=settings, extra=(*BASE_OVERRIDES, *args.set), workers=args.workers,
+                    scheduler=args.scheduler))  # fmt: skip
         return 0
 
     return run_guarded(prog, body)

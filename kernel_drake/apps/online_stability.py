@@ -17,8 +17,7 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     positive_seconds,
     run_guarded,
 )
@@ -57,11 +56,9 @@ def report(args) -> int:
     """Run the online-anchor stability comparison for `args.duration` s into `args.out`; returns 0."""
     json_ = getattr(args, "json", False)
     OutputDirectory(args.out).check()  # a bad --out: said before the simulations
-    with json_stdout(json_) as stdout:
-        result = online.stability(out_dir=args.out, duration_s=args.duration, overrides=getattr(args, "set", []),
-                                  workers=getattr(args, "workers", None), scheduler=getattr(args, "scheduler", None))  # fmt: skip
-    if json_:
-        print(json_text(result), file=stdout)
+    json_result(json_, lambda: online.stability(out_dir=args.out, duration_s=args.duration,
+                overrides=getattr(args, "set", []), workers=getattr(args, "workers", None),
+                scheduler=getattr(args, "scheduler", None)))  # fmt: skip
     return 0
 
 

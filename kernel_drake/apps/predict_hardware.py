@@ -17,8 +17,7 @@ from kernel_drake.apps.cli import (
     add_json_argument,
     add_out_argument,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     run_guarded,
     worker_count,
 )
@@ -64,11 +63,8 @@ def main(argv=None, prog: str = "predict_hardware") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        with json_stdout(args.json) as stdout:
-            prediction = run(draws=args.draws, ablation_draws=args.ablation_draws, out_dir=args.out,
-                             cache=args.cache, workers=args.workers, scheduler=args.scheduler)  # fmt: skip
-        if args.json:
-            print(json_text(prediction), file=stdout)
+        json_result(args.json, lambda: run(draws=args.draws, ablation_draws=args.ablation_draws, out_dir=args.out,
+                                           cache=args.cache, workers=args.workers, scheduler=args.scheduler))  # fmt: skip
         return 0
 
     return run_guarded(prog, body)

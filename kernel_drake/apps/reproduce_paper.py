@@ -21,8 +21,7 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_set_argument,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     positive_seconds,
     run_guarded,
 )
@@ -132,11 +131,8 @@ def main(argv=None, prog: str = "reproduce_paper") -> int:
     check_cluster_arguments(parser, args)
 
     def body() -> int:
-        with json_stdout(args.json) as stdout:
-            summary = run(out_dir=args.out, duration_s=args.duration, record=not args.no_record, overrides=args.set,
-                          workers=args.workers, scheduler=args.scheduler)  # fmt: skip
-        if args.json:
-            print(json_text(summary), file=stdout)
+        json_result(args.json, lambda: run(out_dir=args.out, duration_s=args.duration, record=not args.no_record,
+                                           overrides=args.set, workers=args.workers, scheduler=args.scheduler))  # fmt: skip
         return 0
 
     return run_guarded(prog, body)

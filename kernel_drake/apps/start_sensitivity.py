@@ -22,8 +22,7 @@ from kernel_drake.apps.cli import (
     add_out_argument,
     add_search_arguments,
     check_cluster_arguments,
-    json_stdout,
-    json_text,
+    json_result,
     run_guarded,
 )
 from kernel_drake.apps.launch import lazy
@@ -49,12 +48,10 @@ def main(argv=None, prog: str = "start_sensitivity") -> int:
 
 def report(args) -> int:
     """Run the start-sensitivity study (each start with its own calibrated q7 rate) and print its table; returns 0."""
-    with json_stdout(getattr(args, "json", False)) as stdout:
-        result = starts.start_sensitivity(
-            samples=args.samples, seed=args.seed, out_dir=args.out, workers=args.workers, scheduler=args.scheduler
-        )
-    if getattr(args, "json", False):
-        print(json_text(result), file=stdout)
+    json_ = getattr(args, "json", False)
+    result = json_result(json_, lambda: starts.start_sensitivity(
+        samples=args.samples, seed=args.seed, out_dir=args.out, workers=args.workers, scheduler=args.scheduler))  # fmt: skip
+    if json_:
         return 0
     print(f"{result['samples']} start configurations, each with its own calibrated q7 rate")
     print(starts.sensitivity_table(result))
