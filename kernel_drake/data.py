@@ -27,20 +27,33 @@ def scenario_places(name_or_path, *, directory=None) -> list[Path]:
     return places
 
 
+def exists(path) -> bool:
+    """Whether `path` exists (False for a name the system refuses, one too long)."""
+    try:
+        return Path(path).exists()
+    except OSError:
+        return False
+
+
+def not_found(places, names, *, source: str, error=ScenarioError, kind: str = ""):
+    """The one-line error (`error`) for a file found in none of `places` (in the order tried; the
+    last one shipped): the places and the closest few of the shipped `names` (`kind`: what they
+    are) to the last place's name; the whole list outgrows one line."""
+    tried = ", ".join(str(Path(place).absolute()) for place in places)
+    closest = difflib.get_close_matches(Path(places[-1]).stem, names, n=4, cutoff=0.0)
+    shipped = f"shipped {kind}" if kind else "shipped"
+    return error(f"file not found (tried {tried}; closest of the {len(names)} {shipped}: {', '.join(closest)})",
+                 source=source)  # fmt: skip
+
+
 def scenario_file(name_or_path, *, directory=None) -> Path:
     """A scenario file: the first of `scenario_places` that exists; else a one-line ScenarioError
     naming the places tried (and the closest shipped names)."""
     places = scenario_places(name_or_path, directory=directory)
     for place in places:
-        try:
-            if place.exists():
-                return place
-        except OSError:  # a name the system refuses (too long): not there
-            pass
-    tried = ", ".join(str(place.absolute()) for place in places)
+        if exists(place):
+            return place
     if len(places) == 1:
+        tried = places[0].absolute()
         raise ScenarioError(f"file not found (tried {tried})", source=str(name_or_path))
-    names = shipped_scenarios()  # the closest few: the whole list outgrows one line
-    closest = difflib.get_close_matches(places[1].stem, names, n=4, cutoff=0.0)
-    raise ScenarioError(f"file not found (tried {tried}; closest of the {len(names)} shipped: "
-                        f"{', '.join(closest)})", source=str(name_or_path))  # fmt: skip
+    raise not_found(places, shipped_scenarios(), source=str(name_or_path))

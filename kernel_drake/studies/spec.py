@@ -32,7 +32,6 @@ flow style a field path needs quotes: ``{field: "pushes[0].peak_N", values: [5.0
 """
 
 import dataclasses
-import difflib
 import re
 import typing
 from collections.abc import Mapping
@@ -40,7 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from kernel_drake.config import ConfigError, attached, check_choice, check_number, load_typed, parse_yaml, read_text
-from kernel_drake.data import DIAGRAMS_DIR, scenario_file
+from kernel_drake.data import DIAGRAMS_DIR, exists, not_found, scenario_file
 from kernel_drake.sim.overrides import parse_path, schema_problem
 from kernel_drake.sim.scenario import Scenario, ScenarioError, load_scenario
 from kernel_drake.studies.evaluations import EVALUATIONS, Evaluation, path_problem
@@ -219,26 +218,17 @@ def validate(study: Study, evaluations: Mapping[str, Evaluation] = EVALUATIONS) 
     load_scenario(study.base_path)
 
 
-def _exists(path: Path) -> bool:
-    try:
-        return path.exists()
-    except OSError:  # a name the system refuses (too long): not there
-        return False
-
-
 def study_file(name_or_path) -> Path:
     """A study file: the path if it exists, else the shipped study of that name (diagrams/studies/); a
     bare name that is neither is a StudyError naming both places and the closest shipped studies."""
     path = Path(name_or_path)
-    if _exists(path) or path.suffix or len(path.parts) != 1:
+    if exists(path) or path.suffix or len(path.parts) != 1:
         return path
     shipped = STUDIES_DIR / f"{path.name}.yaml"
     if shipped.is_file():
         return shipped
     names = sorted(p.stem for p in STUDIES_DIR.glob("*.yaml"))
-    closest = difflib.get_close_matches(path.name, names, n=4, cutoff=0.0)
-    raise StudyError(f"file not found (tried {path.absolute()}, {shipped}; closest of the {len(names)} shipped "
-                     f"studies: {', '.join(closest)})", source=str(name_or_path)[:200])  # fmt: skip
+    raise not_found([path, shipped], names, source=str(name_or_path)[:200], error=StudyError, kind="studies")
 
 
 def _base_path(base: str, directory) -> Path:
