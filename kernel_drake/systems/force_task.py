@@ -141,10 +141,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         task, t = self._task, context.get_time()
         state = context.get_discrete_state(self._contact).get_value().copy()
         state[OFFSET] = self._tangential_offset_W(context, state)  # from the state before this anchor, as the feed's
-        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
-                             self._feed.axis_W)  # fmt: skip
-        if self._push_port is not None:  # the known push's part of the reading: −a_W·f_push
-            F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
+        F_n = self._sensed_normal_N(context, state)
         self._secant_stiffness(state, F_n)
         if state[T_C] < 0 and F_n >= task.contact_threshold_N:
             state[T_C] = t
@@ -175,10 +172,7 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         v, elapsed = loop[V_PREVIOUS], t - a.t_s
         if loop[T_C] < 0 or loop[TRIPPED] or v <= 0 or not 1e-9 < elapsed < self._period - 1e-9:
             return
-        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, loop),
-                             self._feed.axis_W)  # fmt: skip
-        if self._push_port is not None:
-            F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
+        F_n = self._sensed_normal_N(context, loop)
         if F_n - self._task.desired_force_N(t - loop[T_C]) <= self._task.force_guard_N:
             return
         q_d, _ = self.desired(context)
@@ -189,6 +183,15 @@ class ForceTaskFeedSource(FeedTrajectorySource):
         loop = loop.copy()
         loop[V_PREVIOUS], loop[TRIPPED] = v * elapsed / self._period, 1.0
         state.get_mutable_discrete_state(self._contact).set_value(loop)
+
+    def _sensed_normal_N(self, context, state) -> float:
+        """F_n (N): the sensed force along the approach direction a_W at the context's instant (`state`
+        the loop's, for the tare), with the known push's part of the reading (−a_W·f_push) taken out."""
+        F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
+                             self._feed.axis_W)  # fmt: skip
+        if self._push_port is not None:
+            F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
+        return F_n
 
     def _secant_stiffness(self, state, F_n: float) -> None:
         """k̂ in `state` from the secant over the last period (module docstring), filtered by ½."""
@@ -211,13 +214,8 @@ class ForceTaskFeedSource(FeedTrajectorySource):
 
     def _loop_contact_instant(self, context, state) -> None:
         """T_C in `state` as the loop sets it at the context's instant (the threshold crossed now)."""
-        if state[T_C] < 0:
-            F_n = normal_force_N(self._arm, self._q_port.Eval(context), self.reading_S(context, state),
-                                 self._feed.axis_W)  # fmt: skip
-            if self._push_port is not None:
-                F_n += float(self._feed.axis_W @ self._push_port.Eval(context))
-            if F_n >= self._task.contact_threshold_N:
-                state[T_C] = context.get_time()
+        if state[T_C] < 0 and self._sensed_normal_N(context, state) >= self._task.contact_threshold_N:
+            state[T_C] = context.get_time()
 
     def _update_loss(self, state, t: float, F_n: float, F_d: float) -> bool:
         """The loss rule at this anchor (module docstring), in `state`: arms it, starts, ends or confirms
