@@ -201,23 +201,34 @@ def add_gravity_compensation(builder, arm):
     return gravity.get_output_port_generalized_force()
 
 
+def joint_damping(arm) -> np.ndarray:
+    """B (n, N·m·s/rad): the viscous damping of the servo model's joints, on its context (so a
+    perturbed model keeps its own)."""
+    return np.array([float(joint.GetDamping(arm.context)) for joint in arm.joints])
+
+
 def add_damping_feedforward(builder, arm):
-    """B·q̇_d (N·m): the viscous damping of the servo model's joints (on its context, so a perturbed
-    model keeps its own) at the desired rates, on the exported input "x_desired"; returns its output port."""
+    """B·q̇_d (N·m): `joint_damping` at the desired rates, on the exported input "x_desired"; returns
+    its output port."""
     n = arm.n
-    damping = np.array([float(joint.GetDamping(arm.context)) for joint in arm.joints])
+    damping = joint_damping(arm)
     gain = builder.AddNamedSystem("damping_feedforward", MatrixGain(np.hstack([np.zeros((n, n)), np.diag(damping)])))
     builder.ConnectInput("x_desired", gain.get_input_port())
     return gain.get_output_port()
 
 
-def add_friction_feedforward(builder, friction: JointFriction):
-    """τ̂_f(q̇_d) (N·m): the servo model's joint friction at the desired rates (`compiled(friction)`,
-    C++, negated: the torque that pays it), on the exported input "x_desired"; returns its output port."""
+def add_friction_model(builder, friction: JointFriction):
+    """τ_f(q̇_d) (N·m): the servo model's joint friction at the desired rates (`compiled(friction)`,
+    C++, "friction_model"), on the exported input "x_desired"; returns its output port."""
     model = builder.AddNamedSystem("friction_model", compiled(friction))
     builder.ConnectInput("x_desired", model.get_input_port())
+    return model.get_output_port()
+
+
+def add_friction_feedforward(builder, friction: JointFriction):
+    """τ̂_f(q̇_d) (N·m): `add_friction_model` negated, the torque that pays it; returns its output port."""
     pay = builder.AddNamedSystem("friction_feedforward", Gain(-1.0, friction.size))
-    builder.Connect(model.get_output_port(), pay.get_input_port())
+    builder.Connect(add_friction_model(builder, friction), pay.get_input_port())
     return pay.get_output_port()
 
 
@@ -334,12 +345,10 @@ class ServoWithCorrections(Diagram):
             unused = builder.AddNamedSystem("wrench_unused", PassThrough(6))
             builder.ExportInput(unused.get_input_port(), "wrench_sensor")
         if friction is not None:  # τ̂_f(q̇_d), paid: with the sign −1 in the law's matrix
-            friction_model = builder.AddNamedSystem("friction_model", compiled(friction))
-            builder.ConnectInput("x_desired", friction_model.get_input_port())
-            terms.append((friction_model.get_output_port(), -1.0))
+            terms.append((add_friction_model(builder, friction), -1.0))
         for i, (port, _) in enumerate(terms):
             builder.Connect(port, inputs.get_input_port(4 + i))
-        damping = np.array([float(joint.GetDamping(arm.context)) for joint in arm.joints]) if damping_feedforward else 0
+        damping = joint_damping(arm) if damping_feedforward else 0
         law = builder.AddNamedSystem("law", MatrixGain(sampled_law_matrix(gains, [s for _, s in terms], damping)))
         builder.Connect(inputs.get_output_port(), law.get_input_port())
         held = self._held(builder, "hold", law.get_output_port())
