@@ -60,34 +60,35 @@ class ConstantTorqueServo(Diagram):
         """Nothing to latch: the torque is constant."""
 
 
+def _built_replacing(scenario: Scenario, step: str, stand_in):
+    """Our diagram of `scenario`, built with the builder's step `step` (a function of
+    `kernel_drake.sim.builder`) replaced by `stand_in` for this build only."""
+    original = getattr(sim_builder, step)
+    setattr(sim_builder, step, stand_in)
+    try:
+        return build_diagram(scenario)
+    finally:
+        setattr(sim_builder, step, original)
+
+
 def _without_loggers(scenario: Scenario):
     """Our diagram with only the state's logger (the other loggers removed)."""
-    original = sim_builder._add_loggers
 
     def state_logger_only(*, builder, arm, period_s, **_):
         logger = LogVectorOutput(arm.plant.get_state_output_port(), builder, publish_period=period_s)
         return {"x": logger}
 
-    sim_builder._add_loggers = state_logger_only
-    try:
-        return build_diagram(scenario)
-    finally:
-        sim_builder._add_loggers = original
+    return _built_replacing(scenario, "_add_loggers", state_logger_only)
 
 
 def _with_constant_x_desired(scenario: Scenario):
     """Our diagram with x_desired a constant (the start's) instead of the C++ system on the anchor."""
-    original = sim_builder._add_x_desired
 
     def constant(*, builder, source_system):
         q_d, v_d = source_system.desired(source_system.CreateDefaultContext())
         return builder.AddNamedSystem("x_desired", ConstantVectorSource(np.concatenate([q_d, v_d]))).get_output_port()
 
-    sim_builder._add_x_desired = constant
-    try:
-        return build_diagram(scenario)
-    finally:
-        sim_builder._add_x_desired = original
+    return _built_replacing(scenario, "_add_x_desired", constant)
 
 
 def _plant_alone(scenario: Scenario):
