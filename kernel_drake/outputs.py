@@ -155,6 +155,9 @@ class OutputDirectory:
         except OSError as error:
             self._discard()
             raise OutputError(f"{self.target}: cannot write here: {_reason(error)}") from None
+        except BaseException:  # Ctrl-C or SIGTERM after the staging directory was made: no `with` body to end it
+            self._discard()
+            raise
         return self.staging
 
     def __exit__(self, kind, value, traceback) -> bool:
