@@ -40,6 +40,7 @@ a path-following law keeps only the samples whose clearance is at least its own 
 from __future__ import annotations
 
 import heapq
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,25 +98,31 @@ def widest_paths(limits_N, neighbours, start: int, floor_N: float) -> tuple[np.n
     """The maximin Dijkstra of the module docstring from `start` over the samples whose limit is at
     least `floor_N`: per sample its width (N; −∞ unreached, ∞ at the start), its predecessor on
     the widest path (−1: none) and the path's number of steps."""
+    # Plain Python lists in the loop: the same comparisons of the same doubles as on the arrays, several times faster.
     count = len(limits_N)
-    width = np.full(count, -np.inf)
-    previous = np.full(count, -1, dtype=int)
-    steps = np.zeros(count, dtype=int)
-    width[start] = np.inf
-    done = np.zeros(count, dtype=bool)
-    heap = [(-np.inf, 0, start)]
+    limits = np.asarray(limits_N, float)
+    table = np.asarray(neighbours)
+    open_ = (table >= 0) & (limits[np.maximum(table, 0)] >= floor_N)
+    candidates = np.where(open_, table, -1).tolist()  # −1: no neighbour, or one below the floor
+    limit = limits.tolist()
+    width, previous, steps = [-math.inf] * count, [-1] * count, [0] * count
+    width[start] = math.inf
+    done = [False] * count
+    heap = [(-math.inf, 0, start)]
     while heap:
         _, hops, u = heapq.heappop(heap)
         if done[u]:
             continue
         done[u] = True
-        for v in neighbours[u]:
-            if v < 0 or done[v] or limits_N[v] < floor_N:
+        width_u, hops_v = width[u], hops + 1
+        for v in candidates[u]:
+            if v < 0 or done[v]:
                 continue
-            w = min(width[u], limits_N[v])
-            if w > width[v] or (w == width[v] and hops + 1 < steps[v]):
-                width[v], previous[v], steps[v] = w, u, hops + 1
-                heapq.heappush(heap, (-w, hops + 1, int(v)))
+            w = min(width_u, limit[v])
+            if w > width[v] or (w == width[v] and hops_v < steps[v]):
+                width[v], previous[v], steps[v] = w, u, hops_v
+                heapq.heappush(heap, (-w, hops_v, v))
+    width, previous, steps = np.array(width), np.array(previous, dtype=int), np.array(steps, dtype=int)
     return width, previous, steps
 
 
