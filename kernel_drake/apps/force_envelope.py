@@ -106,9 +106,10 @@ def main(argv=None, prog: str = "force_envelope") -> int:
                         help="a search stops on a bracket of at most this fraction of its held peak (default "
                              f"{Settings.resolution:g}) or {Settings.floor_N:g} N")  # fmt: skip
     parser.add_argument("--ramp", type=positive_seconds, default=Settings.ramp_s,
-                        help=f"the push's ramp to its peak (s, default {Settings.ramp_s:g})")  # fmt: skip
+                        help="the time the push takes to reach the static limit at q0; every trial of a search "
+                             f"rises at that rate to its peak (s, default {Settings.ramp_s:g})")  # fmt: skip
     parser.add_argument("--moving-ramp", type=positive_seconds, default=Settings.moving_ramp_s,
-                        help="the ramp of the force-aware law's trials (s, default "
+                        help="the same for the methods whose posture moves with the push (s, default "
                              f"{Settings.moving_ramp_s:g}; the same as --ramp for the same ramp as the others)")  # fmt: skip
     add_set_argument(parser, scope="of every trial's scenario, after the envelope's own")
     add_cluster_arguments(parser)
@@ -138,7 +139,7 @@ def record_best(rows, settings, extra, path) -> dict:
     if not mine:
         return {"file": None, "why": "the force-aware law held no push"}
     best = max(mine, key=lambda r: r.bisection.held_N / max(r.case.static.at_q0_N[r.index], 1e-9))
-    overrides = envelope.trial_overrides(best.case, RECORDED, best.vector, best.bisection.held_N, settings, extra)
+    overrides = best.trial(best.bisection.held_N, settings, extra)
     scenario = loads_scenario(best.case.text, source=best.case.path, overrides=overrides)
     run_ = builder.run_built(scenario, *builder.build_diagram(scenario))
     recording.write_recording(path, run_, scenario, recording.quiet_meshcat())
@@ -156,7 +157,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
     labelled = envelope.directions(directions)
     vectors = [v for _, v in labelled]
     cases = [envelope.ArmCase.load(label, path, vectors) for label, path in map(arm_path, arms)]
-    rows = envelope.searches(cases, methods, labelled)
+    rows = envelope.searches(cases, methods, labelled, settings)
     envelope.check_trials(rows, settings, extra)
     load_start, start = os.getloadavg(), time.perf_counter()
     with (

@@ -3,35 +3,38 @@
 **Held** is the scenario's named stop criterion ``stop.criterion: held`` (`kernel_drake.systems.watchdog`:
 deviation from the theoretical tool pose ≤ 5 mrad and ≤ 2 mm, no torque saturation longer than
 10 ms, no hold or limit stop of the trajectory source). A trial is one run of the arm's scenario
-file with `pushes[0]` a quasi-static ramp along the direction — 0 until `start_s`, rising
-linearly over `ramp_s` to the trial's peak, held for `hold_s` — and the method's kernel settings
-(`METHODS`, overrides of the file); it holds when it runs to its end, and when it stops the
-criterion that stopped it and the push at that instant (the *failure force*) are kept.
+file with `pushes[0]` a ramp along the direction — 0 until `start_s`, rising at the search's rate
+to the trial's peak, held for `hold_s` — and the method's kernel settings (`METHODS`, overrides of
+the file); it holds when it runs to its end, and when it stops, the criterion that stopped it, the
+push at that instant (the *failure force*) and the push when the failing condition began (the
+*onset force*: where the saturation's stretch began, else the failure force) are kept.
 
-**The search** (`Bisection`), per arm × method × direction, until its bracket [largest held
-peak, upper end] is at most `Settings.resolution` (0.2 %) of the held peak wide, or
-`Settings.floor_N` (for a limit near 0), or after `Settings.steps` trials — so the held force is
-measured to that resolution whatever the first trial and the descent's factors:
+**One push history per search.** Every trial of a search pushes at the same rate, the static limit
+at q0 over the method's ramp (`Settings.ramp_for`: `ramp_s`, 0.6 s, or `moving_ramp_s`, 3 s, for a
+method whose posture moves with the push, `Method.moves`, which needs the time to self-move); a
+trial's peak decides only where the rise stops. So all trials of a search are the same run until
+the push reaches the smaller peak, and a trial that failed at force F bounds the limit by F: a
+trial to any peak ≥ F repeats it up to its failure. That holds for a moving law too, whose limit
+depends on how fast the push grows: the rate is the search's.
 
-1. the first peak is `FIRST_FACTOR` × the static prediction at q0 (`kernel_drake.kinematics.capacity`);
-   while no trial has failed the next peak doubles;
-2. after a failure the bracket is [largest held peak, smallest failed peak]; the ramp being
-   quasi-static, a trial that failed at force F bounds the limit by F too, so the upper end is
-   min(smallest failed peak, smallest failure force) and the next peak its midpoint with the lower
-   end — or, while nothing has held yet, `DESCENT_FACTORS` × that upper end.
+**The search** (`Bisection`), per arm × method × direction, until its bracket [largest held peak,
+upper end] is at most `Settings.resolution` (0.2 %) of the held peak wide, or `Settings.floor_N`
+(a limit near 0), or after `Settings.steps` trials — so the held force is measured to that
+resolution whatever the first trial:
 
-A method whose posture moves with the push (`Method.moves`: the force-aware law) is searched
-otherwise: its limit depends on how fast the push grows, so a failure force is no bound (a trial
-ramped faster fails later: the 10 ms saturation allowance spans more force, and a ramp to a lower
-peak fails at that peak), and it can gain at most what ascent along the self-motion reaches (the
-static climb, `capacity.StaticEnvelope.climb_N`; the planned law, what its path reaches: at most
-the best posture, `best_N`). Its first peak is `STILL_FACTOR` × the static
-limit at q0 — where holding still's search ends: a law no worse than holding still holds it —,
-the bracket's upper end `CLIMB_FACTOR` × that static reach until a trial fails, then the smallest
-failed peak, and the next peak the bracket's midpoint (the descent above while nothing held).
-Their trials ramp more slowly (`Settings.moving_ramp_s`, default 3 s; `force-envelope --moving-ramp`):
-the quasi-static limit of the methods that do not move with the push does not depend on the ramp,
-the moving law's does (it has the ramp's time to self-move, the force-aware law at ≤ 0.5 rad/s, the planned law at ≤ 1 rad/s).
+1. the first peak is `FIRST_FACTOR` × the static limit at q0 (`kernel_drake.kinematics.capacity`),
+   for a moving method `CLIMB_FACTOR` × what it can reach (the force-aware law the static climb,
+   `capacity.StaticEnvelope.climb_N`; the planned law the best posture, `best_N`); while no trial
+   has failed the next peak doubles;
+2. after a failure the upper end is the smallest failed peak or failure force, and the limit is
+   estimated as the onset force less the push's rise over the servo's lag (`SERVO_LAG_S`: the
+   servo's torque trails a rising push, so saturation begins that long after the push passed what
+   the arm holds); the next peak is `GUIDE` × the resolution under the estimate;
+3. once that held, the next is 2 × `GUIDE` × the resolution above the held peak (a failure there
+   closes the bracket), and so on while the held peak is under the onset force;
+4. a search whose estimate misled (a trial failed below a failure's onset: in its hold, as the ramp
+   stops, or a limit that fell during the trial) steps down from its upper end by `GUIDED_DESCENT`
+   while nothing holds, then bisects.
 
 `held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
 smallest failed peak: why the next step up failed. Each round of trials (one per open search) is
@@ -59,13 +62,17 @@ from kernel_drake.studies.store import ran_sentence
 from kernel_drake.systems.pushes import DIRECTIONS_W, push_magnitude_N
 
 FIRST_FACTOR = 1.25  # first peak / static prediction
-# next peak / upper end while no trial has held, after 1, 2, 3, … failures (then halving): the first
-# just under the failure force of a quasi-static ramp, the next ones for a limit that fell during the
-# trial (a self-motion into a weaker posture)
+GUIDE = 0.45  # the first peaks either side of the estimated limit are this × the resolution from it
+# next peak / upper end of a search with one push history whose estimate misled, after 2, 3, … failures
+# (then halving): the first for a trial that failed in its hold, just past the ramp's transient
+GUIDED_DESCENT = (0.996, 0.99, 0.97, 0.85, 0.6)
+# the servo's lag behind a rising push: saturation begins this long after the push passed the limit
+SERVO_LAG_S = 0.0025
+# next peak / upper end while no trial has held, after 2, 3, 4, … failures (then halving), if below
+# the onset's: for a limit that fell during the trial (a self-motion into a weaker posture)
 DESCENT_FACTORS = (0.97, 0.85, 0.6)
 MIN_PEAK_N = 1.0  # the first peak when the static prediction is 0
-STILL_FACTOR = 0.99  # a moving method's first peak / static limit at q0 (holding still holds ~0.99×)
-CLIMB_FACTOR = 1.05  # a moving method's upper end before any failure / static climb (dynamics' slack)
+CLIMB_FACTOR = 1.05  # a moving method's first peak / what it can reach statically (dynamics' slack)
 PAPER_DIRECTIONS = dict(DIRECTIONS_W)  # frontal (−x), below (+z), left (−y)
 EVALUATE = SIMULATE.name
 
@@ -110,14 +117,23 @@ class ArmCase:
         return case
 
 
+def _descent(k: int, factors=DESCENT_FACTORS) -> float:
+    """The `k`-th descent factor (`factors`, then halving)."""
+    return factors[k] if k < len(factors) else 0.5 ** (k - len(factors) + 1)
+
+
 @dataclass
 class Bisection:
     """The search of one arm × method × direction (module docstring); peaks and forces in N."""
 
     static_N: float  # at q0
-    ramp_bound: bool = True  # the failure forces bound the bisection's upper end (module docstring)
-    trials: list = field(default_factory=list)  # {peak_N, held, criterion, reason, failure_N}
-    ceiling_N: float | None = None  # a moving method's upper end before any failure (module docstring)
+    # the failure forces bound the upper end (one push history per search, module docstring); False: a
+    # search whose trials ramp to their peaks in a fixed time, bisected on the peaks alone
+    ramp_bound: bool = True
+    trials: list = field(default_factory=list)  # {peak_N, held, criterion, reason, failure_N[, onset_N]}
+    ceiling_N: float | None = None  # a moving method's first peak (module docstring)
+    resolution: float = 0.002  # the bracket's goal (fraction of the held peak): where the guided probes go
+    lead_N: float = 0.0  # how far the onset force is expected above the limit (module docstring)
 
     @property
     def held_N(self) -> float:
@@ -125,9 +141,8 @@ class Bisection:
         return max((t["peak_N"] for t in self.trials if t["held"]), default=0.0)
 
     def upper_N(self) -> float | None:
-        """The bracket's upper end (N; None while nothing failed): the smallest failed peak, or for a
-        method that does not move with the push the smallest failure force below it when that is
-        above the held peak (module docstring)."""
+        """The bracket's upper end (N; None while nothing failed): the smallest failed peak, or with
+        `ramp_bound` the smallest failure force when that is lower and above the held peak."""
         failed = self._failed()
         if not failed:
             return None
@@ -143,25 +158,42 @@ class Bisection:
     def _failed(self) -> list:
         return [t for t in self.trials if not t["held"]]
 
+    def _onset_N(self) -> float:
+        """The smallest onset force of the failed trials (their failure force where none is kept)."""
+        return min(t.get("onset_N", t["failure_N"]) for t in self._failed())
+
     def next_peak_N(self) -> float:
         """The peak (N) of the next trial, by the search of the module docstring."""
         failed = self._failed()
-        if not failed and self.ceiling_N is not None:  # a moving method (module docstring)
-            if not self.trials:
-                return STILL_FACTOR * max(self.static_N, MIN_PEAK_N)
-            hi = self.ceiling_N if self.held_N < self.ceiling_N else 2.0 * self.held_N
-            return 0.5 * (self.held_N + hi)
+        if not self.trials:
+            first = FIRST_FACTOR * max(self.static_N, MIN_PEAK_N / FIRST_FACTOR)
+            return self.ceiling_N if self.ceiling_N is not None else first
         if not failed:
-            return max(self.held_N * 2.0, FIRST_FACTOR * max(self.static_N, MIN_PEAK_N / FIRST_FACTOR))
+            return 2.0 * self.held_N
         hi = min(t["peak_N"] for t in failed)
         upper = min(hi, *(t["failure_N"] for t in failed))
         lo = self.held_N
         if upper <= lo:  # a failure force below a held peak (dynamics): plain bisection
             upper = hi
-        if lo > 0.0:
-            return 0.5 * (lo + (upper if self.ramp_bound else hi))
-        k = len(failed) - 1
-        return upper * (DESCENT_FACTORS[k] if k < len(DESCENT_FACTORS) else 0.5 ** (k - len(DESCENT_FACTORS) + 1))
+        if not self.ramp_bound:
+            return 0.5 * (lo + hi) if lo > 0.0 else upper * _descent(len(failed) - 1)
+        return self._guided_peak_N(failed, lo, upper)
+
+    def _guided_peak_N(self, failed: list, lo: float, upper: float) -> float:
+        """The next peak (N) of a search with one push history (module docstring, steps 2 and 3)."""
+        step = GUIDE * self.resolution
+        onset = self._onset_N()
+        estimate = onset - self.lead_N  # where the limit is expected
+        under = estimate * (1.0 - step)
+        # the estimate guides while no trial failed below another's onset (no limit that fell with the trial)
+        trusted = not any(t["peak_N"] < u.get("onset_N", u["failure_N"]) for t in failed for u in failed)
+        if lo == 0.0:
+            return under if trusted else min(under, upper * _descent(len(failed) - 2, GUIDED_DESCENT))
+        if trusted and lo < under < upper:
+            return under
+        # held at the estimate: the limit is expected just above, and a failure there closes the bracket
+        creep = lo * (1.0 + 2.0 * step)
+        return creep if trusted and under <= lo < onset and creep < upper else 0.5 * (lo + upper)
 
     def stop_reason(self) -> str:
         """Why the search stopped: the criterion and reason of the smallest failed peak, or that every peak held."""
@@ -176,32 +208,43 @@ class Bisection:
         return [self.held_N, self.upper_N()]
 
 
-def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings: Settings, extra=()) -> tuple:
-    """The overrides of the arm's scenario file for one trial."""
+def rate_N_per_s(static_N: float, method: str, settings: Settings) -> float:
+    """The push's rate of rise (N/s) in every trial of a search: the static limit at q0 (`static_N`)
+    over the method's ramp (module docstring)."""
+    return max(float(static_N), MIN_PEAK_N) / settings.ramp_for(method)
+
+
+def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings: Settings, extra=(), *,
+                    static_N: float) -> tuple:  # fmt: skip
+    """The overrides of the arm's scenario file for one trial of the search whose static limit at q0
+    is `static_N` (N; it sets the push's rate, `rate_N_per_s`)."""
     m = METHODS[method]
     rate = m.rate_rad_per_s
     rates = () if rate is None else (f"kernel.rate_rad_per_s={yaml_value([float(rate)] * len(case.independent))}",)
     if not any(o.startswith("kernel.law=") for o in m.overrides):
         rates += ("kernel.law=linear",)  # the file may set another law (diagrams/force_aware_push.yaml)
-    s, ramp_s = settings, settings.ramp_for(method)
+    s, rise_s = settings, float(peak_N) / rate_N_per_s(static_N, method, settings)
     push = {"direction": "vector", "vector": [float(x) for x in vector], "peak_N": float(peak_N),
-            "start_s": s.start_s, "rise_s": ramp_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
-    duration_s = s.start_s + ramp_s + s.hold_s
+            "start_s": s.start_s, "rise_s": rise_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
+    duration_s = s.start_s + rise_s + s.hold_s
     return (f"duration_s={yaml_value(duration_s)}", "stop.criterion=held", *m.overrides, *rates,
             *(f"pushes[0].{k}={yaml_value(v)}" for k, v in push.items()), *extra)  # fmt: skip
 
 
 def _outcome(result_record: dict, scenario) -> dict:
-    """A trial's outcome from its point file: held, or the criterion, its text and the failure force."""
+    """A trial's outcome from its point file: held, or the criterion, its text, the failure force and
+    the onset force (module docstring)."""
     status, summary = result_record["status"], result_record["summary"]
     if status == "ok":
-        return {"held": True, "criterion": "", "reason": "", "failure_N": math.inf}
+        return {"held": True, "criterion": "", "reason": "", "failure_N": math.inf, "onset_N": math.inf}
     stop = (summary or {}).get("stats", {}).get("stopped_early") or {}
-    at_s = stop.get("at_s")
-    failure = push_magnitude_N(scenario.pushes[0], at_s) if at_s is not None else 0.0
+    at_s, began_s = stop.get("at_s"), stop.get("began_s", stop.get("at_s"))
+    push = scenario.pushes[0]
+    failure = push_magnitude_N(push, at_s) if at_s is not None else 0.0
+    onset = push_magnitude_N(push, began_s) if began_s is not None else 0.0
     criterion = stop.get("criterion", status)
     return {"held": False, "criterion": criterion, "reason": stop.get("reason", result_record["reason"]),
-            "failure_N": failure}  # fmt: skip
+            "failure_N": failure, "onset_N": onset}  # fmt: skip
 
 
 def _task(case: ArmCase, overrides: tuple):
@@ -241,9 +284,18 @@ class Search:
     vector: list
     bisection: Bisection
 
+    def trial(self, peak_N: float, settings: Settings, extra=()) -> tuple:
+        """The overrides of this search's trial to `peak_N` (N), at its push's rate (`trial_overrides`)."""
+        return trial_overrides(self.case, self.method, self.vector, peak_N, settings, extra,
+                               static_N=self.bisection.static_N)  # fmt: skip
 
-def searches(cases, methods, labelled) -> list[Search]:
-    """One `Search` per arm case × method × labelled direction, its bisection started from the static limits (N)."""
+
+DEFAULT_SETTINGS = Settings()
+
+
+def searches(cases, methods, labelled, settings: Settings = DEFAULT_SETTINGS) -> list[Search]:
+    """One `Search` per arm case × method × labelled direction, its bisection started from the static
+    limits (N) toward a bracket of `settings.resolution`, its estimate led by the servo's lag at its rate."""
     rows = []
     for case in cases:
         for method in methods:
@@ -251,7 +303,9 @@ def searches(cases, methods, labelled) -> list[Search]:
             for i, (label, vector) in enumerate(labelled):
                 reach_N = case.static.best_N[i] if reaches == "best" else case.static.climb_N[i]
                 ceiling = CLIMB_FACTOR * float(reach_N) if moves else None
-                bisection = Bisection(float(case.static.at_q0_N[i]), ramp_bound=not moves, ceiling_N=ceiling)
+                static = float(case.static.at_q0_N[i])
+                lead = rate_N_per_s(static, method, settings) * SERVO_LAG_S
+                bisection = Bisection(static, ceiling_N=ceiling, resolution=settings.resolution, lead_N=lead)
                 rows.append(Search(case, method, label, i, vector, bisection))
     return rows
 
@@ -264,8 +318,7 @@ def check_trials(rows: list[Search], settings: Settings, extra=()) -> None:
         if (r.case.name, r.method) in seen:
             continue
         seen.add((r.case.name, r.method))
-        overrides = trial_overrides(r.case, r.method, r.vector, r.bisection.next_peak_N(), settings, extra)
-        build_diagram(_task(r.case, overrides)[0])
+        build_diagram(_task(r.case, r.trial(r.bisection.next_peak_N(), settings, extra))[0])
 
 
 def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> tuple[int, int]:
@@ -277,8 +330,7 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
         if not open_rows:
             break
         peaks = [r.bisection.next_peak_N() for r in open_rows]
-        pending = [(r.case, trial_overrides(r.case, r.method, r.vector, peak, settings, extra))
-                   for r, peak in zip(open_rows, peaks)]  # fmt: skip
+        pending = [(r.case, r.trial(peak, settings, extra)) for r, peak in zip(open_rows, peaks)]
         label = f"step {step + 1} of at most {settings.steps}"
         outcomes, count, on_disk = run_round(client, store, pending, label=label)
         ran, reused = ran + count, reused + on_disk
@@ -297,4 +349,4 @@ def row_record(row: Search) -> dict:
             "static_best_N": float(s.best_N[row.index]), "static_climb_N": float(s.climb_N[row.index]),
             "static_climb_offset_rad": float(s.climb_offset_rad[row.index]), "held_N": b.held_N, "stop_reason": b.stop_reason(),
             "bracket_N": b.bracket_N(),
-            "trials": [{**t, "failure_N": None if t["held"] else t["failure_N"]} for t in b.trials]}  # fmt: skip
+            "trials": [{**t, **({"failure_N": None, "onset_N": None} if t["held"] else {})} for t in b.trials]}  # fmt: skip

@@ -70,8 +70,9 @@ METHODS = {
 
 @dataclass(frozen=True)
 class Settings:
-    """The trials' push timing (s) and the search's length; `moving_ramp_s` the ramp of the methods
-    whose posture moves with the push (`Method.moves`; None: `ramp_s`, module docstring)."""
+    """The trials' push timing (s) and the search's length: a search's push rises at its static limit
+    at q0 over `ramp_s`, or over `moving_ramp_s` for the methods whose posture moves with the push
+    (`Method.moves`; None: `ramp_s`)."""
 
     start_s: float = 0.1
     ramp_s: float = 0.6
@@ -82,6 +83,6 @@ class Settings:
     floor_N: float = 0.05  # … or ≤ this many N (a limit near 0)
 
     def ramp_for(self, method: str) -> float:
-        """The ramp (s) of `method`'s trials."""
+        """The time (s) `method`'s push takes to reach the static limit at q0."""
         moving = METHODS[method].moves and self.moving_ramp_s is not None
         return self.moving_ramp_s if moving else self.ramp_s

@@ -168,7 +168,7 @@ def recording_line(recording: dict | None) -> list[str]:
 
 def _moving_ramp(settings: dict) -> str:
     ramp = settings.get("moving_ramp_s")
-    return "" if ramp is None else f" (the force-aware law's over {ramp:g} s)"
+    return "" if ramp is None else f" ({ramp:g} s for the methods whose posture moves with the push)"
 
 
 def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | None = None) -> str:
@@ -179,9 +179,9 @@ def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | N
         "# Which pushes can the arm hold? The simulated force envelope",
         f"Held: `stop.criterion: held` (deviation ≤ {HELD_DEVIATION_RAD * 1e3:g} mrad and ≤ {HELD_DEVIATION_M * 1e3:g} mm "
         f"from the theoretical pose, no torque saturation > {HELD_SATURATION_S * 1e3:g} ms, no hold/limit stop of the "
-        f"source). Trials: a ramp from {settings['start_s']:g} s over "
-        f"{settings['ramp_s']:g} s{_moving_ramp(settings)} to the peak, held {settings['hold_s']:g} s; bisection on "
-        f"pushes[0].peak_N bracketed from the static prediction until the bracket is ≤ "
+        f"source). Trials: a ramp from {settings['start_s']:g} s at one rate per search, the static limit at q0 over "
+        f"{settings['ramp_s']:g} s{_moving_ramp(settings)}, to the peak, held {settings['hold_s']:g} s; a search on "
+        f"pushes[0].peak_N bracketed from the static prediction and the failures' forces until the bracket is ≤ "
         f"{100 * settings.get('resolution', 0.0):g} % of the held peak (or {settings.get('floor_N', 0.0):g} N), at most "
         f"{settings['steps']} trials per direction; {_converged(table, settings)}.",
         "## Static limits per arm",

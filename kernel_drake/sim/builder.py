@@ -463,7 +463,8 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     except RuntimeError as error:
         t = simulator.get_context().get_time()
         first = (str(error).strip().splitlines() or ["unknown error"])[0]
-        failure = {"at_s": t, "criterion": "drake_error", "reason": f"the simulation failed at t = {t:.4g} s: {first}"}
+        failure = {"at_s": t, "began_s": t, "criterion": "drake_error",
+                   "reason": f"the simulation failed at t = {t:.4g} s: {first}"}  # fmt: skip
     stop = failure or watchdog.stop or None
     stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop}
     return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)

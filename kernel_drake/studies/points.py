@@ -262,7 +262,7 @@ def check_record(data, key: str) -> None:
         _check_outcome(data)
 
 
-STOP_FIELDS = {"at_s": (float, int), "criterion": str, "reason": str}
+STOP_FIELDS = {"at_s": (float, int), "began_s": (float, int), "criterion": str, "reason": str}
 
 
 def _check_outcome(data: dict) -> None:

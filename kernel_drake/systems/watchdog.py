@@ -25,7 +25,8 @@ criterion fills in each of its fields the scenario leaves at its default (0, fal
 scenario sets keeps its value. `StopConfig.resolved()` is what the run checks.
 
 The first met ends the run (`EventStatus.ReachedTermination`) with one line saying what, when and
-why; `Watchdog.stop` holds it ({"at_s", "reason", "criterion"}).
+why; `Watchdog.stop` holds it ({"at_s", "began_s", "reason", "criterion"}: `began_s` is when the
+condition that ended the run began, the start of the saturation's stretch, else `at_s`).
 """
 
 import time
@@ -88,7 +89,8 @@ class Watchdog:
             return EventStatus.Succeeded()
         criterion, text = reason
         t = root_context.get_time()
-        self.stop = {"at_s": t, "criterion": criterion, "reason": f"at t = {t:.4g} s {text}"}
+        began = self._saturated_since if criterion == "saturation" else t
+        self.stop = {"at_s": t, "began_s": began, "criterion": criterion, "reason": f"at t = {t:.4g} s {text}"}
         return EventStatus.ReachedTermination(self._diagram, self.stop["reason"])
 
     def _blown_up(self, x):

@@ -82,23 +82,49 @@ def test_the_scalar_angle_is_the_arrays_angle():
         assert angle_between_one(a, b) == pytest.approx(float(angle_between(a, b)), abs=1e-12)
 
 
-def test_bisection_brackets_from_the_static_prediction_and_the_failure_force():
-    search = Bisection(static_N=80.0)
+def _failed(peak, failure, onset=None):
+    return {"peak_N": peak, "held": False, "criterion": "saturation", "reason": "r", "failure_N": failure,
+            "onset_N": failure if onset is None else onset}  # fmt: skip
+
+
+def _held(peak):
+    return {"peak_N": peak, "held": True, "criterion": "", "reason": "", "failure_N": np.inf, "onset_N": np.inf}
+
+
+def test_bisection_brackets_from_the_static_prediction_and_the_onset_force():
+    search = Bisection(static_N=80.0, lead_N=0.3)
     assert search.next_peak_N() == pytest.approx(100.0)  # 1.25 × static
-    search.trials.append({"peak_N": 100.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 81.0})
-    assert search.next_peak_N() == pytest.approx(0.97 * 81.0)  # just under the ramp's failure force
-    search.trials.append({"peak_N": 0.97 * 81.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
-    assert search.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 81.0))
-    assert search.held_N == pytest.approx(0.97 * 81.0)
+    search.trials.append(_failed(100.0, 81.0, onset=79.5))  # saturated from 79.5 N, stopped at 81 N
+    assert search.bracket_N() == [0.0, 81.0], "the failure force bounds the bracket"
+    step = envelope.GUIDE * 0.002
+    under = (79.5 - 0.3) * (1 - step)
+    assert search.next_peak_N() == pytest.approx(under), "just under the estimate: the onset less the servo's lead"
+    search.trials.append(_held(under))
+    above = under * (1 + 2 * step)
+    assert search.next_peak_N() == pytest.approx(above), "just over it: a failure there closes the bracket"
+    search.trials.append(_held(above))
+    assert search.next_peak_N() == pytest.approx(above * (1 + 2 * step)), "held: it creeps up toward the onset"
+    search.trials.append(_failed(above * (1 + 2 * step), above * (1 + 2 * step)))
+    assert search.converged(0.002, 0.05) and search.held_N == pytest.approx(above)
     assert search.stop_reason().startswith("saturation")
-    assert search.bracket_N() == [pytest.approx(0.97 * 81.0), 81.0], "the failure force bounds the bracket"
-    assert not search.converged(0.002, 0.05)
-    moving = Bisection(static_N=80.0, ramp_bound=False, trials=search.trials[:2])
-    assert moving.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 100.0)), "a moving posture: plain bisection"
+    deviation = Bisection(static_N=80.0, trials=[_failed(100.0, 79.0)])  # a deviation: onset = failure
+    deviation.trials.append(_held(deviation.next_peak_N()))
+    assert deviation.converged(0.002, 0.05), "two trials"
     rising = Bisection(static_N=10.0)
-    rising.trials.append({"peak_N": 12.5, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
+    rising.trials.append(_held(12.5))
     assert rising.next_peak_N() == pytest.approx(25.0), "nothing failed yet: the peak doubles"
     assert rising.stop_reason().startswith("held at every peak")
+    fixed_time = Bisection(static_N=80.0, ramp_bound=False, trials=[_failed(100.0, 81.0), _held(0.97 * 81.0)])
+    assert fixed_time.next_peak_N() == pytest.approx(0.5 * (0.97 * 81.0 + 100.0)), "ramps in a fixed time: peaks only"
+
+
+def test_an_onset_that_misleads_falls_back_to_the_descent_and_the_bisection():
+    search = Bisection(static_N=80.0, trials=[_failed(100.0, 81.0, onset=79.5)])
+    first = search.next_peak_N()
+    search.trials.append(_failed(first, 60.0, onset=59.0))  # the limit fell during the trial: below the onset
+    assert search.next_peak_N() == pytest.approx(min(59.0 * (1 - envelope.GUIDE * 0.002), 0.996 * 60.0))
+    search.trials.append(_held(50.0))
+    assert search.next_peak_N() == pytest.approx(0.5 * (50.0 + 60.0)), "no more guesses: the midpoint"
 
 
 @pytest.mark.parametrize("first_factor", [0.5, 0.9, 1.0, 1.25, 3.0])
@@ -117,33 +143,32 @@ def test_the_bisection_ends_on_a_bracket_of_0_2_percent_whatever_the_first_trial
         assert len(search.trials) <= 14, (first_factor, ramp_bound, len(search.trials))
 
 
-def test_a_moving_methods_search_starts_where_holding_still_ends_and_climbs_toward_the_static_climb():
-    search = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=1.05 * 140.0)
-    assert search.next_peak_N() == pytest.approx(99.0), "first: what holding still holds"
-    search.trials.append({"peak_N": 99.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
-    assert search.next_peak_N() == pytest.approx(0.5 * (99.0 + 147.0)), "then halfway to the climb's ceiling"
-    search.trials.append({"peak_N": 123.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 104.0})
-    assert search.next_peak_N() == pytest.approx(0.5 * (99.0 + 123.0)), "a failure force is no bound: plain bisection"
-    weaker = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
-    weaker.trials.append({"peak_N": 99.0, "held": False, "criterion": "saturation", "reason": "r", "failure_N": 90.0})
-    assert weaker.next_peak_N() == pytest.approx(0.97 * 90.0), "worse than holding still: the descent"
-    stronger = Bisection(static_N=100.0, ramp_bound=False, ceiling_N=105.0)
-    stronger.trials.append({"peak_N": 110.0, "held": True, "criterion": "", "reason": "", "failure_N": np.inf})
-    assert stronger.next_peak_N() == pytest.approx(0.5 * (110.0 + 220.0)), "held beyond the ceiling: doubles"
+def test_a_moving_methods_search_starts_at_what_it_can_reach():
+    rows = envelope.searches([_case()], ["hold_still", "force_aware", "planned"], [("x", [-1.0, 0.0, 0.0])])
+    first = {r.method: r.bisection.next_peak_N() for r in rows}
+    assert first == {"hold_still": pytest.approx(1.25 * 100.0), "force_aware": pytest.approx(1.05 * 110.0),
+                     "planned": pytest.approx(1.05 * 140.0)}  # fmt: skip
 
 
-def test_only_the_moving_method_gets_the_slower_ramp():
-    from kernel_drake.experiments.envelope import METHODS, Settings, trial_overrides
-    from kernel_drake.studies.points import yaml_value
+def _case():
+    static = SimpleNamespace(at_q0_N=[100.0], climb_N=[110.0], best_N=[140.0])
+    return SimpleNamespace(name="7", independent=[6], static=static)
+
+
+def test_every_trial_of_a_search_rises_at_one_rate():
+    from kernel_drake.experiments.envelope import METHODS, Settings
 
     settings = Settings()
     assert settings.moving_ramp_s == 3.0 and settings.ramp_s == 0.6
-    case = SimpleNamespace(independent=[6])
     for method, m in METHODS.items():
-        overrides = trial_overrides(case, method, [-1.0, 0.0, 0.0], 50.0, settings)
-        ramp = 3.0 if m.moves else 0.6
-        duration = f"duration_s={yaml_value(0.1 + ramp + 0.1)}"
-        assert f"pushes[0].rise_s={ramp}" in overrides and duration in overrides, (method, overrides)
+        (row,) = envelope.searches([_case()], [method], [("x", [-1.0, 0.0, 0.0])])
+        rates = set()
+        for peak in (50.0, 100.0, 137.5):
+            fields = dict(o.split("=", 1) for o in row.trial(peak, settings))
+            rise = float(fields["pushes[0].rise_s"])
+            assert float(fields["duration_s"]) == pytest.approx(0.1 + rise + 0.1), (method, fields)
+            rates.add(round(peak / rise, 9))
+        assert rates == {round(100.0 / (3.0 if m.moves else 0.6), 9)}, (method, rates)
     same = Settings(moving_ramp_s=None)
     assert all(same.ramp_for(method) == 0.6 for method in METHODS)
 

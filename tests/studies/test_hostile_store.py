@@ -27,7 +27,7 @@ from helpers import DIAGRAMS, memory_budget
 SEEDED = settings(deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
 KEY = "0123456789abcdef0123"
 SUMMARY = {"scenario": "s", "measured": {"orientation_error_rad": {"max": 0.01}}, "stats": {"stopped_early": None}}
-STOPPED = {"at_s": 0.2, "criterion": "pose_tolerance", "reason": "at t = 0.2 s the tool left"}
+STOPPED = {"at_s": 0.2, "began_s": 0.2, "criterion": "pose_tolerance", "reason": "at t = 0.2 s the tool left"}
 RECORDS = [
     record(KEY, "simulate", ["a=1"], "ok", "", SUMMARY),
     record(KEY, "simulate", [], "stopped", "pose_tolerance", {"stats": {"stopped_early": STOPPED}}),

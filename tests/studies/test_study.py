@@ -168,7 +168,7 @@ def test_directions_are_unit_vectors_even_on_the_sphere():
 
 def test_status_of_a_stopped_run_says_its_criterion():
     assert status_of({"stats": {"stopped_early": None}}) == ("ok", "")
-    blew = {"criterion": "blew_up", "reason": "at t = 0.1 s the simulation blew up", "at_s": 0.1}
+    blew = {"criterion": "blew_up", "reason": "at t = 0.1 s the simulation blew up", "at_s": 0.1, "began_s": 0.1}
     assert status_of({"stats": {"stopped_early": blew}}) == ("blew_up", blew["reason"])
     assert status_of({"stats": {"stopped_early": {**blew, "criterion": "drake_error"}}})[0] == "blew_up"
     assert status_of({"stats": {"stopped_early": {**blew, "criterion": "orientation_tolerance"}}}) == (
