@@ -48,6 +48,7 @@ class PlannedConfig:
 
     margin: float = MARGIN  # every posture on the path holds the push × this
     min_gain: float = MIN_GAIN  # the target beats the start by more than this, or stand still
+    keep_ratio: float = 1.0  # every posture on the path holds at least this × the start's limit
     replan_angle_rad: float = 0.1  # replan when the filtered push turns by more than this
     replan_force_ratio: float = 1.1  # … or grows beyond this × the planned magnitude
     filter_time_constant_s: float = 0.1  # of the push's low-pass
@@ -62,8 +63,10 @@ class PlannedConfig:
         for name in ("replan_angle_rad", "filter_time_constant_s", "max_rate_change_rad_per_s2", "arrive_rad",
                      "step_rad"):  # fmt: skip
             scenario_number(f"kernel.planned.{name}", getattr(self, name), positive=True)
-        for name in ("min_gain", "min_force_N"):
+        for name in ("min_gain", "min_force_N", "keep_ratio"):
             scenario_number(f"kernel.planned.{name}", getattr(self, name), non_negative=True)
+        if self.keep_ratio > 1.0:
+            raise scenario_error("kernel.planned.keep_ratio", f"must be at most 1, got {self.keep_ratio:g}")
         for name in ("margin", "replan_force_ratio"):
             scenario_number(f"kernel.planned.{name}", getattr(self, name))
             if getattr(self, name) < 1.0:

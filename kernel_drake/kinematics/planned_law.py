@@ -21,7 +21,10 @@ its magnitude (the margin on the path was checked for that magnitude); the new p
 sample nearest the current anchor. A path keeps clear of the joint limits: the samples whose
 clearance (`reach.ManifoldTerms.clearance_rad`: the room to the nearest limit less the largest
 joint change to a neighbour) is below the source's stop margin `kernel.limit_margin_rad` are
-left out of every plan, so the motion between samples does not stop short of a limit. A plan whose target does not beat its start by more than
+left out of every plan, so the motion between samples does not stop short of a limit. Every
+posture on a path holds at least `keep_ratio` × the start's limit (default 1): the law never
+passes a posture weaker than where it stands, so a push that keeps growing while it moves finds it
+no weaker than holding still would. A plan whose target does not beat its start by more than
 `min_gain` is standing still.
 
 **How it moves.** The independent joints' offsets from q0 of the path's samples are waypoints;
@@ -106,7 +109,7 @@ class PlannedKernelLaw(LinearKernelLaw):
                 limits = np.where(blocked, 0.0, limits)
             c = self.config
             self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
-                                               min_gain=c.min_gain)  # fmt: skip
+                                               min_gain=c.min_gain, keep_ratio=c.keep_ratio)  # fmt: skip
         return self._plans[key]
 
     def needs_plan(self, planned, push_W) -> bool:

@@ -151,11 +151,13 @@ class Plan:
 
 
 def plan_path(limits_N, neighbours, start: int, force_N: float, *, margin: float = MARGIN,
-              min_gain: float = MIN_GAIN) -> Plan:  # fmt: skip
+              min_gain: float = MIN_GAIN, keep_ratio: float = 0.0) -> Plan:  # fmt: skip
     """The best reachable sample and the widest path to it (module docstring) for a push of
-    `force_N` whose limits on the samples are `limits_N`."""
+    `force_N` whose limits on the samples are `limits_N`; every sample on the path also holds at
+    least `keep_ratio` × the start's limit (1: no posture on the way is weaker than the start)."""
     limits_N = np.asarray(limits_N, float)
-    width, previous, steps = widest_paths(limits_N, neighbours, start, margin * force_N)
+    floor_N = max(margin * force_N, keep_ratio * float(limits_N[start]))
+    width, previous, steps = widest_paths(limits_N, neighbours, start, floor_N)
     reached = np.flatnonzero(np.isfinite(width) | (np.arange(len(width)) == start))
     # The largest limit, then the widest path, then the fewest steps.
     order = np.lexsort((steps[reached], -width[reached], -limits_N[reached]))

@@ -100,6 +100,20 @@ def test_on_the_8_joint_grid_the_path_is_a_chain_of_neighbours_above_the_floor()
             assert plan.bottleneck_N == pytest.approx(width[plan.target])
 
 
+def test_a_path_that_keeps_the_start_passes_no_weaker_posture():
+    arm, q0, independent = _arm("arm8_frontal_push.yaml")
+    terms = reach.ManifoldTerms.of(arm, capacity.self_motion_postures(arm, q0, independent), POINT_M)
+    start, detours = terms.motion.start, 0
+    for d in sphere_directions(24):
+        limits = terms.limits_N(d)
+        free = reach.plan_path(limits, terms.neighbours, start, 5.0)
+        kept = reach.plan_path(limits, terms.neighbours, start, 5.0, keep_ratio=1.0)
+        assert (kept.path_limits_N >= limits[start]).all(), d
+        assert kept.limit_N <= free.limit_N
+        detours += bool((free.path_limits_N < limits[start]).any())
+    assert detours > 0, "some free path passes a posture weaker than the start: the rule has something to keep"
+
+
 def test_a_samples_clearance_is_its_room_to_the_limits_less_twice_its_largest_step(arc):
     arm, _, _, terms = arc
     postures, neighbours = terms.motion.postures_rad, terms.neighbours

@@ -58,6 +58,8 @@ HOSTILE = {
     "planned: {min_force_N: .nan}": "kernel.planned.min_force_N",
     "planned: {step_rad: 1.0}": "kernel.planned.step_rad: must be at most 0.2 rad",
     "planned: {max_steps: 0}": "kernel.planned.max_steps",
+    "planned: {keep_ratio: 1.5}": "kernel.planned.keep_ratio: must be at most 1",
+    "planned: {keep_ratio: -0.1}": "kernel.planned.keep_ratio",
     "planned: {surprise: 1.0}": "surprise",
 }
 
