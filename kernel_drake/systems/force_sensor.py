@@ -34,6 +34,7 @@ from pydrake.systems.framework import LeafSystem
 
 from kernel_drake.systems.pushes import push_direction_W, push_magnitude_N
 from kernel_drake.systems.sensor_config import SensorConfig
+from kernel_drake.systems.sensor_tare import OutboardWeight, gravity_axis
 
 
 class ForceSensorModel(LeafSystem):
@@ -67,8 +68,13 @@ class ForceSensorModel(LeafSystem):
         self._joint_index = list(plant.GetJointIndices()).index(arm.sensor_joint.index())
         self._frame_S = arm.sensor_frame
         # The bodies beyond the sensor, whose weight the tare removes; their composite centre of
-        # mass in S moves with the joints beyond the weld, so it is computed at every sample.
+        # mass in S moves with the joints beyond the weld: in closed form of the one joint beyond it
+        # where that holds (`sensor_tare`), else Drake's composite spatial inertia at every sample.
         self._outboard = [body.index() for body in arm.bodies_outboard_of_sensor()]
+        self._weight = OutboardWeight.of(arm, self._frame_S, self._outboard, arm.sensor_joint) if tare else None
+        # g_S from the feedforward's Jacobian (its first joint's axis in S) where gravity is along that axis.
+        axis = gravity_axis(arm) if self._weight is not None else None
+        self._axis_column, self._axis_weight = (None, None) if axis is None else (axis[0], self._weight.scaled(axis[1]))
         self._g_W = plant.gravity_field().gravity_vector()
         self._zero_3 = np.zeros(3)
         self._tare = tare
@@ -105,18 +111,17 @@ class ForceSensorModel(LeafSystem):
         model_context = self._context if model.plant is self._plant else model.context.Clone()
         return index, model.plant, model_context, S, model.plant.world_frame(), model.instance_args
 
-    def _write_feedforward(self, context, discrete_state, reading) -> bool:
-        """tau_feedforward = −J_Sᵀ F of the current `reading` at the current x_measured; whether the
-        tare's scratch context is now at x_measured."""
+    def _write_feedforward(self, discrete_state, reading, x):
+        """tau_feedforward = −J_Sᵀ F of the current `reading` at x_measured `x`; J_S if the tare's
+        scratch context is now at x (the servo's model is this plant), else None."""
         index, plant, model_context, S, W, instance_args = self._feedforward
-        x = self._x_port.Eval(context)
         if instance_args:  # a contact world's bodies share the plant: the arm's positions alone
             plant.SetPositions(model_context, *instance_args, x[: self._n])
         else:  # the arm alone: its whole state in one call (the velocities too: nothing here reads them)
             plant.SetPositionsAndVelocities(model_context, x)
         J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
         discrete_state.set_value(index, -(reading @ J))
-        return model_context is self._context  # the tare's scratch context is at x_measured already
+        return J if model_context is self._context else None  # the tare's scratch context is at x already
 
     @staticmethod
     def from_config(arm, config: SensorConfig, *, feedforward_model=None) -> "ForceSensorModel":
@@ -131,41 +136,52 @@ class ForceSensorModel(LeafSystem):
     def weight_S(self, q) -> np.ndarray:
         """G_S (6: torque N·m, force N): the weight of the bodies beyond the sensor at
         configuration q (rad), about the origin of S and expressed in S: their spatial inertia
-        about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (one C++ product)."""
+        about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (in closed form of
+        the joint beyond the weld, `sensor_tare.OutboardWeight`, where it holds)."""
         self._plant.SetPositions(self._context, *self._instance_args, q)
-        return self._weight_S_at_scratch()
+        return self._weight_S_at_scratch(q)
 
-    def _weight_S_at_scratch(self) -> np.ndarray:
-        """`weight_S` at the configuration of the scratch context."""
-        plant, context = self._plant, self._context
-        g_S = self._g_W @ self._frame_S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
-        M = plant.CalcSpatialInertia(context, self._frame_S, self._outboard)  # about So, in S
+    def _weight_S_at_scratch(self, q, J=None) -> np.ndarray:
+        """`weight_S` at the configuration q of the scratch context; J: S's spatial Jacobian there,
+        in S, if computed already. Where gravity is along the first joint's axis g_S is k times
+        that joint's column of J (computed here otherwise, so every route has the same arithmetic)."""
+        plant, context, S = self._plant, self._context, self._frame_S
+        if self._axis_weight is not None:
+            if J is None:
+                J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, S, self._zero_3,
+                                                      plant.world_frame(), S)  # fmt: skip
+            return self._axis_weight(J[:3, self._axis_column], q)
+        g_S = self._g_W @ S.CalcRotationMatrixInWorld(context).matrix()  # R_WSᵀ g_W
+        if self._weight is not None:
+            return self._weight(g_S, q)
+        M = plant.CalcSpatialInertia(context, S, self._outboard)  # about So, in S
         return (M * SpatialAcceleration(self._zero_3, g_S)).get_coeffs()
 
     def true_wrench(self, context) -> np.ndarray:
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
-        return self._true_wrench(context, positions_set=False)
+        return self._true_wrench(context, self._x_port.Eval(context), None)
 
-    def _true_wrench(self, context, *, positions_set: bool) -> np.ndarray:
-        """`true_wrench`; with `positions_set`, the scratch context is at x_measured already."""
+    def _true_wrench(self, context, x, J) -> np.ndarray:
+        """`true_wrench` at x_measured `x`; J: S's Jacobian at x, the scratch context there (or None)."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if not self._tare:
             return -reaction
-        if positions_set:
-            return -(reaction + self._weight_S_at_scratch())  # = −F_C_S − G_S exactly
-        return -(reaction + self.weight_S(self._x_port.Eval(context)[: self._n]))
+        if J is None:
+            return -(reaction + self.weight_S(x[: self._n]))
+        return -(reaction + self._weight_S_at_scratch(x, J))  # = −F_C_S − G_S exactly
 
     def _sample(self, context, discrete_state):
         # Drake starts an update from the current values: `value` holds the last reading, written in place.
         value = discrete_state.get_mutable_value(self._state)
-        positions_set = self._feedforward is not None and self._write_feedforward(context, discrete_state, value)
+        x = self._x_port.Eval(context)
+        J = None if self._feedforward is None else self._write_feedforward(discrete_state, value, x)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:
                 if self._fault == "dropout":
                     value[:] = 0.0
                 return  # stuck: the reading keeps its last value
-        reading = self._true_wrench(context, positions_set=positions_set)
+        reading = self._true_wrench(context, x, J)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:
