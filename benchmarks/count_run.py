@@ -10,7 +10,8 @@ collecting only inside `Simulator::AdvanceTo` (the build, Initialize and the imp
 
 then `callgrind_annotate --inclusive=yes cg.ours.out` gives every C++ function's instructions (the
 systems' Calc and event handlers, the plant's dynamics, the integrator, the Python callbacks).
-Variants: ``ours`` (the design's diagram), ``separate`` (the servo with its own model terms: the
+Variants: ``ours`` (the design's diagram), ``watched`` (the same with the run's `Watchdog` as the
+simulator's monitor, as `kernel_drake.sim.builder.run_built` sets it: its checks at every step), ``separate`` (the servo with its own model terms: the
 feedforward not written by the sensor) and ``floor`` (`benchmarks.reference` with the minimal
 Python sensor, tracking the x_desired of a run's logs, `--logs` a `logs.npz` of the scenario:
 its own simulation is not counted then).
@@ -26,8 +27,9 @@ from kernel_drake.sim.builder import Parts, build_diagram, make_simulator
 from kernel_drake.sim.results import Run
 from kernel_drake.sim.scenario import load_scenario
 from kernel_drake.systems.servo import ServoWithCorrections
+from kernel_drake.systems.watchdog import Watchdog
 
-VARIANTS = ("ours", "separate", "floor")
+VARIANTS = ("ours", "watched", "separate", "floor")
 
 
 def simulator_of(name: str, variant: str, logs: str | None = None):
@@ -37,8 +39,13 @@ def simulator_of(name: str, variant: str, logs: str | None = None):
         reference = build_reference(scenario, desired_trajectory(Run.load(logs)), push=True, sensor="minimal")
         simulator = make_reference_simulator(scenario, reference)
     else:
-        parts = Parts() if variant == "ours" else Parts(servo=functools.partial(ServoWithCorrections))
-        simulator = make_simulator(scenario, *build_diagram(scenario, parts=parts))
+        parts = Parts(servo=functools.partial(ServoWithCorrections)) if variant == "separate" else Parts()
+        diagram, handles = build_diagram(scenario, parts=parts)
+        simulator = make_simulator(scenario, diagram, handles)
+        if variant == "watched":
+            watchdog = Watchdog(diagram, handles, scenario.stop)
+            simulator.set_monitor(watchdog)
+            watchdog.start()
     simulator.Initialize()
     return simulator
 

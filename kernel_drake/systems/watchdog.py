@@ -18,6 +18,11 @@ Checked at every integrator step by a `Simulator` monitor (`Watchdog`), in this 
    joint limit (its anchor's status is not "moving": `kernel_drake.kinematics.kernel_law.HoldReason`);
 7. the run took longer than `stop.max_wall_time_s` of wall time.
 
+At each step, 1-3 are one comparison of the whole continuous state against per-entry bounds (the
+nearest doubles inside the blow-up limit, the joint ranges and velocity limits on a continuous
+plant's q and v); the checks themselves, which say which one failed, run only when it fails. Of
+4-6 only those the configuration turns on run.
+
 **Named criteria** (`stop.criterion`): ``held``, the force envelope's (`kernel_drake.experiments.envelope`):
 the tool held its pose under the push — deviation from the theoretical pose ≤ 5 mrad and ≤ 2 mm,
 no torque saturation longer than 10 ms, no hold or limit stop of the source (`CRITERIA`). A named
@@ -41,6 +46,8 @@ from kernel_drake.systems.stop_config import HELD_DEVIATION_M as HELD_DEVIATION_
 from kernel_drake.systems.stop_config import HELD_DEVIATION_RAD as HELD_DEVIATION_RAD
 from kernel_drake.systems.stop_config import HELD_SATURATION_S as HELD_SATURATION_S
 from kernel_drake.systems.stop_config import MAX_WALL_TIME_S as MAX_WALL_TIME_S
+
+_SUCCEEDED = EventStatus.Succeeded()  # what a step that meets no criterion returns (the simulator copies it)
 
 
 def _state_offset(diagram, plant) -> int:
@@ -75,6 +82,25 @@ class Watchdog:
         self._saturated_since = None  # when the current stretch of saturation began (s)
         self._deadline = np.inf
         self.stop: dict = {}
+        self._low, self._high = self._state_bounds(diagram.num_continuous_states())
+        wanted = (self._pose, self._deviation, config.max_saturation_s > 0, config.source_holds)
+        checks = (self._tool, self._deviated, self._saturation, self._source_held)
+        self._checks = [check for check, on in zip(checks, wanted) if on]
+
+    def _state_bounds(self, size: int) -> tuple[np.ndarray, np.ndarray]:
+        """Per entry of the diagram's continuous state, the closed interval [low, high] within which
+        checks 1-3 all pass: |x| < BLOW_UP_LIMIT (the nearest doubles inside it) and, for the plant's
+        q and v on a continuous plant, the joint ranges and velocity limits that are on; one
+        comparison of the whole state per step, the checks themselves only when it fails."""
+        low, high = np.full(size, np.nextafter(-BLOW_UP_LIMIT, 0.0)), np.full(size, np.nextafter(BLOW_UP_LIMIT, 0.0))
+        if self._discrete:  # the plant's state is not in the continuous state: checks 2-3 run at each step
+            return low, high
+        q, v = slice(self._q, self._q + self._n), slice(self._q + self._n, self._q + 2 * self._n)
+        if self._config.joint_ranges:
+            low[q], high[q] = np.maximum(low[q], self._lower), np.minimum(high[q], self._upper)
+        if self._config.velocity_limits:
+            low[v], high[v] = np.maximum(low[v], -self._v_max), np.minimum(high[v], self._v_max)
+        return low, high
 
     def start(self) -> None:
         """Start the wall-time budget (call just before the simulation advances)."""
@@ -82,10 +108,16 @@ class Watchdog:
 
     def __call__(self, root_context):
         x = root_context.get_continuous_state_vector().CopyToVector()
-        reason = (self._blown_up(x) or self._limits(self._plant_state(root_context, x)) or self._tool(root_context) or self._deviated(root_context)
-                  or self._saturation(root_context) or self._source_held(root_context) or self._wall_time())  # fmt: skip
+        within = np.logical_and.reduce((self._low <= x) & (x <= self._high))  # checks 1-3 pass (NaN fails)
+        if not within or self._discrete:
+            reason = self._blown_up(x) or self._limits(self._plant_state(root_context, x))
+        else:
+            reason = None
+        for check in self._checks:  # 4-6, those the configuration turns on
+            reason = reason or check(root_context)
+        reason = reason or self._wall_time()
         if reason is None:
-            return EventStatus.Succeeded()
+            return _SUCCEEDED
         criterion, text = reason
         t = root_context.get_time()
         self.stop = {"at_s": t, "criterion": criterion, "reason": f"at t = {t:.4g} s {text}"}
