@@ -65,7 +65,7 @@ FIRST_FACTOR = 1.25  # first peak / static prediction
 GUIDE = 0.45  # the first peaks either side of the estimated limit are this × the resolution from it
 # next peak / upper end of a search with one push history whose estimate misled, after 2, 3, … failures
 # (then halving): the first for a trial that failed in its hold, just past the ramp's transient
-GUIDED_DESCENT = (0.996, 0.99, 0.97, 0.85, 0.6)
+GUIDED_DESCENT = (0.996, 0.97, 0.85, 0.6)
 # the servo's lag behind a rising push: saturation begins this long after the push passed the limit
 SERVO_LAG_S = 0.0025
 # next peak / upper end while no trial has held, after 2, 3, 4, … failures (then halving), if below
