@@ -68,8 +68,8 @@ GUIDE = 0.45  # the first peaks either side of the estimated limit are this × t
 GUIDED_DESCENT = (0.996, 0.97, 0.85, 0.6)
 # the servo's lag behind a rising push: saturation begins this long after the push passed the limit
 SERVO_LAG_S = 0.0025
-# next peak / upper end while no trial has held, after 2, 3, 4, … failures (then halving), if below
-# the onset's: for a limit that fell during the trial (a self-motion into a weaker posture)
+# next peak / upper end of a search whose trials ramp to their peaks in a fixed time (`ramp_bound`
+# False) while no trial has held, after 1, 2, 3, … failures (then halving)
 DESCENT_FACTORS = (0.97, 0.85, 0.6)
 MIN_PEAK_N = 1.0  # the first peak when the static prediction is 0
 CLIMB_FACTOR = 1.05  # a moving method's first peak / what it can reach statically (dynamics' slack)
@@ -180,7 +180,7 @@ class Bisection:
         return self._guided_peak_N(failed, lo, upper)
 
     def _guided_peak_N(self, failed: list, lo: float, upper: float) -> float:
-        """The next peak (N) of a search with one push history (module docstring, steps 2 and 3)."""
+        """The next peak (N) of a search with one push history (module docstring, steps 2-4)."""
         step = GUIDE * self.resolution
         onset = self._onset_N()
         estimate = onset - self.lead_N  # where the limit is expected
