@@ -158,9 +158,10 @@ class Bisection:
     def _failed(self) -> list:
         return [t for t in self.trials if not t["held"]]
 
-    def _onset_N(self) -> float:
-        """The smallest onset force of the failed trials (their failure force where none is kept)."""
-        return min(t.get("onset_N", t["failure_N"]) for t in self._failed())
+    @staticmethod
+    def _onset(trial: dict) -> float:
+        """A failed trial's onset force (N; its failure force where none is kept)."""
+        return trial.get("onset_N", trial["failure_N"])
 
     def next_peak_N(self) -> float:
         """The peak (N) of the next trial, by the search of the module docstring."""
@@ -170,23 +171,23 @@ class Bisection:
             return self.ceiling_N if self.ceiling_N is not None else first
         if not failed:
             return 2.0 * self.held_N
-        hi = min(t["peak_N"] for t in failed)
-        upper = min(hi, *(t["failure_N"] for t in failed))
         lo = self.held_N
-        if upper <= lo:  # a failure force below a held peak (dynamics): plain bisection
-            upper = hi
-        if not self.ramp_bound:
-            return 0.5 * (lo + hi) if lo > 0.0 else upper * _descent(len(failed) - 1)
-        return self._guided_peak_N(failed, lo, upper)
+        if self.ramp_bound:
+            return self._guided_peak_N(failed, lo, self.upper_N())
+        hi = min(t["peak_N"] for t in failed)
+        if lo > 0.0:
+            return 0.5 * (lo + hi)
+        guide = min(hi, *(t["failure_N"] for t in failed))  # the failure forces guide the descent
+        return (guide if guide > lo else hi) * _descent(len(failed) - 1)
 
     def _guided_peak_N(self, failed: list, lo: float, upper: float) -> float:
         """The next peak (N) of a search with one push history (module docstring, steps 2-4)."""
         step = GUIDE * self.resolution
-        onset = self._onset_N()
+        onset = min(map(self._onset, failed))
         estimate = onset - self.lead_N  # where the limit is expected
         under = estimate * (1.0 - step)
         # the estimate guides while no trial failed below another's onset (no limit that fell with the trial)
-        trusted = not any(t["peak_N"] < u.get("onset_N", u["failure_N"]) for t in failed for u in failed)
+        trusted = not any(t["peak_N"] < self._onset(u) for t in failed for u in failed)
         if lo == 0.0:
             return under if trusted else min(under, upper * _descent(len(failed) - 2, GUIDED_DESCENT))
         if trusted and lo < under < upper:
@@ -208,22 +209,22 @@ class Bisection:
         return [self.held_N, self.upper_N()]
 
 
-def rate_N_per_s(static_N: float, method: str, settings: Settings) -> float:
+def search_rate_N_per_s(static_N: float, method: str, settings: Settings) -> float:
     """The push's rate of rise (N/s) in every trial of a search: the static limit at q0 (`static_N`)
     over the method's ramp (module docstring)."""
     return max(float(static_N), MIN_PEAK_N) / settings.ramp_for(method)
 
 
 def trial_overrides(case: ArmCase, method: str, vector, peak_N: float, settings: Settings, extra=(), *,
-                    static_N: float) -> tuple:  # fmt: skip
-    """The overrides of the arm's scenario file for one trial of the search whose static limit at q0
-    is `static_N` (N; it sets the push's rate, `rate_N_per_s`)."""
+                    rate_N_per_s: float) -> tuple:  # fmt: skip
+    """The overrides of the arm's scenario file for one trial: the push rising at `rate_N_per_s`
+    (N/s; a search's, `search_rate_N_per_s`) to `peak_N`."""
     m = METHODS[method]
     rate = m.rate_rad_per_s
     rates = () if rate is None else (f"kernel.rate_rad_per_s={yaml_value([float(rate)] * len(case.independent))}",)
     if not any(o.startswith("kernel.law=") for o in m.overrides):
         rates += ("kernel.law=linear",)  # the file may set another law (diagrams/force_aware_push.yaml)
-    s, rise_s = settings, float(peak_N) / rate_N_per_s(static_N, method, settings)
+    s, rise_s = settings, float(peak_N) / rate_N_per_s
     push = {"direction": "vector", "vector": [float(x) for x in vector], "peak_N": float(peak_N),
             "start_s": s.start_s, "rise_s": rise_s, "hold_s": s.hold_s, "fall_s": 0.0}  # fmt: skip
     duration_s = s.start_s + rise_s + s.hold_s
@@ -287,7 +288,7 @@ class Search:
     def trial(self, peak_N: float, settings: Settings, extra=()) -> tuple:
         """The overrides of this search's trial to `peak_N` (N), at its push's rate (`trial_overrides`)."""
         return trial_overrides(self.case, self.method, self.vector, peak_N, settings, extra,
-                               static_N=self.bisection.static_N)  # fmt: skip
+                               rate_N_per_s=search_rate_N_per_s(self.bisection.static_N, self.method, settings))  # fmt: skip
 
 
 DEFAULT_SETTINGS = Settings()
@@ -304,7 +305,7 @@ def searches(cases, methods, labelled, settings: Settings = DEFAULT_SETTINGS) ->
                 reach_N = case.static.best_N[i] if reaches == "best" else case.static.climb_N[i]
                 ceiling = CLIMB_FACTOR * float(reach_N) if moves else None
                 static = float(case.static.at_q0_N[i])
-                lead = rate_N_per_s(static, method, settings) * SERVO_LAG_S
+                lead = search_rate_N_per_s(static, method, settings) * SERVO_LAG_S
                 bisection = Bisection(static, ceiling_N=ceiling, resolution=settings.resolution, lead_N=lead)
                 rows.append(Search(case, method, label, i, vector, bisection))
     return rows

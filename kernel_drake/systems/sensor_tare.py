@@ -81,8 +81,8 @@ class OutboardWeight:
         basis = np.array([[1.0, math.cos(t), math.sin(t)] for t in ANGLES_RAD])
         weight = OutboardWeight(mass, np.linalg.solve(basis, f), chain.index(joint.index()))
         _, expected = _first_moments(plant, context, frame_S, bodies, joint, CHECK_ANGLES_RAD)
+        a, b, d = weight._moments
         for angle, row in zip(CHECK_ANGLES_RAD, expected):
-            a, b, d = weight._moments
             got = a + math.cos(angle) * b + math.sin(angle) * d
             if np.max(np.abs(got - row)) > CHECK_RELATIVE * max(1.0, np.max(np.abs(row))):
                 return None

@@ -227,13 +227,13 @@ def test_moving_under_a_fast_ramp_holds_what_holding_still_holds():
     peak = 0.925 * float(case.static.at_q0_N[0])
     extra = ("servo.force_feedforward=last_link",)
     fast = envelope.Settings(moving_ramp_s=None)  # the 0.6 s ramp for the force-aware trial too
-    static_N = peak  # the push's rate: the peak over the 0.6 s ramp
+    rate = peak / 0.6  # the push reaches the peak in 0.6 s
     for method in ("hold_still", "force_aware"):
-        overrides = envelope.trial_overrides(case, method, vector, peak, fast, extra, static_N=static_N)
+        overrides = envelope.trial_overrides(case, method, vector, peak, fast, extra, rate_N_per_s=rate)
         stop = simulate(loads_scenario(case.text, source=case.path, overrides=overrides)).stats["stopped_early"]
         assert stop is None, (method, stop)
     unlimited = envelope.trial_overrides(case, "force_aware", vector, peak, fast,
                                          (*extra, "kernel.force_aware.max_rate_change_rad_per_s2=0.0"),
-                                         static_N=static_N)  # fmt: skip
+                                         rate_N_per_s=rate)  # fmt: skip
     stop = simulate(loads_scenario(case.text, source=case.path, overrides=unlimited)).stats["stopped_early"]
     assert stop and stop["criterion"] == "saturation" and "joint3" in stop["reason"], stop
