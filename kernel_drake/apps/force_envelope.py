@@ -165,9 +165,9 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
         target as staging,
     ):
         store = store_.StudyStore(staging).open()
-        ran, reused = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
+        ran, reused, continued = envelope.run_searches(client, store, rows, settings, extra=extra, log=log)
         n_workers = len(client.scheduler_info()["workers"])
-        timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "reused": reused, "workers": n_workers,
+        timing = {"wall_s": time.perf_counter() - start, "trials": sum(len(r.bisection.trials) for r in rows), "ran": ran, "reused": reused, "continued": continued, "workers": n_workers,
                   "cpus": os.cpu_count(), "load_start": [round(x, 2) for x in load_start],
                   "load_end": [round(x, 2) for x in os.getloadavg()]}  # fmt: skip
         records = [envelope.row_record(r) for r in rows]
@@ -183,6 +183,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
                                         recording=data.get("recording"))  # fmt: skip
         write_file(staging / "envelope.md", lambda p: p.write_text(text))
         figures = sorted(p.name for p in (staging / "figures").iterdir() if p.name != MARKER)
-    log(f"{len(records)} searches, {store_.ran_sentence(timing['trials'], ran, reused)} in {timing['wall_s']:.0f} s; "
+    log(f"{len(records)} searches, {store_.ran_sentence(timing['trials'], ran, reused)}"
+        f"{envelope_report.continued_words(continued)} in {timing['wall_s']:.0f} s; "
         f"wrote {out}/ (envelope.json, envelope.md, figures/: {', '.join(figures)})")  # fmt: skip
     return data

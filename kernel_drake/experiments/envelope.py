@@ -37,27 +37,48 @@ resolution whatever the first trial:
    while nothing holds, then bisects.
 
 `held_N` is the largest peak held (0 if none), `stop_reason` the criterion (and its text) of the
-smallest failed peak: why the next step up failed. Each round of trials (one per open search) is
-a batch of study points (`kernel_drake.studies.points.run_point`, the "simulate" evaluation) run on
-the study engine's Dask cluster and kept in a `StudyStore` by scenario key, so a rerun reuses them.
+smallest failed peak: why the next step up failed.
+
+**One simulation per search.** A search runs on one worker of the study engine's Dask cluster
+(`run_search`); its trials after the first continue from a context its earlier trials saved
+before their pushes parted (`kernel_drake.sim.continuation.ContinuedRuns`), so each runs only
+the end of its rise and its hold. Every trial is kept as a study point (the "simulate"
+evaluation's point file, by scenario key) in a `StudyStore`, so a rerun reads the trials on disk
+in the search's order and runs only the rest of each search.
 """
 
 from __future__ import annotations
 
+import copy
 import math
+import os
+import socket
+import time
+import uuid
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from kernel_drake.config import attached, read_text
 from kernel_drake.experiments.envelope_methods import METHODS, Settings
+from kernel_drake.experiments.envelope_report import continued_words
 from kernel_drake.kinematics import capacity
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import build_diagram
+from kernel_drake.sim.continuation import ContinuedRuns
 from kernel_drake.sim.scenario import ScenarioError, load_scenario, loads_scenario
-from kernel_drake.studies.evaluations import SIMULATE
-from kernel_drake.studies.points import PointTask, point_key, sphere_directions, yaml_value
-from kernel_drake.studies.runner import Progress, evaluate_points
+from kernel_drake.studies.evaluations import SIMULATE, run_summary
+from kernel_drake.studies.points import (
+    PointTask,
+    last_line,
+    point_key,
+    record,
+    sphere_directions,
+    status_of,
+    yaml_value,
+)
+from kernel_drake.studies.runner import STALL_MARGIN_S, Progress, evaluate_tasks
 from kernel_drake.studies.store import ran_sentence
 from kernel_drake.systems.pushes import DIRECTIONS_W, push_magnitude_N
 
@@ -248,30 +269,91 @@ def _outcome(result_record: dict, scenario) -> dict:
             "failure_N": failure, "onset_N": onset}  # fmt: skip
 
 
-def _task(case: ArmCase, overrides: tuple):
+def _task(case, overrides: tuple):
     scenario = loads_scenario(case.text, source=case.path, overrides=overrides)
     key = point_key(scenario, EVALUATE)
     return scenario, PointTask(key, case.text, case.path, overrides, EVALUATE, SIMULATE.function,
                                wall_budget_s=scenario.stop.max_wall_time_s)  # fmt: skip
 
 
-def run_round(client, store, pending: list, *, label: str | None = None) -> tuple[list, int, int]:
-    """Evaluate one trial per pending search: `pending` holds (case, overrides, …); returns the
-    outcomes in order, how many ran and how many were on disk. Points on disk in `store` are read,
-    the others run on the cluster (with the study engine's progress display, labelled `label`, if given)."""
-    tasks = [_task(case, overrides) for case, overrides, *_ in pending]
-    for _, task in tasks:
+class CaseFile(NamedTuple):
+    """What a worker needs of an `ArmCase` to make its trials: the scenario file and the independent joints."""
+
+    name: str
+    path: str
+    text: str
+    independent: list
+
+
+@dataclass(frozen=True)
+class SearchTask:
+    """One search, run on a worker (`run_search`): the arm's file, the method, the direction (unit,
+    W), the search so far (its trials on disk), the settings and the extra overrides."""
+
+    case: CaseFile
+    method: str
+    vector: list
+    bisection: Bisection
+    settings: Settings
+    extra: tuple
+    wall_budget_s: float  # the longest it may run: its trials' wall-time budgets
+    index: int = 0  # its place among the searches the client sent
+
+
+def _trial_result(runs: ContinuedRuns | None, case: CaseFile, overrides: tuple):
+    """Run one trial (continued from `runs`' saved contexts, or `runs` made for it when None):
+    (its point result as `run_point` gives it, its scenario, the time it continued from, s; the runs)."""
+    start = time.perf_counter()
+    scenario, task = _task(case, overrides)
+    runs = runs or ContinuedRuns(scenario)
+    run, from_s = runs.run(scenario)
+    summary = run_summary(run)
+    status, reason = status_of(summary)
+    timing = {"wall_s": time.perf_counter() - start, "worker": f"{socket.gethostname()}:{os.getpid()}"}
+    result = {
+        "record": record(task.key, EVALUATE, overrides, status, reason, summary),
+        "arrays": None,
+        "timing": timing,
+    }
+    return result, scenario, from_s, runs
+
+
+def run_search(task: SearchTask) -> dict:
+    """The rest of a search on one worker: its trials, each continued from the saved contexts of the
+    search's earlier trials (`kernel_drake.sim.continuation`); {"trials": the search's trials,
+    "points": each new trial's point result, "error": why it stopped short (None)}."""
+    bisection, settings = copy.deepcopy(task.bisection), task.settings
+    rate = search_rate_N_per_s(bisection.static_N, task.method, settings)
+    runs, points = None, []
+    try:
+        while len(bisection.trials) < settings.steps and not bisection.converged(settings.resolution, settings.floor_N):
+            peak = bisection.next_peak_N()
+            overrides = trial_overrides(
+                task.case, task.method, task.vector, peak, settings, task.extra, rate_N_per_s=rate
+            )
+            result, scenario, from_s, runs = _trial_result(runs, task.case, overrides)
+            points.append(result)
+            bisection.trials.append(
+                {"peak_N": peak, **_outcome(result["record"], scenario), "continued_from_s": from_s}
+            )
+    except Exception as error:  # a trial that cannot be built or run: the search stops, what ran is kept
+        return {"trials": bisection.trials, "points": points, "error": last_line(error)}
+    return {"trials": bisection.trials, "points": points, "error": None}
+
+
+def _replay(row: Search, store, settings: Settings, extra) -> int:
+    """Append the trials of `row`'s search that are on disk, in the order the search takes them;
+    returns how many."""
+    count, b = 0, row.bisection
+    while len(b.trials) < settings.steps and not b.converged(settings.resolution, settings.floor_N):
+        peak = b.next_peak_N()
+        scenario, task = _task(row.case, row.trial(peak, settings, extra))
         store.check_replaceable(task.key)  # a trial's file that is a FIFO or a link: refused, never written over
-    done = [store.done(task.key) for _, task in tasks]
-    unique = list({task.key: task for (_, task), on_disk in zip(tasks, done) if not on_disk}.values())
-    if unique:
-        progress = Progress(len(unique), label=label, unit="trials") if label else None
-        try:
-            evaluate_points(client, unique, store.write_point, progress=progress)
-        finally:
-            if progress is not None:
-                progress.close()
-    return [_outcome(store.read(task.key)[0], scenario) for scenario, task in tasks], len(unique), sum(done)
+        if not store.done(task.key):
+            break
+        b.trials.append({"peak_N": peak, **_outcome(store.read(task.key)[0], scenario), "continued_from_s": None})
+        count += 1
+    return count
 
 
 @dataclass
@@ -284,6 +366,15 @@ class Search:
     index: int  # the direction's index in the case's static envelope
     vector: list
     bisection: Bisection
+
+    def task(self, settings: Settings, extra=(), *, index: int = 0) -> SearchTask:
+        """The rest of this search as a worker's task (`run_search`)."""
+        c = self.case
+        budget = (
+            settings.steps * _task(c, self.trial(self.bisection.next_peak_N(), settings, extra))[0].stop.max_wall_time_s
+        )
+        return SearchTask(CaseFile(c.name, c.path, c.text, list(c.independent)), self.method, list(self.vector),
+                          self.bisection, settings, tuple(extra), budget, index)  # fmt: skip
 
     def trial(self, peak_N: float, settings: Settings, extra=()) -> tuple:
         """The overrides of this search's trial to `peak_N` (N), at its push's rate (`trial_overrides`)."""
@@ -322,24 +413,52 @@ def check_trials(rows: list[Search], settings: Settings, extra=()) -> None:
         build_diagram(_task(r.case, r.trial(r.bisection.next_peak_N(), settings, extra))[0])
 
 
-def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> tuple[int, int]:
-    """`settings.steps` rounds of trials, one per search per round, on the cluster; returns how many ran
-    and how many were on disk."""
-    ran = reused = 0
-    for step in range(settings.steps):
-        open_rows = [r for r in rows if not r.bisection.converged(settings.resolution, settings.floor_N)]
-        if not open_rows:
-            break
-        peaks = [r.bisection.next_peak_N() for r in open_rows]
-        pending = [(r.case, r.trial(peak, settings, extra)) for r, peak in zip(open_rows, peaks)]
-        label = f"step {step + 1} of at most {settings.steps}"
-        outcomes, count, on_disk = run_round(client, store, pending, label=label)
-        ran, reused = ran + count, reused + on_disk
-        for row, peak, outcome in zip(open_rows, peaks, outcomes):
-            row.bisection.trials.append({"peak_N": peak, **outcome})
-        held = sum(o["held"] for o in outcomes)
-        log(f"{label}: {ran_sentence(len(outcomes), count, on_disk)}, {held} held, {len(outcomes) - held} failed")
-    return ran, reused
+def run_searches(client, store, rows: list[Search], settings: Settings, *, extra=(), log=print) -> tuple[int, int, int]:
+    """Every search to its bracket (or `settings.steps` trials): the trials on disk in `store` first,
+    then the rest of each open search as one task on the cluster (`run_search`), its trials written
+    to `store` as it finishes, with the study engine's progress; returns how many trials ran, how
+    many were on disk and how many of those that ran continued a saved context."""
+    reused = sum(_replay(r, store, settings, extra) for r in rows)
+    open_rows = [r for r in rows if len(r.bisection.trials) < settings.steps
+                 and not r.bisection.converged(settings.resolution, settings.floor_N)]  # fmt: skip
+    tasks = [r.task(settings, extra, index=i) for i, r in enumerate(open_rows)]
+    ran, errors = [0], []
+
+    def keep(result) -> None:
+        row = open_rows[result["index"]]
+        for point in result["points"]:
+            store.check_replaceable(point["record"]["key"])
+            store.write_point(point)
+        row.bisection.trials[:] = result["trials"]
+        ran[0] += len(result["points"])
+        if result["error"]:
+            errors.append(f"{row.case.name} {row.method} {row.label}: {result['error']}")
+
+    if tasks:
+        progress = Progress(len(tasks), label="searches", unit="searches")
+        keys = [f"search-{uuid.uuid4().hex}" for _ in tasks]  # a search's result is not reused from the cluster
+        try:
+            evaluate_tasks(client, _search_with_task, tasks, keys, keep, failed=_failed_search,
+                           status=lambda r: "error" if r["error"] else "ok", progress=progress,
+                           timeout_s=max(t.wall_budget_s for t in tasks) + STALL_MARGIN_S)  # fmt: skip
+        finally:
+            progress.close()
+    for line in errors:
+        log(f"a search stopped short: {line}")
+    continued = sum(t.get("continued_from_s") not in (None, 0.0) for r in rows for t in r.bisection.trials)
+    total = sum(len(r.bisection.trials) for r in rows)
+    log(f"{len(rows)} searches: {ran_sentence(total, ran[0], reused)}" + continued_words(continued))
+    return ran[0], reused, continued
+
+
+def _search_with_task(task: SearchTask) -> dict:
+    """`run_search`, its result with the task's index (for the client to find its row)."""
+    return {**run_search(task), "index": task.index}
+
+
+def _failed_search(task: SearchTask, reason: str) -> dict:
+    """A search whose task raised outside `run_search`'s guard or whose worker died: nothing more ran."""
+    return {"trials": list(task.bisection.trials), "points": [], "error": reason, "index": task.index}
 
 
 def row_record(row: Search) -> dict:

@@ -202,11 +202,17 @@ def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | N
     return "\n\n".join(parts) + "\n"
 
 
+def continued_words(continued: int) -> str:
+    """ ", 15 of them continued from a saved context of their search" (nothing for 0)."""
+    return f", {continued} of them continued from a saved context of their search" if continued else ""
+
+
 def _trials(timing: dict) -> str:
     """The time section's count: "180 trials ran", "180 trials (120 ran, 60 reused from disk)" (an
-    envelope.json without `reused`: the trials that did not run were on disk)."""
+    envelope.json without `reused`: the trials that did not run were on disk), and how many of
+    those that ran continued a saved context of their search."""
     reused = timing.get("reused", timing["trials"] - timing["ran"])
-    return ran_sentence(timing["trials"], timing["ran"], reused)
+    return ran_sentence(timing["trials"], timing["ran"], reused) + continued_words(timing.get("continued", 0))
 
 
 REFERENCE = "hold_still"  # the method the others' held forces are drawn against

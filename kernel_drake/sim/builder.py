@@ -453,21 +453,27 @@ def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:
     simulator = make_simulator(scenario, diagram, handles)
     watchdog = Watchdog(diagram, handles, scenario.stop)
     simulator.set_monitor(with_breakaway(watchdog, handles.extra.get("breakaway")))
+    stats = advance_watched(simulator, watchdog, scenario.duration_s)
+    return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
+
+
+def advance_watched(simulator: Simulator, watchdog: Watchdog, duration_s: float, *, initialize=None) -> dict:
+    """Initialize (with `initialize`, Drake's InitializeParams, if given) and advance `simulator`,
+    whose monitor calls `watchdog`, to `duration_s`; the run's stats: its wall time and why it
+    stopped early (`run_built`), None if it did not."""
     start = time.perf_counter()
     watchdog.start()
     failure = None
     try:
         with quiet_continuous_joint_limits():
-            simulator.Initialize()
-            simulator.AdvanceTo(scenario.duration_s)
+            simulator.Initialize() if initialize is None else simulator.Initialize(initialize)
+            simulator.AdvanceTo(duration_s)
     except RuntimeError as error:
         t = simulator.get_context().get_time()
         first = (str(error).strip().splitlines() or ["unknown error"])[0]
         failure = {"at_s": t, "began_s": t, "criterion": "drake_error",
                    "reason": f"the simulation failed at t = {t:.4g} s: {first}"}  # fmt: skip
-    stop = failure or watchdog.stop or None
-    stats = {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": stop}
-    return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats)
+    return {"simulation_wall_time_s": time.perf_counter() - start, "stopped_early": failure or watchdog.stop or None}
 
 
 def with_breakaway(watchdog: Watchdog, breakaway: Breakaway | None):

@@ -73,9 +73,14 @@ def simulate_summary(scenario: Scenario, *, logs: bool):
     """The "simulate" evaluation: the run's summary (`Run.summary()` without its wall time, which
     `run_point` measures) and, with `logs`, its logged arrays."""
     run = builder.run_built(scenario, *builder.build_diagram(scenario))
+    return run_summary(run), (run.arrays() if logs else None)
+
+
+def run_summary(run) -> dict:
+    """A `Run`'s summary as a point file keeps it: without its wall time, which `run_point` measures."""
     summary = run.summary()
     summary["stats"] = {k: v for k, v in summary["stats"].items() if k != "simulation_wall_time_s"}
-    return summary, (run.arrays() if logs else None)
+    return summary
 
 
 _POSE = ("orientation_error_rad.max", "orientation_error_rad.final", "position_error_mm.max_abs_xyz[]",

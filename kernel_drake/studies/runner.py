@@ -235,13 +235,13 @@ def _failed(task: PointTask, reason: str) -> dict:
             "timing": {"wall_s": None, "worker": None}}  # fmt: skip
 
 
-def _result(future, task: PointTask) -> dict:
+def _result(future, task, failed=_failed) -> dict:
     try:
         return future.result()
     except KilledWorker:
-        return _failed(task, "its worker died (killed, or out of memory), and again on the retry")
-    except Exception as error:  # raised outside run_point's own guard (serialisation, the worker)
-        return _failed(task, last_line(error))
+        return failed(task, "its worker died (killed, or out of memory), and again on the retry")
+    except Exception as error:  # raised outside the function's own guard (serialisation, the worker)
+        return failed(task, last_line(error))
 
 
 class StudyStalled(StoppedEarly):
@@ -277,15 +277,26 @@ def evaluate_points(client: Client, tasks: list[PointTask], on_result, *, progre
                     timeout_s: float | None = None) -> None:  # fmt: skip
     """Run `tasks` on the cluster; `on_result(result)` for each as it finishes (module docstring).
     StudyStalled if no point finishes for `timeout_s` (default `point_deadline_s(tasks)`)."""
-    futures = client.map(run_point, tasks, key=[f"point-{t.key}" for t in tasks])
-    by_key = {future.key: task for future, task in zip(futures, tasks)}
     timeout_s = point_deadline_s(tasks) if timeout_s is None else timeout_s
+    keys = [f"point-{t.key}" for t in tasks]
+    evaluate_tasks(client, run_point, tasks, keys, on_result, failed=_failed, status=lambda r: r["record"]["status"],
+                   progress=progress, timeout_s=timeout_s)  # fmt: skip
+
+
+def evaluate_tasks(client: Client, function, tasks: list, keys: list[str], on_result, *, failed, status,
+                   progress: Progress | None, timeout_s: float) -> None:  # fmt: skip
+    """`function(task)` of each task on the cluster (Dask keys `keys`); `on_result(result)` for each
+    as it finishes, `failed(task, reason)` its result when it raised outside the function's own
+    guard or its worker died, `status(result)` what `progress` counts. StudyStalled if none
+    finishes for `timeout_s`; the unfinished ones are cancelled when it returns or raises."""
+    futures = client.map(function, tasks, key=keys)
+    by_key = {future.key: task for future, task in zip(futures, tasks)}
     try:
         for future in _completed(futures, timeout_s, len(tasks)):
-            result = _result(future, by_key[future.key])
+            result = _result(future, by_key[future.key], failed)
             on_result(result)
             if progress is not None:
-                progress.update(result["record"]["status"])
+                progress.update(status(result))
             future.release()
     finally:
         client.cancel([f for f in futures if not f.done()])

@@ -103,6 +103,15 @@ class Watchdog:
             low[v], high[v] = np.maximum(low[v], -self._v_max), np.minimum(high[v], self._v_max)
         return low, high
 
+    def memory(self) -> float | None:
+        """What the watchdog carries from step to step (when the current stretch of saturation
+        began, s; None: none), for `recall` when a run continues from a saved context."""
+        return self._saturated_since
+
+    def recall(self, memory: float | None) -> None:
+        """Continue from a saved context whose run's watchdog had `memory` (`memory()`), not stopped."""
+        self._saturated_since, self.stop = memory, {}
+
     def start(self) -> None:
         """Start the wall-time budget (call just before the simulation advances)."""
         self._deadline = time.perf_counter() + self._config.max_wall_time_s

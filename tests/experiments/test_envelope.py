@@ -192,18 +192,21 @@ def test_a_tiny_envelope_run(tmp_path):
     assert "## Static limits per arm" in text and "static climb N (median)" in text, text
     assert {p.name for p in (out / "figures").glob("*.png")} == {"held_map_7.png", "polar_7.png"}
     trials = json.loads((out / "envelope.json").read_text())["timing"]["trials"]
-    assert f"{trials} trials ran in " in text and "on disk" not in text and "None" not in text, text
-    assert (
-        "step 1 of at most 3: 3 trials ran, " in result.stdout
-        and "step 1 of at most 3: 3/3 trials (100 %)" in result.stdout
-    )
+    # every search's trials after its first continue a saved context of its first (one push history)
+    continued = sum(t["continued_from_s"] > 0.0 for r in rows for t in r["trials"])
+    assert continued == trials - 3 and all(r["trials"][0]["continued_from_s"] == 0.0 for r in rows), rows
+    words = f"{trials} trials ran, {continued} of them continued from a saved context of their search"
+    assert f"{words} in " in text and "on disk" not in text and "None" not in text, text
+    assert "searches: 3/3 searches (100 %)" in result.stdout and f"3 searches: {words}\n" in result.stdout
     last = result.stdout.rstrip().splitlines()[-1]
-    assert last.startswith(f"3 searches, {trials} trials ran in "), last
+    assert last.startswith(f"3 searches, {words} in "), last
     assert last.endswith(f"; wrote {out}/ (envelope.json, envelope.md, figures/: held_map_7.png, polar_7.png)"), last
     again = run_script("force_envelope", *args, "--out", out, timeout=300)  # every trial is on disk
-    assert again.returncode == 0 and json.loads((out / "envelope.json").read_text())["rows"] == rows
+    reread = json.loads((out / "envelope.json").read_text())["rows"]
+    assert [[{**t, "continued_from_s": None} for t in r["trials"]] for r in rows] == [r["trials"] for r in reread]
+    assert [{**r, "trials": None} for r in rows] == [{**r, "trials": None} for r in reread]
     assert f"{trials} trials, all reused from disk in " in (out / "envelope.md").read_text()
-    assert "step 1 of at most 3: 3 trials, all reused from disk, " in again.stdout
+    assert f"3 searches: {trials} trials, all reused from disk\n" in again.stdout
 
 
 @pytest.mark.parametrize(
