@@ -421,6 +421,11 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
     reused = sum(_replay(r, store, settings, extra) for r in rows)
     open_rows = [r for r in rows if len(r.bisection.trials) < settings.steps
                  and not r.bisection.converged(settings.resolution, settings.floor_N)]  # fmt: skip
+    # the longest first: the searches whose next push rises longest (the moving methods' far ceilings) start
+    # first, so that no worker is left with one of them at the end while the others idle
+    open_rows.sort(
+        key=lambda r: -r.bisection.next_peak_N() / search_rate_N_per_s(r.bisection.static_N, r.method, settings)
+    )
     tasks = [r.task(settings, extra, index=i) for i, r in enumerate(open_rows)]
     ran, errors = [0], []
 

@@ -12,8 +12,8 @@ integrator of the scenarios (steps at the servo samples) the same steps, the sam
 bit where the two pushes are the same numbers; else to the rounding of the push
 (`tests/sim/test_continuation.py`).
 
-A context is saved every `SAVE_EVERY_S` of simulated time (at the first step after it where no
-logger samples: a continued run samples its first instant as it initializes). A scenario that is not the built one but for its pushes' profiles and
+A context is saved every `SAVE_EVERY_S` of simulated time; a logger that sampled that instant
+samples it again as the continued run initializes, and the repeat is dropped. A scenario that is not the built one but for its pushes' profiles and
 duration, or whose run holds state outside the context (realistic sensor noise drawn for the
 duration, a breakaway contact), runs from t = 0 (`continuable`).
 """
@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
 
 from kernel_drake.sim.builder import advance_watched, build_diagram, make_simulator
@@ -122,9 +123,14 @@ class ContinuedRuns:
             watchdog.recall(saved.memory)
         before = (saved.steps, saved.evaluations) if saved is not None else (0, 0)
         simulator.set_monitor(self._saving(watchdog, simulator, _profiles(scenario), before))
-        stats = advance_watched(
-            simulator, watchdog, scenario.duration_s, initialize=_RESUME if saved is not None else None
-        )
+        try:
+            stats = advance_watched(
+                simulator, watchdog, scenario.duration_s, initialize=_RESUME if saved is not None else None
+            )
+        finally:  # the monitor refers to the simulator: a cycle through C++ that Python's collector cannot see
+            simulator.clear_monitor()
+        if saved is not None:
+            self._drop_repeated_sample(simulator.get_mutable_context(), saved.t_s)
         integrator = simulator.get_integrator()
         stats = {"steps": before[0] + integrator.get_num_steps_taken(),
                  "derivative_evaluations": before[1] + integrator.get_num_derivative_evaluations(), **stats}  # fmt: skip
@@ -139,12 +145,7 @@ class ContinuedRuns:
         def monitor(root_context):
             status = watchdog(root_context)
             t = root_context.get_time()
-            if (
-                not watchdog.stop
-                and t >= next_s[0] - 1e-9
-                and not self._logged_at(root_context, t)
-                and not self._has(t, profiles)
-            ):
+            if not watchdog.stop and t >= next_s[0] - 1e-9 and not self._has(t, profiles):
                 integrator = simulator.get_integrator()
                 steps = before[0] + integrator.get_num_steps_taken()
                 evaluations = before[1] + integrator.get_num_derivative_evaluations()
@@ -154,11 +155,28 @@ class ContinuedRuns:
 
         return monitor
 
-    def _logged_at(self, root_context, t_s: float) -> bool:
-        """Whether a logger sampled at `t_s`: a run continued from there would sample it again as it
-        initializes, so no context is saved there."""
-        return any(len(times) and times[-1] == t_s for times in (log.FindLog(root_context).sample_times()
-                                                                for log in self._handles.loggers.values()))  # fmt: skip
+    def _sinks(self) -> list:
+        """The diagram's loggers (`VectorLogSink`s), each once."""
+        sinks = {}
+        for logger in self._handles.loggers.values():
+            sink = getattr(logger, "sink", logger)  # a SignalLogger's shared sink, or a logger of its own
+            sinks[id(sink)] = sink
+        return list(sinks.values())
+
+    def _drop_repeated_sample(self, root_context, t_s: float) -> None:
+        """Each logger that sampled `t_s` in the saved context sampled it again as the continued run
+        initialized (Drake publishes the events due at the start): keep one of the two equal samples."""
+        for sink in self._sinks():
+            log = sink.FindMutableLog(root_context)
+            times = log.sample_times()
+            repeated = np.flatnonzero((times[1:] == times[:-1]) & (times[1:] == t_s))
+            if not len(repeated):
+                continue
+            times, data = times.copy(), log.data().copy()
+            keep = np.delete(np.arange(len(times)), repeated + 1)
+            log.Clear()
+            for k in keep:
+                log.AddData(times[k], data[:, k])
 
     def _has(self, t_s: float, profiles: tuple) -> bool:
         """Whether a context of the same run at `t_s` is saved already."""

@@ -21,12 +21,18 @@ BASE = DIAGRAMS / "paper_frontal_push.yaml"
 RATE_OF_STATIC = 1.0 / 0.6  # the push rises at the static limit over 0.6 s, as in an envelope search
 
 
-def _scenario(peak_N: float, rate_N_per_s: float, *extra: str):
+STILL = ("kernel.rate_rad_per_s=[0.0]", "kernel.period_s=0.0")
+# the pseudo-inverse baseline: its anchors logged at every servo sample, so at every saved instant
+PSEUDOINVERSE = ("kernel.method=pseudoinverse", "kernel.period_s=0.0", "kernel.task_gain_per_s=20.0",
+                 "kernel.feedback=measured")  # fmt: skip
+
+
+def _scenario(peak_N: float, rate_N_per_s: float, *extra: str, method=STILL):
     rise_s = peak_N / rate_N_per_s
     return load_scenario(BASE, overrides=[
         f"duration_s={0.1 + rise_s + 0.1}", "pushes[0].start_s=0.1", f"pushes[0].rise_s={rise_s}",
         f"pushes[0].peak_N={peak_N}", "pushes[0].hold_s=0.1", "pushes[0].fall_s=0.0", "stop.criterion=held",
-        "servo.force_feedforward=last_link", "kernel.rate_rad_per_s=[0.0]", "kernel.period_s=0.0", *extra])  # fmt: skip
+        "servo.force_feedforward=last_link", *method, *extra])  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -40,13 +46,14 @@ def _stop(run):
     return run.summary()["stats"]["stopped_early"]
 
 
-def test_a_continued_run_is_the_run_from_the_start(static_N):
+@pytest.mark.parametrize("method", [STILL, PSEUDOINVERSE], ids=["holding_still", "pseudoinverse"])
+def test_a_continued_run_is_the_run_from_the_start(static_N, method):
     rate = static_N * RATE_OF_STATIC
-    runs = ContinuedRuns(_scenario(1.25 * static_N, rate))
-    first, from_s = runs.run(_scenario(1.25 * static_N, rate))
+    runs = ContinuedRuns(_scenario(1.25 * static_N, rate, method=method))
+    first, from_s = runs.run(_scenario(1.25 * static_N, rate, method=method))
     assert from_s == 0.0 and _stop(first)["criterion"] == "saturation", _stop(first)
     for factor in (0.97, 0.995, 1.003):  # held below the limit; just above it, a failure in the hold
-        scenario = _scenario(factor * static_N, rate)
+        scenario = _scenario(factor * static_N, rate, method=method)
         continued, from_s = runs.run(scenario)
         fresh = simulate(scenario)
         # it continued from a context saved just before its push stopped rising (one push history until then)
@@ -56,6 +63,7 @@ def test_a_continued_run_is_the_run_from_the_start(static_N):
         np.testing.assert_allclose(continued.q_rad, fresh.q_rad, rtol=0, atol=1e-12)
         np.testing.assert_allclose(continued.tau_Nm, fresh.tau_Nm, rtol=0, atol=1e-9)
         np.testing.assert_allclose(continued.push_W_N, fresh.push_W_N, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(continued.anchor_times_s, fresh.anchor_times_s)
         a, b = _stop(continued), _stop(fresh)
         assert (a is None) == (b is None), (a, b)
         if a is not None:
