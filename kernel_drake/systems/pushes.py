@@ -5,7 +5,7 @@ link (the body of the tool frame), with magnitude
 
     0 before start_s, rising linearly over rise_s to peak_N, held for hold_s, falling over fall_s.
 
-Each push's profile (start_s, rise_s, peak_N, hold_s, fall_s) is a numeric parameter of the
+Each push's profile (start_s, rise_s, peak_N, hold_s, fall_s) is a parameter of the
 context (`PushSource.set_profile`), so runs of one built diagram may push with other profiles.
 
 Named directions (W: x forward from the base, y to the arm's left, z up), the push's sense:
@@ -49,14 +49,15 @@ class Profile(NamedTuple):
 class PushSource(LeafSystem):
     """Outputs `spatial_forces` (list of ExternallyAppliedSpatialForce for the plant's
     applied-spatial-force port) and `force_W` (3, N: the total push force in W, for logs); one
-    numeric parameter per push, its `Profile` (module docstring)."""
+    abstract parameter per push, its `Profile` (module docstring)."""
 
     def __init__(self, arm, pushes):
         super().__init__()
         self._body_index = arm.last_body.index()
         self._pushes = [(p, push_direction_W(p)) for p in pushes]
         self._points = [np.asarray(p.point_m, float) for p in pushes]
-        self._profiles = [self.DeclareNumericParameter(BasicVector(list(Profile.of(p)))) for p in pushes]
+        # abstract parameters: one Python read per push and evaluation (a numeric one is a vector to unpack)
+        self._profiles = [self.DeclareAbstractParameter(AbstractValue.Make(Profile.of(p))) for p in pushes]
         self._zero = np.zeros(3)
         self._declare_spatial_forces()
         self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W,
@@ -64,11 +65,11 @@ class PushSource(LeafSystem):
 
     def set_profile(self, context, index: int, push) -> None:
         """Push `index` follows the profile of `push` (a `PushConfig`) in `context` (this system's)."""
-        context.get_mutable_numeric_parameter(self._profiles[index]).SetFromVector(list(Profile.of(push)))
+        context.get_mutable_abstract_parameter(self._profiles[index]).set_value(Profile.of(push))
 
     def profile(self, context, index: int) -> Profile:
         """Push `index`'s profile in `context` (this system's)."""
-        return Profile(*context.get_numeric_parameter(self._profiles[index]).get_value())
+        return context.get_abstract_parameter(self._profiles[index]).get_value()
 
     def _declare_spatial_forces(self) -> None:
         """The `spatial_forces` output: computed from the time at every evaluation."""
