@@ -35,15 +35,22 @@ class PoseError(NamedTuple):
 def pose_error(X_ref: RigidTransform, X: RigidTransform) -> PoseError:
     """The error of the pose X against the reference pose X_ref."""
     R_ref = X_ref.rotation()
-    e = R_ref.inverse().multiply(X.rotation()).ToQuaternion().wxyz()
-    if e[0] < 0:
-        e = -e
-    sin_half = math.hypot(e[1], e[2], e[3])
-    angle = 2.0 * math.atan2(sin_half, e[0])
+    angle, e, sin_half = orientation_error(R_ref.inverse(), X)
     # θ·axis = e[1:]·θ/sin(θ/2); the ratio tends to 2 as θ → 0.
     scale = angle / sin_half if sin_half > 0.0 else 2.0
     rotation_W = R_ref.matrix() @ (scale * e[1:])
     return PoseError(angle, e, X.translation() - X_ref.translation(), rotation_W)
+
+
+def orientation_error(R_ref_inverse, X: RigidTransform) -> tuple[float, np.ndarray, float]:
+    """(θ rad, e, sin(θ/2)) of the pose X against a reference of rotation R_ref, given as
+    R_refᵀ (`RotationMatrix.inverse()`): the angle and Euler parameters of `pose_error`, the same
+    arithmetic (for a caller that takes R_refᵀ once for many poses)."""
+    e = R_ref_inverse.multiply(X.rotation()).ToQuaternion().wxyz()
+    if e[0] < 0:
+        e = -e
+    sin_half = math.hypot(e[1], e[2], e[3])
+    return 2.0 * math.atan2(sin_half, e[0]), e, sin_half
 
 
 def error_vector_W(X_ref: RigidTransform, X: RigidTransform) -> np.ndarray:

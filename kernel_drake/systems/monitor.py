@@ -22,7 +22,7 @@ drill's commanded feed (`kernel_drake.systems.feed_source.FeedProfile.reference`
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from kernel_drake.kinematics.pose import pose_error
+from kernel_drake.kinematics.pose import orientation_error
 
 
 class OrientationErrorMonitor(LeafSystem):
@@ -34,6 +34,7 @@ class OrientationErrorMonitor(LeafSystem):
         self._arm = arm
         self._context = arm.plant.CreateDefaultContext()  # scratch for forward kinematics
         self._X_ref = X_ref
+        self._R_ref_inverse, self._p_ref = X_ref.rotation().inverse(), X_ref.translation()
         self._reference_at = reference_at
         self._x_port = self.DeclareVectorInputPort("x", 2 * arm.n)
         on = {self._x_port.ticket()} | ({self.time_ticket()} if reference_at else set())
@@ -48,13 +49,17 @@ class OrientationErrorMonitor(LeafSystem):
             self.DeclareVectorOutputPort(name, part.stop - part.start, self._slice(part), prerequisites_of_calc=on_pose)
 
     def _write_pose_error(self, t_s: float, q, value) -> None:
-        """value[:] = [θ, e, p_WT − p_ref] at time t_s (s) and configuration q (rad)."""
+        """value[:] = [θ, e, p_WT − p_ref] at time t_s (s) and configuration q (rad): `pose_error`'s
+        values (for the fixed reference, its rotation's inverse and its position taken once)."""
         self._arm.plant.SetPositions(self._context, *self._arm.instance_args, q)
-        X_ref = self._reference_at(t_s) if self._reference_at else self._X_ref
-        error = pose_error(X_ref, self._arm.tool_frame.CalcPoseInWorld(self._context))
-        value[0] = error.angle_rad
-        value[1:5] = error.euler_parameters
-        value[5:] = error.position_m
+        X = self._arm.tool_frame.CalcPoseInWorld(self._context)
+        if self._reference_at:
+            X_ref = self._reference_at(t_s)
+            R_ref_inverse, p_ref = X_ref.rotation().inverse(), X_ref.translation()
+        else:
+            R_ref_inverse, p_ref = self._R_ref_inverse, self._p_ref
+        value[0], value[1:5], _ = orientation_error(R_ref_inverse, X)
+        value[5:] = X.translation() - p_ref
 
     def _calc_pose_error(self, context, output: BasicVector):
         q = self._x_port.Eval(context)[: self._arm.n]
