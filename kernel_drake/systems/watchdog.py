@@ -51,6 +51,16 @@ from kernel_drake.systems.stop_config import MAX_WALL_TIME_S as MAX_WALL_TIME_S
 _SUCCEEDED = EventStatus.Succeeded()  # what a step that meets no criterion returns (the simulator copies it)
 
 
+def _continuous_leaves(system) -> list:
+    """The leaf systems of `system` that have continuous states, in the order of its continuous
+    state vector (a diagram's is its subsystems' in turn)."""
+    if system.num_continuous_states() == 0:
+        return []
+    if not hasattr(system, "GetSystems"):
+        return [system]
+    return [leaf for child in system.GetSystems() for leaf in _continuous_leaves(child)]
+
+
 def _state_offset(diagram, plant) -> int:
     """Where the plant's [q, v] starts in the diagram's continuous state (subsystems in order)."""
     offset = 0
@@ -84,6 +94,8 @@ class Watchdog:
         self._deadline = np.inf
         self.stop: dict = {}
         self._low, self._high = self._state_bounds(diagram.num_continuous_states())
+        self._leaves = _continuous_leaves(diagram)
+        self._root, self._views = None, None  # the watched root context and views of its leaves' states
         wanted = (self._pose, self._deviation, config.max_saturation_s > 0, config.source_holds)
         checks = (self._tool, self._deviated, self._saturation, self._source_held)
         self._checks = [check for check, on in zip(checks, wanted) if on]
@@ -107,8 +119,25 @@ class Watchdog:
         """Start the wall-time budget (call just before the simulation advances)."""
         self._deadline = time.perf_counter() + self._config.max_wall_time_s
 
+    def _bind(self, root_context) -> None:
+        """Keep `root_context` and numpy views of its leaves' continuous states (their storage is
+        written in place while a simulator runs), so each step reads the state without pybind calls;
+        None where a leaf's state is not one `BasicVector` (the whole state is then copied each step)."""
+        vectors = [leaf.GetMyContextFromRoot(root_context).get_continuous_state_vector() for leaf in self._leaves]
+        self._root = root_context
+        basic = vectors and all(hasattr(v, "get_value") for v in vectors)
+        self._views = [v.get_value() for v in vectors] if basic else None
+
+    def _state(self, root_context) -> np.ndarray:
+        """The whole continuous state of `root_context` (a copy)."""
+        if root_context is not self._root:
+            self._bind(root_context)
+        if self._views is None:
+            return root_context.get_continuous_state_vector().CopyToVector()
+        return np.concatenate(self._views)
+
     def __call__(self, root_context):
-        x = root_context.get_continuous_state_vector().CopyToVector()
+        x = self._state(root_context)
         within = np.logical_and.reduce((self._low <= x) & (x <= self._high))  # checks 1-3 pass (NaN fails)
         if not within or self._discrete:
             reason = self._blown_up(x) or self._limits(self._plant_state(root_context, x))
