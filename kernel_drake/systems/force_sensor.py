@@ -85,10 +85,6 @@ class ForceSensorModel(LeafSystem):
         self._fault = fault
         self._fault_window = tuple(fault_window_s) if fault else (np.inf, np.inf)
         self._alpha = 1.0 - np.exp(-2.0 * np.pi * cutoff_hz * period_s) if cutoff_hz > 0 else 1.0
-        # The reading is the tared wrench itself: no bias, noise, low-pass or range.
-        self._plain = (
-            tare and not self._has_bias and self._noise_std is None and self._alpha == 1.0 and self._range is None
-        )
 
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints())
@@ -185,10 +181,6 @@ class ForceSensorModel(LeafSystem):
                 if self._fault == "dropout":
                     value[:] = 0.0
                 return  # stuck: the reading keeps its last value
-        if self._plain and J is not None:  # −(F_C_S + G_S) written into the state: two numpy calls, no temporaries
-            reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
-            np.negative(np.add(reaction, self._weight_S_at_scratch(x, J), out=value), out=value)
-            return
         reading = self._true_wrench(context, x, J)
         if self._has_bias:
             reading += self._bias
