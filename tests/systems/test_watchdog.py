@@ -60,3 +60,24 @@ def test_a_state_entry_at_the_blow_up_limit_or_not_finite_stops_the_run(built):
         for value in (BLOW_UP_LIMIT, -BLOW_UP_LIMIT, np.nan, np.inf):
             assert _verdict(built, entry, value) == "blew_up"
     assert _verdict(built, q, np.nan) == "blew_up"
+
+
+def test_the_state_the_watchdog_reads_at_each_step_is_the_simulators():
+    """The watchdog reads the continuous state through views of its leaves' vectors, bound once:
+    at every step of a short run they give the whole state exactly as a copy through Drake does."""
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    diagram, handles = build_diagram(scenario)
+    simulator = make_simulator(scenario, diagram, handles)
+    watchdog = Watchdog(diagram, handles, scenario.stop)
+    steps = []
+
+    def monitor(root_context):
+        copied = root_context.get_continuous_state_vector().CopyToVector()
+        steps.append(np.array_equal(watchdog._state(root_context), copied) and watchdog._root is root_context)
+        return watchdog(root_context)
+
+    simulator.set_monitor(monitor)
+    watchdog.start()
+    simulator.AdvanceTo(0.05)
+    assert len(steps) > 40 and all(steps), "the views follow the state the integrator writes in place"
+    assert not watchdog.stop
