@@ -72,7 +72,8 @@ def _state_offset(diagram, plant) -> int:
 
 
 class Watchdog:
-    """The simulator monitor of the module docstring, for a diagram built by `build_diagram`."""
+    """The simulator monitor of the module docstring, for a diagram built by `build_diagram`; one
+    per simulator (it keeps views of the first root context it watches: `_bind`)."""
 
     def __init__(self, diagram, handles, config: StopConfig):
         config = config.resolved()
