@@ -86,7 +86,7 @@ def measure(name: str, *, reps: int = 5, duration_s: float | None = None) -> dic
     made, T = variants(name, duration_s)
     runs = {label: [] for label in made}
     with quiet_continuous_joint_limits():
-        for label, (make, monitor, after) in made.items():
+        for make, monitor, after in made.values():
             _timed_parts(make, monitor, after, T)  # warm-up
         for _ in range(reps):
             for label, (make, monitor, after) in made.items():
