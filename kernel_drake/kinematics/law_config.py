@@ -4,7 +4,7 @@
 
 from dataclasses import dataclass
 
-from kernel_drake.config import scenario_error, scenario_number
+from kernel_drake.config import scenario_choice, scenario_error, scenario_number
 
 # The one calibrated number of the paper's reproduction: the q7 rate that makes the single
 # kernel trajectory's theoretical orientation error at 3 s equal the paper's 0.1846 rad.
@@ -15,6 +15,7 @@ MIN_GAIN = 0.02  # the target improves q0's limit by more than this (relative), 
 STEP_RAD = 0.05  # walk step of an independent joint along the manifold
 MAX_STEPS = 60  # per walk and sense (3 rad at the default step)
 KERNEL_LAWS = ("linear", "force_aware")
+PATH_RULES = ("keep", "timed")  # kernel.planned.rule
 
 
 @dataclass
@@ -49,6 +50,11 @@ class PlannedConfig:
     margin: float = MARGIN  # every posture on the path holds the push × this
     min_gain: float = MIN_GAIN  # the target beats the start by more than this, or stand still
     keep_ratio: float = 1.0  # every posture on the path holds at least this × the start's limit
+    # which postures a path may pass: "keep" (at least keep_ratio × the start's limit) or "timed"
+    # (those that still hold the push, growing at its sensed rate, when the arm gets there)
+    rule: str = "keep"
+    time_margin: float = 1.25  # timed: the predicted time to each posture × this
+    velocity_fraction: float = 1.0  # every joint's planned rate within this × its velocity limit
     replan_angle_rad: float = 0.1  # replan when the filtered push turns by more than this
     replan_force_ratio: float = 1.1  # … or grows beyond this × the planned magnitude
     filter_time_constant_s: float = 0.1  # of the push's low-pass
@@ -65,12 +71,16 @@ class PlannedConfig:
             scenario_number(f"kernel.planned.{name}", getattr(self, name), positive=True)
         for name in ("min_gain", "min_force_N", "keep_ratio"):
             scenario_number(f"kernel.planned.{name}", getattr(self, name), non_negative=True)
+        scenario_choice("kernel.planned.rule", self.rule, PATH_RULES)
         if self.keep_ratio > 1.0:
             raise scenario_error("kernel.planned.keep_ratio", f"must be at most 1, got {self.keep_ratio:g}")
-        for name in ("margin", "replan_force_ratio"):
+        for name in ("margin", "replan_force_ratio", "time_margin"):
             scenario_number(f"kernel.planned.{name}", getattr(self, name))
             if getattr(self, name) < 1.0:
                 raise scenario_error(f"kernel.planned.{name}", "must be at least 1")
+        scenario_number("kernel.planned.velocity_fraction", self.velocity_fraction, positive=True)
+        if self.velocity_fraction > 1.0:
+            raise scenario_error("kernel.planned.velocity_fraction", f"must be at most 1, got {self.velocity_fraction:g}")
         if self.step_rad > 0.2:
             raise scenario_error("kernel.planned.step_rad", "must be at most 0.2 rad")
         if not 1 <= self.max_steps <= 200:

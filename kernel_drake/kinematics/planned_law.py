@@ -48,6 +48,8 @@ from kernel_drake.kinematics import reach
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
 from kernel_drake.kinematics.law_config import PlannedConfig
 
+RISE_FLOOR_N_PER_S = 1.0  # timed rule: a rise faster than the planned one by less than this is no reason to replan
+
 
 def angle_rad(a, b) -> float:
     """The angle (rad) between two nonzero vectors."""
@@ -88,16 +90,32 @@ class PlannedKernelLaw(LinearKernelLaw):
         self.config, self.terms = config, terms
         self.q0 = np.asarray(q0, float)
         self._plans: dict = {}
+        self.edge_times_s = None  # timed rule: each step's time at the caps × time_margin (N×K, s)
+        if config.rule == "timed":
+            times = reach.edge_times_s(terms.motion.postures_rad, terms.neighbours, self.independent, self.omega,
+                                       self.velocity_cap)  # fmt: skip
+            self.edge_times_s = config.time_margin * times
+
+    @property
+    def velocity_cap(self) -> np.ndarray:
+        """Every joint's rate cap (rad/s): `velocity_fraction` × its velocity limit."""
+        return self.config.velocity_fraction * np.asarray(self.v_limit, float)
+
+    def lead_s(self, period_s: float) -> float:
+        """Timed rule: the time (s) before a new plan's motion is at speed — the anchor it starts at
+        and the time to reach the rate caps from rest at `max_rate_change_rad_per_s2`."""
+        return period_s + float(np.linalg.norm(self.omega)) / self.config.max_rate_change_rad_per_s2
 
     def nearest_sample(self, q) -> int:
         """The manifold sample whose independent joints are nearest those of q."""
         offset = np.asarray(q, float)[self.independent] - self.q0[self.independent]
         return int(np.argmin(np.linalg.norm(self.terms.motion.offsets_rad - offset, axis=1)))
 
-    def plan(self, start: int, direction_W, force_N: float) -> reach.Plan:
-        """The widest-path plan from sample `start` for a push of `force_N` along `direction_W`
-        (a pure function of its arguments, kept for the anchors that follow it)."""
-        key = (start, *map(float, direction_W), float(force_N))
+    def plan(self, start: int, direction_W, force_N: float, rise_N_per_s: float = 0.0, period_s: float = 0.0) -> reach.Plan:
+        """The plan from sample `start` for a push of `force_N` along `direction_W` (rising at
+        `rise_N_per_s`, for the timed rule, whose motion starts at anchors `period_s` apart): a pure
+        function of its arguments, kept for the anchors that follow it."""
+        key = (start, *map(float, direction_W), float(force_N), float(rise_N_per_s), float(period_s))
         if key not in self._plans:
             if len(self._plans) > 256:
                 self._plans.clear()
@@ -108,21 +126,28 @@ class PlannedKernelLaw(LinearKernelLaw):
                 blocked[start] = False
                 limits = np.where(blocked, 0.0, limits)
             c = self.config
-            self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
-                                               min_gain=c.min_gain, keep_ratio=c.keep_ratio)  # fmt: skip
+            if self.edge_times_s is not None:
+                self._plans[key] = reach.plan_timed_path(limits, self.terms.neighbours, start, force_N, rise_N_per_s,
+                                                         self.edge_times_s, margin=c.margin, min_gain=c.min_gain,
+                                                         lead_s=self.lead_s(period_s))  # fmt: skip
+            else:
+                self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
+                                                   min_gain=c.min_gain, keep_ratio=c.keep_ratio)  # fmt: skip
         return self._plans[key]
 
-    def needs_plan(self, planned, push_W) -> bool:
-        """True when the filtered push `push_W` (N, W) calls for a new plan against `planned`
-        (direction, magnitude; magnitude 0: none yet)."""
-        direction, magnitude = planned
+    def needs_plan(self, planned, push_W, rise_N_per_s: float = 0.0) -> bool:
+        """True when the filtered push `push_W` (N, W), rising at `rise_N_per_s`, calls for a new plan
+        against `planned` (direction, magnitude[, rise]; magnitude 0: none yet)."""
+        direction, magnitude, *rise = planned
         force = float(np.linalg.norm(push_W))
         if force < self.config.min_force_N:
             return False
         if magnitude == 0.0:
             return True
+        ratio = self.config.replan_force_ratio
         turned = angle_rad(push_W, direction) > self.config.replan_angle_rad
-        return turned or force > self.config.replan_force_ratio * magnitude
+        faster = self.edge_times_s is not None and rise and rise_N_per_s > ratio * rise[0] + RISE_FLOOR_N_PER_S
+        return bool(turned or force > ratio * magnitude or faster)
 
     def target_rates(self, q, D, plan: reach.Plan | None, period_s: float) -> np.ndarray:
         """ω (rad/s) toward the next waypoint of `plan` (module docstring), before the rate-change limit."""
@@ -143,7 +168,7 @@ class PlannedKernelLaw(LinearKernelLaw):
         speed = min(float(np.linalg.norm(self.omega)), np.sqrt(2.0 * a * left), left / period_s, corner)
         omega = speed * heading / np.linalg.norm(heading)
         with np.errstate(divide="ignore", invalid="ignore"):
-            scale = min(1.0, np.min(self.omega / np.abs(omega)), np.min(self.v_limit / np.abs(D @ omega)))
+            scale = min(1.0, np.min(self.omega / np.abs(omega)), np.min(self.velocity_cap / np.abs(D @ omega)))
         return omega * scale if np.isfinite(scale) else np.zeros(self.m)
 
     def rates(self, q, D, plan, period_s: float, omega_previous) -> np.ndarray:

@@ -126,6 +126,49 @@ def widest_paths(limits_N, neighbours, start: int, floor_N: float) -> tuple[np.n
     return width, previous, steps
 
 
+def edge_times_s(postures_rad, neighbours, independent, rate_rad_per_s, v_limit_rad_per_s) -> np.ndarray:
+    """Per sample and neighbour (N×K, s; ∞ where there is none): the time the step between them takes
+    with every independent joint within its `rate_rad_per_s` and every joint within its
+    `v_limit_rad_per_s` — the larger of the two quotients, joint by joint."""
+    postures = np.asarray(postures_rad, float)
+    table = np.asarray(neighbours)
+    change = np.abs(postures[np.maximum(table, 0)] - postures[:, None, :])  # N×K×n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        by_rate = change[..., independent] / np.abs(np.asarray(rate_rad_per_s, float))
+        by_limit = change / np.asarray(v_limit_rad_per_s, float)
+    times = np.maximum(np.nan_to_num(by_rate, nan=0.0).max(axis=2), np.nan_to_num(by_limit, nan=0.0).max(axis=2))
+    return np.where(table >= 0, times, np.inf)
+
+
+def timed_paths(limits_N, neighbours, start: int, floor_N: float, rise_N_per_s: float, edge_times: np.ndarray,
+                lead_s: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The earliest arrivals from `start` (a Dijkstra on time, `edge_times` N×K s) at the samples that
+    hold the push when the arm gets there: a sample reached at t (s) is admitted when its limit is at
+    least `floor_N` + `rise_N_per_s` × (`lead_s` + t) (module docstring, the timed rule). Per sample
+    its arrival (s; ∞ unreached, 0 at the start), its predecessor (−1: none) and the path's steps."""
+    count = len(limits_N)
+    limit = np.asarray(limits_N, float).tolist()
+    table, times = np.asarray(neighbours).tolist(), np.asarray(edge_times, float).tolist()
+    rise = max(float(rise_N_per_s), 0.0)
+    arrival, previous, steps = [math.inf] * count, [-1] * count, [0] * count
+    arrival[start] = 0.0
+    done = [False] * count
+    heap = [(0.0, 0, start)]
+    while heap:
+        t_u, hops, u = heapq.heappop(heap)
+        if done[u]:
+            continue
+        done[u] = True
+        for v, dt in zip(table[u], times[u]):
+            if v < 0 or done[v]:
+                continue
+            t_v = t_u + dt
+            if t_v < arrival[v] and limit[v] >= floor_N + rise * (lead_s + t_v):
+                arrival[v], previous[v], steps[v] = t_v, u, hops + 1
+                heapq.heappush(heap, (t_v, hops + 1, v))
+    return np.array(arrival), np.array(previous, dtype=int), np.array(steps, dtype=int)
+
+
 @dataclass(frozen=True)
 class Plan:
     """Where to stand for a push: `path` (sample indices from the start to the target),
@@ -161,7 +204,25 @@ def plan_path(limits_N, neighbours, start: int, force_N: float, *, margin: float
     reached = np.flatnonzero(np.isfinite(width) | (np.arange(len(width)) == start))
     # The largest limit, then the widest path, then the fewest steps.
     order = np.lexsort((steps[reached], -width[reached], -limits_N[reached]))
-    target = int(reached[order[0]])
+    return _plan_to(limits_N, start, int(reached[order[0]]), previous, min_gain)
+
+
+def plan_timed_path(limits_N, neighbours, start: int, force_N: float, rise_N_per_s: float, edge_times: np.ndarray, *,
+                    margin: float = MARGIN, min_gain: float = MIN_GAIN, lead_s: float = 0.0) -> Plan:  # fmt: skip
+    """The best sample reachable by the timed rule (module docstring) for a push of `force_N` rising at
+    `rise_N_per_s`, and the earliest path to it (`timed_paths`, the floor and the rise × `margin`)."""
+    limits_N = np.asarray(limits_N, float)
+    arrival, previous, steps = timed_paths(limits_N, neighbours, start, margin * force_N, margin * rise_N_per_s,
+                                           edge_times, lead_s)  # fmt: skip
+    reached = np.flatnonzero(np.isfinite(arrival))
+    # The largest limit, then the earliest arrival.
+    order = np.lexsort((arrival[reached], -limits_N[reached]))
+    return _plan_to(limits_N, start, int(reached[order[0]]), previous, min_gain)
+
+
+def _plan_to(limits_N: np.ndarray, start: int, target: int, previous: np.ndarray, min_gain: float) -> Plan:
+    """The plan to `target` along the predecessors `previous`, or standing still at `start` when the
+    target does not beat it by more than `min_gain`."""
     if limits_N[target] <= (1.0 + min_gain) * limits_N[start]:
         target = start
     path = [target]
