@@ -80,7 +80,9 @@ class PlannedConfig:
                 raise scenario_error(f"kernel.planned.{name}", "must be at least 1")
         scenario_number("kernel.planned.velocity_fraction", self.velocity_fraction, positive=True)
         if self.velocity_fraction > 1.0:
-            raise scenario_error("kernel.planned.velocity_fraction", f"must be at most 1, got {self.velocity_fraction:g}")
+            raise scenario_error(
+                "kernel.planned.velocity_fraction", f"must be at most 1, got {self.velocity_fraction:g}"
+            )
         if self.step_rad > 0.2:
             raise scenario_error("kernel.planned.step_rad", "must be at most 0.2 rad")
         if not 1 <= self.max_steps <= 200:

@@ -111,7 +111,9 @@ class PlannedKernelLaw(LinearKernelLaw):
         offset = np.asarray(q, float)[self.independent] - self.q0[self.independent]
         return int(np.argmin(np.linalg.norm(self.terms.motion.offsets_rad - offset, axis=1)))
 
-    def plan(self, start: int, direction_W, force_N: float, rise_N_per_s: float = 0.0, period_s: float = 0.0) -> reach.Plan:
+    def plan(
+        self, start: int, direction_W, force_N: float, rise_N_per_s: float = 0.0, period_s: float = 0.0
+    ) -> reach.Plan:
         """The plan from sample `start` for a push of `force_N` along `direction_W` (rising at
         `rise_N_per_s`, for the timed rule, whose motion starts at anchors `period_s` apart): a pure
         function of its arguments, kept for the anchors that follow it."""

@@ -212,7 +212,7 @@ def plan_timed_path(limits_N, neighbours, start: int, force_N: float, rise_N_per
     """The best sample reachable by the timed rule (module docstring) for a push of `force_N` rising at
     `rise_N_per_s`, and the earliest path to it (`timed_paths`, the floor and the rise × `margin`)."""
     limits_N = np.asarray(limits_N, float)
-    arrival, previous, steps = timed_paths(limits_N, neighbours, start, margin * force_N, margin * rise_N_per_s,
+    arrival, previous, _steps = timed_paths(limits_N, neighbours, start, margin * force_N, margin * rise_N_per_s,
                                            edge_times, lead_s)  # fmt: skip
     reached = np.flatnonzero(np.isfinite(arrival))
     # The largest limit, then the earliest arrival.

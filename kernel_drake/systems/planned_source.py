@@ -61,7 +61,8 @@ class PlannedTrajectorySource(KernelTrajectorySource):
             direction, magnitude, start = f / np.linalg.norm(f), float(np.linalg.norm(f)), law.nearest_sample(q_d)
             planned_rise = max(float(rise), 0.0)
         state.get_mutable_discrete_state(self._plan_state).set_value(
-            np.concatenate([f, direction, [magnitude, start, rise, planned_rise]]))
+            np.concatenate([f, direction, [magnitude, start, rise, planned_rise]])
+        )
         sensed = np.linalg.norm(f) >= law.config.min_force_N and magnitude > 0
         self._pending = law.plan(start, direction, magnitude, planned_rise, period) if sensed else None
         try:
