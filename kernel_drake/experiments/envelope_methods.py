@@ -43,16 +43,19 @@ METHODS = {
         moves=True,
     ),
     "planned": Method(
-        "the planned kernel law: self-motion along the widest path to the best reachable posture for the sensed push "
-        "(rates capped at 1 rad/s, their changes at 2 rad/s², re-anchored every 50 ms)",
+        "the planned kernel law: self-motion to the best posture reachable before the sensed push, growing at its "
+        "sensed rate, outgrows a posture on the way (rates capped at 2 rad/s, their changes at 4 rad/s², every "
+        "joint within 0.9 × its velocity limit, re-anchored every 20 ms)",
         (
             "kernel.law=planned",
-            "kernel.period_s=0.05",
+            "kernel.period_s=0.02",
             "kernel.anchor=planned",
             "kernel.manifold_iterations=1",
-            "kernel.planned.max_rate_change_rad_per_s2=2.0",
+            "kernel.planned.rule=timed",
+            "kernel.planned.max_rate_change_rad_per_s2=4.0",
+            "kernel.planned.velocity_fraction=0.9",
         ),
-        rate_rad_per_s=1.0,
+        rate_rad_per_s=2.0,
         moves=True,
         reaches="best",
     ),

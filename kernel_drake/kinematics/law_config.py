@@ -54,6 +54,7 @@ class PlannedConfig:
     # (those that still hold the push, growing at its sensed rate, when the arm gets there)
     rule: str = "keep"
     time_margin: float = 1.25  # timed: the predicted time to each posture × this
+    settle_s: float = 0.3  # timed: the keep rule until the push has been sensed this long (its rise estimate settles)
     velocity_fraction: float = 1.0  # every joint's planned rate within this × its velocity limit
     replan_angle_rad: float = 0.1  # replan when the filtered push turns by more than this
     replan_force_ratio: float = 1.1  # … or grows beyond this × the planned magnitude
@@ -69,7 +70,7 @@ class PlannedConfig:
         for name in ("replan_angle_rad", "filter_time_constant_s", "max_rate_change_rad_per_s2", "arrive_rad",
                      "step_rad"):  # fmt: skip
             scenario_number(f"kernel.planned.{name}", getattr(self, name), positive=True)
-        for name in ("min_gain", "min_force_N", "keep_ratio"):
+        for name in ("min_gain", "min_force_N", "keep_ratio", "settle_s"):
             scenario_number(f"kernel.planned.{name}", getattr(self, name), non_negative=True)
         scenario_choice("kernel.planned.rule", self.rule, PATH_RULES)
         if self.keep_ratio > 1.0:

@@ -42,13 +42,18 @@ of running on past the corner; within `arrive_rad` of the target the law holds s
 independent joints (D[independent] = I), so the path is followed in its own coordinates.
 """
 
+from itertools import pairwise
+
 import numpy as np
 
 from kernel_drake.kinematics import reach
 from kernel_drake.kinematics.kernel_law import LinearKernelLaw
 from kernel_drake.kinematics.law_config import PlannedConfig
 
-RISE_FLOOR_N_PER_S = 1.0  # timed rule: a rise faster than the planned one by less than this is no reason to replan
+RISE_FLOOR_N_PER_S = 1.0  # timed rule: a rise off the planned one by less than this is no reason to replan
+MAX_ROLLOUT_S = 20.0  # timed rule: a path's arrivals are followed this far
+TIMED_TRIES = 4  # timed rule: plans on slower steps before the keep rule's path
+LATE_FACTOR = 1.25  # timed rule: the steps' times grow by at least this after a path found too slow
 
 
 def angle_rad(a, b) -> float:
@@ -80,6 +85,37 @@ def corner_speed(points, a: float, step_rad: float) -> float:
     return float(np.sqrt(v_turn_sq + 2.0 * a * r[j]).min())
 
 
+def path_arrivals_s(points, speed_caps, *, a: float, period_s: float, v_max: float, step_rad: float,
+                    arrive_rad: float) -> np.ndarray:  # fmt: skip
+    """When (s) the law's motion (module docstring: toward the next waypoint at the speed rule's
+    speed, its rates within `a`·`period_s` of the previous segment's), from rest at `points[0]`,
+    first comes nearest each of `points` (k×m: a path's waypoints in the independent joints), the
+    speed toward waypoint j + 1 at most `speed_caps[j]` (rad/s) and `v_max`; ∞ where it is not within
+    `MAX_ROLLOUT_S`."""
+    points = np.asarray(points, float)
+    count = len(points)
+    arrival = np.full(count, np.inf)
+    arrival[0] = 0.0
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    beyond = np.concatenate([np.cumsum(lengths[::-1])[::-1], [0.0]])  # from waypoint j to the end
+    here, omega, t, reached, limit = points[0].copy(), np.zeros(points.shape[1]), 0.0, 0, a * period_s
+    while t < MAX_ROLLOUT_S and reached < count - 1:
+        near = int(np.argmin(np.linalg.norm(points - here, axis=1)))
+        if near > reached:
+            arrival[reached + 1 : near + 1], reached = t, near
+        ahead = min(near + 1, count - 1)
+        heading = points[ahead] - here
+        left = float(np.linalg.norm(heading) + beyond[ahead])
+        if left <= arrive_rad or not np.linalg.norm(heading) > 0:
+            arrival[reached + 1 :] = t
+            break
+        corner = corner_speed(np.vstack([here, points[ahead:]]), a, step_rad)
+        speed = min(v_max, np.sqrt(2.0 * a * left), left / period_s, corner, float(speed_caps[ahead - 1]))
+        omega = omega + np.clip(speed * heading / np.linalg.norm(heading) - omega, -limit, limit)
+        here, t = here + omega * period_s, t + period_s
+    return arrival
+
+
 class PlannedKernelLaw(LinearKernelLaw):
     """The law of the module docstring on top of the linear law's hold rule; `rate_rad_per_s` are
     the caps of |ω_i|, `terms` the sampled manifold through q0 (`reach.ManifoldTerms`)."""
@@ -90,11 +126,10 @@ class PlannedKernelLaw(LinearKernelLaw):
         self.config, self.terms = config, terms
         self.q0 = np.asarray(q0, float)
         self._plans: dict = {}
-        self.edge_times_s = None  # timed rule: each step's time at the caps × time_margin (N×K, s)
+        self.edge_times_s = None  # timed rule: each step's time at the caps (N×K, s)
         if config.rule == "timed":
-            times = reach.edge_times_s(terms.motion.postures_rad, terms.neighbours, self.independent, self.omega,
-                                       self.velocity_cap)  # fmt: skip
-            self.edge_times_s = config.time_margin * times
+            self.edge_times_s = reach.edge_times_s(terms.motion.postures_rad, terms.neighbours, self.independent,
+                                                   self.omega, self.velocity_cap)  # fmt: skip
 
     @property
     def velocity_cap(self) -> np.ndarray:
@@ -102,9 +137,9 @@ class PlannedKernelLaw(LinearKernelLaw):
         return self.config.velocity_fraction * np.asarray(self.v_limit, float)
 
     def lead_s(self, period_s: float) -> float:
-        """Timed rule: the time (s) before a new plan's motion is at speed — the anchor it starts at
-        and the time to reach the rate caps from rest at `max_rate_change_rad_per_s2`."""
-        return period_s + float(np.linalg.norm(self.omega)) / self.config.max_rate_change_rad_per_s2
+        """Timed rule: the time (s) a new plan's motion loses before it runs at the caps — the anchor
+        it starts at and, from rest, half the time to reach the caps at `max_rate_change_rad_per_s2`."""
+        return period_s + 0.5 * float(np.linalg.norm(self.omega)) / self.config.max_rate_change_rad_per_s2
 
     def nearest_sample(self, q) -> int:
         """The manifold sample whose independent joints are nearest those of q."""
@@ -115,8 +150,9 @@ class PlannedKernelLaw(LinearKernelLaw):
         self, start: int, direction_W, force_N: float, rise_N_per_s: float = 0.0, period_s: float = 0.0
     ) -> reach.Plan:
         """The plan from sample `start` for a push of `force_N` along `direction_W` (rising at
-        `rise_N_per_s`, for the timed rule, whose motion starts at anchors `period_s` apart): a pure
-        function of its arguments, kept for the anchors that follow it."""
+        `rise_N_per_s`, for the timed rule, whose motion starts at anchors `period_s` apart; a
+        negative rise: not known yet, the keep rule's plan): a pure function of its arguments, kept
+        for the anchors that follow it."""
         key = (start, *map(float, direction_W), float(force_N), float(rise_N_per_s), float(period_s))
         if key not in self._plans:
             if len(self._plans) > 256:
@@ -128,18 +164,52 @@ class PlannedKernelLaw(LinearKernelLaw):
                 blocked[start] = False
                 limits = np.where(blocked, 0.0, limits)
             c = self.config
-            if self.edge_times_s is not None:
-                self._plans[key] = reach.plan_timed_path(limits, self.terms.neighbours, start, force_N, rise_N_per_s,
-                                                         self.edge_times_s, margin=c.margin, min_gain=c.min_gain,
-                                                         lead_s=self.lead_s(period_s))  # fmt: skip
+            if self.edge_times_s is not None and rise_N_per_s >= 0:
+                self._plans[key] = self.timed_plan(limits, start, force_N, rise_N_per_s, period_s)
             else:
                 self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
                                                    min_gain=c.min_gain, keep_ratio=c.keep_ratio)  # fmt: skip
         return self._plans[key]
 
-    def needs_plan(self, planned, push_W, rise_N_per_s: float = 0.0) -> bool:
-        """True when the filtered push `push_W` (N, W), rising at `rise_N_per_s`, calls for a new plan
-        against `planned` (direction, magnitude[, rise]; magnitude 0: none yet)."""
+    def timed_plan(self, limits_N, start: int, force_N: float, rise_N_per_s: float, period_s: float) -> reach.Plan:
+        """The timed rule's plan (module docstring): `reach.plan_timed_path` on the steps' times ×
+        `time_margin`; a path that passes a posture weaker than the start is followed with the law's
+        own speed rule (`path_arrivals_s`), and where it gets to a posture later than that posture
+        holds the rising push, the steps' times grow (by the lateness, at least `LATE_FACTOR`) and it
+        plans again, `TIMED_TRIES` times, then takes the keep rule's path."""
+        c, neighbours = self.config, self.terms.neighbours
+        scale, lead_s = c.time_margin, self.lead_s(period_s)
+        for _ in range(TIMED_TRIES):
+            plan = reach.plan_timed_path(limits_N, neighbours, start, force_N, rise_N_per_s, scale * self.edge_times_s,
+                                         margin=c.margin, min_gain=c.min_gain, lead_s=lead_s)  # fmt: skip
+            if not plan.moves or (plan.path_limits_N >= plan.start_limit_N).all():
+                return plan  # no posture on the way weaker than where it stands: the keep rule's guarantee
+            steps = self.step_times_s(plan.path)
+            offsets = self.terms.motion.offsets_rad[plan.path]
+            caps = np.linalg.norm(np.diff(offsets, axis=0), axis=1) / steps
+            arrival = path_arrivals_s(offsets, caps, a=c.max_rate_change_rad_per_s2, period_s=period_s,
+                                      v_max=float(np.linalg.norm(self.omega)), step_rad=self.terms.motion.step_rad,
+                                      arrive_rad=c.arrive_rad)  # fmt: skip
+            late = plan.path_limits_N < c.margin * (force_N + max(rise_N_per_s, 0.0) * (period_s + arrival))
+            late[0] = False
+            if not late.any():
+                return plan
+            j = int(np.argmax(late))
+            predicted = lead_s + scale * steps[:j].sum()
+            scale *= max(LATE_FACTOR, float(np.nan_to_num(arrival[j] / predicted, posinf=4.0)))
+        return reach.plan_path(limits_N, neighbours, start, force_N, margin=c.margin, min_gain=c.min_gain,
+                               keep_ratio=c.keep_ratio)  # fmt: skip
+
+    def step_times_s(self, path) -> np.ndarray:
+        """The times (s) of the steps of `path` (sample indices) at the caps (`reach.edge_times_s`)."""
+        path = np.asarray(path)
+        columns = [int(np.flatnonzero(self.terms.neighbours[u] == v)[0]) for u, v in pairwise(path)]
+        return self.edge_times_s[path[:-1], columns]
+
+    def needs_plan(self, planned, push_W, rise_N_per_s: float = 0.0, settled: bool = True) -> bool:
+        """True when the filtered push `push_W` (N, W), rising at `rise_N_per_s` (its estimate
+        `settled` or not yet), calls for a new plan against `planned` (direction, magnitude[, rise:
+        −1 for a plan made before the rise settled]; magnitude 0: none yet)."""
         direction, magnitude, *rise = planned
         force = float(np.linalg.norm(push_W))
         if force < self.config.min_force_N:
@@ -148,8 +218,21 @@ class PlannedKernelLaw(LinearKernelLaw):
             return True
         ratio = self.config.replan_force_ratio
         turned = angle_rad(push_W, direction) > self.config.replan_angle_rad
-        faster = self.edge_times_s is not None and rise and rise_N_per_s > ratio * rise[0] + RISE_FLOOR_N_PER_S
-        return bool(turned or force > ratio * magnitude or faster)
+        if self.edge_times_s is not None and rise and rise[0] < 0:
+            return bool(turned or force > ratio * magnitude or settled)
+        return bool(turned or force > ratio * magnitude or self._rise_changed(rise, rise_N_per_s))
+
+    def _rise_changed(self, planned_rise, rise_N_per_s: float) -> bool:
+        """Timed rule: the push's rise is off the planned one (`planned_rise`: [rise] or []) by more than
+        `replan_force_ratio`, either way, and by more than `RISE_FLOOR_N_PER_S`."""
+        if self.edge_times_s is None or not planned_rise:
+            return False
+        planned, rise, ratio = (
+            max(float(planned_rise[0]), 0.0),
+            max(float(rise_N_per_s), 0.0),
+            self.config.replan_force_ratio,
+        )
+        return abs(rise - planned) > RISE_FLOOR_N_PER_S and (rise > ratio * planned or rise < planned / ratio)
 
     def target_rates(self, q, D, plan: reach.Plan | None, period_s: float) -> np.ndarray:
         """ω (rad/s) toward the next waypoint of `plan` (module docstring), before the rate-change limit."""

@@ -6,11 +6,12 @@ toward the next waypoint of the widest path to the best reachable posture for th
 (input `wrench_sensor`, 6: torque N·m, force N, sensor frame S, converted to the tool point at the
 measured configuration, input `q_measured`).
 
-Besides the anchor and the direction it keeps, in a discrete state `plan` (10) written at each
+Besides the anchor and the direction it keeps, in a discrete state `plan` (11) written at each
 anchor update, the low-passed push f (3, N, W), the planned direction (3, W) and magnitude (N; 0:
 no plan yet), the plan's start sample, the push's rise (N/s: the change of |f| over an anchor,
-low-passed alike) and the rise the plan was made for (the timed rule's, `kernel.planned.rule`):
-the plan itself is a pure function of these
+low-passed alike), the rise the plan was made for (the timed rule's, `kernel.planned.rule`; −1: a
+plan made before the rise settled, by the keep rule) and since when (s) the push has been sensed
+(−1: it is not): the plan itself is a pure function of these
 (`PlannedKernelLaw.plan`), so the source's behaviour is a function of its context. The first
 anchor (at q0, before any reading) is at rest. Output `plan` gives the state (logged by a caller
 that wants it).
@@ -24,11 +25,11 @@ from kernel_drake.kinematics.force_aware import tool_wrench_W
 from kernel_drake.kinematics.planned_law import PlannedKernelLaw
 from kernel_drake.systems.kernel_source import KernelTrajectorySource
 
-PLAN_SIZE = 10  # f (3), direction (3), magnitude, start sample, the push's rise, the planned rise
+PLAN_SIZE = 11  # f (3), direction (3), magnitude, start sample, the push's rise, the planned rise, sensed since
 
 
 class PlannedTrajectorySource(KernelTrajectorySource):
-    """Ports of `KernelTrajectorySource` plus the input `wrench_sensor` (6, S) and the output `plan` (10)."""
+    """Ports of `KernelTrajectorySource` plus the input `wrench_sensor` (6, S) and the output `plan` (11)."""
 
     def __init__(self, law: PlannedKernelLaw, **kwargs):
         """`law`: the planned law; `kwargs`: those of `KernelTrajectorySource` (euler integration)."""
@@ -40,7 +41,7 @@ class PlannedTrajectorySource(KernelTrajectorySource):
         super().__init__(law, **kwargs)
         self._wrench_port = self.DeclareVectorInputPort("wrench_sensor", 6)
         plan0 = np.zeros(PLAN_SIZE)
-        plan0[7] = law.terms.motion.start
+        plan0[7], plan0[9], plan0[10] = law.terms.motion.start, -1.0, -1.0
         self._plan_state = self.DeclareDiscreteState(plan0)
         self.DeclareStateOutputPort("plan", self._plan_state)
 
@@ -56,14 +57,17 @@ class PlannedTrajectorySource(KernelTrajectorySource):
         f = value[:3] + alpha * (self.push_W(context) - value[:3])
         rise = value[8] + alpha * ((np.linalg.norm(f) - np.linalg.norm(value[:3])) / period - value[8])
         direction, magnitude, start, planned_rise = value[3:6], float(value[6]), int(value[7]), float(value[9])
-        if law.needs_plan((direction, magnitude, planned_rise), f, rise):
+        now_s, felt = context.get_time(), np.linalg.norm(f) >= law.config.min_force_N
+        since_s = (value[10] if value[10] >= 0 else now_s) if felt else -1.0
+        settled = felt and now_s - since_s >= law.config.settle_s
+        if law.needs_plan((direction, magnitude, planned_rise), f, rise, settled):
             q_d, _ = self.desired(context)
             direction, magnitude, start = f / np.linalg.norm(f), float(np.linalg.norm(f)), law.nearest_sample(q_d)
-            planned_rise = max(float(rise), 0.0)
+            planned_rise = max(float(rise), 0.0) if settled else -1.0
         state.get_mutable_discrete_state(self._plan_state).set_value(
-            np.concatenate([f, direction, [magnitude, start, rise, planned_rise]])
+            np.concatenate([f, direction, [magnitude, start, rise, planned_rise, since_s]])
         )
-        sensed = np.linalg.norm(f) >= law.config.min_force_N and magnitude > 0
+        sensed = felt and magnitude > 0
         self._pending = law.plan(start, direction, magnitude, planned_rise, period) if sensed else None
         try:
             super()._update_anchor(context, state)

@@ -151,3 +151,55 @@ def test_the_speed_before_a_turn_lets_the_motion_turn_within_its_rate_change():
     cap = corner_speed(corner, a, step)
     assert np.sqrt(right_angle**2 + 2 * a * (r - 2 * step)) <= cap <= np.sqrt(right_angle**2 + 2 * a * r), cap
     assert corner_speed(corner[8:], a, step) < cap  # nearer the turn, slower
+
+
+# A chain of six samples, 0.1 s a step: a valley (105 N) between the start (110 N) and a far 200 N.
+CHAIN_LIMITS_N = np.array([110.0, 120.0, 105.0, 105.0, 105.0, 200.0])
+CHAIN = np.array([[1, -1], [0, 2], [1, 3], [2, 4], [3, 5], [4, -1]])
+CHAIN_TIMES_S = np.where(CHAIN >= 0, 0.1, np.inf)
+
+
+def test_the_timed_rule_crosses_a_valley_the_push_does_not_outgrow_and_the_keep_rule_does_not():
+    # 90 N × 1.1 = 99 N now; rising at 10 N/s (× 1.1) the valley's last sample, reached at 0.4 s,
+    # needs 99 + 11 × 0.4 = 103.4 N ≤ 105 N: crossed, to the far 200 N.
+    slow = reach.plan_timed_path(CHAIN_LIMITS_N, CHAIN, 0, 90.0, 10.0, CHAIN_TIMES_S)
+    assert slow.path.tolist() == [0, 1, 2, 3, 4, 5] and slow.limit_N == 200.0
+    # At 30 N/s the valley's first sample, at 0.2 s, needs 99 + 33 × 0.2 = 105.6 N > 105 N: the nearer 120 N.
+    fast = reach.plan_timed_path(CHAIN_LIMITS_N, CHAIN, 0, 90.0, 30.0, CHAIN_TIMES_S)
+    assert fast.path.tolist() == [0, 1] and fast.limit_N == 120.0
+    # A lead of 0.5 s before the motion is at speed: 99 + 11 × (0.5 + 0.4) = 108.9 N > 105 N.
+    late = reach.plan_timed_path(CHAIN_LIMITS_N, CHAIN, 0, 90.0, 10.0, CHAIN_TIMES_S, lead_s=0.5)
+    assert late.path.tolist() == [0, 1]
+    kept = reach.plan_path(CHAIN_LIMITS_N, CHAIN, 0, 90.0, keep_ratio=1.0)
+    assert kept.path.tolist() == [0, 1], "the keep rule never passes the 105 N valley below the start's 110 N"
+
+
+def test_a_steps_time_is_its_slowest_joint_at_its_cap():
+    postures = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.5], [0.1, 0.2, 0.5]])
+    neighbours = np.array([[1, -1], [0, 2], [1, -1]])
+    # independent joints 0 and 1 capped at 1 and 2 rad/s; every joint's limit 1, 1, 2 rad/s
+    times = reach.edge_times_s(postures, neighbours, [0, 1], [1.0, 2.0], [1.0, 1.0, 2.0])
+    assert times[0, 0] == pytest.approx(0.25)  # joint 2's 0.5 rad at 2 rad/s, not joint 0's 0.1 s
+    assert times[1, 1] == pytest.approx(0.2)  # joint 1's 0.2 rad within its 1 rad/s limit (its cap is 2 rad/s)
+    assert np.isinf(times[0, 1]) and np.isinf(times[2, 1])
+
+
+def test_on_the_8_joint_grid_every_timed_path_holds_the_rising_push_when_it_gets_there():
+    arm, q0, independent = _arm("arm8_frontal_push.yaml")
+    terms = reach.ManifoldTerms.of(arm, capacity.self_motion_postures(arm, q0, independent), POINT_M)
+    start, crossed = terms.motion.start, 0
+    times = reach.edge_times_s(
+        terms.motion.postures_rad, terms.neighbours, independent, [2.0, 2.0], arm.v_limit_rad_per_s
+    )
+    for d in sphere_directions(24):
+        limits = terms.limits_N(d)
+        force_N, rise_N_per_s = 0.5 * limits[start], limits[start] / 3.0
+        plan = reach.plan_timed_path(limits, terms.neighbours, start, force_N, rise_N_per_s, times)
+        t_s = 0.0
+        for u, v in zip(plan.path[:-1], plan.path[1:]):
+            column = list(terms.neighbours[u]).index(v)
+            t_s += times[u, column]
+            assert limits[v] >= reach.MARGIN * (force_N + rise_N_per_s * t_s), (d, v, t_s)
+        kept = reach.plan_path(limits, terms.neighbours, start, force_N, keep_ratio=1.0)
+        crossed += bool((plan.path_limits_N < limits[start]).any() and plan.limit_N > kept.limit_N)
+    assert crossed > 0, "somewhere the timed rule crosses a valley the keep rule refuses, to a stronger posture"

@@ -49,6 +49,46 @@ def test_without_a_push_the_planned_law_stands_still():
     assert np.abs(run.q_d_rad - run.q_d_rad[0]).max() == 0.0
 
 
+# The 8-joint arm of the envelope on the local maximum (126.2 N from below) of q0's self-motion
+# nearest q0: behind it a valley of 106-110 N, beyond that postures of up to 243 N.
+LOCAL_MAXIMUM_RAD = [-0.3811, 0.3412, -0.0, 0.4991, -0.5792, -1.2551, 0.4518, -1.0001]
+FAST = ("kernel.period_s=0.02", "kernel.rate_rad_per_s=[2.0, 2.0]", "kernel.planned.max_rate_change_rad_per_s2=4.0",
+        "kernel.planned.velocity_fraction=0.9", "kernel.manifold_iterations=1")  # fmt: skip
+
+
+def _from_the_local_maximum(rule: str, peak_N: float, rise_s: float, duration_s: float):
+    """A run of the planned law (`rule`) from the local maximum, pushed from below up to `peak_N` over
+    `rise_s`, held; its posture's static limit from below (N) at every 10th log sample and the push's."""
+    overrides = ("kernel.law=planned", f"kernel.planned.rule={rule}", *FAST, "servo.force_feedforward=last_link",
+                 "stop.criterion=held", f"arm.q0_rad={LOCAL_MAXIMUM_RAD}", f"duration_s={duration_s}",
+                 "pushes[0].direction=below", f"pushes[0].peak_N={peak_N}", "pushes[0].start_s=0.05",
+                 f"pushes[0].rise_s={rise_s}", "pushes[0].hold_s=5.0", "pushes[0].fall_s=0.0")  # fmt: skip
+    scenario = load_scenario(DIAGRAMS / "arm8_frontal_push.yaml", overrides=overrides)
+    diagram, handles = build_diagram(scenario)
+    run = run_built(scenario, diagram, handles)
+    limits = np.array([static_limit_N(handles.arm, q, BELOW, [0.1, 0.0, 0.0]) for q in run.q_rad[::10]])
+    return run, limits, np.linalg.norm(run.push_W_N[::10], axis=1)
+
+
+def test_the_timed_rule_crosses_a_valley_a_steady_push_does_not_outgrow_where_the_keep_rule_stays():
+    run, limits, push = _from_the_local_maximum("timed", 90.0, 0.1, 2.5)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    assert limits.min() < 0.9 * limits[0], "the timed rule goes through the valley behind the local maximum"
+    assert (limits[push > 0] >= reach.MARGIN * push[push > 0] - 1.0).all(), "every posture on the way holds 90 N × 1.1"
+    kept, kept_limits, _ = _from_the_local_maximum("keep", 90.0, 0.1, 2.5)
+    assert kept.stats["stopped_early"] is None, kept.stats["stopped_early"]
+    assert kept_limits.min() >= 0.99 * kept_limits[0], "the keep rule passes no posture weaker than its start"
+
+
+def test_the_timed_rule_does_not_cross_where_the_rising_push_would_outgrow_the_valley():
+    # 125 N over 1.5 s (83 N/s): past the valley's 106 N before the arm could be through it
+    run, limits, push = _from_the_local_maximum("timed", 125.0, 1.5, 1.5)
+    assert run.stats["stopped_early"] is None, run.stats["stopped_early"]
+    assert (limits >= push).all(), "the posture holds the push at every instant"
+    angles, dp = run.deviation()
+    assert angles.max() <= HELD_DEVIATION_RAD and np.linalg.norm(dp, axis=1).max() <= HELD_DEVIATION_M
+
+
 HOSTILE = {
     "law: planned\n  period_s: 0.0": "kernel.period_s: the planned law re-anchors",
     "law: planned\n  integration: midpoint": "kernel.integration: the planned law",
@@ -60,6 +100,11 @@ HOSTILE = {
     "planned: {max_steps: 0}": "kernel.planned.max_steps",
     "planned: {keep_ratio: 1.5}": "kernel.planned.keep_ratio: must be at most 1",
     "planned: {keep_ratio: -0.1}": "kernel.planned.keep_ratio",
+    "planned: {rule: widest}": "kernel.planned.rule: unknown 'widest'; one of keep, timed",
+    "planned: {time_margin: 0.5}": "kernel.planned.time_margin: must be at least 1",
+    "planned: {velocity_fraction: 1.2}": "kernel.planned.velocity_fraction: must be at most 1",
+    "planned: {velocity_fraction: 0.0}": "kernel.planned.velocity_fraction",
+    "planned: {settle_s: -0.1}": "kernel.planned.settle_s",
     "planned: {surprise: 1.0}": "surprise",
 }
 
