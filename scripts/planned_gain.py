@@ -56,8 +56,8 @@ def subset(case, per_group: int) -> list[int]:
     return chosen
 
 
-def run(*, out: Path, per_group: int, variants, workers: int) -> dict:
-    """Search every variant over the subset; returns {variant: rows}."""
+def run(*, out: Path, per_group: int, variants, workers: int, overrides=()) -> dict:
+    """Search every variant (its overrides, then `overrides`) over the subset; returns {variant: rows}."""
     labelled = envelope.directions(100)
     case = envelope.ArmCase.load("8", ARM8, [v for _, v in labelled])
     chosen = subset(case, per_group)
@@ -67,7 +67,7 @@ def run(*, out: Path, per_group: int, variants, workers: int) -> dict:
     with cluster_client(workers=workers, dashboard_address=None) as client:
         store = StudyStore(out / "trials").open()
         for variant in variants:
-            extra = (*BASE, *VARIANTS[variant])
+            extra = (*BASE, *VARIANTS[variant], *overrides)
             rows = envelope.searches([case], ["planned"], picked, settings)
             envelope.check_trials(rows, settings, extra)
             envelope.run_searches(
@@ -106,6 +106,7 @@ def main() -> None:
     parser.add_argument("--per-group", type=int, default=8, help="directions per group (default 8)")
     parser.add_argument("--variants", default="keep,planned", help="comma-separated: keep, planned")
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--set", action="append", default=[], help="an override of every variant's trials (repeatable)")
     args = parser.parse_args()
     variants = args.variants.split(",")
     unknown = [v for v in variants if v not in VARIANTS]
@@ -113,7 +114,7 @@ def main() -> None:
         parser.error(f"--variants: unknown {', '.join(unknown)}; one of {', '.join(VARIANTS)}")
     print("planned:", " ".join(METHODS["planned"].overrides), f"rates {METHODS['planned'].rate_rad_per_s} rad/s")
     args.out.mkdir(parents=True, exist_ok=True)
-    results = run(out=args.out, per_group=args.per_group, variants=variants, workers=args.workers)
+    results = run(out=args.out, per_group=args.per_group, variants=variants, workers=args.workers, overrides=args.set)
     (args.out / "planned_gain.json").write_text(json.dumps(results, indent=1))
     report(results)
 

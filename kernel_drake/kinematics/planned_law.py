@@ -27,6 +27,19 @@ passes a posture weaker than where it stands, so a push that keeps growing while
 no weaker than holding still would. A plan whose target does not beat its start by more than
 `min_gain` is standing still.
 
+**The timed rule** (`rule: timed`, `reach.plan_timed_path`). In place of the keep rule a posture
+on a path may be weaker than the start if the push, growing at its sensed rise Ḟ (the change of the
+filtered |f| over an anchor, low-passed alike), does not outgrow it before the arm is there: the
+steps' times at the caps (`reach.edge_times_s`, with every joint within `velocity_fraction` × its
+velocity limit) × `time_margin`, after a lead of one anchor and half the time to reach the caps
+(`lead_s`). The motion is slower than the caps where the path turns or ends (the speed rule
+below), so a path that passes a posture weaker than the start is followed with that rule
+(`path_arrivals_s`, from rest); where it would get to a posture after the push outgrows it, the
+steps' times grow by the lateness (at least `LATE_FACTOR`) and it plans again, at most
+`TIMED_TRIES` times, then takes the keep rule's path. Until the push has been sensed for
+`settle_s` (the rise estimate lags a ramp by the two filters) the plans are the keep rule's; the
+law replans when the rise changes by more than `replan_force_ratio` either way.
+
 **How it moves.** The independent joints' offsets from q0 of the path's samples are waypoints;
 the segment from an anchor heads for the waypoint after the path's sample nearest the anchor
 (the last: the target), at a speed (the norm of ω, rad/s)

@@ -21,6 +21,19 @@ only. The target is the settled sample with the largest F* (ties: the widest, th
 in steps); when it does not improve q0's limit by more than `min_gain` (relative), the plan is to
 stand still (the path is q0 alone).
 
+**The timed rule** (`plan_timed_path`): a push that grows while the arm moves is F + Ḟ·t when the
+arm gets to a posture t seconds from now, so a posture weaker than the start may be passed if the
+arm is past it before the push outgrows it. With each step's time at the caps (`edge_times_s`:
+the slowest joint, each independent joint at its rate cap and every joint within its velocity
+limit), a Dijkstra on time from q0 admits a sample reached at t when
+
+    F*(q, d) ≥ margin × (F + Ḟ·(lead + t)),
+
+and the target is the admitted sample with the largest F* (ties: the earliest). Shorter arrival is
+never worse (the floor only rises with t), so the earliest arrival decides whether a sample is
+admitted and the Dijkstra is exact on its own step times. A steady push (Ḟ = 0) may cross any
+valley that holds it × the margin; a fast one crosses none it would outgrow.
+
 **Why precomputed terms** (`ManifoldTerms`): the manifold through q0 depends on the tool pose
 only, not on the push; its samples' push Jacobians J_p (3×n) and gravity torques g (n) are
 computed once, and the limits along any direction are then one product, so a trajectory source
