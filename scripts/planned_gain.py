@@ -59,9 +59,9 @@ def subset(case, per_group: int) -> list[int]:
 def run(*, out: Path, per_group: int, variants, workers: int, overrides=()) -> dict:
     """Search every variant (its overrides, then `overrides`) over the subset; returns {variant: rows}."""
     labelled = envelope.directions(100)
-    case = envelope.ArmCase.load("8", ARM8, [v for _, v in labelled])
-    chosen = subset(case, per_group)
+    chosen = subset(envelope.ArmCase.load("8", ARM8, [v for _, v in labelled]), per_group)
     picked = [labelled[i] for i in chosen]
+    case = envelope.ArmCase.load("8", ARM8, [v for _, v in picked])  # its static envelope in the subset's order
     settings = Settings()
     results = {}
     with cluster_client(workers=workers, dashboard_address=None) as client:
@@ -73,12 +73,12 @@ def run(*, out: Path, per_group: int, variants, workers: int, overrides=()) -> d
             envelope.run_searches(
                 client, store, rows, settings, extra=extra, log=lambda line, v=variant: print(v, line)
             )
-            results[variant] = [_row(case, row, chosen[row.index]) for row in rows]
+            results[variant] = [_row(case, row) for row in rows]
     return results
 
 
-def _row(case, row, index: int) -> dict:
-    q0, best = float(case.static.at_q0_N[index]), float(case.static.best_N[index])
+def _row(case, row) -> dict:
+    q0, best = float(case.static.at_q0_N[row.index]), float(case.static.best_N[row.index])
     held = row.bisection.held_N
     return {"direction": row.label, "q0_N": q0, "best_N": best, "best_ratio": best / q0, "held_N": held,
             "gain": held / (HOLD_STILL_RATIO * q0), "of_best": held / best, "trials": len(row.bisection.trials),

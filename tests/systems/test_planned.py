@@ -53,7 +53,7 @@ def test_without_a_push_the_planned_law_stands_still():
 # nearest q0: behind it a valley of 106-110 N, beyond that postures of up to 243 N.
 LOCAL_MAXIMUM_RAD = [-0.3811, 0.3412, -0.0, 0.4991, -0.5792, -1.2551, 0.4518, -1.0001]
 FAST = ("kernel.period_s=0.02", "kernel.rate_rad_per_s=[2.0, 2.0]", "kernel.planned.max_rate_change_rad_per_s2=4.0",
-        "kernel.planned.velocity_fraction=0.9", "kernel.manifold_iterations=1")  # fmt: skip
+        "kernel.planned.velocity_fraction=0.6", "kernel.manifold_iterations=1")  # fmt: skip
 
 
 def _from_the_local_maximum(rule: str, peak_N: float, rise_s: float, duration_s: float):
