@@ -44,7 +44,7 @@ METHODS = {
     ),
     "planned": Method(
         "the planned kernel law: self-motion to the best posture reachable before the sensed push, growing at its "
-        "sensed rate, outgrows a posture on the way (rates capped at 2 rad/s, their changes at 4 rad/s², every "
+        "sensed rate, outgrows a posture on the way (rates capped at 1.5 rad/s, their changes at 4 rad/s², every "
         "joint within 0.6 × its velocity limit, re-anchored every 20 ms)",
         (
             "kernel.law=planned",
@@ -55,7 +55,7 @@ METHODS = {
             "kernel.planned.max_rate_change_rad_per_s2=4.0",
             "kernel.planned.velocity_fraction=0.6",
         ),
-        rate_rad_per_s=2.0,
+        rate_rad_per_s=1.5,
         moves=True,
         reaches="best",
     ),
