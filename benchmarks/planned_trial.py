@@ -9,7 +9,7 @@ the push then, the largest deviation of the measured tool orientation from the t
 (the held criterion's, 5 mrad) and of the theoretical one from the held pose (the desired
 segments' own departure from the self-motion), and the largest desired joint rate.
 
-    python scripts/planned_trial.py sphere028 "kernel.period_s=0.05" "kernel.period_s=0.02"
+    python -m benchmarks.planned_trial sphere028 "kernel.period_s=0.05" "kernel.period_s=0.02"
 """
 
 import argparse

@@ -16,7 +16,7 @@ measured over the default directions, docs/envelope.md) and held / best, then pe
 median gain and the counts the 8-joint goal asks for. The trials are kept in a study store under
 `--out` (a rerun reuses them) and the rows in `--out`/planned_gain.json.
 
-    python scripts/planned_gain.py --per-group 8 --workers 1
+    python -m benchmarks.planned_gain --per-group 8 --workers 1
 """
 
 import argparse
