@@ -443,7 +443,7 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
         progress = Progress(len(tasks), label="searches", unit="searches")
         keys = [f"search-{uuid.uuid4().hex}" for _ in tasks]  # a search's result is not reused from the cluster
         try:
-            evaluate_tasks(client, _search_with_task, tasks, keys, keep, failed=_failed_search,
+            evaluate_tasks(client, _indexed_search, tasks, keys, keep, failed=_failed_search,
                            status=lambda r: "error" if r["error"] else "ok", progress=progress,
                            timeout_s=max(t.wall_budget_s for t in tasks) + STALL_MARGIN_S)  # fmt: skip
         finally:
@@ -456,7 +456,7 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
     return ran[0], reused, continued
 
 
-def _search_with_task(task: SearchTask) -> dict:
+def _indexed_search(task: SearchTask) -> dict:
     """`run_search`, its result with the task's index (for the client to find its row)."""
     return {**run_search(task), "index": task.index}
 
