@@ -13,9 +13,10 @@ bit where the two pushes are the same numbers; else to the rounding of the push
 (`tests/sim/test_continuation.py`).
 
 A context is saved every `SAVE_EVERY_S` of simulated time; a logger that sampled that instant
-samples it again as the continued run initializes, and the repeat is dropped. A scenario that is not the built one but for its pushes' profiles and
-duration, or whose run holds state outside the context (realistic sensor noise drawn for the
-duration, a breakaway contact), runs from t = 0 (`continuable`).
+samples it again as the continued run initializes, and the repeat is dropped. A scenario that is
+not the built one but for its pushes' profiles and duration, or whose run holds state outside the
+context (realistic sensor noise drawn for the duration, a breakaway contact), runs from t = 0
+(`continuable`).
 """
 
 from __future__ import annotations
