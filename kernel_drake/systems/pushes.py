@@ -58,6 +58,7 @@ class PushSource(LeafSystem):
         self._points = [np.asarray(p.point_m, float) for p in pushes]
         # abstract parameters: one Python read per push and evaluation (a numeric one is a vector to unpack)
         self._profiles = [self.DeclareAbstractParameter(AbstractValue.Make(Profile.of(p))) for p in pushes]
+        self._terms = [(i, u, point) for i, (_, u), point in zip(self._profiles, self._pushes, self._points)]
         self._zero = np.zeros(3)
         self._declare_spatial_forces()
         self.DeclareVectorOutputPort("force_W", 3, self._calc_force_W,
@@ -86,13 +87,16 @@ class PushSource(LeafSystem):
         return [push_magnitude_N(self.profile(context, i), t) * u for i, (_, u) in enumerate(self._pushes)]
 
     def _calc_spatial_forces(self, context, output):
-        # At every derivative evaluation: no Python call beyond one push_magnitude_N per push.
+        # At every derivative evaluation: per push one parameter read and one push_magnitude_N, no
+        # other Python call (`forces_W`'s helpers would be three more per evaluation).
+        t = context.get_time()
         forces = []
-        for f_W, point in zip(self.forces_W(context), self._points):
+        for parameter, u, point in self._terms:
+            profile = context.get_abstract_parameter(parameter).get_value()
             force = ExternallyAppliedSpatialForce()
             force.body_index = self._body_index
             force.p_BoBq_B = point
-            force.F_Bq_W = SpatialForce(self._zero, f_W)
+            force.F_Bq_W = SpatialForce(self._zero, push_magnitude_N(profile, t) * u)
             forces += (force,)
         output.set_value(forces)
 
