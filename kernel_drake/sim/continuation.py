@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
 
-from kernel_drake.sim.builder import advance_watched, build_diagram, make_simulator
+from kernel_drake.sim.builder import advance_watched, build_diagram, make_simulator, run_built
 from kernel_drake.sim.results import Run
 from kernel_drake.sim.scenario import Scenario, as_dict
 from kernel_drake.systems.pushes import PROFILE_FIELDS, Profile
@@ -105,13 +105,8 @@ class ContinuedRuns:
 
     def run(self, scenario: Scenario) -> tuple[Run, float]:
         """Run `scenario` (module docstring): from the latest saved context it continues, else from t = 0."""
-        if not self.continuable(scenario):
-            diagram, handles = build_diagram(scenario)
-            simulator = make_simulator(scenario, diagram, handles)
-            watchdog = Watchdog(diagram, handles, scenario.stop)
-            simulator.set_monitor(watchdog)
-            stats = advance_watched(simulator, watchdog, scenario.duration_s)
-            return Run.from_simulation(scenario, diagram, handles, simulator, stats=stats), 0.0
+        if not self.continuable(scenario):  # its own diagram, as `simulate` runs it (a breakaway's monitor too)
+            return run_built(scenario, *build_diagram(scenario)), 0.0
         saved = self._latest(scenario)
         context = (saved.context if saved is not None else self._start).Clone()
         for i, push in enumerate(scenario.pushes):
