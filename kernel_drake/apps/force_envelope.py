@@ -183,7 +183,7 @@ def run(*, out: Path, arms, directions: int, methods, settings, extra=BASE_OVERR
                                         recording=data.get("recording"))  # fmt: skip
         write_file(staging / "envelope.md", lambda p: p.write_text(text))
         figures = sorted(p.name for p in (staging / "figures").iterdir() if p.name != MARKER)
-    log(f"{len(records)} searches, {store_.ran_sentence(timing['trials'], ran, reused)}"
-        f"{envelope_report.continued_words(continued)} in {timing['wall_s']:.0f} s; "
+    log(f"{len(records)} searches, {envelope_report.trials_sentence(timing['trials'], ran, reused, continued)}"
+        f" in {timing['wall_s']:.0f} s; "
         f"wrote {out}/ (envelope.json, envelope.md, figures/: {', '.join(figures)})")  # fmt: skip
     return data

@@ -51,8 +51,6 @@ from __future__ import annotations
 
 import copy
 import math
-import os
-import socket
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -62,7 +60,7 @@ import numpy as np
 
 from kernel_drake.config import attached, read_text
 from kernel_drake.experiments.envelope_methods import METHODS, Settings
-from kernel_drake.experiments.envelope_report import continued_words
+from kernel_drake.experiments.envelope_report import trials_sentence
 from kernel_drake.kinematics import capacity
 from kernel_drake.robot.arm import load_arm
 from kernel_drake.sim.builder import build_diagram
@@ -73,13 +71,12 @@ from kernel_drake.studies.points import (
     PointTask,
     last_line,
     point_key,
-    record,
+    point_result,
     sphere_directions,
     status_of,
     yaml_value,
 )
 from kernel_drake.studies.runner import STALL_MARGIN_S, Progress, evaluate_tasks
-from kernel_drake.studies.store import ran_sentence
 from kernel_drake.systems.pushes import DIRECTIONS_W, push_magnitude_N
 
 FIRST_FACTOR = 1.25  # first peak / static prediction
@@ -308,14 +305,7 @@ def _trial_result(runs: ContinuedRuns | None, case: CaseFile, overrides: tuple):
     runs = runs or ContinuedRuns(scenario)
     run, from_s = runs.run(scenario)
     summary = run_summary(run)
-    status, reason = status_of(summary)
-    timing = {"wall_s": time.perf_counter() - start, "worker": f"{socket.gethostname()}:{os.getpid()}"}
-    result = {
-        "record": record(task.key, EVALUATE, overrides, status, reason, summary),
-        "arrays": None,
-        "timing": timing,
-    }
-    return result, scenario, from_s, runs
+    return point_result(task, *status_of(summary), summary, None, start_s=start), scenario, from_s, runs
 
 
 def run_search(task: SearchTask) -> dict:
@@ -452,7 +442,7 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
         log(f"a search stopped short: {line}")
     continued = sum(t.get("continued_from_s") not in (None, 0.0) for r in rows for t in r.bisection.trials)
     total = sum(len(r.bisection.trials) for r in rows)
-    log(f"{len(rows)} searches: {ran_sentence(total, ran[0], reused)}" + continued_words(continued))
+    log(f"{len(rows)} searches: {trials_sentence(total, ran[0], reused, continued)}")
     return ran[0], reused, continued
 
 

@@ -202,17 +202,19 @@ def markdown(rows, *, methods, timing: dict, settings: dict, recording: dict | N
     return "\n\n".join(parts) + "\n"
 
 
-def continued_words(continued: int) -> str:
-    """ ", 15 of them continued from a saved context of their search" (nothing for 0)."""
-    return f", {continued} of them continued from a saved context of their search" if continued else ""
+def trials_sentence(total: int, ran: int, reused: int, continued: int) -> str:
+    """How many of `total` trials ran and how many were on disk (`ran_sentence`), and how many of those
+    that ran continued a saved context of their search: "180 trials ran, 120 of them continued from
+    a saved context of their search" (nothing about continuing for 0)."""
+    words = f", {continued} of them continued from a saved context of their search" if continued else ""
+    return ran_sentence(total, ran, reused) + words
 
 
 def _trials(timing: dict) -> str:
-    """The time section's count: "180 trials ran", "180 trials (120 ran, 60 reused from disk)" (an
-    envelope.json without `reused`: the trials that did not run were on disk), and how many of
-    those that ran continued a saved context of their search."""
+    """The time section's count, `trials_sentence` of `timing` (an envelope.json without `reused`:
+    the trials that did not run were on disk)."""
     reused = timing.get("reused", timing["trials"] - timing["ran"])
-    return ran_sentence(timing["trials"], timing["ran"], reused) + continued_words(timing.get("continued", 0))
+    return trials_sentence(timing["trials"], timing["ran"], reused, timing.get("continued", 0))
 
 
 REFERENCE = "hold_still"  # the method the others' held forces are drawn against

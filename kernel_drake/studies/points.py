@@ -301,7 +301,12 @@ def run_point(task: PointTask) -> dict:
         status, reason = "invalid", _one_line(error)
     except Exception as error:
         status, reason = "error", last_line(error)
-    timing = {"wall_s": time.perf_counter() - start, "worker": f"{socket.gethostname()}:{os.getpid()}"}
+    return point_result(task, status, reason, summary, arrays, start_s=start)
+
+
+def point_result(task: PointTask, status: str, reason: str, summary, arrays, *, start_s: float) -> dict:
+    """`task`'s result as `run_point` gives it, its wall time since `start_s` (`time.perf_counter`)."""
+    timing = {"wall_s": time.perf_counter() - start_s, "worker": f"{socket.gethostname()}:{os.getpid()}"}
     return {"record": record(task.key, task.evaluate, task.overrides, status, reason, summary), "arrays": arrays,
             "timing": timing}  # fmt: skip
 
