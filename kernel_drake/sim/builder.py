@@ -174,10 +174,10 @@ def _sensor_feeds_forward(*, scenario: Scenario, arm: Arm, hardware: HardwarePar
 
 
 def _add_sensor(
-    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, x_measured: OutputPort, feedforward_model=None
+    *, builder: DiagramBuilder, scenario: Scenario, arm: Arm, hardware: HardwareParts, feedforward_model=None
 ) -> tuple[ForceSensorModel | None, OutputPort]:
     """The force sensor on the `ft_sensor` weld (named "force_sensor"), or zeros without one; its
-    tare reads the joints from `x_measured` (the plant's state, or the encoders'); with
+    tare reads the joints from `hardware.x_measured` (the plant's state, or the encoders'); with
     `feedforward_model` (the servo's model) it also writes the servo's force feedforward."""
     c, plant = scenario.sensor, arm.plant
     if arm.sensor_joint is None:
@@ -187,11 +187,11 @@ def _add_sensor(
                 "(insert one with arm.sensor_between: [PARENT_LINK, CHILD_LINK], or set servo.force_feedforward: none)"
             )
         return None, builder.AddNamedSystem("no_sensor", ConstantVectorSource(np.zeros(6))).get_output_port()
-    sensor = builder.AddNamedSystem(
-        "force_sensor", ForceSensorModel.from_config(arm, c, feedforward_model=feedforward_model)
-    )
+    sensor = builder.AddNamedSystem("force_sensor", ForceSensorModel.from_config(
+        arm, c, feedforward_model=feedforward_model, x_measured_is_plant_state=hardware.config.encoders.is_ideal()
+    ))  # fmt: skip
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(x_measured, sensor.GetInputPort("x_measured"))
+    builder.Connect(hardware.x_measured, sensor.GetInputPort("x_measured"))
     if c.noise_std:
         noise = builder.AddNamedSystem(
             "force_sensor.noise", RandomSource(RandomDistribution.kGaussian, 6, sampling_interval_sec=c.period_s)
@@ -388,7 +388,7 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
     x_desired = _add_x_desired(builder=builder, source_system=kernel)
     hardware = add_hardware(builder=builder, scenario=scenario, arm=arm, q0=q0)
     feeds_forward = _sensor_feeds_forward(scenario=scenario, arm=arm, hardware=hardware, parts=parts)
-    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, x_measured=hardware.x_measured,
+    sensor, wrench = _add_sensor(builder=builder, scenario=scenario, arm=arm, hardware=hardware,
                                  feedforward_model=hardware.model if feeds_forward else None)  # fmt: skip
     wrench = add_sensor_imperfections(builder=builder, scenario=scenario, parts=hardware, wrench=wrench)
     push, push_W = _add_pushes(builder=builder, scenario=scenario, arm=arm, parts=parts)
@@ -426,7 +426,8 @@ def _build(scenario: Scenario, meshcat, parts: Parts):
 
 
 def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Simulator:
-    """A simulator of the built diagram, at the start configuration, with the scenario's integrator."""
+    """A simulator of the built diagram, at the start configuration, with the scenario's integrator;
+    the sensor's samples read its plant's context (`read_plant_context`)."""
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator.drake(), simulator)
     context = simulator.get_mutable_context()
@@ -438,9 +439,17 @@ def make_simulator(scenario: Scenario, diagram: Diagram, handles: Handles) -> Si
     handles.hardware.set_true_parameters(handles.arm, plant.GetMyMutableContextFromRoot(context))
     handles.hardware.draw_noise(context, scenario.duration_s)
     handles.servo.latch(handles.servo.GetMyMutableContextFromRoot(context))
+    read_plant_context(handles, context)
     if "breakaway" in handles.extra:  # the breakable bodies held (their joints locked) until they give way
         handles.extra["breakaway"].hold(context)
     return simulator
+
+
+def read_plant_context(handles: Handles, root_context) -> None:
+    """Let the sensor's samples read the plant's own context of `root_context`, a simulator's
+    (`ForceSensorModel.read_plant_context`; nothing without a sensor)."""
+    if handles.sensor is not None:
+        handles.sensor.read_plant_context(root_context)
 
 
 def run_built(scenario: Scenario, diagram: Diagram, handles: Handles) -> Run:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
 
-from kernel_drake.sim.builder import advance_watched, build_diagram, make_simulator, run_built
+from kernel_drake.sim.builder import advance_watched, build_diagram, make_simulator, read_plant_context, run_built
 from kernel_drake.sim.results import Run
 from kernel_drake.sim.scenario import Scenario, as_dict
 from kernel_drake.systems.pushes import PROFILE_FIELDS, Profile
@@ -114,6 +114,7 @@ class ContinuedRuns:
         simulator = Simulator(self._diagram, self._start.Clone())
         ApplySimulatorConfig(scenario.simulator.drake(), simulator)  # it sets the context's time to 0
         simulator.reset_context(context)
+        read_plant_context(self._handles, simulator.get_mutable_context())
         watchdog = Watchdog(self._diagram, self._handles, scenario.stop)
         if saved is not None:
             watchdog.recall(saved.memory)

@@ -41,7 +41,9 @@ class ForceSensorModel(LeafSystem):
     """Inputs `reaction_forces` (from the plant), `x_measured` (2n: the plant state, for the
     tare's weight in S) and, with noise, `noise` (6, unit Gaussian); output `wrench_sensor`
     (6: torque N·m, force N, in S); with `feedforward_model` also `tau_feedforward` (n, N·m),
-    the servo's −J_Sᵀ F of the reading, written in the same sample (`_declare_feedforward`)."""
+    the servo's −J_Sᵀ F of the reading, written in the same sample (`_declare_feedforward`).
+    `x_measured_is_plant_state`: x_measured is the plant's own state (ideal encoders), so that
+    a sample may read the plant's context (`read_plant_context`)."""
 
     def __init__(
         self,
@@ -56,6 +58,7 @@ class ForceSensorModel(LeafSystem):
         fault: str = "",
         fault_window_s=(),
         feedforward_model=None,
+        x_measured_is_plant_state: bool = False,
     ):
         super().__init__()
         if arm.sensor_joint is None:
@@ -94,6 +97,13 @@ class ForceSensorModel(LeafSystem):
         self._state = self.DeclareDiscreteState(6)
         self.DeclareStateOutputPort("wrench_sensor", self._state)
         self._feedforward = None if feedforward_model is None else self._declare_feedforward(feedforward_model)
+        # The plant's context a sample reads in place of the scratch one (`read_plant_context`): a
+        # continuous plant of the arm alone, whose continuous state is x_measured.
+        self._reads_plant = (
+            x_measured_is_plant_state and self._feedforward is not None and self._feedforward[2] is self._context
+            and not self._instance_args and plant.time_step() == 0 and plant.num_multibody_states() == 2 * arm.n
+        )  # fmt: skip
+        self._bound_context, self._plant_context, self._x_view = None, None, None
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
     def _declare_feedforward(self, model) -> tuple:
@@ -111,26 +121,47 @@ class ForceSensorModel(LeafSystem):
         model_context = self._context if model.plant is self._plant else model.context.Clone()
         return index, model.plant, model_context, S, model.plant.world_frame(), model.instance_args
 
-    def _write_feedforward(self, discrete_state, reading, x):
-        """tau_feedforward = −J_Sᵀ F of the current `reading` at x_measured `x`; J_S if the tare's
-        scratch context is now at x (the servo's model is this plant), else None."""
+    def read_plant_context(self, root_context) -> None:
+        """Read the plant's own context of `root_context` (a simulator's) at each of its samples,
+        where x_measured is the continuous plant's state and the servo's model is the plant: the
+        feedforward's Jacobian and the tare then use the plant's kinematics at x, which the reaction
+        forces compute anyway, in place of the scratch context set from x_measured (the same
+        values, bit for bit). A sample in any other root context uses the scratch context. The
+        sensor keeps the last root context it was given (and so its simulator) until it is given
+        another; after `Simulator.reset_context`, give it the new one."""
+        if not self._reads_plant:
+            return
+        plant_context = self._plant.GetMyContextFromRoot(root_context)
+        self._x_view = plant_context.get_continuous_state_vector().get_value()  # the integrator writes in place
+        self._plant_context = plant_context
+        self._bound_context = self.GetMyContextFromRoot(root_context)
+
+    def _write_feedforward(self, discrete_state, reading, x, kinematics=None):
+        """tau_feedforward = −J_Sᵀ F of the current `reading` at x_measured `x` (`kinematics`: the
+        plant's context, at x already, or None); J_S if the tare's context (the scratch one or
+        `kinematics`) is now at x (the servo's model is this plant), else None."""
         index, plant, model_context, S, W, instance_args = self._feedforward
-        if instance_args:  # a contact world's bodies share the plant: the arm's positions alone
+        if kinematics is not None:
+            model_context = kinematics
+        elif instance_args:  # a contact world's bodies share the plant: the arm's positions alone
             plant.SetPositions(model_context, *instance_args, x[: self._n])
         else:  # the arm alone: its whole state in one call (the velocities too: nothing here reads them)
             plant.SetPositionsAndVelocities(model_context, x)
         J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
         discrete_state.set_value(index, -(reading @ J))
-        return J if model_context is self._context else None  # the tare's scratch context is at x already
+        return J if model_context is self._context or kinematics is not None else None
 
-    @staticmethod
-    def from_config(arm, config: SensorConfig, *, feedforward_model=None) -> "ForceSensorModel":
+    @classmethod
+    def from_config(cls, arm, config: SensorConfig, *, feedforward_model=None,
+                    x_measured_is_plant_state: bool = False) -> "ForceSensorModel":  # fmt: skip
         """The sensor of a scenario's `sensor` section (with `feedforward_model`, an Arm: also the
-        servo's force feedforward, output `tau_feedforward`)."""
+        servo's force feedforward, output `tau_feedforward`; `x_measured_is_plant_state`: as the
+        constructor's)."""
         c = config
-        return ForceSensorModel(
+        return cls(
             arm, period_s=c.period_s, cutoff_hz=c.cutoff_hz, tare=c.tare, bias=c.bias, noise_std=c.noise_std,
             range_=c.range, fault=c.fault, fault_window_s=c.fault_window_s, feedforward_model=feedforward_model,
+            x_measured_is_plant_state=x_measured_is_plant_state,
         )  # fmt: skip
 
     def weight_S(self, q) -> np.ndarray:
@@ -139,13 +170,15 @@ class ForceSensorModel(LeafSystem):
         about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (in closed form of
         the joint beyond the weld, `sensor_tare.OutboardWeight`, where it holds)."""
         self._plant.SetPositions(self._context, *self._instance_args, q)
-        return self._weight_S_at_scratch(q)
+        return self._weight_S_at(q)
 
-    def _weight_S_at_scratch(self, q, J=None) -> np.ndarray:
-        """`weight_S` at the configuration q of the scratch context; J: S's spatial Jacobian there,
-        in S, if computed already. Where gravity is along the first joint's axis g_S is k times
-        that joint's column of J (computed here otherwise, so every route has the same arithmetic)."""
-        plant, context, S = self._plant, self._context, self._frame_S
+    def _weight_S_at(self, q, J=None, context=None) -> np.ndarray:
+        """`weight_S` at the configuration q of the scratch context (or of `context`, at q); J: S's
+        spatial Jacobian there, in S, if computed already. Where gravity is along the first joint's
+        axis g_S is k times that joint's column of J (computed here otherwise, so every route has
+        the same arithmetic)."""
+        plant, S = self._plant, self._frame_S
+        context = self._context if context is None else context
         if self._axis_weight is not None:
             if J is None:
                 J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, S, self._zero_3,
@@ -161,27 +194,31 @@ class ForceSensorModel(LeafSystem):
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
         return self._true_wrench(context, self._x_port.Eval(context), None)
 
-    def _true_wrench(self, context, x, J) -> np.ndarray:
-        """`true_wrench` at x_measured `x`; J: S's Jacobian at x, the scratch context there (or None)."""
+    def _true_wrench(self, context, x, J, kinematics=None) -> np.ndarray:
+        """`true_wrench` at x_measured `x`; J: S's Jacobian at x, the scratch context (or the plant's
+        context `kinematics`) there, or None."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if not self._tare:
             return -reaction
         if J is None:
             return -(reaction + self.weight_S(x[: self._n]))
-        return -(reaction + self._weight_S_at_scratch(x, J))  # = −F_C_S − G_S exactly
+        return -(reaction + self._weight_S_at(x, J, kinematics))  # = −F_C_S − G_S exactly
 
     def _sample(self, context, discrete_state):
         # Drake starts an update from the current values: `value` holds the last reading, written in place.
         value = discrete_state.get_mutable_value(self._state)
-        x = self._x_port.Eval(context)
-        J = None if self._feedforward is None else self._write_feedforward(discrete_state, value, x)
+        if context is self._bound_context:  # the plant's context is this sample's x
+            kinematics, x = self._plant_context, self._x_view
+        else:
+            kinematics, x = None, self._x_port.Eval(context)
+        J = None if self._feedforward is None else self._write_feedforward(discrete_state, value, x, kinematics)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:
                 if self._fault == "dropout":
                     value[:] = 0.0
                 return  # stuck: the reading keeps its last value
-        reading = self._true_wrench(context, x, J)
+        reading = self._true_wrench(context, x, J, kinematics)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:

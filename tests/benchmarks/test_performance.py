@@ -9,6 +9,8 @@
   own Python port bit for bit, moving and stopped short of a joint limit;
 * eq. (7) solved exactly per sample (`benchmarks.levers.EXACT_CORRECTIONS`, measured and not
   kept) is the servo's law: it moves the arm by less than 1e-6 rad;
+* the sensor's samples read the plant's own context where `make_simulator` lets them: the same logs,
+  bit for bit, as on the sensor's scratch context;
 * the saturation flags come from the logged law before the saturation, after the run: 1 exactly
   where the logged torque is at its limit;
 * the Python calls per simulated second of a push scenario stay below a bound (a regression
@@ -178,6 +180,33 @@ def test_the_sensor_writing_the_feedforward_is_the_servos_own_law_bit_for_bit():
     assert np.abs(merged.wrench_sensor).max() > 0.5, "the push is felt and fed forward"
     for key, value in merged.arrays().items():
         assert np.array_equal(value, separate.arrays()[key], equal_nan=value.dtype.kind == "f"), key
+
+
+def _calls_to(simulator, duration_s, name: str) -> int:
+    """How many times a run of `simulator` to `duration_s` calls the pybind function `name`."""
+    profile = cProfile.Profile()
+    profile.enable()
+    simulator.Initialize()
+    simulator.AdvanceTo(duration_s)
+    profile.disable()
+    return sum(v[1] for key, v in pstats.Stats(profile).stats.items() if name in key[2])
+
+
+def test_the_sensor_reading_the_plants_context_reads_what_its_scratch_context_would_bit_for_bit():
+    # make_simulator lets the sensor's samples read the plant's own context (its kinematics at x);
+    # a simulator made before it for the same diagram is no longer the one the sensor reads, and its
+    # samples set the sensor's scratch context from x_measured: the same logs, bit for bit.
+    scenario = frontal_push(duration_s=0.3)
+    diagram, handles = build_diagram(scenario)
+    scratch = make_simulator(scenario, diagram, handles)
+    plant_read = make_simulator(scenario, diagram, handles)
+    samples = round(scenario.duration_s / scenario.sensor.period_s)
+    assert _calls_to(scratch, scenario.duration_s, "SetPositionsAndVelocities") >= samples
+    assert _calls_to(plant_read, scenario.duration_s, "SetPositionsAndVelocities") == 0
+    for name, logger in handles.loggers.items():
+        a, b = logger.FindLog(scratch.get_context()).data(), logger.FindLog(plant_read.get_context()).data()
+        assert a.size and np.array_equal(a, b), name
+    assert np.abs(handles.loggers["wrench_sensor"].FindLog(plant_read.get_context()).data()).max() > 0.5
 
 
 def test_the_sensor_feeds_forward_only_where_the_servo_would_read_its_reading_as_it_is():
