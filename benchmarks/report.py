@@ -424,6 +424,20 @@ def _system_profile(p: dict) -> str:
         f"to {p['instrumented_s']:.3f} s ({100 * p['sum_over_whole']:.0f} % of the whole); measured directly "
         f"(timers and removals, without the difference row): {p['measured_s']:.3f} s "
         f"({100 * p['measured_over_whole']:.0f} %).",
+        _beyond_minimal(p),
+    )
+
+
+def _beyond_minimal(p: dict) -> str:
+    """The sensor's work beyond the minimal sensor's, and our diagram with the minimal sample."""
+    if "sensor_beyond_minimal_s" not in p:
+        return ""
+    return (
+        f"Inside the sensor's row: its sample's tare, Jacobian and feedforward cost "
+        f"{p['sensor_beyond_minimal_s']:.3f} s ({100 * p['sensor_beyond_minimal_s'] / p['whole_s']:.0f} % of the "
+        f"whole); our diagram with the sample reduced to the floor's minimal sensor's (`MinimalSampleSensor`) "
+        f"takes {p['with_minimal_sample_s']:.3f} s. One leaf system more (of {p['leaves']}) costs "
+        f"{1e3 * p['per_leaf_s']:.1f} ms of Drake's bookkeeping a run (ten ConstantVectorSources added)."
     )
 
 

@@ -4,6 +4,11 @@
   (`benchmarks.profiling.ENTRY_POINTS`: outputs, events, derivatives); a row includes the C++ work
   the entry point triggers (the reaction forces the sensor reads: a forward and inverse dynamics
   pass, which the floor's minimal sensor pays as well);
+* inside the sensor's row, what its sample does beyond the floor's minimal sensor (the tare, the
+  Jacobian, the feedforward): our diagram with the sample reduced to the minimal one's, timed
+  interleaved with the rest (`sensor_beyond_minimal_s`, not a row: the timer row includes it);
+* what one leaf system more costs in Drake's bookkeeping: our diagram with EXTRA_LEAVES
+  ConstantVectorSources more (`per_leaf_s`, beside the diagram's `leaves`);
 * the C++ systems, by removing or replacing one at a time, each variant timed interleaved with
   the full diagram (medians): the loggers (all but the state's removed), the C++ x_desired (a
   constant instead) and the servo (a constant torque instead: its C++ systems are the difference
@@ -33,6 +38,7 @@ from kernel_drake.robot.arm import add_arm
 from kernel_drake.sim import builder as sim_builder
 from kernel_drake.sim.builder import DEFAULT_PARTS, Parts, build_diagram, make_simulator
 from kernel_drake.sim.scenario import Scenario
+from kernel_drake.systems.force_sensor import ForceSensorModel
 
 
 class ConstantTorqueServo(Diagram):
@@ -61,7 +67,7 @@ class ConstantTorqueServo(Diagram):
 
 
 def _built_replacing(scenario: Scenario, step: str, stand_in):
-    """Our diagram of `scenario`, built with the builder's step `step` (a function of
+    """Our diagram of `scenario`, built with the builder's step `step` (a function or class of
     `kernel_drake.sim.builder`) replaced by `stand_in` for this build only."""
     original = getattr(sim_builder, step)
     setattr(sim_builder, step, stand_in)
@@ -89,6 +95,38 @@ def _with_constant_x_desired(scenario: Scenario):
         return builder.AddNamedSystem("x_desired", ConstantVectorSource(np.concatenate([q_d, v_d]))).get_output_port()
 
     return _built_replacing(scenario, "_add_x_desired", constant)
+
+
+class MinimalSampleSensor(ForceSensorModel):
+    """ForceSensorModel with its ports and events whose sample does only what the floor's minimal
+    sensor does (`benchmarks.reference.MinimalSensor`): the plant's reaction forces, one joint's
+    wrench copied into the reading; no tare, no Jacobian, `tau_feedforward` stays zero."""
+
+    def _sample(self, context, discrete_state):
+        wrench = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
+        discrete_state.get_mutable_value(self._state)[:] = wrench
+
+
+def _with_minimal_sample(scenario: Scenario):
+    """Our diagram with the sensor's sample reduced to the minimal sensor's (`MinimalSampleSensor`)."""
+    return _built_replacing(scenario, "ForceSensorModel", MinimalSampleSensor)
+
+
+EXTRA_LEAVES = 10  # ConstantVectorSources added to measure what one more leaf system costs
+
+
+def _with_extra_leaves(scenario: Scenario):
+    """Our diagram with EXTRA_LEAVES ConstantVectorSources more, connected to nothing: what Drake's
+    bookkeeping of a leaf system costs (each is asked for its events and notified of every time and
+    state change)."""
+    original = sim_builder._add_monitors
+
+    def with_leaves(*, builder, **kwargs):
+        for i in range(EXTRA_LEAVES):
+            builder.AddNamedSystem(f"extra_leaf.{i}", ConstantVectorSource(np.zeros(1)))
+        return original(builder=builder, **kwargs)
+
+    return _built_replacing(scenario, "_add_monitors", with_leaves)
 
 
 def _plant_alone(scenario: Scenario):
@@ -164,6 +202,8 @@ def system_profile(scenario: Scenario, *, reps: int = 3) -> dict:
         "full": _maker(scenario, (diagram, handles)),
         "state_logger_only": _maker(scenario, _without_loggers(scenario)),
         "constant_x_desired": _maker(scenario, _with_constant_x_desired(scenario)),
+        "minimal_sample": _maker(scenario, _with_minimal_sample(scenario)),
+        "extra_leaves": _maker(scenario, _with_extra_leaves(scenario)),
         "constant_servo": _maker(scenario, build_diagram(scenario, parts=servo_parts)),
         "plant_alone": _plant_alone(scenario),
     }
@@ -189,8 +229,20 @@ def system_profile(scenario: Scenario, *, reps: int = 3) -> dict:
         "rest_s": rest,
         "sum_over_whole": instrumented_s / whole,
         "measured_over_whole": measured / whole,
+        # Inside the sensor's timer row: what its sample does beyond the floor's minimal sensor.
+        "sensor_beyond_minimal_s": _difference(timings, "full", "minimal_sample"),
+        "with_minimal_sample_s": timings["minimal_sample"]["wall_s_median"],
+        "per_leaf_s": -_difference(timings, "full", "extra_leaves") / EXTRA_LEAVES,
+        "leaves": _leaf_count(diagram),
         "load_average": os.getloadavg(),
     }
+
+
+def _leaf_count(system) -> int:
+    """The number of leaf systems of a diagram."""
+    if not isinstance(system, Diagram):
+        return 1
+    return sum(_leaf_count(s) for s in system.GetSystems())
 
 
 def _maker(scenario: Scenario, built):

@@ -14,7 +14,7 @@
 * the saturation flags come from the logged law before the saturation, after the run: 1 exactly
   where the logged torque is at its limit;
 * the Python calls per simulated second of a push scenario stay below a bound (a regression
-  guard on the structure: the 3 s frontal push measures 29,300).
+  guard on the structure: the 3 s frontal push measures 28,054).
 """
 
 import cProfile
@@ -34,7 +34,7 @@ from kernel_drake.systems import pushes
 
 from helpers import ROOT
 
-MAX_CALLS_PER_SIM_S = 31_000  # measured 29,400 (this 0.6 s frontal push; 3 s scenario: 29,300); goal 30,000
+MAX_CALLS_PER_SIM_S = 29_500  # measured 28,232 (this 0.6 s frontal push; 3 s scenario: 28,054); goal 30,000
 
 
 def frontal_push(duration_s=0.6, **changes):

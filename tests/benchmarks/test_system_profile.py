@@ -36,3 +36,32 @@ def test_the_report_section_lists_every_row(profile):
     assert "## Per-system profile" in text and "### paper_frontal_push" in text
     for row in profile["rows"]:
         assert row["part"] in text
+
+
+def test_the_minimal_sample_reads_the_raw_reaction_and_feeds_nothing_forward(profile):
+    from benchmarks.system_profile import (
+        EXTRA_LEAVES,
+        MinimalSampleSensor,
+        _leaf_count,
+        _with_extra_leaves,
+        _with_minimal_sample,
+    )
+    from kernel_drake.sim.builder import build_diagram, make_simulator
+
+    scenario = load_scenario(paper.scenario_path("paper_frontal_push"))
+    diagram, handles = _with_minimal_sample(scenario)
+    sensor = handles.sensor
+    assert type(sensor) is MinimalSampleSensor
+    simulator = make_simulator(scenario, diagram, handles)
+    simulator.Initialize()
+    context = sensor.GetMyContextFromRoot(simulator.get_context())
+    # The weld's reaction on the tool side at t = 0 (true_wrench = −F_C − G_S: its tared reading).
+    reaction = -(sensor.true_wrench(context) + sensor.weight_S(handles.q0))
+    simulator.AdvanceTo(0.5 * scenario.sensor.period_s)  # the sample at t = 0
+    # The minimal sample reads it as it is (no tare, no filter, no sign change) and writes no −J_Sᵀ F.
+    assert abs(reaction).max() > 1.0
+    assert sensor.GetOutputPort("wrench_sensor").Eval(context) == pytest.approx(reaction, abs=1e-12)
+    assert not sensor.GetOutputPort("tau_feedforward").Eval(context).any()
+    full = _leaf_count(build_diagram(scenario)[0])
+    assert profile["leaves"] == full and _leaf_count(_with_extra_leaves(scenario)[0]) == full + EXTRA_LEAVES
+    assert {"sensor_beyond_minimal_s", "with_minimal_sample_s", "per_leaf_s"} <= profile.keys()
