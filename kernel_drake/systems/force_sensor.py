@@ -97,12 +97,7 @@ class ForceSensorModel(LeafSystem):
         self._state = self.DeclareDiscreteState(6)
         self.DeclareStateOutputPort("wrench_sensor", self._state)
         self._feedforward = None if feedforward_model is None else self._declare_feedforward(feedforward_model)
-        # The plant's context a sample reads in place of the scratch one (`read_plant_context`): a
-        # continuous plant of the arm alone, whose continuous state is x_measured.
-        self._reads_plant = (
-            x_measured_is_plant_state and self._feedforward is not None and self._feedforward[2] is self._context
-            and not self._instance_args and plant.time_step() == 0 and plant.num_multibody_states() == 2 * arm.n
-        )  # fmt: skip
+        self._reads_plant = x_measured_is_plant_state and self._may_read_plant(arm)
         self._bound_context, self._plant_context, self._x_view = None, None, None
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period_s, offset_sec=0.0, update=self._sample)
 
@@ -121,11 +116,23 @@ class ForceSensorModel(LeafSystem):
         model_context = self._context if model.plant is self._plant else model.context.Clone()
         return index, model.plant, model_context, S, model.plant.world_frame(), model.instance_args
 
+    def _may_read_plant(self, arm) -> bool:
+        """Whether a sample may read the plant's context (`read_plant_context`), x_measured being the
+        plant's state: a continuous plant of the arm alone that is the servo's model, the tare in
+        closed form from the feedforward's Jacobian, and of the imperfections at most the low-pass."""
+        plant = self._plant
+        return (
+            self._feedforward is not None and self._feedforward[2] is self._context and not self._instance_args
+            and plant.time_step() == 0 and plant.num_multibody_states() == 2 * arm.n and self._axis_weight is not None
+            and not (self._fault or self._has_bias or self._noise_std is not None or self._range is not None)
+        )  # fmt: skip
+
     def read_plant_context(self, root_context) -> None:
-        """Read the plant's own context of `root_context` (a simulator's) at each of its samples,
-        where x_measured is the continuous plant's state and the servo's model is the plant: the
-        feedforward's Jacobian and the tare then use the plant's kinematics at x, which the reaction
-        forces compute anyway, in place of the scratch context set from x_measured (the same
+        """Read the plant's own context of `root_context` (a simulator's) at each of its samples
+        where the sensor allows it (x_measured the continuous plant's state, the servo's model the
+        plant, the tare in closed form, no imperfection but the low-pass): the feedforward's
+        Jacobian and the tare then use the plant's kinematics at x, which the reaction forces compute
+        anyway, in place of the scratch context set from x_measured (`_sample_on_plant`: the same
         values, bit for bit). A sample in any other root context uses the scratch context. The
         sensor keeps the last root context it was given (and so its simulator) until it is given
         another; after `Simulator.reset_context`, give it the new one."""
@@ -136,20 +143,17 @@ class ForceSensorModel(LeafSystem):
         self._plant_context = plant_context
         self._bound_context = self.GetMyContextFromRoot(root_context)
 
-    def _write_feedforward(self, discrete_state, reading, x, kinematics=None):
-        """tau_feedforward = −J_Sᵀ F of the current `reading` at x_measured `x` (`kinematics`: the
-        plant's context, at x already, or None); J_S if the tare's context (the scratch one or
-        `kinematics`) is now at x (the servo's model is this plant), else None."""
+    def _write_feedforward(self, discrete_state, reading, x):
+        """tau_feedforward = −J_Sᵀ F of the current `reading` at x_measured `x`; J_S if the tare's
+        scratch context is now at x (the servo's model is this plant), else None."""
         index, plant, model_context, S, W, instance_args = self._feedforward
-        if kinematics is not None:
-            model_context = kinematics
-        elif instance_args:  # a contact world's bodies share the plant: the arm's positions alone
+        if instance_args:  # a contact world's bodies share the plant: the arm's positions alone
             plant.SetPositions(model_context, *instance_args, x[: self._n])
         else:  # the arm alone: its whole state in one call (the velocities too: nothing here reads them)
             plant.SetPositionsAndVelocities(model_context, x)
         J = plant.CalcJacobianSpatialVelocity(model_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
         discrete_state.set_value(index, -(reading @ J))
-        return J if model_context is self._context or kinematics is not None else None
+        return J if model_context is self._context else None  # the tare's scratch context is at x already
 
     @classmethod
     def from_config(cls, arm, config: SensorConfig, *, feedforward_model=None,
@@ -170,15 +174,13 @@ class ForceSensorModel(LeafSystem):
         about So in S times gravity's spatial acceleration in S, [0; R_SW g_W] (in closed form of
         the joint beyond the weld, `sensor_tare.OutboardWeight`, where it holds)."""
         self._plant.SetPositions(self._context, *self._instance_args, q)
-        return self._weight_S_at(q)
+        return self._weight_S_at_scratch(q)
 
-    def _weight_S_at(self, q, J=None, context=None) -> np.ndarray:
-        """`weight_S` at the configuration q of the scratch context (or of `context`, at q); J: S's
-        spatial Jacobian there, in S, if computed already. Where gravity is along the first joint's
-        axis g_S is k times that joint's column of J (computed here otherwise, so every route has
-        the same arithmetic)."""
-        plant, S = self._plant, self._frame_S
-        context = self._context if context is None else context
+    def _weight_S_at_scratch(self, q, J=None) -> np.ndarray:
+        """`weight_S` at the configuration q of the scratch context; J: S's spatial Jacobian there,
+        in S, if computed already. Where gravity is along the first joint's axis g_S is k times
+        that joint's column of J (computed here otherwise, so every route has the same arithmetic)."""
+        plant, context, S = self._plant, self._context, self._frame_S
         if self._axis_weight is not None:
             if J is None:
                 J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, S, self._zero_3,
@@ -194,31 +196,29 @@ class ForceSensorModel(LeafSystem):
         """−F_C_S − G_S from the plant's current reaction forces (no bias, noise, filter)."""
         return self._true_wrench(context, self._x_port.Eval(context), None)
 
-    def _true_wrench(self, context, x, J, kinematics=None) -> np.ndarray:
-        """`true_wrench` at x_measured `x`; J: S's Jacobian at x, the scratch context (or the plant's
-        context `kinematics`) there, or None."""
+    def _true_wrench(self, context, x, J) -> np.ndarray:
+        """`true_wrench` at x_measured `x`; J: S's Jacobian at x, the scratch context there (or None)."""
         reaction = self._reaction_port.Eval(context)[self._joint_index].get_coeffs()
         if not self._tare:
             return -reaction
         if J is None:
             return -(reaction + self.weight_S(x[: self._n]))
-        return -(reaction + self._weight_S_at(x, J, kinematics))  # = −F_C_S − G_S exactly
+        return -(reaction + self._weight_S_at_scratch(x, J))  # = −F_C_S − G_S exactly
 
     def _sample(self, context, discrete_state):
+        if context is self._bound_context:
+            return self._sample_on_plant(context, discrete_state)
         # Drake starts an update from the current values: `value` holds the last reading, written in place.
         value = discrete_state.get_mutable_value(self._state)
-        if context is self._bound_context:  # the plant's context is this sample's x
-            kinematics, x = self._plant_context, self._x_view
-        else:
-            kinematics, x = None, self._x_port.Eval(context)
-        J = None if self._feedforward is None else self._write_feedforward(discrete_state, value, x, kinematics)
+        x = self._x_port.Eval(context)
+        J = None if self._feedforward is None else self._write_feedforward(discrete_state, value, x)
         if self._fault:
             start, end = self._fault_window
             if start <= context.get_time() < end:
                 if self._fault == "dropout":
                     value[:] = 0.0
                 return  # stuck: the reading keeps its last value
-        reading = self._true_wrench(context, x, J, kinematics)
+        reading = self._true_wrench(context, x, J)
         if self._has_bias:
             reading += self._bias
         if self._noise_std is not None:
@@ -228,6 +228,20 @@ class ForceSensorModel(LeafSystem):
         if self._range is not None:
             reading = np.clip(reading, -self._range, self._range)
         value[:] = reading
+
+    def _sample_on_plant(self, context, discrete_state):
+        """`_sample` on the plant's context (`read_plant_context`): x and its kinematics are the
+        plant's; the arithmetic of the scratch path, in fewer Python steps."""
+        value = discrete_state.get_mutable_value(self._state)
+        index, plant, _, S, W, _ = self._feedforward
+        J = plant.CalcJacobianSpatialVelocity(self._plant_context, JacobianWrtVariable.kV, S, self._zero_3, W, S)
+        discrete_state.set_value(index, -(value @ J))
+        weight = self._axis_weight(J[:3, self._axis_column], self._x_view)
+        reading = -(self._reaction_port.Eval(context)[self._joint_index].get_coeffs() + weight)
+        if self._alpha == 1.0:
+            value[:] = reading
+        else:
+            value += self._alpha * (reading - value)
 
 
 def ideal_reading(arm, pushes, t_s: np.ndarray, q_rad: np.ndarray) -> np.ndarray:
