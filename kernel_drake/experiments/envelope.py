@@ -173,6 +173,10 @@ class Bisection:
         upper = self.upper_N()
         return upper is not None and upper - self.held_N <= max(resolution * self.held_N, floor_N)
 
+    def takes_another(self, settings: Settings) -> bool:
+        """True while the search takes another trial: fewer than `settings.steps` and not converged."""
+        return len(self.trials) < settings.steps and not self.converged(settings.resolution, settings.floor_N)
+
     def _failed(self) -> list:
         return [t for t in self.trials if not t["held"]]
 
@@ -316,7 +320,7 @@ def run_search(task: SearchTask) -> dict:
     rate = search_rate_N_per_s(bisection.static_N, task.method, settings)
     runs, points = None, []
     try:
-        while len(bisection.trials) < settings.steps and not bisection.converged(settings.resolution, settings.floor_N):
+        while bisection.takes_another(settings):
             peak = bisection.next_peak_N()
             overrides = trial_overrides(
                 task.case, task.method, task.vector, peak, settings, task.extra, rate_N_per_s=rate
@@ -335,7 +339,7 @@ def _replay(row: Search, store, settings: Settings, extra) -> int:
     """Append the trials of `row`'s search that are on disk, in the order the search takes them;
     returns how many."""
     count, b = 0, row.bisection
-    while len(b.trials) < settings.steps and not b.converged(settings.resolution, settings.floor_N):
+    while b.takes_another(settings):
         peak = b.next_peak_N()
         scenario, task = _task(row.case, row.trial(peak, settings, extra))
         store.check_replaceable(task.key)  # a trial's file that is a FIFO or a link: refused, never written over
@@ -409,8 +413,7 @@ def run_searches(client, store, rows: list[Search], settings: Settings, *, extra
     to `store` as it finishes, with the study engine's progress; returns how many trials ran, how
     many were on disk and how many of those that ran continued a saved context."""
     reused = sum(_replay(r, store, settings, extra) for r in rows)
-    open_rows = [r for r in rows if len(r.bisection.trials) < settings.steps
-                 and not r.bisection.converged(settings.resolution, settings.floor_N)]  # fmt: skip
+    open_rows = [r for r in rows if r.bisection.takes_another(settings)]
     # the longest first: the searches whose next push rises longest (the moving methods' far ceilings) start
     # first, so that no worker is left with one of them at the end while the others idle
     open_rows.sort(

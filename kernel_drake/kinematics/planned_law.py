@@ -176,13 +176,17 @@ class PlannedKernelLaw(LinearKernelLaw):
                 blocked = clearance < self.limit_margin_rad
                 blocked[start] = False
                 limits = np.where(blocked, 0.0, limits)
-            c = self.config
             if self.edge_times_s is not None and rise_N_per_s >= 0:
                 self._plans[key] = self.timed_plan(limits, start, force_N, rise_N_per_s, period_s)
             else:
-                self._plans[key] = reach.plan_path(limits, self.terms.neighbours, start, force_N, margin=c.margin,
-                                                   min_gain=c.min_gain, keep_ratio=c.keep_ratio)  # fmt: skip
+                self._plans[key] = self._keep_plan(limits, start, force_N)
         return self._plans[key]
+
+    def _keep_plan(self, limits_N, start: int, force_N: float) -> reach.Plan:
+        """The keep rule's plan (`reach.plan_path`) on the limits `limits_N` from sample `start`."""
+        c = self.config
+        return reach.plan_path(limits_N, self.terms.neighbours, start, force_N, margin=c.margin, min_gain=c.min_gain,
+                               keep_ratio=c.keep_ratio)  # fmt: skip
 
     def timed_plan(self, limits_N, start: int, force_N: float, rise_N_per_s: float, period_s: float) -> reach.Plan:
         """The timed rule's plan (module docstring): `reach.plan_timed_path` on the steps' times ×
@@ -210,8 +214,7 @@ class PlannedKernelLaw(LinearKernelLaw):
             j = int(np.argmax(late))
             predicted = lead_s + scale * steps[:j].sum()
             scale *= max(LATE_FACTOR, float(np.nan_to_num(arrival[j] / predicted, posinf=4.0)))
-        return reach.plan_path(limits_N, neighbours, start, force_N, margin=c.margin, min_gain=c.min_gain,
-                               keep_ratio=c.keep_ratio)  # fmt: skip
+        return self._keep_plan(limits_N, start, force_N)
 
     def step_times_s(self, path) -> np.ndarray:
         """The times (s) of the steps of `path` (sample indices) at the caps (`reach.edge_times_s`)."""

@@ -51,6 +51,18 @@ def agreement_s(a: Profile, b: Profile) -> float:
     return a.start_s + min(a.rise_s, b.rise_s)
 
 
+def _runs_agree_s(a: tuple, b: tuple) -> float:
+    """Until when (s) two runs' pushes (their `Profile`s, push by push) give the same forces."""
+    return min(map(agreement_s, a, b), default=math.inf)
+
+
+def _counts(simulator: Simulator, before: tuple) -> tuple[int, int]:
+    """The run's integrator steps and derivative evaluations: `before` (those of the saved context's
+    run until then) plus the simulator's own."""
+    integrator = simulator.get_integrator()
+    return before[0] + integrator.get_num_steps_taken(), before[1] + integrator.get_num_derivative_evaluations()
+
+
 def _profiles(scenario: Scenario) -> tuple[Profile, ...]:
     return tuple(Profile.of(p) for p in scenario.pushes)
 
@@ -99,8 +111,7 @@ class ContinuedRuns:
     def _latest(self, scenario: Scenario) -> Saved | None:
         """The latest saved context from which `scenario`'s run is the same run (None: none)."""
         profiles = _profiles(scenario)
-        valid = [s for s in self._saved
-                 if s.t_s <= min(map(agreement_s, s.profiles, profiles), default=math.inf) and s.t_s < scenario.duration_s]  # fmt: skip
+        valid = [s for s in self._saved if s.t_s <= _runs_agree_s(s.profiles, profiles) and s.t_s < scenario.duration_s]
         return max(valid, key=lambda s: s.t_s, default=None)
 
     def run(self, scenario: Scenario) -> tuple[Run, float]:
@@ -128,9 +139,8 @@ class ContinuedRuns:
             simulator.clear_monitor()
         if saved is not None:
             self._drop_repeated_sample(simulator.get_mutable_context(), saved.t_s)
-        integrator = simulator.get_integrator()
-        stats = {"steps": before[0] + integrator.get_num_steps_taken(),
-                 "derivative_evaluations": before[1] + integrator.get_num_derivative_evaluations(), **stats}  # fmt: skip
+        steps, evaluations = _counts(simulator, before)
+        stats = {"steps": steps, "derivative_evaluations": evaluations, **stats}
         run = Run.from_simulation(scenario, self._diagram, self._handles, simulator, stats=stats)
         return run, saved.t_s if saved is not None else 0.0
 
@@ -143,10 +153,9 @@ class ContinuedRuns:
             status = watchdog(root_context)
             t = root_context.get_time()
             if not watchdog.stop and t >= next_s[0] - 1e-9 and not self._has(t, profiles):
-                integrator = simulator.get_integrator()
-                steps = before[0] + integrator.get_num_steps_taken()
-                evaluations = before[1] + integrator.get_num_derivative_evaluations()
-                self._saved.append(Saved(t, root_context.Clone(), profiles, watchdog.memory(), steps, evaluations))
+                self._saved.append(
+                    Saved(t, root_context.Clone(), profiles, watchdog.memory(), *_counts(simulator, before))
+                )
                 next_s[0] = t + SAVE_EVERY_S
             return status
 
@@ -177,5 +186,4 @@ class ContinuedRuns:
 
     def _has(self, t_s: float, profiles: tuple) -> bool:
         """Whether a context of the same run at `t_s` is saved already."""
-        return any(abs(s.t_s - t_s) < 1e-9 and t_s <= min(map(agreement_s, s.profiles, profiles), default=math.inf)
-                   for s in self._saved)  # fmt: skip
+        return any(abs(s.t_s - t_s) < 1e-9 and t_s <= _runs_agree_s(s.profiles, profiles) for s in self._saved)

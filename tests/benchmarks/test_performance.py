@@ -123,15 +123,20 @@ def test_x_desired_in_cpp_is_the_sources_port_bit_for_bit(built):
     context.SetTime(t0)
 
 
-def test_a_push_scenario_stays_within_its_python_call_budget(built):
-    scenario, diagram, handles, _ = built
-    simulator = make_simulator(scenario, diagram, handles)
+def _profiled_calls(simulator, duration_s) -> dict:
+    """cProfile's counts of a run of `simulator` to `duration_s`: {(file, line, function): (calls, ...)}."""
     profile = cProfile.Profile()
     profile.enable()
     simulator.Initialize()
-    simulator.AdvanceTo(scenario.duration_s)
+    simulator.AdvanceTo(duration_s)
     profile.disable()
-    calls = sum(v[1] for v in pstats.Stats(profile).stats.values()) / scenario.duration_s
+    return pstats.Stats(profile).stats
+
+
+def test_a_push_scenario_stays_within_its_python_call_budget(built):
+    scenario, diagram, handles, _ = built
+    stats = _profiled_calls(make_simulator(scenario, diagram, handles), scenario.duration_s)
+    calls = sum(v[1] for v in stats.values()) / scenario.duration_s
     assert calls <= MAX_CALLS_PER_SIM_S, f"{calls:,.0f} Python calls per simulated second"
 
 
@@ -184,12 +189,7 @@ def test_the_sensor_writing_the_feedforward_is_the_servos_own_law_bit_for_bit():
 
 def _calls_to(simulator, duration_s, name: str) -> int:
     """How many times a run of `simulator` to `duration_s` calls the pybind function `name`."""
-    profile = cProfile.Profile()
-    profile.enable()
-    simulator.Initialize()
-    simulator.AdvanceTo(duration_s)
-    profile.disable()
-    return sum(v[1] for key, v in pstats.Stats(profile).stats.items() if name in key[2])
+    return sum(v[1] for key, v in _profiled_calls(simulator, duration_s).items() if name in key[2])
 
 
 def test_the_sensor_reading_the_plants_context_reads_what_its_scratch_context_would_bit_for_bit():
