@@ -98,32 +98,43 @@ def corner_speed(points, a: float, step_rad: float) -> float:
     return float(np.sqrt(v_turn_sq + 2.0 * a * r[j]).min())
 
 
+def toward_waypoint(offsets, here, *, a: float, period_s: float, v_max: float, step_rad: float,
+                    arrive_rad: float) -> tuple[int, np.ndarray | None, float]:  # fmt: skip
+    """The speed rule of the module docstring at `here` on a path of waypoints `offsets` (k×m, the
+    independent joints): (the waypoint nearest `here`, the heading toward the next one, None where the
+    motion is within `arrive_rad` of the path's end or on its next waypoint, and the speed, rad/s: at
+    most `v_max`, braking at `a` to stop at the end, within a sample period `period_s` of it, and
+    slow enough to turn at the corners ahead, `corner_speed`)."""
+    k = int(np.argmin(np.linalg.norm(offsets - here, axis=1)))
+    ahead = offsets[min(k + 1, len(offsets) - 1) :]
+    heading = ahead[0] - here
+    left = np.linalg.norm(heading) + np.linalg.norm(np.diff(ahead, axis=0), axis=1).sum()
+    if left <= arrive_rad or not np.linalg.norm(heading) > 0:
+        return k, None, 0.0
+    corner = corner_speed(np.vstack([here, ahead]), a, step_rad)
+    return k, heading, min(v_max, np.sqrt(2.0 * a * left), left / period_s, corner)
+
+
 def path_arrivals_s(points, speed_caps, *, a: float, period_s: float, v_max: float, step_rad: float,
                     arrive_rad: float) -> np.ndarray:  # fmt: skip
-    """When (s) the law's motion (module docstring: toward the next waypoint at the speed rule's
-    speed, its rates within `a`·`period_s` of the previous segment's), from rest at `points[0]`,
-    first comes nearest each of `points` (k×m: a path's waypoints in the independent joints), the
-    speed toward waypoint j + 1 at most `speed_caps[j]` (rad/s) and `v_max`; ∞ where it is not within
-    `MAX_ROLLOUT_S`."""
+    """When (s) the law's motion (`toward_waypoint`, its rates within `a`·`period_s` of the previous
+    segment's), from rest at `points[0]`, first comes nearest each of `points` (k×m: a path's
+    waypoints in the independent joints), the speed toward waypoint j + 1 at most `speed_caps[j]`
+    (rad/s); ∞ where it is not within `MAX_ROLLOUT_S`."""
     points = np.asarray(points, float)
     count = len(points)
     arrival = np.full(count, np.inf)
     arrival[0] = 0.0
-    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    beyond = np.concatenate([np.cumsum(lengths[::-1])[::-1], [0.0]])  # from waypoint j to the end
     here, omega, t, reached, limit = points[0].copy(), np.zeros(points.shape[1]), 0.0, 0, a * period_s
+    rule = dict(a=a, period_s=period_s, v_max=v_max, step_rad=step_rad, arrive_rad=arrive_rad)
     while t < MAX_ROLLOUT_S and reached < count - 1:
-        near = int(np.argmin(np.linalg.norm(points - here, axis=1)))
+        near, heading, speed = toward_waypoint(points, here, **rule)
         if near > reached:
             arrival[reached + 1 : near + 1], reached = t, near
-        ahead = min(near + 1, count - 1)
-        heading = points[ahead] - here
-        left = float(np.linalg.norm(heading) + beyond[ahead])
-        if left <= arrive_rad or not np.linalg.norm(heading) > 0:
+        if heading is None:
             arrival[reached + 1 :] = t
             break
-        corner = corner_speed(np.vstack([here, points[ahead:]]), a, step_rad)
-        speed = min(v_max, np.sqrt(2.0 * a * left), left / period_s, corner, float(speed_caps[ahead - 1]))
+        speed = min(speed, float(speed_caps[min(near + 1, count - 1) - 1]))
         omega = omega + np.clip(speed * heading / np.linalg.norm(heading) - omega, -limit, limit)
         here, t = here + omega * period_s, t + period_s
     return arrival
@@ -256,17 +267,11 @@ class PlannedKernelLaw(LinearKernelLaw):
             return np.zeros(self.m)
         offsets = self.terms.motion.offsets_rad[plan.path]
         here = np.asarray(q, float)[self.independent] - self.q0[self.independent]
-        k = int(np.argmin(np.linalg.norm(offsets - here, axis=1)))
-        waypoint = offsets[min(k + 1, len(offsets) - 1)]
-        left = np.linalg.norm(waypoint - here) + np.linalg.norm(np.diff(offsets[min(k + 1, len(offsets) - 1):], axis=0),
-                                                               axis=1).sum()  # fmt: skip
-        heading = waypoint - here
-        if left <= self.config.arrive_rad or not np.linalg.norm(heading) > 0:
+        _, heading, speed = toward_waypoint(offsets, here, a=self.config.max_rate_change_rad_per_s2, period_s=period_s,
+                                            v_max=float(np.linalg.norm(self.omega)),
+                                            step_rad=self.terms.motion.step_rad, arrive_rad=self.config.arrive_rad)  # fmt: skip
+        if heading is None:
             return np.zeros(self.m)
-        a = self.config.max_rate_change_rad_per_s2
-        ahead = offsets[min(k + 1, len(offsets) - 1) :]
-        corner = corner_speed(np.vstack([here, ahead]), a, self.terms.motion.step_rad)
-        speed = min(float(np.linalg.norm(self.omega)), np.sqrt(2.0 * a * left), left / period_s, corner)
         omega = speed * heading / np.linalg.norm(heading)
         with np.errstate(divide="ignore", invalid="ignore"):
             scale = min(1.0, np.min(self.omega / np.abs(omega)), np.min(self.velocity_cap / np.abs(D @ omega)))
